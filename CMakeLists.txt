@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(pingpong VERSION 0.1.0 DESCRIPTION "Strike planner and match server for a 3-DOF ping-pong robot"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(PINGPONG_WERROR "Treat compiler warnings as errors" OFF)
+option(PINGPONG_BUILD_TESTS "Build the unit tests" ON)
+option(PINGPONG_BUILD_BENCH "Build the benchmarks" ON)
+option(PINGPONG_BENCH_PEER "Build the pagmo2 peer comparison (needs libpagmo-dev)" ON)
+option(PINGPONG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+
+# Warnings and options every target of the project links to.
+add_library(pingpong_options INTERFACE)
+target_compile_options(pingpong_options INTERFACE -Wall -Wextra -Wshadow -Wconversion -Wpedantic
+                                                  -Wnon-virtual-dtor -Wold-style-cast)
+if(PINGPONG_WERROR)
+  target_compile_options(pingpong_options INTERFACE -Werror)
+endif()
+if(PINGPONG_SANITIZE)
+  target_compile_options(pingpong_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                    -fno-sanitize-recover=undefined)
+  target_link_options(pingpong_options INTERFACE -fsanitize=address,undefined)
+endif()
+target_include_directories(pingpong_options INTERFACE "${PROJECT_SOURCE_DIR}")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(engine)
+add_subdirectory(server)
+
+if(PINGPONG_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(PINGPONG_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,9 @@
+# engine/: the pure library (no I/O, JSON, threads or clock). One target: pingpong_engine.
+add_library(pingpong_engine
+  physics/linear_flight.cpp
+  physics/world_flight.cpp
+  physics/contact.cpp
+  physics/simulator.cpp
+)
+add_library(pingpong::engine ALIAS pingpong_engine)
+target_link_libraries(pingpong_engine PUBLIC pingpong_options Eigen3::Eigen)

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian package pingpong needs, only when missing.
+# Safe to run again; used by the README's commands, .ci/run and docker/.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config
+  libeigen3-dev nlohmann-json3-dev libcli11-dev
+  libboost-dev libboost-system-dev
+  libsqlite3-dev sqlite3
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+# Benchmark-only peer optimiser (bench/peer): pagmo2.
+if [[ "${PINGPONG_BENCH_DEPS:-1}" == "1" ]]; then
+  PACKAGES+=(libpagmo-dev)
+fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}" >&2
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,10 @@
+# server/: JSON codecs (api/), and the command-line program build/bin/pingpong.
+add_library(pingpong_api
+  api/json_util.cpp
+  api/simulate_api.cpp
+)
+add_library(pingpong::api ALIAS pingpong_api)
+target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)
+
+add_executable(pingpong main.cpp)
+target_link_libraries(pingpong PRIVATE pingpong_api CLI11::CLI11)

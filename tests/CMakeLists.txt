@@ -1,0 +1,15 @@
+include(GoogleTest)
+
+# pingpong_test(NAME SOURCES... [LIBS libs...]): one gtest executable, its tests discovered by ctest.
+function(pingpong_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE pingpong_options ${ARG_LIBS} GTest::gtest GTest::gmock
+                                        GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "PINGPONG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+add_subdirectory(engine/physics)
+add_subdirectory(engine/planner)
+add_subdirectory(server)
