@@ -1,0 +1,70 @@
+#include "server/api/simulate_api.hpp"
+
+#include <cmath>
+
+namespace pingpong::api {
+
+SimulateRequest decode_simulate(const json& request) {
+  ObjectReader r(request, "request");
+  SimulateRequest out;
+  out.ball = decode_ball(r.require("ball"), "ball");
+  const std::string model = r.string("model", "planner", {"planner", "world"});
+  out.params.model =
+      model == "world" ? physics::FlightModelKind::kWorld : physics::FlightModelKind::kPlanner;
+  out.params.duration = r.number("duration", 3.0, 0.0, kMaxDuration);
+  if (!(out.params.duration > 0.0)) throw FieldError("duration", "must be positive");
+  if (const json* times = r.get("times")) {
+    if (!times->is_array()) throw FieldError("times", "must be an array of numbers");
+    if (times->size() > kMaxTimes) {
+      throw FieldError("times", "at most " + std::to_string(kMaxTimes) + " times");
+    }
+    out.times.reserve(times->size());
+    for (std::size_t i = 0; i < times->size(); ++i) {
+      out.times.push_back(as_number((*times)[i], "times[" + std::to_string(i) + "]", 0.0,
+                                    out.params.duration));
+    }
+  }
+  r.finish();
+  return out;
+}
+
+json run_simulate(const SimulateRequest& request) {
+  const physics::Trajectory traj = physics::simulate(request.ball, request.params);
+  std::vector<double> times = request.times;
+  if (times.empty()) {
+    const auto n = static_cast<long>(std::floor(traj.end_time / kDefaultSampleStep + 1e-9));
+    for (long i = 0; i <= n; ++i) times.push_back(static_cast<double>(i) * kDefaultSampleStep);
+    if (times.back() < traj.end_time) times.push_back(traj.end_time);
+  }
+  const auto states = physics::sample(traj, request.params, times);
+  json out;
+  out["model"] = request.params.model == physics::FlightModelKind::kWorld ? "world" : "planner";
+  json jstates = json::array();
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    json s;
+    s["time"] = times[i];
+    s["position"] = encode_vec(states[i].position);
+    s["velocity"] = encode_vec(states[i].velocity);
+    s["spin"] = encode_vec(states[i].spin);
+    s["in_flight"] = !(traj.ended_early && times[i] >= traj.end_time);
+    jstates.push_back(std::move(s));
+  }
+  json jevents = json::array();
+  for (const auto& e : traj.events) {
+    json j;
+    j["type"] = physics::to_string(e.type);
+    j["time"] = e.time;
+    j["position"] = encode_vec(e.state.position);
+    j["velocity"] = encode_vec(e.state.velocity);
+    j["spin"] = encode_vec(e.state.spin);
+    j["on_table"] = e.on_table;
+    j["side"] = physics::to_string(e.side);
+    jevents.push_back(std::move(j));
+  }
+  out["states"] = std::move(jstates);
+  out["events"] = std::move(jevents);
+  out["end_time"] = traj.end_time;
+  return out;
+}
+
+}  // namespace pingpong::api
