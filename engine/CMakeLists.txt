@@ -4,6 +4,8 @@ add_library(pingpong_engine
   physics/world_flight.cpp
   physics/contact.cpp
   physics/simulator.cpp
+  planner/strike.cpp
+  planner/strike_planner.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)
 target_link_libraries(pingpong_engine PUBLIC pingpong_options Eigen3::Eigen)

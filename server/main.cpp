@@ -9,6 +9,7 @@
 #include <string>
 
 #include "server/api/json_util.hpp"
+#include "server/api/plan_api.hpp"
 #include "server/api/simulate_api.hpp"
 
 namespace {
@@ -49,6 +50,39 @@ int run_simulate(const std::string& path) {
   }
 }
 
+int run_plan(const std::string& path, bool jsonl) {
+  using namespace pingpong::api;
+  std::string text, error;
+  if (!read_input(path, &text, &error)) {
+    std::cerr << "error: " << error << "\n";
+    return kExitBadInput;
+  }
+  if (!jsonl) {
+    try {
+      const auto job = decode_plan(parse_json(text));
+      std::cout << dump17(pingpong::api::run_plan(job)) << "\n";
+      return 0;
+    } catch (const FieldError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  // One request per line, one answer per line, in order; a bad line answers with its error.
+  std::istringstream lines(text);
+  std::string line;
+  long number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    try {
+      const auto job = decode_plan(parse_json(line, "line " + std::to_string(number)));
+      std::cout << dump17(pingpong::api::run_plan(job)) << "\n";
+    } catch (const FieldError& e) {
+      std::cout << dump17(json{{"error", e.what()}, {"field", e.field()}}) << "\n";
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -61,6 +95,13 @@ int main(int argc, char** argv) {
                   "and events as JSON");
   simulate->add_option("file", simulate_input, "request file ('-' or absent: standard input)");
 
+  std::string plan_input;
+  bool plan_jsonl = false;
+  auto* plan = app.add_subcommand(
+      "plan", "Plan one strike (JSON request from FILE or standard input) and print the plan");
+  plan->add_option("file", plan_input, "request file ('-' or absent: standard input)");
+  plan->add_flag("--jsonl", plan_jsonl, "one request per line in, one answer per line out");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -68,6 +109,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*simulate) return run_simulate(simulate_input);
+    if (*plan) return run_plan(plan_input, plan_jsonl);
   } catch (const std::exception& e) {
     std::cerr << "error: internal: " << e.what() << "\n";
     return 1;

@@ -10,17 +10,37 @@ namespace {
 
 using Complex = std::complex<double>;
 
-// φ1(x) = (eˣ − 1)/x and φ2(x) = (eˣ − 1 − x)/x², with their Taylor series near 0 where the
-// closed forms cancel catastrophically. Valid for real and complex x.
-template <typename T>
-void phi_functions(T x, T* exp_x, T* phi1, T* phi2) {
-  *exp_x = std::exp(x);
-  if (std::abs(x) < 0.5) {
-    // φ1 = Σ xᵏ/(k+1)!, φ2 = Σ xᵏ/(k+2)!; 18 terms leave < 1e-19 at |x| = 0.5.
-    T term1 = T(1.0);        // xᵏ/(k+1)!
-    T term2 = T(0.5);        // xᵏ/(k+2)!
-    T s1 = term1, s2 = term2;
-    for (int k = 1; k < 18; ++k) {
+// φ1(x) = (eˣ − 1)/x and φ2(x) = (eˣ − 1 − x)/x² for x = σ + iθ (σ = −Kv·t, θ = km|ω|·t),
+// given eˣ. Near 0 the closed forms cancel, so there a Taylor series is used instead:
+// φ1 = Σ xᵏ/(k+1)!, φ2 = Σ xᵏ/(k+2)!; 12 terms leave < 1e-17 at |x| ≤ 0.2, and above 0.2
+// the closed form's relative rounding error is below 1e-15.
+constexpr double kSeriesRadius2 = 0.04;  // |x|² below which the series is used
+constexpr int kSeriesTerms = 12;
+
+inline void phi_complex(Complex x, Complex exp_x, Complex* phi1, Complex* phi2) {
+  const double r2 = std::norm(x);
+  if (r2 < kSeriesRadius2) {
+    Complex term1(1.0, 0.0), term2(0.5, 0.0);
+    Complex s1 = term1, s2 = term2;
+    for (int k = 1; k < kSeriesTerms; ++k) {
+      term1 *= x * (1.0 / double(k + 1));
+      term2 *= x * (1.0 / double(k + 2));
+      s1 += term1;
+      s2 += term2;
+    }
+    *phi1 = s1;
+    *phi2 = s2;
+    return;
+  }
+  const Complex inv = std::conj(x) * (1.0 / r2);  // 1/x without a complex division
+  *phi1 = (exp_x - 1.0) * inv;
+  *phi2 = (exp_x - 1.0 - x) * inv * inv;
+}
+
+inline void phi_real(double x, double exp_x, double* phi1, double* phi2) {
+  if (x * x < kSeriesRadius2) {
+    double term1 = 1.0, term2 = 0.5, s1 = 1.0, s2 = 0.5;
+    for (int k = 1; k < kSeriesTerms; ++k) {
       term1 *= x / double(k + 1);
       term2 *= x / double(k + 2);
       s1 += term1;
@@ -28,10 +48,10 @@ void phi_functions(T x, T* exp_x, T* phi1, T* phi2) {
     }
     *phi1 = s1;
     *phi2 = s2;
-  } else {
-    *phi1 = (*exp_x - T(1.0)) / x;
-    *phi2 = (*exp_x - T(1.0) - x) / (x * x);
+    return;
   }
+  *phi1 = (exp_x - 1.0) / x;
+  *phi2 = (exp_x - 1.0 - x) / (x * x);
 }
 
 }  // namespace
@@ -42,6 +62,7 @@ LinearFlight::LinearFlight(const LinearFlightParams& params, const BallState& in
   if (spin > 0.0) axis_ = initial.spin / spin;
   omega_ = params.km * spin;
   norm_m_ = std::hypot(params.kv, omega_);
+  speed0_ = initial.velocity.norm();
   auto split = [this](const Vec3& a, Vec3* par, Vec3* perp, Vec3* cross) {
     *par = axis_ * axis_.dot(a);
     *perp = a - *par;
@@ -52,11 +73,16 @@ LinearFlight::LinearFlight(const LinearFlightParams& params, const BallState& in
 }
 
 void LinearFlight::kinematics_at(double t, Vec3* position, Vec3* velocity) const {
-  // Along ω̂: the real eigenvalue σ = −Kv. In the plane ⟂ ω̂: λ = −Kv + i·omega.
-  double e_r, p1_r, p2_r;
-  phi_functions(-params_.kv * t, &e_r, &p1_r, &p2_r);
-  Complex e_c, p1_c, p2_c;
-  phi_functions(Complex(-params_.kv * t, omega_ * t), &e_c, &p1_c, &p2_c);
+  // Along ω̂: the real eigenvalue σ = −Kv. In the plane ⟂ ω̂: λ = −Kv + i·omega, and
+  // e^{λt} = e^{σt}(cos θ + i sin θ): one exp and one sincos per call.
+  const double sigma_t = -params_.kv * t;
+  const double theta = omega_ * t;
+  const double e_r = std::exp(sigma_t);
+  const Complex e_c(e_r * std::cos(theta), e_r * std::sin(theta));
+  double p1_r, p2_r;
+  phi_real(sigma_t, e_r, &p1_r, &p2_r);
+  Complex p1_c, p2_c;
+  phi_complex(Complex(sigma_t, theta), e_c, &p1_c, &p2_c);
   const double t2 = t * t;
   // e^{Mt}, M⁻¹(e^{Mt} − I) = t·φ1(Mt), M⁻²(e^{Mt} − I − Mt) = t²·φ2(Mt).
   if (velocity != nullptr) {
@@ -88,77 +114,110 @@ Vec3 LinearFlight::acceleration(const Vec3& velocity) const {
          Vec3(0.0, 0.0, -params_.g);
 }
 
-void LinearFlight::signed_distance(int axis, double level, double sign, double t, double* f,
-                                   double* df) const {
-  Vec3 p, v;
-  kinematics_at(t, &p, &v);
-  *f = sign * (p[axis] - level);
-  *df = sign * v[axis];
+void LinearFlight::axis_kinematics(int axis, double t, double* position, double* velocity) const {
+  // kinematics_at for one coordinate: the same closed form, scalar.
+  const double sigma_t = -params_.kv * t;
+  const double theta = omega_ * t;
+  const double e_r = std::exp(sigma_t);
+  const Complex e_c(e_r * std::cos(theta), e_r * std::sin(theta));
+  double p1_r, p2_r;
+  phi_real(sigma_t, e_r, &p1_r, &p2_r);
+  Complex p1_c, p2_c;
+  phi_complex(Complex(sigma_t, theta), e_c, &p1_c, &p2_c);
+  const int i = axis;
+  *velocity = e_r * v_par_[i] + e_c.real() * v_perp_[i] + e_c.imag() * v_cross_[i] +
+              t * (p1_r * b_par_[i] + p1_c.real() * b_perp_[i] + p1_c.imag() * b_cross_[i]);
+  *position = initial_.position[i] +
+              t * (p1_r * v_par_[i] + p1_c.real() * v_perp_[i] + p1_c.imag() * v_cross_[i]) +
+              t * t * (p2_r * b_par_[i] + p2_c.real() * b_perp_[i] + p2_c.imag() * b_cross_[i]);
 }
 
-double LinearFlight::accel_bound(int axis, double speed, double horizon) const {
-  // d|v|/dt = −Kv|v| + v̂·b ≤ g (Magnus is ⟂ v), so |v| ≤ speed + g·horizon on the interval,
-  // and |a_axis| ≤ |b_axis| + ‖M‖·|v|.
-  const double b_axis = axis == 2 ? params_.g : 0.0;
-  return std::abs(b_axis) + norm_m_ * (speed + std::abs(params_.g) * horizon);
+void LinearFlight::signed_distance(int axis, double level, double sign, double t, double* f,
+                                   double* df) const {
+  double p, v;
+  axis_kinematics(axis, t, &p, &v);
+  *f = sign * (p - level);
+  *df = sign * v;
 }
+
+double LinearFlight::speed_bound(double t0, double t1) const {
+  // d|v|/dt = −Kv|v| + v̂·b ≤ g − Kv|v| (Magnus is ⟂ v). By comparison with that ODE,
+  // |v(t)| ≤ S(t) = g/Kv + (|v0| − g/Kv)·e^{−Kv t}, monotone in t (|v0| + g·t when Kv = 0).
+  const double g = std::abs(params_.g);
+  if (params_.kv <= 0.0) return speed0_ + g * t1;
+  const double terminal = g / params_.kv;
+  const double t = speed0_ > terminal ? t0 : t1;
+  return terminal + (speed0_ - terminal) * std::exp(-params_.kv * t);
+}
+
+namespace {
+// The first h > 0 with c0 + c1·h + ½c2·h² = 0 given c0 > 0, or +∞ (stable in every case).
+double first_positive_root(double c0, double c1, double c2) {
+  const double disc = c1 * c1 - 2.0 * c2 * c0;
+  if (disc < 0.0) return std::numeric_limits<double>::infinity();
+  const double d = std::sqrt(disc) - c1;
+  return d > 0.0 ? 2.0 * c0 / d : std::numeric_limits<double>::infinity();
+}
+}  // namespace
 
 std::optional<double> LinearFlight::first_root(int axis, double level, double sign, double t_begin,
                                                double t_end) const {
-  // Find the first t in [t_begin, t_end] where f(t) = sign·(x_axis(t) − level) ≤ 0, given f > 0
+  // The first t in [t_begin, t_end] where f(t) = sign·(x_axis(t) − level) ≤ 0, given f > 0
   // just after t_begin (or f = 0 with f' > 0).
-  constexpr double kHorizon = 0.25;     // [s] the bound on f'' holds over this look-ahead
-  constexpr double kTimeTol = 1e-10;    // [s]
+  //
+  // On [a, a + H], f'' = sign·(b_axis + (Mv)_axis) lies in [−A_lo, A_hi] with
+  // A_lo = ‖M‖S − sign·b_axis and A_hi = ‖M‖S + sign·b_axis, S bounding |v|. Then
+  //   L(h) = f + f'h − ½A_lo h² ≤ f(a + h) ≤ U(h) = f + f'h + ½A_hi h².
+  // No crossing before the first root h_lo of L; a crossing by the first root h_up of U. It is
+  // the only one in [a + h_lo, a + h_up] when f' < 0 there (f'(a+h) ≤ f'(a) + A_hi·h), e.g. when
+  // A_hi < 0 (gravity beats drag and Magnus: f is concave). Otherwise step to a + h_lo.
+  constexpr double kHorizon = 0.25;   // [s] look-ahead over which S holds
+  constexpr double kTimeTol = 1e-10;  // [s]
   constexpr int kMaxSteps = 100000;
+  const double b_axis = axis == 2 ? -params_.g : 0.0;
   double a = t_begin;
   double fa, dfa;
   signed_distance(axis, level, sign, a, &fa, &dfa);
   for (int step = 0; step < kMaxSteps && a <= t_end; ++step) {
     if (fa < 0.0 || (fa == 0.0 && dfa <= 0.0)) return a;
-    Vec3 p, v;
-    kinematics_at(a, &p, &v);
-    const double bound = std::max(accel_bound(axis, v.norm(), kHorizon), 1e-12);
-    // Lower bound L(h) = fa + dfa·h − ½Ah² stays > 0 until h_lo: no crossing before a + h_lo.
-    const double h_lo = (dfa + std::sqrt(dfa * dfa + 2.0 * bound * fa)) / bound;
-    // Upper bound U(h) = fa + dfa·h + ½Ah² reaches 0 at h_up when dfa < 0 and dfa² ≥ 2A·fa;
-    // then f is strictly decreasing on [a, a + h_up] (f' ≤ dfa + A·h < 0), so the crossing in
-    // [a + h_lo, a + h_up] is unique and bracketed.
-    const double disc = dfa * dfa - 2.0 * bound * fa;
-    if (dfa < 0.0 && disc >= 0.0) {
-      const double h_up = (-dfa - std::sqrt(disc)) / bound;
-      if (h_up <= kHorizon) {
-        double lo = a + h_lo, hi = a + h_up;
-        if (lo > t_end) return std::nullopt;
-        if (hi > t_end) {
-          double f_end, df_end;
-          signed_distance(axis, level, sign, t_end, &f_end, &df_end);
-          if (f_end > 0.0) return std::nullopt;
-          hi = t_end;
-        }
-        // Safeguarded Newton inside the bracket (f(lo) ≥ 0 ≥ f(hi), f monotone).
-        double t = lo;
-        for (int it = 0; it < 100 && hi - lo > kTimeTol; ++it) {
-          double ft, dft;
-          signed_distance(axis, level, sign, t, &ft, &dft);
-          if (ft > 0.0) {
-            lo = t;
-          } else {
-            hi = t;
-            if (ft == 0.0) return t;
-          }
-          double next = dft < 0.0 ? t - ft / dft : 0.5 * (lo + hi);
-          if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-          if (std::abs(next - t) < kTimeTol) {
-            t = next;
-            break;
-          }
-          t = next;
-        }
-        return std::clamp(t, lo, hi);
+    const double ms = norm_m_ * speed_bound(a, a + kHorizon);
+    const double a_lo = ms - sign * b_axis;
+    const double a_hi = ms + sign * b_axis;
+    const double h_lo = first_positive_root(fa, dfa, -a_lo);
+    const double h_up = first_positive_root(fa, dfa, a_hi);
+    const bool unique = a_hi < 0.0 || dfa + a_hi * h_up <= 0.0;
+    if (h_up <= kHorizon && unique) {
+      double lo = a + std::min(h_lo, h_up), hi = a + h_up;
+      if (lo > t_end) return std::nullopt;
+      if (hi > t_end) {
+        double f_end, df_end;
+        signed_distance(axis, level, sign, t_end, &f_end, &df_end);
+        if (f_end > 0.0) return std::nullopt;
+        hi = t_end;
       }
+      // Safeguarded Newton inside the bracket (f(lo) ≥ 0 ≥ f(hi), one root).
+      double t = lo;
+      for (int it = 0; it < 100 && hi - lo > kTimeTol; ++it) {
+        double ft, dft;
+        signed_distance(axis, level, sign, t, &ft, &dft);
+        if (ft > 0.0) {
+          lo = t;
+        } else {
+          hi = t;
+          if (ft == 0.0) return t;
+        }
+        double next = dft < 0.0 ? t - ft / dft : 0.5 * (lo + hi);
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        if (std::abs(next - t) < kTimeTol) {
+          t = next;
+          break;
+        }
+        t = next;
+      }
+      return std::clamp(t, lo, hi);
     }
-    const double h = std::max(std::min(h_lo, kHorizon), 1e-12);
     if (a >= t_end) break;
+    const double h = std::max(std::min(h_lo, kHorizon), 1e-12);
     a = std::min(a + h, t_end);
     signed_distance(axis, level, sign, a, &fa, &dfa);
     if (a == t_end && fa > 0.0) return std::nullopt;
@@ -172,10 +231,10 @@ std::optional<double> LinearFlight::first_crossing(const Plane& plane, double t_
   const int axis = plane.axis;
   double sign;
   if (plane.direction == Plane::kEither) {
-    Vec3 p, v;
-    kinematics_at(t_begin, &p, &v);
-    const double d = p[axis] - plane.level;
-    sign = d > 0.0 ? 1.0 : d < 0.0 ? -1.0 : (v[axis] >= 0.0 ? 1.0 : -1.0);
+    double p, v;
+    axis_kinematics(axis, t_begin, &p, &v);
+    const double d = p - plane.level;
+    sign = d > 0.0 ? 1.0 : d < 0.0 ? -1.0 : (v >= 0.0 ? 1.0 : -1.0);
   } else {
     sign = plane.direction == Plane::kFalling ? 1.0 : -1.0;
   }

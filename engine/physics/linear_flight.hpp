@@ -39,8 +39,10 @@ class LinearFlight {
  private:
   // f(t) = sign·(position[axis](t) − level) and its derivative.
   void signed_distance(int axis, double level, double sign, double t, double* f, double* df) const;
-  // A bound on |d²/dt² position[axis]| over [t, t + horizon] given |v(t)|.
-  double accel_bound(int axis, double speed, double horizon) const;
+  // One coordinate of position and velocity at t (the root finders' inner loop).
+  void axis_kinematics(int axis, double t, double* position, double* velocity) const;
+  // A bound on |v| over [t0, t1].
+  double speed_bound(double t0, double t1) const;
   std::optional<double> first_root(int axis, double level, double sign, double t_begin,
                                    double t_end) const;
 
@@ -48,6 +50,7 @@ class LinearFlight {
   BallState initial_;
   double omega_ = 0.0;   // km·|ω| [rad/s]
   double norm_m_ = 0.0;  // ‖M‖₂ = √(Kv² + omega_²)
+  double speed0_ = 0.0;  // |v0|
   Vec3 axis_ = Vec3::UnitZ();  // ω̂ (any unit vector when ω = 0)
   // v0 and b split along ω̂, in the plane ⟂ ω̂, and that plane rotated by +90° about ω̂.
   Vec3 v_par_, v_perp_, v_cross_;

@@ -57,7 +57,7 @@ struct PsoOptions {
 
 template <int N>
 struct PsoResult {
-  Eigen::Matrix<double, N, 1> best;  // best point evaluated
+  Eigen::Matrix<double, N, 1> best;                            // best point evaluated
   double best_cost = std::numeric_limits<double>::infinity();  // its cost, as returned
   long evaluations = 0;    // calls of the cost function: swarm · (iterations + 1)
   int iterations_run = 0;  // update steps done after iteration 0 (= options.iterations)
@@ -104,11 +104,14 @@ struct PsoNoObserver {
 
 // What pso_minimize accepts: a cost f(p) → double, and an observer (iteration, best_cost, best).
 template <class F, int N>
-concept PsoCostFunction =
-    std::invocable<F&, const Eigen::Matrix<double, N, 1>&> &&
-    std::convertible_to<std::invoke_result_t<F&, const Eigen::Matrix<double, N, 1>&>, double>;
+concept PsoCostFunction = requires(F& f, const Eigen::Matrix<double, N, 1>& p) {
+  { f(p) } -> std::convertible_to<double>;
+};
 template <class F, int N>
-concept PsoObserverFunction = std::invocable<F&, int, double, const Eigen::Matrix<double, N, 1>&>;
+concept PsoObserverFunction = requires(F& f, int iteration, double cost,
+                                       const Eigen::Matrix<double, N, 1>& best) {
+  f(iteration, cost, best);
+};
 
 namespace detail {
 
@@ -129,8 +132,7 @@ void pso_validate(const Eigen::Matrix<double, N, 1>& lower,
     pso_invalid("options.swarm must be >= 1 (got " + std::to_string(options.swarm) + ")");
   }
   if (options.iterations < 0) {
-    pso_invalid("options.iterations must be >= 0 (got " + std::to_string(options.iterations) +
-                ")");
+    pso_invalid("options.iterations must be >= 0 (got " + std::to_string(options.iterations) + ")");
   }
   const std::pair<const char*, double> coefficients[] = {
       {"inertia", options.inertia},
@@ -186,12 +188,16 @@ inline void pso_clamp(double& x, double& v, double lo, double hi) {
 // Minimise `cost` (callable as double(const Eigen::Matrix<double, N, 1>&)) over the box
 // [lower, upper]. `observer(iteration, best_cost, best)` is called after iteration 0 and after
 // each update step (iterations + 1 calls) with the swarm's best so far.
-// Throws std::invalid_argument, naming the field, for invalid options or bounds.
-template <int N, class Cost, class Observer = PsoNoObserver>
-  requires PsoCostFunction<Cost, N> && PsoObserverFunction<Observer, N>
-PsoResult<N> pso_minimize(Cost&& cost, const Eigen::Matrix<double, N, 1>& lower,
-                          const Eigen::Matrix<double, N, 1>& upper, const PsoOptions& options,
-                          PsoScratch<N>& scratch, Observer&& observer = Observer{}) {
+// Throws std::invalid_argument, naming the field, for invalid options or bounds; exceptions from
+// the cost or the observer pass through (the scratch stays valid, its contents unspecified).
+// N comes from the scratch, so the bounds may be Eigen expressions (e.g. Vector4d::Constant(1)).
+// Nothing is allocated once the scratch holds options.swarm particles.
+template <int N, PsoCostFunction<N> Cost, PsoObserverFunction<N> Observer = PsoNoObserver>
+PsoResult<N> pso_minimize(Cost&& cost,
+                          const std::type_identity_t<Eigen::Matrix<double, N, 1>>& lower,
+                          const std::type_identity_t<Eigen::Matrix<double, N, 1>>& upper,
+                          const PsoOptions& options, PsoScratch<N>& scratch,
+                          Observer&& observer = Observer{}) {
   static_assert(N >= 1, "pso_minimize needs a fixed, positive dimension");
   using Vector = Eigen::Matrix<double, N, 1>;
   detail::pso_validate<N>(lower, upper, options);
@@ -226,7 +232,7 @@ PsoResult<N> pso_minimize(Cost&& cost, const Eigen::Matrix<double, N, 1>& lower,
   // Gbest is copied: it must not change while the swarm moves with it.
   Vector gbest_position = scratch.particle(gbest).best;
   double gbest_cost = scratch.particle(gbest).best_cost;
-  observer(0, std::as_const(gbest_cost), std::as_const(gbest_position));
+  observer(0, gbest_cost, std::as_const(gbest_position));
 
   for (int iteration = 1; iteration <= options.iterations; ++iteration) {
     for (int i = 0; i < swarm; ++i) {
@@ -259,7 +265,7 @@ PsoResult<N> pso_minimize(Cost&& cost, const Eigen::Matrix<double, N, 1>& lower,
         gbest_cost = particle.best_cost;
       }
     }
-    observer(iteration, std::as_const(gbest_cost), std::as_const(gbest_position));
+    observer(iteration, gbest_cost, std::as_const(gbest_position));
     result.iterations_run = iteration;
   }
 
@@ -268,9 +274,9 @@ PsoResult<N> pso_minimize(Cost&& cost, const Eigen::Matrix<double, N, 1>& lower,
   return result;
 }
 
-// The same, with a scratch of its own (allocates).
-template <int N, class Cost, class Observer = PsoNoObserver>
-  requires PsoCostFunction<Cost, N> && PsoObserverFunction<Observer, N>
+// The same, with a scratch of its own (allocates). N is deduced from fixed-size bounds; give it
+// explicitly (pso_minimize<4>(...)) to pass Eigen expressions.
+template <int N, PsoCostFunction<N> Cost, PsoObserverFunction<N> Observer = PsoNoObserver>
 PsoResult<N> pso_minimize(Cost&& cost, const Eigen::Matrix<double, N, 1>& lower,
                           const Eigen::Matrix<double, N, 1>& upper,
                           const PsoOptions& options = PsoOptions{},

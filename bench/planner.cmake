@@ -1,0 +1,2 @@
+add_executable(planner_bench planner_bench.cpp)
+target_link_libraries(planner_bench PRIVATE pingpong_engine pingpong_options)

@@ -1,0 +1,304 @@
+#include "engine/planner/strike.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "engine/physics/contact.hpp"
+
+namespace pingpong::planner {
+namespace {
+
+using physics::LinearFlight;
+using physics::Plane;
+
+constexpr double kInfeasibleBase = 1e9;  // per rule rank; feasible costs stay far below
+constexpr double kMinQuantity = 1e-6;    // `max` terms divide by at least this
+
+struct QuantityName {
+  Quantity q;
+  std::string_view name;
+};
+constexpr std::array<QuantityName, 11> kQuantityNames{{
+    {Quantity::kLandingSpeed, "landing_speed"},
+    {Quantity::kLandingVy, "landing_vy"},
+    {Quantity::kLandingVz, "landing_vz"},
+    {Quantity::kSpin, "spin"},
+    {Quantity::kSpinX, "spin_x"},
+    {Quantity::kSpinY, "spin_y"},
+    {Quantity::kSpinZ, "spin_z"},
+    {Quantity::kSpinXY, "spin_xy"},
+    {Quantity::kMaxHeight, "max_height"},
+    {Quantity::kNetClearance, "net_clearance"},
+    {Quantity::kFlightTime, "flight_time"},
+}};
+
+int rank(Infeasibility why) {
+  switch (why) {
+    case Infeasibility::kNone:
+      return 0;
+    case Infeasibility::kIllegalLanding:
+      return 1;
+    case Infeasibility::kNet:
+      return 2;
+    case Infeasibility::kNoLanding:
+      return 3;
+    case Infeasibility::kNotApproaching:
+      return 4;
+    case Infeasibility::kRacketTooFast:
+      return 5;
+    case Infeasibility::kOutOfReach:
+      return 6;
+  }
+  return 7;
+}
+
+// The time of the apex (v_z = 0) in (0, t_end), given v_z(0) > 0 > v_z(t_end): a bracketed
+// Illinois (regula falsi) solve on the closed-form velocity.
+double apex_time(const LinearFlight& flight, double t_end) {
+  double a = 0.0, b = t_end;
+  Vec3 v;
+  flight.kinematics_at(a, nullptr, &v);
+  double fa = v.z();
+  flight.kinematics_at(b, nullptr, &v);
+  double fb = v.z();
+  int side = 0;
+  double t = a;
+  for (int it = 0; it < 60 && b - a > 1e-10; ++it) {
+    t = (a * fb - b * fa) / (fb - fa);
+    if (!(t > a && t < b)) t = 0.5 * (a + b);
+    flight.kinematics_at(t, nullptr, &v);
+    const double ft = v.z();
+    if (ft == 0.0) return t;
+    if ((ft > 0.0) == (fa > 0.0)) {
+      a = t;
+      fa = ft;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      b = t;
+      fb = ft;
+      if (side == +1) fa *= 0.5;
+      side = +1;
+    }
+  }
+  return t;
+}
+
+}  // namespace
+
+std::string_view to_string(Quantity q) {
+  for (const auto& n : kQuantityNames) {
+    if (n.q == q) return n.name;
+  }
+  return "?";
+}
+
+bool parse_quantity(std::string_view name, Quantity* out) {
+  for (const auto& n : kQuantityNames) {
+    if (n.name == name) {
+      *out = n.q;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string_view to_string(Infeasibility why) {
+  switch (why) {
+    case Infeasibility::kNone:
+      return "feasible";
+    case Infeasibility::kOutOfReach:
+      return "out_of_reach";
+    case Infeasibility::kRacketTooFast:
+      return "racket_too_fast";
+    case Infeasibility::kNotApproaching:
+      return "not_approaching";
+    case Infeasibility::kNoLanding:
+      return "no_landing";
+    case Infeasibility::kNet:
+      return "net";
+    case Infeasibility::kIllegalLanding:
+      return "illegal_landing";
+  }
+  return "?";
+}
+
+StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming,
+                             const Vec2& target, std::span<const Objective> objectives,
+                             bool require_legal_landing, InfeasiblePolicy policy)
+    : model_(model), incoming_(model.flight, incoming), target_(target),
+      require_legal_landing_(require_legal_landing), policy_(policy) {
+  if (objectives.size() > kMaxObjectives) {
+    throw std::invalid_argument("objectives: at most 16 terms");
+  }
+  for (const auto& o : objectives) {
+    objectives_[objective_count_++] = o;
+    if (o.quantity == Quantity::kMaxHeight) needs_max_height_ = true;
+  }
+
+  // The window for T: the ball's first passage through the workspace, before it meets the table
+  // plane again (a second bounce on the robot's half is never struck). Each face of the box is
+  // taken as entered and left at most once, which holds for any ball whose horizontal velocity
+  // keeps its sign over the window.
+  const Workspace& ws = model_.workspace;
+  const double horizon = model_.max_flight_time;
+  double t_end = horizon;
+  if (const auto again = incoming_.first_crossing(Plane::table(), 0.0, horizon)) t_end = *again;
+  double t_in = 0.0, t_out = t_end;
+  const Vec3 p0 = incoming.position;
+  for (int axis = 0; axis < 3; ++axis) {
+    // Enter across the lower face (rising) or the upper face (falling) if outside at 0.
+    if (p0[axis] < ws.lower[axis]) {
+      const auto t = incoming_.first_crossing({axis, ws.lower[axis], Plane::kRising}, 0.0, t_end);
+      t_in = std::max(t_in, t ? *t : t_end);
+    } else if (p0[axis] > ws.upper[axis]) {
+      const auto t = incoming_.first_crossing({axis, ws.upper[axis], Plane::kFalling}, 0.0, t_end);
+      t_in = std::max(t_in, t ? *t : t_end);
+    }
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto lo = incoming_.first_crossing({axis, ws.lower[axis], Plane::kFalling}, t_in, t_out);
+    if (lo) t_out = std::min(t_out, *lo);
+    const auto hi = incoming_.first_crossing({axis, ws.upper[axis], Plane::kRising}, t_in, t_out);
+    if (hi) t_out = std::min(t_out, *hi);
+  }
+  t_min_ = t_in;
+  t_max_ = t_out;
+}
+
+StrikeVector StrikeProblem::lower() const {
+  const double v = model_.max_racket_speed;
+  return StrikeVector(t_min_, -v, -v, -v);
+}
+
+StrikeVector StrikeProblem::upper() const {
+  const double v = model_.max_racket_speed;
+  return StrikeVector(t_max_, v, v, v);
+}
+
+double StrikeProblem::infeasible_cost(Infeasibility why, double violation) const {
+  if (policy_ == InfeasiblePolicy::kInfinity) return std::numeric_limits<double>::infinity();
+  return kInfeasibleBase * rank(why) + std::min(violation, 1e8);
+}
+
+void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, StrikeOutcome* o) const {
+  const double T = p[0];
+  const Vec3 racket(p[1], p[2], p[3]);
+  auto fail = [o](Infeasibility why, double violation) {
+    o->infeasibility = why;
+    o->violation = std::max(violation, 0.0);
+  };
+  o->before.spin = incoming_.initial().spin;
+  incoming_.kinematics_at(T, &o->before.position, &o->before.velocity);
+  const Workspace& ws = model_.workspace;
+  // Rule 1: reach. Also T inside the window, so the ball has not met the table again.
+  if (!ws.contains(o->before.position) || T < t_min_ || T > t_max_) {
+    const double outside_window = std::max(t_min_ - T, T - t_max_);
+    return fail(Infeasibility::kOutOfReach,
+                ws.distance(o->before.position) + std::max(outside_window, 0.0));
+  }
+  // Rule 2: racket speed per component.
+  const double over = racket.cwiseAbs().maxCoeff() - model_.max_racket_speed;
+  if (over > 0.0) return fail(Infeasibility::kRacketTooFast, over);
+  // Rule 3: the ball approaches the racket.
+  const double approach = o->before.velocity.y() - racket.y();
+  if (!(approach < 0.0)) return fail(Infeasibility::kNotApproaching, approach + 1e-3);
+  const auto struck = physics::racket_contact(o->before, racket, model_.racket);
+  if (!struck) return fail(Infeasibility::kNotApproaching, 1e-3);
+  o->after = *struck;
+
+  // Rule 4: lands within the limit, without hitting the net.
+  const LinearFlight out(model_.flight, o->after);
+  const auto land = out.first_crossing(physics::Plane::table(), 0.0, model_.max_flight_time);
+  if (!land) {
+    const Vec3 end = out.position_at(model_.max_flight_time);
+    return fail(Infeasibility::kNoLanding, std::max(end.z(), 0.0) + 1e-3);
+  }
+  o->flight_time = *land;
+  Vec3 lp, lv;
+  out.kinematics_at(*land, &lp, &lv);
+  o->landing = lp.head<2>();
+  o->landing_velocity = lv;
+  o->crosses_net = false;
+  o->net_clearance = 0.0;
+  const physics::TableParams& table = model_.table;
+  if (o->after.position.y() < 0.0 && lp.y() > 0.0) {
+    // It crosses y = 0 on its way to the landing.
+    if (const auto tn = out.first_crossing({1, 0.0, Plane::kRising}, 0.0, *land)) {
+      const Vec3 at = out.position_at(*tn);
+      o->crosses_net = true;
+      o->net_clearance = at.z() - table.net_height;
+      if (std::abs(at.x()) <= table.net_half_span && at.z() <= table.net_height) {
+        return fail(Infeasibility::kNet, table.net_height - at.z() + 1e-3);
+      }
+    }
+  }
+  if (require_legal_landing_ && !table.on_opponent_half(lp.x(), lp.y())) {
+    const double dx = std::max(std::abs(lp.x()) - table.half_width(), 0.0);
+    const double dy = std::max({-lp.y(), lp.y() - table.half_length(), 0.0});
+    return fail(Infeasibility::kIllegalLanding, std::hypot(dx, dy) + 1e-3);
+  }
+  o->max_height = o->after.position.z();
+  if (need_max_height && o->after.velocity.z() > 0.0) {
+    const double ta = apex_time(out, *land);
+    o->max_height = std::max(o->max_height, out.position_at(ta).z());
+  }
+  o->infeasibility = Infeasibility::kNone;
+  o->violation = 0.0;
+  o->error = (o->landing - target_).norm();
+  double terms = 0.0;
+  for (std::size_t i = 0; i < objective_count_; ++i) {
+    const Objective& obj = objectives_[i];
+    const double q = quantity_value(obj.quantity, *o);
+    terms += obj.goal == Goal::kMax ? obj.weight / std::max(q, kMinQuantity) : obj.weight * q;
+  }
+  o->terms = terms;
+  o->cost = o->error + terms;
+}
+
+double quantity_value(Quantity q, const StrikeOutcome& o) {
+  const Vec3& w = o.after.spin;
+  switch (q) {
+    case Quantity::kLandingSpeed:
+      return o.landing_velocity.norm();
+    case Quantity::kLandingVy:
+      return std::abs(o.landing_velocity.y());
+    case Quantity::kLandingVz:
+      return std::abs(o.landing_velocity.z());
+    case Quantity::kSpin:
+      return w.norm();
+    case Quantity::kSpinX:
+      return std::abs(w.x());
+    case Quantity::kSpinY:
+      return std::abs(w.y());
+    case Quantity::kSpinZ:
+      return std::abs(w.z());
+    case Quantity::kSpinXY:
+      return std::hypot(w.x(), w.y());
+    case Quantity::kMaxHeight:
+      return o.max_height;
+    case Quantity::kNetClearance:
+      return o.net_clearance;
+    case Quantity::kFlightTime:
+      return o.flight_time;
+  }
+  return 0.0;
+}
+
+double StrikeProblem::cost(const StrikeVector& p) const {
+  StrikeOutcome o;
+  fly(p, needs_max_height_, &o);
+  if (!o.feasible()) return infeasible_cost(o.infeasibility, o.violation);
+  return o.cost;
+}
+
+StrikeOutcome StrikeProblem::evaluate(const StrikeVector& p) const {
+  StrikeOutcome o;
+  fly(p, true, &o);
+  if (!o.feasible()) o.cost = infeasible_cost(o.infeasibility, o.violation);
+  return o;
+}
+
+}  // namespace pingpong::planner

@@ -1,0 +1,142 @@
+// The strike cost of MODEL §6: feasibility rules and objective terms for a strike
+// p = (T, v_xr, v_yr, v_zr), evaluated on the planner's closed-form flight model.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "engine/physics/linear_flight.hpp"
+#include "engine/physics/types.hpp"
+
+namespace pingpong::planner {
+
+using physics::BallState;
+using physics::Vec3;
+using Vec2 = Eigen::Vector2d;
+using StrikeVector = Eigen::Matrix<double, 4, 1>;  // (T [s], v_xr, v_yr, v_zr [m/s])
+
+// The racket centre's reach (MODEL §6 rule 1): the robot's half plus 25 cm beyond the table's
+// edges, from 5 cm to 76 cm above the surface.
+struct Workspace {
+  Vec3 lower{-1.0125, -1.62, 0.05};  // [m]
+  Vec3 upper{1.0125, 0.0, 0.76};     // [m]
+  bool contains(const Vec3& p) const {
+    return (p.array() >= lower.array()).all() && (p.array() <= upper.array()).all();
+  }
+  // Euclidean distance from `p` to the box (0 inside).
+  double distance(const Vec3& p) const {
+    return (p.cwiseMax(lower).cwiseMin(upper) - p).norm();
+  }
+};
+
+// Everything about the world the planner believes in.
+struct StrikeModel {
+  physics::LinearFlightParams flight;
+  physics::ContactParams racket = physics::kRacketContact;
+  physics::TableParams table;
+  Workspace workspace;
+  double max_racket_speed = 4.0;   // per component, |v_ir| ≤ this [m/s] (rule 2)
+  double max_flight_time = 3.0;    // the struck ball must land within this [s] (rule 4)
+};
+
+enum class Quantity {
+  kLandingSpeed, kLandingVy, kLandingVz, kSpin, kSpinX, kSpinY, kSpinZ, kSpinXY, kMaxHeight,
+  kNetClearance, kFlightTime
+};
+enum class Goal { kMax, kMin };
+
+// One objective term: `max` adds weight / q, `min` adds weight · q (MODEL §6).
+struct Objective {
+  Quantity quantity = Quantity::kLandingSpeed;
+  Goal goal = Goal::kMax;
+  double weight = 0.0;
+};
+
+inline constexpr std::size_t kMaxObjectives = 16;
+
+std::string_view to_string(Quantity q);
+bool parse_quantity(std::string_view name, Quantity* out);
+
+// Why a strike is not feasible, from farthest to nearest to feasible.
+enum class Infeasibility {
+  kNone,
+  kOutOfReach,      // rule 1: the ball is not in the workspace at T
+  kRacketTooFast,   // rule 2: a racket velocity component is over its limit
+  kNotApproaching,  // rule 3: the ball does not approach the racket
+  kNoLanding,       // rule 4: it does not land within max_flight_time
+  kNet,             // rule 4: it hits the net
+  kIllegalLanding,  // an invalid target was asked for and the landing is off the opponent's half
+};
+std::string_view to_string(Infeasibility why);
+
+// The full story of one strike.
+struct StrikeOutcome {
+  Infeasibility infeasibility = Infeasibility::kNone;
+  double violation = 0.0;      // how far from feasible, in the rule's own unit (≥ 0)
+  BallState before;            // the ball at T, just before the strike
+  BallState after;             // just after the strike
+  Vec2 landing = Vec2::Zero(); // where the struck ball first meets z = 0 [m]
+  Vec3 landing_velocity = Vec3::Zero();
+  double flight_time = 0.0;    // strike to landing [s]
+  double max_height = 0.0;     // highest z between strike and landing [m]
+  bool crosses_net = false;    // crosses y = 0 before landing
+  double net_clearance = 0.0;  // z − h_net where it crosses y = 0 [m] (0 when it does not)
+  double error = 0.0;          // landing distance from the target [m]
+  double terms = 0.0;          // the objective terms' sum
+  double cost = 0.0;           // error + terms for a feasible strike
+  bool feasible() const { return infeasibility == Infeasibility::kNone; }
+};
+
+// The value of quantity `q` for a (feasible) strike outcome.
+double quantity_value(Quantity q, const StrikeOutcome& o);
+
+// How an infeasible strike is costed.
+enum class InfeasiblePolicy {
+  kInfinity,  // +∞, as published
+  kRanked,    // a large base per rule (earlier rules cost more) plus the violation, so that the
+              // swarm is pulled towards feasibility instead of seeing a flat plateau
+};
+
+class StrikeProblem {
+ public:
+  StrikeProblem(const StrikeModel& model, const BallState& incoming, const Vec2& target,
+                std::span<const Objective> objectives, bool require_legal_landing,
+                InfeasiblePolicy policy);
+
+  // The times the ball is inside the workspace, before any second bounce: the search box for T.
+  bool has_window() const { return t_max_ > t_min_; }
+  double window_begin() const { return t_min_; }
+  double window_end() const { return t_max_; }
+  StrikeVector lower() const;
+  StrikeVector upper() const;
+
+  // The hot path: the cost of one strike, allocating nothing.
+  double cost(const StrikeVector& p) const;
+  // Everything about one strike (max height included); `cost` equals evaluate(p).cost or the
+  // infeasible cost of the policy.
+  StrikeOutcome evaluate(const StrikeVector& p) const;
+  double infeasible_cost(Infeasibility why, double violation) const;
+
+  const StrikeModel& model() const { return model_; }
+  const Vec2& target() const { return target_; }
+  const physics::LinearFlight& incoming() const { return incoming_; }
+
+ private:
+  // `need_max_height`: compute the apex (only when an objective or the caller needs it).
+  void fly(const StrikeVector& p, bool need_max_height, StrikeOutcome* out) const;
+
+  StrikeModel model_;
+  physics::LinearFlight incoming_;
+  Vec2 target_;
+  std::array<Objective, kMaxObjectives> objectives_{};
+  std::size_t objective_count_ = 0;
+  bool needs_max_height_ = false;
+  bool require_legal_landing_;
+  InfeasiblePolicy policy_;
+  double t_min_ = 0.0, t_max_ = 0.0;
+};
+
+}  // namespace pingpong::planner

@@ -1,0 +1,132 @@
+#include "server/api/plan_api.hpp"
+
+#include <chrono>
+
+namespace pingpong::api {
+
+using planner::Goal;
+using planner::Objective;
+using planner::Quantity;
+
+namespace {
+
+std::string quantity_list() {
+  std::string s;
+  for (int i = 0; i <= static_cast<int>(Quantity::kFlightTime); ++i) {
+    s += (s.empty() ? "" : ", ") + std::string(planner::to_string(static_cast<Quantity>(i)));
+  }
+  return s;
+}
+
+Objective decode_objective(const json& value, const std::string& field) {
+  ObjectReader r(value, field);
+  Objective o;
+  const json& q = r.require("quantity");
+  if (!q.is_string() || !planner::parse_quantity(q.get<std::string>(), &o.quantity)) {
+    throw FieldError(field + ".quantity", "must be one of " + quantity_list());
+  }
+  o.goal = r.string("goal", "max", {"max", "min"}) == "min" ? Goal::kMin : Goal::kMax;
+  o.weight = r.required_number("weight", 0.0, kMaxObjectiveWeight);
+  r.finish();
+  return o;
+}
+
+void decode_planner(const json& value, PlanJob* job) {
+  ObjectReader r(value, "planner");
+  const std::string preset = r.string("preset", "default", {"paper", "default"});
+  planner::parse_preset(preset, &job->preset);
+  planner::PlannerOptions o = planner::preset_options(job->preset);
+  o.swarm = static_cast<int>(r.integer("swarm", o.swarm, 1, 100000));
+  o.iterations = static_cast<int>(r.integer("iterations", o.iterations, 0, 1000000));
+  o.inertia = r.number("inertia", o.inertia, -2.0, 2.0);
+  o.cognitive = r.number("cognitive", o.cognitive, 0.0, 10.0);
+  o.social = r.number("social", o.social, 0.0, 10.0);
+  o.seed = r.unsigned_integer("seed", o.seed);
+  const std::string infeasible =
+      r.string("infeasible", o.infeasible == planner::InfeasiblePolicy::kRanked ? "ranked"
+                                                                              : "infinity",
+               {"infinity", "ranked"});
+  o.infeasible = infeasible == "ranked" ? planner::InfeasiblePolicy::kRanked
+                                        : planner::InfeasiblePolicy::kInfinity;
+  o.refine_iterations =
+      static_cast<int>(r.integer("refine_iterations", o.refine_iterations, 0, 50));
+  r.finish();
+  const long evals = static_cast<long>(o.swarm) * (static_cast<long>(o.iterations) + 1);
+  if (evals > kMaxPlannerEvaluations) {
+    throw FieldError("planner", "swarm × (iterations + 1) must be at most 10000000, got " +
+                                    std::to_string(evals));
+  }
+  job->request.options = o;
+}
+
+}  // namespace
+
+PlanJob decode_plan(const json& request) {
+  ObjectReader r(request, "request");
+  PlanJob job;
+  job.request.ball = decode_ball(r.require("ball"), "ball");
+  job.request.target = as_vector<2>(r.require("target"), "target");
+  if (job.request.target.cwiseAbs().maxCoeff() > 10.0) {
+    throw FieldError("target", "must be within 10 m of the table's centre");
+  }
+  if (const json* objectives = r.get("objectives")) {
+    if (!objectives->is_array()) throw FieldError("objectives", "must be an array");
+    if (objectives->size() > planner::kMaxObjectives) {
+      throw FieldError("objectives", "at most " + std::to_string(planner::kMaxObjectives) +
+                                         " terms");
+    }
+    for (std::size_t i = 0; i < objectives->size(); ++i) {
+      job.request.objectives.push_back(
+          decode_objective((*objectives)[i], "objectives[" + std::to_string(i) + "]"));
+    }
+  }
+  job.request.options = planner::preset_options(job.preset);
+  if (const json* p = r.get("planner")) decode_planner(*p, &job);
+  r.finish();
+  return job;
+}
+
+json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double elapsed_us) {
+  json out;
+  out["feasible"] = plan.feasible;
+  out["target_valid"] = plan.target_valid;
+  if (!plan.feasible) out["reason"] = plan.reason;
+  const auto& o = plan.outcome;
+  if (plan.feasible) {
+    out["strike"] = {{"time", plan.strike[0]},
+                     {"racket_velocity", json::array({plan.strike[1], plan.strike[2],
+                                                      plan.strike[3]})},
+                     {"position", encode_vec(o.before.position)}};
+    out["predicted"] = {{"landing", json::array({o.landing.x(), o.landing.y()})},
+                        {"landing_velocity", encode_vec(o.landing_velocity)},
+                        {"spin_after", encode_vec(o.after.spin)},
+                        {"max_height", o.max_height},
+                        {"net_clearance", o.net_clearance},
+                        {"flight_time", o.flight_time}};
+    out["error"] = o.error;
+    out["cost"] = o.cost;
+    json terms = json::array();
+    for (const auto& obj : job.request.objectives) {
+      terms.push_back({{"quantity", planner::to_string(obj.quantity)},
+                       {"goal", obj.goal == Goal::kMax ? "max" : "min"},
+                       {"weight", obj.weight},
+                       {"value", planner::quantity_value(obj.quantity, o)}});
+    }
+    out["objectives"] = std::move(terms);
+  }
+  out["search_window"] = json::array({plan.window_begin, plan.window_end});
+  out["preset"] = job.preset == planner::Preset::kPaper ? "paper" : "default";
+  out["evaluations"] = plan.evaluations;
+  out["elapsed_us"] = elapsed_us;
+  return out;
+}
+
+json run_plan(const PlanJob& job, const planner::StrikeModel& model) {
+  const auto start = std::chrono::steady_clock::now();
+  const planner::StrikePlan plan = planner::plan_strike(model, job.request);
+  const auto stop = std::chrono::steady_clock::now();
+  const double us = std::chrono::duration<double, std::micro>(stop - start).count();
+  return encode_plan(job, plan, us);
+}
+
+}  // namespace pingpong::api

@@ -1,0 +1,22 @@
+// `plan`: decode a strike-planning request, plan, encode the answer (CLI and POST /api/plan).
+#pragma once
+
+#include "engine/planner/strike_planner.hpp"
+#include "server/api/json_util.hpp"
+
+namespace pingpong::api {
+
+struct PlanJob {
+  planner::PlanRequest request;
+  planner::Preset preset = planner::Preset::kDefault;
+};
+
+inline constexpr double kMaxObjectiveWeight = 100.0;
+inline constexpr long kMaxPlannerEvaluations = 10'000'000;  // swarm × (iterations + 1)
+
+PlanJob decode_plan(const json& request);
+// Plans and encodes; `elapsed_us` is the wall time of the planning alone.
+json run_plan(const PlanJob& job, const planner::StrikeModel& model = {});
+json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double elapsed_us);
+
+}  // namespace pingpong::api
