@@ -1,3 +1,7 @@
-# bench/: Google Benchmark suites (not run by the tests). Each file adds its own target.
+# bench/: latency and accuracy programs (not run by the tests). Each .cmake adds its targets.
 include(physics.cmake OPTIONAL)
 include(planner.cmake OPTIONAL)
+include(paper.cmake OPTIONAL)
+if(PINGPONG_BENCH_PEER)
+  include(peer.cmake OPTIONAL)
+endif()

@@ -77,13 +77,16 @@ Row run(const Config& c, const std::vector<bench::SuiteCase>& suite,
   return row;
 }
 
-PlannerOptions make(int swarm, int iterations, InfeasiblePolicy policy, int refine) {
-  PlannerOptions o;
-  o.swarm = swarm;
-  o.iterations = iterations;
-  o.infeasible = policy;
-  o.refine_iterations = refine;
-  return o;
+void print_header() {
+  std::printf("| configuration | swarm x iter | evals (median) | median us | p90 us | "
+              "within 1 cm | within 5 cm | median error cm | infeasible |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+}
+
+void print_row(const Row& r) {
+  std::printf("| %s | %dx%d | %.0f | %.1f | %.1f | %.2f%% | %.2f%% | %.4f | %.1f%% (%d) |\n",
+              r.name.c_str(), r.swarm, r.iterations, r.median_evals, r.median_us, r.p90_us,
+              r.within_1cm, r.within_5cm, r.median_error_cm, r.infeasible, r.total - r.feasible);
 }
 
 }  // namespace
@@ -95,44 +98,96 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--balls") && i + 1 < argc) balls = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--quick")) quick = true;
   }
-  const auto suite = bench::make_suite(balls);
   std::vector<Config> configs = {
       {"paper (10x20, +inf)", planner::preset_options(planner::Preset::kPaper)},
       {"default", planner::preset_options(planner::Preset::kDefault)},
   };
   if (!quick) {
-    configs.push_back({"10x20 ranked", make(10, 20, InfeasiblePolicy::kRanked, 0)});
-    configs.push_back({"10x20 +inf + GN4", make(10, 20, InfeasiblePolicy::kInfinity, 4)});
-    configs.push_back({"10x20 ranked + GN4", make(10, 20, InfeasiblePolicy::kRanked, 4)});
-    configs.push_back({"16x25 ranked + GN4", make(16, 25, InfeasiblePolicy::kRanked, 4)});
-    configs.push_back({"24x30 ranked", make(24, 30, InfeasiblePolicy::kRanked, 0)});
-    configs.push_back({"24x30 ranked + GN4", make(24, 30, InfeasiblePolicy::kRanked, 4)});
-    configs.push_back({"40x40 ranked + GN4", make(40, 40, InfeasiblePolicy::kRanked, 4)});
+    // The default preset's ingredients, added one at a time from the paper's settings.
+    PlannerOptions o = planner::preset_options(planner::Preset::kPaper);
+    o.infeasible = InfeasiblePolicy::kRanked;
+    configs.push_back({"paper + ranked infeasible", o});
+    o.require_legal_landing = true;
+    configs.push_back({"+ legal landing required", o});
+    o.refine_iterations = 4;
+    configs.push_back({"+ Gauss-Newton (4 it.)", o});
+    o.swarm = 20;
+    configs.push_back({"+ swarm 20", o});
+    o.inertia = 0.7298;
+    o.cognitive = o.social = 1.49618;
+    configs.push_back({"+ constriction weights", o});
+    o.refine_starts = 3;
+    configs.push_back({"+ GN from 3 starts", o});
+    o.max_restarts = 3;
+    configs.push_back({"+ up to 3 restarts (= default)", o});
+    configs.push_back({"default at 40x40", [] {
+                         auto d = planner::preset_options(planner::Preset::kDefault);
+                         d.swarm = 40;
+                         d.iterations = 40;
+                         return d;
+                       }()});
   }
-  std::printf("planner_bench: %d seeded balls (bench/suite.hpp), single thread\n\n", balls);
-  std::printf("| configuration | swarm x iter | evals (median) | median us | p90 us | "
-              "within 1 cm | within 5 cm | median error cm | infeasible |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("planner_bench: %d seeded balls (bench/suite.hpp), single thread, "
+              "all figures from this run\n\n", balls);
+
+  // 1. Targets reachable by construction.
+  const auto reachable = bench::make_reachable_suite(balls);
+  std::vector<bench::SuiteCase> suite_b;
+  for (const auto& r : reachable) {
+    if (r.constructed) suite_b.push_back(r.c);
+  }
+  std::printf("## Reachable targets (the landing of a random feasible strike): %zu of %d balls"
+              " (the other %zu have no feasible strike landing on the opponent's half in 400"
+              " random draws)\n\n",
+              suite_b.size(), balls, static_cast<std::size_t>(balls) - suite_b.size());
+  print_header();
+  for (const auto& c : configs) print_row(run(c, suite_b));
+
+  // 2. Uniform targets over the opponent's half, as the issue specifies. Many are not
+  // reachable at all: the racket is always normal to y, so the ball's sideways velocity changes
+  // only by friction (at most μ·Δv_n, and the rolling cap).
+  const auto suite_a = bench::make_suite(balls);
+  std::printf("\n## Uniform targets over the opponent's half: %d balls\n\n", balls);
+  print_header();
   std::vector<bool> default_feasible;
   for (const auto& c : configs) {
-    const Row r = run(c, suite, c.name == "default" ? &default_feasible : nullptr);
-    std::printf("| %s | %dx%d | %.0f | %.1f | %.1f | %.2f%% | %.2f%% | %.4f | %.1f%% (%d) |\n",
-                r.name.c_str(), r.swarm, r.iterations, r.median_evals, r.median_us, r.p90_us,
-                r.within_1cm, r.within_5cm, r.median_error_cm, r.infeasible,
-                r.total - r.feasible);
+    if (quick && c.name != "default" && c.name.rfind("paper", 0) != 0) continue;
+    print_row(run(c, suite_a, c.name == "default" ? &default_feasible : nullptr));
   }
-  // The balls the default preset calls infeasible, searched far longer.
-  std::vector<bench::SuiteCase> hard;
-  for (std::size_t i = 0; i < suite.size(); ++i) {
-    if (!default_feasible[i]) hard.push_back(suite[i]);
+  // Which uniform targets can be reached at all (within 1 cm), by a far longer search.
+  // The default preset's rules (ranked, legal landing required), searched ~20x longer.
+  Config longer{"long search (default preset at 100x200, GN 8)",
+                planner::preset_options(planner::Preset::kDefault)};
+  longer.options.swarm = 100;
+  longer.options.iterations = 200;
+  longer.options.refine_iterations = 8;
+  const planner::StrikeModel model;
+  int reach = 0, default_hits = 0, long_feasible = 0, default_infeasible = 0, found_more = 0;
+  for (std::size_t i = 0; i < suite_a.size(); ++i) {
+    planner::PlanRequest req;
+    req.ball = suite_a[i].ball;
+    req.target = suite_a[i].target;
+    req.options = longer.options;
+    req.options.seed = 7 + i;
+    const auto lp = planner::plan_strike(model, req);
+    req.options = planner::preset_options(planner::Preset::kDefault);
+    req.options.seed = 1000 + i;
+    const auto dp = planner::plan_strike(model, req);
+    long_feasible += lp.feasible;
+    if (!dp.feasible) {
+      ++default_infeasible;
+      found_more += lp.feasible;
+    }
+    if (lp.feasible && lp.outcome.error <= 0.01) {
+      ++reach;
+      default_hits += dp.feasible && dp.outcome.error <= 0.01;
+    }
   }
-  if (!hard.empty()) {
-    const Config longer{"long search 200x300 ranked + GN8",
-                        make(200, 300, InfeasiblePolicy::kRanked, 8)};
-    const Row r = run(longer, hard);
-    std::printf("\nThe %zu balls the default preset found infeasible, searched with %s: "
-                "%d feasible (%.1f ms median a plan).\n",
-                hard.size(), longer.name.c_str(), r.feasible, r.median_us / 1000.0);
-  }
+  std::printf("\n%s: %d of %d balls have a feasible strike; %d targets are reachable within"
+              " 1 cm. The default preset lands %d of those %d within 1 cm (%.2f%%). Of the %d"
+              " balls the default preset finds infeasible, the long search finds a feasible"
+              " strike for %d.\n",
+              longer.name.c_str(), long_feasible, balls, reach, default_hits, reach,
+              reach ? 100.0 * default_hits / reach : 0.0, default_infeasible, found_more);
   return 0;
 }

@@ -37,4 +37,41 @@ inline std::vector<SuiteCase> make_suite(int count, std::uint64_t seed = 2026121
   return out;
 }
 
+// The same balls with targets that are reachable by construction: the landing of a random
+// strike p drawn uniformly in the planner's search box that is feasible and lands on the
+// opponent's half (up to `tries` draws; a ball with none keeps its uniform target and is
+// flagged). Separates the planner's accuracy from the physics of what can be reached at all.
+struct ReachableCase {
+  SuiteCase c;
+  bool constructed = false;
+};
+
+inline std::vector<ReachableCase> make_reachable_suite(int count, std::uint64_t seed = 20261213,
+                                                       int tries = 400) {
+  const auto base = make_suite(count, seed);
+  Rng rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  const planner::StrikeModel model;
+  std::vector<ReachableCase> out;
+  out.reserve(base.size());
+  for (const auto& b : base) {
+    ReachableCase r{b, false};
+    const planner::StrikeProblem problem(model, b.ball, b.target, {}, false,
+                                         planner::InfeasiblePolicy::kInfinity);
+    if (problem.has_window()) {
+      const planner::StrikeVector lo = problem.lower(), hi = problem.upper();
+      for (int k = 0; k < tries && !r.constructed; ++k) {
+        planner::StrikeVector p;
+        for (int d = 0; d < 4; ++d) p[d] = rng.uniform(lo[d], hi[d]);
+        const auto o = problem.evaluate(p);
+        if (o.feasible() && model.table.on_opponent_half(o.landing.x(), o.landing.y())) {
+          r.c.target = o.landing;
+          r.constructed = true;
+        }
+      }
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
 }  // namespace pingpong::bench

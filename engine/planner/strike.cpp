@@ -38,20 +38,22 @@ int rank(Infeasibility why) {
   switch (why) {
     case Infeasibility::kNone:
       return 0;
+    // One rank, one continuous violation for "does not land legally over the net": hitting the
+    // net costs h_net − z at the net, falling short h_net + the shortfall, landing long or wide
+    // the distance to the table. So the swarm can walk from a short landing over the net.
     case Infeasibility::kIllegalLanding:
-      return 1;
     case Infeasibility::kNet:
-      return 2;
+      return 1;
     case Infeasibility::kNoLanding:
-      return 3;
+      return 2;
     case Infeasibility::kNotApproaching:
-      return 4;
+      return 3;
     case Infeasibility::kRacketTooFast:
-      return 5;
+      return 4;
     case Infeasibility::kOutOfReach:
-      return 6;
+      return 5;
   }
-  return 7;
+  return 6;
 }
 
 // The time of the apex (v_z = 0) in (0, t_end), given v_z(0) > 0 > v_z(t_end): a bracketed
@@ -231,14 +233,18 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, StrikeOutco
       o->crosses_net = true;
       o->net_clearance = at.z() - table.net_height;
       if (std::abs(at.x()) <= table.net_half_span && at.z() <= table.net_height) {
-        return fail(Infeasibility::kNet, table.net_height - at.z() + 1e-3);
+        return fail(Infeasibility::kNet, table.net_height - at.z());
       }
     }
   }
   if (require_legal_landing_ && !table.on_opponent_half(lp.x(), lp.y())) {
+    if (lp.y() <= 0.0) {
+      // Short of the net: as bad as a net hit at its foot, and worse the shorter it falls.
+      return fail(Infeasibility::kIllegalLanding, table.net_height - lp.y());
+    }
     const double dx = std::max(std::abs(lp.x()) - table.half_width(), 0.0);
-    const double dy = std::max({-lp.y(), lp.y() - table.half_length(), 0.0});
-    return fail(Infeasibility::kIllegalLanding, std::hypot(dx, dy) + 1e-3);
+    const double dy = std::max(lp.y() - table.half_length(), 0.0);
+    return fail(Infeasibility::kIllegalLanding, std::hypot(dx, dy) + 1e-6);
   }
   o->max_height = o->after.position.z();
   if (need_max_height && o->after.velocity.z() > 0.0) {

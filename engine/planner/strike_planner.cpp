@@ -1,6 +1,8 @@
 #include "engine/planner/strike_planner.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -11,10 +13,20 @@ namespace pingpong::planner {
 PlannerOptions preset_options(Preset preset) {
   PlannerOptions o;  // the paper's settings
   if (preset == Preset::kDefault) {
-    o.swarm = 24;
-    o.iterations = 30;
+    // Each choice is measured in bench/planner_bench (docs/benchmarks.md): a 20 × 20 swarm with
+    // Clerc–Kennedy constriction weights, infeasible strikes ranked by their violation, landings
+    // off the opponent's half infeasible, Gauss–Newton from the 3 best distinct personal bests,
+    // and up to 3 restarts for the balls that still miss by more than 5 mm.
+    o.swarm = 20;
+    o.iterations = 20;
+    o.inertia = 0.7298;
+    o.cognitive = 1.49618;
+    o.social = 1.49618;
     o.infeasible = InfeasiblePolicy::kRanked;
     o.refine_iterations = 4;
+    o.require_legal_landing = true;
+    o.refine_starts = 3;
+    o.max_restarts = 3;
   }
   return o;
 }
@@ -58,8 +70,11 @@ std::string reason_for(Infeasibility why) {
 }
 
 // Minimum-norm Gauss–Newton on the landing residual r(p) = landing(p) − target (2 equations,
-// 4 unknowns): Δ = −Jᵀ(JJᵀ)⁻¹r, J by central differences, halving the step until the full
-// cost (objective terms included) improves. Keeps `best` the best strike evaluated.
+// 4 unknowns): Δ = −Jᵀ(JJᵀ)⁻¹r over the free components, J by central differences. A component
+// that the step would push out of the box is fixed at its bound and the step solved again in
+// the others (an active set; the optimum often lies on a bound: T at the window's start, a
+// racket component at its limit). The step is halved until the full cost (objective terms
+// included) improves, so `best` stays the best strike evaluated.
 void refine(const StrikeProblem& problem, int iterations, StrikeVector* best, double* best_cost,
             long* evaluations) {
   const StrikeVector lo = problem.lower(), hi = problem.upper();
@@ -71,20 +86,35 @@ void refine(const StrikeProblem& problem, int iterations, StrikeVector* best, do
     const Vec2 r = at.landing - problem.target();
     if (r.norm() < 1e-9) break;
     Eigen::Matrix<double, 2, 4> J;
-    bool ok = true;
-    for (int k = 0; k < 4 && ok; ++k) {
+    for (int k = 0; k < 4; ++k) {
       StrikeVector a = *best, b = *best;
       a[k] = std::min(a[k] + step[k], hi[k]);
       b[k] = std::max(b[k] - step[k], lo[k]);
       const StrikeOutcome oa = problem.evaluate(a), ob = problem.evaluate(b);
       *evaluations += 2;
-      ok = oa.feasible() && ob.feasible() && a[k] > b[k];
-      if (ok) J.col(k) = (oa.landing - ob.landing) / (a[k] - b[k]);
+      if (oa.feasible() && ob.feasible() && a[k] > b[k]) {
+        J.col(k) = (oa.landing - ob.landing) / (a[k] - b[k]);
+      } else {
+        J.col(k).setZero();  // not differentiable here: leave this component alone
+      }
     }
-    if (!ok) return;
-    const Eigen::Matrix2d JJt = J * J.transpose();
-    if (std::abs(JJt.determinant()) < 1e-18) return;
-    const StrikeVector delta = -J.transpose() * JJt.ldlt().solve(r);
+    StrikeVector delta = StrikeVector::Zero();
+    Eigen::Matrix<double, 4, 1> free = Eigen::Matrix<double, 4, 1>::Ones();
+    for (int pass = 0; pass < 3; ++pass) {
+      const Eigen::Matrix<double, 2, 4> Jf = J * free.asDiagonal();
+      const Eigen::Matrix2d JJt = Jf * Jf.transpose();
+      if (std::abs(JJt.determinant()) < 1e-18) break;
+      delta = -Jf.transpose() * JJt.ldlt().solve(r);
+      bool clipped = false;
+      for (int k = 0; k < 4; ++k) {
+        const double x = (*best)[k] + delta[k];
+        if (free[k] > 0.0 && (x < lo[k] || x > hi[k])) {
+          free[k] = 0.0;
+          clipped = true;
+        }
+      }
+      if (!clipped) break;
+    }
     bool improved = false;
     for (double scale = 1.0; scale > 1.0 / 64.0; scale *= 0.5) {
       const StrikeVector trial = (*best + scale * delta).cwiseMax(lo).cwiseMin(hi);
@@ -102,6 +132,63 @@ void refine(const StrikeProblem& problem, int iterations, StrikeVector* best, do
   }
 }
 
+// One swarm from `seed`, then the refinement from its best distinct personal bests.
+void search(const StrikeProblem& problem, const PlannerOptions& opt, std::uint64_t seed,
+            StrikeVector* strike, double* strike_cost, long* evaluations) {
+  PsoOptions pso;
+  pso.swarm = opt.swarm;
+  pso.iterations = opt.iterations;
+  pso.inertia = opt.inertia;
+  pso.cognitive = opt.cognitive;
+  pso.social = opt.social;
+  pso.seed = seed;
+  thread_local PsoScratch<4> scratch;  // reused: the swarm allocates nothing after warm-up
+  scratch.reserve(pso.swarm);
+  const auto result = pso_minimize([&](const StrikeVector& p) { return problem.cost(p); },
+                                   problem.lower(), problem.upper(), pso, scratch);
+  *evaluations += result.evaluations;
+  *strike = result.best;
+  double best_cost = result.best_cost;
+  if (opt.refine_iterations > 0 && std::isfinite(best_cost)) {
+    // Starting points: Gbest, then the next best personal bests that are feasible and lie apart
+    // from those already chosen (1% of the box in every scaled coordinate).
+    constexpr int kMaxStarts = 8;
+    std::array<StrikeVector, kMaxStarts> starts;
+    int n_starts = 0;
+    starts[n_starts++] = result.best;
+    const StrikeVector width = (problem.upper() - problem.lower()).cwiseMax(1e-12);
+    const int wanted = std::clamp(opt.refine_starts, 1, kMaxStarts);
+    std::array<int, 256> order{};
+    const int swarm = std::min(pso.swarm, 256);
+    for (int i = 0; i < swarm; ++i) order[static_cast<std::size_t>(i)] = i;
+    std::sort(order.begin(), order.begin() + swarm, [&](int a, int b) {
+      return scratch.particle(a).best_cost < scratch.particle(b).best_cost;
+    });
+    for (int k = 0; k < swarm && n_starts < wanted; ++k) {
+      const auto& particle = scratch.particle(order[static_cast<std::size_t>(k)]);
+      if (!(particle.best_cost < 1e8)) break;  // infeasible from here on
+      bool distinct = true;
+      for (int j = 0; j < n_starts && distinct; ++j) {
+        distinct = ((particle.best - starts[static_cast<std::size_t>(j)]).cwiseQuotient(width))
+                       .cwiseAbs()
+                       .maxCoeff() > 0.01;
+      }
+      if (distinct) starts[static_cast<std::size_t>(n_starts++)] = particle.best;
+    }
+    for (int j = 0; j < n_starts; ++j) {
+      StrikeVector p = starts[static_cast<std::size_t>(j)];
+      double c = problem.cost(p);
+      ++*evaluations;
+      refine(problem, opt.refine_iterations, &p, &c, &*evaluations);
+      if (c < best_cost) {
+        best_cost = c;
+        *strike = p;
+      }
+    }
+  }
+  *strike_cost = best_cost;
+}
+
 }  // namespace
 
 StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
@@ -109,7 +196,8 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   plan.target_valid = target_is_valid(model.table, request.target);
   const PlannerOptions& opt = request.options;
   const StrikeProblem problem(model, request.ball, request.target, request.objectives,
-                              !plan.target_valid, opt.infeasible);
+                              !plan.target_valid || opt.require_legal_landing,
+                              opt.infeasible);
   plan.window_begin = problem.window_begin();
   plan.window_end = problem.window_end();
   if (!problem.has_window()) {
@@ -118,21 +206,31 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     plan.outcome.infeasibility = Infeasibility::kOutOfReach;
     return plan;
   }
-  PsoOptions pso;
-  pso.swarm = opt.swarm;
-  pso.iterations = opt.iterations;
-  pso.inertia = opt.inertia;
-  pso.cognitive = opt.cognitive;
-  pso.social = opt.social;
-  pso.seed = opt.seed;
-  const auto result = pso_minimize<4>([&](const StrikeVector& p) { return problem.cost(p); },
-                                      problem.lower(), problem.upper(), pso);
-  plan.evaluations = result.evaluations;
-  plan.strike = result.best;
-  double best_cost = result.best_cost;
-  if (opt.refine_iterations > 0 && std::isfinite(best_cost)) {
-    refine(problem, opt.refine_iterations, &plan.strike, &best_cost, &plan.evaluations);
+  long evaluations = 0;
+  StrikeVector best = StrikeVector::Zero();
+  double best_cost = std::numeric_limits<double>::infinity();
+  bool have_best = false;
+  for (int attempt = 0; attempt <= std::max(opt.max_restarts, 0); ++attempt) {
+    // Seeds of later attempts: a fixed odd-constant stride from the request's seed.
+    const std::uint64_t seed =
+        opt.seed + static_cast<std::uint64_t>(attempt) * 0x9e3779b97f4a7c15ULL;
+    StrikeVector strike;
+    double cost = 0.0;
+    search(problem, opt, seed, &strike, &cost, &evaluations);
+    if (!have_best || cost < best_cost) {
+      best = strike;
+      best_cost = cost;
+      have_best = true;
+    }
+    if (attempt >= opt.max_restarts) break;
+    const StrikeOutcome o = problem.evaluate(best);
+    ++evaluations;
+    const bool good =
+        o.feasible() && (!plan.target_valid || o.error <= opt.restart_tolerance);
+    if (good) break;
   }
+  plan.evaluations = evaluations;
+  plan.strike = best;
   plan.outcome = problem.evaluate(plan.strike);
   plan.feasible = plan.outcome.feasible();
   if (!plan.feasible) plan.reason = reason_for(plan.outcome.infeasibility);

@@ -21,6 +21,17 @@ struct PlannerOptions {
   InfeasiblePolicy infeasible = InfeasiblePolicy::kInfinity;
   // Gauss–Newton iterations on the two landing residuals after the swarm (0: none).
   int refine_iterations = 0;
+  // Count a landing off the opponent's half as infeasible even for a valid target. A ball that
+  // falls short of the net is a lost point, and leaving it feasible gives the swarm a false
+  // basin (landing just short of the net) cut off from the real one by net hits.
+  bool require_legal_landing = false;
+  // Refine from this many of the swarm's best distinct personal bests and keep the best.
+  int refine_starts = 1;
+  // Run the whole search again with a new seed (derived from `seed`) while the best strike is
+  // infeasible or lands farther than `restart_tolerance` from a valid target, at most this often.
+  // Only the hard balls pay for it, so the median plan time does not move.
+  int max_restarts = 0;
+  double restart_tolerance = 0.005;  // [m]
 };
 
 enum class Preset { kPaper, kDefault };
