@@ -151,12 +151,21 @@ double LinearFlight::speed_bound(double t0, double t1) const {
 }
 
 namespace {
-// The first h > 0 with c0 + c1·h + ½c2·h² = 0 given c0 > 0, or +∞ (stable in every case).
+// The first h > 0 with c0 + c1·h + ½c2·h² = 0 given c0 ≥ 0, or +∞. Roots from the stable form
+// q = −(c1 + sign(c1)·√disc)/2: h = 2q/c2 and h = c0/q (a root at 0 when c0 = 0 is skipped).
 double first_positive_root(double c0, double c1, double c2) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (c2 == 0.0) return c1 < 0.0 ? -c0 / c1 : kInf;
   const double disc = c1 * c1 - 2.0 * c2 * c0;
-  if (disc < 0.0) return std::numeric_limits<double>::infinity();
-  const double d = std::sqrt(disc) - c1;
-  return d > 0.0 ? 2.0 * c0 / d : std::numeric_limits<double>::infinity();
+  if (disc < 0.0) return kInf;
+  const double q = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
+  double best = kInf;
+  if (q != 0.0) {
+    const double r1 = 2.0 * q / c2, r2 = c0 / q;
+    if (r1 > 0.0) best = std::min(best, r1);
+    if (r2 > 0.0) best = std::min(best, r2);
+  }
+  return best;
 }
 }  // namespace
 
@@ -214,7 +223,15 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
         }
         t = next;
       }
-      return std::clamp(t, lo, hi);
+      // Return a time at or just past the crossing (f ≤ 0), so that a search restarted there
+      // does not find the same crossing again and a directed search after it starts clean.
+      t = std::clamp(t, lo, hi);
+      double ft, dft;
+      signed_distance(axis, level, sign, t, &ft, &dft);
+      if (ft <= 0.0) return t;
+      const double past = std::min(hi, t + 2.0 * kTimeTol);
+      signed_distance(axis, level, sign, past, &ft, &dft);
+      return ft <= 0.0 ? past : hi;
     }
     if (a >= t_end) break;
     const double h = std::max(std::min(h_lo, kHorizon), 1e-12);

@@ -160,12 +160,15 @@ StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming
       t_in = std::max(t_in, t ? *t : t_end);
     }
   }
+  // Exits are searched from t = 0: a face the ball leaves before it has entered through
+  // another (past the end line while still below the 5 cm floor) closes the window.
   for (int axis = 0; axis < 3; ++axis) {
-    const auto lo = incoming_.first_crossing({axis, ws.lower[axis], Plane::kFalling}, t_in, t_out);
+    const auto lo = incoming_.first_crossing({axis, ws.lower[axis], Plane::kFalling}, 0.0, t_out);
     if (lo) t_out = std::min(t_out, *lo);
-    const auto hi = incoming_.first_crossing({axis, ws.upper[axis], Plane::kRising}, t_in, t_out);
+    const auto hi = incoming_.first_crossing({axis, ws.upper[axis], Plane::kRising}, 0.0, t_out);
     if (hi) t_out = std::min(t_out, *hi);
   }
+  if (t_out <= t_in) t_out = t_in;  // never inside: an empty window
   t_min_ = t_in;
   t_max_ = t_out;
 }

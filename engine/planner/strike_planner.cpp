@@ -70,71 +70,93 @@ std::string reason_for(Infeasibility why) {
 }
 
 // Minimum-norm Gauss–Newton on the landing residual r(p) = landing(p) − target (2 equations,
-// 4 unknowns): Δ = −Jᵀ(JJᵀ)⁻¹r over the free components, J by central differences. A component
-// that the step would push out of the box is fixed at its bound and the step solved again in
-// the others (an active set; the optimum often lies on a bound: T at the window's start, a
-// racket component at its limit). The step is halved until the full cost (objective terms
-// included) improves, so `best` stays the best strike evaluated.
-void refine(const StrikeProblem& problem, int iterations, StrikeVector* best, double* best_cost,
-            long* evaluations) {
+// 4 unknowns), plus descent of the objective terms in the null space of the landing Jacobian,
+// all in box-scaled coordinates u = (p − lower)/(upper − lower):
+//   Δu = −J⁺r − L·P·g/|P·g|,   J⁺ = Jᵀ(JJᵀ)⁻¹, P = I − J⁺J, g = ∇(terms),
+// with J and g by central differences. Without the null-space part the refinement would settle
+// on the exact landing nearest its start and ignore the objectives. A component that the step
+// would push out of the box is fixed at its bound and the step solved again in the others (an
+// active set: the optimum often lies on a bound). Step lengths L and GN scalings are tried
+// until the full cost improves, so `best` stays the best strike evaluated.
+void refine(const StrikeProblem& problem, int iterations, bool has_terms, StrikeVector* best,
+            double* best_cost, long* evaluations) {
   const StrikeVector lo = problem.lower(), hi = problem.upper();
-  const StrikeVector step(1e-6, 1e-6, 1e-6, 1e-6);
+  const StrikeVector width = (hi - lo).cwiseMax(1e-12);
+  constexpr double kStep = 1e-6;  // finite-difference step, relative to the box (≥ 1e-6 absolute)
   StrikeOutcome at = problem.evaluate(*best);
   ++*evaluations;
   if (!at.feasible()) return;
   for (int it = 0; it < iterations; ++it) {
     const Vec2 r = at.landing - problem.target();
-    if (r.norm() < 1e-9) break;
-    Eigen::Matrix<double, 2, 4> J;
+    if (r.norm() < 1e-9 && !has_terms) break;
+    Eigen::Matrix<double, 2, 4> J;  // d landing / d u
+    StrikeVector g;                 // d terms / d u
     for (int k = 0; k < 4; ++k) {
       StrikeVector a = *best, b = *best;
-      a[k] = std::min(a[k] + step[k], hi[k]);
-      b[k] = std::max(b[k] - step[k], lo[k]);
+      const double h = std::max(kStep, kStep * width[k]);
+      a[k] = std::min(a[k] + h, hi[k]);
+      b[k] = std::max(b[k] - h, lo[k]);
       const StrikeOutcome oa = problem.evaluate(a), ob = problem.evaluate(b);
       *evaluations += 2;
-      if (oa.feasible() && ob.feasible() && a[k] > b[k]) {
-        J.col(k) = (oa.landing - ob.landing) / (a[k] - b[k]);
+      const double du = (a[k] - b[k]) / width[k];
+      if (oa.feasible() && ob.feasible() && du > 0.0) {
+        J.col(k) = (oa.landing - ob.landing) / du;
+        g[k] = (oa.terms - ob.terms) / du;
       } else {
         J.col(k).setZero();  // not differentiable here: leave this component alone
+        g[k] = 0.0;
       }
     }
-    StrikeVector delta = StrikeVector::Zero();
+    const StrikeVector u = (*best - lo).cwiseQuotient(width);
+    StrikeVector d_gn = StrikeVector::Zero(), d_null = StrikeVector::Zero();
     Eigen::Matrix<double, 4, 1> free = Eigen::Matrix<double, 4, 1>::Ones();
     for (int pass = 0; pass < 3; ++pass) {
       const Eigen::Matrix<double, 2, 4> Jf = J * free.asDiagonal();
       const Eigen::Matrix2d JJt = Jf * Jf.transpose();
       if (std::abs(JJt.determinant()) < 1e-18) break;
-      delta = -Jf.transpose() * JJt.ldlt().solve(r);
+      const Eigen::Matrix<double, 4, 2> pinv = Jf.transpose() * JJt.inverse();
+      d_gn = -pinv * r;
+      const StrikeVector gf = free.asDiagonal() * g;
+      d_null = -(gf - pinv * (Jf * gf));
       bool clipped = false;
       for (int k = 0; k < 4; ++k) {
-        const double x = (*best)[k] + delta[k];
-        if (free[k] > 0.0 && (x < lo[k] || x > hi[k])) {
+        const double x = u[k] + d_gn[k];
+        if (free[k] > 0.0 && (x < 0.0 || x > 1.0)) {
           free[k] = 0.0;
           clipped = true;
         }
       }
       if (!clipped) break;
     }
-    bool improved = false;
-    for (double scale = 1.0; scale > 1.0 / 64.0; scale *= 0.5) {
-      const StrikeVector trial = (*best + scale * delta).cwiseMax(lo).cwiseMin(hi);
+    const double null_norm = d_null.norm();
+    auto try_step = [&](const StrikeVector& du) {
+      const StrikeVector trial = (lo + (u + du).cwiseProduct(width)).cwiseMax(lo).cwiseMin(hi);
       const StrikeOutcome ot = problem.evaluate(trial);
       ++*evaluations;
       if (ot.feasible() && ot.cost < *best_cost) {
         *best = trial;
         *best_cost = ot.cost;
         at = ot;
-        improved = true;
-        break;
+        return true;
       }
+      return false;
+    };
+    bool improved = false;
+    if (has_terms && null_norm > 1e-12) {
+      for (double length : {0.03, 0.01, 0.003, 0.001}) {
+        if ((improved = try_step(d_gn + (length / null_norm) * d_null))) break;
+      }
+    }
+    for (double scale = 1.0; !improved && scale > 1.0 / 64.0; scale *= 0.5) {
+      improved = try_step(scale * d_gn);
     }
     if (!improved) return;
   }
 }
 
 // One swarm from `seed`, then the refinement from its best distinct personal bests.
-void search(const StrikeProblem& problem, const PlannerOptions& opt, std::uint64_t seed,
-            StrikeVector* strike, double* strike_cost, long* evaluations) {
+void search(const StrikeProblem& problem, const PlannerOptions& opt, bool has_terms,
+            std::uint64_t seed, StrikeVector* strike, double* strike_cost, long* evaluations) {
   PsoOptions pso;
   pso.swarm = opt.swarm;
   pso.iterations = opt.iterations;
@@ -179,7 +201,7 @@ void search(const StrikeProblem& problem, const PlannerOptions& opt, std::uint64
       StrikeVector p = starts[static_cast<std::size_t>(j)];
       double c = problem.cost(p);
       ++*evaluations;
-      refine(problem, opt.refine_iterations, &p, &c, &*evaluations);
+      refine(problem, opt.refine_iterations, has_terms, &p, &c, evaluations);
       if (c < best_cost) {
         best_cost = c;
         *strike = p;
@@ -216,7 +238,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
         opt.seed + static_cast<std::uint64_t>(attempt) * 0x9e3779b97f4a7c15ULL;
     StrikeVector strike;
     double cost = 0.0;
-    search(problem, opt, seed, &strike, &cost, &evaluations);
+    search(problem, opt, !request.objectives.empty(), seed, &strike, &cost, &evaluations);
     if (!have_best || cost < best_cost) {
       best = strike;
       best_cost = cost;

@@ -138,6 +138,8 @@ std::uint64_t ObjectReader::unsigned_integer(const std::string& key, std::uint64
   if (v == nullptr) return fallback;
   if (v->is_number_unsigned()) return v->get<std::uint64_t>();
   if (v->is_number_integer()) {
+    const auto i = v->get<std::int64_t>();
+    if (i >= 0) return static_cast<std::uint64_t>(i);
     throw FieldError(path_of(key), "must be a non-negative integer");
   }
   throw FieldError(path_of(key), "must be a non-negative integer, got " + type_name(*v));

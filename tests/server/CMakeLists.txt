@@ -1,1 +1,9 @@
 # tests for server
+# api_test: the JSON decoders, printer and answers of server/api/.
+pingpong_test(api_test SOURCES api_test.cpp LIBS pingpong_api)
+
+# cli_test: runs the built program build/bin/pingpong as a child process.
+pingpong_test(cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
+                                            PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(cli_test pingpong)

@@ -1,0 +1,335 @@
+// Tests of the command-line program (server/main.cpp), run as a child process: `pingpong
+// simulate` and `pingpong plan [--jsonl]` from a file and from standard input, their exit
+// status, standard output and standard error.
+#include <fcntl.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#ifndef PINGPONG_BIN
+#error "PINGPONG_BIN must name the pingpong program"
+#endif
+#ifndef PINGPONG_EXAMPLES_DIR
+#error "PINGPONG_EXAMPLES_DIR must name the examples directory"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+struct Result {
+  int exit_code = -1;  // -1: did not exit normally
+  std::string out;
+  std::string err;
+};
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "pingpong_cli_test.XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  fs::path file(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    write_file(p, text);
+    return p;
+  }
+
+  // Runs `pingpong args...` with `input` on its standard input; collects its output.
+  Result run(const std::vector<std::string>& args, const std::string& input = "") {
+    const fs::path in = file("stdin.txt", input);
+    const fs::path out = dir_ / "stdout.txt";
+    const fs::path err = dir_ / "stderr.txt";
+    std::vector<std::string> argv_storage = {PINGPONG_BIN};
+    argv_storage.insert(argv_storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      // The child: redirect, then exec. Only async-signal-safe calls from here.
+      const int fd_in = open(in.c_str(), O_RDONLY);
+      const int fd_out = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      const int fd_err = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      if (fd_in < 0 || fd_out < 0 || fd_err < 0 || dup2(fd_in, 0) < 0 || dup2(fd_out, 1) < 0 ||
+          dup2(fd_err, 2) < 0) {
+        _exit(126);
+      }
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    Result r;
+    if (pid < 0) {
+      ADD_FAILURE() << "fork failed";
+      return r;
+    }
+    int status = 0;
+    if (waitpid(pid, &status, 0) != pid) {
+      ADD_FAILURE() << "waitpid failed";
+      return r;
+    }
+    if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+    r.out = read_file(out);
+    r.err = read_file(err);
+    return r;
+  }
+
+  fs::path dir_;
+};
+
+const std::string kSimulateRequest =
+    R"({"ball": {"position": [-0.2, -0.4, 0.0], "velocity": [0.5, -5.0, 4.0],)"
+    R"( "spin": [10.0, 10.0, 10.0]}, "model": "planner", "duration": 1.5,)"
+    R"( "times": [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]})";
+
+const std::string kPlanRequest =
+    R"({"ball": {"position": [-0.2, -0.4, 0.0], "velocity": [0.5, -5.0, 4.0],)"
+    R"( "spin": [10.0, 10.0, 10.0]}, "target": [-0.3, 1.0],)"
+    R"( "objectives": [{"quantity": "landing_speed", "goal": "max", "weight": 0.5}],)"
+    R"( "planner": {"preset": "paper", "seed": 1}})";
+
+const std::string kOtherPlanRequest =
+    R"({"ball": {"position": [0.3, -0.5, 0.0], "velocity": [-0.4, -4.0, 3.5]},)"
+    R"( "target": [0.4, 0.9], "planner": {"preset": "default", "seed": 5}})";
+
+// One line of JSON, nothing else.
+json single_json_line(const std::string& out) {
+  EXPECT_FALSE(out.empty());
+  EXPECT_EQ(out.back(), '\n');
+  EXPECT_EQ(lines_of(out).size(), 1u) << out;
+  return json::parse(out);
+}
+
+// The answer without its wall time, which differs from run to run.
+json without_elapsed(json answer) {
+  answer.erase("elapsed_us");
+  return answer;
+}
+
+// A failed run: exit 2, nothing on stdout, one line "error: <field>: <reason>" on stderr.
+void expect_bad_input(const Result& r, const std::string& field) {
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  const auto lines = lines_of(r.err);
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(r.err.back(), '\n');
+  const std::string prefix = "error: " + field + ": ";
+  EXPECT_EQ(lines[0].substr(0, prefix.size()), prefix) << lines[0];
+  EXPECT_GT(lines[0].size(), prefix.size()) << "no reason given";
+}
+
+// ---------------------------------------------------------------------------------------------
+// simulate
+
+TEST_F(Cli, SimulateFromAFileAndFromStandardInputAgree) {
+  const fs::path request = file("simulate.json", kSimulateRequest);
+  const Result from_file = run({"simulate", request.string()});
+  EXPECT_EQ(from_file.exit_code, 0) << from_file.err;
+  EXPECT_EQ(from_file.err, "");
+  const json answer = single_json_line(from_file.out);
+  ASSERT_EQ(answer.at("states").size(), 9u);
+  EXPECT_EQ(answer.at("model"), "planner");
+  EXPECT_TRUE(answer.at("events").is_array());
+  EXPECT_EQ(answer["states"][3]["time"].get<double>(), 0.3);
+
+  const Result from_stdin = run({"simulate"}, kSimulateRequest);
+  EXPECT_EQ(from_stdin.exit_code, 0) << from_stdin.err;
+  EXPECT_EQ(from_stdin.err, "");
+  EXPECT_EQ(from_stdin.out, from_file.out);
+
+  const Result dash = run({"simulate", "-"}, kSimulateRequest);
+  EXPECT_EQ(dash.exit_code, 0) << dash.err;
+  EXPECT_EQ(dash.out, from_file.out);
+}
+
+TEST_F(Cli, SimulateExampleFileRuns) {
+  const Result r = run({"simulate", std::string(PINGPONG_EXAMPLES_DIR) + "/case1_ball.json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(single_json_line(r.out).at("states").size(), 9u);
+}
+
+TEST_F(Cli, NumbersArePrintedWithSeventeenSignificantDigits) {
+  const Result r = run({"simulate"}, kSimulateRequest);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The initial position −0.2, −0.4 printed so that it reads back bit for bit.
+  EXPECT_NE(r.out.find("[-0.20000000000000001,-0.40000000000000002,0"), std::string::npos)
+      << r.out.substr(0, 300);
+  EXPECT_NE(r.out.find("\"time\":0.10000000000000001"), std::string::npos);
+  const json answer = json::parse(r.out);
+  EXPECT_EQ(answer["states"][0]["position"][0].get<double>(), -0.2);
+  EXPECT_EQ(answer["states"][0]["velocity"][1].get<double>(), -5.0);
+}
+
+TEST_F(Cli, SimulateBadInputExitsTwoNamingTheField) {
+  struct Case {
+    std::string input;
+    std::string field;
+  };
+  const std::vector<Case> cases = {
+      {R"({"duration": 1.0})", "ball"},
+      {R"({"ball": {"position": [0, -0.5, 0.2], "velocity": [0, 1]}})", "ball.velocity"},
+      {R"({"ball": {"position": [0, -0.5, 0.2], "velocity": [0, 1, 200]}})", "ball.velocity"},
+      {R"({"ball": {"position": [0, -0.5, 0.2], "velocity": [0, 1, 1], "foo": 1}})", "ball.foo"},
+      {R"({"ball": {"position": [0, -0.5, 0.2], "velocity": [0, 1, 1]}, "foo": 1})", "foo"},
+      {R"({"ball": {"position": [0, -0.5, 0.2], "velocity": [0, 1, 1]}, "duration": -1})",
+       "duration"},
+      {R"({"ball": {"position": [0, -0.5, 0.2], "velocity": [0, 1, 1]}, "duration": 61})",
+       "duration"},
+      {R"({"ball": {"position": [0, -0.5, 0.2], "velocity": [0, 1, 1]}, "times": [0, 9]})",
+       "times[1]"},
+      {R"({"ball": {"position": [1e999, -0.5, 0.2], "velocity": [0, 1, 1]}})", "request"},
+      {R"({"ball": )", "request"},
+      {"", "request"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.input);
+    expect_bad_input(run({"simulate"}, c.input), c.field);
+  }
+  // The same through a file.
+  expect_bad_input(run({"simulate", file("bad.json", cases[1].input).string()}), "ball.velocity");
+}
+
+TEST_F(Cli, MissingInputFileExitsTwo) {
+  const Result r = run({"simulate", (dir_ / "no_such_file.json").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  ASSERT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("no_such_file.json"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, NoSubcommandIsAnError) {
+  const Result r = run({});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.exit_code, -1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// plan
+
+TEST_F(Cli, PlanOnTheCase1ExampleIsFeasible) {
+  const Result r = run({"plan", std::string(PINGPONG_EXAMPLES_DIR) + "/case1_plan.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const json answer = single_json_line(r.out);
+  EXPECT_EQ(answer.at("feasible"), true) << r.out;
+  EXPECT_EQ(answer.at("target_valid"), true);
+  EXPECT_EQ(answer.at("preset"), "paper");
+  EXPECT_EQ(answer.at("evaluations"), 210);
+  EXPECT_TRUE(answer.contains("strike"));
+  EXPECT_TRUE(answer.contains("predicted"));
+  EXPECT_EQ(answer.at("predicted").at("landing").size(), 2u);
+  EXPECT_EQ(answer.at("objectives").at(0).at("quantity"), "landing_speed");
+
+  // Standard input gives the same plan (the same seed: bit for bit, but for the wall time).
+  const Result again = run({"plan"}, read_file(fs::path(PINGPONG_EXAMPLES_DIR) / "case1_plan.json"));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(without_elapsed(json::parse(again.out)), without_elapsed(answer));
+}
+
+TEST_F(Cli, PlanBadInputExitsTwoNamingTheField) {
+  expect_bad_input(run({"plan"}, R"({"ball": {"position": [0, -0.5, 0], "velocity": [0, -3, 3]}})"),
+                   "target");
+  expect_bad_input(
+      run({"plan"},
+          R"({"ball": {"position": [0, -0.5, 0], "velocity": [0, -3, 3]}, "target": [0, 1],)"
+          R"( "objectives": [{"quantity": "spin", "goal": "most", "weight": 1}]})"),
+      "objectives[0].goal");
+  expect_bad_input(
+      run({"plan"},
+          R"({"ball": {"position": [0, -0.5, 0], "velocity": [0, -3, 3]}, "target": [0, 1],)"
+          R"( "planner": {"swarm": 0}})"),
+      "planner.swarm");
+  expect_bad_input(run({"plan"}, "not json"), "request");
+}
+
+TEST_F(Cli, JsonlAnswersEachLineInOrder) {
+  const std::string bad =
+      R"({"ball": {"position": [0, -0.5, 0], "velocity": [0, -3, 3]}, "target": [0, 1],)"
+      R"( "planner": {"preset": "fastest"}})";
+  const std::string input = kPlanRequest + "\n" + bad + "\n" + kOtherPlanRequest + "\n";
+  const Result r = run({"plan", "--jsonl"}, input);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const auto lines = lines_of(r.out);
+  ASSERT_EQ(lines.size(), 3u) << r.out;
+
+  const json first = json::parse(lines[0]);
+  const json second = json::parse(lines[1]);
+  const json third = json::parse(lines[2]);
+  EXPECT_EQ(first.at("feasible"), true);
+  EXPECT_EQ(first.at("preset"), "paper");
+  ASSERT_TRUE(second.is_object());
+  EXPECT_EQ(second.size(), 2u) << lines[1];
+  EXPECT_EQ(second.at("field"), "planner.preset");
+  const std::string error = second.at("error").get<std::string>();
+  EXPECT_EQ(error.rfind("planner.preset: ", 0), 0u) << error;
+  EXPECT_EQ(third.at("feasible"), true);
+  EXPECT_EQ(third.at("preset"), "default");
+
+  // Each answer is the one the single request gets.
+  const Result single1 = run({"plan"}, kPlanRequest);
+  const Result single3 = run({"plan"}, kOtherPlanRequest);
+  ASSERT_EQ(single1.exit_code, 0);
+  ASSERT_EQ(single3.exit_code, 0);
+  EXPECT_EQ(without_elapsed(first), without_elapsed(json::parse(single1.out)));
+  EXPECT_EQ(without_elapsed(third), without_elapsed(json::parse(single3.out)));
+
+  // The same from a file.
+  const Result from_file = run({"plan", "--jsonl", file("requests.jsonl", input).string()});
+  EXPECT_EQ(from_file.exit_code, 0);
+  const auto file_lines = lines_of(from_file.out);
+  ASSERT_EQ(file_lines.size(), 3u);
+  EXPECT_EQ(json::parse(file_lines[1]), second);
+}
+
+TEST_F(Cli, JsonlSyntaxErrorNamesTheLine) {
+  const std::string input = kOtherPlanRequest + "\n{\"ball\": \n" + kOtherPlanRequest + "\n";
+  const Result r = run({"plan", "--jsonl"}, input);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = lines_of(r.out);
+  ASSERT_EQ(lines.size(), 3u) << r.out;
+  const json second = json::parse(lines[1]);
+  EXPECT_EQ(second.at("field"), "line 2");
+  EXPECT_EQ(json::parse(lines[0]).at("feasible"), true);
+  EXPECT_EQ(json::parse(lines[2]).at("feasible"), true);
+}
+
+}  // namespace
