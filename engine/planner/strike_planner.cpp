@@ -213,6 +213,8 @@ void search(const StrikeProblem& problem, const PlannerOptions& opt, bool has_te
 
 }  // namespace
 
+constexpr double kRestartGain = 1e-4;  // [cost units ≈ m]
+
 StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   StrikePlan plan;
   plan.target_valid = target_is_valid(model.table, request.target);
@@ -232,6 +234,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   StrikeVector best = StrikeVector::Zero();
   double best_cost = std::numeric_limits<double>::infinity();
   bool have_best = false;
+  int stale = 0;
   for (int attempt = 0; attempt <= std::max(opt.max_restarts, 0); ++attempt) {
     // Seeds of later attempts: a fixed odd-constant stride from the request's seed.
     const std::uint64_t seed =
@@ -239,11 +242,16 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     StrikeVector strike;
     double cost = 0.0;
     search(problem, opt, !request.objectives.empty(), seed, &strike, &cost, &evaluations);
+    // Two restarts in a row that gain less than 0.1 mm of cost say the miss is the problem's,
+    // not the search's (an unreachable target, or objective terms that pull the landing off).
+    if (have_best && !(cost < best_cost - kRestartGain)) ++stale; else stale = 0;
+    const bool gained = stale < 2;
     if (!have_best || cost < best_cost) {
       best = strike;
       best_cost = cost;
       have_best = true;
     }
+    if (!gained) break;
     if (attempt >= opt.max_restarts) break;
     const StrikeOutcome o = problem.evaluate(best);
     ++evaluations;
