@@ -6,6 +6,8 @@ add_library(pingpong_engine
   physics/simulator.cpp
   planner/strike.cpp
   planner/strike_planner.cpp
+  robot/motion.cpp
+  robot/actuator.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)
 target_link_libraries(pingpong_engine PUBLIC pingpong_options Eigen3::Eigen)

@@ -204,8 +204,11 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
         if (f_end > 0.0) return std::nullopt;
         hi = t_end;
       }
-      // Safeguarded Newton inside the bracket (f(lo) ≥ 0 ≥ f(hi), one root).
-      double t = lo;
+      // Safeguarded Newton inside the bracket (f(lo) ≥ 0 ≥ f(hi), one root). It returns a time
+      // at or just past the crossing (f ≤ 0), so that a search restarted there does not find
+      // the same crossing again. On a concave f (A_hi < 0) Newton from hi stays right of the
+      // root, so its last evaluated iterate already qualifies and no extra evaluation is made.
+      double t = a_hi < 0.0 ? hi : lo;
       for (int it = 0; it < 100 && hi - lo > kTimeTol; ++it) {
         double ft, dft;
         signed_distance(axis, level, sign, t, &ft, &dft);
@@ -218,20 +221,16 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
         double next = dft < 0.0 ? t - ft / dft : 0.5 * (lo + hi);
         if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
         if (std::abs(next - t) < kTimeTol) {
-          t = next;
+          if (ft <= 0.0) return t;
           break;
         }
         t = next;
       }
-      // Return a time at or just past the crossing (f ≤ 0), so that a search restarted there
-      // does not find the same crossing again and a directed search after it starts clean.
-      t = std::clamp(t, lo, hi);
-      double ft, dft;
-      signed_distance(axis, level, sign, t, &ft, &dft);
-      if (ft <= 0.0) return t;
-      const double past = std::min(hi, t + 2.0 * kTimeTol);
-      signed_distance(axis, level, sign, past, &ft, &dft);
-      return ft <= 0.0 ? past : hi;
+      // Converged from the left (or the bracket closed): step just past the root.
+      const double past = std::min(hi, std::max(t, lo) + 2.0 * kTimeTol);
+      double fp, dfp;
+      signed_distance(axis, level, sign, past, &fp, &dfp);
+      return fp <= 0.0 ? past : hi;
     }
     if (a >= t_end) break;
     const double h = std::max(std::min(h_lo, kHorizon), 1e-12);
