@@ -330,6 +330,39 @@ TEST(SimulatorModels, BothModelsGiveSimilarEventSequences) {
   alarm(0);
 }
 
+TEST_P(Simulator, BallPassingBesideTheNetIsNotANetHit) {
+  const SimulationParams p = params_for(GetParam());
+  // Crosses y = 0 at x = 1.0 m (beyond the net's 0.9125 m half-span), below the net's top.
+  const BallState b = ball({1.0, -0.3, 0.1}, {0.0, 3.0, 0.3}, Vec3::Zero());
+  const Trajectory tr = simulate(b, p);
+  expect_well_formed(tr, p);
+  ASSERT_FALSE(tr.events.empty());
+  for (const auto& e : tr.events) EXPECT_NE(e.type, Type::kNet);
+  EXPECT_EQ(tr.events.back().type, Type::kFloor);
+  EXPECT_GT(tr.events.back().state.position.y(), 0.0);
+}
+
+TEST(Table, FootprintEdgesCountAndHalves) {
+  const TableParams t;
+  EXPECT_EQ(t.half_length(), 1.37);
+  EXPECT_EQ(t.half_width(), 0.7625);
+  EXPECT_EQ(t.net_height, 0.1525);
+  EXPECT_EQ(t.net_half_span, 0.9125);
+  EXPECT_EQ(t.floor_z, -0.76);
+  EXPECT_TRUE(t.on_table(0.7625, 1.37));
+  EXPECT_TRUE(t.on_table(-0.7625, -1.37));
+  EXPECT_FALSE(t.on_table(std::nextafter(0.7625, 1.0), 0.0));
+  EXPECT_FALSE(t.on_table(0.0, std::nextafter(-1.37, -2.0)));
+  EXPECT_TRUE(t.on_opponent_half(0.0, 1e-9));
+  EXPECT_TRUE(t.on_opponent_half(-0.7625, 1.37));
+  EXPECT_FALSE(t.on_opponent_half(0.0, 0.0)) << "the net line is not the opponent's half";
+  EXPECT_FALSE(t.on_opponent_half(0.0, -0.5));
+  EXPECT_FALSE(t.on_opponent_half(0.8, 0.5));
+  EXPECT_EQ(side_of(0.0), Side::kRobot);
+  EXPECT_EQ(side_of(-0.3), Side::kRobot);
+  EXPECT_EQ(side_of(1e-12), Side::kOpponent);
+}
+
 TEST(SimulatorNames, ToString) {
   EXPECT_STREQ(to_string(Type::kBounce), "bounce");
   EXPECT_STREQ(to_string(Type::kNet), "net");
