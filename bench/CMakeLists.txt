@@ -2,6 +2,7 @@
 include(physics.cmake OPTIONAL)
 include(planner.cmake OPTIONAL)
 include(paper.cmake OPTIONAL)
+include(robot.cmake OPTIONAL)
 if(PINGPONG_BENCH_PEER)
   include(peer.cmake OPTIONAL)
 endif()

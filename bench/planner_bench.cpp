@@ -21,6 +21,7 @@ namespace {
 struct Config {
   std::string name;
   PlannerOptions options;
+  bool robot = false;  // rule 5: the racket at rest at the ready pose, 0.3 s before t = 0
 };
 
 struct Row {
@@ -54,6 +55,12 @@ Row run(const Config& c, const std::vector<bench::SuiteCase>& suite,
     req.target = suite[i].target;
     req.options = c.options;
     req.options.seed = 1000 + i;
+    if (c.robot) {
+      planner::RobotStart start;
+      start.racket.position = model.robot.ready;
+      start.lead_time = 0.3;
+      req.robot = start;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const planner::StrikePlan plan = planner::plan_strike(model, req);
     const auto t1 = std::chrono::steady_clock::now();
@@ -120,6 +127,10 @@ int main(int argc, char** argv) {
     configs.push_back({"+ GN from 3 starts", o});
     o.max_restarts = 3;
     configs.push_back({"+ up to 3 restarts (= default)", o});
+    configs.push_back({"paper + robot motion check (rule 5)",
+                       planner::preset_options(planner::Preset::kPaper), true});
+    configs.push_back({"default + robot motion check (rule 5)",
+                       planner::preset_options(planner::Preset::kDefault), true});
     configs.push_back({"default at 40x40", [] {
                          auto d = planner::preset_options(planner::Preset::kDefault);
                          d.swarm = 40;

@@ -12,4 +12,5 @@ endfunction()
 
 add_subdirectory(engine/physics)
 add_subdirectory(engine/planner)
+add_subdirectory(engine/robot)
 add_subdirectory(server)

@@ -46,14 +46,16 @@ int rank(Infeasibility why) {
       return 1;
     case Infeasibility::kNoLanding:
       return 2;
-    case Infeasibility::kNotApproaching:
+    case Infeasibility::kRobotLimit:
       return 3;
-    case Infeasibility::kRacketTooFast:
+    case Infeasibility::kNotApproaching:
       return 4;
-    case Infeasibility::kOutOfReach:
+    case Infeasibility::kRacketTooFast:
       return 5;
+    case Infeasibility::kOutOfReach:
+      return 6;
   }
-  return 6;
+  return 7;
 }
 
 // The time of the apex (v_z = 0) in (0, t_end), given v_z(0) > 0 > v_z(t_end): a bracketed
@@ -119,6 +121,8 @@ std::string_view to_string(Infeasibility why) {
       return "not_approaching";
     case Infeasibility::kNoLanding:
       return "no_landing";
+    case Infeasibility::kRobotLimit:
+      return "robot_limit";
     case Infeasibility::kNet:
       return "net";
     case Infeasibility::kIllegalLanding:
@@ -129,9 +133,11 @@ std::string_view to_string(Infeasibility why) {
 
 StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming,
                              const Vec2& target, std::span<const Objective> objectives,
-                             bool require_legal_landing, InfeasiblePolicy policy)
+                             bool require_legal_landing, InfeasiblePolicy policy,
+                             std::optional<RobotStart> robot_start)
     : model_(model), incoming_(model.flight, incoming), target_(target),
-      require_legal_landing_(require_legal_landing), policy_(policy) {
+      require_legal_landing_(require_legal_landing), policy_(policy),
+      robot_start_(robot_start) {
   if (objectives.size() > kMaxObjectives) {
     throw std::invalid_argument("objectives: at most 16 terms");
   }
@@ -210,6 +216,12 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, StrikeOutco
   // Rule 3: the ball approaches the racket.
   const double approach = o->before.velocity.y() - racket.y();
   if (!(approach < 0.0)) return fail(Infeasibility::kNotApproaching, approach + 1e-3);
+  // Rule 5: the robot can get there from where it is, in time, and stop inside its travel.
+  if (robot_start_) {
+    o->robot = robot::check_strike(model_.robot, robot_start_->racket, robot_start_->lead_time, T,
+                                   o->before.position, racket);
+    if (!o->robot.feasible) return fail(Infeasibility::kRobotLimit, o->robot.violation + 1e-6);
+  }
   const auto struck = physics::racket_contact(o->before, racket, model_.racket);
   if (!struck) return fail(Infeasibility::kNotApproaching, 1e-3);
   o->after = *struck;

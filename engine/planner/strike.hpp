@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <span>
 #include <string_view>
 
@@ -10,6 +11,8 @@
 
 #include "engine/physics/linear_flight.hpp"
 #include "engine/physics/types.hpp"
+#include "engine/robot/motion.hpp"
+#include "engine/robot/robot.hpp"
 
 namespace pingpong::planner {
 
@@ -18,18 +21,13 @@ using physics::Vec3;
 using Vec2 = Eigen::Vector2d;
 using StrikeVector = Eigen::Matrix<double, 4, 1>;  // (T [s], v_xr, v_yr, v_zr [m/s])
 
-// The racket centre's reach (MODEL §6 rule 1): the robot's half plus 25 cm beyond the table's
-// edges, from 5 cm to 76 cm above the surface.
-struct Workspace {
-  Vec3 lower{-1.0125, -1.62, 0.05};  // [m]
-  Vec3 upper{1.0125, 0.0, 0.76};     // [m]
-  bool contains(const Vec3& p) const {
-    return (p.array() >= lower.array()).all() && (p.array() <= upper.array()).all();
-  }
-  // Euclidean distance from `p` to the box (0 inside).
-  double distance(const Vec3& p) const {
-    return (p.cwiseMax(lower).cwiseMin(upper) - p).norm();
-  }
+// The racket centre's reach (MODEL §6 rule 1): one definition, the robot's.
+using Workspace = robot::Workspace;
+
+// Where the robot's racket is now and how long until t = 0 (MODEL §6 rule 5).
+struct RobotStart {
+  robot::RacketState racket;  // position [m] and velocity [m/s] now
+  double lead_time = 0.0;     // [s] from now until t = 0 (the ball's state's time)
 };
 
 // Everything about the world the planner believes in.
@@ -38,6 +36,7 @@ struct StrikeModel {
   physics::ContactParams racket = physics::kRacketContact;
   physics::TableParams table;
   Workspace workspace;
+  robot::RobotModel robot;         // its limits, for rule 5 when the racket's state is given
   double max_racket_speed = 4.0;   // per component, |v_ir| ≤ this [m/s] (rule 2)
   double max_flight_time = 3.0;    // the struck ball must land within this [s] (rule 4)
 };
@@ -66,6 +65,7 @@ enum class Infeasibility {
   kOutOfReach,      // rule 1: the ball is not in the workspace at T
   kRacketTooFast,   // rule 2: a racket velocity component is over its limit
   kNotApproaching,  // rule 3: the ball does not approach the racket
+  kRobotLimit,      // rule 5: the robot cannot move there in time within its limits
   kNoLanding,       // rule 4: it does not land within max_flight_time
   kNet,             // rule 4: it hits the net
   kIllegalLanding,  // an invalid target was asked for and the landing is off the opponent's half
@@ -76,6 +76,7 @@ std::string_view to_string(Infeasibility why);
 struct StrikeOutcome {
   Infeasibility infeasibility = Infeasibility::kNone;
   double violation = 0.0;      // how far from feasible, in the rule's own unit (≥ 0)
+  robot::Feasibility robot;    // rule 5's verdict (feasible when no racket state is given)
   BallState before;            // the ball at T, just before the strike
   BallState after;             // just after the strike
   Vec2 landing = Vec2::Zero(); // where the struck ball first meets z = 0 [m]
@@ -104,7 +105,7 @@ class StrikeProblem {
  public:
   StrikeProblem(const StrikeModel& model, const BallState& incoming, const Vec2& target,
                 std::span<const Objective> objectives, bool require_legal_landing,
-                InfeasiblePolicy policy);
+                InfeasiblePolicy policy, std::optional<RobotStart> robot_start = std::nullopt);
 
   // The times the ball is inside the workspace, before any second bounce: the search box for T.
   bool has_window() const { return t_max_ > t_min_; }
@@ -123,6 +124,7 @@ class StrikeProblem {
   const StrikeModel& model() const { return model_; }
   const Vec2& target() const { return target_; }
   const physics::LinearFlight& incoming() const { return incoming_; }
+  const std::optional<RobotStart>& robot_start() const { return robot_start_; }
 
  private:
   // `need_max_height`: compute the apex (only when an objective or the caller needs it).
@@ -136,6 +138,7 @@ class StrikeProblem {
   bool needs_max_height_ = false;
   bool require_legal_landing_;
   InfeasiblePolicy policy_;
+  std::optional<RobotStart> robot_start_;
   double t_min_ = 0.0, t_max_ = 0.0;
 };
 

@@ -49,8 +49,21 @@ bool target_is_valid(const physics::TableParams& table, const Vec2& target) {
 
 namespace {
 
+std::string axis_name(int axis) { return axis == 0 ? "x" : axis == 1 ? "y" : "z"; }
+
+std::string robot_reason(const robot::Feasibility& f) {
+  std::string limit(robot::to_string(f.limit));
+  if (f.limit == robot::Limit::kTime) {
+    return "the robot cannot make the strike: it would be in the past (time limit)";
+  }
+  return "the robot cannot make the strike: its " + axis_name(f.axis) + " axis would exceed its " +
+         limit + " limit";
+}
+
 std::string reason_for(Infeasibility why) {
   switch (why) {
+    case Infeasibility::kRobotLimit:
+      return "the robot cannot make the strike within its limits";
     case Infeasibility::kOutOfReach:
       return "never in reach: the ball does not pass through the robot's workspace";
     case Infeasibility::kRacketTooFast:
@@ -221,7 +234,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   const PlannerOptions& opt = request.options;
   const StrikeProblem problem(model, request.ball, request.target, request.objectives,
                               !plan.target_valid || opt.require_legal_landing,
-                              opt.infeasible);
+                              opt.infeasible, request.robot);
   plan.window_begin = problem.window_begin();
   plan.window_end = problem.window_end();
   if (!problem.has_window()) {
@@ -263,7 +276,17 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   plan.strike = best;
   plan.outcome = problem.evaluate(plan.strike);
   plan.feasible = plan.outcome.feasible();
-  if (!plan.feasible) plan.reason = reason_for(plan.outcome.infeasibility);
+  if (!plan.feasible) {
+    plan.reason = plan.outcome.infeasibility == Infeasibility::kRobotLimit
+                      ? robot_reason(plan.outcome.robot)
+                      : reason_for(plan.outcome.infeasibility);
+  } else if (request.robot) {
+    const StrikeVector& p = plan.strike;
+    const auto mp = robot::plan_motion(model.robot, request.robot->racket, request.robot->lead_time,
+                                       p[0], plan.outcome.before.position,
+                                       Vec3(p[1], p[2], p[3]));
+    if (mp.feasibility.feasible) plan.motion = mp.motion;
+  }
   return plan;
 }
 

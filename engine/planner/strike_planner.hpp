@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,6 +46,7 @@ struct PlanRequest {
   Vec2 target = Vec2(0.0, 0.8);      // on the opponent's half [m]
   std::vector<Objective> objectives;
   PlannerOptions options = preset_options(Preset::kDefault);
+  std::optional<RobotStart> robot;   // the racket's state now: enables rule 5 and the motion
 };
 
 struct StrikePlan {
@@ -55,6 +57,9 @@ struct StrikePlan {
   StrikeOutcome outcome;     // the model's prediction for `strike`
   double window_begin = 0.0, window_end = 0.0;  // the T search box [s]
   long evaluations = 0;
+  // With a racket state and a feasible strike: the robot's motion from now through the strike
+  // and the follow-through to rest, then back to the ready pose.
+  std::optional<robot::Motion> motion;
 };
 
 // A target the rules allow: on the opponent's half (edges count, the net line does not).

@@ -84,7 +84,9 @@ Solution least_acceleration(double delta, double v0, double v1, double duration,
   Solution s;
   const double d_v = v1 - v0;
   const double e = delta - 0.5 * (v0 + v1) * duration;
-  const double a = (2.0 * e + std::hypot(2.0 * e, duration * d_v)) / (duration * duration);
+  // (√(x² + y²), not std::hypot: no overflow at these magnitudes, and several times faster.)
+  const double a =
+      (2.0 * e + std::sqrt(4.0 * e * e + duration * duration * d_v * d_v)) / (duration * duration);
   if (!(a <= a_max)) {
     s.limit = Limit::kAcceleration;
     s.violation = a - a_max;
@@ -120,18 +122,19 @@ Solution least_acceleration(double delta, double v0, double v1, double duration,
   return s;
 }
 
-// How far the approach's position leaves the travel between its end points: at each phase where
-// the velocity changes sign, the turn-around point p − v²/(2a). 0 when it stays inside.
-double excursion(const AxisLimits& l, double p0, double v0, const std::array<Phase, 3>& phases) {
+// How far the approach's position leaves the travel between its end points. Every approach is
+// accelerate (v0 → vc), coast at vc, accelerate (vc → v1), so the velocity can change sign only
+// in the first phase, turning at p0 − v0²/(2a₁), or in the last, turning at p1 − v1²/(2a₃).
+// 0 when it stays inside.
+double excursion(const AxisLimits& l, double p0, double v0, double p1, double v1,
+                 const std::array<Phase, 3>& phases) {
+  const double vc = v0 + phases[0].acceleration * phases[0].duration;
   double worst = 0.0;
-  double p = p0, v = v0;
-  for (const Phase& ph : phases) {
-    const double vb = v + ph.acceleration * ph.duration;
-    if ((v < 0.0 && vb > 0.0) || (v > 0.0 && vb < 0.0)) {
-      worst = std::max(worst, excess(l, p - v * v / (2.0 * ph.acceleration)));
-    }
-    p += ph.duration * (v + 0.5 * ph.acceleration * ph.duration);
-    v = vb;
+  if ((v0 < 0.0 && vc > 0.0) || (v0 > 0.0 && vc < 0.0)) {
+    worst = excess(l, p0 - v0 * v0 / (2.0 * phases[0].acceleration));
+  }
+  if ((vc < 0.0 && v1 > 0.0) || (vc > 0.0 && v1 < 0.0)) {
+    worst = std::max(worst, excess(l, p1 - v1 * v1 / (2.0 * phases[2].acceleration)));
   }
   return worst;
 }
@@ -238,7 +241,7 @@ AxisApproach solve_axis_approach(const AxisLimits& limits, double p0, double v0,
   for (Phase& ph : out.phases) ph.acceleration *= sign;
   out.acceleration = least.acceleration;
   out.least_acceleration = least.acceleration;
-  if (excursion(limits, p0, v0, out.phases) == 0.0) return out;
+  if (excursion(limits, p0, v0, p1, v1, out.phases) == 0.0) return out;
 
   // The gentle profile swings out of the travel; turn around at a_max instead.
   const Solution full = full_acceleration(sign * delta, sign * v0, sign * v1, duration, v_max,
@@ -247,7 +250,7 @@ AxisApproach solve_axis_approach(const AxisLimits& limits, double p0, double v0,
   out.phases = full.phases;
   for (Phase& ph : out.phases) ph.acceleration *= sign;
   out.acceleration = full.acceleration;
-  if (const double x = excursion(limits, p0, v0, out.phases); x != 0.0) {
+  if (const double x = excursion(limits, p0, v0, p1, v1, out.phases); x != 0.0) {
     out.feasibility = fail(-1, Limit::kWorkspace, x);
   }
   return out;
@@ -327,19 +330,20 @@ MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double l
     m.approach_acceleration[axis] = ap.acceleration;
 
     // The approach, integrated phase by phase from the racket's state now.
+    // A phase too short to move the clock is left out: it moves the state by < 1e-14.
     double t = 0.0, p = now.position[axis], v = now.velocity[axis];
     for (const Phase& ph : ap.phases) {
-      if (ph.duration <= 0.0 || t >= duration) continue;
-      push(&am, t, p, v, ph.acceleration);
+      const double next = t + ph.duration;
+      if (next > t && t < duration) push(&am, t, p, v, ph.acceleration);
       p += ph.duration * (v + 0.5 * ph.acceleration * ph.duration);
       v += ph.acceleration * ph.duration;
-      t += ph.duration;
+      t = next;
     }
     // The follow-through starts exactly at the strike state.
     const double p1 = strike_position[axis];
     const double v1 = strike_velocity[axis];
     double stop = p1;
-    if (v1 != 0.0) {
+    if (axis_stop[ax] > duration) {
       const double brake = v1 > 0.0 ? -a_max : a_max;
       push(&am, duration, p1, v1, brake);
       const double dt = std::abs(v1) / a_max;
@@ -357,11 +361,11 @@ MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double l
     p = stop;
     v = 0.0;
     for (const Phase& ph : rest_to_rest(ready - stop, v_max, a_max)) {
-      if (ph.duration <= 0.0) continue;
-      push(&am, t, p, v, ph.acceleration);
+      const double next = t + ph.duration;
+      if (next > t) push(&am, t, p, v, ph.acceleration);
       p += ph.duration * (v + 0.5 * ph.acceleration * ph.duration);
       v += ph.acceleration * ph.duration;
-      t += ph.duration;
+      t = next;
     }
     push(&am, t, ready, 0.0, 0.0);
     m.ready_time = std::max(m.ready_time, t);

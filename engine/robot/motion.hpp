@@ -7,9 +7,10 @@
 // two-point boundary value problem with a FIXED final time: (p0, v0) at 0 to (p1, v1) at exactly
 // D = lead_time + T. Time-optimal profiles do not fit: they arrive early and would have to wait,
 // which a racket that must be moving at v1 ≠ 0 at the strike cannot do. Polynomials (cubic,
-// quintic) do fit, but their limits must be found by root finding and they give up reachable
-// strikes long before the limits are. So every approach here is piecewise-constant acceleration,
-// at most three phases: accelerate at +A or −A, coast, accelerate at ±A, solved in closed form:
+// quintic) do fit, but their extrema must be found by root finding, and they need more peak
+// acceleration than a bang–bang for the same boundary states, so they refuse strikes the robot
+// could make. So every approach here is piecewise-constant acceleration, at most three phases:
+// accelerate at +A or −A, coast, accelerate at ±A, solved in closed form:
 //
 //  * the LEAST-ACCELERATION profile (the default): the smallest A for which a bang–coast–bang
 //    meets the boundary states, i.e. the least peak acceleration of ANY motion that does
@@ -35,13 +36,16 @@
 // profile at the limits (triangle or trapezoid, monotone between two points of the box). The
 // acceleration jumps at phase boundaries (no jerk limit).
 //
-// A refused strike names its axis and limit, in this order per axis (x, then y, then z):
-//   workspace     the racket now, the ready pose or the strike point is outside the travel, or
-//                 the follow-through cannot stop inside it [violation: m outside];
-//   velocity      |v0| or |v1| > v_max [m/s over], or the distance cannot be covered at |v| ≤ v_max
-//                 within a_max [m/s: the least peak speed that would do, minus v_max];
-//   acceleration  even without the speed limit it needs more than a_max [m/s² over];
-//   time          (no axis) the strike is not in the future, D ≤ 0 [s].
+// A refused strike names the first axis (x, then y, then z) that fails and the first check it
+// fails, in this order: the racket now, the ready pose and the strike point inside the travel
+// (workspace); |v0|, |v1| ≤ v_max (velocity); the approach (acceleration, then velocity); its
+// turn-arounds inside the travel (workspace); the follow-through's stop inside it (workspace).
+// The time limit (no axis) comes before all of them. Violations, each ≥ 0:
+//   workspace     metres outside the travel (of the point, the turn-around or the stop);
+//   velocity      m/s over v_max: of |v0| or |v1|, or of the least peak speed at which a motion
+//                 within a_max covers the distance (when the speed limit is what makes it fail);
+//   acceleration  m/s² over a_max of the least peak acceleration, even at unlimited speed;
+//   time          seconds the strike lies in the past: D ≤ 0.
 #pragma once
 
 #include <array>

@@ -82,6 +82,21 @@ PlanJob decode_plan(const json& request) {
   }
   job.request.options = planner::preset_options(job.preset);
   if (const json* p = r.get("planner")) decode_planner(*p, &job);
+  if (const json* racket = r.get("racket")) {
+    ObjectReader rr(*racket, "racket");
+    planner::RobotStart start;
+    start.racket.position = rr.vec3("position", std::nullopt);
+    start.racket.velocity = rr.vec3("velocity", physics::Vec3::Zero());
+    start.lead_time = rr.number("lead_time", 0.0, 0.0, 10.0);
+    rr.finish();
+    if (start.racket.position.cwiseAbs().maxCoeff() > 20.0) {
+      throw FieldError("racket.position", "must be within 20 m of the table");
+    }
+    if (start.racket.velocity.norm() > 100.0) {
+      throw FieldError("racket.velocity", "speed must be at most 100 m/s");
+    }
+    job.request.robot = start;
+  }
   r.finish();
   return job;
 }
@@ -113,6 +128,29 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
                        {"value", planner::quantity_value(obj.quantity, o)}});
     }
     out["objectives"] = std::move(terms);
+  }
+  if (plan.motion) {
+    const auto samples = robot::sample_motion(*plan.motion);
+    json times = json::array(), pos = json::array(), vel = json::array(), acc = json::array();
+    for (std::size_t i = 0; i < samples.times.size(); ++i) {
+      times.push_back(samples.times[i]);
+      pos.push_back(encode_vec(samples.position[i]));
+      vel.push_back(encode_vec(samples.velocity[i]));
+      acc.push_back(encode_vec(samples.acceleration[i]));
+    }
+    out["motion"] = {{"strike_time", plan.motion->strike_time},
+                     {"stop_time", plan.motion->stop_time},
+                     {"ready_time", plan.motion->ready_time},
+                     {"times", std::move(times)},
+                     {"position", std::move(pos)},
+                     {"velocity", std::move(vel)},
+                     {"acceleration", std::move(acc)}};
+  }
+  if (!plan.feasible && o.infeasibility == planner::Infeasibility::kRobotLimit) {
+    const char* axes[] = {"x", "y", "z"};
+    out["robot_limit"] = {{"axis", o.robot.axis >= 0 ? json(axes[o.robot.axis]) : json(nullptr)},
+                          {"limit", robot::to_string(o.robot.limit)},
+                          {"violation", o.robot.violation}};
   }
   out["search_window"] = json::array({plan.window_begin, plan.window_end});
   out["preset"] = job.preset == planner::Preset::kPaper ? "paper" : "default";
