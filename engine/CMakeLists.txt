@@ -6,6 +6,7 @@ add_library(pingpong_engine
   physics/simulator.cpp
   planner/strike.cpp
   planner/strike_planner.cpp
+  planner/compensation.cpp
   robot/motion.cpp
   robot/actuator.cpp
 )

@@ -33,6 +33,7 @@ struct RobotStart {
 // Everything about the world the planner believes in.
 struct StrikeModel {
   physics::LinearFlightParams flight;
+  physics::WorldFlightParams world;  // the world model at nominal coefficients (compensation)
   physics::ContactParams racket = physics::kRacketContact;
   physics::TableParams table;
   Workspace workspace;

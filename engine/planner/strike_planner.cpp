@@ -280,12 +280,22 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     plan.reason = plan.outcome.infeasibility == Infeasibility::kRobotLimit
                       ? robot_reason(plan.outcome.robot)
                       : reason_for(plan.outcome.infeasibility);
-  } else if (request.robot) {
-    const StrikeVector& p = plan.strike;
-    const auto mp = robot::plan_motion(model.robot, request.robot->racket, request.robot->lead_time,
-                                       p[0], plan.outcome.before.position,
-                                       Vec3(p[1], p[2], p[3]));
-    if (mp.feasibility.feasible) plan.motion = mp.motion;
+  } else {
+    Vec3 meeting_point = plan.outcome.before.position;
+    if (opt.compensate && opt.compensate_iterations > 0) {
+      plan.compensation = compensate(problem, plan.strike, opt.compensate_iterations);
+      plan.strike = plan.compensation->strike;
+      plan.outcome = problem.evaluate(plan.strike);
+      plan.evaluations += plan.compensation->linear_evaluations + 1;
+      if (plan.compensation->world.lands) meeting_point = plan.compensation->world.before.position;
+    }
+    if (request.robot) {
+      const StrikeVector& p = plan.strike;
+      const auto mp = robot::plan_motion(model.robot, request.robot->racket,
+                                         request.robot->lead_time, p[0], meeting_point,
+                                         Vec3(p[1], p[2], p[3]));
+      if (mp.feasibility.feasible) plan.motion = mp.motion;
+    }
   }
   return plan;
 }

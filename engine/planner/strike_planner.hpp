@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/planner/compensation.hpp"
 #include "engine/planner/strike.hpp"
 
 namespace pingpong::planner {
@@ -33,6 +34,10 @@ struct PlannerOptions {
   // Only the hard balls pay for it, so the median plan time does not move.
   int max_restarts = 0;
   double restart_tolerance = 0.005;  // [m]
+  // Correct the strike on the world's quadratic-drag model at nominal coefficients
+  // (planner/compensation.hpp): this many quasi-Newton iterations (0 or `compensate` false: no).
+  bool compensate = false;
+  int compensate_iterations = 4;
 };
 
 enum class Preset { kPaper, kDefault };
@@ -60,6 +65,8 @@ struct StrikePlan {
   // With a racket state and a feasible strike: the robot's motion from now through the strike
   // and the follow-through to rest, then back to the ready pose.
   std::optional<robot::Motion> motion;
+  // With compensation: the world's prediction of the returned strike, and of the linear one.
+  std::optional<Compensation> compensation;
 };
 
 // A target the rules allow: on the opponent's half (edges count, the net line does not).

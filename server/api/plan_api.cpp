@@ -82,6 +82,7 @@ PlanJob decode_plan(const json& request) {
   }
   job.request.options = planner::preset_options(job.preset);
   if (const json* p = r.get("planner")) decode_planner(*p, &job);
+  job.request.options.compensate = r.boolean("compensate", false);
   if (const json* racket = r.get("racket")) {
     ObjectReader rr(*racket, "racket");
     planner::RobotStart start;
@@ -128,6 +129,21 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
                        {"value", planner::quantity_value(obj.quantity, o)}});
     }
     out["objectives"] = std::move(terms);
+  }
+  if (plan.compensation) {
+    const auto& c = *plan.compensation;
+    const auto& w = c.world;
+    if (w.lands) out["strike"]["position"] = encode_vec(w.before.position);
+    out["predicted_world"] = {{"lands", w.lands},
+                              {"hits_net", w.hits_net},
+                              {"landing", json::array({w.landing.x(), w.landing.y()})},
+                              {"landing_velocity", encode_vec(w.landing_velocity)},
+                              {"flight_time", w.flight_time},
+                              {"error", w.error},
+                              {"strike_position", encode_vec(w.before.position)},
+                              {"uncorrected_error", c.uncorrected.error},
+                              {"iterations", c.iterations},
+                              {"world_evaluations", c.world_evaluations}};
   }
   if (plan.motion) {
     const auto samples = robot::sample_motion(*plan.motion);

@@ -11,6 +11,24 @@ SimulateRequest decode_simulate(const json& request) {
   const std::string model = r.string("model", "planner", {"planner", "world"});
   out.params.model =
       model == "world" ? physics::FlightModelKind::kWorld : physics::FlightModelKind::kPlanner;
+  if (const json* world = r.get("world")) {
+    // Explicit world coefficients (MODEL §3), for "model": "world".
+    if (model != "world") throw FieldError("world", "is only allowed with \"model\": \"world\"");
+    ObjectReader w(*world, "world");
+    auto& p = out.params.world;
+    p.kd = w.number("kd", p.kd, 0.0, 10.0);
+    p.km = w.number("km", p.km, -1.0, 1.0);
+    p.g = w.number("g", p.g, 0.0, 100.0);
+    p.step = w.number("step", p.step, 1e-5, 1e-2);
+    w.finish();
+  }
+  if (const json* table = r.get("table_contact")) {
+    ObjectReader t(*table, "table_contact");
+    auto& c = out.params.table_contact;
+    c.restitution = t.number("restitution", c.restitution, 0.0, 1.0);
+    c.friction = t.number("friction", c.friction, 0.0, 2.0);
+    t.finish();
+  }
   out.params.duration = r.number("duration", 3.0, 0.0, kMaxDuration);
   if (!(out.params.duration > 0.0)) throw FieldError("duration", "must be positive");
   if (const json* times = r.get("times")) {

@@ -1,0 +1,125 @@
+#include "engine/planner/compensation.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "engine/physics/contact.hpp"
+#include "engine/physics/world_flight.hpp"
+
+namespace pingpong::planner {
+
+using physics::Plane;
+using physics::WorldFlight;
+
+WorldPrediction predict_world(const StrikeModel& model, const BallState& incoming,
+                              const StrikeVector& p, const Vec2& target) {
+  WorldPrediction w;
+  const WorldFlight in(model.world, incoming);
+  w.before = in.state_at(std::max(p[0], 0.0));
+  const Vec3 racket(p[1], p[2], p[3]);
+  const auto struck = physics::racket_contact(w.before, racket, model.racket);
+  if (!struck) return w;
+  w.after = *struck;
+  // Fly to the table plane, passing (or hitting) the net on the way.
+  BallState s = w.after;
+  double t = 0.0;
+  const std::array<Plane, 2> planes{Plane::table(), Plane{1, 0.0, Plane::kRising}};
+  for (int leg = 0; leg < 3; ++leg) {
+    const WorldFlight out(model.world, s);
+    const auto hit = out.first_event(planes, model.max_flight_time - t);
+    if (!hit) return w;
+    t += hit->time;
+    s = hit->state;
+    if (hit->plane == 1) {
+      const auto& q = s.position;
+      if (std::abs(q.x()) <= model.table.net_half_span && q.z() <= model.table.net_height &&
+          q.z() >= 0.0) {
+        w.hits_net = true;
+        return w;
+      }
+      continue;
+    }
+    w.lands = true;
+    w.landing = s.position.head<2>();
+    w.landing_velocity = s.velocity;
+    w.flight_time = t;
+    w.error = (w.landing - target).norm();
+    return w;
+  }
+  return w;
+}
+
+Compensation compensate(const StrikeProblem& problem, const StrikeVector& start, int iterations) {
+  Compensation c;
+  c.strike = start;
+  const StrikeModel& model = problem.model();
+  const BallState& incoming = problem.incoming().initial();
+  const Vec2& target = problem.target();
+  c.world = predict_world(model, incoming, start, target);
+  c.uncorrected = c.world;
+  ++c.world_evaluations;
+  if (!c.world.lands) return c;
+  const StrikeVector lo = problem.lower(), hi = problem.upper();
+  auto robot_ok = [&](const StrikeVector& p, const WorldPrediction& w) {
+    const auto& rs = problem.robot_start();
+    if (!rs) return true;
+    return robot::check_strike(model.robot, rs->racket, rs->lead_time, p[0], w.before.position,
+                               Vec3(p[1], p[2], p[3]))
+        .feasible;
+  };
+  for (int it = 0; it < iterations && c.world.error > 1e-5; ++it) {
+    // The linear model's landing Jacobian at the current strike.
+    Eigen::Matrix<double, 2, 4> J;
+    bool ok = true;
+    for (int k = 0; k < 4 && ok; ++k) {
+      StrikeVector a = c.strike, b = c.strike;
+      const double h = 1e-6 * std::max(1.0, hi[k] - lo[k]);
+      a[k] = std::min(a[k] + h, hi[k]);
+      b[k] = std::max(b[k] - h, lo[k]);
+      const StrikeOutcome oa = problem.evaluate(a), ob = problem.evaluate(b);
+      c.linear_evaluations += 2;
+      ok = oa.feasible() && ob.feasible() && a[k] > b[k];
+      if (ok) J.col(k) = (oa.landing - ob.landing) / (a[k] - b[k]);
+    }
+    if (!ok) break;
+    const Vec2 r = c.world.landing - target;
+    Eigen::Matrix<double, 4, 1> free = Eigen::Matrix<double, 4, 1>::Ones();
+    StrikeVector delta = StrikeVector::Zero();
+    for (int pass = 0; pass < 3; ++pass) {
+      const Eigen::Matrix<double, 2, 4> Jf = J * free.asDiagonal();
+      const Eigen::Matrix2d JJt = Jf * Jf.transpose();
+      if (std::abs(JJt.determinant()) < 1e-18) break;
+      delta = -Jf.transpose() * JJt.ldlt().solve(r);
+      bool clipped = false;
+      for (int k = 0; k < 4; ++k) {
+        const double x = c.strike[k] + delta[k];
+        if (free[k] > 0.0 && (x < lo[k] || x > hi[k])) {
+          free[k] = 0.0;
+          clipped = true;
+        }
+      }
+      if (!clipped) break;
+    }
+    bool improved = false;
+    for (double scale = 1.0; scale > 1.0 / 16.0 && !improved; scale *= 0.5) {
+      const StrikeVector trial = (c.strike + scale * delta).cwiseMax(lo).cwiseMin(hi);
+      const StrikeOutcome lin = problem.evaluate(trial);
+      ++c.linear_evaluations;
+      if (!lin.feasible()) continue;
+      const WorldPrediction w = predict_world(model, incoming, trial, target);
+      ++c.world_evaluations;
+      if (w.lands && w.error < c.world.error && robot_ok(trial, w)) {
+        c.strike = trial;
+        c.world = w;
+        improved = true;
+      }
+    }
+    ++c.iterations;
+    if (!improved) break;
+  }
+  return c;
+}
+
+}  // namespace pingpong::planner

@@ -1,0 +1,43 @@
+// Model-error compensation (the paper's future work, §VII; issue 5): predict with the world's
+// quadratic-drag model at nominal coefficients what a strike planned on the linear model really
+// does, and correct the strike so that the world's landing is on the target.
+#pragma once
+
+#include "engine/physics/types.hpp"
+#include "engine/planner/strike.hpp"
+
+namespace pingpong::planner {
+
+// What the world model says a strike does.
+struct WorldPrediction {
+  bool lands = false;          // the struck ball lands within the flight limit, not in the net
+  bool hits_net = false;
+  BallState before;            // the ball at T in the world: where the racket must meet it
+  BallState after;             // just after the strike
+  Vec2 landing = Vec2::Zero();
+  Vec3 landing_velocity = Vec3::Zero();
+  double flight_time = 0.0;    // [s]
+  double error = 0.0;          // landing distance from the target [m]
+};
+
+WorldPrediction predict_world(const StrikeModel& model, const BallState& incoming,
+                              const StrikeVector& strike, const Vec2& target);
+
+struct Compensation {
+  StrikeVector strike = StrikeVector::Zero();
+  WorldPrediction world;       // the world's prediction for `strike`
+  WorldPrediction uncorrected; // … and for the strike it started from
+  int iterations = 0;
+  long world_evaluations = 0;
+  long linear_evaluations = 0;
+};
+
+// Quasi-Newton on the world's landing residual r(p) = landing_world(p) − target, with the linear
+// model's Jacobian J (central differences, cheap) in place of the world's: Δ = −J⁺r, min-norm
+// over the free components of p, halved until the world's error decreases. Every accepted strike
+// also satisfies the linear problem's rules (`problem.evaluate` feasible) and, with a racket
+// state, the robot's rule 5 at the world's meeting point. One world evaluation costs a few RK4
+// flights (≈ 50 µs), the Jacobian none.
+Compensation compensate(const StrikeProblem& problem, const StrikeVector& start, int iterations);
+
+}  // namespace pingpong::planner
