@@ -132,6 +132,7 @@ const char* unit(Quantity q) {
       return "rad/s";
     case Quantity::kMaxHeight:
     case Quantity::kNetClearance:
+    case Quantity::kSensitivity:
       return "m";
     case Quantity::kFlightTime:
       return "s";

@@ -9,6 +9,7 @@ add_library(pingpong_engine
   planner/compensation.cpp
   robot/motion.cpp
   robot/actuator.cpp
+  world/world.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)
 target_link_libraries(pingpong_engine PUBLIC pingpong_options Eigen3::Eigen)

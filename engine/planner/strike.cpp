@@ -20,7 +20,7 @@ struct QuantityName {
   Quantity q;
   std::string_view name;
 };
-constexpr std::array<QuantityName, 11> kQuantityNames{{
+constexpr std::array<QuantityName, 12> kQuantityNames{{
     {Quantity::kLandingSpeed, "landing_speed"},
     {Quantity::kLandingVy, "landing_vy"},
     {Quantity::kLandingVz, "landing_vz"},
@@ -32,6 +32,7 @@ constexpr std::array<QuantityName, 11> kQuantityNames{{
     {Quantity::kMaxHeight, "max_height"},
     {Quantity::kNetClearance, "net_clearance"},
     {Quantity::kFlightTime, "flight_time"},
+    {Quantity::kSensitivity, "sensitivity"},
 }};
 
 int rank(Infeasibility why) {
@@ -144,6 +145,7 @@ StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming
   for (const auto& o : objectives) {
     objectives_[objective_count_++] = o;
     if (o.quantity == Quantity::kMaxHeight) needs_max_height_ = true;
+    if (o.quantity == Quantity::kSensitivity) needs_sensitivity_ = true;
   }
 
   // The window for T: the ball's first passage through the workspace, before it meets the table
@@ -194,7 +196,21 @@ double StrikeProblem::infeasible_cost(Infeasibility why, double violation) const
   return kInfeasibleBase * rank(why) + std::min(violation, 1e8);
 }
 
-void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, StrikeOutcome* o) const {
+bool StrikeProblem::landing_only(const StrikeVector& p, Vec2* landing) const {
+  BallState before;
+  before.spin = incoming_.initial().spin;
+  incoming_.kinematics_at(p[0], &before.position, &before.velocity);
+  const auto struck = physics::racket_contact(before, Vec3(p[1], p[2], p[3]), model_.racket);
+  if (!struck) return false;
+  const LinearFlight out(model_.flight, *struck);
+  const auto land = out.first_crossing(physics::Plane::table(), 0.0, model_.max_flight_time);
+  if (!land) return false;
+  *landing = out.position_at(*land).head<2>();
+  return true;
+}
+
+void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_sensitivity,
+                        StrikeOutcome* o) const {
   const double T = p[0];
   const Vec3 racket(p[1], p[2], p[3]);
   auto fail = [o](Infeasibility why, double violation) {
@@ -266,6 +282,23 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, StrikeOutco
     const double ta = apex_time(out, *land);
     o->max_height = std::max(o->max_height, out.position_at(ta).z());
   }
+  if (need_sensitivity) {
+    // Forward differences of the landing in each strike parameter, scaled by its actuator σ.
+    double sum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      StrikeVector q = p;
+      const double h = 1e-6 * (k == 0 ? 1.0 : 10.0);
+      q[k] += h;
+      Vec2 lq;
+      if (!landing_only(q, &lq)) {
+        q[k] = p[k] - h;
+        if (!landing_only(q, &lq)) continue;
+      }
+      const Vec2 column = (lq - o->landing) / (q[k] - p[k]) * model_.sensitivity_sigma[k];
+      sum += column.squaredNorm();
+    }
+    o->sensitivity = std::sqrt(sum);
+  }
   o->infeasibility = Infeasibility::kNone;
   o->violation = 0.0;
   o->error = (o->landing - target_).norm();
@@ -304,20 +337,22 @@ double quantity_value(Quantity q, const StrikeOutcome& o) {
       return o.net_clearance;
     case Quantity::kFlightTime:
       return o.flight_time;
+    case Quantity::kSensitivity:
+      return o.sensitivity;
   }
   return 0.0;
 }
 
 double StrikeProblem::cost(const StrikeVector& p) const {
   StrikeOutcome o;
-  fly(p, needs_max_height_, &o);
+  fly(p, needs_max_height_, needs_sensitivity_, &o);
   if (!o.feasible()) return infeasible_cost(o.infeasibility, o.violation);
   return o.cost;
 }
 
 StrikeOutcome StrikeProblem::evaluate(const StrikeVector& p) const {
   StrikeOutcome o;
-  fly(p, true, &o);
+  fly(p, true, needs_sensitivity_, &o);
   if (!o.feasible()) o.cost = infeasible_cost(o.infeasibility, o.violation);
   return o;
 }

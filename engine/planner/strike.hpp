@@ -40,12 +40,18 @@ struct StrikeModel {
   robot::RobotModel robot;         // its limits, for rule 5 when the racket's state is given
   double max_racket_speed = 4.0;   // per component, |v_ir| ≤ this [m/s] (rule 2)
   double max_flight_time = 3.0;    // the struck ball must land within this [s] (rule 4)
+  // The actuator's standard deviations behind the `sensitivity` quantity: strike timing [s] and
+  // racket velocity per axis [m/s]. First order, the landing's spread is ‖J·diag(σ)‖_F with J
+  // the landing's Jacobian with respect to (T, v_xr, v_yr, v_zr).
+  Eigen::Vector4d sensitivity_sigma{0.002, 0.05, 0.05, 0.05};
 };
 
 enum class Quantity {
   kLandingSpeed, kLandingVy, kLandingVz, kSpin, kSpinX, kSpinY, kSpinZ, kSpinXY, kMaxHeight,
-  kNetClearance, kFlightTime
+  kNetClearance, kFlightTime,
+  kSensitivity,  // the landing's spread from actuator error: ‖J·diag(σ)‖ [m] (see StrikeModel)
 };
+inline constexpr Quantity kLastQuantity = Quantity::kSensitivity;
 enum class Goal { kMax, kMin };
 
 // One objective term: `max` adds weight / q, `min` adds weight · q (MODEL §6).
@@ -86,6 +92,7 @@ struct StrikeOutcome {
   double max_height = 0.0;     // highest z between strike and landing [m]
   bool crosses_net = false;    // crosses y = 0 before landing
   double net_clearance = 0.0;  // z − h_net where it crosses y = 0 [m] (0 when it does not)
+  double sensitivity = 0.0;    // landing spread from actuator error [m] (when asked for)
   double error = 0.0;          // landing distance from the target [m]
   double terms = 0.0;          // the objective terms' sum
   double cost = 0.0;           // error + terms for a feasible strike
@@ -129,7 +136,10 @@ class StrikeProblem {
 
  private:
   // `need_max_height`: compute the apex (only when an objective or the caller needs it).
-  void fly(const StrikeVector& p, bool need_max_height, StrikeOutcome* out) const;
+  void fly(const StrikeVector& p, bool need_max_height, bool need_sensitivity,
+           StrikeOutcome* out) const;
+  // The landing alone (no rules checked): for the sensitivity's finite differences.
+  bool landing_only(const StrikeVector& p, Vec2* landing) const;
 
   StrikeModel model_;
   physics::LinearFlight incoming_;
@@ -137,6 +147,7 @@ class StrikeProblem {
   std::array<Objective, kMaxObjectives> objectives_{};
   std::size_t objective_count_ = 0;
   bool needs_max_height_ = false;
+  bool needs_sensitivity_ = false;
   bool require_legal_landing_;
   InfeasiblePolicy policy_;
   std::optional<RobotStart> robot_start_;

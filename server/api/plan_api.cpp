@@ -12,7 +12,7 @@ namespace {
 
 std::string quantity_list() {
   std::string s;
-  for (int i = 0; i <= static_cast<int>(Quantity::kFlightTime); ++i) {
+  for (int i = 0; i <= static_cast<int>(planner::kLastQuantity); ++i) {
     s += (s.empty() ? "" : ", ") + std::string(planner::to_string(static_cast<Quantity>(i)));
   }
   return s;
