@@ -3,3 +3,5 @@ pingpong_test(pso_test SOURCES pso_test.cpp LIBS pingpong_engine)
 # Own executable: it replaces the global operator new/delete to count allocations.
 pingpong_test(pso_alloc_test SOURCES pso_alloc_test.cpp LIBS pingpong_engine)
 pingpong_test(planner_strike_test SOURCES strike_test.cpp LIBS pingpong_engine)
+pingpong_test(planner_robot_test SOURCES robot_plan_test.cpp LIBS pingpong_engine)
+pingpong_test(planner_sensitivity_test SOURCES sensitivity_test.cpp LIBS pingpong_engine)
