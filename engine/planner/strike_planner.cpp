@@ -237,6 +237,32 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
                               opt.infeasible, request.robot);
   plan.window_begin = problem.window_begin();
   plan.window_end = problem.window_end();
+  if (request.robot) {
+    // What no strike can change: the racket now and the ready pose inside the travel, the
+    // racket's speed within its limit. Refuse at once, naming the axis, rather than let the
+    // swarm chase the smallest violation of whichever axis happens to be checked first.
+    const robot::RobotModel& rm = model.robot;
+    const robot::RacketState& now = request.robot->racket;
+    for (int axis = 0; axis < 3; ++axis) {
+      robot::Feasibility f;
+      if (const double out = rm.workspace.axis_excess(axis, now.position[axis]); !(out <= 0.0)) {
+        f = {false, axis, robot::Limit::kWorkspace, out};
+      } else if (const double over = std::abs(now.velocity[axis]) - rm.max_velocity[axis];
+                 !(over <= 0.0)) {
+        f = {false, axis, robot::Limit::kVelocity, over};
+      } else if (const double ready = rm.workspace.axis_excess(axis, rm.ready[axis]);
+                 !(ready <= 0.0)) {
+        f = {false, axis, robot::Limit::kWorkspace, ready};
+      } else {
+        continue;
+      }
+      plan.feasible = false;
+      plan.outcome.infeasibility = Infeasibility::kRobotLimit;
+      plan.outcome.robot = f;
+      plan.reason = robot_reason(f);
+      return plan;
+    }
+  }
   if (!problem.has_window()) {
     plan.feasible = false;
     plan.reason = reason_for(Infeasibility::kOutOfReach);

@@ -7,3 +7,10 @@ pingpong_test(cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                             PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(cli_test pingpong)
+
+# robot_api_test: the plan API's "racket", "motion" and "robot_limit" members, and the CLI on
+# examples/case1_plan_racket.json (runs build/bin/pingpong as a child process).
+pingpong_test(robot_api_test SOURCES robot_api_test.cpp LIBS pingpong_api)
+target_compile_definitions(robot_api_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
+                                                  PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(robot_api_test pingpong)
