@@ -69,6 +69,18 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
                                Vec3(p[1], p[2], p[3]))
         .feasible;
   };
+  // The rules, judged on the world's prediction (the linear model's verdict on a corrected
+  // strike is about a ball that does not exist): the meeting point in the workspace, the racket
+  // within its speed (the box), the landing legal when the problem asks for it.
+  auto world_rules_ok = [&](const StrikeVector& p, const WorldPrediction& w) {
+    if (!model.workspace.contains(w.before.position)) return false;
+    if ((Vec3(p[1], p[2], p[3]).cwiseAbs().array() > model.max_racket_speed).any()) return false;
+    if (problem.requires_legal_landing() &&
+        !model.table.on_opponent_half(w.landing.x(), w.landing.y())) {
+      return false;
+    }
+    return true;
+  };
   for (int it = 0; it < iterations && c.world.error > 1e-5; ++it) {
     // The linear model's landing Jacobian at the current strike.
     Eigen::Matrix<double, 2, 4> J;
@@ -105,12 +117,9 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
     bool improved = false;
     for (double scale = 1.0; scale > 1.0 / 16.0 && !improved; scale *= 0.5) {
       const StrikeVector trial = (c.strike + scale * delta).cwiseMax(lo).cwiseMin(hi);
-      const StrikeOutcome lin = problem.evaluate(trial);
-      ++c.linear_evaluations;
-      if (!lin.feasible()) continue;
       const WorldPrediction w = predict_world(model, incoming, trial, target);
       ++c.world_evaluations;
-      if (w.lands && w.error < c.world.error && robot_ok(trial, w)) {
+      if (w.lands && w.error < c.world.error && world_rules_ok(trial, w) && robot_ok(trial, w)) {
         c.strike = trial;
         c.world = w;
         improved = true;

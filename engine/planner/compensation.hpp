@@ -35,8 +35,9 @@ struct Compensation {
 // Quasi-Newton on the world's landing residual r(p) = landing_world(p) − target, with the linear
 // model's Jacobian J (central differences, cheap) in place of the world's: Δ = −J⁺r, min-norm
 // over the free components of p, halved until the world's error decreases. Every accepted strike
-// also satisfies the linear problem's rules (`problem.evaluate` feasible) and, with a racket
-// state, the robot's rule 5 at the world's meeting point. One world evaluation costs a few RK4
+// satisfies the rules as the world predicts them (meeting point in the workspace, racket within
+// its speed, no net, a legal landing when the problem requires one) and, with a racket state,
+// the robot's rule 5 at the world's meeting point. One world evaluation costs a few RK4
 // flights (≈ 50 µs), the Jacobian none.
 Compensation compensate(const StrikeProblem& problem, const StrikeVector& start, int iterations);
 

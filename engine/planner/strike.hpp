@@ -133,6 +133,7 @@ class StrikeProblem {
   const Vec2& target() const { return target_; }
   const physics::LinearFlight& incoming() const { return incoming_; }
   const std::optional<RobotStart>& robot_start() const { return robot_start_; }
+  bool requires_legal_landing() const { return require_legal_landing_; }
 
  private:
   // `need_max_height`: compute the apex (only when an objective or the caller needs it).

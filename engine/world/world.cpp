@@ -45,8 +45,10 @@ WorldCoefficients vary(const WorldCoefficients& nominal, Rng& rng, double fracti
 
 BallState observe(const BallState& truth, const SensorNoise& noise, Rng& rng) {
   BallState out = truth;
-  for (int i = 0; i < 3; ++i) out.position[i] = perturb(truth.position[i], noise.position, rng.normal());
-  for (int i = 0; i < 3; ++i) out.velocity[i] = perturb(truth.velocity[i], noise.velocity, rng.normal());
+  for (int i = 0; i < 3; ++i)
+    out.position[i] = perturb(truth.position[i], noise.position, rng.normal());
+  for (int i = 0; i < 3; ++i)
+    out.velocity[i] = perturb(truth.velocity[i], noise.velocity, rng.normal());
   for (int i = 0; i < 3; ++i) out.spin[i] = perturb(truth.spin[i], noise.spin, rng.normal());
   return out;
 }
@@ -84,7 +86,7 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
 
   // Step on the same grid as WorldFlight::state_at (whole steps of h from t = 0, then one partial
   // step), so that a meeting at T sees exactly the ball predict_world sees.
-  BallState s = ball_at_t0;  // the state at grid time k·h
+  BallState s = ball_at_t0;                                   // the state at grid time k·h
   bool above = s.position.z() > 0.0 || s.velocity.z() > 0.0;  // a fall through z = 0 counts
   bool armed = false;  // the ball has been seen in front of the racket (gap > 0) in the window
   bool found = false;
@@ -94,8 +96,9 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
     const double t_k = static_cast<double>(k) * h;
     if (t_k >= t_hi) break;
     const double t_next = std::min(static_cast<double>(k + 1) * h, t_hi);
-    const BallState next = t_next == static_cast<double>(k + 1) * h ? incoming.step(s, h)
-                                                                    : incoming.step(s, t_next - t_k);
+    const BallState next = t_next == static_cast<double>(k + 1) * h
+                               ? incoming.step(s, h)
+                               : incoming.step(s, t_next - t_k);
     if (t_next > t_lo) {
       double a = t_k;
       BallState at_a = s;
@@ -132,14 +135,14 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
   }
   if (!found) return out;  // kNoMeeting
 
+  if (above && at_contact.position.z() <= 0.0) {
+    out.miss = Miss::kBouncedFirst;  // it fell through z = 0 in the step it reached the racket
+    return out;
+  }
   out.contact_time = t_contact;
   out.contact_point = at_contact.position;
   out.racket_centre = racket.position + racket.velocity * (t_contact - racket.time);
   out.before = at_contact;
-  if (above && at_contact.position.z() <= 0.0) {
-    out.miss = Miss::kBouncedFirst;
-    return out;
-  }
   const Vec3 d = out.contact_point - out.racket_centre;
   out.offset = std::hypot(d.x(), d.z());
   if (out.offset > racket_radius) {

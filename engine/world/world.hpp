@@ -49,36 +49,36 @@ BallState observe(const BallState& truth, const SensorNoise& noise, Rng& rng);
 
 // Why a strike did not hit the ball.
 enum class Miss {
-  kNone,          // it hit
-  kNoMeeting,     // the ball's centre never reached the racket's plane within the search window
-  kBouncedFirst,  // the ball fell back onto the table plane (z = 0) before reaching the racket
-  kOffRacket,     // it reached the racket's plane farther than the racket's radius from its centre
-  kNotApproaching // at the meeting the ball does not approach the racket ((v − u)·ŷ ≥ 0)
+  kNone,           // it hit
+  kNoMeeting,      // the ball's centre never reached the racket's plane within the search window
+  kBouncedFirst,   // the ball fell back onto the table plane (z = 0) before reaching the racket
+  kOffRacket,      // it reached the racket's plane farther than the racket's radius from its centre
+  kNotApproaching  // at the meeting the ball does not approach the racket ((v − u)·ŷ ≥ 0)
 };
 const char* to_string(Miss miss);
 
 struct ExecutedStrike {
-  bool hit = false;            // false: a miss (see `miss`)
+  bool hit = false;  // false: a miss (see `miss`)
   Miss miss = Miss::kNoMeeting;
-  // Where and when the ball's centre met the racket's plane (also for kOffRacket, so the caller
-  // sees by how much it missed; zero for kNoMeeting and kBouncedFirst).
-  double contact_time = 0.0;   // [s] after t = 0
+  // Where and when the ball's centre met the racket's plane: set for a hit and for kOffRacket
+  // (so the caller sees by how much it missed) and kNotApproaching; zero otherwise.
+  double contact_time = 0.0;          // [s] after t = 0
   Vec3 contact_point = Vec3::Zero();  // the ball's centre then [m]
   Vec3 racket_centre = Vec3::Zero();  // the racket's centre then [m]
-  double offset = 0.0;         // |contact point − racket centre| in the racket's plane (x–z) [m]
-  BallState before;            // the ball at the meeting, just before the contact
-  BallState after;             // just after the contact (hit only)
+  double offset = 0.0;  // |contact point − racket centre| in the racket's plane (x–z) [m]
+  BallState before;     // the ball at the meeting, just before the contact
+  BallState after;      // just after the contact (hit only)
   // The struck ball's flight in the world, through table bounces, net and floor, for 3 s from
   // the contact; its times are seconds after `contact_time`. Empty for a miss.
   physics::Trajectory flight;
   // Landing (MODEL §5): the first time the struck ball's centre falls through z = 0 — on the
   // table or not — unless it hits the net first or does not come down within 3 s.
   bool landed = false;
-  bool hit_net = false;        // it hit the net before landing
-  Vec2 landing = Vec2::Zero(); // [m] (zero unless landed)
+  bool hit_net = false;                  // it hit the net before landing
+  Vec2 landing = Vec2::Zero();           // [m] (zero unless landed)
   Vec3 landing_velocity = Vec3::Zero();  // [m/s]
-  double flight_time = 0.0;    // contact to landing [s]
-  bool on_opponent_half = false;  // landed on the opponent's half of the table (edges count)
+  double flight_time = 0.0;              // contact to landing [s]
+  bool on_opponent_half = false;         // landed on the opponent's half of the table (edges count)
 };
 
 // Default racket radius [m] (issue 5).
@@ -89,7 +89,8 @@ inline constexpr double kMeetingWindow = 0.1;
 // Strikes the ball with the racket the robot actually swings.
 // - The ball flies in the world (quadratic drag, `coefficients.flight`) from `ball_at_t0`, the
 //   true state just after its bounce on the robot's half at t = 0, with no further events: a
-//   ball that falls back through z = 0 before reaching the racket has bounced twice (kBouncedFirst).
+//   ball that falls back through z = 0 before reaching the racket has bounced twice
+//   (kBouncedFirst).
 // - The racket moves at constant velocity through its strike state: p_r(t) = position +
 //   velocity·(t − time). Its face is the plane y = p_r,y(t), normal +ŷ.
 // - The meeting is the first time in [max(0, time − kMeetingWindow), time + kMeetingWindow] at

@@ -113,7 +113,10 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
                      {"racket_velocity", json::array({plan.strike[1], plan.strike[2],
                                                       plan.strike[3]})},
                      {"position", encode_vec(o.before.position)}};
-    out["predicted"] = {{"landing", json::array({o.landing.x(), o.landing.y()})},
+    // The planner's linear model's prediction. With compensation the strike is corrected for
+    // the world, and the linear model may then judge it infeasible ("model_feasible": false).
+    out["predicted"] = {{"model_feasible", o.feasible()},
+                        {"landing", json::array({o.landing.x(), o.landing.y()})},
                         {"landing_velocity", encode_vec(o.landing_velocity)},
                         {"spin_after", encode_vec(o.after.spin)},
                         {"max_height", o.max_height},
