@@ -9,6 +9,7 @@ add_library(pingpong_engine
   planner/compensation.cpp
   robot/motion.cpp
   robot/actuator.cpp
+  match/opponent.cpp
   world/world.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)

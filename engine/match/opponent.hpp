@@ -23,7 +23,7 @@ using Vec2 = Eigen::Vector2d;
 
 enum class SpinKind { kTopspin, kBackspin, kSidespin, kFlat };
 
-// "topspin", "backspin", "sidespin", "flat"; nullopt for anything else.
+// "topspin", "backspin", "sidespin", "flat", and back (nullopt for any other name).
 const char* to_string(SpinKind kind);
 std::optional<SpinKind> spin_kind_from_string(const std::string& name);
 
@@ -43,13 +43,13 @@ struct ShotType {
 // ball that reaches the opponent sooner than `reaction` after the robot's strike is missed).
 struct OpponentProfile {
   std::string name = "custom";
-  double reach = 0.7;              // lateral reach from the stance [m]
-  double reaction = 0.25;          // time needed to react to a struck ball [s]
-  double base = 0.9;               // return probability of a trivial ball [-]
-  double speed_coefficient = 0.05;     // a [1/(m/s)]
-  double spin_coefficient = 0.0015;    // b [1/(rad/s)]
-  double distance_coefficient = 0.6;   // c [1/m]
-  double placement_error = 0.08;   // standard deviation of the bounce point, per axis [m]
+  double reach = 0.7;                 // lateral reach from the stance [m]
+  double reaction = 0.25;             // time needed to react to a struck ball [s]
+  double base = 0.9;                  // return probability of a trivial ball [-]
+  double speed_coefficient = 0.05;    // a [1/(m/s)]
+  double spin_coefficient = 0.0015;   // b [1/(rad/s)]
+  double distance_coefficient = 0.6;  // c [1/m]
+  double placement_error = 0.08;      // standard deviation of the bounce point, per axis [m]
   std::vector<ShotType> repertoire;
   Vec3 stance = Vec3(0.0, 1.8, 0.25);  // where they stand (their racket's usual height) [m]
 };
@@ -97,12 +97,13 @@ ShotAim choose_shot(const OpponentProfile& profile, Rng& rng,
 
 // The shooting solves' settings.
 struct ShotSolveParams {
-  double net_margin = 0.02;            // the ball's centre passes y = 0 at z ≥ h_net + this [m]
-  double position_tolerance = 1e-3;    // converged: each bounce coordinate within this [m]
-  double speed_tolerance = 1e-2;       // and the bounce speed within this [m/s]
-  int max_iterations = 40;             // Newton iterations per starting guess
-  double max_flight_time = 3.0;        // an arc that does not land within this fails [s]
-  double max_launch_speed = 40.0;      // no solution faster than this leaving the racket [m/s]
+  double net_margin = 0.02;          // the ball's centre passes y = 0 at z ≥ h_net + this [m]
+  double position_tolerance = 1e-3;  // converged: each bounce coordinate within this [m]
+  double speed_tolerance = 1e-2;     // and the bounce speed within this [m/s]
+  int max_iterations = 40;           // Newton iterations per starting guess
+  double max_flight_time = 3.0;      // an arc that does not land within this fails [s]
+  double max_launch_speed = 40.0;    // no solution faster than this leaving the racket [m/s]
+  bool allow_high_arc = true;        // solve_shot may raise the arc to the high (lob) branch
   physics::ContactParams table_contact = physics::kTableContact;  // the serve's first bounce
 };
 
@@ -111,7 +112,8 @@ struct ShotSolveParams {
 // aim.speed, clearing the net. Newton on the outgoing velocity with a forward-difference
 // Jacobian, from a drag-free ballistic guess. With a fixed bounce speed there are two arcs, a low
 // (fast, flat) one and a high one: the low one is tried first, and if it cannot clear the net by
-// net_margin (or does not converge) the arc is raised to the high one. nullopt when neither
+// net_margin (or does not converge) the arc is raised to the high one (unless
+// params.allow_high_arc is false: then nullopt, and a caller may redraw). nullopt when neither
 // works (an aim too slow to reach, the ball flying into the net, …). Bounce points off the
 // table are solved too (an out ball), only y < 0 is required.
 std::optional<BallState> solve_shot(const physics::WorldFlightParams& world,

@@ -1,0 +1,2 @@
+# tests for engine/match
+pingpong_test(opponent_test SOURCES opponent_test.cpp LIBS pingpong_engine)
