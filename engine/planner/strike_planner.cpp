@@ -310,6 +310,37 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     Vec3 meeting_point = plan.outcome.before.position;
     if (opt.compensate && opt.compensate_iterations > 0) {
       plan.compensation = compensate(problem, plan.strike, opt.compensate_iterations);
+      const Compensation& first = *plan.compensation;
+      if (!first.world.lands || first.world.error > opt.restart_tolerance) {
+        // The local correction could not reach the target from this strike (the world's ball
+        // meets the net, or a rule stops the walk). Shift the aim by the model error the world
+        // showed (or, for a net ball, 20 cm deeper, since the world's ball flies lower), plan
+        // again on the linear model, and correct that strike towards the real target.
+        Vec2 shift(0.0, -0.2);
+        if (first.uncorrected.lands) shift = first.uncorrected.landing - plan.outcome.landing;
+        const Vec2 aim = request.target - shift;
+        const StrikeProblem aimed(model, request.ball, aim, request.objectives,
+                                  !plan.target_valid || opt.require_legal_landing,
+                                  opt.infeasible, request.robot);
+        StrikeVector second;
+        double second_cost = 0.0;
+        long second_evaluations = 0;
+        search(aimed, opt, !request.objectives.empty(), opt.seed ^ 0x5bd1e995ULL, &second,
+               &second_cost, &second_evaluations);
+        plan.evaluations += second_evaluations;
+        if (std::isfinite(second_cost) && problem.evaluate(second).feasible()) {
+          const Compensation retry = compensate(problem, second, opt.compensate_iterations);
+          const bool better = retry.world.lands &&
+                              (!first.world.lands || retry.world.error < first.world.error);
+          if (better) {
+            Compensation merged = retry;
+            merged.uncorrected = first.uncorrected;
+            merged.world_evaluations += first.world_evaluations;
+            merged.linear_evaluations += first.linear_evaluations;
+            plan.compensation = merged;
+          }
+        }
+      }
       plan.strike = plan.compensation->strike;
       plan.outcome = problem.evaluate(plan.strike);
       plan.evaluations += plan.compensation->linear_evaluations + 1;
