@@ -1,0 +1,2 @@
+add_executable(rally_bench rally_bench.cpp)
+target_link_libraries(rally_bench PRIVATE pingpong_engine pingpong_options)
