@@ -3,6 +3,7 @@ add_library(pingpong_api
   api/json_util.cpp
   api/simulate_api.cpp
   api/plan_api.cpp
+  api/opponent_api.cpp
 )
 add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)

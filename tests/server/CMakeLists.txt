@@ -14,3 +14,6 @@ pingpong_test(robot_api_test SOURCES robot_api_test.cpp LIBS pingpong_api)
 target_compile_definitions(robot_api_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(robot_api_test pingpong)
+
+# opponent_api_test: custom opponent profiles from JSON.
+pingpong_test(opponent_api_test SOURCES opponent_api_test.cpp LIBS pingpong_api)
