@@ -42,6 +42,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(engine)
+add_subdirectory(strategies)
 add_subdirectory(server)
 
 if(PINGPONG_BUILD_TESTS)

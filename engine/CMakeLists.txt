@@ -10,6 +10,7 @@ add_library(pingpong_engine
   robot/motion.cpp
   robot/actuator.cpp
   match/opponent.cpp
+  match/referee.cpp
   world/world.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)

@@ -1,2 +1,3 @@
 # tests for engine/match
 pingpong_test(opponent_test SOURCES opponent_test.cpp LIBS pingpong_engine)
+pingpong_test(referee_test SOURCES referee_test.cpp LIBS pingpong_engine)
