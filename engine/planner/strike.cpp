@@ -135,9 +135,9 @@ std::string_view to_string(Infeasibility why) {
 StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming,
                              const Vec2& target, std::span<const Objective> objectives,
                              bool require_legal_landing, InfeasiblePolicy policy,
-                             std::optional<RobotStart> robot_start)
+                             std::optional<RobotStart> robot_start, bool serve)
     : model_(model), incoming_(model.flight, incoming), target_(target),
-      require_legal_landing_(require_legal_landing), policy_(policy),
+      require_legal_landing_(require_legal_landing), serve_(serve), policy_(policy),
       robot_start_(robot_start) {
   if (objectives.size() > kMaxObjectives) {
     throw std::invalid_argument("objectives: at most 16 terms");
@@ -249,18 +249,45 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
     const Vec3 end = out.position_at(model_.max_flight_time);
     return fail(Infeasibility::kNoLanding, std::max(end.z(), 0.0) + 1e-3);
   }
-  o->flight_time = *land;
   Vec3 lp, lv;
   out.kinematics_at(*land, &lp, &lv);
+  const physics::TableParams& table = model_.table;
+  // A serve (the ball tossed by the robot): its first landing must be on the robot's half; it
+  // bounces there (table contact), and the second flight's landing is the one that counts. Net,
+  // legality, apex and the landing quantities are then those of the second flight.
+  std::optional<LinearFlight> bounced;
+  double first_leg = 0.0;
+  double t_final = *land;
+  if (serve_) {
+    if (!(table.on_table(lp.x(), lp.y()) && lp.y() < 0.0)) {
+      const double dx = std::max(std::abs(lp.x()) - table.half_width(), 0.0);
+      const double dy = std::max({lp.y(), -lp.y() - table.half_length(), 0.0});
+      return fail(Infeasibility::kIllegalLanding, table.net_height + std::hypot(dx, dy));
+    }
+    BallState at_bounce;
+    at_bounce.position = Vec3(lp.x(), lp.y(), 0.0);
+    at_bounce.velocity = lv;
+    at_bounce.spin = o->after.spin;
+    const auto up = physics::table_contact(at_bounce, model_.table_contact);
+    if (!up) return fail(Infeasibility::kNoLanding, 1e-3);
+    first_leg = *land;
+    bounced.emplace(model_.flight, *up);
+    const auto land2 =
+        bounced->first_crossing(physics::Plane::table(), 0.0, model_.max_flight_time - first_leg);
+    if (!land2) return fail(Infeasibility::kNoLanding, 1e-3);
+    t_final = *land2;
+    bounced->kinematics_at(t_final, &lp, &lv);
+  }
+  const LinearFlight& flight = bounced ? *bounced : out;
+  o->flight_time = first_leg + t_final;
   o->landing = lp.head<2>();
   o->landing_velocity = lv;
   o->crosses_net = false;
   o->net_clearance = 0.0;
-  const physics::TableParams& table = model_.table;
-  if (o->after.position.y() < 0.0 && lp.y() > 0.0) {
+  if (flight.initial().position.y() < 0.0 && lp.y() > 0.0) {
     // It crosses y = 0 on its way to the landing.
-    if (const auto tn = out.first_crossing({1, 0.0, Plane::kRising}, 0.0, *land)) {
-      const Vec3 at = out.position_at(*tn);
+    if (const auto tn = flight.first_crossing({1, 0.0, Plane::kRising}, 0.0, t_final)) {
+      const Vec3 at = flight.position_at(*tn);
       o->crosses_net = true;
       o->net_clearance = at.z() - table.net_height;
       if (std::abs(at.x()) <= table.net_half_span && at.z() <= table.net_height) {
@@ -268,7 +295,7 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
       }
     }
   }
-  if (require_legal_landing_ && !table.on_opponent_half(lp.x(), lp.y())) {
+  if ((require_legal_landing_ || serve_) && !table.on_opponent_half(lp.x(), lp.y())) {
     if (lp.y() <= 0.0) {
       // Short of the net: as bad as a net hit at its foot, and worse the shorter it falls.
       return fail(Infeasibility::kIllegalLanding, table.net_height - lp.y());
@@ -277,10 +304,10 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
     const double dy = std::max(lp.y() - table.half_length(), 0.0);
     return fail(Infeasibility::kIllegalLanding, std::hypot(dx, dy) + 1e-6);
   }
-  o->max_height = o->after.position.z();
-  if (need_max_height && o->after.velocity.z() > 0.0) {
-    const double ta = apex_time(out, *land);
-    o->max_height = std::max(o->max_height, out.position_at(ta).z());
+  o->max_height = flight.initial().position.z();
+  if (need_max_height && flight.initial().velocity.z() > 0.0) {
+    const double ta = apex_time(flight, t_final);
+    o->max_height = std::max(o->max_height, flight.position_at(ta).z());
   }
   if (need_sensitivity) {
     // Forward differences of the landing in each strike parameter, scaled by its actuator σ.

@@ -35,6 +35,7 @@ struct StrikeModel {
   physics::LinearFlightParams flight;
   physics::WorldFlightParams world;  // the world model at nominal coefficients (compensation)
   physics::ContactParams racket = physics::kRacketContact;
+  physics::ContactParams table_contact = physics::kTableContact;  // the serve's own-half bounce
   physics::TableParams table;
   Workspace workspace;
   robot::RobotModel robot;         // its limits, for rule 5 when the racket's state is given
@@ -113,7 +114,8 @@ class StrikeProblem {
  public:
   StrikeProblem(const StrikeModel& model, const BallState& incoming, const Vec2& target,
                 std::span<const Objective> objectives, bool require_legal_landing,
-                InfeasiblePolicy policy, std::optional<RobotStart> robot_start = std::nullopt);
+                InfeasiblePolicy policy, std::optional<RobotStart> robot_start = std::nullopt,
+                bool serve = false);
 
   // The times the ball is inside the workspace, before any second bounce: the search box for T.
   bool has_window() const { return t_max_ > t_min_; }
@@ -134,6 +136,7 @@ class StrikeProblem {
   const physics::LinearFlight& incoming() const { return incoming_; }
   const std::optional<RobotStart>& robot_start() const { return robot_start_; }
   bool requires_legal_landing() const { return require_legal_landing_; }
+  bool serve() const { return serve_; }
 
  private:
   // `need_max_height`: compute the apex (only when an objective or the caller needs it).
@@ -150,6 +153,7 @@ class StrikeProblem {
   bool needs_max_height_ = false;
   bool needs_sensitivity_ = false;
   bool require_legal_landing_;
+  bool serve_ = false;  // the robot's serve: the landing that counts is the second one
   InfeasiblePolicy policy_;
   std::optional<RobotStart> robot_start_;
   double t_min_ = 0.0, t_max_ = 0.0;

@@ -234,7 +234,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   const PlannerOptions& opt = request.options;
   const StrikeProblem problem(model, request.ball, request.target, request.objectives,
                               !plan.target_valid || opt.require_legal_landing,
-                              opt.infeasible, request.robot);
+                              opt.infeasible, request.robot, opt.serve);
   plan.window_begin = problem.window_begin();
   plan.window_end = problem.window_end();
   if (request.robot) {
@@ -308,7 +308,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
                       : reason_for(plan.outcome.infeasibility);
   } else {
     Vec3 meeting_point = plan.outcome.before.position;
-    if (opt.compensate && opt.compensate_iterations > 0) {
+    if (opt.compensate && opt.compensate_iterations > 0 && !opt.serve) {
       plan.compensation = compensate(problem, plan.strike, opt.compensate_iterations);
       const Compensation& first = *plan.compensation;
       if (!first.world.lands || first.world.error > opt.restart_tolerance) {
@@ -321,7 +321,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
         const Vec2 aim = request.target - shift;
         const StrikeProblem aimed(model, request.ball, aim, request.objectives,
                                   !plan.target_valid || opt.require_legal_landing,
-                                  opt.infeasible, request.robot);
+                                  opt.infeasible, request.robot, opt.serve);
         StrikeVector second;
         double second_cost = 0.0;
         long second_evaluations = 0;

@@ -38,6 +38,10 @@ struct PlannerOptions {
   // (planner/compensation.hpp): this many quasi-Newton iterations (0 or `compensate` false: no).
   bool compensate = false;
   int compensate_iterations = 4;
+  // The robot's serve: the ball is the robot's own toss (not a ball after a bounce), and the
+  // struck ball must bounce on the robot's half first; the cost uses its second landing, on the
+  // opponent's half. Compensation does not model the serve's bounce yet and is skipped.
+  bool serve = false;
 };
 
 enum class Preset { kPaper, kDefault };

@@ -83,6 +83,7 @@ PlanJob decode_plan(const json& request) {
   job.request.options = planner::preset_options(job.preset);
   if (const json* p = r.get("planner")) decode_planner(*p, &job);
   job.request.options.compensate = r.boolean("compensate", false);
+  job.request.options.serve = r.boolean("serve", false);
   if (const json* racket = r.get("racket")) {
     ObjectReader rr(*racket, "racket");
     planner::RobotStart start;
