@@ -11,6 +11,9 @@ add_library(pingpong_engine
   robot/actuator.cpp
   match/opponent.cpp
   match/referee.cpp
+  match/robot_turn.cpp
+  match/drill.cpp
+  match/match.cpp
   world/world.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)

@@ -4,9 +4,11 @@ add_library(pingpong_api
   api/simulate_api.cpp
   api/plan_api.cpp
   api/opponent_api.cpp
+  api/drill_api.cpp
+  api/match_api.cpp
 )
 add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)
 
 add_executable(pingpong main.cpp)
-target_link_libraries(pingpong PRIVATE pingpong_api CLI11::CLI11)
+target_link_libraries(pingpong PRIVATE pingpong_api pingpong_strategies CLI11::CLI11)

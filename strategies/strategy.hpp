@@ -9,29 +9,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/match/intent.hpp"
 #include "engine/physics/types.hpp"
 #include "engine/planner/random.hpp"
 #include "engine/planner/strike.hpp"
 
 namespace pingpong::strategies {
 
-// What the strategy knows when it chooses a shot. Table frame (MODEL §1): robot at y < 0.
-struct RallyContext {
-  physics::BallState incoming;                           // observed, at t = 0
-  physics::Vec3 opponent_position = physics::Vec3::Zero();  // where the opponent stands [m]
-  int robot_points = 0, opponent_points = 0;            // in the current game
-  int robot_games = 0, opponent_games = 0;
-  int rally_index = 0;       // 0-based, over the match
-  int strike_in_rally = 0;   // 0-based: the robot's strikes so far in this rally
-  bool robot_serving = false;  // when serving, `target` is the serve's second landing
-};
-
-// What the strategy wants from the planner: a landing point on the opponent's half and
-// objective terms (at most planner::kMaxObjectives).
-struct ShotIntent {
-  planner::Vec2 target = planner::Vec2::Zero();  // (x, y) [m]
-  std::vector<planner::Objective> objectives;
-};
+// The rally context and the shot intent live in the engine (engine/match/intent.hpp), which
+// plays them; these are the same types.
+using RallyContext = match::RallyContext;
+using ShotIntent = match::ShotIntent;
 
 // One tunable parameter: a finite number within [min, max], `default_value` when omitted.
 struct ParamSpec {
@@ -56,15 +44,15 @@ class ParamError : public std::invalid_argument {
   std::string reason_;
 };
 
-class Strategy {
+class Strategy : public match::ShotChooser {
  public:
-  virtual ~Strategy();
+  ~Strategy() override;
   virtual std::string_view name() const = 0;
   virtual const std::vector<ParamSpec>& schema() const = 0;
   // The current configuration: every schema parameter, defaults filled in.
   virtual nlohmann::json params() const = 0;
   // Deterministic given the generator's state (and the context).
-  virtual ShotIntent choose(const RallyContext& context, Rng& rng) const = 0;
+  ShotIntent choose(const RallyContext& context, Rng& rng) const override = 0;
 };
 
 // Layers a coach's extra objective terms on whatever the strategy chose. A coach term with the

@@ -17,3 +17,13 @@ add_dependencies(robot_api_test pingpong)
 
 # opponent_api_test: custom opponent profiles from JSON.
 pingpong_test(opponent_api_test SOURCES opponent_api_test.cpp LIBS pingpong_api)
+
+# drill_api_test: training drills from JSON.
+pingpong_test(drill_api_test SOURCES drill_api_test.cpp LIBS pingpong_api)
+target_compile_definitions(drill_api_test PRIVATE
+                           PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
+# match_cli_test: `pingpong match` (runs build/bin/pingpong as a child process).
+pingpong_test(match_cli_test SOURCES match_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(match_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+add_dependencies(match_cli_test pingpong)

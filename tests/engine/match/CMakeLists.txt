@@ -1,3 +1,5 @@
 # tests for engine/match
 pingpong_test(opponent_test SOURCES opponent_test.cpp LIBS pingpong_engine)
 pingpong_test(referee_test SOURCES referee_test.cpp LIBS pingpong_engine)
+pingpong_test(match_test SOURCES match_test.cpp LIBS pingpong_strategies)
+pingpong_test(drill_test SOURCES drill_test.cpp LIBS pingpong_engine)

@@ -1,0 +1,2 @@
+add_executable(match_bench match_bench.cpp)
+target_link_libraries(match_bench PRIVATE pingpong_strategies pingpong_engine pingpong_options)

@@ -1,0 +1,152 @@
+// A whole simulated match (issue 6): the rally state machine that plays the robot (strategy →
+// strike planner → actuator → world) against the simulated opponent, scored by the ITTF referee,
+// reporting every event to an observer. Pure engine: no I/O, no clock; every random draw comes
+// from generators seeded from MatchConfig::seed, so a match replays bit for bit from its seed.
+//
+// The rally, and its simplifications, are documented at the top of match.cpp.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/match/intent.hpp"
+#include "engine/match/opponent.hpp"
+#include "engine/match/referee.hpp"
+#include "engine/physics/types.hpp"
+#include "engine/planner/strike_planner.hpp"
+#include "engine/robot/actuator.hpp"
+#include "engine/world/world.hpp"
+
+namespace pingpong::match {
+
+// The planner options a match uses by default: the default preset with compensation on (the
+// world is not the planner's linear model, and a match is played in the world).
+planner::PlannerOptions match_planner_options(planner::Preset preset = planner::Preset::kDefault);
+
+struct MatchConfig {
+  MatchRules rules;
+  OpponentProfile opponent = beginner();
+  world::WorldCoefficients nominal;  // the world's coefficients before the per-match variation
+  double world_variation = 0.03;     // relative sd of each coefficient, drawn once per match [-]
+  world::SensorNoise sensor{0.002, 0.05, 5.0};  // [m], [m/s], [rad/s]
+  robot::ActuatorErrorModel actuator{0.002, physics::Vec3::Constant(0.05),
+                                     physics::Vec3::Constant(0.005)};  // [s], [m/s], [m]
+  // The planner's options; each strike's PSO seed is drawn from the match's planner stream (the
+  // `seed` member here is ignored).
+  planner::PlannerOptions planner = match_planner_options();
+  std::vector<planner::Objective> coach_objectives;  // appended to every intent (cap 16 terms)
+  Player first_server = Player::kOpponent;
+  std::uint64_t seed = 1;
+};
+
+// Why a point ended. The winner is in the PointEvent; the same reason may go either way (a net
+// by the robot is the opponent's point, and vice versa).
+enum class PointReason {
+  kNoFeasibleStrike,  // the planner found no feasible strike for the robot
+  kRobotMiss,         // the executed racket missed the ball (off the racket, no meeting, …)
+  kNet,               // the struck ball hit the net
+  kOut,               // the struck ball landed off the table (or did not come down)
+  kWrongHalf,         // the struck ball's first bounce was on the striker's own half
+  kDoubleBounce,      // the ball bounced twice on the robot's half before the racket met it
+  kFailedServe,       // a fault: judge_serve said no, or no legal serve could be solved
+  kOpponentMiss,      // the opponent did not return it (decide_return, or too fast to react)
+  kOpponentError,     // the opponent tried, but no return shot could be solved
+  kRallyCap,          // the rally reached kMaxStrikesPerRally strikes
+};
+// "no_feasible_strike", "robot_miss", "net", "out", "wrong_half", "double_bounce",
+// "failed_serve", "opponent_miss", "opponent_error", "rally_cap".
+const char* to_string(PointReason reason);
+
+// Strikes (both players', serves included) after which a rally ends as the server's point.
+inline constexpr int kMaxStrikesPerRally = 60;
+// Display sampling of trajectories [s].
+inline constexpr double kDisplayStep = 0.01;
+
+// A ball on its way to the robot, at its bounce on the robot's half.
+struct BallIncoming {
+  int rally_index = 0;
+  int strike_in_rally = 0;          // the robot's strikes so far in this rally
+  std::vector<double> times;        // [s] from the sender's strike, every kDisplayStep, to the bounce
+  std::vector<physics::Vec3> positions;  // the world's true trajectory at `times` [m]
+  physics::BallState truth;         // just after the bounce (t = 0 of the plan)
+  physics::BallState observed;      // what the robot's sensors report: what it plans from
+  double lead_time = 0.0;           // sender's strike to the bounce [s]
+};
+
+// What the executed strike did.
+struct StrikeExecuted {
+  int rally_index = 0;
+  int strike_in_rally = 0;
+  bool hit = false;
+  world::Miss miss = world::Miss::kNone;
+  double contact_time = 0.0;                      // after the bounce [s]
+  physics::Vec3 contact_point = physics::Vec3::Zero();
+  bool landed = false;
+  bool hit_net = false;
+  planner::Vec2 landing = planner::Vec2::Zero();  // [m]
+  bool on_opponent_half = false;
+  planner::Vec2 target = planner::Vec2::Zero();   // the intent's target [m]
+  std::vector<double> times;            // [s] after the contact, every kDisplayStep (hit only)
+  std::vector<physics::Vec3> positions;  // the struck ball's true flight until it lands [m]
+};
+
+// A ball meeting the table plane or the floor where the referee looks at it.
+struct BallLanded {
+  int rally_index = 0;
+  Player struck_by = Player::kRobot;
+  planner::Vec2 position = planner::Vec2::Zero();  // [m]
+  physics::Side side = physics::Side::kRobot;
+  bool on_table = false;
+};
+
+struct PointEvent {
+  int rally_index = 0;
+  Player winner = Player::kRobot;
+  PointReason reason = PointReason::kRobotMiss;
+  std::string reason_text;      // to_string(reason)
+  std::string detail;           // a short human explanation ("off racket", "too fast to react")
+  std::pair<int, int> score;    // the game's score after the point, robot first
+  std::pair<int, int> games;    // games won after the point, robot first
+};
+
+struct GameOver {
+  int game_index = 0;
+  std::pair<int, int> score;    // robot first
+  std::pair<int, int> games;    // games won so far, robot first
+};
+
+struct MatchSummary {
+  Player winner = Player::kRobot;
+  std::vector<std::pair<int, int>> games;  // robot first
+  int rallies = 0;
+  int robot_strikes = 0;           // strikes the robot executed (planned feasible)
+  int robot_returns_on_table = 0;  // of them, landed on the opponent's half
+  double mean_landing_error = 0.0; // robot strikes that landed, vs their targets [m]
+  int robot_points = 0, opponent_points = 0;
+  std::uint64_t event_hash = 0;    // FNV-1a over a canonical text of every event
+};
+
+// Receives the match's events, in order. Every method is a no-op by default.
+class MatchObserver {
+ public:
+  virtual ~MatchObserver();
+  virtual void on_match_started(const MatchConfig& /*config*/) {}
+  virtual void on_rally_started(int /*rally_index*/, Player /*server*/) {}
+  virtual void on_ball_incoming(const BallIncoming& /*ball*/) {}
+  // `intent`: the strategy's, with the coach's objectives appended (what was planned).
+  virtual void on_strike_planned(const planner::StrikePlan& /*plan*/,
+                                 const ShotIntent& /*intent*/) {}
+  virtual void on_strike_executed(const StrikeExecuted& /*strike*/) {}
+  virtual void on_ball_landed(const BallLanded& /*landing*/) {}
+  virtual void on_point(const PointEvent& /*point*/) {}
+  virtual void on_game_over(const GameOver& /*game*/) {}
+  virtual void on_match_over(const MatchSummary& /*summary*/) {}
+};
+
+// Plays a whole match. Throws std::invalid_argument for invalid rules (validate's message).
+MatchSummary play_match(const MatchConfig& config, const ShotChooser& strategy,
+                        MatchObserver* observer = nullptr);
+
+}  // namespace pingpong::match

@@ -1,0 +1,200 @@
+// A whole simulated match (engine/match/match.hpp): it finishes, its scores are legal ITTF end
+// states, it replays bit for bit from its seed, and the observer sees a consistent sequence.
+#include "engine/match/match.hpp"
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "strategies/registry.hpp"
+
+namespace {
+
+using namespace pingpong;
+using match::MatchConfig;
+using match::MatchSummary;
+using match::Player;
+
+MatchConfig paper_config(const match::OpponentProfile& opponent, std::uint64_t seed) {
+  MatchConfig config;
+  config.rules.best_of = 1;
+  config.opponent = opponent;
+  config.planner = match::match_planner_options(planner::Preset::kPaper);
+  config.seed = seed;
+  return config;
+}
+
+bool legal_game(const std::pair<int, int>& g) {
+  const int hi = std::max(g.first, g.second);
+  const int lo = std::min(g.first, g.second);
+  return hi >= 11 && hi - lo >= 2 && (hi == 11 || hi - lo == 2);
+}
+
+// Records the sequence of events by kind.
+class Recorder : public match::MatchObserver {
+ public:
+  std::vector<std::string> kinds;
+  int points = 0, games = 0, rallies = 0, incoming = 0, planned = 0, executed = 0;
+  std::vector<match::PointEvent> point_events;
+  bool samples_ok = true;
+  void on_match_started(const MatchConfig&) override { kinds.push_back("match_started"); }
+  void on_rally_started(int rally, Player) override {
+    EXPECT_EQ(rally, rallies);
+    ++rallies;
+    kinds.push_back("rally");
+  }
+  void on_ball_incoming(const match::BallIncoming& b) override {
+    ++incoming;
+    samples_ok = samples_ok && !b.times.empty() && b.times.size() == b.positions.size() &&
+                 b.times.back() == b.lead_time;
+    kinds.push_back("incoming");
+  }
+  void on_strike_planned(const planner::StrikePlan&, const match::ShotIntent& intent) override {
+    ++planned;
+    EXPECT_LE(intent.objectives.size(), planner::kMaxObjectives);
+    kinds.push_back("planned");
+  }
+  void on_strike_executed(const match::StrikeExecuted& s) override {
+    ++executed;
+    samples_ok = samples_ok && s.times.size() == s.positions.size() && (!s.hit || !s.times.empty());
+    kinds.push_back("executed");
+  }
+  void on_ball_landed(const match::BallLanded&) override { kinds.push_back("landed"); }
+  void on_point(const match::PointEvent& p) override {
+    ++points;
+    point_events.push_back(p);
+    kinds.push_back("point");
+  }
+  void on_game_over(const match::GameOver&) override {
+    ++games;
+    kinds.push_back("game_over");
+  }
+  void on_match_over(const MatchSummary&) override { kinds.push_back("match_over"); }
+};
+
+void expect_same(const MatchSummary& a, const MatchSummary& b) {
+  EXPECT_EQ(a.event_hash, b.event_hash);
+  EXPECT_EQ(a.winner, b.winner);
+  EXPECT_EQ(a.games, b.games);
+  EXPECT_EQ(a.rallies, b.rallies);
+  EXPECT_EQ(a.robot_strikes, b.robot_strikes);
+  EXPECT_EQ(a.robot_returns_on_table, b.robot_returns_on_table);
+  EXPECT_EQ(a.mean_landing_error, b.mean_landing_error);
+  EXPECT_EQ(a.robot_points, b.robot_points);
+  EXPECT_EQ(a.opponent_points, b.opponent_points);
+}
+
+class WholeMatch : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+TEST_P(WholeMatch, IsLegalReplaysAndReportsConsistently) {
+  const std::string strategy_name = std::get<0>(GetParam());
+  const match::OpponentProfile profiles[] = {match::beginner(), match::intermediate(),
+                                             match::advanced()};
+  const auto& profile = profiles[std::get<1>(GetParam())];
+  const auto strategy =
+      strategies::Registry::global().create(strategy_name, nlohmann::json::object());
+  const MatchConfig config = paper_config(profile, 11);
+
+  Recorder recorder;
+  const MatchSummary a = match::play_match(config, *strategy, &recorder);
+  // Legal end state: one game, won at 11+ by 2.
+  ASSERT_EQ(a.games.size(), 1u);
+  EXPECT_TRUE(legal_game(a.games[0])) << a.games[0].first << "-" << a.games[0].second;
+  EXPECT_EQ(a.winner, a.games[0].first > a.games[0].second ? Player::kRobot : Player::kOpponent);
+  EXPECT_EQ(a.robot_points, a.games[0].first);
+  EXPECT_EQ(a.opponent_points, a.games[0].second);
+  EXPECT_EQ(a.rallies, a.robot_points + a.opponent_points);
+  EXPECT_LE(a.robot_returns_on_table, a.robot_strikes);
+  EXPECT_GE(a.mean_landing_error, 0.0);
+
+  // The observer's sequence.
+  ASSERT_FALSE(recorder.kinds.empty());
+  EXPECT_EQ(recorder.kinds.front(), "match_started");
+  EXPECT_EQ(recorder.kinds.back(), "match_over");
+  EXPECT_EQ(recorder.rallies, a.rallies);
+  EXPECT_EQ(recorder.points, a.rallies);
+  EXPECT_EQ(recorder.games, static_cast<int>(a.games.size()));
+  EXPECT_EQ(recorder.executed, a.robot_strikes);
+  EXPECT_EQ(recorder.incoming, recorder.planned);
+  EXPECT_TRUE(recorder.samples_ok);
+  // Exactly one point between consecutive rally starts, and the game over right after the last.
+  int points_in_rally = -1;
+  for (const auto& k : recorder.kinds) {
+    if (k == "rally") {
+      EXPECT_NE(points_in_rally, 0);
+      points_in_rally = 0;
+    } else if (k == "point") {
+      ++points_in_rally;
+      EXPECT_EQ(points_in_rally, 1);
+    }
+  }
+  EXPECT_EQ(recorder.kinds[recorder.kinds.size() - 2], "game_over");
+  EXPECT_EQ(recorder.point_events.back().score, a.games[0]);
+  for (const auto& p : recorder.point_events) {
+    EXPECT_EQ(p.reason_text, match::to_string(p.reason));
+  }
+
+  // Replays identically (without an observer too: observing changes nothing), and a different
+  // seed gives a different match.
+  expect_same(a, match::play_match(config, *strategy));
+  MatchConfig other = config;
+  other.seed = 12;
+  EXPECT_NE(match::play_match(other, *strategy).event_hash, a.event_hash);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    StrategiesAndProfiles, WholeMatch,
+    ::testing::Combine(::testing::Values("random", "corner", "spin-heavy"),
+                       ::testing::Values(0, 1, 2)),
+    [](const auto& param_info) {
+      std::string name = std::get<0>(param_info.param);
+      for (auto& c : name) {
+        if (c == '-') c = '_';
+      }
+      return name + "_" + std::to_string(std::get<1>(param_info.param));
+    });
+
+TEST(Match, BestOfThreeEndsWhenOneSideWinsTwoGames) {
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  MatchConfig config = paper_config(match::intermediate(), 5);
+  config.rules.best_of = 3;
+  config.first_server = Player::kRobot;
+  Recorder recorder;
+  const MatchSummary s = match::play_match(config, *strategy, &recorder);
+  ASSERT_GE(s.games.size(), 2u);
+  ASSERT_LE(s.games.size(), 3u);
+  int robot_games = 0, points = 0;
+  for (const auto& g : s.games) {
+    EXPECT_TRUE(legal_game(g));
+    robot_games += g.first > g.second ? 1 : 0;
+    points += g.first + g.second;
+  }
+  const int opponent_games = static_cast<int>(s.games.size()) - robot_games;
+  EXPECT_EQ(std::max(robot_games, opponent_games), 2);
+  EXPECT_EQ(s.winner, robot_games == 2 ? Player::kRobot : Player::kOpponent);
+  EXPECT_EQ(points, s.rallies);
+  EXPECT_EQ(recorder.games, static_cast<int>(s.games.size()));
+}
+
+TEST(Match, CoachObjectivesChangeTheMatchAndAreCapped) {
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  MatchConfig config = paper_config(match::beginner(), 9);
+  const MatchSummary plain = match::play_match(config, *strategy);
+  config.coach_objectives.assign(
+      20, planner::Objective{planner::Quantity::kLandingSpeed, planner::Goal::kMax, 0.01});
+  Recorder recorder;
+  const MatchSummary coached = match::play_match(config, *strategy, &recorder);
+  EXPECT_NE(plain.event_hash, coached.event_hash);
+  EXPECT_GT(recorder.planned, 0);
+}
+
+TEST(Match, InvalidRulesThrow) {
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  MatchConfig config = paper_config(match::beginner(), 1);
+  config.rules.best_of = 4;
+  EXPECT_THROW(match::play_match(config, *strategy), std::invalid_argument);
+}
+
+}  // namespace

@@ -1,0 +1,183 @@
+// Tests of `pingpong match` (server/main.cpp), run as a child process: the JSON summary, its
+// replay from the seed, and the exit status 2 naming the field for bad arguments.
+#include <fcntl.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#ifndef PINGPONG_BIN
+#error "PINGPONG_BIN must name the pingpong program"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+struct Result {
+  int exit_code = -1;  // -1: did not exit normally
+  std::string out;
+  std::string err;
+};
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "pingpong_cli_test.XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  fs::path file(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    write_file(p, text);
+    return p;
+  }
+
+  // Runs `pingpong args...` with `input` on its standard input; collects its output.
+  Result run(const std::vector<std::string>& args, const std::string& input = "") {
+    const fs::path in = file("stdin.txt", input);
+    const fs::path out = dir_ / "stdout.txt";
+    const fs::path err = dir_ / "stderr.txt";
+    std::vector<std::string> argv_storage = {PINGPONG_BIN};
+    argv_storage.insert(argv_storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      // The child: redirect, then exec. Only async-signal-safe calls from here.
+      const int fd_in = open(in.c_str(), O_RDONLY);
+      const int fd_out = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      const int fd_err = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      if (fd_in < 0 || fd_out < 0 || fd_err < 0 || dup2(fd_in, 0) < 0 || dup2(fd_out, 1) < 0 ||
+          dup2(fd_err, 2) < 0) {
+        _exit(126);
+      }
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    Result r;
+    if (pid < 0) {
+      ADD_FAILURE() << "fork failed";
+      return r;
+    }
+    int status = 0;
+    if (waitpid(pid, &status, 0) != pid) {
+      ADD_FAILURE() << "waitpid failed";
+      return r;
+    }
+    if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+    r.out = read_file(out);
+    r.err = read_file(err);
+    return r;
+  }
+
+  fs::path dir_;
+};
+
+const std::vector<std::string> kMatch = {"match",    "--strategy", "random", "--opponent",
+                                          "beginner", "--best-of",  "1",      "--seed",
+                                          "3",        "--json",     "--preset", "paper"};
+
+std::vector<std::string> with(std::vector<std::string> args, const std::string& option,
+                              const std::string& value) {
+  for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+    if (args[i] == option) args[i + 1] = value;
+  }
+  return args;
+}
+
+TEST_F(Cli, MatchPrintsItsSummaryAsJsonAndReplaysFromItsSeed) {
+  const Result a = run(kMatch);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.err, "");  // standard error is not a terminal: no progress bar
+  const json j = json::parse(a.out);
+  for (const char* key : {"winner", "games", "rallies", "robot_strikes", "robot_returns_on_table",
+                          "mean_landing_error", "robot_points", "opponent_points", "event_hash",
+                          "seed", "strategy", "opponent"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["winner"] == "robot" || j["winner"] == "opponent");
+  ASSERT_EQ(j["games"].size(), 1u);
+  const int r = j["games"][0][0].get<int>();
+  const int o = j["games"][0][1].get<int>();
+  EXPECT_GE(std::max(r, o), 11);
+  EXPECT_GE(std::abs(r - o), 2);
+  EXPECT_EQ(j["rallies"].get<int>(), r + o);
+  EXPECT_EQ(j["seed"].get<int>(), 3);
+  EXPECT_EQ(j["strategy"], "random");
+  EXPECT_EQ(j["opponent"], "beginner");
+
+  const Result b = run(kMatch);
+  EXPECT_EQ(b.exit_code, 0);
+  EXPECT_EQ(a.out, b.out);
+  const Result c = run(with(kMatch, "--seed", "4"));
+  EXPECT_EQ(c.exit_code, 0);
+  EXPECT_NE(json::parse(c.out)["event_hash"], j["event_hash"]);
+}
+
+TEST_F(Cli, MatchPrintsAHumanSummaryWithoutJson) {
+  std::vector<std::string> args = kMatch;
+  args.erase(args.begin() + 9);  // --json
+  const Result r = run(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("wins"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("event hash"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, MatchRejectsBadArgumentsNamingTheField) {
+  const Result s = run(with(kMatch, "--strategy", "nope"));
+  EXPECT_EQ(s.exit_code, 2);
+  EXPECT_NE(s.err.find("strategy"), std::string::npos) << s.err;
+  EXPECT_EQ(s.out, "");
+  const Result o = run(with(kMatch, "--opponent", "nope"));
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("opponent"), std::string::npos) << o.err;
+  const Result b = run(with(kMatch, "--best-of", "4"));
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.err.find("best_of"), std::string::npos) << b.err;
+  std::vector<std::string> params = kMatch;
+  params.insert(params.begin() + 3, {"--strategy-params", R"({"margin": 7})"});
+  const Result p = run(params);
+  EXPECT_EQ(p.exit_code, 2);
+  EXPECT_NE(p.err.find("params.margin"), std::string::npos) << p.err;
+  const Result q = run(with(kMatch, "--preset", "fast"));
+  EXPECT_EQ(q.exit_code, 2);
+  EXPECT_NE(q.err.find("preset"), std::string::npos) << q.err;
+}
+
+TEST_F(Cli, MatchAcceptsAnOpponentProfileFile) {
+  const fs::path profile = file("opponent.json", R"({"base_profile": "advanced", "reach": 0.5})");
+  const Result r = run(with(kMatch, "--opponent", profile.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(json::parse(r.out).contains("winner"));
+}
+
+}  // namespace
