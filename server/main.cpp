@@ -12,8 +12,10 @@
 #include <sstream>
 #include <string>
 
+#include "engine/match/drill.hpp"
 #include "engine/match/match.hpp"
 #include "server/api/json_util.hpp"
+#include "server/api/drill_api.hpp"
 #include "server/api/match_api.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/api/plan_api.hpp"
@@ -102,6 +104,16 @@ struct MatchArgs {
   std::string preset = "default";
 };
 
+struct TrainArgs {
+  std::string drill;
+  std::string strategy;
+  std::string strategy_params;
+  std::uint64_t seed = 1;
+  std::string db;
+  bool json = false;
+  std::string preset = "default";
+};
+
 // A one-line progress report on a terminal, rewritten after every point.
 class ProgressBar : public pingpong::match::MatchObserver {
  public:
@@ -136,6 +148,26 @@ pingpong::match::OpponentProfile load_opponent(const std::string& arg) {
   return decode_opponent(parse_json(text, "opponent"), "opponent");
 }
 
+// The strategy named on the command line, with its parameters (a JSON object) validated.
+std::unique_ptr<pingpong::strategies::Strategy> make_strategy(const std::string& name,
+                                                              const std::string& params_text) {
+  using namespace pingpong;
+  using api::FieldError;
+  nlohmann::json params = nlohmann::json::object();
+  if (!params_text.empty()) {
+    try {
+      params = nlohmann::json::parse(params_text);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw FieldError("params", std::string("--strategy-params is not valid JSON: ") + e.what());
+    }
+  }
+  try {
+    return strategies::Registry::global().create(name, params);
+  } catch (const strategies::ParamError& e) {
+    throw FieldError(e.field(), e.reason());
+  }
+}
+
 int run_match(const MatchArgs& args) {
   using namespace pingpong;
   using api::FieldError;
@@ -144,19 +176,7 @@ int run_match(const MatchArgs& args) {
   try {
     if (args.strategy.empty()) throw FieldError("strategy", "--strategy is required");
     if (args.opponent.empty()) throw FieldError("opponent", "--opponent is required");
-    nlohmann::json params = nlohmann::json::object();
-    if (!args.strategy_params.empty()) {
-      try {
-        params = nlohmann::json::parse(args.strategy_params);
-      } catch (const nlohmann::json::parse_error& e) {
-        throw FieldError("params", std::string("--strategy-params is not valid JSON: ") + e.what());
-      }
-    }
-    try {
-      strategy = strategies::Registry::global().create(args.strategy, params);
-    } catch (const strategies::ParamError& e) {
-      throw FieldError(e.field(), e.reason());
-    }
+    strategy = make_strategy(args.strategy, args.strategy_params);
     config.opponent = load_opponent(args.opponent);
     config.rules.best_of = args.best_of;
     if (auto bad = match::validate(config.rules)) throw FieldError("best_of", *bad);
@@ -204,6 +224,52 @@ int run_match(const MatchArgs& args) {
 
 }  // namespace
 
+int run_train(const TrainArgs& args) {
+  using namespace pingpong;
+  using api::FieldError;
+  match::DrillConfig config;
+  std::unique_ptr<strategies::Strategy> strategy;
+  try {
+    if (args.drill.empty()) throw FieldError("drill", "--drill is required");
+    if (args.strategy.empty()) throw FieldError("strategy", "--strategy is required");
+    strategy = make_strategy(args.strategy, args.strategy_params);
+    std::string text, error;
+    if (!read_input(args.drill, &text, &error)) throw FieldError("drill", error);
+    config.drill = api::decode_drill(api::parse_json(text, "drill"));
+    planner::Preset preset;
+    if (!planner::parse_preset(args.preset, &preset)) {
+      throw FieldError("preset", "must be paper or default, got \"" + args.preset + "\"");
+    }
+    config.robot.planner = match::match_planner_options(preset);
+    config.robot.sensor = {0.002, 0.05, 5.0};
+    config.robot.actuator.timing = 0.002;
+    config.robot.actuator.velocity = physics::Vec3::Constant(0.05);
+    config.robot.actuator.position = physics::Vec3::Constant(0.005);
+    config.seed = args.seed;
+  } catch (const FieldError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const match::DrillResult r = match::run_drill(config, *strategy);
+  if (args.json) {
+    std::cout << api::dump17(api::encode_drill_result(config.drill, r)) << "\n";
+    return 0;
+  }
+  std::printf("drill %s, strategy %s, seed %llu: %d balls fed, %d returned (%.1f%%)\n",
+              config.drill.name.c_str(), args.strategy.c_str(),
+              static_cast<unsigned long long>(args.seed), r.fed, r.returned,
+              100.0 * r.return_rate);
+  std::printf("landing error: mean %.1f mm, median %.1f mm, p90 %.1f mm\n", 1000.0 * r.mean_error,
+              1000.0 * r.median_error, 1000.0 * r.p90_error);
+  std::printf("landings on the opponent's half (net at the top, -x on the left):\n");
+  for (const auto& row : r.landing_map) {
+    std::printf("  ");
+    for (int n : row) std::printf("%4d", n);
+    std::printf("\n");
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"pingpong: strike planner and match server for a 3-DOF ping-pong robot"};
   app.require_subcommand(1);
@@ -238,6 +304,19 @@ int main(int argc, char** argv) {
   match->add_option("--preset", match_args.preset,
                     "planner preset: paper or default (compensation on in both)");
 
+  TrainArgs train_args;
+  auto* train = app.add_subcommand(
+      "train", "Play a training drill (a JSON program of fed balls) and print its results");
+  train->add_option("--drill", train_args.drill, "the drill program (JSON file)");
+  train->add_option("--strategy", train_args.strategy, "strategy: random, corner, spin-heavy");
+  train->add_option("--strategy-params", train_args.strategy_params,
+                    "the strategy's parameters as a JSON object");
+  train->add_option("--seed", train_args.seed, "the session's seed");
+  train->add_option("--db", train_args.db,
+                    "SQLite file to record the session (accepted; unused until the store exists)");
+  train->add_flag("--json", train_args.json, "print the results as JSON");
+  train->add_option("--preset", train_args.preset, "planner preset: paper or default");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -247,6 +326,7 @@ int main(int argc, char** argv) {
     if (*simulate) return run_simulate(simulate_input);
     if (*plan) return run_plan(plan_input, plan_jsonl);
     if (*match) return run_match(match_args);
+    if (*train) return run_train(train_args);
   } catch (const std::exception& e) {
     std::cerr << "error: internal: " << e.what() << "\n";
     return 1;

@@ -25,5 +25,6 @@ target_compile_definitions(drill_api_test PRIVATE
 
 # match_cli_test: `pingpong match` (runs build/bin/pingpong as a child process).
 pingpong_test(match_cli_test SOURCES match_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
-target_compile_definitions(match_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+target_compile_definitions(match_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
+                                                  PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(match_cli_test pingpong)

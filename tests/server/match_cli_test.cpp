@@ -181,3 +181,43 @@ TEST_F(Cli, MatchAcceptsAnOpponentProfileFile) {
 }
 
 }  // namespace
+
+namespace {
+
+// `pingpong train`: a drill session from a JSON program (in the same fixture: same child-process
+// helper).
+TEST_F(Cli, TrainPlaysTheExampleDrillAndReplaysFromItsSeed) {
+  const std::string drill = std::string(PINGPONG_EXAMPLES_DIR) + "/drill_forehand_backhand.json";
+  const std::vector<std::string> args = {"train", "--drill", drill, "--strategy", "random",
+                                         "--seed", "2", "--json", "--preset", "paper"};
+  const Result a = run(args);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const json j = json::parse(a.out);
+  EXPECT_EQ(j["drill"], "forehand-backhand");
+  EXPECT_EQ(j["balls"].size(), 10u);  // 5 + 5 programmed
+  int returned = 0;
+  for (const auto& b : j["balls"]) returned += b["returned"].get<bool>() ? 1 : 0;
+  EXPECT_EQ(j["returned"].get<int>(), returned);
+  int mapped = 0;
+  for (const auto& row : j["landing_map"]["counts"]) {
+    for (const auto& n : row) mapped += n.get<int>();
+  }
+  EXPECT_EQ(mapped, returned);
+  EXPECT_EQ(run(args).out, a.out);
+  EXPECT_NE(run(with(args, "--seed", "3")).out, a.out);
+}
+
+TEST_F(Cli, TrainBadInputExitsTwoNamingTheField) {
+  const fs::path bad = file("bad.json", R"({"balls": [{"placement": [0, -0.5], "speed": 5, "repeat": 0}]})");
+  Result r = run({"train", "--drill", bad.string(), "--strategy", "random"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("drill.balls[0].repeat"), std::string::npos) << r.err;
+  r = run({"train", "--strategy", "random"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("drill"), std::string::npos) << r.err;
+  r = run({"train", "--drill", bad.string(), "--strategy", "nope"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("strategy"), std::string::npos) << r.err;
+}
+
+}  // namespace
