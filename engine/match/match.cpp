@@ -9,13 +9,14 @@
 //   aimed second bounce off the table is a fault (failed_serve); a solve that fails for an aim on
 //   the table is redrawn (at most kServeAttempts times: a numerical failure is not the server's
 //   fault), then a fault.
-// - The robot serves with a STAND-IN until the planner's serve mode lands: the strategy chooses
-//   its intent with robot_serving = true (the target is the serve's second landing), then
-//   match::solve_serve from the robot's side (toss at (0, −1.5, 0.3), a fixed 0.20 m toss, first
-//   bounce depth as the opponent's, no spin) in the world at NOMINAL coefficients (what the robot
-//   believes), and actuator noise is added to the ball's velocity (one normal per axis with the
-//   actuator's velocity sd). The coach's objectives do not apply to it; it does not count as a
-//   robot strike in the summary (robot_strikes counts planned strikes only).
+// - The robot serves with the planner's serve mode: the strategy chooses its intent with
+//   robot_serving = true (the target is the serve's second landing); the robot tosses the ball
+//   0.20 m up from (x, −1.45, 0.30), x in line with the target (|x| ≤ 0.6 m); the planner (serve
+//   mode, from its observation of the toss, the racket at rest at the ready pose) finds a strike
+//   that bounces on the robot's half and lands at the target; it is executed with actuator error
+//   by world::execute_strike in the true world. No feasible serve, or a racket that misses the
+//   toss, is a failed serve. A serve does not count as a robot strike in the summary
+//   (robot_strikes counts the robot's returns).
 // - Both serves fly in the true world and are judged by judge_serve (first bounce on the server's
 //   half, second on the receiver's, a net touch). The simulator ends a flight at the net, so a
 //   serve that touches the net never lands legally: lets are handled but do not happen.
@@ -49,6 +50,8 @@
 // significant digits); the display samples are not part of it (they are only computed when an
 // observer is attached, and are a function of the hashed states anyway).
 #include "engine/match/match.hpp"
+
+#include "engine/physics/world_flight.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -105,6 +108,10 @@ constexpr int kServeAttempts = 4;
 constexpr double kServeDepths[] = {0.9, 0.6, 0.45, 0.3};  // |y| of the first bounce [m]
 constexpr double kOpponentMeetDelay = 0.15;  // bounce on their half → their stroke [s]
 constexpr double kRobotTossHeight = 0.20;    // [m]
+constexpr double kRobotTossY = -1.45;        // released behind the robot's end line [m]
+constexpr double kRobotTossZ = 0.30;         // [m]
+constexpr double kRobotTossMaxX = 0.6;       // [m]
+constexpr double kTossDisplayTime = 0.4;     // the toss shown to a viewer [s]
 constexpr int kMaxLetsInARow = 8;            // then the serve counts as a fault
 
 Side side_of_player(Player p) { return p == Player::kRobot ? Side::kRobot : Side::kOpponent; }
@@ -408,30 +415,75 @@ class MatchEngine {
     return c;
   }
 
-  // STAND-IN until the planner's serve mode exists (see the top of this file).
+  // The robot's serve: a ball it tosses kRobotTossHeight from behind its end line, struck so that
+  // it bounces on the robot's half and then lands at the strategy's target (the planner's serve
+  // mode: its cost uses the second landing). The strategy chooses with the toss at x = 0 in its
+  // context; the robot then tosses in line with the target (|x| ≤ 0.6 m), since the racket can
+  // turn the ball sideways only by friction. Planned on the robot's observation of its own toss
+  // (sensor noise), executed with actuator error in the true world.
   std::optional<RallyEnd> robot_serve(Flight* flight) {
     ++strikes_;
-    const Vec3 toss(0.0, -1.5, 0.3);
     RallyContext c = context();
     c.robot_serving = true;
-    c.incoming.position = toss;
-    const ShotIntent intent = strategy_.choose(c, strategy_rng_);
-    ShotSolveParams params;
-    params.table_contact = config_.nominal.table;
-    const auto serve =
-        solve_any_serve(config_.nominal.flight, toss, intent.target, Vec3::Zero(), params);
-    // Always three draws, so the actuator stream does not depend on the outcome.
-    const Vec3 error(actuator_rng_.normal(0.0, config_.actuator.velocity.x()),
-                     actuator_rng_.normal(0.0, config_.actuator.velocity.y()),
-                     actuator_rng_.normal(0.0, config_.actuator.velocity.z()));
-    record(Line("robot_serve") << rally_ << intent.target << serve.has_value());
-    if (!serve) {
-      return point_to(Player::kOpponent, PointReason::kFailedServe, "no serve solved");
+    BallState toss;
+    toss.position = Vec3(0.0, kRobotTossY, kRobotTossZ);
+    toss.velocity = Vec3(0.0, 0.0, std::sqrt(2.0 * model_.flight.g * kRobotTossHeight));
+    c.incoming = toss;
+    ShotIntent intent = strategy_.choose(c, strategy_rng_);
+    for (const auto& term : config_.coach_objectives) {
+      if (intent.objectives.size() >= planner::kMaxObjectives) break;
+      intent.objectives.push_back(term);
     }
-    BallState ball = *serve;
-    ball.velocity += error;
-    record(Line("robot_serve_ball") << rally_ << ball);
-    flight->trajectory = physics::simulate(ball, sim_);
+    toss.position.x() = std::clamp(intent.target.x(), -kRobotTossMaxX, kRobotTossMaxX);
+    const BallState observed = world::observe(toss, config_.sensor, sensor_rng_);
+    if (observer_) {
+      // The ball the robot is about to strike: its own toss (t = 0 at the release).
+      BallIncoming incoming;
+      incoming.rally_index = rally_;
+      incoming.strike_in_rally = robot_strikes_in_rally_;
+      const physics::WorldFlight toss_flight(truth_.flight, toss);
+      for (double t = 0.0; t <= kTossDisplayTime + 1e-12; t += kDisplayStep) {
+        incoming.times.push_back(t);
+        incoming.positions.push_back(toss_flight.state_at(t).position);
+      }
+      incoming.truth = toss;
+      incoming.observed = observed;
+      incoming.lead_time = 0.0;
+      incoming.serve = true;
+      observer_->on_ball_incoming(incoming);
+    }
+    planner::PlanRequest request;
+    request.ball = observed;
+    request.target = intent.target;
+    request.objectives = intent.objectives;
+    request.options = config_.planner;
+    request.options.serve = true;
+    request.options.seed = planner_rng_.next_u64();
+    planner::RobotStart start;
+    start.racket.position = model_.robot.ready;
+    request.robot = start;
+    const planner::StrikePlan plan = planner::plan_strike(model_, request);
+    record(Line("robot_serve") << rally_ << intent.target << toss.position << plan.feasible
+                               << plan.reason << plan.strike[0] << plan.strike[1]
+                               << plan.strike[2] << plan.strike[3]);
+    if (observer_) observer_->on_strike_planned(plan, intent);
+    if (!plan.feasible) {
+      return point_to(Player::kOpponent, PointReason::kFailedServe,
+                      "no serve found: " + plan.reason);
+    }
+    robot::Strike strike;
+    strike.time = plan.strike[0];
+    strike.position = plan.outcome.before.position;
+    strike.velocity = Vec3(plan.strike[1], plan.strike[2], plan.strike[3]);
+    const robot::Strike executed = robot::apply(config_.actuator, actuator_rng_, strike);
+    const world::ExecutedStrike e = world::execute_strike(truth_, toss, executed, table_);
+    record(Line("robot_serve_executed") << rally_ << e.hit << world::to_string(e.miss)
+                                        << e.contact_time << e.contact_point);
+    if (!e.hit) {
+      return point_to(Player::kOpponent, PointReason::kFailedServe,
+                      std::string("missed its own toss: ") + world::to_string(e.miss));
+    }
+    flight->trajectory = e.flight;
     return judge(Player::kRobot, kRobotTossHeight, flight);
   }
 

@@ -73,6 +73,9 @@ struct BallIncoming {
   physics::BallState truth;         // just after the bounce (t = 0 of the plan)
   physics::BallState observed;      // what the robot's sensors report: what it plans from
   double lead_time = 0.0;           // sender's strike to the bounce [s]
+  // The robot's own toss before its serve: `times` run from the release (the plan's t = 0) over
+  // the toss, `truth` is the released ball and lead_time is 0.
+  bool serve = false;
 };
 
 // What the executed strike did.

@@ -48,7 +48,7 @@ class Recorder : public match::MatchObserver {
   void on_ball_incoming(const match::BallIncoming& b) override {
     ++incoming;
     samples_ok = samples_ok && !b.times.empty() && b.times.size() == b.positions.size() &&
-                 b.times.back() == b.lead_time;
+                 (b.serve ? b.times.front() == 0.0 : b.times.back() == b.lead_time);
     kinds.push_back("incoming");
   }
   void on_strike_planned(const planner::StrikePlan&, const match::ShotIntent& intent) override {
