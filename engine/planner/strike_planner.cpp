@@ -73,9 +73,10 @@ std::string reason_for(Infeasibility why) {
     case Infeasibility::kNoLanding:
       return "no strike within the racket's limits makes the ball land within the flight limit";
     case Infeasibility::kNet:
-      return "every strike found hits the net";
+      return "no strike found clears the net and lands on the opponent's half (the closest "
+             "hits the net)";
     case Infeasibility::kIllegalLanding:
-      return "no strike found lands on the opponent's half";
+      return "no strike found lands on the opponent's half (the closest lands off it)";
     case Infeasibility::kNone:
       break;
   }
