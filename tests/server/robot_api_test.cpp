@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/cli_fixture.hpp"
+
 #include "server/api/json_util.hpp"
 #include "server/api/plan_api.hpp"
 
@@ -302,78 +304,11 @@ TEST(RunPlanRacket, RacketStateImpossibleOnZIsReportedOnZ) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The CLI on examples/case1_plan_racket.json (the process helper of tests/server/cli_test.cpp)
+// The CLI on examples/case1_plan_racket.json (tests/support/cli_fixture.hpp runs the program)
 
-struct Result {
-  int exit_code = -1;  // -1: did not exit normally
-  std::string out;
-  std::string err;
-};
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class RobotCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "pingpong_robot_api_test.XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  // Runs `pingpong args...` with `input` on its standard input; collects its output.
-  Result run(const std::vector<std::string>& args, const std::string& input = "") {
-    const fs::path in = dir_ / "stdin.txt";
-    {
-      std::ofstream f(in, std::ios::binary);
-      f << input;
-    }
-    const fs::path out = dir_ / "stdout.txt";
-    const fs::path err = dir_ / "stderr.txt";
-    std::vector<std::string> argv_storage = {PINGPONG_BIN};
-    argv_storage.insert(argv_storage.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_storage) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t pid = fork();
-    if (pid == 0) {
-      // The child: redirect, then exec. Only async-signal-safe calls from here.
-      const int fd_in = open(in.c_str(), O_RDONLY);
-      const int fd_out = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-      const int fd_err = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-      if (fd_in < 0 || fd_out < 0 || fd_err < 0 || dup2(fd_in, 0) < 0 || dup2(fd_out, 1) < 0 ||
-          dup2(fd_err, 2) < 0) {
-        _exit(126);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    Result r;
-    if (pid < 0) {
-      ADD_FAILURE() << "fork failed";
-      return r;
-    }
-    int status = 0;
-    if (waitpid(pid, &status, 0) != pid) {
-      ADD_FAILURE() << "waitpid failed";
-      return r;
-    }
-    if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    r.out = read_text(out);
-    r.err = read_text(err);
-    return r;
-  }
-
-  fs::path dir_;
-};
+using pingpong::testing::Result;
+const auto& read_text = pingpong::testing::read_file;
+using RobotCli = pingpong::testing::CliFixture;
 
 TEST_F(RobotCli, PlanOnTheRacketExampleExitsZeroWithAMotion) {
   const fs::path example = fs::path(PINGPONG_EXAMPLES_DIR) / "case1_plan_racket.json";
