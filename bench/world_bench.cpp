@@ -134,10 +134,12 @@ int main(int argc, char** argv) {
   }
 
   // tally[config][world][compensate]
-  std::vector<std::array<std::array<Tally, 2>, 2>> tally(nc);
-  std::vector<std::vector<double>> extra_us(nc);
-  std::vector<std::array<std::vector<double>, 2>> plan_us(nc);
-  std::vector<std::array<int, 2>> infeasible(nc, {0, 0});
+  // Planners: 0 linear, 1 compensated, 2 compensated + the sensitivity objective (min, weight 1).
+  constexpr int kPlanners = 3;
+  std::vector<std::array<std::array<Tally, kPlanners>, 2>> tally(nc);
+  std::vector<std::array<std::vector<double>, kPlanners>> extra_us(nc);
+  std::vector<std::array<std::vector<double>, kPlanners>> plan_us(nc);
+  std::vector<std::array<int, kPlanners>> infeasible(nc, {0, 0, 0});
   for (std::size_t i = 0; i < suite.size(); ++i) {
     const auto& c = suite[i];
     Rng world_rng(0x5eed0000ULL + i);
@@ -148,13 +150,15 @@ int main(int argc, char** argv) {
       // deviation leaves its component exact, so "none" is the true ball and the planned strike.
       Rng noise_rng(0x7015e000ULL + i);
       const physics::BallState seen = world::observe(c.ball, cfg.sensor, noise_rng);
-      double us[2] = {0.0, 0.0};
-      for (int comp = cfg.both_planners ? 0 : 1; comp < 2; ++comp) {
+      double us[kPlanners] = {0.0, 0.0, 0.0};
+      for (int comp = cfg.both_planners ? 0 : 1; comp < (cfg.both_planners ? kPlanners : 2);
+           ++comp) {
         planner::PlanRequest request;
         request.ball = seen;
         request.target = c.target;
         request.options.seed = 1000 + i;
-        request.options.compensate = comp == 1;
+        request.options.compensate = comp >= 1;
+        if (comp == 2) request.objectives = {{planner::Quantity::kSensitivity, planner::Goal::kMin, 1.0}};
         const auto t0 = std::chrono::steady_clock::now();
         const planner::StrikePlan plan = planner::plan_strike(model, request);
         const auto t1 = std::chrono::steady_clock::now();
@@ -169,7 +173,9 @@ int main(int argc, char** argv) {
           add(&tally[k][w][comp], plan.feasible, x, c.target);
         }
       }
-      if (cfg.both_planners) extra_us[k].push_back(us[1] - us[0]);
+      if (cfg.both_planners) {
+        for (int comp = 1; comp < kPlanners; ++comp) extra_us[k][comp].push_back(us[comp] - us[0]);
+      }
     }
   }
 
@@ -189,23 +195,25 @@ int main(int argc, char** argv) {
       actuator.velocity.x(), actuator.position.x() * 1e3);
   std::printf(
       "infeasible plans (counted as misses of the target, not in 'miss'): linear %d, "
-      "compensated %d without noise; %d, %d with the default noise\n\n",
-      infeasible[0][0], infeasible[0][1], infeasible[1][0], infeasible[1][1]);
+      "compensated %d, with sensitivity %d without noise; %d, %d, %d with the default noise\n\n",
+      infeasible[0][0], infeasible[0][1], infeasible[0][2], infeasible[1][0], infeasible[1][1],
+      infeasible[1][2]);
   std::printf(
       "| world | noise | planner | median error | within 2 cm | within 5 cm | miss | "
       "net | opponent's half | median plan time | extra plan time |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   const char* world_names[2] = {"nominal", "varied ±3%"};
-  const char* planner_names[2] = {"linear", "compensated"};
+  const char* planner_names[kPlanners] = {"linear", "compensated",
+                                          "compensated + sensitivity"};
   auto pct = [](int count, const Tally& t) {
     return 100.0 * count / static_cast<double>(t.errors.size());
   };
   for (int w = 0; w < 2; ++w) {
     for (std::size_t k = 0; k < 2; ++k) {
-      for (int comp = 0; comp < 2; ++comp) {
+      for (int comp = 0; comp < kPlanners; ++comp) {
         const Tally& t = tally[k][w][comp];
         char extra_s[32] = "";
-        if (comp) std::snprintf(extra_s, sizeof extra_s, "%.0f µs", median(extra_us[k]));
+        if (comp) std::snprintf(extra_s, sizeof extra_s, "%.0f µs", median(extra_us[k][comp]));
         std::printf(
             "| %s | %s | %s | %s | %.1f%% | %.1f%% | %.1f%% | %.1f%% | %.1f%% | %.0f µs | "
             "%s |\n",
