@@ -98,13 +98,15 @@ DrillResult run_drill(const DrillConfig& config, const ShotChooser& strategy) {
           RallyContext context;
           context.opponent_position = config.drill.feeder;
           context.rally_index = index;
-          const RobotTurn turn =
-              robot_turn(turn_config, traj.events[0].state, traj.events[0].time, context, strategy,
-                         rng);
-          rec.feasible = turn.plan.feasible;
-          rec.reason = turn.plan.reason;
+          const RobotTurn turn = robot_turn(turn_config, *shot, 0, traj.events[0].state,
+                                            traj.events[0].time, context, strategy, rng);
+          const planner::StrikePlan& plan =
+              turn.seen.used != nullptr ? *turn.seen.used : turn.seen.replan;
+          rec.feasible = turn.seen.strike.has_value();
+          rec.reason = rec.feasible ? "" : plan.reason;
           rec.target = turn.intent.target;
-          rec.plan_evaluations = static_cast<double>(turn.plan.evaluations);
+          rec.plan_evaluations =
+              static_cast<double>(turn.seen.first.evaluations + turn.seen.replan.evaluations);
           rec.hit = turn.executed && turn.strike.hit;
           rec.returned = turn.returned;
           if (rec.hit && turn.strike.landed) {

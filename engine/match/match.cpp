@@ -50,6 +50,7 @@
 // significant digits); the display samples are not part of it (they are only computed when an
 // observer is attached, and are a function of the hashed states anyway).
 #include "engine/match/match.hpp"
+#include "engine/match/robot_turn.hpp"
 
 #include "engine/physics/world_flight.hpp"
 
@@ -491,61 +492,54 @@ class MatchEngine {
     const TrajectoryEvent bounce = flight->trajectory.events[flight->bounce];
     const BallState truth_t0 = bounce.state;
     const double lead_time = bounce.time;
-    const BallState observed = world::observe(truth_t0, config_.sensor, sensor_rng_);
+    // Two observations (robot_turn.hpp): just after the sender's strike (predict the bounce,
+    // choose, plan, start moving), then just after the bounce (replan from there, or carry on).
+    planner::PlannerOptions options = config_.planner;
+    options.seed = planner_rng_.next_u64();
+    ShotIntent intent;
+    TwoObservations seen;
+    plan_two_observations(
+        model_, options, config_.sensor, sensor_rng_, flight->trajectory.segments.front().start,
+        static_cast<int>(flight->bounce), truth_t0, lead_time,
+        [&](const BallState& incoming) {
+          RallyContext c = context();
+          c.incoming = incoming;
+          ShotIntent chosen = strategy_.choose(c, strategy_rng_);
+          for (const auto& term : config_.coach_objectives) {
+            if (chosen.objectives.size() >= planner::kMaxObjectives) break;
+            chosen.objectives.push_back(term);
+          }
+          return chosen;
+        },
+        &intent, &seen);
+    const BallState& observed = seen.bounce_observed;
     record(Line("ball_incoming") << rally_ << robot_strikes_in_rally_ << truth_t0 << observed
-                                 << lead_time);
+                                 << lead_time << seen.predicted << seen.predicted_bounce
+                                 << seen.first.feasible << seen.replan.feasible);
     if (observer_) {
       BallIncoming incoming;
       incoming.rally_index = rally_;
       incoming.strike_in_rally = robot_strikes_in_rally_;
       for (double t = 0.0; t < lead_time; t += kDisplayStep) incoming.times.push_back(t);
       incoming.times.push_back(lead_time);
-      for (const auto& s : physics::sample(flight->trajectory, sim_, incoming.times)) {
-        incoming.positions.push_back(s.position);
+      for (const auto& st : physics::sample(flight->trajectory, sim_, incoming.times)) {
+        incoming.positions.push_back(st.position);
       }
       incoming.truth = truth_t0;
       incoming.observed = observed;
       incoming.lead_time = lead_time;
       observer_->on_ball_incoming(incoming);
     }
-
-    RallyContext c = context();
-    c.incoming = observed;
-    ShotIntent intent = strategy_.choose(c, strategy_rng_);
-    for (const auto& term : config_.coach_objectives) {
-      if (intent.objectives.size() >= planner::kMaxObjectives) break;
-      intent.objectives.push_back(term);
-    }
-    if (intent.objectives.size() > planner::kMaxObjectives) {
-      intent.objectives.resize(planner::kMaxObjectives);
-    }
-    planner::PlanRequest request;
-    request.ball = observed;
-    request.target = intent.target;
-    request.objectives = intent.objectives;
-    request.options = config_.planner;
-    request.options.seed = planner_rng_.next_u64();
-    planner::RobotStart start;
-    start.racket.position = model_.robot.ready;
-    start.racket.velocity = Vec3::Zero();
-    start.lead_time = lead_time;
-    request.robot = start;
-    const planner::StrikePlan plan = planner::plan_strike(model_, request);
+    const planner::StrikePlan& plan = seen.used != nullptr ? *seen.used : seen.replan;
     record(Line("strike_planned") << rally_ << intent.target
                                   << static_cast<int>(intent.objectives.size()) << plan.feasible
                                   << plan.reason << plan.strike[0] << plan.strike[1]
                                   << plan.strike[2] << plan.strike[3]);
     if (observer_) observer_->on_strike_planned(plan, intent);
-    if (!plan.feasible) {
+    if (!seen.strike) {
       return point_to(Player::kOpponent, PointReason::kNoFeasibleStrike, plan.reason);
     }
-
-    robot::Strike strike;
-    strike.time = plan.strike[0];
-    strike.position = plan.compensation && plan.compensation->world.lands
-                          ? plan.compensation->world.before.position
-                          : plan.outcome.before.position;
-    strike.velocity = Vec3(plan.strike[1], plan.strike[2], plan.strike[3]);
+    const robot::Strike& strike = *seen.strike;
     const robot::Strike executed = robot::apply(config_.actuator, actuator_rng_, strike);
     const world::ExecutedStrike e = world::execute_strike(truth_, truth_t0, executed, table_);
     ++strikes_;

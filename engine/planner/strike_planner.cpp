@@ -299,6 +299,19 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
         o.feasible() && (!plan.target_valid || o.error <= opt.restart_tolerance);
     if (good) break;
   }
+  if (request.warm_start) {
+    StrikeVector p = request.warm_start->cwiseMax(problem.lower()).cwiseMin(problem.upper());
+    double c = problem.cost(p);
+    ++evaluations;
+    if (opt.refine_iterations > 0 && std::isfinite(c) && c < 1e8) {
+      refine(problem, opt.refine_iterations, !request.objectives.empty(), &p, &c, &evaluations);
+    }
+    if (!have_best || c < best_cost) {
+      best = p;
+      best_cost = c;
+      have_best = true;
+    }
+  }
   plan.evaluations = evaluations;
   plan.strike = best;
   plan.outcome = problem.evaluate(plan.strike);

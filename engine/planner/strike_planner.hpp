@@ -56,6 +56,9 @@ struct PlanRequest {
   std::vector<Objective> objectives;
   PlannerOptions options = preset_options(Preset::kDefault);
   std::optional<RobotStart> robot;   // the racket's state now: enables rule 5 and the motion
+  // A strike to start from besides the swarm (a replan's previous strike, say): it is refined
+  // like the swarm's best and kept when it ends cheaper.
+  std::optional<StrikeVector> warm_start;
 };
 
 struct StrikePlan {
