@@ -23,11 +23,14 @@
 //
 // The robot's turn. The ball's first event after the sender's strike must be a bounce on the
 // robot's half (net, floor, a bounce on the sender's own half: the robot's point). The robot
-// observes the post-bounce true state with sensor noise; the strategy chooses the intent from the
-// rally context; the coach's objectives are appended (while fewer than planner::kMaxObjectives);
-// plan_strike from the racket at rest at the ready pose, the lead time being the flight from the
-// sender's strike to the bounce. Infeasible: no_feasible_strike. Else world::execute_strike with
-// the true post-bounce state, the racket at the world's meeting point when the plan carries a
+// observes twice (robot_turn.hpp, plan_two_observations): just after the sender's strike it
+// predicts the bounce (world model at nominal coefficients, compensation being on), the strategy
+// chooses the intent from the prediction (the coach's objectives appended), and it plans from the
+// racket at rest at the ready pose, the lead time being the predicted flight; just after the real
+// bounce it observes again and replans from the racket's state on its first motion, with no lead
+// time, warm-started from the first strike; if the replan finds nothing it carries on with the
+// first strike. Neither feasible: no_feasible_strike. Else world::execute_strike with the true
+// post-bounce state, the racket at the world's meeting point when the plan carries a
 // compensation that lands (else the linear model's), actuator error by robot::apply. A miss is
 // robot_miss (double_bounce when the ball fell back on the table first); then the struck ball's
 // first event decides: net, out (floor or no landing within 3 s), wrong_half.
