@@ -1,9 +1,10 @@
 // The robot's return rate against each simulated opponent profile (issue 5's benchmark), one
 // table per run. Each shot: the opponent (engine/match/opponent) chooses a shot from its
 // repertoire and solves it in the world; the world flies it to its bounce on the robot's half;
-// the robot observes that state with sensor noise, plans (default preset, with and without
-// compensation) from the racket at rest at the ready pose, the lead time being the flight from the
-// opponent's racket to the bounce; world::execute_strike plays the strike with actuator error in
+// the robot's turn is match::robot_turn, as in a match: it observes at the opponent's strike
+// (predicts the bounce, plans, starts moving) and again at the bounce (replans from the moving
+// racket, or carries on), default preset with and without compensation; world::execute_strike
+// plays the strike with actuator error in
 // a world whose coefficients vary ±3% per profile run. A return counts when the struck ball lands
 // on the opponent's half. Usage: rally_bench [--shots N]
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "engine/match/opponent.hpp"
+#include "engine/match/robot_turn.hpp"
 #include "engine/physics/simulator.hpp"
 #include "engine/planner/strike_planner.hpp"
 #include "engine/robot/actuator.hpp"
@@ -21,6 +23,7 @@
 
 using namespace pingpong;
 using physics::Vec3;
+using planner::Vec2;
 
 namespace {
 
@@ -29,6 +32,20 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
+
+// The strategy of this bench: one target per shot, drawn by the bench.
+class FixedTarget : public match::ShotChooser {
+ public:
+  explicit FixedTarget(const Vec2& target) : target_(target) {}
+  match::ShotIntent choose(const match::RallyContext&, Rng&) const override {
+    match::ShotIntent intent;
+    intent.target = target_;
+    return intent;
+  }
+
+ private:
+  Vec2 target_;
+};
 
 struct Tally {
   int shots = 0, returned = 0, missed = 0, infeasible = 0, net = 0;
@@ -57,7 +74,7 @@ int main(int argc, char** argv) {
               "5 mm; the robot's target uniform on the opponent's half within 15 cm of the "
               "edges and 30 cm of the net\n\n", shots);
   std::printf("| opponent | planner | shots reaching the robot | robot returns | misses | net | "
-              "no feasible strike | median landing error | median plan time |\n");
+              "no feasible strike | median landing error | median time of the turn |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   const match::OpponentProfile profiles[] = {match::beginner(), match::intermediate(),
                                              match::advanced()};
@@ -85,39 +102,36 @@ int main(int argc, char** argv) {
         }
         ++t.shots;
         const physics::BallState truth_t0 = traj.events[0].state;
-        planner::PlanRequest req;
-        req.ball = world::observe(truth_t0, sensor, rng);
-        req.target = {rng.uniform(-table.half_width() + 0.15, table.half_width() - 0.15),
-                      rng.uniform(0.3, table.half_length() - 0.15)};
-        req.options = planner::preset_options(planner::Preset::kDefault);
-        req.options.seed = 1 + static_cast<std::uint64_t>(i);
-        req.options.compensate = compensate;
-        planner::RobotStart start;
-        start.racket.position = model.robot.ready;
-        start.lead_time = traj.events[0].time;
-        req.robot = start;
+        // The robot's turn as in a match: two observations (match::robot_turn).
+        const Vec2 target(rng.uniform(-table.half_width() + 0.15, table.half_width() - 0.15),
+                          rng.uniform(0.3, table.half_length() - 0.15));
+        match::RobotTurnConfig turn_config;
+        turn_config.truth = truth;
+        turn_config.sensor = sensor;
+        turn_config.actuator = actuator;
+        turn_config.model = model;
+        turn_config.planner = planner::preset_options(planner::Preset::kDefault);
+        turn_config.planner.seed = 1 + static_cast<std::uint64_t>(i);
+        turn_config.planner.compensate = compensate;
+        match::RallyContext context;
+        context.opponent_position = hit;
         const auto t0 = std::chrono::steady_clock::now();
-        const planner::StrikePlan plan = planner::plan_strike(model, req);
+        const match::RobotTurn turn = match::robot_turn(turn_config, *shot, 0, truth_t0,
+                                                        traj.events[0].time, context,
+                                                        FixedTarget(target), rng);
         const auto t1 = std::chrono::steady_clock::now();
         t.plan_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-        if (!plan.feasible) {
+        if (!turn.executed) {
           ++t.infeasible;
           continue;
         }
-        robot::Strike s;
-        s.time = plan.strike[0];
-        s.position = plan.compensation && plan.compensation->world.lands
-                         ? plan.compensation->world.before.position
-                         : plan.outcome.before.position;
-        s.velocity = Vec3(plan.strike[1], plan.strike[2], plan.strike[3]);
-        const robot::Strike executed = robot::apply(actuator, rng, s);
-        const auto e = world::execute_strike(truth, truth_t0, executed, table);
+        const world::ExecutedStrike& e = turn.strike;
         if (!e.hit) {
           ++t.missed;
           continue;
         }
         if (e.hit_net) ++t.net;
-        if (e.landed) t.error.push_back((e.landing - req.target).norm());
+        if (e.landed) t.error.push_back((e.landing - target).norm());
         if (e.landed && e.on_opponent_half) ++t.returned;
       }
       std::printf("| %s | %s | %d | %.1f%% | %.1f%% | %.1f%% | %.1f%% | %.1f mm | %.0f us |\n",
