@@ -72,27 +72,39 @@ LinearFlight::LinearFlight(const LinearFlightParams& params, const BallState& in
   split(Vec3(0.0, 0.0, -params.g), &b_par_, &b_perp_, &b_cross_);
 }
 
+namespace {
+
+// The scalar functions of Mt that the closed form needs at time t. Along ω̂: the real eigenvalue
+// σ = −Kv. In the plane ⟂ ω̂: λ = −Kv + i·omega, and e^{λt} = e^{σt}(cos θ + i sin θ): one exp
+// and one sincos per call. e^{Mt}, M⁻¹(e^{Mt} − I) = t·φ1(Mt), M⁻²(e^{Mt} − I − Mt) = t²·φ2(Mt).
+struct PhiValues {
+  double e_r, p1_r, p2_r;  // real: e^{σt}, φ1(σt), φ2(σt)
+  Complex e_c, p1_c, p2_c; // complex: e^{λt}, φ1(λt), φ2(λt)
+};
+
+inline PhiValues phi_values(double kv, double omega, double t) {
+  PhiValues f;
+  const double sigma_t = -kv * t;
+  const double theta = omega * t;
+  f.e_r = std::exp(sigma_t);
+  f.e_c = Complex(f.e_r * std::cos(theta), f.e_r * std::sin(theta));
+  phi_real(sigma_t, f.e_r, &f.p1_r, &f.p2_r);
+  phi_complex(Complex(sigma_t, theta), f.e_c, &f.p1_c, &f.p2_c);
+  return f;
+}
+
+}  // namespace
+
 void LinearFlight::kinematics_at(double t, Vec3* position, Vec3* velocity) const {
-  // Along ω̂: the real eigenvalue σ = −Kv. In the plane ⟂ ω̂: λ = −Kv + i·omega, and
-  // e^{λt} = e^{σt}(cos θ + i sin θ): one exp and one sincos per call.
-  const double sigma_t = -params_.kv * t;
-  const double theta = omega_ * t;
-  const double e_r = std::exp(sigma_t);
-  const Complex e_c(e_r * std::cos(theta), e_r * std::sin(theta));
-  double p1_r, p2_r;
-  phi_real(sigma_t, e_r, &p1_r, &p2_r);
-  Complex p1_c, p2_c;
-  phi_complex(Complex(sigma_t, theta), e_c, &p1_c, &p2_c);
-  const double t2 = t * t;
-  // e^{Mt}, M⁻¹(e^{Mt} − I) = t·φ1(Mt), M⁻²(e^{Mt} − I − Mt) = t²·φ2(Mt).
+  const PhiValues f = phi_values(params_.kv, omega_, t);
   if (velocity != nullptr) {
-    *velocity = e_r * v_par_ + e_c.real() * v_perp_ + e_c.imag() * v_cross_ +
-                t * (p1_r * b_par_ + p1_c.real() * b_perp_ + p1_c.imag() * b_cross_);
+    *velocity = f.e_r * v_par_ + f.e_c.real() * v_perp_ + f.e_c.imag() * v_cross_ +
+                t * (f.p1_r * b_par_ + f.p1_c.real() * b_perp_ + f.p1_c.imag() * b_cross_);
   }
   if (position != nullptr) {
     *position = initial_.position +
-                t * (p1_r * v_par_ + p1_c.real() * v_perp_ + p1_c.imag() * v_cross_) +
-                t2 * (p2_r * b_par_ + p2_c.real() * b_perp_ + p2_c.imag() * b_cross_);
+                t * (f.p1_r * v_par_ + f.p1_c.real() * v_perp_ + f.p1_c.imag() * v_cross_) +
+                t * t * (f.p2_r * b_par_ + f.p2_c.real() * b_perp_ + f.p2_c.imag() * b_cross_);
   }
 }
 
@@ -115,21 +127,14 @@ Vec3 LinearFlight::acceleration(const Vec3& velocity) const {
 }
 
 void LinearFlight::axis_kinematics(int axis, double t, double* position, double* velocity) const {
-  // kinematics_at for one coordinate: the same closed form, scalar.
-  const double sigma_t = -params_.kv * t;
-  const double theta = omega_ * t;
-  const double e_r = std::exp(sigma_t);
-  const Complex e_c(e_r * std::cos(theta), e_r * std::sin(theta));
-  double p1_r, p2_r;
-  phi_real(sigma_t, e_r, &p1_r, &p2_r);
-  Complex p1_c, p2_c;
-  phi_complex(Complex(sigma_t, theta), e_c, &p1_c, &p2_c);
+  // kinematics_at for one coordinate (the root finders' inner loop): the same closed form, scalar.
+  const PhiValues f = phi_values(params_.kv, omega_, t);
   const int i = axis;
-  *velocity = e_r * v_par_[i] + e_c.real() * v_perp_[i] + e_c.imag() * v_cross_[i] +
-              t * (p1_r * b_par_[i] + p1_c.real() * b_perp_[i] + p1_c.imag() * b_cross_[i]);
+  *velocity = f.e_r * v_par_[i] + f.e_c.real() * v_perp_[i] + f.e_c.imag() * v_cross_[i] +
+              t * (f.p1_r * b_par_[i] + f.p1_c.real() * b_perp_[i] + f.p1_c.imag() * b_cross_[i]);
   *position = initial_.position[i] +
-              t * (p1_r * v_par_[i] + p1_c.real() * v_perp_[i] + p1_c.imag() * v_cross_[i]) +
-              t * t * (p2_r * b_par_[i] + p2_c.real() * b_perp_[i] + p2_c.imag() * b_cross_[i]);
+              t * (f.p1_r * v_par_[i] + f.p1_c.real() * v_perp_[i] + f.p1_c.imag() * v_cross_[i]) +
+              t * t * (f.p2_r * b_par_[i] + f.p2_c.real() * b_perp_[i] + f.p2_c.imag() * b_cross_[i]);
 }
 
 void LinearFlight::signed_distance(int axis, double level, double sign, double t, double* f,
