@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/field_error.hpp"
+
 #include "server/api/json_util.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/api/simulate_api.hpp"
@@ -61,20 +63,7 @@ json full_simulate_request() {
 
 // Runs `decode` on `request` and checks it throws a FieldError naming exactly `field`, whose
 // message is "<field>: <reason>" with a non-empty reason.
-void expect_field_error(const std::function<void(const json&)>& decode, const json& request,
-                        const std::string& field, const std::string& what) {
-  SCOPED_TRACE(what);
-  try {
-    decode(request);
-    ADD_FAILURE() << "no error for " << request.dump();
-  } catch (const FieldError& e) {
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_FALSE(e.reason().empty());
-    EXPECT_EQ(std::string(e.what()), field + ": " + e.reason());
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a FieldError: " << e.what();
-  }
-}
+using pingpong::testing::expect_field_error;
 
 const auto kDecodePlan = [](const json& j) { (void)decode_plan(j); };
 const auto kDecodeSimulate = [](const json& j) { (void)decode_simulate(j); };

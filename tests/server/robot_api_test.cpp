@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/field_error.hpp"
+
 #include "tests/support/cli_fixture.hpp"
 
 #include "server/api/json_util.hpp"
@@ -48,17 +50,8 @@ json racket_request() {
 }
 
 void expect_field_error(const json& request, const std::string& field, const std::string& what) {
-  SCOPED_TRACE(what);
-  try {
-    (void)decode_plan(request);
-    ADD_FAILURE() << "no error for " << request.dump();
-  } catch (const FieldError& e) {
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_FALSE(e.reason().empty());
-    EXPECT_EQ(std::string(e.what()), field + ": " + e.reason());
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a FieldError: " << e.what();
-  }
+  pingpong::testing::expect_field_error([](const json& j) { (void)decode_plan(j); }, request, field,
+                                        what);
 }
 
 struct BadInput {

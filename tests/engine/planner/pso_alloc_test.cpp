@@ -11,21 +11,14 @@
 #include "tests/support/counting_new.hpp"
 
 #include "engine/planner/pso.hpp"
+#include "tests/engine/planner/test_functions.hpp"
 
 namespace pingpong::planner {
 namespace {
 
 using Vec4 = Eigen::Vector4d;
 
-double rosenbrock(const Vec4& x) {
-  double sum = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const double a = x[i + 1] - x[i] * x[i];
-    const double b = 1.0 - x[i];
-    sum += 100.0 * a * a + b * b;
-  }
-  return sum;
-}
+using testing::rosenbrock;
 
 
 TEST(PsoAllocation, CounterSeesAllocations) {

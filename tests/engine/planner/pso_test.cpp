@@ -16,6 +16,8 @@
 #include <gtest/gtest.h>
 
 #include "engine/planner/random.hpp"
+#include "tests/engine/planner/test_functions.hpp"
+#include "tests/support/bitwise.hpp"
 
 namespace pingpong::planner {
 namespace {
@@ -26,25 +28,10 @@ using Vec4 = Eigen::Vector4d;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
+using pingpong::testing::bits;
+using pingpong::testing::bitwise_equal;
 
-template <int N>
-bool bitwise_equal(const Eigen::Matrix<double, N, 1>& a, const Eigen::Matrix<double, N, 1>& b) {
-  for (int d = 0; d < N; ++d) {
-    if (bits(a[d]) != bits(b[d])) return false;
-  }
-  return true;
-}
-
-double rosenbrock(const Vec4& x) {
-  double sum = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const double a = x[i + 1] - x[i] * x[i];
-    const double b = 1.0 - x[i];
-    sum += 100.0 * a * a + b * b;
-  }
-  return sum;
-}
+using testing::rosenbrock;
 
 // Every point the optimiser asked about, with the cost it was given.
 struct Evaluation {

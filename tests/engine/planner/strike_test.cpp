@@ -18,21 +18,15 @@
 #include "engine/physics/linear_flight.hpp"
 #include "engine/physics/simulator.hpp"
 #include "engine/planner/pso.hpp"
+#include "tests/support/bitwise.hpp"
 
 namespace pingpong::planner {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
-
-template <int N>
-bool bitwise_equal(const Eigen::Matrix<double, N, 1>& a, const Eigen::Matrix<double, N, 1>& b) {
-  for (int d = 0; d < N; ++d) {
-    if (bits(a[d]) != bits(b[d])) return false;
-  }
-  return true;
-}
+using pingpong::testing::bits;
+using pingpong::testing::bitwise_equal;
 
 std::string str(const StrikeVector& p) {
   char buffer[160];
