@@ -196,8 +196,9 @@ class MatchEngine {
  public:
   MatchEngine(const MatchConfig& config, const ShotChooser& strategy, MatchObserver* observer)
       : config_(config),
-        strategy_(strategy),
+        strategy_(&strategy),
         observer_(observer),
+        coach_objectives_(config.coach_objectives),
         referee_(config.rules, config.first_server),
         world_rng_(config.seed ^ kWorldStream),
         sensor_rng_(config.seed ^ kSensorStream),
@@ -227,9 +228,32 @@ class MatchEngine {
                                  << truth_.racket.friction);
     if (observer_) observer_->on_match_started(config_);
     int lets_in_a_row = 0;
+    bool stopped = false;
     while (!referee_.match_over()) {
       const Player server = referee_.server();
       rally_ = referee_.points_played();
+      if (observer_) {
+        RallyControl control;
+        observer_->before_rally(rally_, control);
+        if (control.coach_objectives) {
+          coach_objectives_ = std::move(*control.coach_objectives);
+          if (coach_objectives_.size() > planner::kMaxObjectives) {
+            coach_objectives_.resize(planner::kMaxObjectives);
+          }
+          Line changed("objectives_changed");
+          changed << rally_ << static_cast<int>(coach_objectives_.size());
+          record(changed);
+        }
+        if (control.strategy != nullptr && control.strategy != strategy_) {
+          strategy_ = control.strategy;
+          record(Line("strategy_changed") << rally_);
+        }
+        if (control.stop) {
+          record(Line("stopped") << rally_);
+          stopped = true;
+          break;
+        }
+      }
       record(Line("rally_started") << rally_ << to_string(server));
       if (observer_) observer_->on_rally_started(rally_, server);
       RallyEnd end = play_rally(server);
@@ -243,7 +267,16 @@ class MatchEngine {
       award(end);
     }
     MatchSummary summary;
-    summary.winner = *referee_.winner();
+    summary.stopped = stopped;
+    if (const auto winner = referee_.winner()) {
+      summary.winner = *winner;
+    } else {
+      const int robot_games = referee_.games_won(Player::kRobot);
+      const int opponent_games = referee_.games_won(Player::kOpponent);
+      summary.winner = robot_games != opponent_games
+                           ? (robot_games > opponent_games ? Player::kRobot : Player::kOpponent)
+                           : (robot_points_ >= opponent_points_ ? Player::kRobot : Player::kOpponent);
+    }
     summary.games = referee_.games();
     summary.rallies = referee_.points_played();
     summary.robot_strikes = robot_strikes_;
@@ -433,8 +466,8 @@ class MatchEngine {
     toss.position = Vec3(0.0, kRobotTossY, kRobotTossZ);
     toss.velocity = Vec3(0.0, 0.0, std::sqrt(2.0 * model_.flight.g * kRobotTossHeight));
     c.incoming = toss;
-    ShotIntent intent = strategy_.choose(c, strategy_rng_);
-    for (const auto& term : config_.coach_objectives) {
+    ShotIntent intent = strategy_->choose(c, strategy_rng_);
+    for (const auto& term : coach_objectives_) {
       if (intent.objectives.size() >= planner::kMaxObjectives) break;
       intent.objectives.push_back(term);
     }
@@ -466,11 +499,18 @@ class MatchEngine {
     planner::RobotStart start;
     start.racket.position = model_.robot.ready;
     request.robot = start;
+    const double plan_begin = config_.clock ? config_.clock() : 0.0;
     const planner::StrikePlan plan = planner::plan_strike(model_, request);
+    StrikePlanInfo info;
+    info.rally_index = rally_;
+    info.strike_in_rally = robot_strikes_in_rally_;
+    info.serve = true;
+    info.plan_time = config_.clock ? config_.clock() - plan_begin : 0.0;
+    info.evaluations = plan.evaluations;
     record(Line("robot_serve") << rally_ << intent.target << toss.position << plan.feasible
                                << plan.reason << plan.strike[0] << plan.strike[1]
                                << plan.strike[2] << plan.strike[3]);
-    if (observer_) observer_->on_strike_planned(plan, intent);
+    if (observer_) observer_->on_strike_planned(plan, intent, info);
     if (!plan.feasible) {
       return point_to(Player::kOpponent, PointReason::kFailedServe,
                       "no serve found: " + plan.reason);
@@ -501,20 +541,27 @@ class MatchEngine {
     options.seed = planner_rng_.next_u64();
     ShotIntent intent;
     TwoObservations seen;
+    const double plan_begin = config_.clock ? config_.clock() : 0.0;
     plan_two_observations(
         model_, options, config_.sensor, sensor_rng_, flight->trajectory.segments.front().start,
         static_cast<int>(flight->bounce), truth_t0, lead_time,
         [&](const BallState& incoming) {
           RallyContext c = context();
           c.incoming = incoming;
-          ShotIntent chosen = strategy_.choose(c, strategy_rng_);
-          for (const auto& term : config_.coach_objectives) {
+          ShotIntent chosen = strategy_->choose(c, strategy_rng_);
+          for (const auto& term : coach_objectives_) {
             if (chosen.objectives.size() >= planner::kMaxObjectives) break;
             chosen.objectives.push_back(term);
           }
           return chosen;
         },
         &intent, &seen);
+    StrikePlanInfo info;
+    info.rally_index = rally_;
+    info.strike_in_rally = robot_strikes_in_rally_;
+    info.plan_time = config_.clock ? config_.clock() - plan_begin : 0.0;
+    info.evaluations = seen.first.evaluations + seen.replan.evaluations;
+    info.replanned = seen.used == &seen.replan;
     const BallState& observed = seen.bounce_observed;
     record(Line("ball_incoming") << rally_ << robot_strikes_in_rally_ << truth_t0 << observed
                                  << lead_time << seen.predicted << seen.predicted_bounce
@@ -538,7 +585,7 @@ class MatchEngine {
                                   << static_cast<int>(intent.objectives.size()) << plan.feasible
                                   << plan.reason << plan.strike[0] << plan.strike[1]
                                   << plan.strike[2] << plan.strike[3]);
-    if (observer_) observer_->on_strike_planned(plan, intent);
+    if (observer_) observer_->on_strike_planned(plan, intent, info);
     if (!seen.strike) {
       return point_to(Player::kOpponent, PointReason::kNoFeasibleStrike, plan.reason);
     }
@@ -627,8 +674,9 @@ class MatchEngine {
   }
 
   const MatchConfig& config_;
-  const ShotChooser& strategy_;
+  const ShotChooser* strategy_;
   MatchObserver* observer_;
+  std::vector<planner::Objective> coach_objectives_;  // the config's, or a RallyControl's
   Referee referee_;
   physics::TableParams table_;
   world::WorldCoefficients truth_;

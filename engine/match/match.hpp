@@ -7,6 +7,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +41,10 @@ struct MatchConfig {
   std::vector<planner::Objective> coach_objectives;  // appended to every intent (cap 16 terms)
   Player first_server = Player::kOpponent;
   std::uint64_t seed = 1;
+  // A monotonic clock in seconds, injected by the caller (the engine reads no clock itself).
+  // When set, each strike's planning wall time is measured with it (StrikePlanInfo::plan_time);
+  // it never changes what is played.
+  std::function<double()> clock;
 };
 
 // Why a point ended. The winner is in the PointEvent; the same reason may go either way (a net
@@ -114,6 +120,24 @@ struct PointEvent {
   std::pair<int, int> games;    // games won after the point, robot first
 };
 
+// About one planned strike of the robot (serve or return).
+struct StrikePlanInfo {
+  int rally_index = 0;
+  int strike_in_rally = 0;   // the robot's strikes before this one in the rally
+  bool serve = false;
+  double plan_time = 0.0;    // wall time of the planning (both observations) [s]; 0 without a clock
+  long evaluations = 0;      // cost evaluations, over every plan made for this strike
+  bool replanned = false;    // the second observation's replan was the one played
+};
+
+// What the caller may change between rallies (MatchObserver::before_rally). Applied from the
+// rally about to start.
+struct RallyControl {
+  bool stop = false;  // end the match now: on_match_over comes with summary.stopped
+  std::optional<std::vector<planner::Objective>> coach_objectives;  // replaces the coach's terms
+  const ShotChooser* strategy = nullptr;  // replaces the strategy; must outlive the match
+};
+
 struct GameOver {
   int game_index = 0;
   std::pair<int, int> score;    // robot first
@@ -129,6 +153,8 @@ struct MatchSummary {
   double mean_landing_error = 0.0; // robot strikes that landed, vs their targets [m]
   int robot_points = 0, opponent_points = 0;
   std::uint64_t event_hash = 0;    // FNV-1a over a canonical text of every event
+  bool stopped = false;            // stopped by before_rally; `winner` is then the leader (or
+                                   // the robot on a tie) and the match is not over
 };
 
 // Receives the match's events, in order. Every method is a no-op by default.
@@ -136,11 +162,14 @@ class MatchObserver {
  public:
   virtual ~MatchObserver();
   virtual void on_match_started(const MatchConfig& /*config*/) {}
+  // Before every rally (lets included), before on_rally_started: a chance to stop the match or
+  // change the coach's objectives or the strategy from this rally on.
+  virtual void before_rally(int /*rally_index*/, RallyControl& /*control*/) {}
   virtual void on_rally_started(int /*rally_index*/, Player /*server*/) {}
   virtual void on_ball_incoming(const BallIncoming& /*ball*/) {}
   // `intent`: the strategy's, with the coach's objectives appended (what was planned).
-  virtual void on_strike_planned(const planner::StrikePlan& /*plan*/,
-                                 const ShotIntent& /*intent*/) {}
+  virtual void on_strike_planned(const planner::StrikePlan& /*plan*/, const ShotIntent& /*intent*/,
+                                 const StrikePlanInfo& /*info*/) {}
   virtual void on_strike_executed(const StrikeExecuted& /*strike*/) {}
   virtual void on_ball_landed(const BallLanded& /*landing*/) {}
   virtual void on_point(const PointEvent& /*point*/) {}

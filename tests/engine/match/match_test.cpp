@@ -2,6 +2,7 @@
 // states, it replays bit for bit from its seed, and the observer sees a consistent sequence.
 #include "engine/match/match.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,7 +52,8 @@ class Recorder : public match::MatchObserver {
                  (b.serve ? b.times.front() == 0.0 : b.times.back() == b.lead_time);
     kinds.push_back("incoming");
   }
-  void on_strike_planned(const planner::StrikePlan&, const match::ShotIntent& intent) override {
+  void on_strike_planned(const planner::StrikePlan&, const match::ShotIntent& intent,
+                         const match::StrikePlanInfo&) override {
     ++planned;
     EXPECT_LE(intent.objectives.size(), planner::kMaxObjectives);
     kinds.push_back("planned");
@@ -188,6 +190,106 @@ TEST(Match, CoachObjectivesChangeTheMatchAndAreCapped) {
   const MatchSummary coached = match::play_match(config, *strategy, &recorder);
   EXPECT_NE(plain.event_hash, coached.event_hash);
   EXPECT_GT(recorder.planned, 0);
+}
+
+// Stops the match before rally `stop_at`, and from rally `change_at` on plays with `strategy`
+// and `objectives`.
+class Controller : public match::MatchObserver {
+ public:
+  int stop_at = -1, change_at = -1;
+  const match::ShotChooser* strategy = nullptr;
+  std::optional<std::vector<planner::Objective>> objectives;
+  int rallies_started = 0, controls = 0, planned = 0, timed = 0;
+  bool over = false, stopped = false;
+  void before_rally(int rally, match::RallyControl& control) override {
+    ++controls;
+    if (rally == stop_at) control.stop = true;
+    if (rally == change_at) {
+      control.strategy = strategy;
+      control.coach_objectives = objectives;
+    }
+  }
+  void on_rally_started(int, Player) override { ++rallies_started; }
+  std::vector<std::string> points;  // each point's winner, reason and detail
+  void on_point(const match::PointEvent& p) override {
+    points.push_back(std::string(match::to_string(p.winner)) + " " + p.reason_text + " " +
+                     p.detail);
+  }
+  void on_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent&,
+                         const match::StrikePlanInfo& info) override {
+    ++planned;
+    if (info.plan_time > 0.0) ++timed;
+    EXPECT_GE(info.evaluations, plan.evaluations);
+  }
+  void on_match_over(const MatchSummary& s) override {
+    over = true;
+    stopped = s.stopped;
+  }
+};
+
+TEST(Match, BeforeRallyStopsTheMatchAndReportsIt) {
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  MatchConfig config = paper_config(match::beginner(), 3);
+  Controller controller;
+  controller.stop_at = 4;
+  const MatchSummary s = match::play_match(config, *strategy, &controller);
+  EXPECT_TRUE(s.stopped);
+  EXPECT_TRUE(controller.over);
+  EXPECT_TRUE(controller.stopped);
+  EXPECT_EQ(s.rallies, 4);
+  EXPECT_EQ(controller.rallies_started, 4);
+  EXPECT_EQ(s.robot_points + s.opponent_points, 4);
+  EXPECT_EQ(s.winner, s.robot_points >= s.opponent_points ? Player::kRobot : Player::kOpponent);
+  // A match that is not stopped says so.
+  Controller none;
+  const MatchSummary full = match::play_match(config, *strategy, &none);
+  EXPECT_FALSE(full.stopped);
+  EXPECT_GE(none.controls, full.rallies);
+}
+
+TEST(Match, StrategyAndObjectivesChangeFromTheNextRallyOnly) {
+  const auto random = strategies::Registry::global().create("random", nlohmann::json::object());
+  const auto corner = strategies::Registry::global().create("corner", nlohmann::json::object());
+  MatchConfig config = paper_config(match::beginner(), 11);
+  // Changing to the same strategy (and leaving the objectives) from rally 3 changes nothing.
+  Controller same;
+  same.change_at = 3;
+  same.strategy = random.get();
+  const MatchSummary plain = match::play_match(config, *random, nullptr);
+  // (an observer's presence does not change the match either)
+  const MatchSummary with_same = match::play_match(config, *random, &same);
+  EXPECT_EQ(plain.event_hash, with_same.event_hash);
+  // Changing to the corner strategy with a coach term from rally 3 changes the match, and is
+  // the same as a match of the same seed changed the same way.
+  Controller changed;
+  changed.change_at = 3;
+  changed.strategy = corner.get();
+  changed.objectives = std::vector<planner::Objective>{
+      planner::Objective{planner::Quantity::kLandingSpeed, planner::Goal::kMax, 0.01}};
+  const MatchSummary a = match::play_match(config, *random, &changed);
+  Controller again = changed;
+  const MatchSummary b = match::play_match(config, *random, &again);
+  EXPECT_NE(a.event_hash, plain.event_hash);
+  EXPECT_EQ(a.event_hash, b.event_hash);
+  // The first three rallies are the same as without the change: it applies from rally 3 on.
+  ASSERT_GE(same.points.size(), 3u);
+  ASSERT_GE(changed.points.size(), 3u);
+  EXPECT_EQ(std::vector<std::string>(same.points.begin(), same.points.begin() + 3),
+            std::vector<std::string>(changed.points.begin(), changed.points.begin() + 3));
+  EXPECT_NE(same.points, changed.points);
+}
+
+TEST(Match, AnInjectedClockTimesEveryPlanWithoutChangingTheMatch) {
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  MatchConfig config = paper_config(match::beginner(), 13);
+  const MatchSummary plain = match::play_match(config, *strategy);
+  double now = 0.0;
+  config.clock = [&now] { return now += 0.001; };
+  Controller controller;
+  const MatchSummary timed = match::play_match(config, *strategy, &controller);
+  EXPECT_EQ(plain.event_hash, timed.event_hash);
+  ASSERT_GT(controller.planned, 0);
+  EXPECT_EQ(controller.timed, controller.planned);
 }
 
 TEST(Match, InvalidRulesThrow) {
