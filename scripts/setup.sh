@@ -7,9 +7,19 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libboost-dev libboost-system-dev
-  libsqlite3-dev sqlite3
+  libsqlite3-dev sqlite3 libsqlitecpp-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+# The dashboard's browser tests (tests/e2e): Debian's Chromium, driven by playwright-core.
+if [[ "${PINGPONG_E2E_DEPS:-1}" == "1" ]]; then
+  PACKAGES+=(chromium)
+  # Node.js and npm only when the machine has none (a Node.js of its own counts).
+  if ! command -v npm >/dev/null 2>&1; then PACKAGES+=(nodejs npm); fi
+fi
+# Load benchmarks (bench/load): wrk.
+if [[ "${PINGPONG_BENCH_DEPS:-1}" == "1" ]]; then
+  PACKAGES+=(wrk)
+fi
 # Benchmark-only peer optimiser (bench/peer): pagmo2.
 if [[ "${PINGPONG_BENCH_DEPS:-1}" == "1" ]]; then
   PACKAGES+=(libpagmo-dev)
