@@ -1,0 +1,43 @@
+// What every request handler and WebSocket session shares: the store, the services and the
+// server's settings. Built once by `pingpong serve` (server/serve.cpp) or by a test, and kept
+// alive (it outlives every session) until the I/O threads have stopped.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+
+namespace pingpong {
+namespace store { class Store; }
+namespace service {
+class Settings;
+class MatchService;
+class TrainingService;
+}  // namespace service
+namespace ws { class Hub; }
+
+struct ServerLimits {
+  std::size_t body_bytes = 1 << 20;           // request body limit: larger gets 413
+  std::size_t header_bytes = 16 * 1024;       // request header limit: larger gets 431
+  std::chrono::seconds read_timeout{15};      // a request must arrive whole within this
+  std::chrono::seconds idle_timeout{60};      // a keep-alive connection idle this long is closed
+  std::size_t ws_message_bytes = 64 * 1024;   // a WebSocket message larger is refused (close 1009)
+  std::size_t ws_queue_messages = 1024;       // a WebSocket client further behind is dropped
+  std::size_t ws_queue_bytes = 8 << 20;       // … or with this many bytes unsent
+};
+
+struct AppContext {
+  store::Store* store = nullptr;
+  service::Settings* settings = nullptr;
+  service::MatchService* matches = nullptr;
+  service::TrainingService* training = nullptr;
+  ws::Hub* hub = nullptr;
+  std::string coach_token;          // writes need "Authorization: Bearer <coach_token>"
+  std::filesystem::path web_root;   // the dashboard's static files (empty: none served)
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  ServerLimits limits;
+  std::string version = "0.1.0";
+};
+
+}  // namespace pingpong
