@@ -3,6 +3,14 @@
 # Safe to run again; used by the README's commands, .ci/run and docker/.
 set -euo pipefail
 
+# PINGPONG_SETUP=runtime: only what the built server needs to run (docker/Dockerfile's last
+# stage); tests/docker checks this list against the libraries the binary links.
+RUNTIME_PACKAGES=(libsqlite3-0 libspdlog1.10 libfmt9 sqlite3 curl ca-certificates)
+if [[ "${PINGPONG_SETUP:-build}" == "runtime" ]]; then
+  PACKAGES=("${RUNTIME_PACKAGES[@]}")
+  PINGPONG_E2E_DEPS=0
+  PINGPONG_BENCH_DEPS=0
+else
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev nlohmann-json3-dev libcli11-dev
@@ -10,6 +18,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3 libsqlitecpp-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+fi
 # The dashboard's browser tests (tests/e2e): Debian's Chromium, driven by playwright-core.
 if [[ "${PINGPONG_E2E_DEPS:-1}" == "1" ]]; then
   PACKAGES+=(chromium)
@@ -32,13 +41,11 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
-if ((${#missing[@]} == 0)); then
-  exit 0
+if ((${#missing[@]} > 0)); then
+  echo "setup: installing ${missing[*]}" >&2
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-
-echo "setup: installing ${missing[*]}" >&2
-SUDO=""
-if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
