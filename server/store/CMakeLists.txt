@@ -1,0 +1,39 @@
+# server/store: the SQLite store (issue 7). The migrations in schema/NNNN_name.sql are compiled
+# into the library (migrations.cpp, generated at configure time), so the program needs no files
+# beside it at run time.
+find_package(SQLiteCpp REQUIRED)
+
+file(GLOB PINGPONG_MIGRATIONS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/schema/[0-9][0-9][0-9][0-9]_*.sql")
+list(SORT PINGPONG_MIGRATIONS)
+set(PINGPONG_MIGRATION_ENTRIES "")
+set(expected 1)
+foreach(file IN LISTS PINGPONG_MIGRATIONS)
+  get_filename_component(name "${file}" NAME)
+  string(SUBSTRING "${name}" 0 4 number)
+  math(EXPR number "${number}")  # drops the leading zeros
+  if(NOT number EQUAL expected)
+    message(FATAL_ERROR "schema/: migration ${name} is number ${number}, expected ${expected} "
+                        "(migrations are numbered 0001, 0002, … without gaps)")
+  endif()
+  file(READ "${file}" sql)
+  string(FIND "${sql}" ")pingpong_sql\"" clash)
+  if(NOT clash EQUAL -1)
+    message(FATAL_ERROR "schema/${name} contains the raw-string delimiter )pingpong_sql\"")
+  endif()
+  string(APPEND PINGPONG_MIGRATION_ENTRIES
+         "    {${number}, \"${name}\", R\"pingpong_sql(${sql})pingpong_sql\"},\n")
+  math(EXPR expected "${expected} + 1")
+endforeach()
+if(PINGPONG_MIGRATIONS STREQUAL "")
+  message(FATAL_ERROR "schema/ holds no migrations")
+endif()
+configure_file(migrations.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp" @ONLY)
+
+add_library(pingpong_store
+  store.cpp
+  store_json.cpp
+  "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp"
+)
+add_library(pingpong::store ALIAS pingpong_store)
+target_link_libraries(pingpong_store PUBLIC pingpong_api pingpong_engine PRIVATE pingpong_options
+                                            SQLiteCpp)

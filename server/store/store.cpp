@@ -1,0 +1,1335 @@
+#include "server/store/store.hpp"
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <iostream>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "server/api/errors.hpp"
+#include "server/api/match_api.hpp"
+#include "server/store/migrations.hpp"
+#include "server/store/store_json.hpp"
+
+namespace pingpong::store {
+namespace {
+
+using api::json;
+
+// ---- small helpers ----
+
+bool valid_match_status(std::string_view s) {
+  return s == "running" || s == "finished" || s == "stopped" || s == "aborted";
+}
+
+std::string hex_encode(std::string_view text) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size() * 2);
+  for (unsigned char c : text) {
+    out.push_back(digits[c >> 4]);
+    out.push_back(digits[c & 15]);
+  }
+  return out;
+}
+
+bool hex_decode(std::string_view hex, std::string* out) {
+  if (hex.size() % 2 != 0) return false;
+  auto value = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    return -1;
+  };
+  out->clear();
+  for (std::size_t i = 0; i < hex.size(); i += 2) {
+    const int hi = value(hex[i]), lo = value(hex[i + 1]);
+    if (hi < 0 || lo < 0) return false;
+    out->push_back(static_cast<char>(hi * 16 + lo));
+  }
+  return true;
+}
+
+bool parse_int64(std::string_view s, std::int64_t* out) {
+  if (s.empty() || s.size() > 19) return false;
+  std::int64_t v = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return false;
+    v = v * 10 + (c - '0');
+  }
+  *out = v;
+  return true;
+}
+
+// Keyset tokens: hex of "<kind>|<started_at>|<id>" (newest-first lists) or "<kind>|<index>".
+std::string time_token(char kind, const std::string& started_at, std::int64_t id) {
+  return hex_encode(std::string(1, kind) + "|" + started_at + "|" + std::to_string(id));
+}
+
+void decode_time_token(char kind, const std::string& token, std::string* started_at,
+                       std::int64_t* id) {
+  std::string text;
+  const auto bad = [&] {
+    return api::FieldError("page_token", "is not a page token of this list (use the previous "
+                                         "answer's next_page_token)");
+  };
+  if (!hex_decode(token, &text) || text.size() < 4 || text[0] != kind || text[1] != '|') {
+    throw bad();
+  }
+  const auto bar = text.rfind('|');
+  if (bar <= 1) throw bad();
+  *started_at = text.substr(2, bar - 2);
+  if (started_at->size() != 24 || !parse_int64(text.substr(bar + 1), id)) throw bad();
+}
+
+std::string index_token(char kind, std::int64_t index) {
+  return hex_encode(std::string(1, kind) + "|" + std::to_string(index));
+}
+
+std::int64_t decode_index_token(char kind, const std::string& token) {
+  std::string text;
+  std::int64_t index = 0;
+  if (!hex_decode(token, &text) || text.size() < 3 || text[0] != kind || text[1] != '|' ||
+      !parse_int64(text.substr(2), &index)) {
+    throw api::FieldError("page_token", "is not a page token of this list (use the previous "
+                                        "answer's next_page_token)");
+  }
+  return index;
+}
+
+void check_page_size(int page_size) {
+  if (page_size < 1 || page_size > 200) {
+    throw api::FieldError("page_size", "must be 1–200, got " + std::to_string(page_size));
+  }
+}
+
+json parse_stored(const std::string& text) {
+  return json::parse(text);  // written by us: a failure is a corrupt row, an internal error
+}
+
+json column_json(const SQLite::Column& c) {
+  return c.isNull() ? json(nullptr) : parse_stored(c.getString());
+}
+
+json opt_double(const SQLite::Column& c) {
+  return c.isNull() ? json(nullptr) : json(c.getDouble());
+}
+
+json opt_bool(const SQLite::Column& c) {
+  return c.isNull() ? json(nullptr) : json(c.getInt() != 0);
+}
+
+json opt_string(const SQLite::Column& c) {
+  return c.isNull() ? json(nullptr) : json(c.getString());
+}
+
+json xy(const SQLite::Column& x, const SQLite::Column& y) {
+  if (x.isNull() || y.isNull()) return nullptr;
+  return json::array({x.getDouble(), y.getDouble()});
+}
+
+json encode_objectives(const std::vector<planner::Objective>& objectives) {
+  json out = json::array();
+  for (const auto& o : objectives) {
+    out.push_back({{"quantity", std::string(planner::to_string(o.quantity))},
+                   {"goal", o.goal == planner::Goal::kMax ? "max" : "min"},
+                   {"weight", o.weight}});
+  }
+  return out;
+}
+
+void bind_opt(SQLite::Statement& st, int index, const std::optional<double>& v) {
+  if (v && std::isfinite(*v)) {
+    st.bind(index, *v);
+  } else {
+    st.bind(index);
+  }
+}
+
+// ---- rows the match writer collects in memory during a rally ----
+
+struct StrikeRow {
+  int index = 0;         // the robot's planned strikes before it in the rally (serve included)
+  int engine_index = 0;  // StrikePlanInfo::strike_in_rally (serves do not count there)
+  bool serve = false;
+  std::string observed, truth;  // BallState JSON
+  double lead_time = 0.0;
+  double target_x = 0.0, target_y = 0.0;
+  std::string objectives;
+  bool feasible = false;
+  std::string reason;
+  double t = 0.0, vx = 0.0, vy = 0.0, vz = 0.0;
+  std::optional<double> predicted_x, predicted_y, predicted_error;
+  std::optional<double> world_x, world_y, error;
+  std::optional<double> cost;
+  long evaluations = 0;
+  double plan_time = 0.0;
+  bool replanned = false;
+  bool executed = false;
+  std::optional<bool> hit;
+  std::string miss;
+  std::optional<bool> on_opponent_half;
+};
+
+struct RallyRow {
+  int index = 0;
+  int game = 0;
+  std::string server, winner, reason, detail;
+  int score_robot = 0, score_opponent = 0;
+  std::vector<StrikeRow> strikes;
+  // this rally's contribution to the match's running totals
+  int executed = 0, returns_on_table = 0, landed = 0;
+  double landing_error_sum = 0.0;
+  int robot_points = 0, opponent_points = 0;
+};
+
+using Job = std::function<void(SQLite::Database&)>;
+
+}  // namespace
+
+// ---- the implementation ----
+
+class Store::Impl {
+ public:
+  Impl(std::filesystem::path file, StoreOptions options)
+      : file_(std::move(file)), options_(std::move(options)) {}
+
+  ~Impl() { stop(); }
+
+  std::string now() const {
+    return format_time(options_.clock ? options_.clock() : std::chrono::system_clock::now());
+  }
+
+  // Opens the writer connection, migrates, marks crashed rows aborted, starts the writer.
+  void open() {
+    const auto where = file_.string();
+    try {
+      db_ = std::make_unique<SQLite::Database>(
+          where, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE | SQLite::OPEN_FULLMUTEX,
+          static_cast<int>(options_.busy_timeout.count()));
+    } catch (const SQLite::Exception& e) {
+      throw StoreError(where + ": cannot open: " + e.what());
+    }
+    try {
+      // The first read of the header tells a database from any other file.
+      const int version = db_->execAndGet("PRAGMA user_version").getInt();
+      check_not_newer(version);
+      const std::string mode = db_->execAndGet("PRAGMA journal_mode = WAL").getString();
+      if (mode != "wal") throw StoreError(where + ": cannot use WAL (journal_mode " + mode + ")");
+      db_->exec("PRAGMA synchronous = NORMAL");  // WAL: durable against a killed process
+      db_->exec("PRAGMA foreign_keys = ON");
+      migrate();
+      SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+      SQLite::Statement m(*db_,
+                          "UPDATE matches SET status = 'aborted', finished_at = ? "
+                          "WHERE status = 'running'");
+      const std::string t = now();
+      m.bind(1, t);
+      aborted_at_open_ = m.exec();
+      SQLite::Statement s(*db_,
+                          "UPDATE training_sessions SET status = 'aborted', finished_at = ? "
+                          "WHERE status = 'running'");
+      s.bind(1, t);
+      aborted_at_open_ += s.exec();
+      tx.commit();
+    } catch (const StoreError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw StoreError(where + ": " + e.what());
+    }
+    thread_ = std::thread([this] { run(); });
+  }
+
+  void check_not_newer(int version) const {
+    if (version > schema_version()) {
+      throw StoreError(file_.string() + ": schema version " + std::to_string(version) +
+                       " is newer than this program's " + std::to_string(schema_version()) +
+                       "; use a newer pingpong, or another file");
+    }
+    if (version < 0) {
+      throw StoreError(file_.string() + ": schema version " + std::to_string(version) +
+                       " is not one of this program's");
+    }
+  }
+
+  // Each migration in its own IMMEDIATE transaction; the version is read inside it, so two
+  // processes opening the same old file do not both apply it.
+  void migrate() {
+    for (const Migration& m : migrations()) {
+      SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+      const int version = db_->execAndGet("PRAGMA user_version").getInt();
+      check_not_newer(version);
+      if (version >= m.version) continue;  // the transaction rolls back: nothing was done
+      try {
+        db_->exec(m.sql);
+        db_->exec("PRAGMA user_version = " + std::to_string(m.version));
+      } catch (const SQLite::Exception& e) {
+        throw StoreError(file_.string() + ": migration " + m.name + " failed: " + e.what() +
+                         " (rolled back; the file stays at schema version " +
+                         std::to_string(version) + ")");
+      }
+      tx.commit();
+    }
+  }
+
+  // ---- the writer thread ----
+
+  void run() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+      if (jobs_.empty()) break;  // stopping, queue drained
+      Job job = std::move(jobs_.front());
+      jobs_.pop_front();
+      ++running_;
+      lock.unlock();
+      try {
+        job(*db_);
+      } catch (const std::exception& e) {
+        std::cerr << "store: " << file_.string() << ": a write failed: " << e.what() << "\n";
+        lock.lock();
+        if (error_.empty()) error_ = e.what();
+        lock.unlock();
+      }
+      lock.lock();
+      --running_;
+      if (jobs_.empty() && running_ == 0) idle_.notify_all();
+    }
+  }
+
+  void post(Job job) {
+    {
+      std::lock_guard lock(mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    wake_.notify_one();
+  }
+
+  // Runs `f` on the writer thread and waits for its result (exceptions are rethrown here).
+  template <class F>
+  auto call(F f) -> decltype(f(std::declval<SQLite::Database&>())) {
+    using R = decltype(f(std::declval<SQLite::Database&>()));
+    auto task = std::make_shared<std::packaged_task<R(SQLite::Database&)>>(std::move(f));
+    auto result = task->get_future();
+    post([task](SQLite::Database& db) { (*task)(db); });
+    return result.get();
+  }
+
+  void flush() {
+    std::unique_lock lock(mutex_);
+    idle_.wait(lock, [&] { return jobs_.empty() && running_ == 0; });
+    if (!error_.empty()) {
+      const std::string e = std::move(error_);
+      error_.clear();
+      throw StoreError(file_.string() + ": a write failed: " + e);
+    }
+  }
+
+  void stop() {
+    {
+      std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  // A prepared statement of the writer connection, cached; reset and unbound.
+  SQLite::Statement& stmt(SQLite::Database& db, const std::string& sql) {
+    auto& slot = statements_[sql];
+    if (!slot) slot = std::make_unique<SQLite::Statement>(db, sql);
+    slot->reset();
+    slot->clearBindings();
+    return *slot;
+  }
+
+  // A read-only connection of its own (WAL: reads run beside the writer).
+  std::unique_ptr<SQLite::Database> reader() const {
+    try {
+      auto db = std::make_unique<SQLite::Database>(
+          file_.string(), SQLite::OPEN_READONLY | SQLite::OPEN_FULLMUTEX,
+          static_cast<int>(options_.busy_timeout.count()));
+      return db;
+    } catch (const SQLite::Exception& e) {
+      throw StoreError(file_.string() + ": cannot open for reading: " + e.what());
+    }
+  }
+
+  // ---- the match writer's jobs ----
+
+  void write_rally(SQLite::Database& db, std::int64_t match_id, const RallyRow& r) {
+    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+    auto& ins = stmt(db,
+                     "INSERT INTO rallies (match_id, idx, game, server, winner, reason, detail, "
+                     "score_robot, score_opponent) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    ins.bind(1, match_id);
+    ins.bind(2, r.index);
+    ins.bind(3, r.game);
+    ins.bind(4, r.server);
+    ins.bind(5, r.winner);
+    ins.bind(6, r.reason);
+    ins.bind(7, r.detail);
+    ins.bind(8, r.score_robot);
+    ins.bind(9, r.score_opponent);
+    ins.exec();
+    const std::int64_t rally_id = db.getLastInsertRowid();
+    auto& s = stmt(db,
+                   "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, "
+                   "target_x, target_y, objectives, feasible, reason, t, vx, vy, vz, "
+                   "predicted_x, predicted_y, predicted_error, world_x, world_y, error, cost, "
+                   "evaluations, plan_time, replanned, executed, hit, miss, on_opponent_half) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                   "?, ?, ?, ?, ?, ?)");
+    for (const StrikeRow& k : r.strikes) {
+      s.reset();
+      s.clearBindings();
+      s.bind(1, rally_id);
+      s.bind(2, k.index);
+      s.bind(3, k.serve ? 1 : 0);
+      s.bind(4, k.observed);
+      s.bind(5, k.truth);
+      s.bind(6, k.lead_time);
+      s.bind(7, k.target_x);
+      s.bind(8, k.target_y);
+      s.bind(9, k.objectives);
+      s.bind(10, k.feasible ? 1 : 0);
+      if (k.reason.empty()) {
+        s.bind(11);
+      } else {
+        s.bind(11, k.reason);
+      }
+      s.bind(12, k.t);
+      s.bind(13, k.vx);
+      s.bind(14, k.vy);
+      s.bind(15, k.vz);
+      bind_opt(s, 16, k.predicted_x);
+      bind_opt(s, 17, k.predicted_y);
+      bind_opt(s, 18, k.predicted_error);
+      bind_opt(s, 19, k.world_x);
+      bind_opt(s, 20, k.world_y);
+      bind_opt(s, 21, k.error);
+      bind_opt(s, 22, k.cost);
+      s.bind(23, static_cast<std::int64_t>(k.evaluations));
+      s.bind(24, k.plan_time);
+      s.bind(25, k.replanned ? 1 : 0);
+      s.bind(26, k.executed ? 1 : 0);
+      if (k.hit) {
+        s.bind(27, *k.hit ? 1 : 0);
+      } else {
+        s.bind(27);
+      }
+      if (k.miss.empty()) {
+        s.bind(28);
+      } else {
+        s.bind(28, k.miss);
+      }
+      if (k.on_opponent_half) {
+        s.bind(29, *k.on_opponent_half ? 1 : 0);
+      } else {
+        s.bind(29);
+      }
+      s.exec();
+    }
+    auto& up = stmt(db,
+                    "UPDATE matches SET rallies = rallies + 1, "
+                    "robot_strikes = robot_strikes + ?, "
+                    "robot_returns_on_table = robot_returns_on_table + ?, landed = landed + ?, "
+                    "landing_error_sum = landing_error_sum + ?, score_robot = ?, "
+                    "score_opponent = ?, robot_points = robot_points + ?, "
+                    "opponent_points = opponent_points + ? WHERE id = ?");
+    up.bind(1, r.executed);
+    up.bind(2, r.returns_on_table);
+    up.bind(3, r.landed);
+    up.bind(4, r.landing_error_sum);
+    up.bind(5, r.score_robot);
+    up.bind(6, r.score_opponent);
+    up.bind(7, r.robot_points);
+    up.bind(8, r.opponent_points);
+    up.bind(9, match_id);
+    up.exec();
+    tx.commit();
+  }
+
+  void write_game(SQLite::Database& db, std::int64_t match_id, const match::GameOver& g) {
+    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+    auto& ins = stmt(db,
+                     "INSERT INTO games (match_id, idx, score_robot, score_opponent) "
+                     "VALUES (?, ?, ?, ?)");
+    ins.bind(1, match_id);
+    ins.bind(2, g.game_index);
+    ins.bind(3, g.score.first);
+    ins.bind(4, g.score.second);
+    ins.exec();
+    auto& up = stmt(db, "UPDATE matches SET score_robot = 0, score_opponent = 0 WHERE id = ?");
+    up.bind(1, match_id);
+    up.exec();
+    tx.commit();
+  }
+
+  void write_match_over(SQLite::Database& db, std::int64_t match_id, const match::MatchSummary& s,
+                        const std::string& finished_at) {
+    auto& up = stmt(db,
+                    "UPDATE matches SET status = ?, finished_at = ?, winner = ?, rallies = ?, "
+                    "robot_strikes = ?, robot_returns_on_table = ?, mean_landing_error = ?, "
+                    "robot_points = ?, opponent_points = ?, event_hash = ? WHERE id = ?");
+    up.bind(1, s.stopped ? "stopped" : "finished");
+    up.bind(2, finished_at);
+    if (s.stopped) {
+      up.bind(3);
+    } else {
+      up.bind(3, std::string(match::to_string(s.winner)));
+    }
+    up.bind(4, s.rallies);
+    up.bind(5, s.robot_strikes);
+    up.bind(6, s.robot_returns_on_table);
+    // The summary's mean is 0 when nothing landed: null says so.
+    auto& landed = stmt(db, "SELECT landed FROM matches WHERE id = ?");
+    landed.bind(1, match_id);
+    const bool any_landed = landed.executeStep() && landed.getColumn(0).getInt() > 0;
+    landed.reset();
+    if (any_landed) {
+      up.bind(7, s.mean_landing_error);
+    } else {
+      up.bind(7);
+    }
+    up.bind(8, s.robot_points);
+    up.bind(9, s.opponent_points);
+    up.bind(10, api::hash_hex(s.event_hash));
+    up.bind(11, match_id);
+    up.exec();
+  }
+
+  // ---- reads ----
+
+  static constexpr const char* kMatchColumns =
+      "id, status, strategy, params, opponent, best_of, seed, pace, preset, started_at, "
+      "finished_at, winner, score_robot, score_opponent, rallies, robot_strikes, "
+      "robot_returns_on_table, landed, landing_error_sum, mean_landing_error, event_hash";
+
+  static json games_of(SQLite::Database& db, std::int64_t match_id, json* detail) {
+    SQLite::Statement g(db,
+                        "SELECT idx, score_robot, score_opponent FROM games WHERE match_id = ? "
+                        "ORDER BY idx");
+    g.bind(1, match_id);
+    json games = json::array();
+    while (g.executeStep()) {
+      json score = json::array({g.getColumn(1).getInt(), g.getColumn(2).getInt()});
+      if (detail) detail->push_back({{"index", g.getColumn(0).getInt()}, {"score", score}});
+      games.push_back(std::move(score));
+    }
+    return games;
+  }
+
+  // The Match object of the current row of a SELECT kMatchColumns.
+  static json encode_match(SQLite::Database& db, SQLite::Statement& m, json* games_detail) {
+    const std::int64_t id = m.getColumn(0).getInt64();
+    json out;
+    out["id"] = id;
+    out["status"] = m.getColumn(1).getString();
+    out["strategy"] = m.getColumn(2).getString();
+    out["params"] = parse_stored(m.getColumn(3).getString());
+    out["opponent"] = m.getColumn(4).getString();
+    out["best_of"] = m.getColumn(5).getInt();
+    out["seed"] = static_cast<std::uint64_t>(m.getColumn(6).getInt64());
+    out["pace"] = m.getColumn(7).getString();
+    out["preset"] = m.getColumn(8).getString();
+    out["started_at"] = m.getColumn(9).getString();
+    out["finished_at"] = opt_string(m.getColumn(10));
+    out["winner"] = opt_string(m.getColumn(11));
+    out["games"] = games_of(db, id, games_detail);
+    out["score"] = json::array({m.getColumn(12).getInt(), m.getColumn(13).getInt()});
+    out["rallies"] = m.getColumn(14).getInt();
+    out["robot_strikes"] = m.getColumn(15).getInt();
+    out["robot_returns_on_table"] = m.getColumn(16).getInt();
+    const int landed = m.getColumn(17).getInt();
+    if (!m.getColumn(19).isNull()) {
+      out["mean_landing_error"] = m.getColumn(19).getDouble();
+    } else if (landed > 0) {  // running (or ended without a summary): the running mean
+      out["mean_landing_error"] = m.getColumn(18).getDouble() / landed;
+    } else {
+      out["mean_landing_error"] = nullptr;
+    }
+    out["event_hash"] = opt_string(m.getColumn(20));
+    return out;
+  }
+
+  static constexpr const char* kStrikeColumns =
+      "idx, serve, observed, truth, lead_time, target_x, target_y, objectives, feasible, "
+      "reason, t, vx, vy, vz, predicted_x, predicted_y, world_x, world_y, error, "
+      "predicted_error, cost, evaluations, plan_time, replanned, hit, miss, on_opponent_half";
+
+  static json encode_strike(SQLite::Statement& s) {
+    json out;
+    out["index"] = s.getColumn(0).getInt();
+    out["serve"] = s.getColumn(1).getInt() != 0;
+    out["incoming"] = {{"observed", parse_stored(s.getColumn(2).getString())},
+                       {"truth", parse_stored(s.getColumn(3).getString())},
+                       {"lead_time", s.getColumn(4).getDouble()}};
+    out["target"] = json::array({s.getColumn(5).getDouble(), s.getColumn(6).getDouble()});
+    out["objectives"] = parse_stored(s.getColumn(7).getString());
+    out["feasible"] = s.getColumn(8).getInt() != 0;
+    out["reason"] = opt_string(s.getColumn(9));
+    out["time"] = s.getColumn(10).getDouble();
+    out["racket_velocity"] = json::array(
+        {s.getColumn(11).getDouble(), s.getColumn(12).getDouble(), s.getColumn(13).getDouble()});
+    out["predicted_landing"] = xy(s.getColumn(14), s.getColumn(15));
+    out["world_landing"] = xy(s.getColumn(16), s.getColumn(17));
+    out["error"] = opt_double(s.getColumn(18));
+    out["predicted_error"] = opt_double(s.getColumn(19));
+    out["cost"] = opt_double(s.getColumn(20));
+    out["evaluations"] = s.getColumn(21).getInt64();
+    out["plan_time"] = s.getColumn(22).getDouble();
+    out["replanned"] = s.getColumn(23).getInt() != 0;
+    out["hit"] = opt_bool(s.getColumn(24));
+    out["miss"] = opt_string(s.getColumn(25));
+    out["on_opponent_half"] = opt_bool(s.getColumn(26));
+    return out;
+  }
+
+  // Rallies of a match with index > after, oldest first, at most `limit` (all for limit < 0).
+  static json rallies_of(SQLite::Database& db, std::int64_t match_id, std::int64_t after,
+                         int limit) {
+    SQLite::Statement r(db,
+                        "SELECT id, idx, game, server, winner, reason, detail, score_robot, "
+                        "score_opponent FROM rallies WHERE match_id = ? AND idx > ? "
+                        "ORDER BY idx LIMIT ?");
+    r.bind(1, match_id);
+    r.bind(2, after);
+    r.bind(3, limit);
+    SQLite::Statement s(db, std::string("SELECT ") + kStrikeColumns +
+                                " FROM strikes WHERE rally_id = ? ORDER BY idx");
+    json rallies = json::array();
+    while (r.executeStep()) {
+      json rally;
+      rally["index"] = r.getColumn(1).getInt();
+      rally["game"] = r.getColumn(2).getInt();
+      rally["server"] = r.getColumn(3).getString();
+      rally["winner"] = r.getColumn(4).getString();
+      rally["reason"] = r.getColumn(5).getString();
+      rally["detail"] = r.getColumn(6).getString();
+      rally["score"] = json::array({r.getColumn(7).getInt(), r.getColumn(8).getInt()});
+      json strikes = json::array();
+      s.reset();
+      s.bind(1, r.getColumn(0).getInt64());
+      while (s.executeStep()) strikes.push_back(encode_strike(s));
+      rally["strikes"] = std::move(strikes);
+      rallies.push_back(std::move(rally));
+    }
+    return rallies;
+  }
+
+  static void require_match(SQLite::Database& db, std::int64_t id) {
+    SQLite::Statement q(db, "SELECT 1 FROM matches WHERE id = ?");
+    q.bind(1, id);
+    if (!q.executeStep()) throw api::not_found("no match " + std::to_string(id));
+  }
+
+  static constexpr const char* kSessionColumns =
+      "id, status, drill, strategy, params, seed, started_at, finished_at, fed, returned, "
+      "return_rate, mean_error, median_error, p90_error, landing_map, preset";
+
+  static json encode_session(SQLite::Statement& s) {
+    json out;
+    out["id"] = s.getColumn(0).getInt64();
+    out["status"] = s.getColumn(1).getString();
+    out["drill"] = parse_stored(s.getColumn(2).getString());
+    out["strategy"] = s.getColumn(3).getString();
+    out["params"] = parse_stored(s.getColumn(4).getString());
+    out["seed"] = static_cast<std::uint64_t>(s.getColumn(5).getInt64());
+    out["preset"] = s.getColumn(15).getString();
+    out["started_at"] = s.getColumn(6).getString();
+    out["finished_at"] = opt_string(s.getColumn(7));
+    out["fed"] = s.getColumn(8).isNull() ? json(nullptr) : json(s.getColumn(8).getInt());
+    out["returned"] = s.getColumn(9).isNull() ? json(nullptr) : json(s.getColumn(9).getInt());
+    out["return_rate"] = opt_double(s.getColumn(10));
+    out["mean_error"] = opt_double(s.getColumn(11));
+    out["median_error"] = opt_double(s.getColumn(12));
+    out["p90_error"] = opt_double(s.getColumn(13));
+    out["landing_map"] = column_json(s.getColumn(14));
+    return out;
+  }
+
+  std::filesystem::path file_;
+  StoreOptions options_;
+  int aborted_at_open_ = 0;
+
+  std::unique_ptr<SQLite::Database> db_;  // the writer connection: the writer thread's only
+  std::unordered_map<std::string, std::unique_ptr<SQLite::Statement>> statements_;
+
+  std::mutex mutex_;
+  std::condition_variable wake_, idle_;
+  std::deque<Job> jobs_;
+  int running_ = 0;
+  bool stopping_ = false;
+  std::string error_;
+  std::thread thread_;
+};
+
+namespace {
+
+// ---- the observer that writes a match ----
+
+class MatchWriter final : public match::MatchObserver {
+ public:
+  MatchWriter(Store::Impl* store, std::int64_t match_id) : store_(store), match_id_(match_id) {}
+
+  void on_rally_started(int rally_index, match::Player server) override {
+    rally_ = RallyRow{};
+    rally_.index = rally_index;
+    rally_.game = game_;
+    rally_.server = match::to_string(server);
+    have_incoming_ = false;
+  }
+
+  void on_ball_incoming(const match::BallIncoming& ball) override {
+    incoming_ = ball;
+    incoming_.times.clear();
+    incoming_.positions.clear();
+    have_incoming_ = true;
+  }
+
+  void on_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent& intent,
+                         const match::StrikePlanInfo& info) override {
+    StrikeRow k;
+    k.index = static_cast<int>(rally_.strikes.size());
+    k.engine_index = info.strike_in_rally;
+    k.serve = info.serve;
+    if (have_incoming_) {
+      k.observed = api::encode_ball(incoming_.observed).dump();
+      k.truth = api::encode_ball(incoming_.truth).dump();
+      k.lead_time = incoming_.lead_time;
+    } else {
+      k.observed = k.truth = "null";
+    }
+    k.target_x = intent.target.x();
+    k.target_y = intent.target.y();
+    k.objectives = encode_objectives(intent.objectives).dump();
+    k.feasible = plan.feasible;
+    k.reason = plan.reason;
+    k.t = plan.strike[0];
+    k.vx = plan.strike[1];
+    k.vy = plan.strike[2];
+    k.vz = plan.strike[3];
+    if (plan.feasible) {
+      // The landing the plan expects: the world's (compensation) when it was asked for.
+      const planner::Vec2 landing = plan.compensation && plan.compensation->world.lands
+                                        ? plan.compensation->world.landing
+                                        : plan.outcome.landing;
+      k.predicted_x = landing.x();
+      k.predicted_y = landing.y();
+      k.predicted_error = (landing - intent.target).norm();
+      k.cost = plan.outcome.cost;
+    } else {
+      k.hit = false;
+      k.on_opponent_half = false;
+    }
+    k.evaluations = info.evaluations;
+    k.plan_time = info.plan_time;
+    k.replanned = info.replanned;
+    rally_.strikes.push_back(std::move(k));
+    have_incoming_ = false;
+  }
+
+  void on_strike_executed(const match::StrikeExecuted& s) override {
+    for (auto it = rally_.strikes.rbegin(); it != rally_.strikes.rend(); ++it) {
+      if (it->serve || it->engine_index != s.strike_in_rally) continue;
+      it->executed = true;
+      it->hit = s.hit;
+      it->miss = s.hit ? std::string() : std::string(world::to_string(s.miss));
+      it->on_opponent_half = s.on_opponent_half;
+      ++rally_.executed;
+      if (s.on_opponent_half) ++rally_.returns_on_table;
+      if (s.landed) {
+        it->world_x = s.landing.x();
+        it->world_y = s.landing.y();
+        it->error = (s.landing - s.target).norm();
+        ++rally_.landed;
+        rally_.landing_error_sum += *it->error;
+      }
+      break;
+    }
+  }
+
+  void on_point(const match::PointEvent& p) override {
+    rally_.winner = match::to_string(p.winner);
+    rally_.reason = p.reason_text;
+    rally_.detail = p.detail;
+    rally_.score_robot = p.score.first;
+    rally_.score_opponent = p.score.second;
+    (p.winner == match::Player::kRobot ? rally_.robot_points : rally_.opponent_points) = 1;
+    auto* store = store_;
+    const auto id = match_id_;
+    store->post([store, id, rally = std::move(rally_)](SQLite::Database& db) {
+      store->write_rally(db, id, rally);
+    });
+    rally_ = RallyRow{};
+  }
+
+  void on_game_over(const match::GameOver& g) override {
+    ++game_;
+    auto* store = store_;
+    const auto id = match_id_;
+    store->post([store, id, g](SQLite::Database& db) { store->write_game(db, id, g); });
+  }
+
+  void on_match_over(const match::MatchSummary& summary) override {
+    auto* store = store_;
+    const auto id = match_id_;
+    const std::string at = store->now();
+    store->post([store, id, summary, at](SQLite::Database& db) {
+      store->write_match_over(db, id, summary, at);
+    });
+  }
+
+ private:
+  Store::Impl* store_;
+  std::int64_t match_id_;
+  int game_ = 0;
+  RallyRow rally_;
+  match::BallIncoming incoming_;
+  bool have_incoming_ = false;
+};
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The heat map's grid over the opponent's half (docs/api.md Stats).
+constexpr int kHeatColumns = 6, kHeatRows = 4;
+constexpr double kHeatX0 = -0.7625, kHeatX1 = 0.7625, kHeatY0 = 0.0, kHeatY1 = 1.37;
+
+}  // namespace
+
+// ---- Store ----
+
+Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Store::~Store() {
+  try {
+    impl_->flush();
+  } catch (const std::exception& e) {
+    std::cerr << "store: " << e.what() << "\n";
+  }
+}
+
+std::unique_ptr<Store> Store::open(const std::filesystem::path& file, StoreOptions options) {
+  auto impl = std::make_unique<Impl>(file, std::move(options));
+  impl->open();
+  return std::unique_ptr<Store>(new Store(std::move(impl)));
+}
+
+int Store::schema_version() { return migrations().back().version; }
+
+const std::filesystem::path& Store::path() const { return impl_->file_; }
+
+int Store::aborted_at_open() const { return impl_->aborted_at_open_; }
+
+bool Store::healthy() const {
+  try {
+    auto db = impl_->reader();
+    return db->execAndGet("SELECT count(*) FROM sqlite_schema").getInt() >= 0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void Store::flush() { impl_->flush(); }
+
+std::int64_t Store::create_match(const MatchInfo& info) {
+  const std::string at = impl_->now();
+  return impl_->call([this, &info, &at](SQLite::Database& db) {
+    auto& st = impl_->stmt(db,
+                           "INSERT INTO matches (status, strategy, params, opponent, "
+                           "opponent_profile, best_of, seed, pace, preset, started_at) "
+                           "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    st.bind(1, info.strategy);
+    st.bind(2, info.params.dump());
+    st.bind(3, info.opponent);
+    if (info.opponent_profile.is_null()) {
+      st.bind(4);
+    } else {
+      st.bind(4, info.opponent_profile.dump());
+    }
+    st.bind(5, info.best_of);
+    st.bind(6, static_cast<std::int64_t>(info.seed));
+    st.bind(7, info.pace);
+    st.bind(8, info.preset);
+    st.bind(9, at);
+    st.exec();
+    return db.getLastInsertRowid();
+  });
+}
+
+std::unique_ptr<match::MatchObserver> Store::match_writer(std::int64_t match_id) {
+  return std::make_unique<MatchWriter>(impl_.get(), match_id);
+}
+
+void Store::mark_match(std::int64_t id, std::string_view status) {
+  if (!valid_match_status(status)) {
+    throw std::invalid_argument("mark_match: not a match status: " + std::string(status));
+  }
+  const std::string s(status);
+  const std::string at = impl_->now();
+  auto* impl = impl_.get();
+  impl->post([impl, id, s, at](SQLite::Database& db) {
+    auto& st = impl->stmt(db, "UPDATE matches SET status = ?, finished_at = ? WHERE id = ?");
+    st.bind(1, s);
+    if (s == "running") {
+      st.bind(2);
+    } else {
+      st.bind(2, at);
+    }
+    st.bind(3, id);
+    st.exec();
+  });
+}
+
+std::string Store::match_status(std::int64_t id) const {
+  auto db = impl_->reader();
+  SQLite::Statement q(*db, "SELECT status FROM matches WHERE id = ?");
+  q.bind(1, id);
+  if (!q.executeStep()) throw api::not_found("no match " + std::to_string(id));
+  return q.getColumn(0).getString();
+}
+
+int Store::count_matches(std::string_view status) const {
+  auto db = impl_->reader();
+  SQLite::Statement q(*db, "SELECT count(*) FROM matches WHERE status = ?");
+  q.bind(1, std::string(status));
+  q.executeStep();
+  return q.getColumn(0).getInt();
+}
+
+api::json Store::list_matches(const MatchFilter& f) const {
+  check_page_size(f.page.page_size);
+  std::string sql = std::string("SELECT ") + Impl::kMatchColumns + " FROM matches WHERE 1";
+  std::vector<std::string> args;
+  if (!f.strategy.empty()) {
+    sql += " AND strategy = ?";
+    args.push_back(f.strategy);
+  }
+  if (!f.opponent.empty()) {
+    sql += " AND opponent = ?";
+    args.push_back(f.opponent);
+  }
+  if (f.result == "won") {
+    sql += " AND status = 'finished' AND winner = 'robot'";
+  } else if (f.result == "lost") {
+    sql += " AND status = 'finished' AND winner = 'opponent'";
+  } else if (!f.result.empty()) {
+    throw api::FieldError("result", "must be won or lost, got \"" + f.result + "\"");
+  }
+  if (!f.status.empty()) {
+    if (!valid_match_status(f.status)) {
+      throw api::FieldError("status", "must be running, finished, stopped or aborted, got \"" +
+                                          f.status + "\"");
+    }
+    sql += " AND status = ?";
+    args.push_back(f.status);
+  }
+  if (!f.from.empty()) {
+    sql += " AND started_at >= ?";
+    args.push_back(f.from);
+  }
+  if (!f.to.empty()) {
+    sql += " AND started_at <= ?";
+    args.push_back(f.to);
+  }
+  std::string after_time;
+  std::int64_t after_id = 0;
+  const bool paged = !f.page.page_token.empty();
+  if (paged) {
+    decode_time_token('m', f.page.page_token, &after_time, &after_id);
+    sql += " AND (started_at < ? OR (started_at = ? AND id < ?))";
+  }
+  sql += " ORDER BY started_at DESC, id DESC LIMIT ?";
+  auto db = impl_->reader();
+  SQLite::Statement q(*db, sql);
+  int i = 1;
+  for (const auto& a : args) q.bind(i++, a);
+  if (paged) {
+    q.bind(i++, after_time);
+    q.bind(i++, after_time);
+    q.bind(i++, after_id);
+  }
+  q.bind(i, f.page.page_size + 1);
+  json matches = json::array();
+  json next = nullptr;
+  std::string last_time;
+  std::int64_t last_id = 0;
+  while (q.executeStep()) {
+    if (static_cast<int>(matches.size()) == f.page.page_size) {
+      next = time_token('m', last_time, last_id);
+      break;
+    }
+    last_id = q.getColumn(0).getInt64();
+    last_time = q.getColumn(9).getString();
+    matches.push_back(Impl::encode_match(*db, q, nullptr));
+  }
+  return {{"matches", std::move(matches)}, {"next_page_token", std::move(next)}};
+}
+
+api::json Store::get_match(std::int64_t id, bool include_rallies) const {
+  auto db = impl_->reader();
+  SQLite::Transaction snapshot(*db);  // one consistent read of the match and its rows
+  SQLite::Statement q(*db, std::string("SELECT ") + Impl::kMatchColumns +
+                               " FROM matches WHERE id = ?");
+  q.bind(1, id);
+  if (!q.executeStep()) throw api::not_found("no match " + std::to_string(id));
+  json detail = json::array();
+  json out = Impl::encode_match(*db, q, &detail);
+  out["games_detail"] = std::move(detail);
+  if (include_rallies) out["rallies_detail"] = Impl::rallies_of(*db, id, -1, -1);
+  return out;
+}
+
+api::json Store::list_rallies(std::int64_t match_id, const PageRequest& page) const {
+  check_page_size(page.page_size);
+  const std::int64_t after =
+      page.page_token.empty() ? -1 : decode_index_token('r', page.page_token);
+  auto db = impl_->reader();
+  SQLite::Transaction snapshot(*db);
+  Impl::require_match(*db, match_id);
+  json rallies = Impl::rallies_of(*db, match_id, after, page.page_size + 1);
+  json next = nullptr;
+  if (static_cast<int>(rallies.size()) > page.page_size) {
+    rallies.erase(rallies.end() - 1);
+    next = index_token('r', rallies.back()["index"].get<std::int64_t>());
+  }
+  return {{"rallies", std::move(rallies)}, {"next_page_token", std::move(next)}};
+}
+
+api::json Store::stats(StatsBy by) const {
+  auto db = impl_->reader();
+  SQLite::Transaction snapshot(*db);
+  auto group = [&](const char* column) {
+    struct Acc {
+      int matches = 0, finished = 0, wins = 0, strikes = 0, returns = 0;
+      std::vector<double> errors;
+      std::map<int, int> histogram;
+      std::vector<std::vector<int>> heat =
+          std::vector<std::vector<int>>(kHeatRows, std::vector<int>(kHeatColumns, 0));
+    };
+    std::map<std::string, Acc> acc;
+    const std::string key = std::string("m.") + column;
+    SQLite::Statement m(*db, "SELECT " + key +
+                                 ", count(*), sum(m.status = 'finished'), "
+                                 "sum(m.status = 'finished' AND m.winner = 'robot'), "
+                                 "sum(m.robot_strikes), sum(m.robot_returns_on_table) "
+                                 "FROM matches m GROUP BY " + key);
+    while (m.executeStep()) {
+      Acc& a = acc[m.getColumn(0).getString()];
+      a.matches = m.getColumn(1).getInt();
+      a.finished = m.getColumn(2).getInt();
+      a.wins = m.getColumn(3).getInt();
+      a.strikes = m.getColumn(4).getInt();
+      a.returns = m.getColumn(5).getInt();
+    }
+    SQLite::Statement e(*db, "SELECT " + key +
+                                 ", s.error, s.world_x, s.world_y, s.on_opponent_half "
+                                 "FROM strikes s JOIN rallies r ON s.rally_id = r.id "
+                                 "JOIN matches m ON r.match_id = m.id "
+                                 "WHERE s.world_x IS NOT NULL");
+    while (e.executeStep()) {
+      Acc& a = acc[e.getColumn(0).getString()];
+      a.errors.push_back(e.getColumn(1).getDouble());
+      if (e.getColumn(4).getInt() == 0) continue;
+      const double x = e.getColumn(2).getDouble(), y = e.getColumn(3).getDouble();
+      const int col = std::clamp(
+          static_cast<int>(std::floor((x - kHeatX0) / (kHeatX1 - kHeatX0) * kHeatColumns)), 0,
+          kHeatColumns - 1);
+      const int row = std::clamp(
+          static_cast<int>(std::floor((y - kHeatY0) / (kHeatY1 - kHeatY0) * kHeatRows)), 0,
+          kHeatRows - 1);
+      ++a.heat[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)];
+    }
+    SQLite::Statement h(*db, "SELECT " + key +
+                                 ", n, count(*) FROM (SELECT r.match_id AS match_id, "
+                                 "count(s.id) AS n FROM rallies r LEFT JOIN strikes s "
+                                 "ON s.rally_id = r.id GROUP BY r.id) c "
+                                 "JOIN matches m ON c.match_id = m.id GROUP BY " + key + ", n");
+    while (h.executeStep()) {
+      acc[h.getColumn(0).getString()].histogram[h.getColumn(1).getInt()] += h.getColumn(2).getInt();
+    }
+    json out = json::array();
+    for (auto& [name, a] : acc) {
+      json hist = json::array();
+      for (const auto& [n, count] : a.histogram) hist.push_back({{"strikes", n}, {"rallies", count}});
+      double mean = 0.0;
+      for (double v : a.errors) mean += v;
+      json counts = json::array();
+      for (const auto& row : a.heat) counts.push_back(row);
+      out.push_back(
+          {{"key", name},
+           {"matches", a.matches},
+           {"finished", a.finished},
+           {"wins", a.wins},
+           {"win_rate", a.finished > 0 ? json(static_cast<double>(a.wins) / a.finished) : json()},
+           {"robot_strikes", a.strikes},
+           {"returns_on_table", a.returns},
+           {"return_rate",
+            a.strikes > 0 ? json(static_cast<double>(a.returns) / a.strikes) : json()},
+           {"mean_landing_error",
+            a.errors.empty() ? json() : json(mean / static_cast<double>(a.errors.size()))},
+           {"median_landing_error", a.errors.empty() ? json() : json(median_of(a.errors))},
+           {"rally_length_histogram", std::move(hist)},
+           {"landing_heatmap",
+            {{"columns", kHeatColumns},
+             {"rows", kHeatRows},
+             {"x", json::array({kHeatX0, kHeatX1})},
+             {"y", json::array({kHeatY0, kHeatY1})},
+             {"counts", std::move(counts)}}}});
+    }
+    return out;
+  };
+  json out = json::object();
+  if (by != StatsBy::kOpponent) out["by_strategy"] = group("strategy");
+  if (by != StatsBy::kStrategy) out["by_opponent"] = group("opponent");
+  return out;
+}
+
+void Store::put_strategy_config(const std::string& strategy, const api::json& params) {
+  const std::string at = impl_->now();
+  impl_->call([this, &strategy, &params, &at](SQLite::Database& db) {
+    auto& st = impl_->stmt(
+        db, "INSERT INTO strategy_configs (strategy, params, created_at) VALUES (?, ?, ?)");
+    st.bind(1, strategy);
+    st.bind(2, params.dump());
+    st.bind(3, at);
+    st.exec();
+  });
+}
+
+std::optional<api::json> Store::strategy_config(const std::string& strategy) const {
+  auto db = impl_->reader();
+  SQLite::Statement q(*db,
+                      "SELECT params FROM strategy_configs WHERE strategy = ? "
+                      "ORDER BY id DESC LIMIT 1");
+  q.bind(1, strategy);
+  if (!q.executeStep()) return std::nullopt;
+  return parse_stored(q.getColumn(0).getString());
+}
+
+std::map<std::string, api::json> Store::strategy_configs() const {
+  auto db = impl_->reader();
+  SQLite::Statement q(*db,
+                      "SELECT c.strategy, c.params FROM strategy_configs c "
+                      "WHERE c.id = (SELECT max(id) FROM strategy_configs d "
+                      "WHERE d.strategy = c.strategy)");
+  std::map<std::string, api::json> out;
+  while (q.executeStep()) out[q.getColumn(0).getString()] = parse_stored(q.getColumn(1).getString());
+  return out;
+}
+
+api::json Store::put_objectives(const api::json& objectives) {
+  if (!objectives.is_array()) {
+    throw api::FieldError("objectives", "must be an array of objectives");
+  }
+  const std::string at = impl_->now();
+  impl_->call([this, &objectives, &at](SQLite::Database& db) {
+    auto& st = impl_->stmt(db, "INSERT INTO objectives (objectives, updated_at) VALUES (?, ?)");
+    st.bind(1, objectives.dump());
+    st.bind(2, at);
+    st.exec();
+  });
+  return {{"objectives", objectives}, {"updated_at", at}};
+}
+
+api::json Store::objectives() const {
+  auto db = impl_->reader();
+  SQLite::Statement q(*db, "SELECT objectives, updated_at FROM objectives ORDER BY id DESC LIMIT 1");
+  if (!q.executeStep()) return {{"objectives", json::array()}, {"updated_at", nullptr}};
+  return {{"objectives", parse_stored(q.getColumn(0).getString())},
+          {"updated_at", q.getColumn(1).getString()}};
+}
+
+std::int64_t Store::create_training_session(const TrainingInfo& info) {
+  const std::string at = impl_->now();
+  return impl_->call([this, &info, &at](SQLite::Database& db) {
+    auto& st = impl_->stmt(db,
+                           "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
+                           "params, seed, preset, started_at) "
+                           "VALUES ('running', ?, ?, ?, ?, ?, ?, ?)");
+    st.bind(1, info.drill.dump());
+    st.bind(2, info.drill_name);
+    st.bind(3, info.strategy);
+    st.bind(4, info.params.dump());
+    st.bind(5, static_cast<std::int64_t>(info.seed));
+    st.bind(6, info.preset);
+    st.bind(7, at);
+    st.exec();
+    return db.getLastInsertRowid();
+  });
+}
+
+void Store::finish_training_session(std::int64_t id, const match::DrillResult& result) {
+  const std::string at = impl_->now();
+  auto* impl = impl_.get();
+  impl->post([impl, id, result, at](SQLite::Database& db) {
+    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+    auto& b = impl->stmt(db,
+                         "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
+                         "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
+                         "returned, target_x, target_y, landing_x, landing_y, error, "
+                         "evaluations) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                         "?, ?, ?, ?)");
+    for (const auto& r : result.records) {
+      b.reset();
+      b.clearBindings();
+      b.bind(1, id);
+      b.bind(2, r.index);
+      b.bind(3, r.ball);
+      b.bind(4, r.repetition);
+      b.bind(5, r.time);
+      b.bind(6, r.fed ? 1 : 0);
+      b.bind(7, r.aim.bounce_point.x());
+      b.bind(8, r.aim.bounce_point.y());
+      b.bind(9, r.aim.speed);
+      b.bind(10, api::encode_vec(r.aim.spin).dump());
+      b.bind(11, r.feasible ? 1 : 0);
+      b.bind(12, r.reason);
+      b.bind(13, r.hit ? 1 : 0);
+      b.bind(14, r.returned ? 1 : 0);
+      b.bind(15, r.target.x());
+      b.bind(16, r.target.y());
+      b.bind(17, r.landing.x());
+      b.bind(18, r.landing.y());
+      b.bind(19, r.error);
+      b.bind(20, r.plan_evaluations);
+      b.exec();
+    }
+    json map = json::array();
+    for (const auto& row : result.landing_map) {
+      json cells = json::array();
+      for (int n : row) cells.push_back(n);
+      map.push_back(std::move(cells));
+    }
+    auto& up = impl->stmt(db,
+                          "UPDATE training_sessions SET status = 'finished', finished_at = ?, "
+                          "fed = ?, returned = ?, return_rate = ?, mean_error = ?, "
+                          "median_error = ?, p90_error = ?, landing_map = ? WHERE id = ?");
+    up.bind(1, at);
+    up.bind(2, result.fed);
+    up.bind(3, result.returned);
+    up.bind(4, result.return_rate);
+    up.bind(5, result.mean_error);
+    up.bind(6, result.median_error);
+    up.bind(7, result.p90_error);
+    up.bind(8, map.dump());
+    up.bind(9, id);
+    up.exec();
+    tx.commit();
+  });
+}
+
+void Store::mark_training_session(std::int64_t id, std::string_view status) {
+  if (status != "running" && status != "finished" && status != "aborted") {
+    throw std::invalid_argument("mark_training_session: not a session status: " +
+                                std::string(status));
+  }
+  const std::string s(status);
+  const std::string at = impl_->now();
+  auto* impl = impl_.get();
+  impl->post([impl, id, s, at](SQLite::Database& db) {
+    auto& st = impl->stmt(db,
+                          "UPDATE training_sessions SET status = ?, finished_at = ? WHERE id = ?");
+    st.bind(1, s);
+    if (s == "running") {
+      st.bind(2);
+    } else {
+      st.bind(2, at);
+    }
+    st.bind(3, id);
+    st.exec();
+  });
+}
+
+api::json Store::list_training_sessions(const PageRequest& page) const {
+  check_page_size(page.page_size);
+  std::string sql = std::string("SELECT ") + Impl::kSessionColumns + " FROM training_sessions";
+  std::string after_time;
+  std::int64_t after_id = 0;
+  const bool paged = !page.page_token.empty();
+  if (paged) {
+    decode_time_token('t', page.page_token, &after_time, &after_id);
+    sql += " WHERE (started_at < ? OR (started_at = ? AND id < ?))";
+  }
+  sql += " ORDER BY started_at DESC, id DESC LIMIT ?";
+  auto db = impl_->reader();
+  SQLite::Statement q(*db, sql);
+  int i = 1;
+  if (paged) {
+    q.bind(i++, after_time);
+    q.bind(i++, after_time);
+    q.bind(i++, after_id);
+  }
+  q.bind(i, page.page_size + 1);
+  json sessions = json::array();
+  json next = nullptr;
+  std::string last_time;
+  std::int64_t last_id = 0;
+  while (q.executeStep()) {
+    if (static_cast<int>(sessions.size()) == page.page_size) {
+      next = time_token('t', last_time, last_id);
+      break;
+    }
+    last_id = q.getColumn(0).getInt64();
+    last_time = q.getColumn(6).getString();
+    sessions.push_back(Impl::encode_session(q));
+  }
+  return {{"training_sessions", std::move(sessions)}, {"next_page_token", std::move(next)}};
+}
+
+api::json Store::get_training_session(std::int64_t id) const {
+  auto db = impl_->reader();
+  SQLite::Transaction snapshot(*db);
+  SQLite::Statement q(*db, std::string("SELECT ") + Impl::kSessionColumns +
+                               " FROM training_sessions WHERE id = ?");
+  q.bind(1, id);
+  if (!q.executeStep()) throw api::not_found("no training session " + std::to_string(id));
+  json out = Impl::encode_session(q);
+  SQLite::Statement b(*db,
+                      "SELECT idx, ball, repetition, time, fed, aim_x, aim_y, aim_speed, "
+                      "aim_spin, feasible, hit, returned, target_x, target_y, landing_x, "
+                      "landing_y, error, reason FROM training_balls WHERE session_id = ? "
+                      "ORDER BY idx");
+  b.bind(1, id);
+  json balls = json::array();
+  while (b.executeStep()) {
+    // The same members, in the same order, as api::encode_drill_result's balls.
+    json r;
+    r["index"] = b.getColumn(0).getInt();
+    r["ball"] = b.getColumn(1).getInt();
+    r["repetition"] = b.getColumn(2).getInt();
+    r["time"] = b.getColumn(3).getDouble();
+    r["fed"] = b.getColumn(4).getInt() != 0;
+    r["aim"] = {{"bounce_point",
+                 json::array({b.getColumn(5).getDouble(), b.getColumn(6).getDouble()})},
+                {"speed", b.getColumn(7).getDouble()},
+                {"spin", parse_stored(b.getColumn(8).getString())}};
+    r["feasible"] = b.getColumn(9).getInt() != 0;
+    const bool hit = b.getColumn(10).getInt() != 0;
+    r["hit"] = hit;
+    r["returned"] = b.getColumn(11).getInt() != 0;
+    r["target"] = json::array({b.getColumn(12).getDouble(), b.getColumn(13).getDouble()});
+    if (hit) {
+      r["landing"] = json::array({b.getColumn(14).getDouble(), b.getColumn(15).getDouble()});
+      r["error"] = b.getColumn(16).getDouble();
+    }
+    const std::string reason = b.getColumn(17).getString();
+    if (!reason.empty()) r["reason"] = reason;
+    balls.push_back(std::move(r));
+  }
+  out["balls"] = std::move(balls);
+  return out;
+}
+
+}  // namespace pingpong::store

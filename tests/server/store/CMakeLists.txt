@@ -1,0 +1,14 @@
+# tests for server/store (issue 7), on temporary file databases.
+find_package(SQLiteCpp REQUIRED)
+
+# store_test: migrations, refused newer files, round trips of every row type, the queries with
+# their filters, paging and aggregates, a real short match through the match writer.
+pingpong_test(store_test SOURCES store_test.cpp LIBS pingpong_store pingpong_strategies SQLiteCpp)
+
+# store_cli_test: `pingpong match --db` and `pingpong train --db` (child processes), and a writer
+# process killed with SIGKILL in the middle of a match.
+pingpong_test(store_cli_test SOURCES store_cli_test.cpp
+              LIBS pingpong_store pingpong_strategies SQLiteCpp)
+target_compile_definitions(store_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
+                                                  PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(store_cli_test pingpong)

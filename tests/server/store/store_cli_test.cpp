@@ -1,0 +1,187 @@
+// `pingpong match --db` and `pingpong train --db` as child processes, and a writer process
+// killed with SIGKILL in the middle of a match: the file passes PRAGMA integrity_check, holds
+// every finished rally whole (checked against a replay of the same seed in this process), and
+// reopening marks the match aborted.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "server/api/json_util.hpp"
+#include "server/api/opponent_api.hpp"
+#include "server/store/store.hpp"
+#include "strategies/registry.hpp"
+#include "tests/server/store/store_test_util.hpp"
+#include "tests/support/cli_fixture.hpp"
+
+namespace {
+
+using namespace pingpong;
+using api::json;
+using store::testing::count_rows;
+using store::testing::integrity;
+using Cli = pingpong::testing::CliFixture;
+
+TEST_F(Cli, MatchAndTrainWithDbWriteRowsThatCanBeQueried) {
+  const auto db = (dir_ / "history.db").string();
+  const auto m = run({"match", "--strategy", "corner", "--opponent", "beginner", "--best-of", "1",
+                      "--seed", "3", "--preset", "paper", "--json", "--db", db});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const json summary = json::parse(m.out);
+  const auto t = run({"train", "--drill", PINGPONG_EXAMPLES_DIR "/drill_forehand_backhand.json",
+                      "--strategy", "random", "--seed", "5", "--preset", "paper", "--json",
+                      "--db", db});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const json drill = json::parse(t.out);
+
+  auto s = store::Store::open(db);
+  const json list = s->list_matches({});
+  ASSERT_EQ(list["matches"].size(), 1u);
+  const json& match = list["matches"][0];
+  EXPECT_EQ(match["id"], summary["match_id"]);
+  EXPECT_EQ(match["status"], "finished");
+  EXPECT_EQ(match["strategy"], "corner");
+  EXPECT_EQ(match["opponent"], "beginner");
+  EXPECT_EQ(match["seed"], 3);
+  EXPECT_EQ(match["preset"], "paper");
+  EXPECT_EQ(match["winner"], summary["winner"]);
+  EXPECT_EQ(match["rallies"], summary["rallies"]);
+  EXPECT_EQ(match["robot_strikes"], summary["robot_strikes"]);
+  EXPECT_EQ(match["robot_returns_on_table"], summary["robot_returns_on_table"]);
+  EXPECT_EQ(match["event_hash"], summary["event_hash"]);
+  EXPECT_EQ(match["games"], summary["games"]);
+  EXPECT_TRUE(match["params"].is_object());
+  EXPECT_FALSE(match["params"].empty());  // the strategy's defaults, filled in
+  const auto id = match["id"].get<std::int64_t>();
+  EXPECT_EQ(s->get_match(id, true)["rallies_detail"].size(),
+            summary["rallies"].get<std::size_t>());
+
+  const json sessions = s->list_training_sessions({});
+  ASSERT_EQ(sessions["training_sessions"].size(), 1u);
+  const auto sid = sessions["training_sessions"][0]["id"].get<std::int64_t>();
+  EXPECT_EQ(sid, drill["session_id"]);
+  const json session = s->get_training_session(sid);
+  EXPECT_EQ(session["status"], "finished");
+  EXPECT_EQ(session["drill"]["name"], "forehand-backhand");
+  EXPECT_EQ(session["fed"], drill["fed"]);
+  EXPECT_EQ(session["returned"], drill["returned"]);
+  EXPECT_EQ(session["balls"], drill["balls"]);
+  const json stats = s->stats();
+  EXPECT_EQ(stats["by_strategy"][0]["key"], "corner");
+  EXPECT_EQ(stats["by_strategy"][0]["matches"], 1);
+  EXPECT_EQ(integrity(db), "ok");
+}
+
+TEST_F(Cli, ANewerDatabaseIsRefusedWithExitStatusTwo) {
+  const auto db = (dir_ / "newer.db").string();
+  {
+    SQLite::Database raw(db, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+    raw.exec("PRAGMA user_version = 999");
+  }
+  const auto r = run({"match", "--strategy", "random", "--opponent", "beginner", "--best-of", "1",
+                      "--db", db});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: db: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("schema version 999 is newer"), std::string::npos) << r.err;
+}
+
+// Stops the replay after `rallies` rallies and counts each rally's planned strikes.
+class RallyCounter : public match::MatchObserver {
+ public:
+  explicit RallyCounter(int rallies) : rallies_(rallies) {}
+  void before_rally(int rally, match::RallyControl& control) override {
+    if (rally >= rallies_) control.stop = true;
+  }
+  void on_strike_planned(const planner::StrikePlan&, const match::ShotIntent& intent,
+                         const match::StrikePlanInfo& info) override {
+    strikes.resize(static_cast<std::size_t>(info.rally_index) + 1);
+    strikes[static_cast<std::size_t>(info.rally_index)].push_back(intent.target);
+  }
+  void on_rally_started(int rally, match::Player) override {
+    strikes.resize(static_cast<std::size_t>(rally) + 1);
+  }
+  std::vector<std::vector<planner::Vec2>> strikes;
+
+ private:
+  int rallies_;
+};
+
+TEST_F(Cli, AWriterKilledMidMatchLeavesEveryFinishedRallyWhole) {
+  const auto db = (dir_ / "killed.db").string();
+  const std::vector<std::string> args = {"match",   "--strategy", "spin-heavy", "--opponent",
+                                         "advanced", "--best-of", "7",          "--seed",
+                                         "17",      "--db",       db};
+  std::vector<std::string> storage = {PINGPONG_BIN};
+  storage.insert(storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  // Poll the file until a few rallies are committed, then kill the writer.
+  long long committed = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    try {
+      committed = count_rows(db, "SELECT count(*) FROM rallies");
+    } catch (const std::exception&) {
+      continue;  // not created (or not migrated) yet
+    }
+    if (committed >= 4) break;
+  }
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the match ended before it was killed; status " << status;
+  ASSERT_GE(committed, 4);
+
+  EXPECT_EQ(integrity(db), "ok");
+  const long long rallies = count_rows(db, "SELECT count(*) FROM rallies");
+  ASSERT_GE(rallies, committed);
+  EXPECT_EQ(count_rows(db, "SELECT status = 'running' FROM matches"), 1);
+  EXPECT_EQ(count_rows(db, "SELECT rallies FROM matches"), rallies);  // totals in the same tx
+
+  // Replay the same match in this process, up to the committed rallies: every rally in the file
+  // has every strike the engine planned, with the same targets.
+  match::MatchConfig config;
+  config.opponent = api::decode_opponent(json("advanced"), "opponent");
+  config.rules.best_of = 7;
+  config.planner = match::match_planner_options(planner::Preset::kDefault);
+  config.seed = 17;
+  const auto strategy =
+      strategies::Registry::global().create("spin-heavy", nlohmann::json::object());
+  RallyCounter replay(static_cast<int>(rallies));
+  match::play_match(config, *strategy, &replay);
+  ASSERT_GE(replay.strikes.size(), static_cast<std::size_t>(rallies));
+
+  {
+    auto s = store::Store::open(db);
+    EXPECT_EQ(s->aborted_at_open(), 1);
+    const json list = s->list_matches({});
+    ASSERT_EQ(list["matches"].size(), 1u);
+    const auto id = list["matches"][0]["id"].get<std::int64_t>();
+    const json m = s->get_match(id, true);
+    EXPECT_EQ(m["status"], "aborted");
+    ASSERT_EQ(m["rallies_detail"].size(), static_cast<std::size_t>(rallies));
+    for (std::size_t r = 0; r < m["rallies_detail"].size(); ++r) {
+      const json& got = m["rallies_detail"][r]["strikes"];
+      const auto& want = replay.strikes[r];
+      ASSERT_EQ(got.size(), want.size()) << "rally " << r;
+      for (std::size_t k = 0; k < want.size(); ++k) {
+        EXPECT_EQ(got[k]["target"], json::array({want[k].x(), want[k].y()})) << "rally " << r;
+      }
+    }
+  }
+  EXPECT_EQ(integrity(db), "ok");
+}
+
+}  // namespace

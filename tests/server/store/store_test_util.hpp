@@ -1,0 +1,47 @@
+// Shared by the store's tests: a per-test temporary folder, and raw SQLite access to a file.
+#pragma once
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace pingpong::store::testing {
+
+namespace fs = std::filesystem;
+
+class TempDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "pingpong_store_test.XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  fs::path db_path(const std::string& name = "store.db") const { return dir_ / name; }
+
+  fs::path dir_;
+};
+
+inline int user_version(const fs::path& file) {
+  SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
+  return db.execAndGet("PRAGMA user_version").getInt();
+}
+
+inline std::string integrity(const fs::path& file) {
+  SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
+  return db.execAndGet("PRAGMA integrity_check").getString();
+}
+
+inline long long count_rows(const fs::path& file, const std::string& sql) {
+  SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
+  return db.execAndGet(sql).getInt64();
+}
+
+}  // namespace pingpong::store::testing
