@@ -2,8 +2,14 @@
 
 #include <SQLiteCpp/SQLiteCpp.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <condition_variable>
 #include <deque>
 #include <future>
@@ -200,7 +206,43 @@ class Store::Impl {
   Impl(std::filesystem::path file, StoreOptions options)
       : file_(std::move(file)), options_(std::move(options)) {}
 
-  ~Impl() { stop(); }
+  ~Impl() {
+    stop();
+    if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the lock
+  }
+
+  // One writing process per file: the `running` → `aborted` sweep at open would otherwise abort
+  // another process's live matches. An flock on `<file>.lock`, held while the Store lives
+  // (released by the kernel when the process dies, so a crash leaves no stale lock). A separate
+  // file, since closing any descriptor of the database itself would drop SQLite's POSIX locks.
+  void acquire_file_lock() {
+    const std::string lock_path = file_.string() + ".lock";
+    lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_fd_ < 0) {
+      throw StoreError(file_.string() + ": cannot open its lock file " + lock_path + ": " +
+                       std::strerror(errno));
+    }
+    if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      char holder[32] = {0};
+      const ssize_t n = ::pread(lock_fd_, holder, sizeof holder - 1, 0);
+      ::close(lock_fd_);
+      lock_fd_ = -1;
+      if (err == EWOULDBLOCK) {
+        std::string pid = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "";
+        while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+        throw StoreError(file_.string() + ": in use by another pingpong process" +
+                         (pid.empty() ? "" : " (pid " + pid + ")") +
+                         "; one process writes a store at a time (read it with sqlite3, or "
+                         "through the server's API)");
+      }
+      throw StoreError(file_.string() + ": cannot lock " + lock_path + ": " + std::strerror(err));
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(lock_fd_, 0) == 0) {
+      [[maybe_unused]] const ssize_t w = ::pwrite(lock_fd_, pid.data(), pid.size(), 0);
+    }
+  }
 
   std::string now() const {
     return format_time(options_.clock ? options_.clock() : std::chrono::system_clock::now());
@@ -209,6 +251,7 @@ class Store::Impl {
   // Opens the writer connection, migrates, marks crashed rows aborted, starts the writer.
   void open() {
     const auto where = file_.string();
+    acquire_file_lock();
     try {
       db_ = std::make_unique<SQLite::Database>(
           where, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE | SQLite::OPEN_FULLMUTEX,
@@ -658,6 +701,7 @@ class Store::Impl {
   std::filesystem::path file_;
   StoreOptions options_;
   int aborted_at_open_ = 0;
+  int lock_fd_ = -1;  // the flock on <file>.lock
 
   std::unique_ptr<SQLite::Database> db_;  // the writer connection: the writer thread's only
   std::unordered_map<std::string, std::unique_ptr<SQLite::Statement>> statements_;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "engine/match/drill.hpp"
@@ -129,6 +131,31 @@ TEST_F(StoreTest, RefusesAFileThatIsNotADatabaseAndAMissingFolder) {
   std::ofstream(junk) << "this is not an SQLite database, it is a text file of some length....";
   EXPECT_THROW(Store::open(junk), StoreError);
   EXPECT_THROW(Store::open(dir_ / "no" / "such" / "folder" / "x.db"), StoreError);
+}
+
+TEST_F(StoreTest, OneWriterAtATimeSoALiveMatchIsNeverMarkedAborted) {
+  auto first = Store::open(db_path());
+  store::MatchInfo info;
+  info.strategy = "random";
+  info.opponent = "beginner";
+  const std::int64_t live = first->create_match(info);
+  // A second writer (another process, or here another open) is refused while the first lives,
+  // and its refusal says why and who holds the file; the live match stays running.
+  try {
+    Store::open(db_path());
+    FAIL() << "a second writer opened the file";
+  } catch (const StoreError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("in use by another pingpong process"), std::string::npos) << what;
+    EXPECT_NE(what.find("pid " + std::to_string(::getpid())), std::string::npos) << what;
+  }
+  EXPECT_EQ(first->match_status(live), "running");
+  first.reset();
+  // Once the first is closed the file opens again, and (as after a crash) the match it left
+  // running is aborted.
+  auto second = Store::open(db_path());
+  EXPECT_EQ(second->aborted_at_open(), 1);
+  EXPECT_EQ(second->match_status(live), "aborted");
 }
 
 // ---- synthetic matches: the test knows every row it writes ----
