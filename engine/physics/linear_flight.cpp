@@ -17,37 +17,64 @@ using Complex = std::complex<double>;
 constexpr double kSeriesRadius2 = 0.04;  // |x|² below which the series is used
 constexpr int kSeriesTerms = 12;
 
+// The series' coefficients, highest order last: 1/(k+1)! for φ1 and 1/(k+2)! for φ2.
+struct SeriesCoefficients {
+  double phi1[kSeriesTerms];
+  double phi2[kSeriesTerms];
+};
+constexpr SeriesCoefficients series_coefficients() {
+  SeriesCoefficients c{};
+  double f1 = 1.0, f2 = 0.5;  // 1/1!, 1/2!
+  for (int k = 0; k < kSeriesTerms; ++k) {
+    c.phi1[k] = f1;
+    c.phi2[k] = f2;
+    f1 /= double(k + 2);
+    f2 /= double(k + 3);
+  }
+  return c;
+}
+constexpr SeriesCoefficients kSeries = series_coefficients();
+
+// The arithmetic is written out on real and imaginary parts (Horner's scheme for the series):
+// std::complex's operator* checks every product for NaNs, and this is the planner's innermost
+// loop (two root solves per cost evaluation call it dozens of times).
 inline void phi_complex(Complex x, Complex exp_x, Complex* phi1, Complex* phi2) {
-  const double r2 = std::norm(x);
+  const double xr = x.real(), xi = x.imag();
+  const double r2 = xr * xr + xi * xi;
   if (r2 < kSeriesRadius2) {
-    Complex term1(1.0, 0.0), term2(0.5, 0.0);
-    Complex s1 = term1, s2 = term2;
-    for (int k = 1; k < kSeriesTerms; ++k) {
-      term1 *= x * (1.0 / double(k + 1));
-      term2 *= x * (1.0 / double(k + 2));
-      s1 += term1;
-      s2 += term2;
+    double a_r = kSeries.phi1[kSeriesTerms - 1], a_i = 0.0;
+    double b_r = kSeries.phi2[kSeriesTerms - 1], b_i = 0.0;
+    for (int k = kSeriesTerms - 2; k >= 0; --k) {
+      const double na_r = a_r * xr - a_i * xi + kSeries.phi1[k];
+      a_i = a_r * xi + a_i * xr;
+      a_r = na_r;
+      const double nb_r = b_r * xr - b_i * xi + kSeries.phi2[k];
+      b_i = b_r * xi + b_i * xr;
+      b_r = nb_r;
     }
-    *phi1 = s1;
-    *phi2 = s2;
+    *phi1 = Complex(a_r, a_i);
+    *phi2 = Complex(b_r, b_i);
     return;
   }
-  const Complex inv = std::conj(x) * (1.0 / r2);  // 1/x without a complex division
-  *phi1 = (exp_x - 1.0) * inv;
-  *phi2 = (exp_x - 1.0 - x) * inv * inv;
+  // 1/x = conj(x)/|x|², without a complex division.
+  const double inv_r = xr / r2, inv_i = -xi / r2;
+  const double e1_r = exp_x.real() - 1.0, e1_i = exp_x.imag();  // eˣ − 1
+  const double p1_r = e1_r * inv_r - e1_i * inv_i, p1_i = e1_r * inv_i + e1_i * inv_r;
+  const double e2_r = e1_r - xr, e2_i = e1_i - xi;              // eˣ − 1 − x
+  const double q_r = e2_r * inv_r - e2_i * inv_i, q_i = e2_r * inv_i + e2_i * inv_r;
+  *phi1 = Complex(p1_r, p1_i);
+  *phi2 = Complex(q_r * inv_r - q_i * inv_i, q_r * inv_i + q_i * inv_r);
 }
 
 inline void phi_real(double x, double exp_x, double* phi1, double* phi2) {
   if (x * x < kSeriesRadius2) {
-    double term1 = 1.0, term2 = 0.5, s1 = 1.0, s2 = 0.5;
-    for (int k = 1; k < kSeriesTerms; ++k) {
-      term1 *= x / double(k + 1);
-      term2 *= x / double(k + 2);
-      s1 += term1;
-      s2 += term2;
+    double a = kSeries.phi1[kSeriesTerms - 1], b = kSeries.phi2[kSeriesTerms - 1];
+    for (int k = kSeriesTerms - 2; k >= 0; --k) {
+      a = a * x + kSeries.phi1[k];
+      b = b * x + kSeries.phi2[k];
     }
-    *phi1 = s1;
-    *phi2 = s2;
+    *phi1 = a;
+    *phi2 = b;
     return;
   }
   *phi1 = (exp_x - 1.0) / x;

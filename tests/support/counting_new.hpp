@@ -53,6 +53,10 @@ void* operator new[](std::size_t size, std::align_val_t align, const std::nothro
   return counted_aligned_alloc(size, align);
 }
 
+// These replace the global operators, so malloc/free are their matching pair; g++ cannot see
+// that once it inlines them (as it does with the sanitizers) and warns.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
@@ -65,6 +69,7 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::fre
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 
 // Allocations so far in this process.
