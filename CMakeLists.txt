@@ -32,8 +32,11 @@ if(PINGPONG_WERROR)
   target_compile_options(pingpong_options INTERFACE -Werror)
 endif()
 if(PINGPONG_SANITIZE)
+  # g++'s -Wmaybe-uninitialized is unreliable under the sanitizers' instrumentation (false
+  # positives inside Boost.Beast's parser, boost::optional); the dev build keeps it.
   target_compile_options(pingpong_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                    -fno-sanitize-recover=undefined)
+                                                    -fno-sanitize-recover=undefined
+                                                    -Wno-maybe-uninitialized)
   target_link_options(pingpong_options INTERFACE -fsanitize=address,undefined)
 endif()
 if(PINGPONG_FUZZ)

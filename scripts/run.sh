@@ -1,7 +1,14 @@
 #!/usr/bin/env bash
-# The main job: builds what is needed, then simulates the paper's case-1 ball
-# (examples/case1_ball.json) and prints the answer. Arguments replace the request file.
+# The main job: builds what is needed, then runs the server (`pingpong serve`) with the
+# dashboard on loopback and prints its URL (with the coach token) once it listens:
+#   dashboard: http://127.0.0.1:8080/?token=…
+# Defaults: the database data/pingpong.db (data/ is created), the dashboard web/. Arguments are
+# passed on to `pingpong serve` (e.g. --port 9000, --coach-token T, --threads 4). Ctrl-C stops
+# it cleanly (running matches are marked stopped, the database is closed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh --target pingpong >&2
-exec build/bin/pingpong simulate "${1:-examples/case1_ball.json}"
+defaults=()
+[[ " $* " == *" --db"* ]] || { mkdir -p data; defaults+=(--db data/pingpong.db); }
+[[ " $* " == *" --web"* ]] || defaults+=(--web web/)
+exec build/bin/pingpong serve "${defaults[@]}" "$@"

@@ -49,3 +49,16 @@ if ((${#missing[@]} > 0)); then
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+
+# The e2e tool chain (tests/e2e: playwright-core, pinned by its package-lock.json), only when
+# missing. Without it the e2e test is skipped at configure time, with a message saying why.
+if [[ "${PINGPONG_E2E_DEPS:-1}" == "1" ]]; then
+  E2E_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/e2e"
+  if [[ -f "$E2E_DIR/package-lock.json" && ! -d "$E2E_DIR/node_modules/playwright-core" ]] &&
+     command -v npm >/dev/null 2>&1; then
+    echo "setup: installing the e2e tool chain (npm ci in tests/e2e)" >&2
+    if ! (cd "$E2E_DIR" && npm ci --no-audit --no-fund --loglevel=error >/dev/null); then
+      echo "setup: warning: npm ci in tests/e2e failed; the e2e test will be skipped" >&2
+    fi
+  fi
+fi

@@ -6,9 +6,19 @@ add_library(pingpong_api
   api/opponent_api.cpp
   api/drill_api.cpp
   api/match_api.cpp
+  api/event_api.cpp
 )
 add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)
 
+add_subdirectory(service)
+add_subdirectory(ws)
+add_subdirectory(http)
+
+add_subdirectory(store)
+
 add_executable(pingpong main.cpp)
 target_link_libraries(pingpong PRIVATE pingpong_api pingpong_strategies CLI11::CLI11)
+target_link_libraries(pingpong PRIVATE pingpong_store)  # --db of match and train
+target_link_libraries(pingpong PRIVATE pingpong_serve)  # serve (server/http/CMakeLists.txt)
+target_link_libraries(pingpong PRIVATE pingpong_service)  # match/train configs shared with serve

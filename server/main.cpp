@@ -20,6 +20,10 @@
 #include "server/api/opponent_api.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/api/simulate_api.hpp"
+#include "server/serve.hpp"
+#include "server/service/match_setup.hpp"
+#include "server/store/observer_list.hpp"
+#include "server/store/store.hpp"
 #include "strategies/registry.hpp"
 
 namespace {
@@ -148,7 +152,8 @@ pingpong::match::OpponentProfile load_opponent(const std::string& arg) {
   return decode_opponent(parse_json(text, "opponent"), "opponent");
 }
 
-// The strategy named on the command line, with its parameters (a JSON object) validated.
+// The strategy named on the command line, with its parameters (a JSON object) validated
+// (service::make_strategy: the server's own, so both play the same strategies).
 std::unique_ptr<pingpong::strategies::Strategy> make_strategy(const std::string& name,
                                                               const std::string& params_text) {
   using namespace pingpong;
@@ -161,11 +166,7 @@ std::unique_ptr<pingpong::strategies::Strategy> make_strategy(const std::string&
       throw FieldError("params", std::string("--strategy-params is not valid JSON: ") + e.what());
     }
   }
-  try {
-    return strategies::Registry::global().create(name, params);
-  } catch (const strategies::ParamError& e) {
-    throw FieldError(e.field(), e.reason());
-  }
+  return service::make_strategy(name, params);
 }
 
 int run_match(const MatchArgs& args) {
@@ -177,28 +178,62 @@ int run_match(const MatchArgs& args) {
     if (args.strategy.empty()) throw FieldError("strategy", "--strategy is required");
     if (args.opponent.empty()) throw FieldError("opponent", "--opponent is required");
     strategy = make_strategy(args.strategy, args.strategy_params);
-    config.opponent = load_opponent(args.opponent);
-    config.rules.best_of = args.best_of;
-    if (auto bad = match::validate(config.rules)) throw FieldError("best_of", *bad);
-    planner::Preset preset;
-    if (!planner::parse_preset(args.preset, &preset)) {
-      throw FieldError("preset", "must be paper or default, got \"" + args.preset + "\"");
-    }
-    config.planner = match::match_planner_options(preset);
-    config.seed = args.seed;
+    // The server's configuration of a match (service/match_setup.hpp): the same seed, the same
+    // match, whether played here or through POST /api/matches.
+    config = service::make_match_config(load_opponent(args.opponent), args.best_of, args.preset,
+                                        args.seed);
+    config.clock = service::steady_seconds;  // times each plan for the store; changes nothing
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
+  // --db: the match's rows go to the store as it is played (each rally when it ends).
+  std::unique_ptr<store::Store> db;
+  std::unique_ptr<match::MatchObserver> writer;
+  std::int64_t match_id = 0;
+  if (!args.db.empty()) {
+    try {
+      db = store::Store::open(args.db);
+    } catch (const store::StoreError& e) {
+      std::cerr << "error: db: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    store::MatchInfo info;
+    info.strategy = args.strategy;
+    const nlohmann::json given = args.strategy_params.empty()
+                                     ? nlohmann::json::object()
+                                     : nlohmann::json::parse(args.strategy_params);
+    const auto& registry = strategies::Registry::global();
+    info.params = api::json(strategies::params_to_json(registry.schema(args.strategy),
+                                                       registry.validate(args.strategy, given)));
+    info.opponent = config.opponent.name;
+    info.opponent_profile = api::encode_opponent(config.opponent);
+    info.best_of = args.best_of;
+    info.seed = args.seed;
+    info.pace = "fast";
+    info.preset = args.preset;
+    match_id = db->create_match(info);
+    writer = db->match_writer(match_id);
+  }
   ProgressBar progress;
   const bool terminal = isatty(STDERR_FILENO) != 0;
-  const match::MatchSummary s =
-      match::play_match(config, *strategy, terminal ? &progress : nullptr);
+  store::ObserverList observers;
+  if (terminal) observers.add(&progress);
+  observers.add(writer.get());
+  match::MatchSummary s;
+  try {
+    s = match::play_match(config, *strategy, observers.empty() ? nullptr : &observers);
+  } catch (...) {
+    if (db) db->mark_match(match_id, "aborted");
+    throw;
+  }
   if (terminal) std::fprintf(stderr, "\n");
+  if (db) db->flush();
   if (args.json) {
-    std::cout << api::dump17(api::encode_match_summary(s, args.seed, args.strategy,
-                                                       config.opponent.name))
-              << "\n";
+    api::json out =
+        api::encode_match_summary(s, args.seed, args.strategy, config.opponent.name);
+    if (db) out["match_id"] = match_id;
+    std::cout << api::dump17(out) << "\n";
     return 0;
   }
   int robot_games = 0;
@@ -219,6 +254,7 @@ int run_match(const MatchArgs& args) {
                 1000.0 * s.mean_landing_error, s.robot_points, s.opponent_points,
                 api::hash_hex(s.event_hash).c_str());
   std::cout << line;
+  if (db) std::cout << "stored as match " << match_id << " in " << args.db << "\n";
   return 0;
 }
 
@@ -235,26 +271,57 @@ int run_train(const TrainArgs& args) {
     strategy = make_strategy(args.strategy, args.strategy_params);
     std::string text, error;
     if (!read_input(args.drill, &text, &error)) throw FieldError("drill", error);
-    config.drill = api::decode_drill(api::parse_json(text, "drill"));
-    planner::Preset preset;
-    if (!planner::parse_preset(args.preset, &preset)) {
-      throw FieldError("preset", "must be paper or default, got \"" + args.preset + "\"");
-    }
-    config.robot.planner = match::match_planner_options(preset);
-    config.robot.sensor = {0.002, 0.05, 5.0};
-    config.robot.actuator.timing = 0.002;
-    config.robot.actuator.velocity = physics::Vec3::Constant(0.05);
-    config.robot.actuator.position = physics::Vec3::Constant(0.005);
-    config.seed = args.seed;
+    config = service::make_drill_config(api::decode_drill(api::parse_json(text, "drill")),
+                                        args.preset, args.seed);
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  const match::DrillResult r = match::run_drill(config, *strategy);
+  // --db: the session is recorded (running while it plays, then its results and balls).
+  std::unique_ptr<store::Store> db;
+  std::int64_t session_id = 0;
+  if (!args.db.empty()) {
+    try {
+      db = store::Store::open(args.db);
+    } catch (const store::StoreError& e) {
+      std::cerr << "error: db: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    std::string text, error;
+    read_input(args.drill, &text, &error);
+    store::TrainingInfo info;
+    info.drill = api::parse_json(text, "drill");
+    info.drill_name = config.drill.name;
+    info.strategy = args.strategy;
+    const nlohmann::json given = args.strategy_params.empty()
+                                     ? nlohmann::json::object()
+                                     : nlohmann::json::parse(args.strategy_params);
+    const auto& registry = strategies::Registry::global();
+    info.params = api::json(strategies::params_to_json(registry.schema(args.strategy),
+                                                       registry.validate(args.strategy, given)));
+    info.seed = args.seed;
+    info.preset = args.preset;
+    session_id = db->create_training_session(info);
+  }
+  match::DrillResult r;
+  try {
+    r = match::run_drill(config, *strategy);
+  } catch (...) {
+    if (db) db->mark_training_session(session_id, "aborted");
+    throw;
+  }
+  if (db) {
+    db->finish_training_session(session_id, r);
+    db->flush();
+  }
   if (args.json) {
-    std::cout << api::dump17(api::encode_drill_result(config.drill, r)) << "\n";
+    api::json out = api::encode_drill_result(config.drill, r);
+    if (db) out["session_id"] = session_id;
+    std::cout << api::dump17(out) << "\n";
     return 0;
   }
+  if (db) std::printf("stored as training session %lld in %s\n",
+                      static_cast<long long>(session_id), args.db.c_str());
   std::printf("drill %s, strategy %s, seed %llu: %d balls fed, %d returned (%.1f%%)\n",
               config.drill.name.c_str(), args.strategy.c_str(),
               static_cast<unsigned long long>(args.seed), r.fed, r.returned,
@@ -299,7 +366,8 @@ int main(int argc, char** argv) {
   match->add_option("--best-of", match_args.best_of, "games: 1, 3, 5 or 7 (default 5)");
   match->add_option("--seed", match_args.seed, "the match's seed: the same seed, the same match");
   match->add_option("--db", match_args.db,
-                    "SQLite store FILE (accepted and unused until the store exists)");
+                    "SQLite store FILE: the match's rallies and strikes are recorded as it "
+                    "is played (created and migrated when needed)");
   match->add_flag("--json", match_args.json, "print the summary as JSON");
   match->add_option("--preset", match_args.preset,
                     "planner preset: paper or default (compensation on in both)");
@@ -313,9 +381,29 @@ int main(int argc, char** argv) {
                     "the strategy's parameters as a JSON object");
   train->add_option("--seed", train_args.seed, "the session's seed");
   train->add_option("--db", train_args.db,
-                    "SQLite file to record the session (accepted; unused until the store exists)");
+                    "SQLite store FILE: the session and its balls are recorded (created and "
+                    "migrated when needed)");
   train->add_flag("--json", train_args.json, "print the results as JSON");
   train->add_option("--preset", train_args.preset, "planner preset: paper or default");
+
+  pingpong::ServeArgs serve_args;
+  auto* serve = app.add_subcommand(
+      "serve", "Serve the REST API, the WebSocket and the dashboard on one port until SIGINT or "
+               "SIGTERM; prints the dashboard's URL (with the coach token)");
+  serve->add_option("--host", serve_args.host, "address to bind (default 127.0.0.1: loopback)");
+  serve->add_option("--port", serve_args.port, "TCP port (default 8080; 0: any free port)");
+  serve->add_option("--db", serve_args.db, "SQLite store FILE (default data/pingpong.db)");
+  serve->add_option("--web", serve_args.web,
+                    "the dashboard's folder (default web/; \"\": no static files)");
+  serve->add_option("--threads", serve_args.threads, "I/O threads (default: one per core)")
+      ->check(CLI::Range(0, 256));
+  serve->add_option("--coach-token", serve_args.coach_token,
+                    "the coach token writes need (default: $PINGPONG_COACH_TOKEN, else a "
+                    "random one, printed)")
+      ->envname("PINGPONG_COACH_TOKEN");
+  serve->add_option("--plan-threads", serve_args.plan_threads,
+                    "a pool for POST /api/plan and /api/simulate (default 0: the I/O threads)")
+      ->check(CLI::Range(0, 256));
 
   try {
     app.parse(argc, argv);
@@ -324,6 +412,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*simulate) return run_simulate(simulate_input);
+    if (*serve) return pingpong::run_serve(serve_args);
     if (*plan) return run_plan(plan_input, plan_jsonl);
     if (*match) return run_match(match_args);
     if (*train) return run_train(train_args);

@@ -18,6 +18,8 @@ std::string quantity_list() {
   return s;
 }
 
+}  // namespace
+
 Objective decode_objective(const json& value, const std::string& field) {
   ObjectReader r(value, field);
   Objective o;
@@ -30,6 +32,8 @@ Objective decode_objective(const json& value, const std::string& field) {
   r.finish();
   return o;
 }
+
+namespace {
 
 void decode_planner(const json& value, PlanJob* job) {
   ObjectReader r(value, "planner");

@@ -14,6 +14,10 @@ struct PlanJob {
 inline constexpr double kMaxObjectiveWeight = 100.0;
 inline constexpr long kMaxPlannerEvaluations = 10'000'000;  // swarm × (iterations + 1)
 
+// One objective term {"quantity", "goal"?, "weight"}; FieldErrors under `field`
+// ("objectives[2].weight"). Shared by the plan request, the coach's objectives and matches.
+planner::Objective decode_objective(const json& value, const std::string& field);
+
 PlanJob decode_plan(const json& request);
 // Plans and encodes; `elapsed_us` is the wall time of the planning alone.
 json run_plan(const PlanJob& job, const planner::StrikeModel& model = {});

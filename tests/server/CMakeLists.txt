@@ -28,3 +28,9 @@ pingpong_test(match_cli_test SOURCES match_cli_test.cpp LIBS nlohmann_json::nloh
 target_compile_definitions(match_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(match_cli_test pingpong)
+
+# http/: the HTTP server (server/http) in process, and `pingpong serve` as a child.
+add_subdirectory(http)
+add_subdirectory(store)
+add_subdirectory(ws)
+add_subdirectory(service)

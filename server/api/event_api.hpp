@@ -1,0 +1,51 @@
+// The JSON encoding of a match's events for the WebSocket (docs/api.md, "WebSocket /ws": the
+// event table). Each event goes out as {"type", "match", "seq", "payload"}; these functions build
+// the payloads, event_message the envelope.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/match/match.hpp"
+#include "server/api/json_util.hpp"
+
+namespace pingpong::api {
+
+// {"type": type, "match": match_id, "seq": seq, "payload": payload}.
+json event_message(const std::string& type, std::int64_t match_id, std::uint64_t seq,
+                   json payload);
+
+// [Objective, …]: {"quantity", "goal", "weight"}.
+json encode_objectives(const std::vector<planner::Objective>& objectives);
+
+// rally_started: {"rally", "server", "score": [r, o], "games": [r, o]}.
+json encode_rally_started(int rally, match::Player server, std::pair<int, int> score,
+                          std::pair<int, int> games);
+// ball_incoming: {"rally", "strike", "serve", "lead_time", "times", "positions", "truth",
+// "observed"}.
+json encode_ball_incoming(const match::BallIncoming& ball);
+// strike_planned: {"rally", "strike", "serve", "target", "objectives", "feasible", "reason",
+// "time", "racket_velocity", "contact_point", "predicted_landing", "predicted_path", "cost",
+// "evaluations", "plan_time", "replanned"}. With a compensation that lands, the strike, contact
+// point, landing and path are the world model's (what is played); otherwise the linear model's.
+// Infeasible: reason a string, contact_point / predicted_landing null, predicted_path [].
+json encode_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent& intent,
+                           const match::StrikePlanInfo& info);
+// The planned strike's outgoing flight from the contact to the landing, sampled every
+// match::kDisplayStep (the last sample at the landing): the world model at nominal coefficients
+// with a landing compensation, else the planner's linear model. Empty when infeasible.
+std::vector<physics::Vec3> predicted_path(const planner::StrikePlan& plan);
+// strike_executed: {"rally", "strike", "hit", "miss", "contact_time", "contact_point", "landed",
+// "hit_net", "landing", "on_opponent_half", "target", "error", "times", "positions"}.
+// miss: null or world::to_string; landing and error null unless landed.
+json encode_strike_executed(const match::StrikeExecuted& strike);
+// ball_landed: {"rally", "struck_by", "position", "side", "on_table"}.
+json encode_ball_landed(const match::BallLanded& landing);
+// point: {"rally", "winner", "reason", "detail", "score", "games"}.
+json encode_point(const match::PointEvent& point);
+// game_over: {"game", "score", "games"}.
+json encode_game_over(const match::GameOver& game);
+
+}  // namespace pingpong::api

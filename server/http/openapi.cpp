@@ -1,0 +1,242 @@
+// The OpenAPI 3.1 document: paths from the route table (router.hpp), so the two cannot
+// disagree; the schemas of docs/api.md's objects below.
+#include <string>
+
+#include "server/http/problem.hpp"
+#include "server/http/router.hpp"
+
+namespace pingpong::http {
+
+namespace {
+
+using api::json;
+
+// docs/api.md's objects. Loose where the object is another command's (plan, simulate, drill):
+// those are documented in README.md and validated by the same decoders as the CLI.
+const char* const kSchemas = R"json({
+  "Problem": {"type": "object", "required": ["type", "title", "status", "detail"],
+    "properties": {"type": {"type": "string"}, "title": {"type": "string"},
+      "status": {"type": "integer"}, "detail": {"type": "string"},
+      "field": {"type": "string", "description": "the request member at fault, as a path"}}},
+  "Health": {"type": "object", "required": ["status", "version", "uptime", "database", "matches_running"],
+    "properties": {"status": {"type": "string"}, "version": {"type": "string"},
+      "uptime": {"type": "number", "description": "seconds since start"},
+      "database": {"type": "string"}, "matches_running": {"type": "integer"}}},
+  "OpenApiDocument": {"type": "object", "description": "an OpenAPI 3.1 document"},
+  "Vec3": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+  "Vec2": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2},
+  "BallState": {"type": "object", "required": ["position", "velocity"],
+    "properties": {"position": {"$ref": "#/components/schemas/Vec3"},
+      "velocity": {"$ref": "#/components/schemas/Vec3"}, "spin": {"$ref": "#/components/schemas/Vec3"}}},
+  "Objective": {"type": "object", "required": ["quantity", "weight"],
+    "properties": {"quantity": {"type": "string", "enum": ["landing_speed", "landing_vy",
+        "landing_vz", "spin", "spin_x", "spin_y", "spin_z", "spin_xy", "max_height",
+        "net_clearance", "flight_time", "sensitivity"]},
+      "goal": {"type": "string", "enum": ["max", "min"], "default": "max"},
+      "weight": {"type": "number", "minimum": 0, "maximum": 100}}},
+  "PlanRequest": {"type": "object", "required": ["ball", "target"],
+    "description": "the `pingpong plan` request (README.md)",
+    "properties": {"ball": {"$ref": "#/components/schemas/BallState"},
+      "target": {"$ref": "#/components/schemas/Vec2"},
+      "objectives": {"type": "array", "items": {"$ref": "#/components/schemas/Objective"}},
+      "planner": {"type": "object"}, "racket": {"type": "object"},
+      "compensate": {"type": "boolean"}, "serve": {"type": "boolean"}}},
+  "PlanAnswer": {"type": "object", "description": "the `pingpong plan` answer (README.md)",
+    "properties": {"feasible": {"type": "boolean"}, "target_valid": {"type": "boolean"},
+      "reason": {"type": "string"}, "strike": {"type": "object"}, "predicted": {"type": "object"},
+      "error": {"type": "number"}, "cost": {"type": "number"}, "objectives": {"type": "array"},
+      "search_window": {"type": "array"}, "preset": {"type": "string"},
+      "evaluations": {"type": "integer"}, "elapsed_us": {"type": "number"}}},
+  "SimulateRequest": {"type": "object", "required": ["ball"],
+    "description": "the `pingpong simulate` request (README.md)",
+    "properties": {"ball": {"$ref": "#/components/schemas/BallState"},
+      "model": {"type": "string", "enum": ["planner", "world"]}, "duration": {"type": "number"},
+      "times": {"type": "array", "items": {"type": "number"}}, "world": {"type": "object"},
+      "table_contact": {"type": "object"}}},
+  "SimulateAnswer": {"type": "object", "required": ["states", "events", "end_time"],
+    "properties": {"states": {"type": "array", "items": {"type": "object"}},
+      "events": {"type": "array", "items": {"type": "object"}}, "end_time": {"type": "number"}}},
+  "StrategyParameter": {"type": "object", "required": ["name", "description", "default", "min", "max", "unit"],
+    "properties": {"name": {"type": "string"}, "description": {"type": "string"},
+      "default": {"type": "number"}, "min": {"type": "number"}, "max": {"type": "number"},
+      "unit": {"type": "string"}}},
+  "Strategy": {"type": "object", "required": ["name", "description", "parameters", "config"],
+    "properties": {"name": {"type": "string"}, "description": {"type": "string"},
+      "parameters": {"type": "array", "items": {"$ref": "#/components/schemas/StrategyParameter"}},
+      "config": {"type": "object", "additionalProperties": {"type": "number"}}}},
+  "StrategyList": {"type": "object", "required": ["strategies"],
+    "properties": {"strategies": {"type": "array", "items": {"$ref": "#/components/schemas/Strategy"}}}},
+  "StrategyConfig": {"type": "object", "required": ["params"],
+    "properties": {"params": {"type": "object", "additionalProperties": {"type": "number"}}}},
+  "Objectives": {"type": "object", "required": ["objectives", "updated_at"],
+    "properties": {"objectives": {"type": "array", "items": {"$ref": "#/components/schemas/Objective"}},
+      "updated_at": {"type": ["string", "null"], "format": "date-time"}}},
+  "ObjectivesRequest": {"type": "object", "required": ["objectives"],
+    "properties": {"objectives": {"type": "array", "maxItems": 16,
+      "items": {"$ref": "#/components/schemas/Objective"}}}},
+  "MatchRequest": {"type": "object", "required": ["strategy", "opponent"],
+    "properties": {"strategy": {"type": "string"}, "params": {"type": "object"},
+      "opponent": {"oneOf": [{"type": "string", "enum": ["beginner", "intermediate", "advanced"]},
+                             {"type": "object", "description": "a custom opponent profile"}]},
+      "best_of": {"type": "integer", "enum": [1, 3, 5, 7], "default": 5},
+      "seed": {"type": "integer", "minimum": 0},
+      "pace": {"type": "string", "enum": ["fast", "realtime"], "default": "fast"},
+      "preset": {"type": "string", "enum": ["default", "paper"], "default": "default"}}},
+  "Score": {"type": "array", "items": {"type": "integer"}, "minItems": 2, "maxItems": 2},
+  "Match": {"type": "object", "required": ["id", "status", "strategy", "opponent", "best_of", "seed"],
+    "properties": {"id": {"type": "integer"},
+      "status": {"type": "string", "enum": ["running", "finished", "stopped", "aborted"]},
+      "strategy": {"type": "string"}, "params": {"type": "object"}, "opponent": {"type": "string"},
+      "best_of": {"type": "integer"}, "seed": {"type": "integer"}, "pace": {"type": "string"},
+      "preset": {"type": "string"}, "started_at": {"type": "string", "format": "date-time"},
+      "finished_at": {"type": ["string", "null"], "format": "date-time"},
+      "winner": {"type": ["string", "null"], "enum": ["robot", "opponent", null]},
+      "games": {"type": "array", "items": {"$ref": "#/components/schemas/Score"}},
+      "score": {"$ref": "#/components/schemas/Score"}, "rallies": {"type": "integer"},
+      "robot_strikes": {"type": "integer"}, "robot_returns_on_table": {"type": "integer"},
+      "mean_landing_error": {"type": ["number", "null"]},
+      "event_hash": {"type": ["string", "null"], "description": "64-bit hash in hex"}}},
+  "MatchDetail": {"allOf": [{"$ref": "#/components/schemas/Match"}, {"type": "object",
+    "properties": {"games_detail": {"type": "array", "items": {"type": "object",
+      "properties": {"index": {"type": "integer"}, "score": {"$ref": "#/components/schemas/Score"}}}}}}]},
+  "MatchList": {"type": "object", "required": ["matches", "next_page_token"],
+    "properties": {"matches": {"type": "array", "items": {"$ref": "#/components/schemas/Match"}},
+      "next_page_token": {"type": ["string", "null"]}}},
+  "Strike": {"type": "object", "description": "a robot strike (docs/api.md)",
+    "properties": {"index": {"type": "integer"}, "serve": {"type": "boolean"},
+      "incoming": {"type": "object"}, "target": {"$ref": "#/components/schemas/Vec2"},
+      "objectives": {"type": "array", "items": {"$ref": "#/components/schemas/Objective"}},
+      "feasible": {"type": "boolean"}, "reason": {"type": ["string", "null"]},
+      "time": {"type": "number"}, "racket_velocity": {"$ref": "#/components/schemas/Vec3"},
+      "predicted_landing": {"type": ["array", "null"]}, "world_landing": {"type": ["array", "null"]},
+      "error": {"type": ["number", "null"]}, "predicted_error": {"type": ["number", "null"]},
+      "cost": {"type": ["number", "null"]}, "evaluations": {"type": "integer"},
+      "plan_time": {"type": "number"}, "replanned": {"type": "boolean"}, "hit": {"type": "boolean"},
+      "miss": {"type": "boolean"}, "on_opponent_half": {"type": "boolean"}}},
+  "Rally": {"type": "object",
+    "properties": {"index": {"type": "integer"}, "game": {"type": "integer"},
+      "server": {"type": "string", "enum": ["robot", "opponent"]}, "winner": {"type": "string"},
+      "reason": {"type": "string"}, "detail": {"type": "string"},
+      "score": {"$ref": "#/components/schemas/Score"},
+      "strikes": {"type": "array", "items": {"$ref": "#/components/schemas/Strike"}}}},
+  "RallyList": {"type": "object", "required": ["rallies", "next_page_token"],
+    "properties": {"rallies": {"type": "array", "items": {"$ref": "#/components/schemas/Rally"}},
+      "next_page_token": {"type": ["string", "null"]}}},
+  "TrainingRequest": {"type": "object", "required": ["drill", "strategy"],
+    "properties": {"drill": {"type": "object", "description": "as `pingpong train --drill` (docs/drills.md)"},
+      "strategy": {"type": "string"}, "params": {"type": "object"},
+      "seed": {"type": "integer", "minimum": 0},
+      "preset": {"type": "string", "enum": ["default", "paper"]}}},
+  "TrainingSession": {"type": "object", "required": ["id", "status"],
+    "properties": {"id": {"type": "integer"},
+      "status": {"type": "string", "enum": ["running", "finished", "aborted"]},
+      "drill": {"type": ["object", "string"]}, "strategy": {"type": "string"}, "params": {"type": "object"},
+      "seed": {"type": "integer"}, "started_at": {"type": "string", "format": "date-time"},
+      "finished_at": {"type": ["string", "null"], "format": "date-time"},
+      "fed": {"type": ["integer", "null"]}, "returned": {"type": ["integer", "null"]},
+      "return_rate": {"type": ["number", "null"]}, "mean_error": {"type": ["number", "null"]},
+      "median_error": {"type": ["number", "null"]}, "p90_error": {"type": ["number", "null"]},
+      "landing_map": {"type": ["array", "null"]},
+      "balls": {"type": "array", "items": {"type": "object"}}}},
+  "TrainingSessionList": {"type": "object", "required": ["training_sessions", "next_page_token"],
+    "properties": {"training_sessions": {"type": "array", "items": {"$ref": "#/components/schemas/TrainingSession"}},
+      "next_page_token": {"type": ["string", "null"]}}},
+  "Stats": {"type": "object",
+    "properties": {"key": {"type": "string"}, "matches": {"type": "integer"},
+      "finished": {"type": "integer"}, "wins": {"type": "integer"},
+      "win_rate": {"type": ["number", "null"]}, "robot_strikes": {"type": "integer"},
+      "returns_on_table": {"type": "integer"}, "return_rate": {"type": ["number", "null"]},
+      "mean_landing_error": {"type": ["number", "null"]},
+      "median_landing_error": {"type": ["number", "null"]},
+      "rally_length_histogram": {"type": "array", "items": {"type": "object",
+        "properties": {"strikes": {"type": "integer"}, "rallies": {"type": "integer"}}}},
+      "landing_heatmap": {"type": "object"}}},
+  "StatsAnswer": {"type": "object",
+    "properties": {"by_strategy": {"type": "array", "items": {"$ref": "#/components/schemas/Stats"}},
+      "by_opponent": {"type": "array", "items": {"$ref": "#/components/schemas/Stats"}}}}
+})json";
+
+json problem_response(int status) {
+  json r;
+  r["description"] = std::string(status_title(status));
+  r["content"]["application/problem+json"]["schema"]["$ref"] = "#/components/schemas/Problem";
+  return r;
+}
+
+json build_document() {
+  json doc;
+  doc["openapi"] = "3.1.0";
+  doc["info"] = {{"title", "pingpong"},
+                 {"version", "0.1.0"},
+                 {"description", "The pingpong server's REST API (docs/api.md). Errors are "
+                                 "application/problem+json (RFC 9457)."}};
+  doc["paths"] = json::object();
+  for (const Route& r : routes()) {
+    json op;
+    op["operationId"] = r.doc.operation_id;
+    op["summary"] = r.doc.summary;
+    json params = json::array();
+    for (std::size_t pos = r.pattern.find('{'); pos != std::string::npos;
+         pos = r.pattern.find('{', pos + 1)) {
+      const auto end = r.pattern.find('}', pos);
+      const std::string name = r.pattern.substr(pos + 1, end - pos - 1);
+      params.push_back({{"name", name},
+                        {"in", "path"},
+                        {"required", true},
+                        {"schema", name == "id" ? json{{"type", "integer"}, {"minimum", 1}}
+                                                : json{{"type", "string"}}}});
+    }
+    for (const QueryDoc& q : r.doc.query) {
+      params.push_back({{"name", q.name},
+                        {"in", "query"},
+                        {"required", false},
+                        {"description", q.description},
+                        {"schema", json::parse(q.schema)}});
+    }
+    if (!params.empty()) op["parameters"] = std::move(params);
+    if (!r.doc.request_schema.empty()) {
+      op["requestBody"]["required"] = true;
+      op["requestBody"]["content"]["application/json"]["schema"]["$ref"] =
+          "#/components/schemas/" + r.doc.request_schema;
+    }
+    json responses;
+    json ok;
+    ok["description"] = r.doc.success_status == 201 ? "Created" : "OK";
+    ok["content"]["application/json"]["schema"]["$ref"] =
+        "#/components/schemas/" + r.doc.response_schema;
+    if (r.doc.success_status == 201) {
+      ok["headers"]["Location"]["schema"]["type"] = "string";
+    }
+    responses[std::to_string(r.doc.success_status)] = std::move(ok);
+    if (!r.doc.request_schema.empty() || !r.doc.query.empty()) {
+      responses["400"] = problem_response(400);
+    }
+    if (r.write) {
+      responses["401"] = problem_response(401);
+      responses["403"] = problem_response(403);
+      op["security"] = json::array({{{"coachToken", json::array()}}});
+    }
+    if (r.pattern.find('{') != std::string::npos) responses["404"] = problem_response(404);
+    if (r.doc.operation_id == "stopMatch") responses["409"] = problem_response(409);
+    if (!r.doc.request_schema.empty()) responses["413"] = problem_response(413);
+    responses["default"] = problem_response(500);
+    op["responses"] = std::move(responses);
+    std::string method(bhttp::to_string(r.method));
+    for (char& c : method) c = static_cast<char>(c - 'A' + 'a');
+    doc["paths"][r.pattern][method] = std::move(op);
+  }
+  doc["components"]["schemas"] = json::parse(kSchemas);
+  doc["components"]["securitySchemes"]["coachToken"] = {
+      {"type", "http"}, {"scheme", "bearer"},
+      {"description", "the coach token printed by `pingpong serve` (or --coach-token)"}};
+  return doc;
+}
+
+}  // namespace
+
+const api::json& openapi_document() {
+  static const api::json doc = build_document();
+  return doc;
+}
+
+}  // namespace pingpong::http

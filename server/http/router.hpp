@@ -1,0 +1,85 @@
+// The REST router: a pure function from a request (and the AppContext) to a response. One
+// route table names every endpoint; the OpenAPI document (openapi.cpp) is built from it too.
+//
+// Order of the checks: the route (404), the method (405 with Allow), the coach token for writes
+// (401 / 403), then the handler; whatever a handler throws becomes problem+json: FieldError and
+// ParamError 400 naming the field, ApiError its status, anything else 500 (logged).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "server/api/json_util.hpp"
+#include "server/app/context.hpp"
+#include "server/http/types.hpp"
+
+namespace pingpong::http {
+
+// What a handler gets: the request, the context, the {name} segments of the path and the
+// decoded query string.
+struct Call {
+  const Request& req;
+  const AppContext& ctx;
+  std::map<std::string, std::string> path;
+  std::map<std::string, std::string> query;
+
+  // The body as JSON (FieldError "request" when it is not JSON; an empty body is an error).
+  api::json body() const;
+  // Rejects any query parameter not in `allowed` (FieldError naming it).
+  void allow_query(std::initializer_list<std::string_view> allowed) const;
+};
+
+// A handler's answer: a JSON body with a status (and a Location for 201).
+struct Reply {
+  int status = 200;
+  api::json body;
+  std::string location;
+};
+
+using Handler = std::function<Reply(const Call&)>;
+
+// For the OpenAPI document.
+struct QueryDoc {
+  std::string name;
+  std::string schema;  // a JSON Schema, as JSON text
+  std::string description;
+};
+
+struct RouteDoc {
+  std::string operation_id;
+  std::string summary;
+  std::string request_schema;   // a component of #/components/schemas, or empty: no body
+  std::string response_schema;  // idem, for the success answer
+  int success_status = 200;
+  std::vector<QueryDoc> query;
+};
+
+struct Route {
+  bhttp::verb method;
+  std::string pattern;  // "/api/matches/{id}": a {name} segment matches any one segment
+  bool write = false;   // needs the coach token
+  Handler handler;
+  RouteDoc doc;
+};
+
+// The route table (routes.cpp), in the order of docs/api.md.
+const std::vector<Route>& routes();
+
+// The OpenAPI 3.1 document of routes() (openapi.cpp).
+const api::json& openapi_document();
+
+// Splits a target into its path and decoded query ("a=1&b=x%20y"); FieldError for a malformed
+// escape in the query.
+std::map<std::string, std::string> parse_query(std::string_view query);
+
+// The whole HTTP side of one request: /api/… through the route table, anything else a static
+// file of ctx.web_root. Never throws.
+Response handle(const Request& req, const AppContext& ctx);
+
+// A JSON answer (application/json, 17 significant digits).
+Response json_response(const Request& req, int status, const api::json& body);
+
+}  // namespace pingpong::http

@@ -1,0 +1,242 @@
+// The route table and the REST handlers: decode, call the store / services / api layer, answer.
+#include <charconv>
+#include <chrono>
+#include <cstdint>
+
+#include "server/api/errors.hpp"
+#include "server/api/plan_api.hpp"
+#include "server/api/simulate_api.hpp"
+#include "server/http/router.hpp"
+#include "server/service/match_service.hpp"
+#include "server/service/settings.hpp"
+#include "server/service/training_service.hpp"
+#include "server/store/store.hpp"
+#include "server/store/store_json.hpp"
+
+namespace pingpong::http {
+
+namespace {
+
+using api::json;
+
+template <typename T>
+T& need(T* part, const char* what) {
+  if (part == nullptr) {
+    throw api::ApiError(503, "Service Unavailable", std::string("the server runs without ") + what);
+  }
+  return *part;
+}
+
+// A path's {id}: a positive integer, else there is no such resource.
+std::int64_t path_id(const Call& call, const char* what) {
+  const std::string& text = call.path.at("id");
+  std::int64_t id = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (ec != std::errc() || end != text.data() + text.size() || id <= 0) {
+    throw api::not_found(std::string("no ") + what + " " + text + " (ids are positive integers)");
+  }
+  return id;
+}
+
+Reply health(const Call& call) {
+  call.allow_query({});
+  const AppContext& ctx = call.ctx;
+  const double uptime =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
+  json out;
+  out["status"] = "ok";
+  out["version"] = ctx.version;
+  out["uptime"] = uptime;
+  const bool db_ok = ctx.store != nullptr && ctx.store->healthy();
+  out["database"] = db_ok ? "ok" : (ctx.store == nullptr ? "none" : "error");
+  int running = 0;
+  if (ctx.matches != nullptr) {
+    running = ctx.matches->running();
+  } else if (db_ok) {
+    running = ctx.store->count_matches("running");
+  }
+  out["matches_running"] = running;
+  if (!db_ok) out["status"] = "degraded";
+  return {200, std::move(out), {}};
+}
+
+Reply openapi(const Call& call) {
+  call.allow_query({});
+  return {200, openapi_document(), {}};
+}
+
+Reply plan(const Call& call) {
+  call.allow_query({});
+  return {200, api::run_plan(api::decode_plan(call.body())), {}};
+}
+
+Reply simulate(const Call& call) {
+  call.allow_query({});
+  return {200, api::run_simulate(api::decode_simulate(call.body())), {}};
+}
+
+Reply list_strategies(const Call& call) {
+  call.allow_query({});
+  return {200, need(call.ctx.settings, "settings").strategies(), {}};
+}
+
+Reply get_strategy(const Call& call) {
+  call.allow_query({});
+  return {200, need(call.ctx.settings, "settings").strategy(call.path.at("name")), {}};
+}
+
+Reply put_strategy_config(const Call& call) {
+  call.allow_query({});
+  auto& settings = need(call.ctx.settings, "settings");
+  const std::string& name = call.path.at("name");
+  settings.strategy(name);  // 404 before looking at the body
+  return {200, settings.put_strategy_config(name, call.body()), {}};
+}
+
+Reply get_objectives(const Call& call) {
+  call.allow_query({});
+  return {200, need(call.ctx.settings, "settings").objectives(), {}};
+}
+
+Reply put_objectives(const Call& call) {
+  call.allow_query({});
+  return {200, need(call.ctx.settings, "settings").put_objectives(call.body()), {}};
+}
+
+Reply start_match(const Call& call) {
+  call.allow_query({});
+  json match = need(call.ctx.matches, "a match service").start(call.body());
+  const std::string location = "/api/matches/" + match.at("id").dump();
+  return {201, std::move(match), location};
+}
+
+Reply list_matches(const Call& call) {
+  auto& store = need(call.ctx.store, "a store");
+  return {200, store.list_matches(store::decode_match_filter(call.query)), {}};
+}
+
+Reply get_match(const Call& call) {
+  call.allow_query({});
+  const auto id = path_id(call, "match");
+  return {200, need(call.ctx.store, "a store").get_match(id), {}};
+}
+
+Reply list_rallies(const Call& call) {
+  const auto id = path_id(call, "match");
+  auto& store = need(call.ctx.store, "a store");
+  return {200, store.list_rallies(id, store::decode_page(call.query)), {}};
+}
+
+Reply stop_match(const Call& call) {
+  call.allow_query({});
+  const auto id = path_id(call, "match");
+  auto& store = need(call.ctx.store, "a store");
+  need(call.ctx.matches, "a match service").stop(id);
+  return {200, store.get_match(id), {}};
+}
+
+Reply start_training(const Call& call) {
+  call.allow_query({});
+  json session = need(call.ctx.training, "a training service").start(call.body());
+  const std::string location = "/api/training-sessions/" + session.at("id").dump();
+  return {201, std::move(session), location};
+}
+
+Reply list_training(const Call& call) {
+  auto& store = need(call.ctx.store, "a store");
+  return {200, store.list_training_sessions(store::decode_page(call.query)), {}};
+}
+
+Reply get_training(const Call& call) {
+  call.allow_query({});
+  const auto id = path_id(call, "training session");
+  if (call.ctx.training != nullptr) return {200, call.ctx.training->get(id), {}};
+  return {200, need(call.ctx.store, "a store").get_training_session(id), {}};
+}
+
+Reply stats(const Call& call) {
+  auto& store = need(call.ctx.store, "a store");
+  return {200, store.stats(store::decode_stats_by(call.query)), {}};
+}
+
+const char* const kPageSize =
+    R"({"type": "integer", "minimum": 1, "maximum": 200, "default": 50})";
+const char* const kPageToken = R"({"type": "string"})";
+
+std::vector<Route> build_routes() {
+  using bhttp::verb;
+  std::vector<QueryDoc> page = {
+      {"page_size", kPageSize, "entries per page"},
+      {"page_token", kPageToken, "the previous page's next_page_token"}};
+  std::vector<QueryDoc> match_filter = {
+      {"strategy", R"({"type": "string"})", "only matches of this strategy"},
+      {"opponent", R"({"type": "string"})", "only matches against this opponent"},
+      {"result", R"({"type": "string", "enum": ["won", "lost"]})", "finished matches won or lost"},
+      {"status", R"({"type": "string", "enum": ["running", "finished", "stopped", "aborted"]})",
+       "only matches with this status"},
+      {"from", R"({"type": "string"})", "started at or after (ISO 8601 date or UTC time)"},
+      {"to", R"({"type": "string"})", "started at or before (ISO 8601 date or UTC time)"}};
+  match_filter.insert(match_filter.end(), page.begin(), page.end());
+  return {
+      {verb::get, "/api/health", false, health,
+       {"getHealth", "The server's health", "", "Health", 200, {}}},
+      {verb::get, "/api/openapi.json", false, openapi,
+       {"getOpenApi", "This OpenAPI 3.1 document", "", "OpenApiDocument", 200, {}}},
+      {verb::post, "/api/plan", false, plan,
+       {"plan", "Plan one strike (the `pingpong plan` request and answer)", "PlanRequest",
+        "PlanAnswer", 200, {}}},
+      {verb::post, "/api/simulate", false, simulate,
+       {"simulate", "Fly one ball (the `pingpong simulate` request and answer)",
+        "SimulateRequest", "SimulateAnswer", 200, {}}},
+      {verb::get, "/api/strategies", false, list_strategies,
+       {"listStrategies", "Every strategy with its parameter schema and configuration", "",
+        "StrategyList", 200, {}}},
+      {verb::get, "/api/strategies/{name}", false, get_strategy,
+       {"getStrategy", "One strategy: parameter schema and current configuration", "",
+        "Strategy", 200, {}}},
+      {verb::put, "/api/strategies/{name}/config", true, put_strategy_config,
+       {"putStrategyConfig", "Set a strategy's configuration (kept in the store)",
+        "StrategyConfig", "Strategy", 200, {}}},
+      {verb::get, "/api/objectives", false, get_objectives,
+       {"getObjectives", "The coach's objective terms", "", "Objectives", 200, {}}},
+      {verb::put, "/api/objectives", true, put_objectives,
+       {"putObjectives", "Set the coach's objective terms (at most 16)", "ObjectivesRequest",
+        "Objectives", 200, {}}},
+      {verb::post, "/api/matches", true, start_match,
+       {"startMatch", "Start a match", "MatchRequest", "Match", 201, {}}},
+      {verb::get, "/api/matches", false, list_matches,
+       {"listMatches", "Matches, newest first", "", "MatchList", 200, match_filter}},
+      {verb::get, "/api/matches/{id}", false, get_match,
+       {"getMatch", "One match with its games", "", "MatchDetail", 200, {}}},
+      {verb::get, "/api/matches/{id}/rallies", false, list_rallies,
+       {"listRallies", "A match's rallies, oldest first", "", "RallyList", 200, page}},
+      {verb::post, "/api/matches/{id}/stop", true, stop_match,
+       {"stopMatch", "Stop a running match (409 unless running)", "", "Match", 200, {}}},
+      {verb::post, "/api/training-sessions", true, start_training,
+       {"startTrainingSession", "Start a training drill in the background", "TrainingRequest",
+        "TrainingSession", 201, {}}},
+      {verb::get, "/api/training-sessions", false, list_training,
+       {"listTrainingSessions", "Training sessions, newest first (without balls)", "",
+        "TrainingSessionList", 200, page}},
+      {verb::get, "/api/training-sessions/{id}", false, get_training,
+       {"getTrainingSession", "One training session with its balls", "", "TrainingSession",
+        200, {}}},
+      {verb::get, "/api/stats", false, stats,
+       {"getStats",
+        "Aggregates by strategy and by opponent",
+        "",
+        "StatsAnswer",
+        200,
+        {{"by", R"({"type": "string", "enum": ["strategy", "opponent"]})",
+          "only one of the two groupings (default: both)"}}}},
+  };
+}
+
+}  // namespace
+
+const std::vector<Route>& routes() {
+  static const std::vector<Route> table = build_routes();
+  return table;
+}
+
+}  // namespace pingpong::http

@@ -1,0 +1,9 @@
+# server/service/: the server's settings, match and training services (issue 8).
+add_library(pingpong_service
+  match_setup.cpp
+  settings.cpp
+  match_service.cpp
+  training_service.cpp
+)
+target_link_libraries(pingpong_service PUBLIC pingpong_api pingpong_strategies pingpong_store
+                                              pingpong_hub pingpong_options)

@@ -1,0 +1,449 @@
+#include "server/service/match_service.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <optional>
+#include <random>
+
+#include "server/api/errors.hpp"
+#include "server/api/event_api.hpp"
+#include "server/api/opponent_api.hpp"
+#include "server/service/match_setup.hpp"
+#include "server/service/settings.hpp"
+#include "server/store/store.hpp"
+#include "server/ws/hub.hpp"
+#include "strategies/registry.hpp"
+
+namespace pingpong::service {
+
+namespace {
+
+api::ApiError unavailable(std::string detail) {
+  return {503, "Service Unavailable", std::move(detail)};
+}
+
+api::json without_detail(api::json match) {
+  if (match.is_object()) match.erase("games_detail");
+  return match;
+}
+
+std::uint64_t draw_seed() {
+  std::random_device rd;
+  const std::uint64_t hi = rd(), lo = rd();
+  return ((hi << 32) | lo) & ((std::uint64_t{1} << 53) - 1);  // exact as a JSON number
+}
+
+}  // namespace
+
+// One match: its configuration, its observer (store writer + hub + pacer) and its controls.
+class MatchService::Run : public match::MatchObserver {
+ public:
+  Run(store::Store& store, ws::Hub* hub, const MatchServiceOptions& options)
+      : store_(store), hub_(hub), options_(options) {}
+
+  std::int64_t id = 0;
+  match::MatchConfig config;
+  std::unique_ptr<strategies::Strategy> strategy;
+  bool realtime = false;
+  api::json started_match;  // the Match as created
+
+  // ---- controls (any thread) ----
+  void request_stop() {
+    std::lock_guard lock(mutex_);
+    stop_requested_ = true;
+    cv_.notify_all();
+  }
+  int set_objectives(std::vector<planner::Objective> terms) {
+    std::lock_guard lock(mutex_);
+    if (done_) throw api::conflict("match " + std::to_string(id) + " is not running");
+    pending_objectives_ = std::move(terms);
+    return next_rally_;
+  }
+  int set_strategy(std::unique_ptr<strategies::Strategy> s, std::string name, api::json params) {
+    std::lock_guard lock(mutex_);
+    if (done_) throw api::conflict("match " + std::to_string(id) + " is not running");
+    pending_strategy_ = std::move(s);
+    pending_strategy_name_ = std::move(name);
+    pending_params_ = std::move(params);
+    return next_rally_;
+  }
+  bool started() const {
+    std::lock_guard lock(mutex_);
+    return started_;
+  }
+  // Claims the run for playing; false when it was stopped while queued.
+  bool claim() {
+    std::lock_guard lock(mutex_);
+    if (stop_requested_ || done_) return false;
+    started_ = true;
+    return true;
+  }
+  void wait_done() {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [this] { return done_; });
+  }
+  bool done() const {
+    std::lock_guard lock(mutex_);
+    return done_;
+  }
+
+  // ---- the match thread ----
+  void play() {
+    try {
+      writer_ = store_.match_writer(id);
+      match::play_match(config, *strategy, this);
+    } catch (const std::exception& e) {
+      std::cerr << "match " << id << " failed: " << e.what() << "\n";
+      store_.mark_match(id, "aborted");
+    }
+    finish();
+  }
+  // A match stopped before it began: its row is marked stopped and match_over sent.
+  void finish_unplayed() {
+    store_.mark_match(id, "stopped");
+    finish();
+  }
+
+  // ---- MatchObserver ----
+  void on_match_started(const match::MatchConfig& c) override {
+    if (writer_) writer_->on_match_started(c);
+    emit("match_started", started_match);
+  }
+  void before_rally(int rally_index, match::RallyControl& control) override {
+    if (writer_) writer_->before_rally(rally_index, control);
+    if (rally_index > 0) pace(options_.rally_pause);
+    std::optional<std::vector<planner::Objective>> objectives;
+    std::unique_ptr<strategies::Strategy> new_strategy;
+    std::string name;
+    api::json params;
+    {
+      std::lock_guard lock(mutex_);
+      if (stop_requested_) control.stop = true;
+      objectives.swap(pending_objectives_);
+      new_strategy.swap(pending_strategy_);
+      name = pending_strategy_name_;
+      params = pending_params_;
+      next_rally_ = rally_index + 1;
+    }
+    if (control.stop) return;
+    if (objectives) {
+      emit("objectives_changed",
+           api::json{{"from_rally", rally_index}, {"objectives", api::encode_objectives(*objectives)}});
+      control.coach_objectives = std::move(objectives);
+    }
+    if (new_strategy) {
+      control.strategy = new_strategy.get();
+      kept_.push_back(std::move(new_strategy));
+      emit("strategy_changed",
+           api::json{{"from_rally", rally_index}, {"strategy", name}, {"params", params}});
+    }
+  }
+  void on_rally_started(int rally_index, match::Player server) override {
+    strike_index_ = 0;
+    if (writer_) writer_->on_rally_started(rally_index, server);
+    emit("rally_started", api::encode_rally_started(rally_index, server, score_, games_));
+  }
+  void on_ball_incoming(const match::BallIncoming& engine_ball) override {
+    match::BallIncoming ball = engine_ball;
+    ball.strike_in_rally = strike_index_;
+    if (writer_) writer_->on_ball_incoming(ball);
+    emit("ball_incoming", api::encode_ball_incoming(ball));
+    pace(ball.serve && !ball.times.empty() ? ball.times.back() : ball.lead_time);
+  }
+  void on_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent& intent,
+                         const match::StrikePlanInfo& engine_info) override {
+    match::StrikePlanInfo info = engine_info;
+    info.strike_in_rally = strike_index_++;
+    if (writer_) writer_->on_strike_planned(plan, intent, info);
+    emit("strike_planned", api::encode_strike_planned(plan, intent, info));
+  }
+  void on_strike_executed(const match::StrikeExecuted& engine_strike) override {
+    match::StrikeExecuted strike = engine_strike;
+    strike.strike_in_rally = strike_index_ - 1;
+    if (writer_) writer_->on_strike_executed(strike);
+    emit("strike_executed", api::encode_strike_executed(strike));
+    if (strike.hit && !strike.times.empty()) pace(strike.times.back());
+  }
+  void on_ball_landed(const match::BallLanded& landing) override {
+    if (writer_) writer_->on_ball_landed(landing);
+    emit("ball_landed", api::encode_ball_landed(landing));
+  }
+  void on_point(const match::PointEvent& point) override {
+    if (writer_) writer_->on_point(point);
+    score_ = point.score;
+    games_ = point.games;
+    emit("point", api::encode_point(point));
+  }
+  void on_game_over(const match::GameOver& game) override {
+    if (writer_) writer_->on_game_over(game);
+    score_ = {0, 0};
+    games_ = game.games;
+    emit("game_over", api::encode_game_over(game));
+  }
+  void on_match_over(const match::MatchSummary& summary) override {
+    if (writer_) writer_->on_match_over(summary);
+  }
+
+  std::uint64_t events_sent() const { return seq_; }
+
+ private:
+  void emit(const std::string& type, api::json payload) {
+    const std::uint64_t seq = seq_++;
+    if (!hub_) return;
+    auto text = std::make_shared<const std::string>(
+        api::dump17(api::event_message(type, id, seq, std::move(payload))));
+    hub_->publish(id, text);
+  }
+
+  // Realtime pacing: sleeps on the match thread, cut short by a stop.
+  void pace(double seconds) {
+    if (!realtime || !(seconds > 0.0)) return;
+    std::unique_lock lock(mutex_);
+    cv_.wait_for(lock, std::chrono::duration<double>(seconds * options_.time_scale),
+                 [this] { return stop_requested_; });
+  }
+
+  void finish() {
+    api::json final_match;
+    try {
+      store_.flush();
+    } catch (const std::exception& e) {
+      std::cerr << "match " << id << ": store: " << e.what() << "\n";
+    }
+    try {
+      final_match = without_detail(store_.get_match(id));
+    } catch (const std::exception& e) {
+      std::cerr << "match " << id << ": cannot read the final row: " << e.what() << "\n";
+      final_match = started_match;
+      final_match["status"] = "aborted";
+    }
+    emit("match_over", std::move(final_match));
+    writer_.reset();
+    std::lock_guard lock(mutex_);
+    done_ = true;
+    cv_.notify_all();
+  }
+
+  store::Store& store_;
+  ws::Hub* hub_;
+  MatchServiceOptions options_;
+  std::unique_ptr<match::MatchObserver> writer_;
+  std::uint64_t seq_ = 0;
+  std::pair<int, int> score_{0, 0}, games_{0, 0};
+  // The robot's strikes so far in the rally, its serve included. The engine's strike_in_rally
+  // does not count the robot's serve (match.cpp robot_serve), so the first return after a robot
+  // serve would share index 0 with the serve; the events and the store's rows use this count.
+  int strike_index_ = 0;
+  std::vector<std::unique_ptr<strategies::Strategy>> kept_;  // strategies set mid-match
+
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stop_requested_ = false;
+  bool started_ = false;
+  bool done_ = false;
+  int next_rally_ = 0;
+  std::optional<std::vector<planner::Objective>> pending_objectives_;
+  std::unique_ptr<strategies::Strategy> pending_strategy_;
+  std::string pending_strategy_name_;
+  api::json pending_params_;
+};
+
+MatchService::MatchService(store::Store& store, Settings& settings, ws::Hub* hub,
+                           MatchServiceOptions options)
+    : store_(store), settings_(settings), hub_(hub), options_(options) {
+  int n = options_.workers;
+  if (n <= 0) n = std::max(2, static_cast<int>(std::thread::hardware_concurrency()));
+  options_.workers = n;
+  for (int i = 0; i < n; ++i) workers_.emplace_back([this] { worker_loop(); });
+}
+
+MatchService::~MatchService() { stop_all_and_wait(); }
+
+api::json MatchService::start(const api::json& request) {
+  api::ObjectReader r(request, "request");
+  const api::json& strategy_value = r.require("strategy");
+  if (!strategy_value.is_string()) throw api::FieldError("strategy", "must be a string");
+  const std::string strategy_name = strategy_value.get<std::string>();
+  if (!strategies::Registry::global().contains(strategy_name)) {
+    std::string names;
+    for (const auto& n : strategies::Registry::global().names()) {
+      names += (names.empty() ? "" : ", ") + n;
+    }
+    throw api::FieldError("strategy", "unknown strategy \"" + strategy_name + "\"; one of " + names);
+  }
+  api::json params;
+  if (const api::json* p = r.get("params")) {
+    params = *p;
+  } else {
+    params = settings_.strategy_config(strategy_name);
+  }
+  const api::json& opponent_value = r.require("opponent");
+  const match::OpponentProfile opponent = api::decode_opponent(opponent_value, "opponent");
+  const int best_of = static_cast<int>(r.integer("best_of", 5, 0, 99));
+  const bool seeded = r.has("seed");
+  const std::uint64_t seed = r.unsigned_integer("seed", 0);
+  const std::string pace = r.string("pace", "fast", {"fast", "realtime"});
+  const std::string preset = r.string("preset", "default", {"default", "paper"});
+  r.finish();
+
+  auto run = std::make_shared<Run>(store_, hub_, options_);
+  run->strategy = make_strategy(strategy_name, nlohmann::json::parse(params.dump()));
+  run->config = make_match_config(opponent, best_of, preset, seeded ? seed : draw_seed());
+  run->config.coach_objectives = settings_.objective_terms();
+  run->config.clock = steady_seconds;
+  run->realtime = pace == "realtime";
+
+  store::MatchInfo info;
+  info.strategy = strategy_name;
+  info.params = api::json::parse(run->strategy->params().dump());
+  info.opponent = opponent.name;
+  info.opponent_profile = opponent_value.is_string() ? api::json(nullptr)
+                                                     : api::encode_opponent(opponent);
+  info.best_of = best_of;
+  info.seed = run->config.seed;
+  info.pace = pace;
+  info.preset = preset;
+
+  std::unique_lock lock(mutex_);
+  if (shutting_down_) throw unavailable("the server is shutting down");
+  if (static_cast<int>(queue_.size()) >= options_.max_queued) {
+    throw unavailable("too many matches: " + std::to_string(runs_.size()) +
+                      " running or queued; try again later");
+  }
+  run->id = store_.create_match(info);
+  run->started_match = without_detail(store_.get_match(run->id));
+  runs_[run->id] = run;
+  queue_.push_back(run);
+  work_cv_.notify_one();
+  return run->started_match;
+}
+
+std::shared_ptr<MatchService::Run> MatchService::find(std::int64_t id) const {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = runs_.find(id); it != runs_.end()) return it->second;
+  }
+  // Not ours: 404 when the store has no such match, else it is over.
+  const std::string status = store_.match_status(id);
+  throw api::conflict("match " + std::to_string(id) + " is not running (status " + status + ")");
+}
+
+void MatchService::stop(std::int64_t id) {
+  auto run = find(id);
+  run->request_stop();
+  bool unplayed = false;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = std::find(queue_.begin(), queue_.end(), run);
+    if (it != queue_.end()) {
+      queue_.erase(it);
+      unplayed = true;
+    }
+  }
+  if (unplayed) {
+    run->finish_unplayed();
+    std::lock_guard lock(mutex_);
+    runs_.erase(id);
+    idle_cv_.notify_all();
+  }
+  run->wait_done();
+  std::lock_guard lock(mutex_);
+  runs_.erase(id);
+  idle_cv_.notify_all();
+}
+
+int MatchService::set_objectives(std::int64_t id, const api::json& payload) {
+  auto terms = decode_objective_list(payload, "payload.");
+  return find(id)->set_objectives(std::move(terms));
+}
+
+int MatchService::set_strategy(std::int64_t id, const api::json& payload) {
+  api::ObjectReader r(payload, "payload");
+  const api::json& name_value = r.require("strategy");
+  if (!name_value.is_string()) throw api::FieldError("payload.strategy", "must be a string");
+  const std::string name = name_value.get<std::string>();
+  if (!strategies::Registry::global().contains(name)) {
+    throw api::FieldError("payload.strategy", "unknown strategy \"" + name + "\"");
+  }
+  api::json params = r.has("params") ? *r.get("params") : settings_.strategy_config(name);
+  r.finish();
+  auto run = find(id);
+  auto s = make_strategy(name, nlohmann::json::parse(params.dump()), "payload.");
+  api::json full = api::json::parse(s->params().dump());
+  return run->set_strategy(std::move(s), name, std::move(full));
+}
+
+bool MatchService::is_running(std::int64_t id) const {
+  std::shared_ptr<Run> run;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = runs_.find(id);
+    if (it == runs_.end()) return false;
+    run = it->second;
+  }
+  return !run->done();
+}
+
+int MatchService::running() const {
+  std::lock_guard lock(mutex_);
+  return static_cast<int>(runs_.size());
+}
+
+void MatchService::wait_idle() {
+  std::unique_lock lock(mutex_);
+  idle_cv_.wait(lock, [this] { return runs_.empty(); });
+}
+
+void MatchService::worker_loop() {
+  for (;;) {
+    std::shared_ptr<Run> run;
+    {
+      std::unique_lock lock(mutex_);
+      work_cv_.wait(lock, [this] { return shutting_down_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // shutting down, nothing left
+      run = queue_.front();
+      queue_.pop_front();
+    }
+    if (run->claim()) {
+      run->play();
+    } else if (!run->done()) {
+      run->finish_unplayed();
+    }
+    std::lock_guard lock(mutex_);
+    runs_.erase(run->id);
+    idle_cv_.notify_all();
+  }
+}
+
+void MatchService::stop_all_and_wait() {
+  std::deque<std::shared_ptr<Run>> queued;
+  std::vector<std::shared_ptr<Run>> playing;
+  {
+    std::lock_guard lock(mutex_);
+    if (shutting_down_ && workers_.empty()) return;
+    shutting_down_ = true;
+    queued.swap(queue_);
+    for (auto& [id, run] : runs_) playing.push_back(run);
+    work_cv_.notify_all();
+  }
+  for (auto& run : playing) run->request_stop();
+  for (auto& run : queued) {
+    run->finish_unplayed();
+    std::lock_guard lock(mutex_);
+    runs_.erase(run->id);
+  }
+  for (auto& t : workers_) {
+    if (t.joinable()) t.join();
+  }
+  workers_.clear();
+  try {
+    store_.flush();
+  } catch (const std::exception& e) {
+    std::cerr << "match service: store: " << e.what() << "\n";
+  }
+  std::lock_guard lock(mutex_);
+  idle_cv_.notify_all();
+}
+
+}  // namespace pingpong::service

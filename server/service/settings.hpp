@@ -1,0 +1,57 @@
+// The server's current settings (issue 8): each strategy's configuration and the coach's
+// objective terms, loaded from the store at construction and saved to it on every change.
+// Thread-safe.
+#pragma once
+
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "engine/planner/strike.hpp"
+#include "server/api/json_util.hpp"
+
+namespace pingpong::store { class Store; }
+
+namespace pingpong::service {
+
+class Settings {
+ public:
+  // `store` must outlive the Settings; nullptr keeps everything in memory (defaults).
+  explicit Settings(store::Store* store);
+
+  // docs/api.md Strategy: {"name", "description", "parameters": [...], "config": {...}}.
+  // ApiError 404 for an unknown name.
+  api::json strategy(const std::string& name) const;
+  // {"strategies": [Strategy, …]}, sorted by name.
+  api::json strategies() const;
+  // Body {"params": {…}}: validated by the strategies::Registry (FieldError "params.<field>"),
+  // defaults filled in, saved to the store. Answers the new Strategy. ApiError 404 unknown name.
+  api::json put_strategy_config(const std::string& name, const api::json& body);
+  // The strategy's current configuration (every parameter). ApiError 404 unknown name.
+  api::json strategy_config(const std::string& name) const;
+
+  // {"objectives": [Objective, …], "updated_at": string | null}.
+  api::json objectives() const;
+  // Body {"objectives": [Objective, …]} (≤ 16, each as in the plan request; FieldError
+  // "objectives[i].weight" …). Saved; answers as objectives().
+  api::json put_objectives(const api::json& body);
+  // The coach's objective terms, decoded (what a new match appends to every intent).
+  std::vector<planner::Objective> objective_terms() const;
+
+ private:
+  store::Store* store_;
+  mutable std::mutex mutex_;
+  std::map<std::string, api::json> configs_;  // name → params (defaults filled)
+  api::json objectives_;                      // {"objectives", "updated_at"}
+  std::vector<planner::Objective> terms_;
+};
+
+// Decodes {"objectives": [Objective, …]} (≤ planner::kMaxObjectives) as the plan request does;
+// FieldErrors are prefixed with `field` ("objectives[1].quantity" or "payload.objectives…").
+std::vector<planner::Objective> decode_objective_list(const api::json& body,
+                                                      const std::string& prefix = "");
+// [Objective, …] as JSON ({"quantity", "goal", "weight"}).
+api::json encode_objective_list(const std::vector<planner::Objective>& terms);
+
+}  // namespace pingpong::service

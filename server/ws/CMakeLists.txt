@@ -1,0 +1,11 @@
+# server/ws/: the WebSocket hub and sessions (issue 8).
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The hub alone (the services publish to it without depending on Beast).
+add_library(pingpong_hub hub.cpp)
+target_link_libraries(pingpong_hub PUBLIC pingpong_options Threads::Threads)
+
+add_library(pingpong_ws ws_session.cpp ws_listener.cpp)
+target_link_libraries(pingpong_ws PUBLIC pingpong_hub pingpong_service Boost::boost
+                                         Threads::Threads pingpong_options)

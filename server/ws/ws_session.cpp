@@ -1,0 +1,378 @@
+#include "server/ws/ws_session.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <boost/asio/bind_executor.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core/buffers_to_string.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/http/field.hpp>
+#include <boost/beast/version.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "server/api/errors.hpp"
+#include "server/api/json_util.hpp"
+#include "server/app/context.hpp"
+#include "server/service/match_service.hpp"
+#include "server/store/store.hpp"
+#include "server/ws/hub.hpp"
+
+namespace pingpong::ws {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using api::json;
+
+namespace {
+
+// Compares in time that depends only on the lengths (the token is not leaked byte by byte).
+bool same_token(const std::string& given, const std::string& expected) {
+  if (expected.empty()) return false;  // no coach token configured: nobody is coach
+  unsigned diff = given.size() == expected.size() ? 0u : 1u;
+  const std::size_t n = expected.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char g = i < given.size() ? given[i] : '\0';
+    diff |= static_cast<unsigned>(static_cast<unsigned char>(g) ^
+                                  static_cast<unsigned char>(expected[i]));
+  }
+  return diff == 0;
+}
+
+std::string bearer_token(const http::request<http::string_body>& request) {
+  const auto it = request.find(http::field::authorization);
+  if (it == request.end()) return {};
+  std::string value(it->value());
+  const std::string prefix = "Bearer ";
+  if (value.size() <= prefix.size() || value.compare(0, prefix.size(), prefix) != 0) return {};
+  return value.substr(prefix.size());
+}
+
+json error_message(int status, const std::string& title, const std::string& detail,
+                   const std::string& field) {
+  return json{{"type", "error"},
+              {"payload",
+               {{"status", status},
+                {"title", title},
+                {"detail", detail},
+                {"field", field.empty() ? json(nullptr) : json(field)}}}};
+}
+
+// "match": an integer id ≥ 1, or "all" when allowed.
+struct MatchRef {
+  bool all = false;
+  std::int64_t id = 0;
+};
+
+MatchRef read_match(const json& message, bool allow_all) {
+  if (!message.contains("match")) throw api::FieldError("match", "is required");
+  const json& m = message["match"];
+  if (allow_all && m.is_string() && m.get<std::string>() == "all") return {true, 0};
+  if (m.is_number_integer() && m.get<std::int64_t>() >= 1) return {false, m.get<std::int64_t>()};
+  throw api::FieldError("match", allow_all ? "must be a match id (an integer ≥ 1) or \"all\""
+                                           : "must be a match id (an integer ≥ 1)");
+}
+
+constexpr int kSendBufferBytes = 128 * 1024;  // Linux doubles it
+
+class Session : public Subscriber, public std::enable_shared_from_this<Session> {
+ public:
+  Session(tcp::socket&& socket, http::request<http::string_body>&& upgrade, const AppContext& ctx)
+      : ws_(std::move(socket)), upgrade_(std::move(upgrade)), ctx_(ctx),
+        close_timer_(ws_.get_executor()) {
+    if (ctx_.hub) ctx_.hub->session_opened();
+    coach_ = same_token(bearer_token(upgrade_), ctx_.coach_token);
+  }
+  ~Session() override {
+    if (ctx_.hub) {
+      ctx_.hub->remove(this);
+      ctx_.hub->session_closed();
+    }
+  }
+
+  void start() {
+    // A fixed kernel send buffer (no autotuning to megabytes): a client that stops reading is
+    // then seen behind by the session's own bounded queue within ~256 KiB, not after MiBs.
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).socket().set_option(
+        net::socket_base::send_buffer_size(kSendBufferBytes), ignored);
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+      res.set(http::field::server, "pingpong");
+    }));
+    ws_.read_message_max(ctx_.limits.ws_message_bytes);
+    ws_.text(true);
+    ws_.async_accept(upgrade_, [self = shared_from_this()](beast::error_code ec) {
+      self->on_accept(ec);
+    });
+  }
+
+  // Any thread (a match's publisher): count it against the bound, then hand it to the strand.
+  void deliver(std::int64_t /*match_id*/, const Message& message) override {
+    if (dropped_.load()) return;
+    const std::size_t n = queued_messages_.fetch_add(1) + 1;
+    const std::size_t b = queued_bytes_.fetch_add(message->size()) + message->size();
+    if (n > ctx_.limits.ws_queue_messages || b > ctx_.limits.ws_queue_bytes) {
+      queued_messages_.fetch_sub(1);
+      queued_bytes_.fetch_sub(message->size());
+      if (!dropped_.exchange(true)) {
+        net::post(ws_.get_executor(), [self = shared_from_this()] { self->drop(); });
+      }
+      return;
+    }
+    net::post(ws_.get_executor(), [self = shared_from_this(), message] {
+      self->enqueue(message, true);
+    });
+  }
+
+ private:
+  void on_accept(beast::error_code ec) {
+    if (ec) return;  // not a WebSocket handshake after all, or the peer left
+    accepted_ = true;
+    do_read();
+  }
+
+  void do_read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      self->on_read(ec);
+    });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec) {
+      // Closed by the peer, too big (Beast closes with 1009), or dropped: the session ends when
+      // the last handler lets go of it.
+      if (ctx_.hub) ctx_.hub->remove(this);
+      close_timer_.cancel();
+      return;
+    }
+    const bool binary = ws_.got_binary();
+    std::string text = beast::buffers_to_string(buffer_.data());
+    buffer_.consume(buffer_.size());
+    if (binary) {
+      reply(error_message(400, "Bad Request", "messages must be JSON text frames", ""));
+    } else {
+      handle(text);
+    }
+    if (!dropped_.load()) do_read();
+  }
+
+  void handle(const std::string& text) {
+    try {
+      const json message = api::parse_json(text, "message");
+      if (!message.is_object()) throw api::FieldError("message", "must be a JSON object");
+      if (!message.contains("type") || !message["type"].is_string()) {
+        throw api::FieldError("type", "is required: a string");
+      }
+      const std::string type = message["type"].get<std::string>();
+      if (type == "subscribe") {
+        subscribe(message);
+      } else if (type == "unsubscribe") {
+        const MatchRef ref = read_match(message, true);
+        if (ctx_.hub) {
+          if (ref.all) {
+            ctx_.hub->unsubscribe_all(this);
+          } else {
+            ctx_.hub->unsubscribe(ref.id, this);
+          }
+        }
+        reply(json{{"type", "unsubscribed"},
+                   {"payload", {{"match", ref.all ? json("all") : json(ref.id)}}}});
+      } else if (type == "set_objectives" || type == "set_strategy") {
+        coach_command(type, message);
+      } else {
+        throw api::FieldError("type", "must be subscribe, unsubscribe, set_objectives or "
+                                      "set_strategy, got \"" + type + "\"");
+      }
+    } catch (const api::FieldError& e) {
+      reply(error_message(400, "Bad Request", e.reason(), e.field()));
+    } catch (const api::ApiError& e) {
+      reply(error_message(e.status(), e.title(), e.what(), e.field()));
+    } catch (const std::exception& e) {
+      std::cerr << "ws: internal error: " << e.what() << "\n";
+      reply(error_message(500, "Internal Server Error", "internal error", ""));
+    }
+  }
+
+  void subscribe(const json& message) {
+    const MatchRef ref = read_match(message, true);
+    if (message.contains("token")) {
+      const json& token = message["token"];
+      if (!token.is_string()) throw api::FieldError("token", "must be a string");
+      if (!same_token(token.get<std::string>(), ctx_.coach_token)) {
+        throw api::ApiError(403, "Forbidden", "wrong coach token", "token");
+      }
+      coach_ = true;
+    }
+    for (const auto& [key, value] : message.items()) {
+      if (key != "type" && key != "match" && key != "token") {
+        throw api::FieldError(key, "unknown member");
+      }
+    }
+    if (!ref.all && ctx_.store) ctx_.store->match_status(ref.id);  // ApiError 404 if none
+    if (ctx_.hub) {
+      if (ref.all) {
+        ctx_.hub->subscribe_all(shared_from_this());
+      } else {
+        ctx_.hub->subscribe(ref.id, shared_from_this());
+      }
+    }
+    reply(json{{"type", "subscribed"},
+               {"payload", {{"match", ref.all ? json("all") : json(ref.id)}, {"coach", coach_}}}});
+    if (!ref.all && ctx_.store && !(ctx_.matches && ctx_.matches->is_running(ref.id))) {
+      json match = ctx_.store->get_match(ref.id);
+      match.erase("games_detail");
+      reply(json{{"type", "match_over"}, {"match", ref.id}, {"payload", std::move(match)}});
+    }
+  }
+
+  void coach_command(const std::string& type, const json& message) {
+    if (!coach_) {
+      throw api::ApiError(401, "Unauthorized",
+                          type + " needs the coach token (in subscribe or the upgrade request)");
+    }
+    const MatchRef ref = read_match(message, false);
+    if (!message.contains("payload")) throw api::FieldError("payload", "is required");
+    for (const auto& [key, value] : message.items()) {
+      if (key != "type" && key != "match" && key != "payload") {
+        throw api::FieldError(key, "unknown member");
+      }
+    }
+    if (!ctx_.matches) throw api::ApiError(503, "Service Unavailable", "no match service");
+    const json& payload = message["payload"];
+    const int from = type == "set_objectives" ? ctx_.matches->set_objectives(ref.id, payload)
+                                              : ctx_.matches->set_strategy(ref.id, payload);
+    reply(json{{"type", "ack"},
+               {"payload", {{"request", type}, {"match", ref.id}, {"from_rally", from}}}});
+  }
+
+  // A reply to this client (on the strand); counts against the bound like the events.
+  void reply(const json& message) {
+    auto text = std::make_shared<const std::string>(api::dump17(message));
+    queued_messages_.fetch_add(1);
+    queued_bytes_.fetch_add(text->size());
+    enqueue(text, true);
+  }
+
+  // On the strand. `counted`: the message was added to the counters.
+  void enqueue(const Message& message, bool /*counted*/) {
+    if (dropped_.load() || closing_) {
+      release(*message);
+      return;
+    }
+    queue_.push_back(message);
+    if (queue_.size() == 1 && accepted_) do_write();
+  }
+
+  void release(const std::string& message) {
+    queued_messages_.fetch_sub(1);
+    queued_bytes_.fetch_sub(message.size());
+  }
+
+  void do_write() {
+    writing_ = true;
+    ws_.async_write(net::buffer(*queue_.front()),
+                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                      self->on_write(ec);
+                    });
+  }
+
+  void on_write(beast::error_code ec) {
+    writing_ = false;
+    release(*queue_.front());
+    queue_.pop_front();
+    if (ec) {
+      if (ctx_.hub) ctx_.hub->remove(this);
+      dropped_.store(true);
+      while (!queue_.empty()) {
+        release(*queue_.front());
+        queue_.pop_front();
+      }
+      return;
+    }
+    if (dropped_.load()) {
+      start_close();
+      return;
+    }
+    if (!queue_.empty()) do_write();
+  }
+
+  // Too slow: unsubscribe, forget the queue, close with 1008; if the close cannot be written
+  // within a second (the client reads nothing), cut the connection.
+  void drop() {
+    if (closing_) return;
+    if (ctx_.hub) ctx_.hub->remove(this);
+    // Keep the message being written (its buffer is in use); drop the rest.
+    while (queue_.size() > (writing_ ? 1u : 0u)) {
+      release(*queue_.back());
+      queue_.pop_back();
+    }
+    close_timer_.expires_after(std::chrono::seconds(1));
+    close_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (ec) return;  // cancelled: closed in time
+      beast::error_code ignored;
+      beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
+      beast::get_lowest_layer(self->ws_).socket().close(ignored);
+    });
+    if (!writing_) start_close();
+  }
+
+  void start_close() {
+    if (closing_) return;
+    closing_ = true;
+    if (!accepted_) return;
+    ws_.async_close(websocket::close_reason(websocket::close_code::policy_error, "too slow"),
+                    [self = shared_from_this()](beast::error_code) {
+                      self->close_timer_.cancel();
+                    });
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  http::request<http::string_body> upgrade_;
+  const AppContext& ctx_;
+  net::steady_timer close_timer_;
+  beast::flat_buffer buffer_;
+  std::deque<Message> queue_;
+  std::atomic<std::size_t> queued_messages_{0};
+  std::atomic<std::size_t> queued_bytes_{0};
+  std::atomic<bool> dropped_{false};
+  bool accepted_ = false;
+  bool writing_ = false;
+  bool closing_ = false;
+  bool coach_ = false;
+};
+
+}  // namespace
+
+void run_session(beast::tcp_stream&& stream, http::request<http::string_body>&& upgrade,
+                 const AppContext& ctx) {
+  // The session gets a strand of its own: its socket is re-created on a strand of the stream's
+  // executor, so every handler (reads, writes, timers, the posted deliveries) is serialised.
+  tcp::socket old = stream.release_socket();
+  beast::error_code ec;
+  const auto endpoint = old.local_endpoint(ec);
+  if (ec) return;  // the peer already left
+  net::any_io_executor strand = net::make_strand(old.get_executor());
+  const auto native = old.release(ec);
+  if (ec) return;
+  try {
+    tcp::socket socket(strand, endpoint.protocol(), native);
+    std::make_shared<Session>(std::move(socket), std::move(upgrade), ctx)->start();
+  } catch (const std::exception& e) {
+    ::close(native);
+    std::cerr << "ws: cannot start a session: " << e.what() << "\n";
+  }
+}
+
+}  // namespace pingpong::ws

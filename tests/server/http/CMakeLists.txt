@@ -1,0 +1,13 @@
+# tests for server/http: the server in process on an ephemeral port, real Beast clients; and
+# `pingpong serve` as a child process.
+find_package(SQLiteCpp REQUIRED)
+
+pingpong_test(http_test SOURCES http_test.cpp LIBS pingpong_http)
+target_compile_definitions(http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
+                                             PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+                                             PINGPONG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(http_test pingpong)
+
+pingpong_test(serve_test SOURCES serve_test.cpp LIBS pingpong_http SQLiteCpp)
+target_compile_definitions(serve_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+add_dependencies(serve_test pingpong)

@@ -1,0 +1,4 @@
+# service_test: Settings, MatchService and TrainingService over a real temp-file Store.
+pingpong_test(service_test SOURCES service_test.cpp LIBS pingpong_service)
+target_compile_definitions(service_test PRIVATE
+                           PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

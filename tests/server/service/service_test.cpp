@@ -1,0 +1,471 @@
+// The match and training services and the settings, over a real temp-file Store.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "server/api/errors.hpp"
+#include "server/service/match_service.hpp"
+#include "server/service/settings.hpp"
+#include "server/service/training_service.hpp"
+#include "server/store/store.hpp"
+#include "server/ws/hub.hpp"
+#include "tests/server/ws/recorder.hpp"
+#include "tests/support/field_error.hpp"
+
+namespace pingpong {
+namespace {
+
+using api::json;
+using std::chrono::steady_clock;
+using testing::has_type;
+using testing::Recorder;
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    dir_ = std::filesystem::temp_directory_path() /
+           ("pingpong_service_test_" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(dir_);
+    store_ = store::Store::open(dir_ / "test.db");
+    settings_ = std::make_unique<service::Settings>(store_.get());
+    recorder_ = std::make_shared<Recorder>();
+    hub_.subscribe_all(recorder_);
+  }
+  void TearDown() override {
+    matches_.reset();
+    training_.reset();
+    settings_.reset();
+    store_.reset();
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  service::MatchService& matches(service::MatchServiceOptions options = {}) {
+    if (!matches_) {
+      if (options.workers == 0) options.workers = 2;
+      matches_ = std::make_unique<service::MatchService>(*store_, *settings_, &hub_, options);
+    }
+    return *matches_;
+  }
+  static std::int64_t id_of(const json& match) { return match.at("id").get<std::int64_t>(); }
+
+  std::filesystem::path dir_;
+  std::unique_ptr<store::Store> store_;
+  std::unique_ptr<service::Settings> settings_;
+  ws::Hub hub_;
+  std::shared_ptr<Recorder> recorder_;
+  std::unique_ptr<service::MatchService> matches_;
+  std::unique_ptr<service::TrainingService> training_;
+};
+
+// Every event of a match: seq 0, 1, … without gaps; match_started first, match_over last.
+void expect_event_stream(const std::vector<json>& events, std::int64_t id) {
+  ASSERT_GE(events.size(), 3u);
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    EXPECT_EQ(events[i].at("seq").get<std::uint64_t>(), i) << events[i].at("type");
+    EXPECT_EQ(events[i].at("match").get<std::int64_t>(), id);
+    EXPECT_TRUE(events[i].contains("payload"));
+  }
+  EXPECT_EQ(events.front().at("type"), "match_started");
+  EXPECT_EQ(events.back().at("type"), "match_over");
+  for (std::size_t i = 1; i + 1 < events.size(); ++i) {
+    EXPECT_NE(events[i].at("type"), "match_over");
+    EXPECT_NE(events[i].at("type"), "match_started");
+  }
+}
+
+TEST_F(ServiceTest, FastMatchPublishesEveryEventInOrderEndingWithMatchOver) {
+  const json match = matches().start(
+      json{{"strategy", "corner"}, {"opponent", "beginner"}, {"best_of", 1}, {"seed", 3}});
+  EXPECT_EQ(match.at("status"), "running");
+  EXPECT_EQ(match.at("strategy"), "corner");
+  EXPECT_EQ(match.at("best_of"), 1);
+  EXPECT_EQ(match.at("seed"), 3);
+  EXPECT_EQ(match.at("pace"), "fast");
+  const std::int64_t id = id_of(match);
+  matches().wait_idle();
+  EXPECT_EQ(matches().running(), 0);
+  const auto events = recorder_->events(id);
+  expect_event_stream(events, id);
+  const json& over = events.back().at("payload");
+  EXPECT_EQ(over.at("status"), "finished");
+  EXPECT_EQ(over.at("id"), id);
+  EXPECT_TRUE(over.at("event_hash").is_string());
+  EXPECT_FALSE(over.contains("games_detail"));
+
+  int rallies = 0, points = 0, planned = 0, executed = 0, games = 0;
+  for (const auto& e : events) {
+    const std::string type = e.at("type");
+    if (type == "rally_started") {
+      EXPECT_EQ(e.at("payload").at("rally"), rallies);
+      ++rallies;
+    }
+    if (type == "point") ++points;
+    if (type == "game_over") ++games;
+    if (type == "strike_executed") ++executed;
+    if (type == "strike_planned") {
+      ++planned;
+      const json& p = e.at("payload");
+      EXPECT_TRUE(p.at("plan_time").get<double>() > 0.0) << "plan_time measured by the clock";
+      if (p.at("feasible").get<bool>()) {
+        EXPECT_GE(p.at("predicted_path").size(), 2u);
+        EXPECT_EQ(p.at("predicted_landing").size(), 2u);
+        EXPECT_EQ(p.at("contact_point").size(), 3u);
+      }
+    }
+  }
+  EXPECT_EQ(rallies, over.at("rallies").get<int>());
+  EXPECT_EQ(points, rallies);
+  EXPECT_EQ(games, 1);
+  EXPECT_GT(planned, 0);
+  EXPECT_GT(executed, 0);
+  const json stored = store_->get_match(id);
+  EXPECT_EQ(stored.at("status"), "finished");
+  EXPECT_EQ(stored.at("event_hash"), over.at("event_hash"));
+}
+
+TEST_F(ServiceTest, SameSeedSameMatchAndEvents) {
+  const json request{{"strategy", "random"}, {"opponent", "intermediate"}, {"best_of", 1},
+                     {"seed", 11}};
+  const auto a = id_of(matches().start(request));
+  const auto b = id_of(matches().start(request));
+  matches().wait_idle();
+  const auto ea = recorder_->events(a), eb = recorder_->events(b);
+  ASSERT_EQ(ea.size(), eb.size());
+  EXPECT_EQ(ea.back().at("payload").at("event_hash"), eb.back().at("payload").at("event_hash"));
+  std::set<std::pair<int, int>> strikes;
+  for (const auto& e : ea) {
+    if (e.at("type") != "strike_planned") continue;
+    const auto key = std::make_pair(e.at("payload").at("rally").get<int>(),
+                                    e.at("payload").at("strike").get<int>());
+    EXPECT_TRUE(strikes.insert(key).second)
+        << "strike " << key.second << " of rally " << key.first << " planned twice";
+  }
+  for (std::size_t i = 1; i + 1 < ea.size(); ++i) {
+    json pa = ea[i].at("payload"), pb = eb[i].at("payload");
+    if (ea[i].at("type") == "strike_planned") {
+      pa.erase("plan_time");
+      pb.erase("plan_time");
+    }
+    EXPECT_EQ(pa, pb) << ea[i].at("type");
+  }
+}
+
+TEST_F(ServiceTest, SeedDrawnWhenAbsentAndReported) {
+  const json m = matches().start(json{{"strategy", "corner"}, {"opponent", "beginner"},
+                                      {"best_of", 1}});
+  EXPECT_TRUE(m.at("seed").is_number_integer());
+  matches().wait_idle();
+}
+
+TEST_F(ServiceTest, RealtimeMatchIsPacedAndStopInterruptsPromptly) {
+  const json m = matches().start(json{{"strategy", "corner"}, {"opponent", "beginner"},
+                                      {"best_of", 5}, {"seed", 5}, {"pace", "realtime"}});
+  const auto id = id_of(m);
+  EXPECT_EQ(m.at("pace"), "realtime");
+  // Paced: the first rally's ball flights take real time, so after 1.5 s the match is far from
+  // over and fewer than two rallies have been played.
+  ASSERT_TRUE(recorder_->wait_for(id, [](const std::vector<json>& ev) { return has_type(ev, "ball_incoming"); }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  int rallies = 0;
+  for (const auto& e : recorder_->events(id)) rallies += e.at("type") == "rally_started" ? 1 : 0;
+  EXPECT_LE(rallies, 2);
+  EXPECT_TRUE(matches().is_running(id));
+  const auto t0 = steady_clock::now();
+  matches().stop(id);
+  const double took = std::chrono::duration<double>(steady_clock::now() - t0).count();
+  EXPECT_LT(took, 0.5) << "stop must cut the pacing sleep short";
+  EXPECT_EQ(store_->match_status(id), "stopped");
+  EXPECT_FALSE(matches().is_running(id));
+  const auto events = recorder_->events(id);
+  expect_event_stream(events, id);
+  EXPECT_EQ(events.back().at("payload").at("status"), "stopped");
+  // A stopped match is no longer running: 409; an unknown one: 404.
+  try {
+    matches().stop(id);
+    ADD_FAILURE() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status(), 409);
+  }
+  try {
+    matches().stop(999999);
+    ADD_FAILURE() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status(), 404);
+  }
+}
+
+// A paced match slow enough to change things mid-way (sleeps scaled down).
+service::MatchServiceOptions scaled(double scale) {
+  service::MatchServiceOptions o;
+  o.workers = 2;
+  o.time_scale = scale;
+  return o;
+}
+
+TEST_F(ServiceTest, SetObjectivesAppliesFromTheNextRally) {
+  auto& svc = matches(scaled(0.05));
+  const auto id = id_of(svc.start(json{{"strategy", "corner"}, {"opponent", "beginner"},
+                                       {"best_of", 3}, {"seed", 8}, {"pace", "realtime"}}));
+  ASSERT_TRUE(recorder_->wait_for(id, [](const std::vector<json>& ev) {
+    int n = 0;
+    for (const auto& e : ev) n += e.at("type") == "rally_started" ? 1 : 0;
+    return n >= 2;
+  }));
+  const json objectives{{"objectives", json::array({json{{"quantity", "max_height"},
+                                                         {"goal", "min"},
+                                                         {"weight", 0.75}}})}};
+  const int from = svc.set_objectives(id, objectives);
+  EXPECT_GE(from, 2);
+  ASSERT_TRUE(recorder_->wait_for(id, [from](const std::vector<json>& ev) {
+    for (const auto& e : ev) {
+      if (e.at("type") == "rally_started" && e.at("payload").at("rally").get<int>() > from + 1) {
+        return true;
+      }
+      if (e.at("type") == "match_over") return true;
+    }
+    return false;
+  }));
+  svc.stop(id);
+  const auto events = recorder_->events(id);
+  expect_event_stream(events, id);
+  bool changed = false;
+  int with_term_before = 0, with_term_after = 0, planned_after = 0;
+  int rally = -1;
+  for (const auto& e : events) {
+    const std::string type = e.at("type");
+    if (type == "objectives_changed") {
+      changed = true;
+      EXPECT_EQ(e.at("payload").at("from_rally"), from);
+      EXPECT_EQ(e.at("payload").at("objectives").size(), 1u);
+      EXPECT_EQ(rally, from - 1) << "announced before the rally it applies from";
+    }
+    if (type == "rally_started") rally = e.at("payload").at("rally").get<int>();
+    if (type == "strike_planned") {
+      bool has = false;
+      for (const auto& o : e.at("payload").at("objectives")) {
+        has = has || (o.at("quantity") == "max_height" && o.at("goal") == "min" &&
+                      o.at("weight") == 0.75);
+      }
+      if (rally < from) with_term_before += has ? 1 : 0;
+      if (rally >= from) {
+        ++planned_after;
+        with_term_after += has ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_TRUE(changed);
+  EXPECT_EQ(with_term_before, 0);
+  EXPECT_GT(planned_after, 0);
+  EXPECT_EQ(with_term_after, planned_after);
+}
+
+TEST_F(ServiceTest, SetStrategyAppliesFromTheNextRallyAndValidates) {
+  auto& svc = matches(scaled(0.05));
+  const auto id = id_of(svc.start(json{{"strategy", "corner"}, {"opponent", "beginner"},
+                                       {"best_of", 3}, {"seed", 9}, {"pace", "realtime"}}));
+  ASSERT_TRUE(recorder_->wait_for(id, [](const std::vector<json>& ev) { return has_type(ev, "rally_started"); }));
+  testing::expect_field_error([&](const json& p) { svc.set_strategy(id, p); },
+                              json{{"strategy", "nope"}}, "payload.strategy", "unknown strategy");
+  testing::expect_field_error([&](const json& p) { svc.set_strategy(id, p); },
+                              json{{"strategy", "corner"}, {"params", {{"bogus", 1}}}},
+                              "payload.params.bogus", "unknown parameter");
+  testing::expect_field_error([&](const json& p) { svc.set_objectives(id, p); },
+                              json{{"objectives", json::array({json{{"quantity", "x"},
+                                                                    {"weight", 1}}})}},
+                              "payload.objectives[0].quantity", "bad quantity");
+  const int from = svc.set_strategy(id, json{{"strategy", "spin-heavy"}});
+  ASSERT_TRUE(recorder_->wait_for(id, [](const std::vector<json>& ev) { return has_type(ev, "strategy_changed"); }));
+  svc.stop(id);
+  for (const auto& e : recorder_->events(id)) {
+    if (e.at("type") == "strategy_changed") {
+      EXPECT_EQ(e.at("payload").at("from_rally"), from);
+      EXPECT_EQ(e.at("payload").at("strategy"), "spin-heavy");
+      EXPECT_TRUE(e.at("payload").at("params").is_object());
+    }
+  }
+  try {
+    svc.set_strategy(id, json{{"strategy", "corner"}});
+    ADD_FAILURE() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status(), 409);
+  }
+}
+
+TEST_F(ServiceTest, BadMatchRequestsNameTheField) {
+  auto& svc = matches();
+  auto start = [&](const json& r) { svc.start(r); };
+  const json good{{"strategy", "corner"}, {"opponent", "beginner"}, {"best_of", 1}};
+  auto with = [&](const std::string& key, json value) {
+    json r = good;
+    r[key] = std::move(value);
+    return r;
+  };
+  testing::expect_field_error(start, with("strategy", "nope"), "strategy", "unknown strategy");
+  testing::expect_field_error(start, with("strategy", 3), "strategy", "strategy not a string");
+  testing::expect_field_error(start, with("opponent", "grandmaster"), "opponent",
+                              "unknown opponent");
+  testing::expect_field_error(start, with("best_of", 4), "best_of", "best_of 4");
+  testing::expect_field_error(start, with("best_of", "5"), "best_of", "best_of a string");
+  testing::expect_field_error(start, with("pace", "slow"), "pace", "pace slow");
+  testing::expect_field_error(start, with("pace", 1), "pace", "pace a number");
+  testing::expect_field_error(start, with("seed", -1), "seed", "negative seed");
+  testing::expect_field_error(start, with("seed", "x"), "seed", "seed a string");
+  testing::expect_field_error(start, with("preset", "fastest"), "preset", "bad preset");
+  testing::expect_field_error(start, with("params", json{{"bogus", 1}}), "params.bogus",
+                              "unknown parameter");
+  testing::expect_field_error(start, with("colour", "red"), "colour", "unknown member");
+  json no_strategy = good;
+  no_strategy.erase("strategy");
+  testing::expect_field_error(start, no_strategy, "strategy", "strategy missing");
+  testing::expect_field_error(start, json::array(), "request", "not an object");
+  EXPECT_EQ(svc.running(), 0) << "nothing started";
+  EXPECT_EQ(store_->count_matches("running"), 0);
+}
+
+TEST_F(ServiceTest, ShutdownStopsRunningMatchesAndMarksThemStopped) {
+  auto& svc = matches();
+  const auto a = id_of(svc.start(json{{"strategy", "corner"}, {"opponent", "beginner"},
+                                      {"seed", 1}, {"pace", "realtime"}}));
+  const auto b = id_of(svc.start(json{{"strategy", "random"}, {"opponent", "advanced"},
+                                      {"seed", 2}, {"pace", "realtime"}}));
+  ASSERT_TRUE(recorder_->wait_for(a, [](const std::vector<json>& ev) { return has_type(ev, "ball_incoming"); }));
+  const auto t0 = steady_clock::now();
+  svc.stop_all_and_wait();
+  EXPECT_LT(std::chrono::duration<double>(steady_clock::now() - t0).count(), 1.0);
+  EXPECT_EQ(store_->match_status(a), "stopped");
+  EXPECT_EQ(store_->match_status(b), "stopped");
+  EXPECT_EQ(svc.running(), 0);
+  try {
+    svc.start(json{{"strategy", "corner"}, {"opponent", "beginner"}});
+    ADD_FAILURE() << "started after shutdown";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status(), 503);
+  }
+}
+
+TEST_F(ServiceTest, FullQueueIsRefusedWith503) {
+  service::MatchServiceOptions o;
+  o.workers = 1;
+  o.max_queued = 1;
+  auto& svc = matches(o);
+  const json paced{{"strategy", "corner"}, {"opponent", "beginner"}, {"pace", "realtime"}};
+  const auto a = id_of(svc.start(paced));
+  ASSERT_TRUE(recorder_->wait_for(a, [](const std::vector<json>& ev) { return has_type(ev, "match_started"); }));
+  const auto b = id_of(svc.start(paced));  // queued
+  try {
+    svc.start(paced);
+    ADD_FAILURE() << "a third match was accepted";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status(), 503);
+  }
+  svc.stop(b);  // stopped while queued: never played
+  EXPECT_EQ(store_->match_status(b), "stopped");
+  const auto eb = recorder_->events(b);
+  ASSERT_EQ(eb.size(), 1u);
+  EXPECT_EQ(eb[0].at("type"), "match_over");
+  svc.stop(a);
+  EXPECT_EQ(store_->match_status(a), "stopped");
+}
+
+TEST_F(ServiceTest, SettingsKeepObjectivesAndStrategyConfigsInTheStore) {
+  auto& s = *settings_;
+  EXPECT_EQ(s.objectives().at("objectives"), json::array());
+  const json body{{"objectives", json::array({json{{"quantity", "landing_speed"},
+                                                   {"goal", "max"},
+                                                   {"weight", 0.5}}})}};
+  const json answer = s.put_objectives(body);
+  EXPECT_EQ(answer.at("objectives"), body.at("objectives"));
+  EXPECT_TRUE(answer.at("updated_at").is_string());
+  ASSERT_EQ(s.objective_terms().size(), 1u);
+  auto put = [&](const json& b) { s.put_objectives(b); };
+  json many = json::array();
+  for (int i = 0; i < 17; ++i) many.push_back(json{{"quantity", "spin"}, {"weight", 0.1}});
+  testing::expect_field_error(put, json{{"objectives", many}}, "objectives", "17 terms");
+  testing::expect_field_error(
+      put, json{{"objectives", json::array({json{{"quantity", "spin"}, {"weight", -1}}})}},
+      "objectives[0].weight", "negative weight");
+  testing::expect_field_error(put, json{{"objectives", 3}}, "objectives", "not an array");
+
+  const json strategy = s.strategy("corner");
+  EXPECT_EQ(strategy.at("name"), "corner");
+  ASSERT_FALSE(strategy.at("parameters").empty());
+  const json& p0 = strategy.at("parameters")[0];
+  for (const char* key : {"name", "description", "default", "min", "max", "unit"}) {
+    EXPECT_TRUE(p0.contains(key)) << key;
+  }
+  const std::string pname = p0.at("name");
+  const double value = (p0.at("min").get<double>() + p0.at("max").get<double>()) / 2.0;
+  const json updated = s.put_strategy_config("corner", json{{"params", {{pname, value}}}});
+  EXPECT_EQ(updated.at("config").at(pname), value);
+  EXPECT_EQ(updated.at("config").size(), strategy.at("parameters").size()) << "defaults filled";
+  auto put_config = [&](const json& b) { s.put_strategy_config("corner", b); };
+  testing::expect_field_error(put_config, json{{"params", {{pname, p0.at("max").get<double>() + 1}}}},
+                              "params." + pname, "out of range");
+  testing::expect_field_error(put_config, json{{"params", {{"bogus", 1}}}}, "params.bogus",
+                              "unknown parameter");
+  try {
+    s.strategy("nope");
+    ADD_FAILURE() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status(), 404);
+  }
+  EXPECT_EQ(s.strategies().at("strategies").size(), 3u);
+
+  // A new Settings over the same store reads both back.
+  service::Settings again(store_.get());
+  EXPECT_EQ(again.objectives().at("objectives"), body.at("objectives"));
+  EXPECT_EQ(again.strategy("corner").at("config").at(pname), value);
+
+  // A match started without params uses the stored config, and the coach's objectives apply.
+  const auto id = id_of(matches().start(json{{"strategy", "corner"}, {"opponent", "beginner"},
+                                             {"best_of", 1}, {"seed", 4}}));
+  matches().wait_idle();
+  EXPECT_EQ(store_->get_match(id).at("params").at(pname), value);
+  bool saw_term = false;
+  for (const auto& e : recorder_->events(id)) {
+    if (e.at("type") != "strike_planned") continue;
+    for (const auto& o : e.at("payload").at("objectives")) {
+      saw_term = saw_term || (o.at("quantity") == "landing_speed" && o.at("weight") == 0.5);
+    }
+  }
+  EXPECT_TRUE(saw_term);
+}
+
+TEST_F(ServiceTest, TrainingSessionRunsInTheBackgroundAndIsStored) {
+  training_ = std::make_unique<service::TrainingService>(*store_, *settings_);
+  std::ifstream in(std::string(PINGPONG_EXAMPLES_DIR) + "/drill_forehand_backhand.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const json drill = json::parse(ss.str());
+  const json session = training_->start(json{{"drill", drill}, {"strategy", "corner"}, {"seed", 2}});
+  EXPECT_EQ(session.at("status"), "running");
+  const auto id = session.at("id").get<std::int64_t>();
+  training_->wait_idle();
+  const json done = training_->get(id);
+  EXPECT_EQ(done.at("status"), "finished");
+  EXPECT_EQ(done.at("fed").get<int>(), 10);
+  EXPECT_EQ(done.at("balls").size(), 10u);
+  auto start = [&](const json& r) { training_->start(r); };
+  testing::expect_field_error(start, json{{"strategy", "corner"}}, "drill", "no drill");
+  testing::expect_field_error(start, json{{"drill", drill}, {"strategy", "nope"}}, "strategy",
+                              "unknown strategy");
+  testing::expect_field_error(start, json{{"drill", drill}, {"strategy", "corner"}, {"seed", -2}},
+                              "seed", "negative seed");
+  try {
+    training_->get(424242);
+    ADD_FAILURE() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status(), 404);
+  }
+}
+
+}  // namespace
+}  // namespace pingpong

@@ -1,0 +1,2 @@
+# ws_test: the WebSocket sessions with real Beast clients over loopback, against a test acceptor.
+pingpong_test(ws_test SOURCES ws_test.cpp LIBS pingpong_ws pingpong_service)
