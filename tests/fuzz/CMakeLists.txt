@@ -13,3 +13,6 @@ pingpong_fuzz_target(fuzz_simulate_request LIBS pingpong_api pingpong_strategies
 pingpong_fuzz_target(fuzz_drill LIBS pingpong_api pingpong_strategies)
 pingpong_fuzz_target(fuzz_opponent LIBS pingpong_api pingpong_strategies)
 pingpong_fuzz_target(fuzz_strategy_params LIBS pingpong_api pingpong_strategies)
+pingpong_fuzz_target(fuzz_objectives LIBS pingpong_service)
+pingpong_fuzz_target(fuzz_static_path LIBS pingpong_http)
+pingpong_fuzz_target(fuzz_http_router LIBS pingpong_http)
