@@ -169,6 +169,17 @@ std::unique_ptr<pingpong::strategies::Strategy> make_strategy(const std::string&
   return service::make_strategy(name, params);
 }
 
+// The strategy's parameters as the store keeps them: every parameter, defaults filled in.
+// Called after make_strategy has accepted the same name and text, so it cannot fail.
+pingpong::api::json stored_params(const std::string& name, const std::string& params_text) {
+  using namespace pingpong;
+  const nlohmann::json given =
+      params_text.empty() ? nlohmann::json::object() : nlohmann::json::parse(params_text);
+  const auto& registry = strategies::Registry::global();
+  return api::json(
+      strategies::params_to_json(registry.schema(name), registry.validate(name, given)));
+}
+
 int run_match(const MatchArgs& args) {
   using namespace pingpong;
   using api::FieldError;
@@ -200,12 +211,7 @@ int run_match(const MatchArgs& args) {
     }
     store::MatchInfo info;
     info.strategy = args.strategy;
-    const nlohmann::json given = args.strategy_params.empty()
-                                     ? nlohmann::json::object()
-                                     : nlohmann::json::parse(args.strategy_params);
-    const auto& registry = strategies::Registry::global();
-    info.params = api::json(strategies::params_to_json(registry.schema(args.strategy),
-                                                       registry.validate(args.strategy, given)));
+    info.params = stored_params(args.strategy, args.strategy_params);
     info.opponent = config.opponent.name;
     info.opponent_profile = api::encode_opponent(config.opponent);
     info.best_of = args.best_of;
@@ -293,12 +299,7 @@ int run_train(const TrainArgs& args) {
     info.drill = api::parse_json(text, "drill");
     info.drill_name = config.drill.name;
     info.strategy = args.strategy;
-    const nlohmann::json given = args.strategy_params.empty()
-                                     ? nlohmann::json::object()
-                                     : nlohmann::json::parse(args.strategy_params);
-    const auto& registry = strategies::Registry::global();
-    info.params = api::json(strategies::params_to_json(registry.schema(args.strategy),
-                                                       registry.validate(args.strategy, given)));
+    info.params = stored_params(args.strategy, args.strategy_params);
     info.seed = args.seed;
     info.preset = args.preset;
     session_id = db->create_training_session(info);
