@@ -37,16 +37,6 @@ json event_message(const std::string& type, std::int64_t match_id, std::uint64_t
   return json{{"type", type}, {"match", match_id}, {"seq", seq}, {"payload", std::move(payload)}};
 }
 
-json encode_objectives(const std::vector<planner::Objective>& objectives) {
-  json out = json::array();
-  for (const auto& o : objectives) {
-    out.push_back({{"quantity", std::string(planner::to_string(o.quantity))},
-                   {"goal", o.goal == planner::Goal::kMax ? "max" : "min"},
-                   {"weight", o.weight}});
-  }
-  return out;
-}
-
 json encode_rally_started(int rally, match::Player server, std::pair<int, int> score,
                           std::pair<int, int> games) {
   return json{{"rally", rally},

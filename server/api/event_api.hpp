@@ -10,15 +10,13 @@
 
 #include "engine/match/match.hpp"
 #include "server/api/json_util.hpp"
+#include "server/api/plan_api.hpp"  // encode_objectives, used by the events
 
 namespace pingpong::api {
 
 // {"type": type, "match": match_id, "seq": seq, "payload": payload}.
 json event_message(const std::string& type, std::int64_t match_id, std::uint64_t seq,
                    json payload);
-
-// [Objective, …]: {"quantity", "goal", "weight"}.
-json encode_objectives(const std::vector<planner::Objective>& objectives);
 
 // rally_started: {"rally", "server", "score": [r, o], "games": [r, o]}.
 json encode_rally_started(int rally, match::Player server, std::pair<int, int> score,

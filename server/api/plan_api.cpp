@@ -33,6 +33,16 @@ Objective decode_objective(const json& value, const std::string& field) {
   return o;
 }
 
+json encode_objectives(const std::vector<Objective>& objectives) {
+  json out = json::array();
+  for (const auto& o : objectives) {
+    out.push_back({{"quantity", std::string(planner::to_string(o.quantity))},
+                   {"goal", o.goal == Goal::kMax ? "max" : "min"},
+                   {"weight", o.weight}});
+  }
+  return out;
+}
+
 namespace {
 
 void decode_planner(const json& value, PlanJob* job) {
@@ -129,12 +139,9 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
                         {"flight_time", o.flight_time}};
     out["error"] = o.error;
     out["cost"] = o.cost;
-    json terms = json::array();
-    for (const auto& obj : job.request.objectives) {
-      terms.push_back({{"quantity", planner::to_string(obj.quantity)},
-                       {"goal", obj.goal == Goal::kMax ? "max" : "min"},
-                       {"weight", obj.weight},
-                       {"value", planner::quantity_value(obj.quantity, o)}});
+    json terms = encode_objectives(job.request.objectives);
+    for (std::size_t i = 0; i < terms.size(); ++i) {
+      terms[i]["value"] = planner::quantity_value(job.request.objectives[i].quantity, o);
     }
     out["objectives"] = std::move(terms);
   }

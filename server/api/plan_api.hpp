@@ -17,6 +17,9 @@ inline constexpr long kMaxPlannerEvaluations = 10'000'000;  // swarm × (iterati
 // One objective term {"quantity", "goal"?, "weight"}; FieldErrors under `field`
 // ("objectives[2].weight"). Shared by the plan request, the coach's objectives and matches.
 planner::Objective decode_objective(const json& value, const std::string& field);
+// [Objective, …] as {"quantity", "goal", "weight"}: what decode_objective reads back. The plan
+// answer, the events, the store's rows and the coach's settings all encode objectives with it.
+json encode_objectives(const std::vector<planner::Objective>& objectives);
 
 PlanJob decode_plan(const json& request);
 // Plans and encodes; `elapsed_us` is the wall time of the planning alone.

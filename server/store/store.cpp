@@ -21,6 +21,7 @@
 
 #include "server/api/errors.hpp"
 #include "server/api/match_api.hpp"
+#include "server/api/plan_api.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store_json.hpp"
 
@@ -138,16 +139,6 @@ json opt_string(const SQLite::Column& c) {
 json xy(const SQLite::Column& x, const SQLite::Column& y) {
   if (x.isNull() || y.isNull()) return nullptr;
   return json::array({x.getDouble(), y.getDouble()});
-}
-
-json encode_objectives(const std::vector<planner::Objective>& objectives) {
-  json out = json::array();
-  for (const auto& o : objectives) {
-    out.push_back({{"quantity", std::string(planner::to_string(o.quantity))},
-                   {"goal", o.goal == planner::Goal::kMax ? "max" : "min"},
-                   {"weight", o.weight}});
-  }
-  return out;
 }
 
 void bind_opt(SQLite::Statement& st, int index, const std::optional<double>& v) {
@@ -753,7 +744,7 @@ class MatchWriter final : public match::MatchObserver {
     }
     k.target_x = intent.target.x();
     k.target_y = intent.target.y();
-    k.objectives = encode_objectives(intent.objectives).dump();
+    k.objectives = api::encode_objectives(intent.objectives).dump();
     k.feasible = plan.feasible;
     k.reason = plan.reason;
     k.t = plan.strike[0];
