@@ -5,6 +5,7 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/beast/core/bind_handler.hpp>
+#include <boost/beast/core/string.hpp>
 #include <boost/beast/http/error.hpp>
 #include <boost/beast/http/read.hpp>
 #include <boost/beast/http/write.hpp>
@@ -77,6 +78,39 @@ void HttpSession::on_first_bytes(beast::error_code ec, std::size_t bytes) {
 void HttpSession::read_request() {
   first_ = false;
   stream_.expires_after(ctx_.limits.read_timeout);
+  bhttp::async_read_header(stream_, buffer_, *parser_,
+                           beast::bind_front_handler(&HttpSession::on_header, shared_from_this()));
+}
+
+// The header is in (a Content-Length over the body limit is already an error here, so a client
+// that waits for "100 Continue" gets its 413 without sending the body).
+void HttpSession::on_header(beast::error_code ec, std::size_t bytes) {
+  if (ec || parser_->is_done()) {
+    on_read(ec, bytes);
+    return;
+  }
+  const auto expect = parser_->get()[bhttp::field::expect];
+  if (beast::iequals(expect, "100-continue") && parser_->get().version() >= 11) {
+    continue_.emplace(bhttp::status::continue_, parser_->get().version());
+    bhttp::async_write(stream_, *continue_,
+                       beast::bind_front_handler(&HttpSession::on_continue_written,
+                                                 shared_from_this()));
+    return;
+  }
+  read_rest();
+}
+
+void HttpSession::on_continue_written(beast::error_code ec, std::size_t /*bytes*/) {
+  continue_.reset();
+  if (ec) {
+    spdlog::debug("write: {}", ec.message());
+    close();
+    return;
+  }
+  read_rest();
+}
+
+void HttpSession::read_rest() {
   bhttp::async_read(stream_, buffer_, *parser_,
                     beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
 }

@@ -8,6 +8,7 @@
 #include <boost/asio/thread_pool.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
+#include <boost/beast/http/empty_body.hpp>
 #include <boost/beast/http/parser.hpp>
 
 #include <chrono>
@@ -32,6 +33,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void start_read();
   void on_first_bytes(boost::beast::error_code ec, std::size_t bytes);
   void read_request();
+  void on_header(boost::beast::error_code ec, std::size_t bytes);
+  void on_continue_written(boost::beast::error_code ec, std::size_t bytes);
+  void read_rest();
   void on_read(boost::beast::error_code ec, std::size_t bytes);
   void answer(Request&& req);
   void respond(const Request& req, Response&& res);
@@ -47,6 +51,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   const AppContext& ctx_;
   boost::asio::thread_pool* compute_;
   std::optional<Response> res_;  // the answer being written
+  // "100 Continue", being written to a client that sent "Expect: 100-continue" (curl does for
+  // bodies over 1 KiB, and would otherwise wait a second before sending the body).
+  std::optional<bhttp::response<bhttp::empty_body>> continue_;
   bool first_ = true;
   std::size_t drained_ = 0;
   std::chrono::steady_clock::time_point started_;

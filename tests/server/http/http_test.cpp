@@ -247,6 +247,28 @@ TEST_F(HttpTest, BodyOverOneMebibyteIs413) {
   EXPECT_EQ(get("/api/health").result_int(), 200u);
 }
 
+// curl sends "Expect: 100-continue" before bodies over 1 KiB and waits (a second) for the interim
+// answer; a body over the limit is refused at once, before the client sends it.
+TEST_F(HttpTest, ExpectContinueIsAnsweredAndATooLargeBodyRefusedFirst) {
+  const std::string request = example("case1_plan.json");
+  HttpClient client(port_);
+  client.send_raw("POST /api/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                  "Expect: 100-continue\r\nContent-Length: " + std::to_string(request.size()) +
+                  "\r\n\r\n");
+  const auto interim = client.receive(true);
+  EXPECT_EQ(interim.result_int(), 100u);
+  client.send_raw(request);
+  const auto answer = client.receive();
+  ASSERT_EQ(answer.result_int(), 200u) << answer.body();
+  EXPECT_TRUE(body_of(answer)["feasible"].get<bool>());
+
+  HttpClient big(port_);
+  big.send_raw("POST /api/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+               "Expect: 100-continue\r\nContent-Length: " +
+               std::to_string(ctx_.limits.body_bytes + 1) + "\r\n\r\n");
+  EXPECT_TRUE(is_problem(big.receive(), 413));  // no 100 first, and no body sent
+}
+
 TEST_F(HttpTest, HeadersOverTheLimitAre431) {
   const std::string huge(ctx_.limits.header_bytes + 100, 'x');
   EXPECT_TRUE(is_problem(http_request(port_, verb::get, "/api/health", {}, {{"X-Big", huge}}),
