@@ -178,6 +178,10 @@ physics::Vec3 ObjectReader::vec3(const std::string& key, std::optional<physics::
 
 void ObjectReader::finish() const {
   for (const auto& [key, _] : value_.items()) {
+    // A member named "" would be named by its (empty) name: name the object instead.
+    if (key.empty()) {
+      throw FieldError(path_.empty() ? "request" : path_, "has a member with an empty name");
+    }
     if (!read_.contains(key)) throw FieldError(path_of(key), "is not a known field");
   }
 }

@@ -1,6 +1,7 @@
 # server/service/: the server's settings, match and training services (issue 8).
 add_library(pingpong_service
   match_setup.cpp
+  requests.cpp
   settings.cpp
   match_service.cpp
   training_service.cpp

@@ -4,16 +4,15 @@
 #include <chrono>
 #include <iostream>
 #include <optional>
-#include <random>
 
 #include "server/api/errors.hpp"
 #include "server/api/event_api.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/service/match_setup.hpp"
+#include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
-#include "strategies/registry.hpp"
 
 namespace pingpong::service {
 
@@ -26,12 +25,6 @@ api::ApiError unavailable(std::string detail) {
 api::json without_detail(api::json match) {
   if (match.is_object()) match.erase("games_detail");
   return match;
-}
-
-std::uint64_t draw_seed() {
-  std::random_device rd;
-  const std::uint64_t hi = rd(), lo = rd();
-  return ((hi << 32) | lo) & ((std::uint64_t{1} << 53) - 1);  // exact as a JSON number
 }
 
 }  // namespace
@@ -170,7 +163,16 @@ class MatchService::Run : public match::MatchObserver {
     emit("ball_landed", api::encode_ball_landed(landing));
   }
   void on_point(const match::PointEvent& point) override {
-    if (writer_) writer_->on_point(point);
+    if (writer_) {
+      writer_->on_point(point);
+      // The point is announced only once its rally is committed: a rally a watcher saw end is
+      // in the database even if the server is killed the next instant (serve_test's crash test).
+      try {
+        store_.flush();
+      } catch (const std::exception& e) {
+        std::cerr << "match " << id << ": store: " << e.what() << "\n";
+      }
+    }
     score_ = point.score;
     games_ = point.games;
     emit("point", api::encode_point(point));
@@ -260,50 +262,30 @@ MatchService::MatchService(store::Store& store, Settings& settings, ws::Hub* hub
 
 MatchService::~MatchService() { stop_all_and_wait(); }
 
-api::json MatchService::start(const api::json& request) {
-  api::ObjectReader r(request, "request");
-  const api::json& strategy_value = r.require("strategy");
-  if (!strategy_value.is_string()) throw api::FieldError("strategy", "must be a string");
-  const std::string strategy_name = strategy_value.get<std::string>();
-  if (!strategies::Registry::global().contains(strategy_name)) {
-    std::string names;
-    for (const auto& n : strategies::Registry::global().names()) {
-      names += (names.empty() ? "" : ", ") + n;
-    }
-    throw api::FieldError("strategy", "unknown strategy \"" + strategy_name + "\"; one of " + names);
-  }
-  api::json params;
-  if (const api::json* p = r.get("params")) {
-    params = *p;
-  } else {
-    params = settings_.strategy_config(strategy_name);
-  }
-  const api::json& opponent_value = r.require("opponent");
-  const match::OpponentProfile opponent = api::decode_opponent(opponent_value, "opponent");
-  const int best_of = static_cast<int>(r.integer("best_of", 5, 0, 99));
-  const bool seeded = r.has("seed");
-  const std::uint64_t seed = r.unsigned_integer("seed", 0);
-  const std::string pace = r.string("pace", "fast", {"fast", "realtime"});
-  const std::string preset = r.string("preset", "default", {"default", "paper"});
-  r.finish();
+api::json MatchService::start(const api::json& body) {
+  const MatchRequest request = decode_match_request(body);
+  const api::json params =
+      request.params ? *request.params : settings_.strategy_config(request.strategy);
 
   auto run = std::make_shared<Run>(store_, hub_, options_);
-  run->strategy = make_strategy(strategy_name, nlohmann::json::parse(params.dump()));
-  run->config = make_match_config(opponent, best_of, preset, seeded ? seed : draw_seed());
+  run->strategy = make_strategy(request.strategy, nlohmann::json::parse(params.dump()));
+  run->config = make_match_config(request.opponent, request.best_of, request.preset,
+                                  request.seed ? *request.seed : draw_seed());
   run->config.coach_objectives = settings_.objective_terms();
   run->config.clock = steady_seconds;
-  run->realtime = pace == "realtime";
+  run->realtime = request.pace == "realtime";
 
   store::MatchInfo info;
-  info.strategy = strategy_name;
+  info.strategy = request.strategy;
   info.params = api::json::parse(run->strategy->params().dump());
-  info.opponent = opponent.name;
-  info.opponent_profile = opponent_value.is_string() ? api::json(nullptr)
-                                                     : api::encode_opponent(opponent);
-  info.best_of = best_of;
+  info.opponent = request.opponent.name;
+  info.opponent_profile = request.opponent_value.is_string()
+                              ? api::json(nullptr)
+                              : api::encode_opponent(request.opponent);
+  info.best_of = request.best_of;
   info.seed = run->config.seed;
-  info.pace = pace;
-  info.preset = preset;
+  info.pace = request.pace;
+  info.preset = request.preset;
 
   std::unique_lock lock(mutex_);
   if (shutting_down_) throw unavailable("the server is shutting down");
@@ -359,19 +341,13 @@ int MatchService::set_objectives(std::int64_t id, const api::json& payload) {
 }
 
 int MatchService::set_strategy(std::int64_t id, const api::json& payload) {
-  api::ObjectReader r(payload, "payload");
-  const api::json& name_value = r.require("strategy");
-  if (!name_value.is_string()) throw api::FieldError("payload.strategy", "must be a string");
-  const std::string name = name_value.get<std::string>();
-  if (!strategies::Registry::global().contains(name)) {
-    throw api::FieldError("payload.strategy", "unknown strategy \"" + name + "\"");
-  }
-  api::json params = r.has("params") ? *r.get("params") : settings_.strategy_config(name);
-  r.finish();
+  const StrategyChange change = decode_strategy_change(payload);
+  const api::json params =
+      change.params ? *change.params : settings_.strategy_config(change.strategy);
   auto run = find(id);
-  auto s = make_strategy(name, nlohmann::json::parse(params.dump()), "payload.");
+  auto s = make_strategy(change.strategy, nlohmann::json::parse(params.dump()), "payload.");
   api::json full = api::json::parse(s->params().dump());
-  return run->set_strategy(std::move(s), name, std::move(full));
+  return run->set_strategy(std::move(s), change.strategy, std::move(full));
 }
 
 bool MatchService::is_running(std::int64_t id) const {

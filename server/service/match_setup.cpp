@@ -1,6 +1,7 @@
 #include "server/service/match_setup.hpp"
 
 #include <chrono>
+#include <random>
 
 #include "strategies/registry.hpp"
 
@@ -55,6 +56,12 @@ match::DrillConfig make_drill_config(const match::Drill& drill, const std::strin
 double steady_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+std::uint64_t draw_seed() {
+  std::random_device rd;
+  const std::uint64_t hi = rd(), lo = rd();
+  return ((hi << 32) | lo) & ((std::uint64_t{1} << 53) - 1);
 }
 
 }  // namespace pingpong::service

@@ -33,4 +33,7 @@ match::DrillConfig make_drill_config(const match::Drill& drill, const std::strin
 // A monotonic clock in seconds (MatchConfig::clock).
 double steady_seconds();
 
+// A random seed for a request that gives none: below 2^53, so that JSON numbers hold it exactly.
+std::uint64_t draw_seed();
+
 }  // namespace pingpong::service

@@ -69,16 +69,6 @@ std::vector<planner::Objective> decode_objective_list(const api::json& body,
   return out;
 }
 
-api::json encode_objective_list(const std::vector<planner::Objective>& terms) {
-  api::json out = api::json::array();
-  for (const auto& o : terms) {
-    out.push_back({{"quantity", std::string(planner::to_string(o.quantity))},
-                   {"goal", o.goal == planner::Goal::kMax ? "max" : "min"},
-                   {"weight", o.weight}});
-  }
-  return out;
-}
-
 Settings::Settings(store::Store* store) : store_(store) {
   objectives_ = api::json{{"objectives", api::json::array()}, {"updated_at", nullptr}};
   if (!store_) return;
@@ -153,7 +143,7 @@ api::json Settings::objectives() const {
 
 api::json Settings::put_objectives(const api::json& body) {
   auto terms = decode_objective_list(body);
-  const api::json list = encode_objective_list(terms);
+  const api::json list = api::encode_objectives(terms);
   std::lock_guard lock(mutex_);
   if (store_) {
     objectives_ = store_->put_objectives(list);

@@ -51,7 +51,6 @@ class Settings {
 // FieldErrors are prefixed with `field` ("objectives[1].quantity" or "payload.objectives…").
 std::vector<planner::Objective> decode_objective_list(const api::json& body,
                                                       const std::string& prefix = "");
-// [Objective, …] as JSON ({"quantity", "goal", "weight"}).
-api::json encode_objective_list(const std::vector<planner::Objective>& terms);
+// The encoding is api::encode_objectives (server/api/plan_api.hpp).
 
 }  // namespace pingpong::service

@@ -3,14 +3,12 @@
 #include <algorithm>
 #include <iostream>
 #include <memory>
-#include <random>
 
-#include "server/api/drill_api.hpp"
 #include "server/api/errors.hpp"
 #include "server/service/match_setup.hpp"
+#include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
 #include "server/store/store.hpp"
-#include "strategies/registry.hpp"
 
 namespace pingpong::service {
 
@@ -23,38 +21,25 @@ TrainingService::TrainingService(store::Store& store, Settings& settings,
 
 TrainingService::~TrainingService() { stop_all_and_wait(); }
 
-api::json TrainingService::start(const api::json& request) {
-  api::ObjectReader r(request, "request");
-  const api::json& drill_value = r.require("drill");
-  const match::Drill drill = api::decode_drill(drill_value);
-  const api::json& strategy_value = r.require("strategy");
-  if (!strategy_value.is_string()) throw api::FieldError("strategy", "must be a string");
-  const std::string name = strategy_value.get<std::string>();
-  if (!strategies::Registry::global().contains(name)) {
-    throw api::FieldError("strategy", "unknown strategy \"" + name + "\"");
-  }
-  const api::json params = r.has("params") ? *r.get("params") : settings_.strategy_config(name);
-  const bool seeded = r.has("seed");
-  std::uint64_t seed = r.unsigned_integer("seed", 0);
-  const std::string preset = r.string("preset", "default", {"default", "paper"});
-  r.finish();
-  if (!seeded) {
-    std::random_device rd;
-    seed = ((std::uint64_t{rd()} << 32) | rd()) & ((std::uint64_t{1} << 53) - 1);
-  }
+api::json TrainingService::start(const api::json& body) {
+  const TrainingRequest request = decode_training_request(body);
+  const api::json params =
+      request.params ? *request.params : settings_.strategy_config(request.strategy);
+  const std::uint64_t seed = request.seed ? *request.seed : draw_seed();
 
   std::shared_ptr<strategies::Strategy> strategy =
-      make_strategy(name, nlohmann::json::parse(params.dump()));
-  auto config = std::make_shared<match::DrillConfig>(make_drill_config(drill, preset, seed));
+      make_strategy(request.strategy, nlohmann::json::parse(params.dump()));
+  auto config =
+      std::make_shared<match::DrillConfig>(make_drill_config(request.drill, request.preset, seed));
   config->robot.coach_objectives = settings_.objective_terms();
 
   store::TrainingInfo info;
-  info.drill = drill_value;
-  info.drill_name = drill.name;
-  info.strategy = name;
+  info.drill = request.drill_value;
+  info.drill_name = request.drill.name;
+  info.strategy = request.strategy;
   info.params = api::json::parse(strategy->params().dump());
   info.seed = seed;
-  info.preset = preset;
+  info.preset = request.preset;
 
   std::unique_lock lock(mutex_);
   if (shutting_down_) throw api::ApiError(503, "Service Unavailable", "the server is shutting down");

@@ -6,6 +6,10 @@ find_package(Threads REQUIRED)
 add_library(pingpong_hub hub.cpp)
 target_link_libraries(pingpong_hub PUBLIC pingpong_options Threads::Threads)
 
+# The client messages' decoder alone (pure: the unit test and fuzz_ws_message use it).
+add_library(pingpong_ws_protocol ws_protocol.cpp)
+target_link_libraries(pingpong_ws_protocol PUBLIC pingpong_api pingpong_options)
+
 add_library(pingpong_ws ws_session.cpp ws_listener.cpp)
-target_link_libraries(pingpong_ws PUBLIC pingpong_hub pingpong_service Boost::boost
-                                         Threads::Threads pingpong_options)
+target_link_libraries(pingpong_ws PUBLIC pingpong_hub pingpong_ws_protocol pingpong_service
+                                         Boost::boost Threads::Threads pingpong_options)

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <boost/asio/bind_executor.hpp>
 #include <boost/asio/post.hpp>
@@ -25,6 +26,7 @@
 #include "server/service/match_service.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
+#include "server/ws/ws_protocol.hpp"
 
 namespace pingpong::ws {
 
@@ -67,21 +69,6 @@ json error_message(int status, const std::string& title, const std::string& deta
                 {"title", title},
                 {"detail", detail},
                 {"field", field.empty() ? json(nullptr) : json(field)}}}};
-}
-
-// "match": an integer id ≥ 1, or "all" when allowed.
-struct MatchRef {
-  bool all = false;
-  std::int64_t id = 0;
-};
-
-MatchRef read_match(const json& message, bool allow_all) {
-  if (!message.contains("match")) throw api::FieldError("match", "is required");
-  const json& m = message["match"];
-  if (allow_all && m.is_string() && m.get<std::string>() == "all") return {true, 0};
-  if (m.is_number_integer() && m.get<std::int64_t>() >= 1) return {false, m.get<std::int64_t>()};
-  throw api::FieldError("match", allow_all ? "must be a match id (an integer ≥ 1) or \"all\""
-                                           : "must be a match id (an integer ≥ 1)");
 }
 
 constexpr int kSendBufferBytes = 128 * 1024;  // Linux doubles it
@@ -170,30 +157,25 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
 
   void handle(const std::string& text) {
     try {
-      const json message = api::parse_json(text, "message");
-      if (!message.is_object()) throw api::FieldError("message", "must be a JSON object");
-      if (!message.contains("type") || !message["type"].is_string()) {
-        throw api::FieldError("type", "is required: a string");
+      ClientFrame frame = read_client_frame(text);
+      // A coach command without the token is refused before its members are looked at.
+      if (is_coach_command(frame.type) && !coach_) {
+        throw api::ApiError(401, "Unauthorized",
+                            std::string(type_name(frame.type)) +
+                                " needs the coach token (in subscribe or the upgrade request)");
       }
-      const std::string type = message["type"].get<std::string>();
-      if (type == "subscribe") {
-        subscribe(message);
-      } else if (type == "unsubscribe") {
-        const MatchRef ref = read_match(message, true);
-        if (ctx_.hub) {
-          if (ref.all) {
-            ctx_.hub->unsubscribe_all(this);
-          } else {
-            ctx_.hub->unsubscribe(ref.id, this);
-          }
-        }
-        reply(json{{"type", "unsubscribed"},
-                   {"payload", {{"match", ref.all ? json("all") : json(ref.id)}}}});
-      } else if (type == "set_objectives" || type == "set_strategy") {
-        coach_command(type, message);
-      } else {
-        throw api::FieldError("type", "must be subscribe, unsubscribe, set_objectives or "
-                                      "set_strategy, got \"" + type + "\"");
+      const ClientMessage message = decode_client_frame(std::move(frame));
+      switch (message.type) {
+        case MessageType::kSubscribe:
+          subscribe(message);
+          break;
+        case MessageType::kUnsubscribe:
+          unsubscribe(message.match);
+          break;
+        case MessageType::kSetObjectives:
+        case MessageType::kSetStrategy:
+          coach_command(message);
+          break;
       }
     } catch (const api::FieldError& e) {
       reply(error_message(400, "Bad Request", e.reason(), e.field()));
@@ -205,20 +187,13 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
     }
   }
 
-  void subscribe(const json& message) {
-    const MatchRef ref = read_match(message, true);
-    if (message.contains("token")) {
-      const json& token = message["token"];
-      if (!token.is_string()) throw api::FieldError("token", "must be a string");
-      if (!same_token(token.get<std::string>(), ctx_.coach_token)) {
+  void subscribe(const ClientMessage& message) {
+    const MatchRef& ref = message.match;
+    if (message.token) {
+      if (!same_token(*message.token, ctx_.coach_token)) {
         throw api::ApiError(403, "Forbidden", "wrong coach token", "token");
       }
       coach_ = true;
-    }
-    for (const auto& [key, value] : message.items()) {
-      if (key != "type" && key != "match" && key != "token") {
-        throw api::FieldError(key, "unknown member");
-      }
     }
     if (!ref.all && ctx_.store) ctx_.store->match_status(ref.id);  // ApiError 404 if none
     if (ctx_.hub) {
@@ -229,7 +204,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
       }
     }
     reply(json{{"type", "subscribed"},
-               {"payload", {{"match", ref.all ? json("all") : json(ref.id)}, {"coach", coach_}}}});
+               {"payload", {{"match", encode_match_ref(ref)}, {"coach", coach_}}}});
     if (!ref.all && ctx_.store && !(ctx_.matches && ctx_.matches->is_running(ref.id))) {
       json match = ctx_.store->get_match(ref.id);
       match.erase("games_detail");
@@ -237,24 +212,27 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
     }
   }
 
-  void coach_command(const std::string& type, const json& message) {
-    if (!coach_) {
-      throw api::ApiError(401, "Unauthorized",
-                          type + " needs the coach token (in subscribe or the upgrade request)");
-    }
-    const MatchRef ref = read_match(message, false);
-    if (!message.contains("payload")) throw api::FieldError("payload", "is required");
-    for (const auto& [key, value] : message.items()) {
-      if (key != "type" && key != "match" && key != "payload") {
-        throw api::FieldError(key, "unknown member");
+  void unsubscribe(const MatchRef& ref) {
+    if (ctx_.hub) {
+      if (ref.all) {
+        ctx_.hub->unsubscribe_all(this);
+      } else {
+        ctx_.hub->unsubscribe(ref.id, this);
       }
     }
+    reply(json{{"type", "unsubscribed"}, {"payload", {{"match", encode_match_ref(ref)}}}});
+  }
+
+  void coach_command(const ClientMessage& message) {
     if (!ctx_.matches) throw api::ApiError(503, "Service Unavailable", "no match service");
-    const json& payload = message["payload"];
-    const int from = type == "set_objectives" ? ctx_.matches->set_objectives(ref.id, payload)
-                                              : ctx_.matches->set_strategy(ref.id, payload);
+    const std::int64_t id = message.match.id;
+    const int from = message.type == MessageType::kSetObjectives
+                         ? ctx_.matches->set_objectives(id, message.payload)
+                         : ctx_.matches->set_strategy(id, message.payload);
     reply(json{{"type", "ack"},
-               {"payload", {{"request", type}, {"match", ref.id}, {"from_rally", from}}}});
+               {"payload",
+                {{"request", std::string(type_name(message.type))}, {"match", id},
+                 {"from_rally", from}}}});
   }
 
   // A reply to this client (on the strand); counts against the bound like the events.

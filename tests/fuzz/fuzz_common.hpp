@@ -47,6 +47,17 @@ void expect_only_field_errors(Fn&& fn) {
   }
 }
 
+// An invariant: `fn` must not throw at all (not even a FieldError or a ParamError).
+template <typename Fn>
+void must_not_throw(const char* what, Fn&& fn) {
+  try {
+    fn();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: unexpected exception: %s\n", what, e.what());
+    std::abort();
+  }
+}
+
 // Parses the input as a JSON document (a syntax error is a FieldError) and hands it on.
 template <typename Fn>
 void with_json(const std::uint8_t* data, std::size_t size, Fn&& fn) {

@@ -17,8 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
     api::json again;
-    again["objectives"] = service::encode_objective_list(terms);
-    if (service::encode_objective_list(service::decode_objective_list(again)) !=
+    again["objectives"] = api::encode_objectives(terms);
+    if (api::encode_objectives(service::decode_objective_list(again)) !=
         again["objectives"]) {
       std::abort();
     }

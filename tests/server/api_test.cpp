@@ -175,6 +175,9 @@ TEST(DecodePlan, BadInputNamesTheField) {
       {"unknown objective field", [](json& j) { j["objectives"][0]["foo"] = 1; },
        "objectives[0].foo"},
       {"misspelt field", [](json& j) { j["objective"] = json::array(); }, "objective"},
+      // A member named "": the object that holds it is named (fuzz_ws_message found it).
+      {"empty member name", [](json& j) { j[""] = 1; }, "request"},
+      {"empty member name in ball", [](json& j) { j["ball"][""] = 1; }, "ball"},
       // Wrong types and shapes.
       {"request not an object", [](json& j) { j = json::array({1, 2}); }, "request"},
       {"ball not an object", [](json& j) { j["ball"] = json::array({1, 2, 3}); }, "ball"},

@@ -1,14 +1,24 @@
 // `pingpong serve` as a child process: it starts, prints the dashboard's URL, answers, and on
 // SIGTERM stops the running match (marked stopped), closes the database cleanly and exits 0.
+// Killed with SIGKILL while realtime matches are being written, it leaves a sound file that
+// holds every rally a watcher saw end, and a restart marks those matches aborted.
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
 
+#include <boost/beast/core/buffers_to_string.hpp>
+#include <boost/beast/websocket.hpp>
+
 #include <chrono>
 #include <cstdlib>
+#include <map>
+#include <optional>
 #include <regex>
 #include <thread>
+#include <tuple>
 #include <utility>
 
 #include <gtest/gtest.h>
@@ -38,6 +48,9 @@ class ServeTest : public CliFixture {
              const std::vector<std::pair<std::string, std::string>>& env = {}) {
     out_ = dir_ / "serve.out";
     err_ = dir_ / "serve.err";
+    // A restart must not read the earlier run's dashboard line before the child truncates it.
+    fs::remove(out_);
+    fs::remove(err_);
     std::vector<std::string> storage = {PINGPONG_BIN, "serve"};
     storage.insert(storage.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -84,8 +97,46 @@ class ServeTest : public CliFixture {
     return -1;
   }
 
+  // Waits for the dashboard line and answers the port and the token from it.
+  std::pair<unsigned short, std::string> wait_for_port_and_token() {
+    const std::string line = wait_for_url(std::chrono::seconds(30));
+    std::smatch m;
+    if (!std::regex_match(line, m, std::regex(R"(dashboard: http://127\.0\.0\.1:(\d+)/\?token=(\S+))"))) {
+      ADD_FAILURE() << "no dashboard line: \"" << line << "\"; " << read_file(err_);
+      return {0, {}};
+    }
+    return {static_cast<unsigned short>(std::stoi(m[1].str())), m[2].str()};
+  }
+
   pid_t pid_ = -1;
   fs::path out_, err_;
+};
+
+// A blocking WebSocket client with a receive timeout (a hung server fails the test).
+class Watcher {
+ public:
+  explicit Watcher(unsigned short port) : ws_(ioc_) {
+    auto& sock = ws_.next_layer();
+    sock.open(boost::asio::ip::tcp::v4());
+    timeval tv{};
+    tv.tv_sec = 30;
+    ::setsockopt(sock.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    sock.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+    ws_.handshake("127.0.0.1", "/ws");
+    ws_.text(true);
+  }
+  void send(const json& message) { ws_.write(boost::asio::buffer(message.dump())); }
+  std::optional<json> read() {
+    boost::beast::flat_buffer buffer;
+    boost::beast::error_code ec;
+    ws_.read(buffer, ec);
+    if (ec) return std::nullopt;
+    return json::parse(boost::beast::buffers_to_string(buffer.data()));
+  }
+
+ private:
+  boost::asio::io_context ioc_;
+  boost::beast::websocket::stream<boost::asio::ip::tcp::socket> ws_;
 };
 
 TEST_F(ServeTest, StartsAnswersAndStopsCleanlyOnSigterm) {
@@ -157,6 +208,127 @@ TEST_F(ServeTest, TakesTheCoachTokenFromTheEnvironment) {
   const std::string line = wait_for_url(std::chrono::seconds(30));
   ASSERT_FALSE(line.empty()) << read_file(err_);
   EXPECT_NE(line.find("?token=token-from-the-environment"), std::string::npos) << line;
+  ASSERT_EQ(kill(pid_, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(std::chrono::seconds(30)), 0) << read_file(err_);
+}
+
+// issue 10's crash test: SIGKILL while two realtime matches are being written. A point is announced
+// only after its rally is committed, so every rally a watcher saw end must be in the file, with the
+// strikes that were announced for it; the file passes integrity_check; a restart marks both
+// matches aborted and serves their rallies.
+TEST_F(ServeTest, KilledDuringRealtimeMatchesKeepsEveryRallyAWatcherSawEnd) {
+  const fs::path db = dir_ / "killed.db";
+  start({"--port", "0", "--db", db.string(), "--web", "", "--threads", "2"});
+  auto [port, token] = wait_for_port_and_token();
+  ASSERT_NE(port, 0);
+
+  Watcher watcher(port);
+  watcher.send({{"type", "subscribe"}, {"match", "all"}});
+  const auto subscribed = watcher.read();
+  ASSERT_TRUE(subscribed && (*subscribed)["type"] == "subscribed") << (subscribed ? subscribed->dump() : "");
+
+  std::vector<std::int64_t> ids;
+  for (int seed : {11, 12}) {
+    const auto created = http_request(
+        port, bhttp::verb::post, "/api/matches",
+        json{{"strategy", "corner"}, {"opponent", "intermediate"}, {"best_of", 7}, {"seed", seed},
+             {"pace", "realtime"}}.dump(),
+        {{"Authorization", "Bearer " + token}});
+    ASSERT_EQ(created.result_int(), 201u) << created.body();
+    ids.push_back(json::parse(created.body())["id"].get<std::int64_t>());
+  }
+
+  // What the watcher saw: per match and rally, the strikes planned; per match, the points.
+  struct Point {
+    int rally;
+    std::string winner;
+    json score;
+    int strikes;
+  };
+  std::map<std::pair<std::int64_t, int>, int> strikes;  // (match, rally) → strikes planned
+  std::map<std::int64_t, std::vector<Point>> points;
+  const auto enough = [&] {
+    for (auto id : ids) {
+      if (points[id].size() < 3) return false;
+    }
+    return true;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(150);
+  while (!enough()) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "too few rallies were played";
+    const auto m = watcher.read();
+    ASSERT_TRUE(m) << "the watcher lost the server; " << read_file(err_);
+    const std::string type = (*m)["type"];
+    if (!m->contains("match") || !(*m)["match"].is_number_integer()) continue;
+    const auto id = (*m)["match"].get<std::int64_t>();
+    ASSERT_NE(type, "match_over") << "a best-of-7 realtime match ended before the kill: " << m->dump();
+    if (type == "strike_planned") ++strikes[{id, (*m)["payload"]["rally"].get<int>()}];
+    if (type == "point") {
+      const json& p = (*m)["payload"];
+      const int rally = p["rally"].get<int>();
+      points[id].push_back({rally, p["winner"], p["score"], strikes[{id, rally}]});
+    }
+  }
+  // Killed just after the last point was announced: the other match is somewhere in a rally.
+  ASSERT_EQ(kill(pid_, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid_, &status, 0), pid_);
+  pid_ = -1;
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the server was not killed: status " << status;
+
+  std::map<std::int64_t, int> rallies_in_file;
+  {
+    SQLite::Database check(db.string(), SQLite::OPEN_READONLY);
+    EXPECT_EQ(check.execAndGet("PRAGMA integrity_check").getString(), "ok");
+    EXPECT_EQ(check.execAndGet("SELECT COUNT(*) FROM pragma_foreign_key_check").getInt(), 0)
+        << "rows refer to missing parents";
+    for (auto id : ids) {
+      SQLite::Statement status_row(check, "SELECT status FROM matches WHERE id = ?");
+      status_row.bind(1, static_cast<std::int64_t>(id));
+      ASSERT_TRUE(status_row.executeStep());
+      EXPECT_EQ(status_row.getColumn(0).getString(), "running");  // until the restart
+      SQLite::Statement rally(check,
+                              "SELECT r.winner, r.score_robot, r.score_opponent, "
+                              "(SELECT COUNT(*) FROM strikes s WHERE s.rally_id = r.id) "
+                              "FROM rallies r WHERE r.match_id = ? AND r.idx = ?");
+      for (const Point& p : points[id]) {
+        rally.reset();
+        rally.bind(1, static_cast<std::int64_t>(id));
+        rally.bind(2, p.rally);
+        ASSERT_TRUE(rally.executeStep()) << "match " << id << " rally " << p.rally
+                                         << " was announced but is not in the file";
+        EXPECT_EQ(rally.getColumn(0).getString(), p.winner);
+        EXPECT_EQ(json::array({rally.getColumn(1).getInt(), rally.getColumn(2).getInt()}), p.score);
+        EXPECT_EQ(rally.getColumn(3).getInt(), p.strikes) << "match " << id << " rally " << p.rally;
+      }
+      SQLite::Statement count(check, "SELECT COUNT(*), COALESCE(MAX(idx), -1) FROM rallies WHERE match_id = ?");
+      count.bind(1, static_cast<std::int64_t>(id));
+      ASSERT_TRUE(count.executeStep());
+      const int n = count.getColumn(0).getInt();
+      EXPECT_EQ(count.getColumn(1).getInt(), n - 1) << "the rallies are not 0 … n-1";
+      // At most the rally being announced at the kill is in the file and not yet seen.
+      EXPECT_GE(n, static_cast<int>(points[id].size()));
+      EXPECT_LE(n, static_cast<int>(points[id].size()) + 1);
+      rallies_in_file[id] = n;
+    }
+  }
+
+  // The restart: both matches aborted, their rallies served.
+  start({"--port", "0", "--db", db.string(), "--web", "", "--threads", "2"});
+  std::tie(port, token) = wait_for_port_and_token();
+  ASSERT_NE(port, 0);
+  for (auto id : ids) {
+    const auto got = http_request(port, bhttp::verb::get, "/api/matches/" + std::to_string(id));
+    ASSERT_EQ(got.result_int(), 200u) << got.body();
+    EXPECT_EQ(json::parse(got.body())["status"], "aborted");
+    const auto rallies = http_request(port, bhttp::verb::get, "/api/matches/" + std::to_string(id) +
+                                                                  "/rallies?page_size=200");
+    ASSERT_EQ(rallies.result_int(), 200u) << rallies.body();
+    EXPECT_EQ(json::parse(rallies.body())["rallies"].size(),
+              static_cast<std::size_t>(rallies_in_file[id]));
+  }
+  EXPECT_NE(read_file(err_).find("2 match(es) or session(s) left running"), std::string::npos)
+      << "the restart does not say it marked matches aborted: " << read_file(err_);
   ASSERT_EQ(kill(pid_, SIGTERM), 0);
   EXPECT_EQ(wait_exit(std::chrono::seconds(30)), 0) << read_file(err_);
 }

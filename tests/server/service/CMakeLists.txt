@@ -2,3 +2,6 @@
 pingpong_test(service_test SOURCES service_test.cpp LIBS pingpong_service)
 target_compile_definitions(service_test PRIVATE
                            PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
+# requests_test: the pure decoders of the match, training and set_strategy requests.
+pingpong_test(requests_test SOURCES requests_test.cpp LIBS pingpong_service)
