@@ -18,7 +18,7 @@ struct RallyContext {
   int robot_points = 0, opponent_points = 0;                // in the current game
   int robot_games = 0, opponent_games = 0;
   int rally_index = 0;         // 0-based, over the match
-  int strike_in_rally = 0;     // 0-based: the robot's strikes so far in this rally
+  int strike_in_rally = 0;     // 0-based: the robot's strikes so far in this rally, its serve included
   bool robot_serving = false;  // when serving, `target` is the serve's second landing
 };
 

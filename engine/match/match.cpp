@@ -521,6 +521,7 @@ class MatchEngine {
     strike.velocity = Vec3(plan.strike[1], plan.strike[2], plan.strike[3]);
     const robot::Strike executed = robot::apply(config_.actuator, actuator_rng_, strike);
     const world::ExecutedStrike e = world::execute_strike(truth_, toss, executed, table_);
+    ++robot_strikes_in_rally_;  // the serve is the robot's first strike of the rally
     record(Line("robot_serve_executed") << rally_ << e.hit << world::to_string(e.miss)
                                         << e.contact_time << e.contact_point);
     if (!e.hit) {

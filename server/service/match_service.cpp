@@ -133,27 +133,20 @@ class MatchService::Run : public match::MatchObserver {
     }
   }
   void on_rally_started(int rally_index, match::Player server) override {
-    strike_index_ = 0;
     if (writer_) writer_->on_rally_started(rally_index, server);
     emit("rally_started", api::encode_rally_started(rally_index, server, score_, games_));
   }
-  void on_ball_incoming(const match::BallIncoming& engine_ball) override {
-    match::BallIncoming ball = engine_ball;
-    ball.strike_in_rally = strike_index_;
+  void on_ball_incoming(const match::BallIncoming& ball) override {
     if (writer_) writer_->on_ball_incoming(ball);
     emit("ball_incoming", api::encode_ball_incoming(ball));
     pace(ball.serve && !ball.times.empty() ? ball.times.back() : ball.lead_time);
   }
   void on_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent& intent,
-                         const match::StrikePlanInfo& engine_info) override {
-    match::StrikePlanInfo info = engine_info;
-    info.strike_in_rally = strike_index_++;
+                         const match::StrikePlanInfo& info) override {
     if (writer_) writer_->on_strike_planned(plan, intent, info);
     emit("strike_planned", api::encode_strike_planned(plan, intent, info));
   }
-  void on_strike_executed(const match::StrikeExecuted& engine_strike) override {
-    match::StrikeExecuted strike = engine_strike;
-    strike.strike_in_rally = strike_index_ - 1;
+  void on_strike_executed(const match::StrikeExecuted& strike) override {
     if (writer_) writer_->on_strike_executed(strike);
     emit("strike_executed", api::encode_strike_executed(strike));
     if (strike.hit && !strike.times.empty()) pace(strike.times.back());
@@ -163,16 +156,10 @@ class MatchService::Run : public match::MatchObserver {
     emit("ball_landed", api::encode_ball_landed(landing));
   }
   void on_point(const match::PointEvent& point) override {
-    if (writer_) {
-      writer_->on_point(point);
-      // The point is announced only once its rally is committed: a rally a watcher saw end is
-      // in the database even if the server is killed the next instant (serve_test's crash test).
-      try {
-        store_.flush();
-      } catch (const std::exception& e) {
-        std::cerr << "match " << id << ": store: " << e.what() << "\n";
-      }
-    }
+    // The point is announced only once its rally is committed (on_point returns then): a rally a
+    // watcher saw end is in the database even if the server is killed the next instant
+    // (serve_test's crash test). A failed write throws: the match ends there, aborted.
+    if (writer_) writer_->on_point(point);
     score_ = point.score;
     games_ = point.games;
     emit("point", api::encode_point(point));
@@ -195,7 +182,11 @@ class MatchService::Run : public match::MatchObserver {
     if (!hub_) return;
     auto text = std::make_shared<const std::string>(
         api::dump17(api::event_message(type, id, seq, std::move(payload))));
-    hub_->publish(id, text);
+    if (type == "match_over") {
+      hub_->publish_last(id, text);
+    } else {
+      hub_->publish(id, text);
+    }
   }
 
   // Realtime pacing: sleeps on the match thread, cut short by a stop.
@@ -233,10 +224,6 @@ class MatchService::Run : public match::MatchObserver {
   std::unique_ptr<match::MatchObserver> writer_;
   std::uint64_t seq_ = 0;
   std::pair<int, int> score_{0, 0}, games_{0, 0};
-  // The robot's strikes so far in the rally, its serve included. The engine's strike_in_rally
-  // does not count the robot's serve (match.cpp robot_serve), so the first return after a robot
-  // serve would share index 0 with the serve; the events and the store's rows use this count.
-  int strike_index_ = 0;
   std::vector<std::unique_ptr<strategies::Strategy>> kept_;  // strategies set mid-match
 
   mutable std::mutex mutex_;

@@ -153,7 +153,7 @@ void bind_opt(SQLite::Statement& st, int index, const std::optional<double>& v) 
 
 struct StrikeRow {
   int index = 0;         // the robot's planned strikes before it in the rally (serve included)
-  int engine_index = 0;  // StrikePlanInfo::strike_in_rally (serves do not count there)
+  int engine_index = 0;  // StrikePlanInfo::strike_in_rally (the serve included, as `index`)
   bool serve = false;
   std::string observed, truth;  // BallState JSON
   double lead_time = 0.0;
@@ -800,10 +800,16 @@ class MatchWriter final : public match::MatchObserver {
     (p.winner == match::Player::kRobot ? rally_.robot_points : rally_.opponent_points) = 1;
     auto* store = store_;
     const auto id = match_id_;
-    store->post([store, id, rally = std::move(rally_)](SQLite::Database& db) {
-      store->write_rally(db, id, rally);
-    });
+    RallyRow rally = std::move(rally_);
     rally_ = RallyRow{};
+    // Synchronous: when on_point returns, the rally is committed, so whatever the caller does next
+    // (the server announces the point) happens after the commit.
+    try {
+      store->call([store, id, &rally](SQLite::Database& db) { store->write_rally(db, id, rally); });
+    } catch (const std::exception& e) {
+      throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
+                       std::to_string(rally.index) + ": a write failed: " + e.what());
+    }
   }
 
   void on_game_over(const match::GameOver& g) override {

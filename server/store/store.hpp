@@ -117,9 +117,11 @@ class Store {
   // An observer of play_match that writes the match's rows through the writer thread: the
   // strikes are kept in memory during a rally; at on_point the rally, its strikes and the match
   // row's running totals (rallies, strikes, returns, landing error, score) are written in ONE
-  // transaction; at on_game_over the game; at on_match_over the status "finished" (or "stopped"
-  // when summary.stopped), finished_at, winner (finished only) and the summary's totals and
-  // event hash. Asynchronous (call flush() to wait). The Store must outlive it.
+  // transaction, and on_point returns once it is committed (StoreError, naming the match and the
+  // rally, when it failed: the match should end there); at on_game_over the game; at
+  // on_match_over the status "finished" (or "stopped" when summary.stopped), finished_at, winner
+  // (finished only) and the summary's totals and event hash. The game and the match's end are
+  // asynchronous (call flush() to wait). The Store must outlive it.
   std::unique_ptr<match::MatchObserver> match_writer(std::int64_t match_id);
   // Sets a match's status ("running", "finished", "stopped", "aborted"), e.g. aborted when the
   // match thread failed; finished_at is set for every status but running. Asynchronous.

@@ -17,9 +17,11 @@ void Hub::erase(std::vector<Entry>& list, const Subscriber* s) {
   std::erase_if(list, [s](const Entry& e) { return e.key == s || e.ref.expired(); });
 }
 
-void Hub::subscribe(std::int64_t match_id, const std::shared_ptr<Subscriber>& subscriber) {
+bool Hub::subscribe(std::int64_t match_id, const std::shared_ptr<Subscriber>& subscriber) {
   std::lock_guard lock(mutex_);
+  if (ended_.contains(match_id)) return true;  // nothing more will come: no entry to keep
   add(by_match_[match_id], subscriber);
+  return false;
 }
 
 void Hub::subscribe_all(const std::shared_ptr<Subscriber>& subscriber) {
@@ -50,9 +52,24 @@ void Hub::remove(const Subscriber* subscriber) {
 }
 
 void Hub::publish(std::int64_t match_id, const Message& message) {
+  publish(match_id, message, false);
+}
+
+void Hub::publish_last(std::int64_t match_id, const Message& message) {
+  publish(match_id, message, true);
+}
+
+void Hub::publish(std::int64_t match_id, const Message& message, bool last) {
   std::vector<std::shared_ptr<Subscriber>> targets;
   {
     std::lock_guard lock(mutex_);
+    if (last && ended_.insert(match_id).second) {
+      ended_order_.push_back(match_id);
+      if (ended_order_.size() > kEndedKept) {
+        ended_.erase(ended_order_.front());
+        ended_order_.pop_front();
+      }
+    }
     auto collect = [&targets](const std::vector<Entry>& list) {
       for (const auto& e : list) {
         if (auto s = e.ref.lock()) {
@@ -63,7 +80,10 @@ void Hub::publish(std::int64_t match_id, const Message& message) {
       }
     };
     collect(all_);
-    if (auto it = by_match_.find(match_id); it != by_match_.end()) collect(it->second);
+    if (auto it = by_match_.find(match_id); it != by_match_.end()) {
+      collect(it->second);
+      if (last) by_match_.erase(it);  // the match's subscriptions end with its last message
+    }
   }
   for (const auto& s : targets) s->deliver(match_id, message);
 }

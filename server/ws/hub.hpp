@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -26,8 +27,11 @@ class Subscriber {
 
 class Hub {
  public:
-  // The subscriber is held weakly: a destroyed one is skipped and forgotten.
-  void subscribe(std::int64_t match_id, const std::shared_ptr<Subscriber>& subscriber);
+  // The subscriber is held weakly: a destroyed one is skipped and forgotten. Answers whether the
+  // match's last message (publish_last) was already handed out: then this subscriber gets nothing
+  // more of that match from the hub (the session sends the stored Match instead). Without that,
+  // a session subscribing while the match ends could send match_over twice, or never.
+  [[nodiscard]] bool subscribe(std::int64_t match_id, const std::shared_ptr<Subscriber>& subscriber);
   void subscribe_all(const std::shared_ptr<Subscriber>& subscriber);
   void unsubscribe(std::int64_t match_id, const Subscriber* subscriber);
   void unsubscribe_all(const Subscriber* subscriber);
@@ -36,6 +40,11 @@ class Hub {
 
   // Hands `message` to every subscriber of `match_id` and of "all" (each once).
   void publish(std::int64_t match_id, const Message& message);
+  // publish() for the match's last message (match_over): the match is remembered as ended, under
+  // the same lock as the handing out, for subscribe() (the last kEndedKept matches), and its
+  // subscriptions are forgotten.
+  void publish_last(std::int64_t match_id, const Message& message);
+  static constexpr std::size_t kEndedKept = 4096;
 
   // Subscriptions: of one match (not counting "all"), and of "all".
   std::size_t subscribers(std::int64_t match_id) const;
@@ -53,10 +62,13 @@ class Hub {
   };
   static void add(std::vector<Entry>& list, const std::shared_ptr<Subscriber>& s);
   static void erase(std::vector<Entry>& list, const Subscriber* s);
+  void publish(std::int64_t match_id, const Message& message, bool last);
 
   mutable std::mutex mutex_;
   std::map<std::int64_t, std::vector<Entry>> by_match_;
   std::vector<Entry> all_;
+  std::set<std::int64_t> ended_;           // matches whose last message was handed out
+  std::deque<std::int64_t> ended_order_;   // the same, oldest first (bounds ended_)
   std::size_t sessions_ = 0;
 };
 

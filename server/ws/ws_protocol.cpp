@@ -85,6 +85,7 @@ ClientMessage decode_client_frame(ClientFrame frame) {
       break;
     case MessageType::kUnsubscribe:
       out.match = read_match(message, true);
+      reject_unknown_members(message, {"type", "match"});
       break;
     case MessageType::kSetObjectives:
     case MessageType::kSetStrategy:

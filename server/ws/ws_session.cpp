@@ -196,16 +196,23 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
       coach_ = true;
     }
     if (!ref.all && ctx_.store) ctx_.store->match_status(ref.id);  // ApiError 404 if none
+    // Exactly one match_over per subscription, even while the match ends: asked before the
+    // subscription, "running" means the hub will hand out its match_over unless it already has
+    // (the hub says so, under the lock it hands it out with); a match not running here (an
+    // earlier run's, or over) gets the stored Match. A match of this server that is over has
+    // handed out its last message before it stops counting as running.
+    const bool was_running = ctx_.matches && ctx_.matches->is_running(ref.id);
+    bool ended = false;
     if (ctx_.hub) {
       if (ref.all) {
         ctx_.hub->subscribe_all(shared_from_this());
       } else {
-        ctx_.hub->subscribe(ref.id, shared_from_this());
+        ended = ctx_.hub->subscribe(ref.id, shared_from_this());
       }
     }
     reply(json{{"type", "subscribed"},
                {"payload", {{"match", encode_match_ref(ref)}, {"coach", coach_}}}});
-    if (!ref.all && ctx_.store && !(ctx_.matches && ctx_.matches->is_running(ref.id))) {
+    if (!ref.all && ctx_.store && (ended || !was_running)) {
       json match = ctx_.store->get_match(ref.id);
       match.erase("games_detail");
       reply(json{{"type", "match_over"}, {"match", ref.id}, {"payload", std::move(match)}});

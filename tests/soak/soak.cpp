@@ -310,6 +310,7 @@ class Watcher : public std::enable_shared_from_this<Watcher> {
     Track& t = tracks_[match];
     if (!m.contains("seq")) {  // subscribed after its end: the stored Match, once
       if (type != "match_over") return fail("an event without seq: " + text.substr(0, 200));
+      if (t.over) return fail("match " + std::to_string(match) + ": a second match_over");
       t.over = true;
       return;
     }

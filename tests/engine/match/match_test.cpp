@@ -37,13 +37,17 @@ bool legal_game(const std::pair<int, int>& g) {
 class Recorder : public match::MatchObserver {
  public:
   std::vector<std::string> kinds;
-  int points = 0, games = 0, rallies = 0, incoming = 0, planned = 0, executed = 0;
+  int points = 0, games = 0, rallies = 0, incoming = 0, planned = 0, executed = 0, serves = 0;
+  int strikes_in_rally = 0;
+  bool robot_served = false;
   std::vector<match::PointEvent> point_events;
   bool samples_ok = true;
   void on_match_started(const MatchConfig&) override { kinds.push_back("match_started"); }
-  void on_rally_started(int rally, Player) override {
+  void on_rally_started(int rally, Player server) override {
     EXPECT_EQ(rally, rallies);
     ++rallies;
+    strikes_in_rally = 0;
+    robot_served = server == Player::kRobot;
     kinds.push_back("rally");
   }
   void on_ball_incoming(const match::BallIncoming& b) override {
@@ -53,12 +57,18 @@ class Recorder : public match::MatchObserver {
     kinds.push_back("incoming");
   }
   void on_strike_planned(const planner::StrikePlan&, const match::ShotIntent& intent,
-                         const match::StrikePlanInfo&) override {
+                         const match::StrikePlanInfo& info) override {
     ++planned;
     EXPECT_LE(intent.objectives.size(), planner::kMaxObjectives);
+    // The robot's strikes count 0, 1, 2 … in every rally, its serve included.
+    EXPECT_EQ(info.strike_in_rally, strikes_in_rally) << "rally " << info.rally_index;
+    EXPECT_EQ(info.serve, info.strike_in_rally == 0 && robot_served);
+    if (info.serve) ++serves;
+    ++strikes_in_rally;
     kinds.push_back("planned");
   }
   void on_strike_executed(const match::StrikeExecuted& s) override {
+    EXPECT_EQ(s.strike_in_rally, strikes_in_rally - 1) << "rally " << s.rally_index;
     ++executed;
     samples_ok = samples_ok && s.times.size() == s.positions.size() && (!s.hit || !s.times.empty());
     kinds.push_back("executed");
@@ -120,6 +130,7 @@ TEST_P(WholeMatch, IsLegalReplaysAndReportsConsistently) {
   EXPECT_EQ(recorder.games, static_cast<int>(a.games.size()));
   EXPECT_EQ(recorder.executed, a.robot_strikes);
   EXPECT_EQ(recorder.incoming, recorder.planned);
+  EXPECT_GT(recorder.serves, 0);  // the strike numbering was checked across robot serves
   EXPECT_TRUE(recorder.samples_ok);
   // Exactly one point between consecutive rally starts, and the game over right after the last.
   int points_in_rally = -1;

@@ -3,8 +3,6 @@
 // Killed with SIGKILL while realtime matches are being written, it leaves a sound file that
 // holds every rally a watcher saw end, and a restart marks those matches aborted.
 #include <signal.h>
-#include <sys/socket.h>
-#include <sys/time.h>
 #include <sys/wait.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
@@ -112,25 +110,35 @@ class ServeTest : public CliFixture {
   fs::path out_, err_;
 };
 
-// A blocking WebSocket client with a receive timeout (a hung server fails the test).
+// A WebSocket client whose reads give up after 30 s (a hung server fails the test instead of
+// hanging it: an asynchronous read run for a bounded time, since SO_RCVTIMEO does not end Asio's
+// blocking reads).
 class Watcher {
  public:
   explicit Watcher(unsigned short port) : ws_(ioc_) {
-    auto& sock = ws_.next_layer();
-    sock.open(boost::asio::ip::tcp::v4());
-    timeval tv{};
-    tv.tv_sec = 30;
-    ::setsockopt(sock.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    sock.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+    ws_.next_layer().connect({boost::asio::ip::make_address("127.0.0.1"), port});
     ws_.handshake("127.0.0.1", "/ws");
     ws_.text(true);
   }
   void send(const json& message) { ws_.write(boost::asio::buffer(message.dump())); }
   std::optional<json> read() {
     boost::beast::flat_buffer buffer;
-    boost::beast::error_code ec;
-    ws_.read(buffer, ec);
-    if (ec) return std::nullopt;
+    boost::beast::error_code result;
+    bool done = false;
+    ws_.async_read(buffer, [&](boost::beast::error_code ec, std::size_t) {
+      result = ec;
+      done = true;
+    });
+    ioc_.restart();
+    ioc_.run_for(std::chrono::seconds(30));
+    if (!done) {
+      boost::beast::error_code ignored;
+      ws_.next_layer().cancel(ignored);
+      ioc_.restart();
+      ioc_.run();
+      return std::nullopt;
+    }
+    if (result) return std::nullopt;
     return json::parse(boost::beast::buffers_to_string(buffer.data()));
   }
 

@@ -796,6 +796,43 @@ class Both : public match::MatchObserver {
   match::MatchObserver* b_;
 };
 
+// on_point returns once the rally is committed (the server announces the point after it), and a
+// rally that cannot be written is an error there, naming the match and the rally, not a line on
+// standard error while the match goes on. Here the match row does not exist (a foreign key).
+TEST_F(StoreTest, ARallyIsCommittedWhenOnPointReturnsAndAFailedOneThrows) {
+  auto s = Store::open(db_path());
+  store::MatchInfo info;
+  info.strategy = "corner";
+  info.opponent = "beginner";
+  const auto id = s->create_match(info);
+  match::PointEvent p;
+  p.winner = match::Player::kRobot;
+  p.reason_text = "net";
+  p.score = {1, 0};
+  auto w = s->match_writer(id);
+  w->on_rally_started(0, match::Player::kRobot);
+  w->on_point(p);
+  {
+    // No flush: another connection sees the rally at once.
+    SQLite::Database check(db_path().string(), SQLite::OPEN_READONLY);
+    SQLite::Statement q(check, "SELECT COUNT(*) FROM rallies WHERE match_id = ?");
+    q.bind(1, static_cast<std::int64_t>(id));
+    ASSERT_TRUE(q.executeStep());
+    EXPECT_EQ(q.getColumn(0).getInt(), 1);
+  }
+  auto orphan = s->match_writer(id + 1000);
+  orphan->on_rally_started(4, match::Player::kOpponent);
+  try {
+    orphan->on_point(p);
+    ADD_FAILURE() << "a rally of a match that does not exist was written";
+  } catch (const StoreError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("match " + std::to_string(id + 1000) + " rally 4: a write failed"),
+              std::string::npos) << what;
+  }
+  EXPECT_NO_THROW(s->flush());  // the failure was the caller's to handle, not a queued error
+}
+
 TEST_F(StoreTest, ARealMatchWrittenThroughTheMatchWriterReadsBack) {
   auto s = Store::open(db_path());
   match::MatchConfig config;

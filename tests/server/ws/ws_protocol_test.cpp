@@ -52,13 +52,18 @@ TEST(WsProtocolTest, SubscribeDecodes) {
   EXPECT_EQ(ws::encode_match_ref({false, 7}), 7);
 }
 
-TEST(WsProtocolTest, UnsubscribeDecodesAndIgnoresOtherMembers) {
+TEST(WsProtocolTest, UnsubscribeDecodesAndRefusesOtherMembers) {
   auto m = decode({{"type", "unsubscribe"}, {"match", "all"}});
   EXPECT_EQ(m.type, MessageType::kUnsubscribe);
   EXPECT_TRUE(m.match.all);
-  m = decode({{"type", "unsubscribe"}, {"match", 3}, {"token", 5}, {"extra", true}});
+  m = decode({{"type", "unsubscribe"}, {"match", 3}});
   EXPECT_EQ(m.match.id, 3);
-  EXPECT_FALSE(m.token) << "a token is read in subscribe only";
+  EXPECT_FALSE(m.token);
+  // Like every other message (until 2026-12-13 unsubscribe ignored them).
+  expect_error({{"type", "unsubscribe"}, {"match", 3}, {"token", "t"}}, "token", "unknown member");
+  expect_error({{"type", "unsubscribe"}, {"match", 3}, {"extra", true}}, "extra", "unknown member");
+  expect_error({{"type", "unsubscribe"}, {"match", 3}, {"", true}}, "message",
+               "has a member with an empty name");
 }
 
 TEST(WsProtocolTest, CoachCommandsDecodeWithTheirPayloadAsSent) {

@@ -3,7 +3,6 @@
 // tests exercise the WebSocket half alone; tests/server/http covers the HTTP listener's upgrade.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
-#include <sys/time.h>
 
 #include <atomic>
 #include <iostream>
@@ -53,9 +52,6 @@ class Client {
       ::setsockopt(sock.native_handle(), SOL_SOCKET, SO_RCVBUF, &receive_buffer,
                    sizeof receive_buffer);
     }
-    timeval tv{};
-    tv.tv_sec = 20;
-    ::setsockopt(sock.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     sock.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
     if (!bearer.empty()) {
       ws_.set_option(websocket::stream_base::decorator([bearer](websocket::request_type& req) {
@@ -72,10 +68,26 @@ class Client {
     ws_.write(net::buffer(bytes));
     ws_.text(true);
   }
-  // The next message, or nullopt on close / error (error() says which).
-  std::optional<json> read() {
+  // The next message, or nullopt on close / error / nothing within `limit` (error() says which:
+  // timed_out). An asynchronous read run for a bounded time: a blocking socket's SO_RCVTIMEO
+  // does not end Asio's blocking reads (they poll again), so a hung server would hang the test.
+  std::optional<json> read(std::chrono::steady_clock::duration limit = 30s) {
     beast::flat_buffer buffer;
-    ws_.read(buffer, ec_);
+    bool done = false;
+    ws_.async_read(buffer, [&](beast::error_code ec, std::size_t) {
+      ec_ = ec;
+      done = true;
+    });
+    ioc_.restart();
+    ioc_.run_for(limit);
+    if (!done) {
+      beast::error_code ignored;
+      ws_.next_layer().cancel(ignored);
+      ioc_.restart();
+      ioc_.run();
+      ec_ = net::error::timed_out;
+      return std::nullopt;
+    }
     if (ec_) return std::nullopt;
     return json::parse(beast::buffers_to_string(buffer.data()));
   }
@@ -244,6 +256,47 @@ TEST_F(WsTest, SubscribeToOneRunningMatchAndToAFinishedOne) {
     m.erase("games_detail");
     return m;
   }());
+}
+
+// However close to a match's end a client subscribes, it gets exactly one match_over: from the
+// hub if it subscribed in time, else the stored Match. (Before the hub remembered ended matches,
+// a subscription just as the match ended could get both.) The subscriptions are spread over the
+// match's length and past its end; a duplicate would arrive before the unsubscribe's answer,
+// since the hub's delivery is queued on the session's strand before its subscribe handler ends.
+TEST_F(WsTest, SubscribingAsAMatchEndsGivesExactlyOneMatchOver) {
+  start_server();
+  const json request = {{"strategy", "corner"}, {"opponent", "beginner"}, {"best_of", 1}};
+  auto t0 = std::chrono::steady_clock::now();
+  const auto with_seed = [&](int seed) {
+    json r = request;
+    r["seed"] = seed;
+    return r;
+  };
+  start_match(with_seed(100));
+  matches_->wait_idle();
+  const auto length = std::chrono::steady_clock::now() - t0;
+  Client c(port());
+  constexpr int kTrials = 24;
+  for (int k = 0; k < kTrials; ++k) {
+    const auto id = start_match(with_seed(101 + k));
+    // From half the match's length to a quarter past its end.
+    std::this_thread::sleep_for(length / 2 + length * k * 3 / (4 * kTrials));
+    c.send({{"type", "subscribe"}, {"match", id}});
+    int overs = 0;
+    const auto count = [&](const json& m) {
+      if (is(m, "match_over") && m.at("match") == id) ++overs;
+    };
+    ASSERT_TRUE(c.read_until([&](const json& m) { count(m); return is(m, "subscribed"); }))
+        << c.error().message();
+    if (overs == 0) {
+      ASSERT_TRUE(c.read_until([&](const json& m) { count(m); return overs > 0; }))
+          << c.error().message();
+    }
+    matches_->wait_idle();
+    c.send({{"type", "unsubscribe"}, {"match", id}});
+    ASSERT_TRUE(c.read_until([&](const json& m) { count(m); return is(m, "unsubscribed"); }));
+    EXPECT_EQ(overs, 1) << "trial " << k << ", match " << id;
+  }
 }
 
 TEST_F(WsTest, SlowClientIsDroppedWhileAFastOneReceivesEverything) {
