@@ -180,6 +180,17 @@ pingpong::api::json stored_params(const std::string& name, const std::string& pa
       strategies::params_to_json(registry.schema(name), registry.validate(name, given)));
 }
 
+// `--db FILE` opened for writing; nullptr after printing why it cannot be (the caller exits with
+// kExitBadInput).
+std::unique_ptr<pingpong::store::Store> open_db(const std::string& path) {
+  try {
+    return pingpong::store::Store::open(path);
+  } catch (const pingpong::store::StoreError& e) {
+    std::cerr << "error: db: " << e.what() << "\n";
+    return nullptr;
+  }
+}
+
 int run_match(const MatchArgs& args) {
   using namespace pingpong;
   using api::FieldError;
@@ -203,12 +214,8 @@ int run_match(const MatchArgs& args) {
   std::unique_ptr<match::MatchObserver> writer;
   std::int64_t match_id = 0;
   if (!args.db.empty()) {
-    try {
-      db = store::Store::open(args.db);
-    } catch (const store::StoreError& e) {
-      std::cerr << "error: db: " << e.what() << "\n";
-      return kExitBadInput;
-    }
+    db = open_db(args.db);
+    if (!db) return kExitBadInput;
     store::MatchInfo info;
     info.strategy = args.strategy;
     info.params = stored_params(args.strategy, args.strategy_params);
@@ -287,12 +294,8 @@ int run_train(const TrainArgs& args) {
   std::unique_ptr<store::Store> db;
   std::int64_t session_id = 0;
   if (!args.db.empty()) {
-    try {
-      db = store::Store::open(args.db);
-    } catch (const store::StoreError& e) {
-      std::cerr << "error: db: " << e.what() << "\n";
-      return kExitBadInput;
-    }
+    db = open_db(args.db);
+    if (!db) return kExitBadInput;
     std::string text, error;
     read_input(args.drill, &text, &error);
     store::TrainingInfo info;

@@ -11,6 +11,7 @@
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
+#include "server/service/workers.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 
@@ -396,15 +397,7 @@ void MatchService::stop_all_and_wait() {
     std::lock_guard lock(mutex_);
     runs_.erase(run->id);
   }
-  for (auto& t : workers_) {
-    if (t.joinable()) t.join();
-  }
-  workers_.clear();
-  try {
-    store_.flush();
-  } catch (const std::exception& e) {
-    std::cerr << "match service: store: " << e.what() << "\n";
-  }
+  join_workers_and_flush(workers_, store_, "match service");
   std::lock_guard lock(mutex_);
   idle_cv_.notify_all();
 }

@@ -8,6 +8,7 @@
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
+#include "server/service/workers.hpp"
 #include "server/store/store.hpp"
 
 namespace pingpong::service {
@@ -109,15 +110,7 @@ void TrainingService::stop_all_and_wait() {
     work_cv_.notify_all();
   }
   for (auto id : never_played) store_.mark_training_session(id, "aborted");
-  for (auto& t : workers_) {
-    if (t.joinable()) t.join();
-  }
-  workers_.clear();
-  try {
-    store_.flush();
-  } catch (const std::exception& e) {
-    std::cerr << "training service: store: " << e.what() << "\n";
-  }
+  join_workers_and_flush(workers_, store_, "training service");
   std::lock_guard lock(mutex_);
   idle_cv_.notify_all();
 }
