@@ -9,7 +9,7 @@
 FROM debian:bookworm AS build
 WORKDIR /src
 COPY scripts/setup.sh scripts/setup.sh
-RUN PINGPONG_E2E_DEPS=0 PINGPONG_BENCH_DEPS=0 bash scripts/setup.sh \
+RUN bash scripts/setup.sh run \
  && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN cmake --preset release -DPINGPONG_BUILD_BENCH=OFF \

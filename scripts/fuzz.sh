@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-20}"
 shift || true
-bash scripts/setup.sh
+bash scripts/setup.sh fuzz
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPINGPONG_FUZZ=ON -DPINGPONG_BUILD_TESTS=OFF -DPINGPONG_BUILD_BENCH=OFF >/dev/null
 targets=("$@")

@@ -1,38 +1,54 @@
 #!/usr/bin/env bash
-# Installs every Debian package pingpong needs, only when missing.
-# Safe to run again; used by the README's commands, .ci/run and docker/.
+# Installs the Debian packages (and the npm tool chain) pingpong needs for one job, only when
+# missing. Safe to run again; used by the README's two commands, .ci/run and docker/.
+#
+#   scripts/setup.sh [MODE]        (or PINGPONG_SETUP=MODE; default: run)
+#
+#   runtime  only what the built server needs to run (docker/Dockerfile's last stage);
+#            tests/docker checks this list against the libraries the binary links
+#   run      what building and serving need (scripts/run.sh): compiler, CMake, the libraries
+#   dev      run + GoogleTest and Google Benchmark (scripts/build.sh: the whole dev build)
+#   fuzz     run + clang and its libFuzzer/sanitizer runtime (scripts/fuzz.sh)
+#   test     dev + fuzz + the browser tests' tool chain: Debian's Chromium, a Node.js and npm
+#            (the machine's own when it has one, else Debian's), playwright-core by `npm ci`
+#            (scripts/test.sh, CI)
+#   bench    test + wrk (bench/load) and pagmo2 (bench/peer)
 set -euo pipefail
+mode="${1:-${PINGPONG_SETUP:-run}}"
 
-# PINGPONG_SETUP=runtime: only what the built server needs to run (docker/Dockerfile's last
-# stage); tests/docker checks this list against the libraries the binary links.
 RUNTIME_PACKAGES=(libsqlite3-0 libspdlog1.10 libfmt9 sqlite3 curl ca-certificates)
-if [[ "${PINGPONG_SETUP:-build}" == "runtime" ]]; then
-  PACKAGES=("${RUNTIME_PACKAGES[@]}")
-  PINGPONG_E2E_DEPS=0
-  PINGPONG_BENCH_DEPS=0
-else
-PACKAGES=(
+RUN_PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libboost-dev libboost-system-dev
   libsqlite3-dev sqlite3 libsqlitecpp-dev libspdlog-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
 )
-fi
-# The dashboard's browser tests (tests/e2e): Debian's Chromium, driven by playwright-core.
-if [[ "${PINGPONG_E2E_DEPS:-1}" == "1" ]]; then
-  PACKAGES+=(chromium)
-  # Node.js and npm only when the machine has none (a Node.js of its own counts).
-  if ! command -v npm >/dev/null 2>&1; then PACKAGES+=(nodejs npm); fi
-fi
-# Load benchmarks (bench/load): wrk.
-if [[ "${PINGPONG_BENCH_DEPS:-1}" == "1" ]]; then
-  PACKAGES+=(wrk)
-fi
-# Benchmark-only peer optimiser (bench/peer): pagmo2.
-if [[ "${PINGPONG_BENCH_DEPS:-1}" == "1" ]]; then
-  PACKAGES+=(libpagmo-dev)
-fi
+DEV_PACKAGES=(libgtest-dev libgmock-dev libbenchmark-dev)
+# clang 14 is Debian 12's; libclang-rt-14-dev holds libFuzzer and clang's ASan/UBSan runtimes.
+FUZZ_PACKAGES=(clang libclang-rt-14-dev)
+E2E_PACKAGES=(chromium)
+BENCH_PACKAGES=(wrk libpagmo-dev)
+
+e2e=0
+case "$mode" in
+  runtime) PACKAGES=("${RUNTIME_PACKAGES[@]}") ;;
+  run) PACKAGES=("${RUN_PACKAGES[@]}") ;;
+  dev) PACKAGES=("${RUN_PACKAGES[@]}" "${DEV_PACKAGES[@]}") ;;
+  fuzz) PACKAGES=("${RUN_PACKAGES[@]}" "${FUZZ_PACKAGES[@]}") ;;
+  test | bench)
+    PACKAGES=("${RUN_PACKAGES[@]}" "${DEV_PACKAGES[@]}" "${FUZZ_PACKAGES[@]}" "${E2E_PACKAGES[@]}")
+    e2e=1
+    # Node.js and npm only when the machine has none (a Node.js of its own counts).
+    if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+      PACKAGES+=(nodejs npm)
+    fi
+    if [[ "$mode" == "bench" ]]; then PACKAGES+=("${BENCH_PACKAGES[@]}"); fi
+    ;;
+  *)
+    echo "setup: unknown mode '$mode' (runtime, run, dev, fuzz, test or bench)" >&2
+    exit 2
+    ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -42,7 +58,7 @@ for p in "${PACKAGES[@]}"; do
 done
 
 if ((${#missing[@]} > 0)); then
-  echo "setup: installing ${missing[*]}" >&2
+  echo "setup ($mode): installing ${missing[*]}" >&2
   SUDO=""
   if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
   export DEBIAN_FRONTEND=noninteractive
@@ -50,15 +66,19 @@ if ((${#missing[@]} > 0)); then
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-# The e2e tool chain (tests/e2e: playwright-core, pinned by its package-lock.json), only when
-# missing. Without it the e2e test is skipped at configure time, with a message saying why.
-if [[ "${PINGPONG_E2E_DEPS:-1}" == "1" ]]; then
+# The browser tests' tool chain (tests/e2e: playwright-core, pinned by its package-lock.json to
+# a release that supports Debian 12's Node.js 18), when missing or not the locked version.
+if ((e2e)); then
   E2E_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/e2e"
-  if [[ -f "$E2E_DIR/package-lock.json" && ! -d "$E2E_DIR/node_modules/playwright-core" ]] &&
-     command -v npm >/dev/null 2>&1; then
-    echo "setup: installing the e2e tool chain (npm ci in tests/e2e)" >&2
-    if ! (cd "$E2E_DIR" && npm ci --no-audit --no-fund --loglevel=error >/dev/null); then
-      echo "setup: warning: npm ci in tests/e2e failed; the e2e test will be skipped" >&2
-    fi
+  want=$(sed -n '/"node_modules\/playwright-core"/,/}/s/.*"version": "\([^"]*\)".*/\1/p' \
+         "$E2E_DIR/package-lock.json" | head -1)
+  have=""
+  if [[ -f "$E2E_DIR/node_modules/playwright-core/package.json" ]]; then
+    have=$(sed -n 's/^ *"version": "\([^"]*\)".*/\1/p' \
+           "$E2E_DIR/node_modules/playwright-core/package.json" | head -1)
+  fi
+  if [[ "$have" != "$want" ]]; then
+    echo "setup: installing the e2e tool chain (npm ci in tests/e2e: playwright-core $want)" >&2
+    (cd "$E2E_DIR" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
   fi
 fi

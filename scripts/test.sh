@@ -7,7 +7,7 @@
 # clang, in build-fuzz/). PINGPONG_FUZZ_SECONDS sets that time (default 20; 0 skips fuzzing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh test
 if [[ ! -f build-asan/CMakeCache.txt ]]; then
   cmake --preset asan -DPINGPONG_REQUIRE_E2E=ON >/dev/null
 fi
