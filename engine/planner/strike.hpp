@@ -1,5 +1,6 @@
-// The strike cost of MODEL §6: feasibility rules and objective terms for a strike
-// p = (T, v_xr, v_yr, v_zr), evaluated on the planner's closed-form flight model.
+// The strike cost of MODEL §6 and §8: feasibility rules and objective terms for a strike
+// p = (T, v_xr, v_yr, v_zr, ψ, θ), evaluated on the planner's closed-form flight model. For the
+// paper's robot (no wrist) ψ = θ = 0 and the search runs over the first four components only.
 #pragma once
 
 #include <array>
@@ -19,7 +20,19 @@ namespace pingpong::planner {
 using physics::BallState;
 using physics::Vec3;
 using Vec2 = Eigen::Vector2d;
-using StrikeVector = Eigen::Matrix<double, 4, 1>;  // (T [s], v_xr, v_yr, v_zr [m/s])
+// (T [s], v_xr, v_yr, v_zr [m/s], ψ, θ [rad]): the wrist robot's decision vector (MODEL §8);
+// the paper's robot uses the first four, with ψ = θ = 0.
+using StrikeVector = Eigen::Matrix<double, 6, 1>;
+inline constexpr int kPaperDims = 4;
+inline constexpr int kWristDims = 6;
+inline StrikeVector make_strike(double T, const Vec3& velocity, double yaw = 0.0,
+                                double pitch = 0.0) {
+  StrikeVector p;
+  p << T, velocity.x(), velocity.y(), velocity.z(), yaw, pitch;
+  return p;
+}
+inline Vec3 strike_velocity(const StrikeVector& p) { return p.segment<3>(1); }
+inline robot::Vec2 strike_angles(const StrikeVector& p) { return p.tail<2>(); }
 
 // The racket centre's reach (MODEL §6 rule 1): one definition, the robot's.
 using Workspace = robot::Workspace;
@@ -41,11 +54,17 @@ struct StrikeModel {
   robot::RobotModel robot;         // its limits, for rule 5 when the racket's state is given
   double max_racket_speed = 4.0;   // per component, |v_ir| ≤ this [m/s] (rule 2)
   double max_flight_time = 3.0;    // the struck ball must land within this [s] (rule 4)
-  // The actuator's standard deviations behind the `sensitivity` quantity: strike timing [s] and
-  // racket velocity per axis [m/s]. First order, the landing's spread is ‖J·diag(σ)‖_F with J
-  // the landing's Jacobian with respect to (T, v_xr, v_yr, v_zr).
-  Eigen::Vector4d sensitivity_sigma{0.002, 0.05, 0.05, 0.05};
+  // The actuator's standard deviations behind the `sensitivity` quantity: strike timing [s],
+  // racket velocity per axis [m/s] and, for the wrist, the face's angles [rad]. First order, the
+  // landing's spread is ‖J·diag(σ)‖_F with J the landing's Jacobian with respect to the strike
+  // vector's searched components. The angles' σ are the robot's wrist errors (set from
+  // robot.wrist by with_robot).
+  StrikeVector sensitivity_sigma = make_strike(0.002, Vec3(0.05, 0.05, 0.05), 0.005, 0.005);
 };
+
+// The model with `robot` as its robot: the robot, its workspace (rule 1) and the wrist's angle
+// errors in the sensitivity's σ.
+StrikeModel with_robot(StrikeModel model, const robot::RobotModel& robot);
 
 enum class Quantity {
   kLandingSpeed, kLandingVy, kLandingVz, kSpin, kSpinX, kSpinY, kSpinZ, kSpinXY, kMaxHeight,
@@ -137,6 +156,8 @@ class StrikeProblem {
   const std::optional<RobotStart>& robot_start() const { return robot_start_; }
   bool requires_legal_landing() const { return require_legal_landing_; }
   bool serve() const { return serve_; }
+  // How many components of the strike vector are searched: 4 (paper) or 6 (wrist).
+  int dims() const { return model_.robot.has_wrist ? kWristDims : kPaperDims; }
 
  private:
   // `need_max_height`: compute the apex (only when an objective or the caller needs it).
