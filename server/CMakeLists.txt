@@ -7,6 +7,7 @@ add_library(pingpong_api
   api/drill_api.cpp
   api/match_api.cpp
   api/event_api.cpp
+  api/robot_api.cpp
 )
 add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)

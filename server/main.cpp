@@ -19,6 +19,7 @@
 #include "server/api/match_api.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/api/plan_api.hpp"
+#include "server/api/robot_api.hpp"
 #include "server/api/simulate_api.hpp"
 #include "server/serve.hpp"
 #include "server/service/match_setup.hpp"
@@ -106,6 +107,7 @@ struct MatchArgs {
   std::string db;
   bool json = false;
   std::string preset = "default";
+  std::string robot = pingpong::api::kMatchRobot;
 };
 
 struct TrainArgs {
@@ -116,6 +118,7 @@ struct TrainArgs {
   std::string db;
   bool json = false;
   std::string preset = "default";
+  std::string robot = pingpong::api::kMatchRobot;
 };
 
 // A one-line progress report on a terminal, rewritten after every point.
@@ -150,6 +153,18 @@ pingpong::match::OpponentProfile load_opponent(const std::string& arg) {
                                  "profile file, got \"" + arg + "\"");
   }
   return decode_opponent(parse_json(text, "opponent"), "opponent");
+}
+
+// "paper", "wrist", or a JSON robot description file (docs/robot.md).
+pingpong::api::RobotChoice load_robot(const std::string& arg) {
+  using namespace pingpong::api;
+  if (arg == "paper" || arg == "wrist") return decode_robot(json(arg), "robot");
+  std::string text, error;
+  if (arg.empty() || arg == "-" || !read_input(arg, &text, &error)) {
+    throw FieldError("robot", "must be paper, wrist or a readable JSON robot description file, "
+                              "got \"" + arg + "\"");
+  }
+  return decode_robot(parse_json(text, "robot"), "robot");
 }
 
 // The strategy named on the command line, with its parameters (a JSON object) validated
@@ -196,14 +211,16 @@ int run_match(const MatchArgs& args) {
   using api::FieldError;
   match::MatchConfig config;
   std::unique_ptr<strategies::Strategy> strategy;
+  api::RobotChoice robot;
   try {
     if (args.strategy.empty()) throw FieldError("strategy", "--strategy is required");
     if (args.opponent.empty()) throw FieldError("opponent", "--opponent is required");
     strategy = make_strategy(args.strategy, args.strategy_params);
+    robot = load_robot(args.robot);
     // The server's configuration of a match (service/match_setup.hpp): the same seed, the same
     // match, whether played here or through POST /api/matches.
     config = service::make_match_config(load_opponent(args.opponent), args.best_of, args.preset,
-                                        args.seed);
+                                        args.seed, robot.model);
     config.clock = service::steady_seconds;  // times each plan for the store; changes nothing
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -225,6 +242,8 @@ int run_match(const MatchArgs& args) {
     info.seed = args.seed;
     info.pace = "fast";
     info.preset = args.preset;
+    info.robot = robot.name;
+    info.robot_description = api::encode_robot(robot);
     match_id = db->create_match(info);
     writer = db->match_writer(match_id);
   }
@@ -245,6 +264,7 @@ int run_match(const MatchArgs& args) {
   if (args.json) {
     api::json out =
         api::encode_match_summary(s, args.seed, args.strategy, config.opponent.name);
+    out["robot"] = robot.name;
     if (db) out["match_id"] = match_id;
     std::cout << api::dump17(out) << "\n";
     return 0;
@@ -254,7 +274,7 @@ int run_match(const MatchArgs& args) {
   const int opponent_games = static_cast<int>(s.games.size()) - robot_games;
   std::cout << match::to_string(s.winner) << " wins " << robot_games << "-" << opponent_games
             << " (robot first) against " << config.opponent.name << ", strategy "
-            << args.strategy << ", seed " << args.seed << "\n";
+            << args.strategy << ", robot " << robot.name << ", seed " << args.seed << "\n";
   std::cout << "games:";
   for (const auto& g : s.games) std::cout << " " << g.first << "-" << g.second;
   std::cout << "\n";
@@ -278,14 +298,16 @@ int run_train(const TrainArgs& args) {
   using api::FieldError;
   match::DrillConfig config;
   std::unique_ptr<strategies::Strategy> strategy;
+  api::RobotChoice robot;
   try {
     if (args.drill.empty()) throw FieldError("drill", "--drill is required");
     if (args.strategy.empty()) throw FieldError("strategy", "--strategy is required");
     strategy = make_strategy(args.strategy, args.strategy_params);
+    robot = load_robot(args.robot);
     std::string text, error;
     if (!read_input(args.drill, &text, &error)) throw FieldError("drill", error);
     config = service::make_drill_config(api::decode_drill(api::parse_json(text, "drill")),
-                                        args.preset, args.seed);
+                                        args.preset, args.seed, robot.model);
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
@@ -305,6 +327,8 @@ int run_train(const TrainArgs& args) {
     info.params = stored_params(args.strategy, args.strategy_params);
     info.seed = args.seed;
     info.preset = args.preset;
+    info.robot = robot.name;
+    info.robot_description = api::encode_robot(robot);
     session_id = db->create_training_session(info);
   }
   match::DrillResult r;
@@ -320,14 +344,15 @@ int run_train(const TrainArgs& args) {
   }
   if (args.json) {
     api::json out = api::encode_drill_result(config.drill, r);
+    out["robot"] = robot.name;
     if (db) out["session_id"] = session_id;
     std::cout << api::dump17(out) << "\n";
     return 0;
   }
   if (db) std::printf("stored as training session %lld in %s\n",
                       static_cast<long long>(session_id), args.db.c_str());
-  std::printf("drill %s, strategy %s, seed %llu: %d balls fed, %d returned (%.1f%%)\n",
-              config.drill.name.c_str(), args.strategy.c_str(),
+  std::printf("drill %s, strategy %s, robot %s, seed %llu: %d balls fed, %d returned (%.1f%%)\n",
+              config.drill.name.c_str(), args.strategy.c_str(), robot.name.c_str(),
               static_cast<unsigned long long>(args.seed), r.fed, r.returned,
               100.0 * r.return_rate);
   std::printf("landing error: mean %.1f mm, median %.1f mm, p90 %.1f mm\n", 1000.0 * r.mean_error,
@@ -342,7 +367,7 @@ int run_train(const TrainArgs& args) {
 }
 
 int main(int argc, char** argv) {
-  CLI::App app{"pingpong: strike planner and match server for a 3-DOF ping-pong robot"};
+  CLI::App app{"pingpong: strike planner and match server for a ping-pong robot (3-DOF or with a wrist)"};
   app.require_subcommand(1);
 
   std::string simulate_input;
@@ -375,6 +400,8 @@ int main(int argc, char** argv) {
   match->add_flag("--json", match_args.json, "print the summary as JSON");
   match->add_option("--preset", match_args.preset,
                     "planner preset: paper or default (compensation on in both)");
+  match->add_option("--robot", match_args.robot,
+                    "robot: paper, wrist (default) or a JSON robot description FILE");
 
   TrainArgs train_args;
   auto* train = app.add_subcommand(
@@ -389,6 +416,8 @@ int main(int argc, char** argv) {
                     "migrated when needed)");
   train->add_flag("--json", train_args.json, "print the results as JSON");
   train->add_option("--preset", train_args.preset, "planner preset: paper or default");
+  train->add_option("--robot", train_args.robot,
+                    "robot: paper, wrist (default) or a JSON robot description FILE");
 
   pingpong::ServeArgs serve_args;
   auto* serve = app.add_subcommand(

@@ -100,7 +100,9 @@ json encode_strike_planned(const planner::StrikePlan& plan, const match::ShotInt
            {"feasible", plan.feasible},
            {"reason", plan.feasible ? json(nullptr) : json(plan.reason)},
            {"time", strike[0]},
-           {"racket_velocity", json::array({strike[1], strike[2], strike[3]})}};
+           {"racket_velocity", json::array({strike[1], strike[2], strike[3]})},
+           {"racket_angles", vec2(planner::strike_angles(strike))},
+           {"racket_normal", encode_vec(robot::racket_normal(planner::strike_angles(strike)))}};
   if (plan.feasible) {
     out["contact_point"] = encode_vec(c ? c->world.before.position : plan.outcome.before.position);
     out["predicted_landing"] = vec2(c ? c->world.landing : plan.outcome.landing);

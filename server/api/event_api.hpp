@@ -25,7 +25,7 @@ json encode_rally_started(int rally, match::Player server, std::pair<int, int> s
 // "observed"}.
 json encode_ball_incoming(const match::BallIncoming& ball);
 // strike_planned: {"rally", "strike", "serve", "target", "objectives", "feasible", "reason",
-// "time", "racket_velocity", "contact_point", "predicted_landing", "predicted_path", "cost",
+// "time", "racket_velocity", "racket_angles" ([ψ, θ]), "racket_normal", "contact_point", "predicted_landing", "predicted_path", "cost",
 // "evaluations", "plan_time", "replanned"}. With a compensation that lands, the strike, contact
 // point, landing and path are the world model's (what is played); otherwise the linear model's.
 // Infeasible: reason a string, contact_point / predicted_landing null, predicted_path [].

@@ -1,6 +1,7 @@
 #include "server/api/plan_api.hpp"
 
 #include <chrono>
+#include <cmath>
 
 namespace pingpong::api {
 
@@ -9,6 +10,10 @@ using planner::Objective;
 using planner::Quantity;
 
 namespace {
+
+// |ψ|, |θ| of the racket's current state: a sanity bound (the robot's own limits are rule 5's,
+// reported as a robot_limit like the position's).
+constexpr double kMaxRacketAngle = 1.5707963267948966;  // π/2 [rad]
 
 std::string quantity_list() {
   std::string s;
@@ -98,12 +103,26 @@ PlanJob decode_plan(const json& request) {
   if (const json* p = r.get("planner")) decode_planner(*p, &job);
   job.request.options.compensate = r.boolean("compensate", false);
   job.request.options.serve = r.boolean("serve", false);
+  if (const json* robot = r.get("robot")) job.robot = decode_robot(*robot, "robot");
   if (const json* racket = r.get("racket")) {
     ObjectReader rr(*racket, "racket");
     planner::RobotStart start;
     start.racket.position = rr.vec3("position", std::nullopt);
     start.racket.velocity = rr.vec3("velocity", physics::Vec3::Zero());
     start.lead_time = rr.number("lead_time", 0.0, 0.0, 10.0);
+    if (const json* angles = rr.get("angles")) {
+      start.racket.angles = as_vector<2>(*angles, "racket.angles");
+      for (int i = 0; i < 2; ++i) {
+        if (std::abs(start.racket.angles[i]) > kMaxRacketAngle) {
+          throw FieldError("racket.angles[" + std::to_string(i) + "]",
+                           "must be within [-1.5708, 1.5708] (±90°)");
+        }
+      }
+      if (!job.robot.model.has_wrist && start.racket.angles != robot::Vec2::Zero()) {
+        throw FieldError("racket.angles", "must be [0, 0]: the robot \"" + job.robot.name +
+                                              "\" has no wrist");
+      }
+    }
     rr.finish();
     if (start.racket.position.cwiseAbs().maxCoeff() > 20.0) {
       throw FieldError("racket.position", "must be within 20 m of the table");
@@ -124,9 +143,12 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
   if (!plan.feasible) out["reason"] = plan.reason;
   const auto& o = plan.outcome;
   if (plan.feasible) {
+    const robot::Vec2 angles = planner::strike_angles(plan.strike);
     out["strike"] = {{"time", plan.strike[0]},
                      {"racket_velocity", json::array({plan.strike[1], plan.strike[2],
                                                       plan.strike[3]})},
+                     {"racket_angles", json::array({angles[0], angles[1]})},
+                     {"racket_normal", encode_vec(robot::racket_normal(angles))},
                      {"position", encode_vec(o.before.position)}};
     // The planner's linear model's prediction. With compensation the strike is corrected for
     // the world, and the linear model may then judge it infeasible ("model_feasible": false).
@@ -163,11 +185,15 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
   if (plan.motion) {
     const auto samples = robot::sample_motion(*plan.motion);
     json times = json::array(), pos = json::array(), vel = json::array(), acc = json::array();
+    json angles = json::array(), rates = json::array();
     for (std::size_t i = 0; i < samples.times.size(); ++i) {
       times.push_back(samples.times[i]);
       pos.push_back(encode_vec(samples.position[i]));
       vel.push_back(encode_vec(samples.velocity[i]));
       acc.push_back(encode_vec(samples.acceleration[i]));
+      angles.push_back(json::array({samples.angles[i][0], samples.angles[i][1]}));
+      rates.push_back(
+          json::array({samples.angular_velocity[i][0], samples.angular_velocity[i][1]}));
     }
     out["motion"] = {{"strike_time", plan.motion->strike_time},
                      {"stop_time", plan.motion->stop_time},
@@ -175,24 +201,29 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
                      {"times", std::move(times)},
                      {"position", std::move(pos)},
                      {"velocity", std::move(vel)},
-                     {"acceleration", std::move(acc)}};
+                     {"acceleration", std::move(acc)},
+                     {"angles", std::move(angles)},
+                     {"angular_velocity", std::move(rates)}};
   }
   if (!plan.feasible && o.infeasibility == planner::Infeasibility::kRobotLimit) {
-    const char* axes[] = {"x", "y", "z"};
-    out["robot_limit"] = {{"axis", o.robot.axis >= 0 ? json(axes[o.robot.axis]) : json(nullptr)},
+    const char* axes[] = {"x", "y", "z", "yaw", "pitch"};
+    const bool named_axis = o.robot.axis >= 0 && o.robot.axis < 5;
+    out["robot_limit"] = {{"axis", named_axis ? json(axes[o.robot.axis]) : json(nullptr)},
                           {"limit", robot::to_string(o.robot.limit)},
                           {"violation", o.robot.violation}};
   }
   out["search_window"] = json::array({plan.window_begin, plan.window_end});
   out["preset"] = job.preset == planner::Preset::kPaper ? "paper" : "default";
+  out["robot"] = job.robot.name;
   out["evaluations"] = plan.evaluations;
   out["elapsed_us"] = elapsed_us;
   return out;
 }
 
 json run_plan(const PlanJob& job, const planner::StrikeModel& model) {
+  const planner::StrikeModel robot_model = planner::with_robot(model, job.robot.model);
   const auto start = std::chrono::steady_clock::now();
-  const planner::StrikePlan plan = planner::plan_strike(model, job.request);
+  const planner::StrikePlan plan = planner::plan_strike(robot_model, job.request);
   const auto stop = std::chrono::steady_clock::now();
   const double us = std::chrono::duration<double, std::micro>(stop - start).count();
   return encode_plan(job, plan, us);

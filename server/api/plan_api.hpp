@@ -3,12 +3,14 @@
 
 #include "engine/planner/strike_planner.hpp"
 #include "server/api/json_util.hpp"
+#include "server/api/robot_api.hpp"
 
 namespace pingpong::api {
 
 struct PlanJob {
   planner::PlanRequest request;
   planner::Preset preset = planner::Preset::kDefault;
+  RobotChoice robot = named_robot(kPlanRobot);  // the request's "robot" (default: the paper's)
 };
 
 inline constexpr double kMaxObjectiveWeight = 100.0;
@@ -22,7 +24,8 @@ planner::Objective decode_objective(const json& value, const std::string& field)
 json encode_objectives(const std::vector<planner::Objective>& objectives);
 
 PlanJob decode_plan(const json& request);
-// Plans and encodes; `elapsed_us` is the wall time of the planning alone.
+// Plans with `model` given the job's robot (planner::with_robot) and encodes; `elapsed_us` is
+// the wall time of the planning alone.
 json run_plan(const PlanJob& job, const planner::StrikeModel& model = {});
 json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double elapsed_us);
 

@@ -5,6 +5,7 @@
 
 #include "server/api/errors.hpp"
 #include "server/api/plan_api.hpp"
+#include "server/api/robot_api.hpp"
 #include "server/api/simulate_api.hpp"
 #include "server/http/router.hpp"
 #include "server/service/match_service.hpp"
@@ -73,6 +74,11 @@ Reply plan(const Call& call) {
 Reply simulate(const Call& call) {
   call.allow_query({});
   return {200, api::run_simulate(api::decode_simulate(call.body())), {}};
+}
+
+Reply list_robots(const Call& call) {
+  call.allow_query({});
+  return {200, api::encode_robot_list(), {}};
 }
 
 Reply list_strategies(const Call& call) {
@@ -188,6 +194,9 @@ std::vector<Route> build_routes() {
       {verb::post, "/api/simulate", false, simulate,
        {"simulate", "Fly one ball (the `pingpong simulate` request and answer)",
         "SimulateRequest", "SimulateAnswer", 200, {}}},
+      {verb::get, "/api/robots", false, list_robots,
+       {"listRobots", "The named robots, each with its full description, and the defaults", "",
+        "RobotList", 200, {}}},
       {verb::get, "/api/strategies", false, list_strategies,
        {"listStrategies", "Every strategy with its parameter schema and configuration", "",
         "StrategyList", 200, {}}},

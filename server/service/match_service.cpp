@@ -258,7 +258,8 @@ api::json MatchService::start(const api::json& body) {
   auto run = std::make_shared<Run>(store_, hub_, options_);
   run->strategy = make_strategy(request.strategy, nlohmann::json::parse(params.dump()));
   run->config = make_match_config(request.opponent, request.best_of, request.preset,
-                                  request.seed ? *request.seed : draw_seed());
+                                  request.seed ? *request.seed : draw_seed(),
+                                  request.robot.model);
   run->config.coach_objectives = settings_.objective_terms();
   run->config.clock = steady_seconds;
   run->realtime = request.pace == "realtime";
@@ -274,6 +275,8 @@ api::json MatchService::start(const api::json& body) {
   info.seed = run->config.seed;
   info.pace = request.pace;
   info.preset = request.preset;
+  info.robot = request.robot.name;
+  info.robot_description = api::encode_robot(request.robot);
 
   std::unique_lock lock(mutex_);
   if (shutting_down_) throw unavailable("the server is shutting down");

@@ -30,18 +30,20 @@ planner::Preset decode_preset(const std::string& name) {
 }  // namespace
 
 match::MatchConfig make_match_config(const match::OpponentProfile& opponent, int best_of,
-                                     const std::string& preset, std::uint64_t seed) {
+                                     const std::string& preset, std::uint64_t seed,
+                                     const robot::RobotModel& robot) {
   match::MatchConfig config;
   config.opponent = opponent;
   config.rules.best_of = best_of;
   if (auto bad = match::validate(config.rules)) throw api::FieldError("best_of", *bad);
   config.planner = match::match_planner_options(decode_preset(preset));
   config.seed = seed;
+  config.model = planner::with_robot(config.model, robot);  // TODO(merge): MatchConfig's model
   return config;
 }
 
 match::DrillConfig make_drill_config(const match::Drill& drill, const std::string& preset,
-                                     std::uint64_t seed) {
+                                     std::uint64_t seed, const robot::RobotModel& robot) {
   match::DrillConfig config;
   config.drill = drill;
   config.robot.planner = match::match_planner_options(decode_preset(preset));
@@ -49,6 +51,7 @@ match::DrillConfig make_drill_config(const match::Drill& drill, const std::strin
   config.robot.actuator.timing = 0.002;
   config.robot.actuator.velocity = physics::Vec3::Constant(0.05);
   config.robot.actuator.position = physics::Vec3::Constant(0.005);
+  config.robot.model = planner::with_robot(config.robot.model, robot);
   config.seed = seed;
   return config;
 }

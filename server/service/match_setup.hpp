@@ -21,14 +21,16 @@ std::unique_ptr<strategies::Strategy> make_strategy(const std::string& name,
                                                     const std::string& prefix = "");
 
 // A match's configuration: rules best_of (FieldError "best_of"), preset "paper" | "default"
-// (FieldError "preset"), the planner options of match_planner_options(preset), the seed.
+// (FieldError "preset"), the planner options of match_planner_options(preset), the seed, and the
+// robot that plays (planner::with_robot on the robot's strike model).
 match::MatchConfig make_match_config(const match::OpponentProfile& opponent, int best_of,
-                                     const std::string& preset, std::uint64_t seed);
+                                     const std::string& preset, std::uint64_t seed,
+                                     const robot::RobotModel& robot);
 
 // A drill's configuration: the robot's planner for `preset` (FieldError "preset"), the match's
-// sensing and actuator noise, the seed.
+// sensing and actuator noise, the seed, and the robot.
 match::DrillConfig make_drill_config(const match::Drill& drill, const std::string& preset,
-                                     std::uint64_t seed);
+                                     std::uint64_t seed, const robot::RobotModel& robot);
 
 // A monotonic clock in seconds (MatchConfig::clock).
 double steady_seconds();

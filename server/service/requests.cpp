@@ -42,6 +42,12 @@ std::string read_preset(api::ObjectReader& r) {
   return r.string("preset", "default", {"default", "paper"});
 }
 
+// "robot": a named robot or a description; absent, the wrist (matches and drills).
+api::RobotChoice read_robot(api::ObjectReader& r) {
+  if (const api::json* v = r.get("robot")) return api::decode_robot(*v, r.path_of("robot"));
+  return api::named_robot(api::kMatchRobot);
+}
+
 }  // namespace
 
 MatchRequest decode_match_request(const api::json& request) {
@@ -55,6 +61,7 @@ MatchRequest decode_match_request(const api::json& request) {
   out.seed = read_seed(r);
   out.pace = r.string("pace", "fast", {"fast", "realtime"});
   out.preset = read_preset(r);
+  out.robot = read_robot(r);
   r.finish();
   return out;
 }
@@ -68,6 +75,7 @@ TrainingRequest decode_training_request(const api::json& request) {
   out.params = read_params(r);
   out.seed = read_seed(r);
   out.preset = read_preset(r);
+  out.robot = read_robot(r);
   r.finish();
   return out;
 }

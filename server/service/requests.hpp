@@ -13,13 +13,14 @@
 #include "engine/match/drill.hpp"
 #include "engine/match/opponent.hpp"
 #include "server/api/json_util.hpp"
+#include "server/api/robot_api.hpp"
 
 namespace pingpong::service {
 
 // docs/api.md MatchRequest. FieldError "request" (not an object), "strategy" (missing, not a
 // string, unknown: the message lists the known ones), "opponent…", "best_of" (not an integer in
-// [0, 99]; the rules' own check is make_match_config's), "seed", "pace", "preset", or an unknown
-// member.
+// [0, 99]; the rules' own check is make_match_config's), "seed", "pace", "preset", "robot…"
+// (api::decode_robot), or an unknown member.
 struct MatchRequest {
   std::string strategy;
   std::optional<api::json> params;  // as sent (null counts as {}); absent: the stored config
@@ -29,11 +30,12 @@ struct MatchRequest {
   std::optional<std::uint64_t> seed;  // absent: drawn by the service
   std::string pace = "fast";          // "fast" | "realtime"
   std::string preset = "default";     // "default" | "paper"
+  api::RobotChoice robot = api::named_robot(api::kMatchRobot);  // absent: the wrist
 };
 MatchRequest decode_match_request(const api::json& request);
 
 // docs/api.md TrainingRequest. FieldError "request", "drill…" (api::decode_drill), "strategy",
-// "seed", "preset", or an unknown member.
+// "seed", "preset", "robot…", or an unknown member.
 struct TrainingRequest {
   api::json drill_value;  // as sent (the store keeps it)
   match::Drill drill;
@@ -41,6 +43,7 @@ struct TrainingRequest {
   std::optional<api::json> params;
   std::optional<std::uint64_t> seed;
   std::string preset = "default";
+  api::RobotChoice robot = api::named_robot(api::kMatchRobot);  // absent: the wrist
 };
 TrainingRequest decode_training_request(const api::json& request);
 

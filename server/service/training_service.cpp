@@ -31,7 +31,8 @@ api::json TrainingService::start(const api::json& body) {
   std::shared_ptr<strategies::Strategy> strategy =
       make_strategy(request.strategy, nlohmann::json::parse(params.dump()));
   auto config =
-      std::make_shared<match::DrillConfig>(make_drill_config(request.drill, request.preset, seed));
+      std::make_shared<match::DrillConfig>(make_drill_config(request.drill, request.preset, seed,
+                                                              request.robot.model));
   config->robot.coach_objectives = settings_.objective_terms();
 
   store::TrainingInfo info;
@@ -41,6 +42,8 @@ api::json TrainingService::start(const api::json& body) {
   info.params = api::json::parse(strategy->params().dump());
   info.seed = seed;
   info.preset = request.preset;
+  info.robot = request.robot.name;
+  info.robot_description = api::encode_robot(request.robot);
 
   std::unique_lock lock(mutex_);
   if (shutting_down_) throw api::ApiError(503, "Service Unavailable", "the server is shutting down");

@@ -32,6 +32,7 @@ configure_file(migrations.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp" @O
 add_library(pingpong_store
   store.cpp
   store_json.cpp
+  robot_rows.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp"
 )
 add_library(pingpong::store ALIAS pingpong_store)

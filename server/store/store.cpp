@@ -23,6 +23,7 @@
 #include "server/api/match_api.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/store/migrations.hpp"
+#include "server/store/robot_rows.hpp"
 #include "server/store/store_json.hpp"
 
 namespace pingpong::store {
@@ -161,7 +162,7 @@ struct StrikeRow {
   std::string objectives;
   bool feasible = false;
   std::string reason;
-  double t = 0.0, vx = 0.0, vy = 0.0, vz = 0.0;
+  double t = 0.0, vx = 0.0, vy = 0.0, vz = 0.0, yaw = 0.0, pitch = 0.0;
   std::optional<double> predicted_x, predicted_y, predicted_error;
   std::optional<double> world_x, world_y, error;
   std::optional<double> cost;
@@ -417,9 +418,9 @@ class Store::Impl {
                    "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, "
                    "target_x, target_y, objectives, feasible, reason, t, vx, vy, vz, "
                    "predicted_x, predicted_y, predicted_error, world_x, world_y, error, cost, "
-                   "evaluations, plan_time, replanned, executed, hit, miss, on_opponent_half) "
-                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                   "?, ?, ?, ?, ?, ?)");
+                   "evaluations, plan_time, replanned, executed, hit, miss, on_opponent_half, "
+                   "yaw, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const StrikeRow& k : r.strikes) {
       s.reset();
       s.clearBindings();
@@ -468,6 +469,8 @@ class Store::Impl {
       } else {
         s.bind(29);
       }
+      s.bind(30, k.yaw);
+      s.bind(31, k.pitch);
       s.exec();
     }
     auto& up = stmt(db,
@@ -544,7 +547,8 @@ class Store::Impl {
   static constexpr const char* kMatchColumns =
       "id, status, strategy, params, opponent, best_of, seed, pace, preset, started_at, "
       "finished_at, winner, score_robot, score_opponent, rallies, robot_strikes, "
-      "robot_returns_on_table, landed, landing_error_sum, mean_landing_error, event_hash";
+      "robot_returns_on_table, landed, landing_error_sum, mean_landing_error, event_hash, robot, "
+      "robot_description";
 
   static json games_of(SQLite::Database& db, std::int64_t match_id, json* detail) {
     SQLite::Statement g(db,
@@ -573,6 +577,7 @@ class Store::Impl {
     out["seed"] = static_cast<std::uint64_t>(m.getColumn(6).getInt64());
     out["pace"] = m.getColumn(7).getString();
     out["preset"] = m.getColumn(8).getString();
+    out["robot"] = robot_of_row(m.getColumn(21), m.getColumn(22));
     out["started_at"] = m.getColumn(9).getString();
     out["finished_at"] = opt_string(m.getColumn(10));
     out["winner"] = opt_string(m.getColumn(11));
@@ -596,7 +601,8 @@ class Store::Impl {
   static constexpr const char* kStrikeColumns =
       "idx, serve, observed, truth, lead_time, target_x, target_y, objectives, feasible, "
       "reason, t, vx, vy, vz, predicted_x, predicted_y, world_x, world_y, error, "
-      "predicted_error, cost, evaluations, plan_time, replanned, hit, miss, on_opponent_half";
+      "predicted_error, cost, evaluations, plan_time, replanned, hit, miss, on_opponent_half, yaw, "
+      "pitch";
 
   static json encode_strike(SQLite::Statement& s) {
     json out;
@@ -612,6 +618,7 @@ class Store::Impl {
     out["time"] = s.getColumn(10).getDouble();
     out["racket_velocity"] = json::array(
         {s.getColumn(11).getDouble(), s.getColumn(12).getDouble(), s.getColumn(13).getDouble()});
+    out["racket_angles"] = json::array({s.getColumn(27).getDouble(), s.getColumn(28).getDouble()});
     out["predicted_landing"] = xy(s.getColumn(14), s.getColumn(15));
     out["world_landing"] = xy(s.getColumn(16), s.getColumn(17));
     out["error"] = opt_double(s.getColumn(18));
@@ -666,7 +673,8 @@ class Store::Impl {
 
   static constexpr const char* kSessionColumns =
       "id, status, drill, strategy, params, seed, started_at, finished_at, fed, returned, "
-      "return_rate, mean_error, median_error, p90_error, landing_map, preset";
+      "return_rate, mean_error, median_error, p90_error, landing_map, preset, robot, "
+      "robot_description";
 
   static json encode_session(SQLite::Statement& s) {
     json out;
@@ -677,6 +685,7 @@ class Store::Impl {
     out["params"] = parse_stored(s.getColumn(4).getString());
     out["seed"] = static_cast<std::uint64_t>(s.getColumn(5).getInt64());
     out["preset"] = s.getColumn(15).getString();
+    out["robot"] = robot_of_row(s.getColumn(16), s.getColumn(17));
     out["started_at"] = s.getColumn(6).getString();
     out["finished_at"] = opt_string(s.getColumn(7));
     out["fed"] = s.getColumn(8).isNull() ? json(nullptr) : json(s.getColumn(8).getInt());
@@ -751,6 +760,8 @@ class MatchWriter final : public match::MatchObserver {
     k.vx = plan.strike[1];
     k.vy = plan.strike[2];
     k.vz = plan.strike[3];
+    k.yaw = plan.strike[4];
+    k.pitch = plan.strike[5];
     if (plan.feasible) {
       // The landing the plan expects: the world's (compensation) when it was asked for.
       const planner::Vec2 landing = plan.compensation && plan.compensation->world.lands
@@ -889,8 +900,8 @@ std::int64_t Store::create_match(const MatchInfo& info) {
   return impl_->call([this, &info, &at](SQLite::Database& db) {
     auto& st = impl_->stmt(db,
                            "INSERT INTO matches (status, strategy, params, opponent, "
-                           "opponent_profile, best_of, seed, pace, preset, started_at) "
-                           "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                           "opponent_profile, best_of, seed, pace, preset, started_at, robot, "
+                           "robot_description) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     st.bind(1, info.strategy);
     st.bind(2, info.params.dump());
     st.bind(3, info.opponent);
@@ -904,6 +915,7 @@ std::int64_t Store::create_match(const MatchInfo& info) {
     st.bind(7, info.pace);
     st.bind(8, info.preset);
     st.bind(9, at);
+    bind_robot(st, 10, info.robot, info.robot_description);
     st.exec();
     return db.getLastInsertRowid();
   });
@@ -1197,8 +1209,8 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
   return impl_->call([this, &info, &at](SQLite::Database& db) {
     auto& st = impl_->stmt(db,
                            "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
-                           "params, seed, preset, started_at) "
-                           "VALUES ('running', ?, ?, ?, ?, ?, ?, ?)");
+                           "params, seed, preset, started_at, robot, robot_description) "
+                           "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     st.bind(1, info.drill.dump());
     st.bind(2, info.drill_name);
     st.bind(3, info.strategy);
@@ -1206,6 +1218,7 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
     st.bind(5, static_cast<std::int64_t>(info.seed));
     st.bind(6, info.preset);
     st.bind(7, at);
+    bind_robot(st, 8, info.robot, info.robot_description);
     st.exec();
     return db.getLastInsertRowid();
   });

@@ -46,6 +46,8 @@ struct MatchInfo {
   std::uint64_t seed = 1;
   std::string pace = "fast";                         // "fast" | "realtime"
   std::string preset = "default";                    // "default" | "paper"
+  std::string robot = "paper";                       // the robot's name ("wrist", custom name)
+  api::json robot_description = nullptr;             // api::encode_robot(robot), or null
 };
 
 // What a training session is played with.
@@ -56,6 +58,8 @@ struct TrainingInfo {
   api::json params = api::json::object();
   std::uint64_t seed = 1;
   std::string preset = "default";
+  std::string robot = "paper";             // as MatchInfo's
+  api::json robot_description = nullptr;
 };
 
 // A page of a list: page_size 1–200 (default 50); page_token from the previous answer's
@@ -134,6 +138,8 @@ class Store {
 
   // {"matches": [Match, …], "next_page_token": string | null}, newest first.
   api::json list_matches(const MatchFilter& filter) const;
+  // A Match's "robot" and a TrainingSession's is the Robot object (robot_rows.hpp); a Strike's
+  // "racket_angles" its planned [ψ, θ].
   // Match with "games_detail": [{"index", "score": [r, o]}]; with include_rallies also
   // "rallies_detail": [Rally, …] (every rally with its strikes, oldest first). ApiError 404.
   // A Strike's "index" counts the robot's strikes in the rally, its serve included; "hit",

@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!request.opponent_value.is_string()) (void)api::encode_opponent(request.opponent);
     const std::uint64_t seed = request.seed.value_or(0);
     const match::MatchConfig config =
-        service::make_match_config(request.opponent, request.best_of, request.preset, seed);
+        service::make_match_config(request.opponent, request.best_of, request.preset, seed,
+                                   request.robot.model);
     if (config.rules.best_of != request.best_of || config.seed != seed) std::abort();
     if (match::validate(config.rules)) std::abort();
   });
