@@ -15,6 +15,9 @@ target_compile_definitions(robot_api_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pi
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(robot_api_test pingpong)
 
+# robot_description_test: robot descriptions from JSON (named robots, overrides, every bad field).
+pingpong_test(robot_description_test SOURCES robot_description_test.cpp LIBS pingpong_api)
+
 # opponent_api_test: custom opponent profiles from JSON.
 pingpong_test(opponent_api_test SOURCES opponent_api_test.cpp LIBS pingpong_api)
 
