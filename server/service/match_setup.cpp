@@ -38,7 +38,7 @@ match::MatchConfig make_match_config(const match::OpponentProfile& opponent, int
   if (auto bad = match::validate(config.rules)) throw api::FieldError("best_of", *bad);
   config.planner = match::match_planner_options(decode_preset(preset));
   config.seed = seed;
-  config.model = planner::with_robot(config.model, robot);  // TODO(merge): MatchConfig's model
+  config.robot = robot;
   return config;
 }
 

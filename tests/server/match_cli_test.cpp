@@ -100,6 +100,53 @@ TEST_F(Cli, MatchRejectsBadArgumentsNamingTheField) {
   EXPECT_NE(q.err.find("preset"), std::string::npos) << q.err;
 }
 
+TEST_F(Cli, MatchPlaysTheWristByDefaultOrTheNamedOrDescribedRobot) {
+  const Result wrist = run(kMatch);
+  ASSERT_EQ(wrist.exit_code, 0) << wrist.err;
+  EXPECT_EQ(json::parse(wrist.out)["robot"], "wrist");
+  std::vector<std::string> named = kMatch;
+  named.insert(named.end(), {"--robot", "wrist"});
+  EXPECT_EQ(run(named).out, wrist.out);  // the default is the wrist, bit for bit
+  const Result paper = run(with(named, "--robot", "paper"));
+  ASSERT_EQ(paper.exit_code, 0) << paper.err;
+  EXPECT_EQ(json::parse(paper.out)["robot"], "paper");
+  EXPECT_NE(json::parse(paper.out)["event_hash"], json::parse(wrist.out)["event_hash"]);
+  const Result custom =
+      run(with(named, "--robot", std::string(PINGPONG_EXAMPLES_DIR) + "/robot_slow_wrist.json"));
+  ASSERT_EQ(custom.exit_code, 0) << custom.err;
+  EXPECT_EQ(json::parse(custom.out)["robot"], "slow wrist");
+  // The human summary names the robot too.
+  std::vector<std::string> human = with(named, "--robot", "paper");
+  human.erase(human.begin() + 9);  // --json
+  EXPECT_NE(run(human).out.find("robot paper"), std::string::npos);
+}
+
+TEST_F(Cli, MatchAndTrainRefuseABadRobotNamingTheField) {
+  std::vector<std::string> args = kMatch;
+  args.insert(args.end(), {"--robot", "scara"});
+  Result r = run(args);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: robot: "), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");
+  const fs::path bad = file("robot.json", R"({"base": "wrist", "wrist": {"yaw": {"limit": 1.4}}})");
+  r = run(with(args, "--robot", bad.string()));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("robot.wrist.yaw.limit: must be in (0, 1.3963]"), std::string::npos)
+      << r.err;
+  const fs::path broken = file("broken.json", R"({"base": )");
+  r = run(with(args, "--robot", broken.string()));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("robot: invalid JSON"), std::string::npos) << r.err;
+  const std::string drill = std::string(PINGPONG_EXAMPLES_DIR) + "/drill_forehand_backhand.json";
+  r = run({"train", "--drill", drill, "--strategy", "random", "--robot", bad.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("robot.wrist.yaw.limit"), std::string::npos) << r.err;
+  r = run({"train", "--drill", drill, "--strategy", "random", "--robot",
+           (dir_ / "missing.json").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: robot: "), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, MatchAcceptsAnOpponentProfileFile) {
   const fs::path profile = file("opponent.json", R"({"base_profile": "advanced", "reach": 0.5})");
   const Result r = run(with(kMatch, "--opponent", profile.string()));
@@ -132,6 +179,12 @@ TEST_F(Cli, TrainPlaysTheExampleDrillAndReplaysFromItsSeed) {
   EXPECT_EQ(mapped, returned);
   EXPECT_EQ(run(args).out, a.out);
   EXPECT_NE(run(with(args, "--seed", "3")).out, a.out);
+  EXPECT_EQ(j["robot"], "wrist");  // the default
+  std::vector<std::string> paper = args;
+  paper.insert(paper.end(), {"--robot", "paper"});
+  const Result p = run(paper);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_EQ(json::parse(p.out)["robot"], "paper");
 }
 
 TEST_F(Cli, TrainBadInputExitsTwoNamingTheField) {

@@ -47,6 +47,7 @@ TEST(MatchRequestTest, ValidRequestDecodes) {
   EXPECT_EQ(*r.seed, 42u);
   EXPECT_EQ(r.pace, "realtime");
   EXPECT_EQ(r.preset, "paper");
+  EXPECT_EQ(r.robot.name, "wrist") << "absent: the wrist";
 }
 
 TEST(MatchRequestTest, DefaultsWhenOptionalMembersAreAbsent) {
@@ -58,6 +59,8 @@ TEST(MatchRequestTest, DefaultsWhenOptionalMembersAreAbsent) {
   EXPECT_FALSE(r.seed) << "absent: drawn by the service";
   EXPECT_EQ(r.pace, "fast");
   EXPECT_EQ(r.preset, "default");
+  EXPECT_EQ(r.robot.name, "wrist");
+  EXPECT_TRUE(api::same_robot(r.robot.model, robot::wrist_robot()));
   // An explicit null is kept (the registry takes it as {}), not replaced by the stored config.
   const auto n = service::decode_match_request(
       json{{"strategy", "random"}, {"opponent", "beginner"}, {"params", nullptr}});
@@ -74,6 +77,25 @@ TEST(MatchRequestTest, CustomOpponentKeepsTheRawValue) {
   const auto r = service::decode_match_request(json{{"strategy", "corner"}, {"opponent", custom}});
   EXPECT_EQ(r.opponent_value, custom);
   EXPECT_EQ(r.opponent.name, "Lin");
+}
+
+TEST(MatchRequestTest, TheRobotIsANamedRobotOrADescription) {
+  const json good{{"strategy", "corner"}, {"opponent", "beginner"}};
+  const auto paper = service::decode_match_request(with(good, "robot", "paper"));
+  EXPECT_EQ(paper.robot.name, "paper");
+  EXPECT_FALSE(paper.robot.model.has_wrist);
+  const auto custom = service::decode_match_request(with(
+      good, "robot", json{{"base", "wrist"}, {"name", "slow wrist"},
+                          {"wrist", {{"yaw", {{"max_rate", 2.0}}}}}}));
+  EXPECT_EQ(custom.robot.name, "slow wrist");
+  EXPECT_EQ(custom.robot.model.wrist.yaw.max_rate, 2.0);
+  auto decode = [](const json& r) { service::decode_match_request(r); };
+  testing::expect_field_error(decode, with(good, "robot", "scara"), "robot", "unknown robot");
+  testing::expect_field_error(decode, with(good, "robot", json{{"base", "paper"}, {"wrist", {}}}),
+                              "robot.wrist", "a wrist on the paper robot");
+  testing::expect_field_error(
+      decode, with(good, "robot", json{{"base", "wrist"}, {"wrist", {{"pitch", {{"limit", 2}}}}}}),
+      "robot.wrist.pitch.limit", "a limit over 80°");
 }
 
 TEST(MatchRequestTest, BadMembersNameTheField) {
@@ -146,6 +168,10 @@ TEST(TrainingRequestTest, ValidRequestDecodes) {
   EXPECT_FALSE(d.params);
   EXPECT_FALSE(d.seed);
   EXPECT_EQ(d.preset, "default");
+  EXPECT_EQ(d.robot.name, "wrist") << "absent: the wrist";
+  const auto p = service::decode_training_request(
+      json{{"drill", kDrill}, {"strategy", "corner"}, {"robot", "paper"}});
+  EXPECT_EQ(p.robot.name, "paper");
 }
 
 TEST(TrainingRequestTest, BadMembersNameTheField) {
@@ -167,6 +193,9 @@ TEST(TrainingRequestTest, BadMembersNameTheField) {
   testing::expect_field_error(decode, with(good, "preset", "best"), "preset", "unknown preset");
   testing::expect_field_error(decode, with(good, "pace", "fast"), "pace",
                               "pace is not a training member");
+  testing::expect_field_error(decode, with(good, "robot", 3), "robot", "robot a number");
+  testing::expect_field_error(decode, with(good, "robot", json{{"base", "wrist"}, {"arm", 1}}),
+                              "robot.arm", "robot: unknown member");
   testing::expect_field_error(decode, with(good, "", 1), "request", "a member named \"\"");
   try {
     decode(with(good, "strategy", "nope"));

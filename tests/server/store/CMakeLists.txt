@@ -12,3 +12,7 @@ pingpong_test(store_cli_test SOURCES store_cli_test.cpp
 target_compile_definitions(store_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(store_cli_test pingpong)
+
+# robot_store_test: the robot of matches and training sessions, the strikes' racket angles, and
+# the upgrade of a version-1 file (schema/0002_wrist.sql).
+pingpong_test(robot_store_test SOURCES robot_store_test.cpp LIBS pingpong_store SQLiteCpp)

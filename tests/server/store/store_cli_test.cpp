@@ -7,12 +7,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include <gtest/gtest.h>
 
 #include "server/api/json_util.hpp"
 #include "server/api/opponent_api.hpp"
+#include "server/api/robot_api.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
 #include "tests/server/store/store_test_util.hpp"
@@ -74,6 +76,45 @@ TEST_F(Cli, MatchAndTrainWithDbWriteRowsThatCanBeQueried) {
   EXPECT_EQ(stats["by_strategy"][0]["key"], "corner");
   EXPECT_EQ(stats["by_strategy"][0]["matches"], 1);
   EXPECT_EQ(integrity(db), "ok");
+}
+
+// The robot is stored with the match (the default: the wrist) and the session (a description
+// FILE), and every strike's planned racket angles within the wrist's limits.
+TEST_F(Cli, MatchAndTrainWithDbStoreTheRobotAndTheStrikesAngles) {
+  const auto db = (dir_ / "robots.db").string();
+  const auto m = run({"match", "--strategy", "corner", "--opponent", "beginner", "--best-of", "1",
+                      "--seed", "5", "--preset", "paper", "--json", "--db", db});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const std::string robot_file = PINGPONG_EXAMPLES_DIR "/robot_slow_wrist.json";
+  const auto t = run({"train", "--drill", PINGPONG_EXAMPLES_DIR "/drill_forehand_backhand.json",
+                      "--strategy", "random", "--seed", "5", "--preset", "paper", "--json",
+                      "--robot", robot_file, "--db", db});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+
+  auto s = store::Store::open(db);
+  const json match = s->get_match(json::parse(m.out)["match_id"].get<std::int64_t>(), true);
+  EXPECT_EQ(match["robot"], api::encode_robot(api::named_robot("wrist")));
+  const double limit = robot::wrist_robot().wrist.yaw.limit;
+  int planned = 0, tilted = 0;
+  for (const auto& rally : match["rallies_detail"]) {
+    for (const auto& st : rally["strikes"]) {
+      if (!st["feasible"].get<bool>()) continue;
+      ++planned;
+      const double yaw = st["racket_angles"][0].get<double>();
+      const double pitch = st["racket_angles"][1].get<double>();
+      EXPECT_LE(std::abs(yaw), limit + 1e-12);
+      EXPECT_LE(std::abs(pitch), robot::wrist_robot().wrist.pitch.limit + 1e-12);
+      if (yaw != 0.0 || pitch != 0.0) ++tilted;
+    }
+  }
+  ASSERT_GT(planned, 0);
+  EXPECT_GT(tilted, 0) << "the wrist never tilted the face";
+
+  const json session =
+      s->get_training_session(json::parse(t.out)["session_id"].get<std::int64_t>());
+  EXPECT_EQ(session["robot"]["name"], "slow wrist");
+  EXPECT_EQ(session["robot"]["wrist"]["settle_time"], 0.03);
+  EXPECT_EQ(session["robot"]["wrist"]["yaw"]["max_rate"], 6.0);
 }
 
 TEST_F(Cli, ANewerDatabaseIsRefusedWithExitStatusTwo) {
@@ -157,6 +198,7 @@ TEST_F(Cli, AWriterKilledMidMatchLeavesEveryFinishedRallyWhole) {
   config.rules.best_of = 7;
   config.planner = match::match_planner_options(planner::Preset::kDefault);
   config.seed = 17;
+  config.robot = robot::wrist_robot();  // the CLI's default robot
   const auto strategy =
       strategies::Registry::global().create("spin-heavy", nlohmann::json::object());
   RallyCounter replay(static_cast<int>(rallies));

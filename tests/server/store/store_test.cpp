@@ -163,6 +163,7 @@ TEST_F(StoreTest, OneWriterAtATimeSoALiveMatchIsNeverMarkedAborted) {
 struct SynthStrike {
   bool feasible = false, executed = false, landed = false, on_half = false;
   planner::Vec2 target = planner::Vec2::Zero(), landing = planner::Vec2::Zero();
+  planner::Vec2 angles = planner::Vec2::Zero();  // the racket face's (ψ, θ)
   double error = 0.0;
 };
 struct SynthRally {
@@ -211,7 +212,10 @@ SynthMatch write_synthetic(Store& s, std::mt19937_64& rng, const std::string& st
       st.feasible = u(rng) < 0.8;
       plan.feasible = st.feasible;
       if (!st.feasible) plan.reason = "out of reach";
-      plan.strike << 0.3, u(rng), 2.0 + u(rng), 1.0;
+      const double vx = u(rng), vy = 2.0 + u(rng);
+      st.angles = planner::Vec2(0.5 * u(rng) - 0.25, 0.1 * k);
+      plan.strike = planner::make_strike(0.3, physics::Vec3(vx, vy, 1.0), st.angles.x(),
+                                         st.angles.y());
       plan.outcome.landing = planner::Vec2(u(rng) - 0.5, 0.3 + u(rng));
       plan.outcome.cost = u(rng);
       match::ShotIntent intent;
@@ -442,6 +446,7 @@ TEST_F(SyntheticStoreTest, OneMatchWithItsGamesRalliesAndStrikes) {
         EXPECT_EQ(st["reason"].is_null(), want.feasible);
         EXPECT_EQ(st["objectives"][0]["quantity"], "landing_speed");
         EXPECT_EQ(st["evaluations"], 100 + static_cast<int>(k));
+        EXPECT_EQ(st["racket_angles"], json::array({want.angles.x(), want.angles.y()}));
         EXPECT_TRUE(st["incoming"]["observed"]["position"].is_array());
         if (want.landed) {
           EXPECT_EQ(st["world_landing"], json::array({want.landing.x(), want.landing.y()}));
