@@ -66,19 +66,19 @@ std::vector<PaperCase> paper_cases() {
   const BallState case1 = ball({-0.2, -0.4, 0.0}, {0.5, -5.0, 4.0}, {10.0, 10.0, 10.0});
   std::vector<PaperCase> cases;
   cases.push_back({"Case 1", case1, {-0.3, 1.0}, {{Quantity::kLandingSpeed, Goal::kMax, 0.5}},
-                   StrikeVector(0.82, -0.25, 0.91, 1.14),
+                   planner::make_strike(0.82, -0.25, 0.91, 1.14),
                    "p* = (0.82, -0.25, 0.91, 1.14) (26); lands \"exactly\" at (-0.3, 1) with "
                    "|v| = 6.6 m/s",
                    "increase the landing speed (25)"});
   cases.push_back({"Case 2", ball({0.5, -0.1, 0.0}, {0.7, -2.0, 3.0}, {-6.0, 5.0, 0.0}),
                    {0.75, 0.3}, {{Quantity::kSpinXY, Goal::kMax, 1.0}},
-                   StrikeVector(1.35, -2.5, 1.09, 0.03),
+                   planner::make_strike(1.35, -2.5, 1.09, 0.03),
                    "p* = (1.35, -2.5, 1.09, 0.03) (29); no landing or spin printed",
                    "increase the spin about x and y (28)"});
   cases.push_back({"Case 3", ball({0.0, -1.0, 0.0}, {0.0, -5.0, 3.0}, {1.0, 5.0, -5.0}),
                    {-0.2, 1.0},
                    {{Quantity::kLandingVz, Goal::kMin, 0.01}, {Quantity::kLandingVy, Goal::kMax, 0.5}},
-                   StrikeVector(0.51, -1.61, 1.02, 3.43),
+                   planner::make_strike(0.51, -1.61, 1.02, 3.43),
                    "p* = (0.51, -1.61, 1.02, 3.43) (32); no landing or velocities printed",
                    "increase |v_y|, lower |v_z| at the landing (31)"});
   cases.push_back({"Table I row 1", case1, {0.0, 0.5},

@@ -57,17 +57,26 @@ namespace {
 // StrikeProblem as a pagmo user-defined problem. pagmo copies the UDP into its problem and the
 // problem into each population it evolves, so both members are pointers to objects that outlive
 // the solve: the counter is shared by every copy.
+// pagmo's decision vector (4 or 6 components) as a strike vector.
+StrikeVector to_strike(const pagmo::vector_double& x) {
+  StrikeVector p = StrikeVector::Zero();
+  for (std::size_t k = 0; k < x.size() && k < 6; ++k) p[static_cast<Eigen::Index>(k)] = x[k];
+  return p;
+}
+
 struct StrikeUdp {
   const planner::StrikeProblem* problem = nullptr;
   long* evaluations = nullptr;
 
   pagmo::vector_double fitness(const pagmo::vector_double& x) const {
     ++*evaluations;
-    return {problem->cost(StrikeVector(x[0], x[1], x[2], x[3]))};
+    return {problem->cost(to_strike(x))};
   }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
     const StrikeVector lo = problem->lower(), hi = problem->upper();
-    return {{lo[0], lo[1], lo[2], lo[3]}, {hi[0], hi[1], hi[2], hi[3]}};
+    const auto n = static_cast<Eigen::Index>(problem->dims());
+    return {pagmo::vector_double(lo.data(), lo.data() + n),
+            pagmo::vector_double(hi.data(), hi.data() + n)};
   }
   std::string get_name() const { return "pingpong StrikeProblem"; }
 };
@@ -147,7 +156,7 @@ Result solve_pagmo(const planner::StrikeModel& model, const bench::SuiteCase& c,
     }
     fevals = pop.get_problem().get_fevals();
     const pagmo::vector_double x = pop.champion_x();
-    outcome = problem.evaluate(StrikeVector(x[0], x[1], x[2], x[3]));
+    outcome = problem.evaluate(to_strike(x));
   }
   const auto t1 = std::chrono::steady_clock::now();
   r.us = std::chrono::duration<double, std::micro>(t1 - t0).count();

@@ -60,8 +60,8 @@ inline std::vector<ReachableCase> make_reachable_suite(int count, std::uint64_t 
     if (problem.has_window()) {
       const planner::StrikeVector lo = problem.lower(), hi = problem.upper();
       for (int k = 0; k < tries && !r.constructed; ++k) {
-        planner::StrikeVector p;
-        for (int d = 0; d < 4; ++d) p[d] = rng.uniform(lo[d], hi[d]);
+        planner::StrikeVector p = planner::StrikeVector::Zero();
+        for (int d = 0; d < problem.dims(); ++d) p[d] = rng.uniform(lo[d], hi[d]);
         const auto o = problem.evaluate(p);
         if (o.feasible() && model.table.on_opponent_half(o.landing.x(), o.landing.y())) {
           r.c.target = o.landing;

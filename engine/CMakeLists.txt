@@ -7,7 +7,9 @@ add_library(pingpong_engine
   planner/strike.cpp
   planner/strike_planner.cpp
   planner/compensation.cpp
+  robot/robot.cpp
   robot/motion.cpp
+  robot/wrist_motion.cpp
   robot/actuator.cpp
   match/opponent.cpp
   match/referee.cpp

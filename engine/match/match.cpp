@@ -215,9 +215,11 @@ class MatchEngine {
     model_.world = config.nominal.flight;
     model_.racket = config.nominal.racket;
     model_.table = table_;
-    model_.sensitivity_sigma = Eigen::Vector4d(config.actuator.timing, config.actuator.velocity.x(),
-                                               config.actuator.velocity.y(),
-                                               config.actuator.velocity.z());
+    model_ = planner::with_robot(model_, config.robot);
+    model_.sensitivity_sigma.head<4>() =
+        Eigen::Vector4d(config.actuator.timing, config.actuator.velocity.x(),
+                        config.actuator.velocity.y(), config.actuator.velocity.z());
+    actuator_ = robot::with_wrist_errors(config.actuator, config.robot);
   }
 
   MatchSummary run() {
@@ -518,8 +520,9 @@ class MatchEngine {
     robot::Strike strike;
     strike.time = plan.strike[0];
     strike.position = plan.outcome.before.position;
-    strike.velocity = Vec3(plan.strike[1], plan.strike[2], plan.strike[3]);
-    const robot::Strike executed = robot::apply(config_.actuator, actuator_rng_, strike);
+    strike.velocity = planner::strike_velocity(plan.strike);
+    strike.angles = planner::strike_angles(plan.strike);
+    const robot::Strike executed = robot::apply(actuator_, actuator_rng_, strike);
     const world::ExecutedStrike e = world::execute_strike(truth_, toss, executed, table_);
     ++robot_strikes_in_rally_;  // the serve is the robot's first strike of the rally
     record(Line("robot_serve_executed") << rally_ << e.hit << world::to_string(e.miss)
@@ -591,7 +594,7 @@ class MatchEngine {
       return point_to(Player::kOpponent, PointReason::kNoFeasibleStrike, plan.reason);
     }
     const robot::Strike& strike = *seen.strike;
-    const robot::Strike executed = robot::apply(config_.actuator, actuator_rng_, strike);
+    const robot::Strike executed = robot::apply(actuator_, actuator_rng_, strike);
     const world::ExecutedStrike e = world::execute_strike(truth_, truth_t0, executed, table_);
     ++strikes_;
     ++robot_strikes_;
@@ -683,6 +686,7 @@ class MatchEngine {
   world::WorldCoefficients truth_;
   physics::SimulationParams sim_;
   planner::StrikeModel model_;
+  robot::ActuatorErrorModel actuator_;  // config_.actuator with the robot's wrist errors
   Rng world_rng_, sensor_rng_, actuator_rng_, opponent_rng_, strategy_rng_, planner_rng_;
   Fnv1a hash_;
 

@@ -32,6 +32,8 @@ struct MatchConfig {
   OpponentProfile opponent = beginner();
   world::WorldCoefficients nominal;  // the world's coefficients before the per-match variation
   double world_variation = 0.03;     // relative sd of each coefficient, drawn once per match [-]
+  // The robot: the paper's 3-DOF robot here; the interfaces (CLI, server) default to the wrist.
+  robot::RobotModel robot = robot::paper_robot();
   world::SensorNoise sensor{0.002, 0.05, 5.0};  // [m], [m/s], [rad/s]
   robot::ActuatorErrorModel actuator{0.002, physics::Vec3::Constant(0.05),
                                      physics::Vec3::Constant(0.005)};  // [s], [m/s], [m]

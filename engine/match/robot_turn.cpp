@@ -14,7 +14,8 @@ robot::Strike strike_of(const planner::StrikePlan& plan, double time_shift) {
   s.position = plan.compensation && plan.compensation->world.lands
                    ? plan.compensation->world.before.position
                    : plan.outcome.before.position;
-  s.velocity = physics::Vec3(plan.strike[1], plan.strike[2], plan.strike[3]);
+  s.velocity = planner::strike_velocity(plan.strike);
+  s.angles = planner::strike_angles(plan.strike);
   return s;
 }
 
@@ -67,6 +68,9 @@ void plan_two_observations(const planner::StrikeModel& model, planner::PlannerOp
     if (out->first.feasible && out->first.motion) {
       out->first.motion->state_at(bounce_time, &out->racket_at_bounce.position,
                                   &out->racket_at_bounce.velocity, nullptr);
+      // The wrist's move is short (≤ 0.1 s for 30°) and starts at once, so by the bounce it is
+      // almost always at rest at the first strike's angles, which the replan assumes.
+      out->first.motion->angles_at(bounce_time, &out->racket_at_bounce.angles, nullptr);
     }
   }
   request.ball = out->bounce_observed;
@@ -111,7 +115,8 @@ RobotTurn robot_turn(const RobotTurnConfig& config, const physics::BallState& la
       },
       &turn.intent, &turn.seen);
   if (!turn.seen.strike) return turn;
-  const robot::Strike actual = robot::apply(config.actuator, rng, *turn.seen.strike);
+  const robot::Strike actual = robot::apply(
+      robot::with_wrist_errors(config.actuator, config.model.robot), rng, *turn.seen.strike);
   turn.executed = true;
   turn.strike =
       world::execute_strike(config.truth, true_after_bounce, actual, config.model.table);

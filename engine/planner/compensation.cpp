@@ -18,8 +18,9 @@ WorldPrediction predict_world(const StrikeModel& model, const BallState& incomin
   WorldPrediction w;
   const WorldFlight in(model.world, incoming);
   w.before = in.state_at(std::max(p[0], 0.0));
-  const Vec3 racket(p[1], p[2], p[3]);
-  const auto struck = physics::racket_contact(w.before, racket, model.racket);
+  const Vec3 normal =
+      model.robot.has_wrist ? robot::racket_normal(p[4], p[5]) : Vec3::UnitY();
+  const auto struck = physics::apply_contact(w.before, normal, strike_velocity(p), model.racket);
   if (!struck) return w;
   w.after = *struck;
   // Fly to the table plane, passing (or hitting) the net on the way.
@@ -51,7 +52,12 @@ WorldPrediction predict_world(const StrikeModel& model, const BallState& incomin
   return w;
 }
 
-Compensation compensate(const StrikeProblem& problem, const StrikeVector& start, int iterations) {
+namespace {
+
+// N: the searched components of the strike vector (4 or 6); the others stay as they are.
+template <int N>
+Compensation compensate_n(const StrikeProblem& problem, const StrikeVector& start,
+                          int iterations) {
   Compensation c;
   c.strike = start;
   const StrikeModel& model = problem.model();
@@ -66,7 +72,7 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
     const auto& rs = problem.robot_start();
     if (!rs) return true;
     return robot::check_strike(model.robot, rs->racket, rs->lead_time, p[0], w.before.position,
-                               Vec3(p[1], p[2], p[3]))
+                               strike_velocity(p), strike_angles(p))
         .feasible;
   };
   // The rules, judged on the world's prediction (the linear model's verdict on a corrected
@@ -74,7 +80,7 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
   // within its speed (the box), the landing legal when the problem asks for it.
   auto world_rules_ok = [&](const StrikeVector& p, const WorldPrediction& w) {
     if (!model.workspace.contains(w.before.position)) return false;
-    if ((Vec3(p[1], p[2], p[3]).cwiseAbs().array() > model.max_racket_speed).any()) return false;
+    if ((strike_velocity(p).cwiseAbs().array() > model.max_racket_speed).any()) return false;
     if (problem.requires_legal_landing() &&
         !model.table.on_opponent_half(w.landing.x(), w.landing.y())) {
       return false;
@@ -83,9 +89,9 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
   };
   for (int it = 0; it < iterations && c.world.error > 1e-5; ++it) {
     // The linear model's landing Jacobian at the current strike.
-    Eigen::Matrix<double, 2, 4> J;
+    Eigen::Matrix<double, 2, N> J;
     bool ok = true;
-    for (int k = 0; k < 4 && ok; ++k) {
+    for (int k = 0; k < N && ok; ++k) {
       StrikeVector a = c.strike, b = c.strike;
       const double h = 1e-6 * std::max(1.0, hi[k] - lo[k]);
       a[k] = std::min(a[k] + h, hi[k]);
@@ -97,16 +103,17 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
     }
     if (!ok) break;
     const Vec2 r = c.world.landing - target;
-    Eigen::Matrix<double, 4, 1> free = Eigen::Matrix<double, 4, 1>::Ones();
-    StrikeVector delta = StrikeVector::Zero();
+    Eigen::Matrix<double, N, 1> free = Eigen::Matrix<double, N, 1>::Ones();
+    Eigen::Matrix<double, N, 1> delta_n = Eigen::Matrix<double, N, 1>::Zero();
     for (int pass = 0; pass < 3; ++pass) {
-      const Eigen::Matrix<double, 2, 4> Jf = J * free.asDiagonal();
+      const Eigen::Matrix<double, 2, N> Jf = J * free.asDiagonal();
       const Eigen::Matrix2d JJt = Jf * Jf.transpose();
       if (std::abs(JJt.determinant()) < 1e-18) break;
-      delta = -Jf.transpose() * JJt.ldlt().solve(r);
+      delta_n = -Jf.transpose() * JJt.ldlt().solve(r);
       bool clipped = false;
-      for (int k = 0; k < 4; ++k) {
-        const double x = c.strike[k] + delta[k];
+      for (int k = 0; k < N; ++k) {
+        const double& delta_k = delta_n[k];
+        const double x = c.strike[k] + delta_k;
         if (free[k] > 0.0 && (x < lo[k] || x > hi[k])) {
           free[k] = 0.0;
           clipped = true;
@@ -114,6 +121,8 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
       }
       if (!clipped) break;
     }
+    StrikeVector delta = StrikeVector::Zero();
+    delta.template head<N>() = delta_n;
     bool improved = false;
     for (double scale = 1.0; scale > 1.0 / 16.0 && !improved; scale *= 0.5) {
       const StrikeVector trial = (c.strike + scale * delta).cwiseMax(lo).cwiseMin(hi);
@@ -129,6 +138,13 @@ Compensation compensate(const StrikeProblem& problem, const StrikeVector& start,
     if (!improved) break;
   }
   return c;
+}
+
+}  // namespace
+
+Compensation compensate(const StrikeProblem& problem, const StrikeVector& start, int iterations) {
+  return problem.dims() == kWristDims ? compensate_n<kWristDims>(problem, start, iterations)
+                                      : compensate_n<kPaperDims>(problem, start, iterations);
 }
 
 }  // namespace pingpong::planner

@@ -132,6 +132,16 @@ std::string_view to_string(Infeasibility why) {
   return "?";
 }
 
+StrikeModel with_robot(StrikeModel model, const robot::RobotModel& robot) {
+  model.robot = robot;
+  model.workspace = robot.workspace;
+  if (robot.has_wrist) {
+    model.sensitivity_sigma[4] = robot.wrist.yaw.error;
+    model.sensitivity_sigma[5] = robot.wrist.pitch.error;
+  }
+  return model;
+}
+
 StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming,
                              const Vec2& target, std::span<const Objective> objectives,
                              bool require_legal_landing, InfeasiblePolicy policy,
@@ -183,12 +193,20 @@ StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming
 
 StrikeVector StrikeProblem::lower() const {
   const double v = model_.max_racket_speed;
-  return StrikeVector(t_min_, -v, -v, -v);
+  const robot::RobotModel& r = model_.robot;
+  return r.has_wrist ? make_strike(t_min_, -v, -v, -v, -r.wrist.yaw.limit, -r.wrist.pitch.limit)
+                     : make_strike(t_min_, -v, -v, -v);
 }
 
 StrikeVector StrikeProblem::upper() const {
   const double v = model_.max_racket_speed;
-  return StrikeVector(t_max_, v, v, v);
+  const robot::RobotModel& r = model_.robot;
+  return r.has_wrist ? make_strike(t_max_, v, v, v, r.wrist.yaw.limit, r.wrist.pitch.limit)
+                     : make_strike(t_max_, v, v, v);
+}
+
+Vec3 StrikeProblem::normal(const StrikeVector& p) const {
+  return model_.robot.has_wrist ? robot::racket_normal(p[4], p[5]) : Vec3::UnitY();
 }
 
 double StrikeProblem::infeasible_cost(Infeasibility why, double violation) const {
@@ -200,7 +218,8 @@ bool StrikeProblem::landing_only(const StrikeVector& p, Vec2* landing) const {
   BallState before;
   before.spin = incoming_.initial().spin;
   incoming_.kinematics_at(p[0], &before.position, &before.velocity);
-  const auto struck = physics::racket_contact(before, Vec3(p[1], p[2], p[3]), model_.racket);
+  const auto struck =
+      physics::apply_contact(before, normal(p), strike_velocity(p), model_.racket);
   if (!struck) return false;
   const LinearFlight out(model_.flight, *struck);
   const auto land = out.first_crossing(physics::Plane::table(), 0.0, model_.max_flight_time);
@@ -212,7 +231,7 @@ bool StrikeProblem::landing_only(const StrikeVector& p, Vec2* landing) const {
 void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_sensitivity,
                         StrikeOutcome* o) const {
   const double T = p[0];
-  const Vec3 racket(p[1], p[2], p[3]);
+  const Vec3 racket = strike_velocity(p);
   auto fail = [o](Infeasibility why, double violation) {
     o->infeasibility = why;
     o->violation = std::max(violation, 0.0);
@@ -229,16 +248,31 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   // Rule 2: racket speed per component.
   const double over = racket.cwiseAbs().maxCoeff() - model_.max_racket_speed;
   if (over > 0.0) return fail(Infeasibility::kRacketTooFast, over);
-  // Rule 3: the ball approaches the racket.
-  const double approach = o->before.velocity.y() - racket.y();
+  // The wrist's angles within their travel (the search box keeps them there; a warm start or a
+  // caller's strike may not).
+  const bool wrist = model_.robot.has_wrist;
+  if (wrist) {
+    const robot::Wrist& w = model_.robot.wrist;
+    for (int k = 0; k < 2; ++k) {
+      const double past = std::abs(p[4 + k]) - (k == 0 ? w.yaw.limit : w.pitch.limit);
+      if (!(past <= 0.0)) {
+        o->robot = {false, robot::kYawAxis + k, robot::Limit::kWorkspace, past};
+        return fail(Infeasibility::kRobotLimit, past + 1e-6);
+      }
+    }
+  }
+  o->normal = normal(p);
+  // Rule 3: the ball approaches the racket: (v(T) − v_r)·n < 0 (for n = ŷ, v_y(T) − v_yr).
+  const double approach = wrist ? (o->before.velocity - racket).dot(o->normal)
+                                : o->before.velocity.y() - racket.y();
   if (!(approach < 0.0)) return fail(Infeasibility::kNotApproaching, approach + 1e-3);
   // Rule 5: the robot can get there from where it is, in time, and stop inside its travel.
   if (robot_start_) {
     o->robot = robot::check_strike(model_.robot, robot_start_->racket, robot_start_->lead_time, T,
-                                   o->before.position, racket);
+                                   o->before.position, racket, strike_angles(p));
     if (!o->robot.feasible) return fail(Infeasibility::kRobotLimit, o->robot.violation + 1e-6);
   }
-  const auto struck = physics::racket_contact(o->before, racket, model_.racket);
+  const auto struck = physics::apply_contact(o->before, o->normal, racket, model_.racket);
   if (!struck) return fail(Infeasibility::kNotApproaching, 1e-3);
   o->after = *struck;
 
@@ -312,7 +346,7 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   if (need_sensitivity) {
     // Forward differences of the landing in each strike parameter, scaled by its actuator σ.
     double sum = 0.0;
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < dims(); ++k) {
       StrikeVector q = p;
       const double h = 1e-6 * (k == 0 ? 1.0 : 10.0);
       q[k] += h;

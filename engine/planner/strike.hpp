@@ -31,6 +31,10 @@ inline StrikeVector make_strike(double T, const Vec3& velocity, double yaw = 0.0
   p << T, velocity.x(), velocity.y(), velocity.z(), yaw, pitch;
   return p;
 }
+inline StrikeVector make_strike(double T, double vx, double vy, double vz, double yaw = 0.0,
+                                double pitch = 0.0) {
+  return make_strike(T, Vec3(vx, vy, vz), yaw, pitch);
+}
 inline Vec3 strike_velocity(const StrikeVector& p) { return p.segment<3>(1); }
 inline robot::Vec2 strike_angles(const StrikeVector& p) { return p.tail<2>(); }
 
@@ -106,6 +110,7 @@ struct StrikeOutcome {
   robot::Feasibility robot;    // rule 5's verdict (feasible when no racket state is given)
   BallState before;            // the ball at T, just before the strike
   BallState after;             // just after the strike
+  Vec3 normal = Vec3::UnitY(); // the racket face's normal n(ψ, θ) (MODEL §8)
   Vec2 landing = Vec2::Zero(); // where the struck ball first meets z = 0 [m]
   Vec3 landing_velocity = Vec3::Zero();
   double flight_time = 0.0;    // strike to landing [s]
@@ -140,8 +145,10 @@ class StrikeProblem {
   bool has_window() const { return t_max_ > t_min_; }
   double window_begin() const { return t_min_; }
   double window_end() const { return t_max_; }
-  StrikeVector lower() const;
+  StrikeVector lower() const;  // ψ, θ bounds are 0 without a wrist
   StrikeVector upper() const;
+  // The racket face's normal for strike `p`: n(ψ, θ), or exactly +ŷ without a wrist.
+  Vec3 normal(const StrikeVector& p) const;
 
   // The hot path: the cost of one strike, allocating nothing.
   double cost(const StrikeVector& p) const;

@@ -49,14 +49,13 @@ bool target_is_valid(const physics::TableParams& table, const Vec2& target) {
 
 namespace {
 
-std::string axis_name(int axis) { return axis == 0 ? "x" : axis == 1 ? "y" : "z"; }
-
 std::string robot_reason(const robot::Feasibility& f) {
   std::string limit(robot::to_string(f.limit));
   if (f.limit == robot::Limit::kTime) {
     return "the robot cannot make the strike: it would be in the past (time limit)";
   }
-  return "the robot cannot make the strike: its " + axis_name(f.axis) + " axis would exceed its " +
+  return "the robot cannot make the strike: its " + std::string(robot::axis_name(f.axis)) +
+         " axis would exceed its " +
          limit + " limit";
 }
 
@@ -92,25 +91,37 @@ std::string reason_for(Infeasibility why) {
 // would push out of the box is fixed at its bound and the step solved again in the others (an
 // active set: the optimum often lies on a bound). Step lengths L and GN scalings are tried
 // until the full cost improves, so `best` stays the best strike evaluated.
-void refine(const StrikeProblem& problem, int iterations, bool has_terms, StrikeVector* best,
+// N: the searched components (4 for the paper's robot, 6 for the wrist); the others of the strike
+// vector stay as they are (0).
+template <int N>
+void refine(const StrikeProblem& problem, int iterations, bool has_terms, StrikeVector* best_full,
             double* best_cost, long* evaluations) {
-  const StrikeVector lo = problem.lower(), hi = problem.upper();
-  const StrikeVector width = (hi - lo).cwiseMax(1e-12);
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const StrikeVector full = *best_full;
+  auto expand = [&full](const Vec& q) {
+    StrikeVector out = full;
+    out.template head<N>() = q;
+    return out;
+  };
+  Vec best_head = best_full->template head<N>();
+  Vec* best = &best_head;
+  const Vec lo = problem.lower().template head<N>(), hi = problem.upper().template head<N>();
+  const Vec width = (hi - lo).cwiseMax(1e-12);
   constexpr double kStep = 1e-6;  // finite-difference step, relative to the box (≥ 1e-6 absolute)
-  StrikeOutcome at = problem.evaluate(*best);
+  StrikeOutcome at = problem.evaluate(expand(*best));
   ++*evaluations;
   if (!at.feasible()) return;
   for (int it = 0; it < iterations; ++it) {
     const Vec2 r = at.landing - problem.target();
     if (r.norm() < 1e-9 && !has_terms) break;
-    Eigen::Matrix<double, 2, 4> J;  // d landing / d u
-    StrikeVector g;                 // d terms / d u
-    for (int k = 0; k < 4; ++k) {
-      StrikeVector a = *best, b = *best;
+    Eigen::Matrix<double, 2, N> J;  // d landing / d u
+    Vec g;                          // d terms / d u
+    for (int k = 0; k < N; ++k) {
+      Vec a = *best, b = *best;
       const double h = std::max(kStep, kStep * width[k]);
       a[k] = std::min(a[k] + h, hi[k]);
       b[k] = std::max(b[k] - h, lo[k]);
-      const StrikeOutcome oa = problem.evaluate(a), ob = problem.evaluate(b);
+      const StrikeOutcome oa = problem.evaluate(expand(a)), ob = problem.evaluate(expand(b));
       *evaluations += 2;
       const double du = (a[k] - b[k]) / width[k];
       if (oa.feasible() && ob.feasible() && du > 0.0) {
@@ -121,19 +132,19 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
         g[k] = 0.0;
       }
     }
-    const StrikeVector u = (*best - lo).cwiseQuotient(width);
-    StrikeVector d_gn = StrikeVector::Zero(), d_null = StrikeVector::Zero();
-    Eigen::Matrix<double, 4, 1> free = Eigen::Matrix<double, 4, 1>::Ones();
+    const Vec u = (*best - lo).cwiseQuotient(width);
+    Vec d_gn = Vec::Zero(), d_null = Vec::Zero();
+    Vec free = Vec::Ones();
     for (int pass = 0; pass < 3; ++pass) {
-      const Eigen::Matrix<double, 2, 4> Jf = J * free.asDiagonal();
+      const Eigen::Matrix<double, 2, N> Jf = J * free.asDiagonal();
       const Eigen::Matrix2d JJt = Jf * Jf.transpose();
       if (std::abs(JJt.determinant()) < 1e-18) break;
-      const Eigen::Matrix<double, 4, 2> pinv = Jf.transpose() * JJt.inverse();
+      const Eigen::Matrix<double, N, 2> pinv = Jf.transpose() * JJt.inverse();
       d_gn = -pinv * r;
-      const StrikeVector gf = free.asDiagonal() * g;
+      const Vec gf = free.asDiagonal() * g;
       d_null = -(gf - pinv * (Jf * gf));
       bool clipped = false;
-      for (int k = 0; k < 4; ++k) {
+      for (int k = 0; k < N; ++k) {
         const double x = u[k] + d_gn[k];
         if (free[k] > 0.0 && (x < 0.0 || x > 1.0)) {
           free[k] = 0.0;
@@ -143,12 +154,13 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
       if (!clipped) break;
     }
     const double null_norm = d_null.norm();
-    auto try_step = [&](const StrikeVector& du) {
-      const StrikeVector trial = (lo + (u + du).cwiseProduct(width)).cwiseMax(lo).cwiseMin(hi);
-      const StrikeOutcome ot = problem.evaluate(trial);
+    auto try_step = [&](const Vec& du) {
+      const Vec trial = (lo + (u + du).cwiseProduct(width)).cwiseMax(lo).cwiseMin(hi);
+      const StrikeOutcome ot = problem.evaluate(expand(trial));
       ++*evaluations;
       if (ot.feasible() && ot.cost < *best_cost) {
         *best = trial;
+        *best_full = expand(trial);
         *best_cost = ot.cost;
         at = ot;
         return true;
@@ -168,9 +180,17 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
   }
 }
 
-// One swarm from `seed`, then the refinement from its best distinct personal bests.
-void search(const StrikeProblem& problem, const PlannerOptions& opt, bool has_terms,
-            std::uint64_t seed, StrikeVector* strike, double* strike_cost, long* evaluations) {
+// One swarm from `seed` over the first N components, then the refinement from its best distinct
+// personal bests.
+template <int N>
+void search_n(const StrikeProblem& problem, const PlannerOptions& opt, bool has_terms,
+              std::uint64_t seed, StrikeVector* strike, double* strike_cost, long* evaluations) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  auto expand = [](const Vec& q) {
+    StrikeVector out = StrikeVector::Zero();
+    out.template head<N>() = q;
+    return out;
+  };
   PsoOptions pso;
   pso.swarm = opt.swarm;
   pso.iterations = opt.iterations;
@@ -178,21 +198,22 @@ void search(const StrikeProblem& problem, const PlannerOptions& opt, bool has_te
   pso.cognitive = opt.cognitive;
   pso.social = opt.social;
   pso.seed = seed;
-  thread_local PsoScratch<4> scratch;  // reused: the swarm allocates nothing after warm-up
+  thread_local PsoScratch<N> scratch;  // reused: the swarm allocates nothing after warm-up
   scratch.reserve(pso.swarm);
-  const auto result = pso_minimize([&](const StrikeVector& p) { return problem.cost(p); },
-                                   problem.lower(), problem.upper(), pso, scratch);
+  const Vec lower = problem.lower().template head<N>(), upper = problem.upper().template head<N>();
+  const auto result = pso_minimize<N>([&](const Vec& p) { return problem.cost(expand(p)); },
+                                      lower, upper, pso, scratch);
   *evaluations += result.evaluations;
-  *strike = result.best;
+  *strike = expand(result.best);
   double best_cost = result.best_cost;
   if (opt.refine_iterations > 0 && std::isfinite(best_cost)) {
     // Starting points: Gbest, then the next best personal bests that are feasible and lie apart
     // from those already chosen (1% of the box in every scaled coordinate).
     constexpr int kMaxStarts = 8;
-    std::array<StrikeVector, kMaxStarts> starts;
+    std::array<Vec, kMaxStarts> starts;
     int n_starts = 0;
     starts[n_starts++] = result.best;
-    const StrikeVector width = (problem.upper() - problem.lower()).cwiseMax(1e-12);
+    const Vec width = (upper - lower).cwiseMax(1e-12);
     const int wanted = std::clamp(opt.refine_starts, 1, kMaxStarts);
     std::array<int, 256> order{};
     const int swarm = std::min(pso.swarm, 256);
@@ -212,10 +233,10 @@ void search(const StrikeProblem& problem, const PlannerOptions& opt, bool has_te
       if (distinct) starts[static_cast<std::size_t>(n_starts++)] = particle.best;
     }
     for (int j = 0; j < n_starts; ++j) {
-      StrikeVector p = starts[static_cast<std::size_t>(j)];
+      StrikeVector p = expand(starts[static_cast<std::size_t>(j)]);
       double c = problem.cost(p);
       ++*evaluations;
-      refine(problem, opt.refine_iterations, has_terms, &p, &c, evaluations);
+      refine<N>(problem, opt.refine_iterations, has_terms, &p, &c, evaluations);
       if (c < best_cost) {
         best_cost = c;
         *strike = p;
@@ -223,6 +244,24 @@ void search(const StrikeProblem& problem, const PlannerOptions& opt, bool has_te
     }
   }
   *strike_cost = best_cost;
+}
+
+void search(const StrikeProblem& problem, const PlannerOptions& opt, bool has_terms,
+            std::uint64_t seed, StrikeVector* strike, double* strike_cost, long* evaluations) {
+  if (problem.dims() == kWristDims) {
+    search_n<kWristDims>(problem, opt, has_terms, seed, strike, strike_cost, evaluations);
+  } else {
+    search_n<kPaperDims>(problem, opt, has_terms, seed, strike, strike_cost, evaluations);
+  }
+}
+
+void refine_any(const StrikeProblem& problem, int iterations, bool has_terms, StrikeVector* best,
+                double* best_cost, long* evaluations) {
+  if (problem.dims() == kWristDims) {
+    refine<kWristDims>(problem, iterations, has_terms, best, best_cost, evaluations);
+  } else {
+    refine<kPaperDims>(problem, iterations, has_terms, best, best_cost, evaluations);
+  }
 }
 
 }  // namespace
@@ -262,6 +301,17 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
       plan.outcome.robot = f;
       plan.reason = robot_reason(f);
       return plan;
+    }
+    for (int k = 0; rm.has_wrist && k < 2; ++k) {
+      const double limit = k == 0 ? rm.wrist.yaw.limit : rm.wrist.pitch.limit;
+      if (const double over = std::abs(now.angles[k]) - limit; !(over <= 0.0)) {
+        const robot::Feasibility f{false, robot::kYawAxis + k, robot::Limit::kWorkspace, over};
+        plan.feasible = false;
+        plan.outcome.infeasibility = Infeasibility::kRobotLimit;
+        plan.outcome.robot = f;
+        plan.reason = robot_reason(f);
+        return plan;
+      }
     }
   }
   if (!problem.has_window()) {
@@ -304,7 +354,8 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     double c = problem.cost(p);
     ++evaluations;
     if (opt.refine_iterations > 0 && std::isfinite(c) && c < 1e8) {
-      refine(problem, opt.refine_iterations, !request.objectives.empty(), &p, &c, &evaluations);
+      refine_any(problem, opt.refine_iterations, !request.objectives.empty(), &p, &c,
+                 &evaluations);
     }
     if (!have_best || c < best_cost) {
       best = p;
@@ -364,7 +415,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
       const StrikeVector& p = plan.strike;
       const auto mp = robot::plan_motion(model.robot, request.robot->racket,
                                          request.robot->lead_time, p[0], meeting_point,
-                                         Vec3(p[1], p[2], p[3]));
+                                         strike_velocity(p), strike_angles(p));
       if (mp.feasibility.feasible) plan.motion = mp.motion;
     }
   }

@@ -18,6 +18,11 @@ Strike apply(const ActuatorErrorModel& model, Rng& rng, const Strike& planned) {
   for (int axis = 0; axis < 3; ++axis) {
     out.position[axis] = perturb(planned.position[axis], model.position[axis], rng.normal());
   }
+  if (model.wrist) {
+    for (int k = 0; k < 2; ++k) {
+      out.angles[k] = perturb(planned.angles[k], model.angles[k], rng.normal());
+    }
+  }
   return out;
 }
 

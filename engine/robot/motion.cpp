@@ -1,5 +1,7 @@
 #include "engine/robot/motion.hpp"
 
+#include "engine/robot/wrist_motion.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -157,6 +159,16 @@ Feasibility check_axis(const AxisLimits& l, double ready, double p0, double v0, 
   return Feasibility{};
 }
 
+void push(AxisMotion* m, double start, double position, double velocity, double acceleration) {
+  Segment& s = m->segments[static_cast<std::size_t>(m->count++)];
+  s.start = start;
+  s.position = position;
+  s.velocity = velocity;
+  s.acceleration = acceleration;
+}
+
+}  // namespace
+
 // The time-optimal rest-to-rest move over `distance`: a triangle, or a trapezoid at v_max.
 std::array<Phase, 3> rest_to_rest(double distance, double v_max, double a_max) {
   std::array<Phase, 3> ph{};
@@ -175,16 +187,6 @@ std::array<Phase, 3> rest_to_rest(double distance, double v_max, double a_max) {
   }
   return ph;
 }
-
-void push(AxisMotion* m, double start, double position, double velocity, double acceleration) {
-  Segment& s = m->segments[static_cast<std::size_t>(m->count++)];
-  s.start = start;
-  s.position = position;
-  s.velocity = velocity;
-  s.acceleration = acceleration;
-}
-
-}  // namespace
 
 std::string_view to_string(Limit limit) {
   switch (limit) {
@@ -256,8 +258,26 @@ AxisApproach solve_axis_approach(const AxisLimits& limits, double p0, double v0,
   return out;
 }
 
+std::string_view axis_name(int axis) {
+  switch (axis) {
+    case 0:
+      return "x";
+    case 1:
+      return "y";
+    case 2:
+      return "z";
+    case kYawAxis:
+      return "yaw";
+    case kPitchAxis:
+      return "pitch";
+    default:
+      return "";
+  }
+}
+
 Feasibility check_strike(const RobotModel& model, const RacketState& now, double lead_time,
-                         double T, const Vec3& strike_position, const Vec3& strike_velocity) {
+                         double T, const Vec3& strike_position, const Vec3& strike_velocity,
+                         const Vec2& strike_angles) {
   const double duration = lead_time + T;
   if (!(duration > 0.0)) return fail(-1, Limit::kTime, -duration);
   AxisApproach approach;
@@ -267,6 +287,9 @@ Feasibility check_strike(const RobotModel& model, const RacketState& now, double
                                      strike_position[axis], strike_velocity[axis], duration, axis,
                                      &approach);
     if (!f.feasible) return f;
+  }
+  if (model.has_wrist) {
+    return check_wrist(model.wrist, now.angles, strike_angles, duration - model.wrist.settle_time);
   }
   return Feasibility{};
 }
@@ -291,8 +314,22 @@ void Motion::state_at(double t, Vec3* position, Vec3* velocity, Vec3* accelerati
   }
 }
 
+void Motion::angles_at(double t, Vec2* angles, Vec2* rates) const {
+  for (int k = 0; k < 2; ++k) {
+    double a = 0.0, r = 0.0;
+    if (has_wrist) {
+      const Segment& s = rotary[static_cast<std::size_t>(k)].at(t);
+      a = s.position_after(t - s.start);
+      r = s.velocity_after(t - s.start);
+    }
+    if (angles) (*angles)[k] = a;
+    if (rates) (*rates)[k] = r;
+  }
+}
+
 MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double lead_time,
-                       double T, const Vec3& strike_position, const Vec3& strike_velocity) {
+                       double T, const Vec3& strike_position, const Vec3& strike_velocity,
+                       const Vec2& strike_angles) {
   MotionPlan plan;
   const double duration = lead_time + T;
   if (!(duration > 0.0)) {
@@ -305,6 +342,11 @@ MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double l
                                   now.position[axis], now.velocity[axis], strike_position[axis],
                                   strike_velocity[axis], duration, axis,
                                   &approaches[static_cast<std::size_t>(axis)]);
+    if (!plan.feasibility.feasible) return plan;
+  }
+  if (model.has_wrist) {
+    plan.feasibility = check_wrist(model.wrist, now.angles, strike_angles,
+                                   duration - model.wrist.settle_time);
     if (!plan.feasibility.feasible) return plan;
   }
 
@@ -370,6 +412,12 @@ MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double l
     push(&am, t, ready, 0.0, 0.0);
     m.ready_time = std::max(m.ready_time, t);
   }
+  if (model.has_wrist) {
+    m.has_wrist = true;
+    m.ready_time =
+        std::max(m.ready_time, plan_wrist(model.wrist, now.angles, strike_angles, m.stop_time,
+                                          &m.rotary));
+  }
   return plan;
 }
 
@@ -410,6 +458,13 @@ Feasibility check_motion(const RobotModel& model, const Motion& motion, double t
       }
     }
   }
+  if (model.has_wrist != motion.has_wrist) return fail(kYawAxis, Limit::kWorkspace, 0.0);
+  if (motion.has_wrist) {
+    Vec2 strike_angles;
+    motion.angles_at(motion.strike_time, &strike_angles, nullptr);
+    return check_wrist_motion(model.wrist, motion.rotary, motion.strike_time, motion.stop_time,
+                              strike_angles, tolerance);
+  }
   return Feasibility{};
 }
 
@@ -432,8 +487,11 @@ MotionSamples sample_motion(const Motion& motion, double max_step, bool through_
   out.position.resize(times.size());
   out.velocity.resize(times.size());
   out.acceleration.resize(times.size());
+  out.angles.resize(times.size());
+  out.angular_velocity.resize(times.size());
   for (std::size_t i = 0; i < times.size(); ++i) {
     motion.state_at(times[i], &out.position[i], &out.velocity[i], &out.acceleration[i]);
+    motion.angles_at(times[i], &out.angles[i], &out.angular_velocity[i]);
   }
   // Ending at the stop: the follow-through is over and the return has not begun.
   if (!through_return) out.acceleration.back().setZero();

@@ -60,9 +60,13 @@ enum class Limit { kNone, kVelocity, kAcceleration, kWorkspace, kTime };
 std::string_view to_string(Limit limit);  // "none", "velocity", "acceleration", "workspace", "time"
 
 // A verdict on a motion: feasible, or the first axis and limit that make it impossible.
+inline constexpr int kYawAxis = 3;    // Feasibility::axis of the wrist's yaw ψ
+inline constexpr int kPitchAxis = 4;  // … and of its pitch θ
+std::string_view axis_name(int axis);  // "x", "y", "z", "yaw", "pitch" ("" for −1)
+
 struct Feasibility {
   bool feasible = true;
-  int axis = -1;               // 0, 1, 2 for x, y, z; −1 for none or for the time limit
+  int axis = -1;               // 0, 1, 2 for x, y, z; 3, 4 for yaw, pitch; −1 none or time
   Limit limit = Limit::kNone;
   double violation = 0.0;      // how far past the limit, in the limit's unit (≥ 0; see above)
 };
@@ -83,6 +87,10 @@ struct Phase {
 
 enum class Profile { kLeastAcceleration, kFullAcceleration };
 
+// The time-optimal rest-to-rest move over `distance` (signed): a triangle, or a trapezoid at
+// v_max; its phases' durations add up to the move's time.
+std::array<Phase, 3> rest_to_rest(double distance, double v_max, double a_max);
+
 // One axis's approach, from (p0, v0) at 0 to (p1, v1) at `duration`.
 struct AxisApproach {
   Feasibility feasibility;     // its `axis` is −1: the caller knows which axis it asked about
@@ -96,11 +104,16 @@ struct AxisApproach {
 AxisApproach solve_axis_approach(const AxisLimits& limits, double p0, double v0, double p1,
                                  double v1, double duration);
 
-// MODEL §6 rule 5: can the robot, in the state `now` at time 0, strike at `lead_time + T` at
-// `strike_position` with `strike_velocity`, then stop inside its workspace (and return to the
-// ready pose)? Closed form, a few square roots per axis, no allocation: for the PSO's inner loop.
+// MODEL §6 rule 5 (and §8 for the wrist): can the robot, in the state `now` at time 0, strike at
+// `lead_time + T` at `strike_position` with `strike_velocity` and the face at `strike_angles`,
+// then stop inside its workspace (and return to the ready pose)? Closed form, a few square roots
+// per axis, no allocation: for the PSO's inner loop. The wrist's axes (checked after the linear
+// ones, yaw then pitch) must reach their strike angles from `now.angles` (at rest) by
+// `settle_time` before the strike (engine/robot/wrist_motion.hpp); the angles are ignored for a
+// robot without a wrist.
 Feasibility check_strike(const RobotModel& model, const RacketState& now, double lead_time,
-                         double T, const Vec3& strike_position, const Vec3& strike_velocity);
+                         double T, const Vec3& strike_position, const Vec3& strike_velocity,
+                         const Vec2& strike_angles = Vec2::Zero());
 
 // A piece of one axis's motion: constant acceleration from `start` until the next segment's start.
 struct Segment {
@@ -130,6 +143,10 @@ struct AxisMotion {
 // The whole motion, from now (t = 0, the racket's given state) to the ready pose.
 struct Motion {
   std::array<AxisMotion, 3> axes;
+  // The wrist's yaw and pitch (angles [rad], rates [rad/s], accelerations [rad/s²] in the
+  // segments' position, velocity and acceleration), when the robot has one.
+  bool has_wrist = false;
+  std::array<AxisMotion, 2> rotary;
   std::array<Profile, 3> profiles{};  // each axis's approach profile
   Vec3 approach_acceleration = Vec3::Zero();  // each axis's approach A [m/s²]
   double strike_time = 0.0;  // lead_time + T: the strike [s from now]
@@ -140,6 +157,8 @@ struct Motion {
   // The state at `t`, right-continuous: at a phase boundary the acceleration is the new phase's,
   // and at `strike_time` the state is exactly the strike state. Null outputs are skipped.
   void state_at(double t, Vec3* position, Vec3* velocity, Vec3* acceleration) const;
+  // The wrist's angles (ψ, θ) and rates at `t` (zero without a wrist). Null outputs are skipped.
+  void angles_at(double t, Vec2* angles, Vec2* rates) const;
 };
 
 struct MotionPlan {
@@ -147,7 +166,8 @@ struct MotionPlan {
   Motion motion;            // meaningful only when feasible
 };
 MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double lead_time,
-                       double T, const Vec3& strike_position, const Vec3& strike_velocity);
+                       double T, const Vec3& strike_position, const Vec3& strike_velocity,
+                       const Vec2& strike_angles = Vec2::Zero());
 
 // An independent analytic check of a built motion against the model's limits: |a| on every
 // segment, |v| at every segment boundary (its extrema: the velocity is piecewise linear), the
@@ -163,6 +183,7 @@ inline constexpr double kMaxSampleStep = 0.005;  // [s]
 struct MotionSamples {
   std::vector<double> times;  // [s from now]
   std::vector<Vec3> position, velocity, acceleration;
+  std::vector<Vec2> angles, angular_velocity;  // the wrist's (ψ, θ) [rad], [rad/s]; 0 without
 };
 MotionSamples sample_motion(const Motion& motion, double max_step = kMaxSampleStep,
                             bool through_return = false);

@@ -79,10 +79,17 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
   const double t_lo = std::max(0.0, racket.time - kMeetingWindow);
   const double t_hi = racket.time + kMeetingWindow;
   if (!(t_hi > t_lo)) return out;  // kNoMeeting
-  auto racket_y = [&](double t) {
-    return racket.position.y() + racket.velocity.y() * (t - racket.time);
+  // The face: the plane through the racket's centre with normal n(ψ, θ) (MODEL §8); the gap is
+  // the ball centre's signed distance in front of it. For the paper's racket (n = ŷ exactly) it
+  // is the difference of the y coordinates, written so.
+  const Vec3 n = racket.normal();
+  const bool upright = n == Vec3::UnitY();
+  auto gap = [&](double t, const BallState& s) {
+    if (upright) return s.position.y() - (racket.position.y() + racket.velocity.y() * (t - racket.time));
+    return (s.position - (racket.position + racket.velocity * (t - racket.time))).dot(n);
   };
-  auto gap = [&](double t, const BallState& s) { return s.position.y() - racket_y(t); };
+  out.racket_angles = racket.angles;
+  out.racket_normal = n;
 
   // Step on the same grid as WorldFlight::state_at (whole steps of h from t = 0, then one partial
   // step), so that a meeting at T sees exactly the ball predict_world sees.
@@ -144,12 +151,13 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
   out.racket_centre = racket.position + racket.velocity * (t_contact - racket.time);
   out.before = at_contact;
   const Vec3 d = out.contact_point - out.racket_centre;
-  out.offset = std::hypot(d.x(), d.z());
+  out.offset = upright ? std::hypot(d.x(), d.z()) : (d - d.dot(n) * n).norm();
   if (out.offset > racket_radius) {
     out.miss = Miss::kOffRacket;
     return out;
   }
-  const auto struck = physics::racket_contact(at_contact, racket.velocity, coefficients.racket);
+  const auto struck =
+      physics::apply_contact(at_contact, n, racket.velocity, coefficients.racket);
   if (!struck) {
     out.miss = Miss::kNotApproaching;
     return out;

@@ -65,7 +65,9 @@ struct ExecutedStrike {
   double contact_time = 0.0;          // [s] after t = 0
   Vec3 contact_point = Vec3::Zero();  // the ball's centre then [m]
   Vec3 racket_centre = Vec3::Zero();  // the racket's centre then [m]
-  double offset = 0.0;  // |contact point − racket centre| in the racket's plane (x–z) [m]
+  double offset = 0.0;  // |contact point − racket centre| within the racket's face plane [m]
+  Vec2 racket_angles = Vec2::Zero();     // the face's (ψ, θ) as executed [rad]
+  Vec3 racket_normal = Vec3::UnitY();    // n(ψ, θ) as executed
   BallState before;     // the ball at the meeting, just before the contact
   BallState after;      // just after the contact (hit only)
   // The struck ball's flight in the world, through table bounces, net and floor, for 3 s from
@@ -92,14 +94,16 @@ inline constexpr double kMeetingWindow = 0.1;
 //   ball that falls back through z = 0 before reaching the racket has bounced twice
 //   (kBouncedFirst).
 // - The racket moves at constant velocity through its strike state: p_r(t) = position +
-//   velocity·(t − time). Its face is the plane y = p_r,y(t), normal +ŷ.
+//   velocity·(t − time). Its face is the plane through p_r(t) with normal n(ψ, θ).
 // - The meeting is the first time in [max(0, time − kMeetingWindow), time + kMeetingWindow] at
 //   which the ball's y falls through the racket's y (found as a sign change of y_b − y_r on the
-//   RK4 step grid, refined by bisection to the flight's event tolerance, 1e-7 s by default).
-// - A contact point farther than `racket_radius` (x–z distance) from the racket's centre then is
-//   a miss (kOffRacket); else physics::racket_contact with the racket's velocity and the world's
-//   racket coefficients, then physics::simulate in the world model with the world's table
-//   contact for 3 s.
+//   RK4 step grid, refined by bisection to the flight's event tolerance, 1e-7 s by default). The
+//   face is tilted by the strike's angles (MODEL §8): the meeting is the ball's centre crossing
+//   the plane through the racket's centre with normal n(ψ, θ) (for ψ = θ = 0, its y plane).
+// - A contact point farther than `racket_radius` (within the face's plane) from the racket's
+//   centre then is a miss (kOffRacket); else MODEL §4's contact with n and the racket's
+//   velocity and the world's racket coefficients, then physics::simulate in the world model with
+//   the world's table contact for 3 s.
 // With zero actuator error and the racket at predict_world's meeting point at T, the meeting is
 // at T (to 1e-7 s) and the landing is predict_world's.
 ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallState& ball_at_t0,

@@ -178,8 +178,9 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
                      {"acceleration", std::move(acc)}};
   }
   if (!plan.feasible && o.infeasibility == planner::Infeasibility::kRobotLimit) {
-    const char* axes[] = {"x", "y", "z"};
-    out["robot_limit"] = {{"axis", o.robot.axis >= 0 ? json(axes[o.robot.axis]) : json(nullptr)},
+    const json axis =
+        o.robot.axis >= 0 ? json(std::string(robot::axis_name(o.robot.axis))) : json(nullptr);
+    out["robot_limit"] = {{"axis", axis},
                           {"limit", robot::to_string(o.robot.limit)},
                           {"violation", o.robot.violation}};
   }

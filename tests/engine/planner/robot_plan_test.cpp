@@ -431,7 +431,7 @@ TEST(RobotPlanRefusals, RacketAlreadyOverItsSpeedLimitRefusesEveryStrike) {
       Rng rng(7);
       int reached_rule5 = 0;
       for (int k = 0; k < 2000; ++k) {
-        StrikeVector p;
+        StrikeVector p = StrikeVector::Zero();
         for (int d = 0; d < 4; ++d) p[d] = rng.uniform(problem.lower()[d], problem.upper()[d]);
         const StrikeOutcome o = problem.evaluate(p);
         ASSERT_FALSE(o.feasible()) << str(p);
@@ -522,7 +522,7 @@ TEST(RobotPlanRule5, AStrikeTheRobotAcceptsIsFeasibleWithoutTheRobotRule) {
   Rng rng(11);
   int accepted = 0, refused_by_robot = 0;
   for (int k = 0; k < 4000; ++k) {
-    StrikeVector p;
+    StrikeVector p = StrikeVector::Zero();
     for (int d = 0; d < 4; ++d) p[d] = rng.uniform(with.lower()[d], with.upper()[d]);
     const StrikeOutcome ow = with.evaluate(p);
     const StrikeOutcome oo = without.evaluate(p);

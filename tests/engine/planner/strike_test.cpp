@@ -316,15 +316,18 @@ TEST(StrikePlanner, ReturnsTheCheapestStrikeTheSwarmEvaluated) {
     pso.social = request.options.social;
     pso.seed = request.options.seed;
     const auto result = pso_minimize<4>(
-        [&](const StrikeVector& p) {
+        [&](const Eigen::Vector4d& q) {
+          StrikeVector p = StrikeVector::Zero();
+          p.head<4>() = q;
           const double c = problem.cost(p);
           log.push_back({p, c});
           return c;
         },
-        problem.lower(), problem.upper(), pso);
+        Eigen::Vector4d(problem.lower().head<4>()), Eigen::Vector4d(problem.upper().head<4>()),
+        pso);
     ASSERT_EQ(static_cast<long>(log.size()), plan.evaluations);
-    EXPECT_TRUE(bitwise_equal(result.best, plan.strike))
-        << str(result.best) << " vs " << str(plan.strike);
+    EXPECT_TRUE(bitwise_equal(result.best, Eigen::Vector4d(plan.strike.head<4>())))
+        << str(make_strike(result.best[0], result.best[1], result.best[2], result.best[3])) << " vs " << str(plan.strike);
     double least = kInf;
     for (const auto& e : log) {
       least = std::min(least, e.cost);
@@ -495,26 +498,26 @@ TEST(StrikeRules, EachRuleIsReportedAndCostedByPolicy) {
 
   struct Case {
     const char* name;
-    StrikeVector p;
+    StrikeVector p = StrikeVector::Zero();
     Infeasibility why;
   };
   std::vector<Case> cases = {
       // Rule 1: at t = 0 the ball is on the table surface, below the workspace's floor; after
       // the window it is behind the robot's end.
-      {"out of reach before", StrikeVector(0.0, 0.0, 1.0, 0.0), Infeasibility::kOutOfReach},
-      {"out of reach after", StrikeVector(inf.window_end() + 0.05, 0.0, 1.0, 0.0),
+      {"out of reach before", make_strike(0.0, 0.0, 1.0, 0.0), Infeasibility::kOutOfReach},
+      {"out of reach after", make_strike(inf.window_end() + 0.05, 0.0, 1.0, 0.0),
        Infeasibility::kOutOfReach},
       // Rule 2: one component over 4 m/s.
-      {"racket x too fast", StrikeVector(mid, 4.01, 1.0, 0.0), Infeasibility::kRacketTooFast},
-      {"racket y too fast", StrikeVector(mid, 0.0, -4.5, 0.0), Infeasibility::kRacketTooFast},
-      {"racket z too fast", StrikeVector(mid, 0.0, 1.0, -4.0001), Infeasibility::kRacketTooFast},
+      {"racket x too fast", make_strike(mid, 4.01, 1.0, 0.0), Infeasibility::kRacketTooFast},
+      {"racket y too fast", make_strike(mid, 0.0, -4.5, 0.0), Infeasibility::kRacketTooFast},
+      {"racket z too fast", make_strike(mid, 0.0, 1.0, -4.0001), Infeasibility::kRacketTooFast},
   };
   // Rule 4, the net: a weak, low strike. Searched for on a grid; checked against the simulator.
   bool found_net = false;
   for (double T = inf.window_begin(); T <= inf.window_end() && !found_net; T += 0.005) {
     for (double vy = -4.0; vy <= 4.0 && !found_net; vy += 0.25) {
       for (double vz = -4.0; vz <= 4.0 && !found_net; vz += 0.25) {
-        const StrikeVector p(T, 0.0, vy, vz);
+        const StrikeVector p = make_strike(T, 0.0, vy, vz);
         const StrikeOutcome o = inf.evaluate(p);
         if (o.infeasibility == Infeasibility::kNet) {
           found_net = true;
@@ -549,9 +552,9 @@ TEST(StrikeRules, EachRuleIsReportedAndCostedByPolicy) {
   }
 
   // Limits are inclusive: exactly 4 m/s is allowed.
-  EXPECT_NE(inf.evaluate(StrikeVector(mid, 4.0, 1.0, 0.0)).infeasibility,
+  EXPECT_NE(inf.evaluate(make_strike(mid, 4.0, 1.0, 0.0)).infeasibility,
             Infeasibility::kRacketTooFast);
-  EXPECT_NE(inf.evaluate(StrikeVector(mid, -4.0, -4.0, 4.0)).infeasibility,
+  EXPECT_NE(inf.evaluate(make_strike(mid, -4.0, -4.0, 4.0)).infeasibility,
             Infeasibility::kRacketTooFast);
 }
 
@@ -567,7 +570,7 @@ TEST(StrikeRules, RacketRecedingFasterThanTheBallIsNotApproaching) {
   inf.incoming().kinematics_at(T, nullptr, &v);
   ASSERT_GT(v.y(), -3.5);
   for (const double vyr : {v.y() - 0.5, v.y()}) {  // receding faster, and exactly as fast
-    const StrikeVector p(T, 0.0, vyr, 1.0);
+    const StrikeVector p = make_strike(T, 0.0, vyr, 1.0);
     const StrikeOutcome o = inf.evaluate(p);
     EXPECT_EQ(o.infeasibility, Infeasibility::kNotApproaching) << str(p);
     EXPECT_EQ(o.cost, kInf);
@@ -576,7 +579,7 @@ TEST(StrikeRules, RacketRecedingFasterThanTheBallIsNotApproaching) {
     EXPECT_GT(r, 1e6);
   }
   // Slightly slower than the ball: it does approach.
-  EXPECT_NE(inf.evaluate(StrikeVector(T, 0.0, v.y() + 0.5, 1.0)).infeasibility,
+  EXPECT_NE(inf.evaluate(make_strike(T, 0.0, v.y() + 0.5, 1.0)).infeasibility,
             Infeasibility::kNotApproaching);
 }
 
@@ -617,7 +620,7 @@ TEST(StrikeRules, RankedCostsRankEarlierRulesHigher) {
     for (int b = 0; b <= 8; ++b) {
       for (int c = 0; c <= 8; ++c) {
         for (int d = 0; d <= 8; ++d) {
-          const StrikeVector p(lo[0] + (hi[0] - lo[0]) * a / 8, lo[1] + (hi[1] - lo[1]) * b / 8,
+          const StrikeVector p = make_strike(lo[0] + (hi[0] - lo[0]) * a / 8, lo[1] + (hi[1] - lo[1]) * b / 8,
                                lo[2] + (hi[2] - lo[2]) * c / 8, lo[3] + (hi[3] - lo[3]) * d / 8);
           const StrikeOutcome o = ranked.evaluate(p);
           if (o.feasible()) {
@@ -643,7 +646,7 @@ TEST(StrikeRules, IllegalLandingOnlyWhenTheTargetIsInvalid) {
   bool found = false;
   for (double vy = 4.0; vy >= 0.0 && !found; vy -= 0.25) {
     for (double vz = 4.0; vz >= -4.0 && !found; vz -= 0.25) {
-      const StrikeVector p(0.5 * (free_landing.window_begin() + free_landing.window_end()), 0.0,
+      const StrikeVector p = make_strike(0.5 * (free_landing.window_begin() + free_landing.window_end()), 0.0,
                            vy, vz);
       const StrikeOutcome o = free_landing.evaluate(p);
       if (o.feasible() && o.landing.y() > model.table.half_length()) {
