@@ -206,9 +206,9 @@ json encode_plan(const PlanJob& job, const planner::StrikePlan& plan, double ela
                      {"angular_velocity", std::move(rates)}};
   }
   if (!plan.feasible && o.infeasibility == planner::Infeasibility::kRobotLimit) {
-    const char* axes[] = {"x", "y", "z", "yaw", "pitch"};
-    const bool named_axis = o.robot.axis >= 0 && o.robot.axis < 5;
-    out["robot_limit"] = {{"axis", named_axis ? json(axes[o.robot.axis]) : json(nullptr)},
+    const json axis =
+        o.robot.axis >= 0 ? json(std::string(robot::axis_name(o.robot.axis))) : json(nullptr);
+    out["robot_limit"] = {{"axis", axis},
                           {"limit", robot::to_string(o.robot.limit)},
                           {"violation", o.robot.violation}};
   }
