@@ -125,6 +125,8 @@ json encode_strike_executed(const match::StrikeExecuted& s) {
            {"miss", s.miss == world::Miss::kNone ? json(nullptr) : json(world::to_string(s.miss))},
            {"contact_time", s.contact_time},
            {"contact_point", s.hit ? encode_vec(s.contact_point) : json(nullptr)},
+           {"racket_angles", vec2(s.racket_angles)},
+           {"racket_normal", encode_vec(s.racket_normal)},
            {"landed", s.landed},
            {"hit_net", s.hit_net},
            {"landing", s.landed ? vec2(s.landing) : json(nullptr)},

@@ -35,7 +35,8 @@ json encode_strike_planned(const planner::StrikePlan& plan, const match::ShotInt
 // match::kDisplayStep (the last sample at the landing): the world model at nominal coefficients
 // with a landing compensation, else the planner's linear model. Empty when infeasible.
 std::vector<physics::Vec3> predicted_path(const planner::StrikePlan& plan);
-// strike_executed: {"rally", "strike", "hit", "miss", "contact_time", "contact_point", "landed",
+// strike_executed: {"rally", "strike", "hit", "miss", "contact_time", "contact_point",
+// "racket_angles", "racket_normal" (the face as executed, with the actuator's error), "landed",
 // "hit_net", "landing", "on_opponent_half", "target", "error", "times", "positions"}.
 // miss: null or world::to_string; landing and error null unless landed.
 json encode_strike_executed(const match::StrikeExecuted& strike);

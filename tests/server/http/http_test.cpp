@@ -10,6 +10,7 @@
 #include <boost/beast/websocket.hpp>
 #include <gtest/gtest.h>
 
+#include "server/api/robot_api.hpp"
 #include "server/http/router.hpp"
 #include "server/http/static_files.hpp"
 #include "tests/server/http/server_fixture.hpp"
@@ -132,6 +133,30 @@ TEST_F(HttpTest, SimulateAnswersAsTheCli) {
   ASSERT_EQ(cli.exit_code, 0) << cli.err;
   // Bit for bit: the same printer.
   EXPECT_EQ(res.body() + "\n", cli.out);
+}
+
+// GET /api/robots, and POST /api/plan's "robot" (issue 15).
+TEST_F(HttpTest, RobotsAreListedAndThePlanTakesOne) {
+  const auto res = get("/api/robots");
+  ASSERT_EQ(res.result_int(), 200u) << res.body();
+  const json list = body_of(res);
+  EXPECT_EQ(list, json::parse(api::dump17(api::encode_robot_list())));
+  ASSERT_EQ(list["robots"].size(), 2u);
+  EXPECT_EQ(list["robots"][1]["name"], "wrist");
+  EXPECT_EQ(list["defaults"]["match"], "wrist");
+  EXPECT_TRUE(is_problem(get("/api/robots?name=wrist"), 400, "name"));
+
+  json request = json::parse(example("case1_plan.json"));
+  request["robot"] = "wrist";
+  const auto wrist = http_request(port_, verb::post, "/api/plan", request.dump());
+  ASSERT_EQ(wrist.result_int(), 200u) << wrist.body();
+  const json answer = body_of(wrist);
+  EXPECT_EQ(answer["robot"], "wrist");
+  EXPECT_EQ(answer["strike"]["racket_angles"].size(), 2u);
+  EXPECT_EQ(answer["strike"]["racket_normal"].size(), 3u);
+  request["robot"] = {{"base", "wrist"}, {"wrist", {{"yaw", {{"limit", 2}}}}}};
+  EXPECT_TRUE(is_problem(http_request(port_, verb::post, "/api/plan", request.dump()), 400,
+                         "robot.wrist.yaw.limit"));
 }
 
 TEST_F(HttpTest, PlanErrorsAreProblemsNamingTheField) {

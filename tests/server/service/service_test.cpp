@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <thread>
 
 #include "server/api/errors.hpp"
+#include "server/api/robot_api.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
@@ -129,6 +131,63 @@ TEST_F(ServiceTest, FastMatchPublishesEveryEventInOrderEndingWithMatchOver) {
   const json stored = store_->get_match(id);
   EXPECT_EQ(stored.at("status"), "finished");
   EXPECT_EQ(stored.at("event_hash"), over.at("event_hash"));
+}
+
+// The match's robot (default: the wrist) is announced in match_started and stored; every
+// strike_planned event's racket angles are the stored strike's, and strike_executed carries the
+// face as executed.
+TEST_F(ServiceTest, AMatchsRobotIsAnnouncedAndStoredWithEachStrikesAngles) {
+  const json described = json::parse(R"({"base": "wrist", "name": "narrow",
+      "wrist": {"yaw": {"limit": 0.2}, "pitch": {"limit": 0.15}}})");
+  const json wrist_match = matches().start(
+      json{{"strategy", "corner"}, {"opponent", "beginner"}, {"best_of", 1}, {"seed", 4}});
+  const json narrow_match = matches().start(json{{"strategy", "corner"}, {"opponent", "beginner"},
+                                                 {"best_of", 1}, {"seed", 4},
+                                                 {"robot", described}});
+  matches().wait_idle();
+  EXPECT_EQ(wrist_match.at("robot"), api::encode_robot(api::named_robot("wrist")));
+  EXPECT_EQ(narrow_match.at("robot"), api::encode_robot(api::decode_robot(described)));
+  for (const json* m : {&wrist_match, &narrow_match}) {
+    const std::int64_t id = id_of(*m);
+    const double yaw_limit = m->at("robot").at("wrist").at("yaw").at("limit").get<double>();
+    const double pitch_limit = m->at("robot").at("wrist").at("pitch").at("limit").get<double>();
+    const auto events = recorder_->events(id);
+    expect_event_stream(events, id);
+    EXPECT_EQ(events.front().at("payload").at("robot"), m->at("robot"));
+    std::vector<json> planned;
+    int executed = 0;
+    for (const auto& e : events) {
+      const json& p = e.at("payload");
+      if (e.at("type") == "strike_planned") planned.push_back(p.at("racket_angles"));
+      if (e.at("type") == "strike_executed") {
+        ++executed;
+        const double yaw = p.at("racket_angles")[0].get<double>();
+        const double pitch = p.at("racket_angles")[1].get<double>();
+        const json& n = p.at("racket_normal");
+        EXPECT_NEAR(n[0].get<double>(), std::sin(yaw) * std::cos(pitch), 1e-15);
+        EXPECT_NEAR(n[1].get<double>(), std::cos(yaw) * std::cos(pitch), 1e-15);
+        EXPECT_NEAR(n[2].get<double>(), std::sin(pitch), 1e-15);
+      }
+    }
+    EXPECT_GT(executed, 0);
+    const json stored = store_->get_match(id, true);
+    EXPECT_EQ(stored.at("robot"), m->at("robot"));
+    std::vector<json> stored_angles;
+    int tilted = 0;
+    for (const auto& rally : stored.at("rallies_detail")) {
+      for (const auto& st : rally.at("strikes")) {
+        stored_angles.push_back(st.at("racket_angles"));
+        const double yaw = st.at("racket_angles")[0].get<double>();
+        const double pitch = st.at("racket_angles")[1].get<double>();
+        if (!st.at("feasible").get<bool>()) continue;
+        EXPECT_LE(std::abs(yaw), yaw_limit + 1e-12);
+        EXPECT_LE(std::abs(pitch), pitch_limit + 1e-12);
+        if (yaw != 0.0 || pitch != 0.0) ++tilted;
+      }
+    }
+    EXPECT_EQ(stored_angles, planned);
+    EXPECT_GT(tilted, 0);
+  }
 }
 
 TEST_F(ServiceTest, SameSeedSameMatchAndEvents) {
