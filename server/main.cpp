@@ -367,7 +367,8 @@ int run_train(const TrainArgs& args) {
 }
 
 int main(int argc, char** argv) {
-  CLI::App app{"pingpong: strike planner and match server for a ping-pong robot (3-DOF or with a wrist)"};
+  CLI::App app{"pingpong: strike planner and match server for a ping-pong robot (the paper's "
+               "3-DOF robot, or with a wrist)"};
   app.require_subcommand(1);
 
   std::string simulate_input;

@@ -35,8 +35,8 @@ Vec3 positive3(const json& value, const std::string& field, double max) {
   }
   Vec3 out;
   for (int i = 0; i < 3; ++i) {
-    out[i] = positive(value[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]",
-                      max);
+    out[i] =
+        positive(value[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]", max);
   }
   return out;
 }
@@ -46,9 +46,9 @@ Vec3 point(const json& value, const std::string& field) {
   const Vec3 p = as_vec3(value, field);
   for (int i = 0; i < 3; ++i) {
     if (std::abs(p[i]) > kMaxReach) {
-      throw FieldError(field + "[" + std::to_string(i) + "]",
-                       "must be within [" + fmt(-kMaxReach) + ", " + fmt(kMaxReach) + "], got " +
-                           fmt(p[i]));
+      throw FieldError(
+          field + "[" + std::to_string(i) + "]",
+          "must be within [" + fmt(-kMaxReach) + ", " + fmt(kMaxReach) + "], got " + fmt(p[i]));
     }
   }
   return p;
@@ -58,7 +58,9 @@ json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 void decode_axis(const json& value, const std::string& field, robot::RotaryAxis* axis) {
   ObjectReader r(value, field);
-  if (const json* v = r.get("limit")) axis->limit = positive(*v, r.path_of("limit"), kMaxWristLimit);
+  if (const json* v = r.get("limit")) {
+    axis->limit = positive(*v, r.path_of("limit"), kMaxWristLimit);
+  }
   if (const json* v = r.get("max_rate")) {
     axis->max_rate = positive(*v, r.path_of("max_rate"), kMaxAngularRate);
   }
@@ -208,8 +210,8 @@ json encode_robot(const RobotChoice& robot) {
 }
 
 json encode_robot_list() {
-  return {{"robots", json::array({encode_robot(named_robot("paper")),
-                                  encode_robot(named_robot("wrist"))})},
+  return {{"robots",
+           json::array({encode_robot(named_robot("paper")), encode_robot(named_robot("wrist"))})},
           {"defaults", {{"plan", kPlanRobot}, {"match", kMatchRobot}, {"training", kMatchRobot}}}};
 }
 

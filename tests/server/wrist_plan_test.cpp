@@ -33,8 +33,8 @@ json case1() {
 }
 
 json with_racket(json request, const json& angles = nullptr) {
-  request["racket"] = json::parse(
-      R"({"position": [0.0, -1.45, 0.25], "velocity": [0, 0, 0], "lead_time": 0.3})");
+  request["racket"] =
+      json::parse(R"({"position": [0.0, -1.45, 0.25], "velocity": [0, 0, 0], "lead_time": 0.3})");
   if (!angles.is_null()) request["racket"]["angles"] = angles;
   return request;
 }
@@ -80,8 +80,8 @@ TEST(WristPlan, ThePaperRobotsMotionHasItsAnglesAtZero) {
 
 TEST(WristPlan, TheWristTiltsTheFaceWithinItsLimitsAndReportsItsNormal) {
   const robot::Wrist limits = robot::wrist_robot().wrist;
-  for (const json& target : {json::array({-0.3, 1.0}), json::array({0.6, 1.1}),
-                             json::array({-0.65, 0.4})}) {
+  for (const json& target :
+       {json::array({-0.3, 1.0}), json::array({0.6, 1.1}), json::array({-0.65, 0.4})}) {
     json request = case1();
     request["target"] = target;
     request["robot"] = "wrist";
@@ -107,9 +107,9 @@ TEST(WristPlan, ATighterWristKeepsItsOwnLimit) {
   const double ten_degrees = 10.0 * robot::kDegree;
   json request = case1();
   request["target"] = json::array({0.6, 1.1});
-  request["robot"] = json{{"base", "wrist"},
-                          {"wrist", {{"yaw", {{"limit", ten_degrees}}},
-                                     {"pitch", {{"limit", ten_degrees}}}}}};
+  request["robot"] =
+      json{{"base", "wrist"},
+           {"wrist", {{"yaw", {{"limit", ten_degrees}}}, {"pitch", {{"limit", ten_degrees}}}}}};
   const json answer = plan(request);
   ASSERT_EQ(answer.at("feasible"), true) << answer.dump().substr(0, 400);
   EXPECT_LE(std::abs(at(answer["strike"]["racket_angles"], 0)), ten_degrees);
@@ -155,9 +155,8 @@ TEST(WristPlan, TheWristsMotionReachesItsAnglesAndRestsThereAtTheStrike) {
 }
 
 TEST(WristPlan, ARacketPastTheWristsTravelIsReportedOnThatAxis) {
-  for (const auto& [angles, axis] :
-       std::vector<std::pair<json, std::string>>{{json::array({0.7, 0.0}), "yaw"},
-                                                 {json::array({0.0, -0.7}), "pitch"}}) {
+  for (const auto& [angles, axis] : std::vector<std::pair<json, std::string>>{
+           {json::array({0.7, 0.0}), "yaw"}, {json::array({0.0, -0.7}), "pitch"}}) {
     json request = with_racket(case1(), angles);
     request["robot"] = "wrist";
     const json answer = plan(request);
@@ -194,20 +193,44 @@ TEST(WristPlan, BadRobotAndAnglesNameTheField) {
   const std::vector<BadPlan> cases = {
       {"an unknown robot", [](json& j) { j["robot"] = "scara"; }, "robot"},
       {"robot a number", [](json& j) { j["robot"] = 3; }, "robot"},
-      {"a bad limit", [](json& j) { j["robot"] = {{"base", "wrist"}, {"wrist", {{"yaw", {{"limit", 0}}}}}}; },
+      {"a bad limit",
+       [](json& j) {
+         j["robot"] = {{"base", "wrist"}, {"wrist", {{"yaw", {{"limit", 0}}}}}};
+       },
        "robot.wrist.yaw.limit"},
-      {"a wrist on the paper robot", [](json& j) { j["robot"] = {{"base", "paper"}, {"wrist", {}}}; },
+      {"a wrist on the paper robot",
+       [](json& j) {
+         j["robot"] = {{"base", "paper"}, {"wrist", {}}};
+       },
        "robot.wrist"},
-      {"angles on the paper robot", [](json& j) { j["racket"]["angles"] = {0.1, 0.0}; },
+      {"angles on the paper robot",
+       [](json& j) {
+         j["racket"]["angles"] = {0.1, 0.0};
+       },
        "racket.angles"},
-      {"angles of 1", [](json& j) { j["robot"] = "wrist"; j["racket"]["angles"] = {0.1}; },
+      {"angles of 1",
+       [](json& j) {
+         j["robot"] = "wrist";
+         j["racket"]["angles"] = {0.1};
+       },
        "racket.angles"},
-      {"angles a string", [](json& j) { j["robot"] = "wrist"; j["racket"]["angles"] = "up"; },
+      {"angles a string",
+       [](json& j) {
+         j["robot"] = "wrist";
+         j["racket"]["angles"] = "up";
+       },
        "racket.angles"},
       {"an angle not a number",
-       [](json& j) { j["robot"] = "wrist"; j["racket"]["angles"] = {0.1, "x"}; },
+       [](json& j) {
+         j["robot"] = "wrist";
+         j["racket"]["angles"] = {0.1, "x"};
+       },
        "racket.angles[1]"},
-      {"an angle past 90°", [](json& j) { j["robot"] = "wrist"; j["racket"]["angles"] = {2.0, 0}; },
+      {"an angle past 90°",
+       [](json& j) {
+         j["robot"] = "wrist";
+         j["racket"]["angles"] = {2.0, 0};
+       },
        "racket.angles[0]"},
   };
   for (const auto& c : cases) {
