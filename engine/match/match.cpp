@@ -615,6 +615,8 @@ class MatchEngine {
       s.miss = e.miss;
       s.contact_time = e.contact_time;
       s.contact_point = e.contact_point;
+      s.racket_angles = e.racket_angles;
+      s.racket_normal = e.racket_normal;
       s.landed = e.landed;
       s.hit_net = e.hit_net;
       s.landing = e.landing;

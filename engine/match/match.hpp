@@ -94,6 +94,8 @@ struct StrikeExecuted {
   world::Miss miss = world::Miss::kNone;
   double contact_time = 0.0;                      // after the bounce [s]
   physics::Vec3 contact_point = physics::Vec3::Zero();
+  planner::Vec2 racket_angles = planner::Vec2::Zero();       // the face's (ψ, θ) as executed [rad]
+  physics::Vec3 racket_normal = physics::Vec3::UnitY();      // n(ψ, θ) as executed
   bool landed = false;
   bool hit_net = false;
   planner::Vec2 landing = planner::Vec2::Zero();  // [m]

@@ -7,3 +7,4 @@ pingpong_test(planner_robot_test SOURCES robot_plan_test.cpp LIBS pingpong_engin
 pingpong_test(planner_sensitivity_test SOURCES sensitivity_test.cpp LIBS pingpong_engine)
 pingpong_test(planner_serve_test SOURCES serve_test.cpp LIBS pingpong_engine)
 pingpong_test(planner_paper_golden_test SOURCES paper_golden_test.cpp LIBS pingpong_engine)
+pingpong_test(planner_wrist_test SOURCES wrist_plan_test.cpp LIBS pingpong_engine)

@@ -194,6 +194,44 @@ TEST(WorldExecute, CompensatedStrikeLandsWherePredictWorldSays) {
   }
 }
 
+TEST(WorldExecute, TiltedFaceMeetsWherePredictWorldSays) {
+  const planner::StrikeModel model = planner::with_robot(planner::StrikeModel{}, robot::wrist_robot());
+  const WorldCoefficients world = nominal_world(model);
+  int tilted = 0;
+  for (const auto& c : cases()) {
+    PlanRequest request;
+    request.ball = c.ball;
+    request.target = c.target;
+    request.options.compensate = true;
+    const StrikePlan p = planner::plan_strike(model, request);
+    ASSERT_TRUE(p.feasible) << p.reason;
+    ASSERT_TRUE(p.compensation && p.compensation->world.lands);
+    robot::Strike racket = racket_of(p, true);
+    racket.angles = planner::strike_angles(p.strike);
+    if (racket.angles.norm() > 0.05) ++tilted;
+    const ExecutedStrike x = execute_strike(world, c.ball, racket, model.table);
+    ASSERT_TRUE(x.hit) << to_string(x.miss);
+    EXPECT_NEAR(x.contact_time, p.strike[0], 2e-7);
+    EXPECT_LT(x.offset, 1e-5);
+    EXPECT_EQ(x.racket_angles, racket.angles);
+    EXPECT_NEAR((x.racket_normal - robot::racket_normal(racket.angles)).norm(), 0.0, 0.0);
+    ASSERT_TRUE(x.landed);
+    EXPECT_NEAR((x.landing - p.compensation->world.landing).norm(), 0.0, 1e-4);
+    EXPECT_LT((x.landing - c.target).norm(), 0.01);
+    // Off the centre within the tilted plane: 5 cm along the face's in-plane direction (n × ẑ)
+    // meets the ball 5 cm from the centre, a hit; 10 cm is off the racket (radius 7.5 cm).
+    const Vec3 along = x.racket_normal.cross(Vec3::UnitZ()).normalized();
+    for (const double shift : {0.05, 0.10}) {
+      robot::Strike moved = racket;
+      moved.position += shift * along;
+      const ExecutedStrike m = execute_strike(world, c.ball, moved, model.table);
+      EXPECT_NEAR(m.offset, shift, 2e-3) << shift;
+      EXPECT_EQ(m.hit, shift < kRacketRadius) << shift;
+    }
+  }
+  EXPECT_GE(tilted, 3);  // most of these strikes tilt the face
+}
+
 TEST(WorldExecute, OffsetRacketMissesOrHitsOffCentre) {
   const planner::StrikeModel model;
   const WorldCoefficients world = nominal_world(model);
