@@ -14,11 +14,11 @@ constexpr std::string_view kName = "corner";
 const std::vector<ParamSpec>& param_specs() {
   static const std::vector<ParamSpec> specs{
       {"margin", "distance of the corners from the side lines and (deep corners) the end line",
-       0.12, 0.0, 0.5, "m"},
+       0.2, 0.0, 0.5, "m"},
       {"depth_fraction",
        "the deep corners' distance from the net as a fraction of (half length - margin)", 1.0,
        0.3, 1.0, "-"},
-      {"short_depth", "the short corners' distance from the net", 0.3, 0.05, 1.0, "m"},
+      {"short_depth", "the short corners' distance from the net", 0.35, 0.05, 1.0, "m"},
       {"preference",
        "probability of the corner farthest from the opponent (otherwise one of the other three, "
        "uniformly)",

@@ -1,0 +1,2 @@
+add_executable(wrist_bench wrist_bench.cpp)
+target_link_libraries(wrist_bench PRIVATE pingpong_strategies pingpong_engine pingpong_options)
