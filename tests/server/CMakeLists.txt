@@ -18,11 +18,11 @@ add_dependencies(robot_api_test pingpong)
 # robot_description_test: robot descriptions from JSON (named robots, overrides, every bad field).
 pingpong_test(robot_description_test SOURCES robot_description_test.cpp LIBS pingpong_api)
 
-# wrist_plan_test: the plan API's "robot" (paper by default, the wrist's angles, normal, motion
-# and limits) and `pingpong plan` with the wrist (runs build/bin/pingpong as a child process).
-pingpong_test(wrist_plan_test SOURCES wrist_plan_test.cpp LIBS pingpong_api)
-target_compile_definitions(wrist_plan_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
-add_dependencies(wrist_plan_test pingpong)
+# wrist_plan_api_test: the plan API's "robot" (paper by default, the wrist's angles, normal,
+# motion and limits) and `pingpong plan` with the wrist (runs build/bin/pingpong as a child).
+pingpong_test(wrist_plan_api_test SOURCES wrist_plan_api_test.cpp LIBS pingpong_api)
+target_compile_definitions(wrist_plan_api_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+add_dependencies(wrist_plan_api_test pingpong)
 
 # opponent_api_test: custom opponent profiles from JSON.
 pingpong_test(opponent_api_test SOURCES opponent_api_test.cpp LIBS pingpong_api)

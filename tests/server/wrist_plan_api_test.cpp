@@ -48,7 +48,7 @@ json without_time(json answer) {
 
 double at(const json& v, std::size_t i) { return v.at(i).get<double>(); }
 
-TEST(WristPlan, ThePaperRobotIsTheDefaultAndItsFaceIsFixed) {
+TEST(WristPlanApi, ThePaperRobotIsTheDefaultAndItsFaceIsFixed) {
   const json answer = plan(case1());
   ASSERT_EQ(answer.at("feasible"), true);
   EXPECT_EQ(answer.at("robot"), "paper");
@@ -66,7 +66,7 @@ TEST(WristPlan, ThePaperRobotIsTheDefaultAndItsFaceIsFixed) {
   EXPECT_EQ(custom, without_time(answer));
 }
 
-TEST(WristPlan, ThePaperRobotsMotionHasItsAnglesAtZero) {
+TEST(WristPlanApi, ThePaperRobotsMotionHasItsAnglesAtZero) {
   const json answer = plan(with_racket(case1()));
   ASSERT_EQ(answer.at("feasible"), true);
   const json& m = answer.at("motion");
@@ -78,7 +78,7 @@ TEST(WristPlan, ThePaperRobotsMotionHasItsAnglesAtZero) {
   }
 }
 
-TEST(WristPlan, TheWristTiltsTheFaceWithinItsLimitsAndReportsItsNormal) {
+TEST(WristPlanApi, TheWristTiltsTheFaceWithinItsLimitsAndReportsItsNormal) {
   const robot::Wrist limits = robot::wrist_robot().wrist;
   for (const json& target :
        {json::array({-0.3, 1.0}), json::array({0.6, 1.1}), json::array({-0.65, 0.4})}) {
@@ -103,7 +103,7 @@ TEST(WristPlan, TheWristTiltsTheFaceWithinItsLimitsAndReportsItsNormal) {
   }
 }
 
-TEST(WristPlan, ATighterWristKeepsItsOwnLimit) {
+TEST(WristPlanApi, ATighterWristKeepsItsOwnLimit) {
   const double ten_degrees = 10.0 * robot::kDegree;
   json request = case1();
   request["target"] = json::array({0.6, 1.1});
@@ -116,7 +116,7 @@ TEST(WristPlan, ATighterWristKeepsItsOwnLimit) {
   EXPECT_LE(std::abs(at(answer["strike"]["racket_angles"], 1)), ten_degrees);
 }
 
-TEST(WristPlan, TheWristsMotionReachesItsAnglesAndRestsThereAtTheStrike) {
+TEST(WristPlanApi, TheWristsMotionReachesItsAnglesAndRestsThereAtTheStrike) {
   const robot::Wrist limits = robot::wrist_robot().wrist;
   json request = with_racket(case1(), json::array({0.05, -0.1}));
   request["target"] = json::array({0.6, 1.1});
@@ -154,7 +154,7 @@ TEST(WristPlan, TheWristsMotionReachesItsAnglesAndRestsThereAtTheStrike) {
   EXPECT_TRUE(at_strike);
 }
 
-TEST(WristPlan, ARacketPastTheWristsTravelIsReportedOnThatAxis) {
+TEST(WristPlanApi, ARacketPastTheWristsTravelIsReportedOnThatAxis) {
   for (const auto& [angles, axis] : std::vector<std::pair<json, std::string>>{
            {json::array({0.7, 0.0}), "yaw"}, {json::array({0.0, -0.7}), "pitch"}}) {
     json request = with_racket(case1(), angles);
@@ -170,7 +170,7 @@ TEST(WristPlan, ARacketPastTheWristsTravelIsReportedOnThatAxis) {
   }
 }
 
-TEST(WristPlan, TheRacketsAnglesAreDecoded) {
+TEST(WristPlanApi, TheRacketsAnglesAreDecoded) {
   json request = with_racket(case1(), json::array({0.1, -0.2}));
   request["robot"] = "wrist";
   const PlanJob job = decode_plan(request);
@@ -189,7 +189,7 @@ struct BadPlan {
   std::string field;
 };
 
-TEST(WristPlan, BadRobotAndAnglesNameTheField) {
+TEST(WristPlanApi, BadRobotAndAnglesNameTheField) {
   const std::vector<BadPlan> cases = {
       {"an unknown robot", [](json& j) { j["robot"] = "scara"; }, "robot"},
       {"robot a number", [](json& j) { j["robot"] = 3; }, "robot"},
@@ -242,9 +242,9 @@ TEST(WristPlan, BadRobotAndAnglesNameTheField) {
 }
 
 using pingpong::testing::Result;
-using WristCli = pingpong::testing::CliFixture;
+using WristPlanCli = pingpong::testing::CliFixture;
 
-TEST_F(WristCli, PlanWithTheWristAnswersAsTheLibrary) {
+TEST_F(WristPlanCli, PlanWithTheWristAnswersAsTheLibrary) {
   json request = with_racket(case1(), json::array({0.0, 0.1}));
   request["robot"] = "wrist";
   request["target"] = json::array({0.6, 1.1});
