@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/match/drill.hpp"
+#include "engine/match/match.hpp"
 #include "engine/physics/simulator.hpp"
 
 namespace pingpong::match {
@@ -156,6 +157,46 @@ TEST(TwoObservations, PlansAtTheStrikeThenReplansFromTheMovingRacket) {
                                        table);
   EXPECT_TRUE(e.hit);
   EXPECT_TRUE(e.on_opponent_half);
+}
+
+// A fixed target in the opponent's deep forehand corner.
+class DeepCorner : public ShotChooser {
+ public:
+  ShotIntent choose(const RallyContext&, Rng&) const override {
+    ShotIntent intent;
+    intent.target = Vec2(0.55, 1.15);
+    return intent;
+  }
+};
+
+TEST(Drill, TheWristTurnsTheBackhandBallsToTheCornerThePaperRobotCannot) {
+  const DeepCorner strategy;
+  DrillConfig paper = easy_drill(9);
+  paper.robot.planner = match_planner_options();  // compensated, as matches and the server play
+  DrillConfig wrist = paper;
+  wrist.robot.model = planner::with_robot(wrist.robot.model, robot::wrist_robot());
+  const DrillResult p = run_drill(paper, strategy);
+  const DrillResult w = run_drill(wrist, strategy);
+  const DrillResult again = run_drill(wrist, strategy);
+  ASSERT_EQ(w.records.size(), again.records.size());
+  for (std::size_t i = 0; i < w.records.size(); ++i) {  // deterministic by seed
+    EXPECT_EQ(w.records[i].landing, again.records[i].landing);
+  }
+  EXPECT_GE(w.returned, 6);  // of 7
+  // The backhand balls (fed to x = −0.35): the paper's racket cannot turn them to the forehand
+  // corner (it lands them 0.9 m away); the wrist does, within its angle error's spread.
+  double paper_backhand = 0.0, wrist_backhand = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < w.records.size(); ++i) {
+    if (w.records[i].ball != 1) continue;
+    ASSERT_TRUE(w.records[i].hit && p.records[i].hit);
+    paper_backhand += p.records[i].error;
+    wrist_backhand += w.records[i].error;
+    ++n;
+  }
+  ASSERT_EQ(n, 3);
+  EXPECT_GT(paper_backhand / n, 0.5);
+  EXPECT_LT(wrist_backhand / n, 0.15);
 }
 
 }  // namespace
