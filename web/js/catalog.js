@@ -8,9 +8,14 @@ const FALLBACK_QUANTITIES = [
   'max_height', 'net_clearance', 'flight_time', 'sensitivity',
 ];
 export const OPPONENTS = ['beginner', 'intermediate', 'advanced'];
+// The named robots (MODEL.md §8) when the server does not list them; matches and drills
+// default to the wrist.
+export const FALLBACK_ROBOTS = [{ name: 'paper', description: null }, { name: 'wrist', description: null }];
+export const DEFAULT_ROBOT = 'wrist';
 
 let strategiesPromise = null;
 let quantitiesPromise = null;
+let robotsPromise = null;
 
 export function strategies() {
   if (!strategiesPromise) {
@@ -42,6 +47,62 @@ export function quantities() {
       .catch(() => FALLBACK_QUANTITIES);
   }
   return quantitiesPromise;
+}
+
+// GET /api/robots, read defensively: {"robots": [...]} or a bare list, each entry a name or an
+// object with `name` (and perhaps `description`). Any failure or an empty list gives the two
+// named robots, so the picker always works.
+export function parseRobots(answer) {
+  const list = Array.isArray(answer) ? answer : answer && Array.isArray(answer.robots) ? answer.robots : [];
+  const out = [];
+  for (const item of list) {
+    const name = typeof item === 'string' ? item : item && typeof item.name === 'string' ? item.name : '';
+    if (!name || out.some((r) => r.name === name)) continue;
+    out.push({ name, description: item && typeof item === 'object' ? item.description ?? null : null });
+  }
+  return out.length ? out : FALLBACK_ROBOTS.map((r) => ({ ...r }));
+}
+
+export function robots() {
+  if (!robotsPromise) {
+    robotsPromise = get('/api/robots').then(parseRobots, () => {
+      robotsPromise = null;  // asked again next time; the two named robots meanwhile
+      return parseRobots(null);
+    });
+  }
+  return robotsPromise;
+}
+
+function degrees(limit) {
+  return typeof limit === 'number' && Number.isFinite(limit) ? `±${Math.round((limit * 180) / Math.PI)}°` : null;
+}
+
+// One line on what a robot can do, from its description when the server sent one.
+export function robotHint(robot) {
+  const d = robot && robot.description && typeof robot.description === 'object' ? robot.description : null;
+  const w = d && d.wrist && typeof d.wrist === 'object' ? d.wrist : null;
+  if (w || (robot && robot.name === 'wrist')) {
+    const yaw = degrees(w && w.yaw && w.yaw.limit);
+    const pitch = degrees(w && w.pitch && w.pitch.limit);
+    const range = yaw || pitch ? ` (yaw ψ ${yaw || '?'}, pitch θ ${pitch || '?'})` : ' (yaw ψ and pitch θ)';
+    return `${robot.name}: a wrist tilts the racket's face${range}, so it can aim across the table.`;
+  }
+  if (robot && robot.name === 'paper') return 'paper: the paper\u2019s robot, the racket\u2019s face fixed facing the opponent (+y).';
+  return robot ? `${robot.name}: a robot the server describes.` : '';
+}
+
+// A robot <select> (default: the wrist, if offered) with a hint that follows the choice.
+export function robotPicker(id, list) {
+  const robotsList = list && list.length ? list : FALLBACK_ROBOTS;
+  const names = robotsList.map((r) => r.name);
+  const value = names.includes(DEFAULT_ROBOT) ? DEFAULT_ROBOT : names[0];
+  const [label, sel] = select('Robot', id, names, value);
+  coachOnly(sel);
+  const hint = el('p', { class: 'muted hint', id: `${id}-hint` });
+  const update = () => { hint.textContent = robotHint(robotsList.find((r) => r.name === sel.value)); };
+  sel.addEventListener('change', update);
+  update();
+  return { label, select: sel, hint };
 }
 
 // Marks a write control: disabled without a coach token.

@@ -1,6 +1,8 @@
 // The table drawn to scale on a canvas, from above (y along, x across) or from the side
 // (y along, z up). MODEL.md §1: origin at the table's centre, 2.74 m × 1.525 m, net 0.1525 m
 // high at y = 0 over |x| ≤ 0.9125; the robot at −y (left), the opponent at +y (right).
+import { racketSegment, inPlane } from './racket.js';
+
 export const TABLE = {
   length: 2.74, width: 1.525, netHeight: 0.1525, netHalfSpan: 0.9125, floor: -0.76,
 };
@@ -18,6 +20,7 @@ export const COLORS = {
   table: '#1d5c8c', line: '#f4f7fb', net: '#e9eef3', floor: '#5b6470',
   incoming: '#f39c12', predicted: '#6ab0ff', outgoing: '#2ecc71', target: '#ff5a5f',
   landing: '#ffe066', contact: '#ffffff', ball: '#fff7e0', old: 'rgba(255,224,102,0.55)',
+  racket: '#e056fd',
 };
 
 export class TableView {
@@ -194,6 +197,51 @@ export class TableView {
     c.lineTo(h - r, v + r);
     c.stroke();
     c.restore();
+  }
+
+  // The racket's face through `centre` with unit `normal` (racket.js): the disc's silhouette in
+  // this view, to scale, and a short arrow along the normal's projection. Returns what it drew,
+  // in world coordinates of the view's plane and in CSS pixels.
+  racket(centre, normal, color = COLORS.racket) {
+    if (!Array.isArray(centre)) return null;
+    const seg = racketSegment(centre, normal, this.kind);
+    const [a, b, c0, tip] = [seg.a, seg.b, seg.centre, seg.tip].map((p) => this.px(p));
+    const c = this.ctx;
+    c.save();
+    c.lineCap = 'round';
+    c.strokeStyle = color;
+    c.fillStyle = color;
+    c.lineWidth = 4;
+    c.beginPath();
+    c.moveTo(a[0], a[1]);
+    c.lineTo(b[0], b[1]);
+    c.stroke();
+    const dx = tip[0] - c0[0];
+    const dy = tip[1] - c0[1];
+    const len = Math.hypot(dx, dy);
+    if (len >= 4) {
+      c.lineWidth = 1.5;
+      c.beginPath();
+      c.moveTo(c0[0], c0[1]);
+      c.lineTo(tip[0], tip[1]);
+      c.stroke();
+      const ux = dx / len;
+      const uy = dy / len;
+      const head = Math.min(7, len * 0.5);
+      c.beginPath();
+      c.moveTo(tip[0], tip[1]);
+      c.lineTo(tip[0] - head * ux - head * 0.5 * uy, tip[1] - head * uy + head * 0.5 * ux);
+      c.lineTo(tip[0] - head * ux + head * 0.5 * uy, tip[1] - head * uy - head * 0.5 * ux);
+      c.closePath();
+      c.fill();
+    }
+    c.restore();
+    const round = (p) => p.map((v) => Math.round(v * 1e6) / 1e6);
+    return {
+      world: [inPlane(seg.a, this.kind), inPlane(seg.b, this.kind)].map(round),
+      tip: round(inPlane(seg.tip, this.kind)),
+      px: [a, b].map((p) => p.map((v) => Math.round(v * 10) / 10)),
+    };
   }
 
   // A heat map over a region of the table: counts[row][col], rows along y from y[0], columns

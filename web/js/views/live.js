@@ -2,9 +2,10 @@
 // controls to start, stop and steer a match.
 import { el, clear, num, vec, mm } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem } from '../api.js';
-import { strategies, quantities, coachOnly, select, OPPONENTS } from '../catalog.js';
+import { strategies, quantities, robots, robotPicker, coachOnly, select, OPPONENTS } from '../catalog.js';
 import { objectivesEditor } from '../objectives.js';
 import { TableView, COLORS } from '../tableview.js';
+import { racketOf, anglesText, robotName } from '../racket.js';
 
 const FEED_ROWS = 300;
 
@@ -14,7 +15,7 @@ export function createLiveView(root, socket) {
   const sideCanvas = el('canvas', { id: 'live-side', role: 'img', 'aria-label': 'Table from the side' });
   const legend = el('ul', { class: 'legend', 'aria-label': 'Legend' },
     ...[['incoming', 'incoming ball'], ['predicted', 'predicted outgoing'], ['outgoing', 'actual outgoing'],
-      ['target', 'target ✕'], ['contact', 'strike point ○'], ['landing', 'landing ●'], ['old', 'earlier landings'], ['incoming', 'bounces ○']]
+      ['target', 'target ✕'], ['contact', 'strike point ○'], ['racket', 'racket face, normal →'], ['landing', 'landing ●'], ['old', 'earlier landings'], ['incoming', 'bounces ○']]
       .map(([k, t]) => el('li', {}, el('span', { class: 'swatch', style: `background:${COLORS[k]}` }), t)));
   const matchTitle = el('h2', { id: 'live-title' }, 'No match followed');
   const matchInfo = el('p', { class: 'muted', id: 'live-info' }, 'Start a match, or wait for one to start.');
@@ -44,7 +45,7 @@ export function createLiveView(root, socket) {
     el('div', { class: 'scroll' },
       el('table', { class: 'data', id: 'rally-feed' },
         el('thead', {}, el('tr', {},
-          ...['Rally', 'Strike', 'T (s)', 'Racket v (m/s)', 'Predicted landing (m)', 'World landing (m)',
+          ...['Rally', 'Strike', 'T (s)', 'Racket v (m/s)', 'Racket ψ, θ', 'Predicted landing (m)', 'World landing (m)',
             'Error (mm)', 'Plan time (ms)', 'Result'].map((h) => el('th', { scope: 'col' }, h)))),
         feedBody)));
 
@@ -276,7 +277,7 @@ export function createLiveView(root, socket) {
       : ex.miss ? `missed (${ex.miss})` : ex.hit_net ? 'net' : ex.on_opponent_half ? 'on table' : ex.hit ? 'out' : 'no hit';
     const cells = [
       String(s.rally), String(s.strike) + (pl.serve ? ' (serve)' : ''),
-      num(pl.time, 3), vec(pl.racket_velocity, 2), vec(pl.predicted_landing, 3),
+      num(pl.time, 3), vec(pl.racket_velocity, 2), anglesText(strikeAngles(s)), vec(pl.predicted_landing, 3),
       ex ? vec(ex.landing, 3) : '—', ex ? mm(ex.error) : '—',
       pl.plan_time !== undefined ? num(pl.plan_time * 1000, 1) : '—', result,
     ];
@@ -293,6 +294,24 @@ export function createLiveView(root, socket) {
     }
     tr.replaceChildren(...cells.map((c) => el('td', {}, c)));
     tr.className = ex ? (ex.on_opponent_half ? 'good' : 'bad') : '';
+  }
+
+  // The racket's angles of a strike: as executed when the event has them, else as planned.
+  function strikeAngles(s) {
+    const ex = s.executed && Array.isArray(s.executed.racket_angles) ? s.executed.racket_angles : null;
+    return ex || (s.planned ? s.planned.racket_angles : null);
+  }
+
+  // Where and how the racket met (or is to meet) the ball: the executed contact and normal when
+  // there are, else the planned ones; the paper's +ŷ for events without the racket's fields.
+  function racketFor(s) {
+    const ex = s.executed || null;
+    const pl = s.planned || null;
+    const point = (ex && ex.contact_point) || (pl && pl.contact_point);
+    if (!Array.isArray(point)) return null;
+    let r = racketOf(ex);
+    if (r.source === 'paper') r = racketOf(pl);
+    return { point, ...r };
   }
 
   // ---- drawing ----
@@ -328,6 +347,8 @@ export function createLiveView(root, socket) {
     const now = performance.now();
     let drawn = 0;
     let animating = false;
+    let rackets = 0;
+    const lastRacket = {};
     for (const view of [top, side]) {
       view.begin();
       for (const p of st.landings) view.dot(p, COLORS.old, 2.5);
@@ -348,8 +369,14 @@ export function createLiveView(root, socket) {
             if (view === top) drawn += pl.predicted_path.length;
           }
           if (pl.target) view.cross(pl.target, COLORS.target);
-          if (pl.contact_point) view.dot(pl.contact_point, COLORS.contact, 6, { ring: true });
         }
+        const r = racketFor(s);
+        if (r) {
+          const g = view.racket(r.point, r.normal);
+          if (view === top) rackets++;
+          lastRacket[view.kind] = { rally: s.rally, strike: s.strike, source: r.source, normal: r.normal.map((v) => Math.round(v * 1e6) / 1e6), angles: r.angles, ...g };
+        }
+        if (pl && pl.contact_point) view.dot(pl.contact_point, COLORS.contact, 6, { ring: true });
         const ex = s.executed;
         if (ex) {
           const anim = st.anims.find((a) => a.positions === ex.positions);
@@ -369,6 +396,12 @@ export function createLiveView(root, socket) {
     topCanvas.dataset.incoming = String(st.counts.incoming);
     topCanvas.dataset.landings = String(st.landings.length);
     topCanvas.dataset.animating = animating ? 'true' : 'false';
+    topCanvas.dataset.rackets = String(rackets);
+    const robot = st.match ? robotName(st.match.robot) : null;
+    for (const [canvas, kind] of [[topCanvas, 'top'], [sideCanvas, 'side']]) {
+      if (lastRacket[kind]) canvas.dataset.racket = JSON.stringify({ robot, ...lastRacket[kind] });
+      else delete canvas.dataset.racket;
+    }
     if (animating) {
       animatedFrames++;
       topCanvas.dataset.animatedFrames = String(animatedFrames);
@@ -389,8 +422,11 @@ export function createLiveView(root, socket) {
     const m = st.match;
     if (followed !== null) {
       matchTitle.textContent = `Match ${followed}`;
+      const robot = m ? robotName(m.robot) : null;
+      matchInfo.dataset.robot = robot || '';
       matchInfo.replaceChildren(
-        m ? `${m.strategy} vs ${typeof m.opponent === 'string' ? m.opponent : 'custom opponent'}, best of ${m.best_of}, ${m.pace}, ${m.preset} preset, seed ${m.seed}` : '',
+        m ? el('strong', { class: 'robot-name' }, robot ? `${robot} robot` : 'paper robot (not recorded)') : '',
+        m ? `: ${m.strategy} vs ${typeof m.opponent === 'string' ? m.opponent : 'custom opponent'}, best of ${m.best_of}, ${m.pace}, ${m.preset} preset, seed ${m.seed}` : '',
         m && m.winner ? ` — winner: ${m.winner}` : '',
         ' · ', el('a', { href: `#/match/${encodeURIComponent(followed)}` }, 'match page'));
     }
@@ -408,10 +444,12 @@ export function createLiveView(root, socket) {
 
   async function buildControls() {
     try {
-      const [list, qs] = await Promise.all([strategies(), quantities()]);
+      const [list, qs, robotList] = await Promise.all([strategies(), quantities(), robots()]);
       const names = list.map((s) => s.name);
       clear(form);
+      const picker = robotPicker('start-robot', robotList);
       const fields = [
+        [picker.label, picker.select],
         select('Strategy', 'start-strategy', names, names[0]),
         select('Opponent', 'start-opponent', OPPONENTS, 'intermediate'),
         select('Best of', 'start-best-of', ['1', '3', '5', '7'], '5'),
@@ -424,7 +462,7 @@ export function createLiveView(root, socket) {
         coachOnly(input);
         form.append(el('div', { class: 'field' }, label, input));
       }
-      form.append(el('div', { class: 'row' }, startBtn));
+      form.append(picker.hint, el('div', { class: 'row' }, startBtn));
       objectivesEd = objectivesEditor(qs, { label: 'Match objective' });
       steerObjectivesHost.replaceChildren(el('h4', {}, 'Objectives'), objectivesEd.element);
       try {
@@ -446,6 +484,7 @@ export function createLiveView(root, socket) {
     ev.preventDefault();
     showProblem(startErr, null);
     const body = {
+      robot: form.querySelector('#start-robot').value,
       strategy: form.querySelector('#start-strategy').value,
       opponent: form.querySelector('#start-opponent').value,
       best_of: Number(form.querySelector('#start-best-of').value),

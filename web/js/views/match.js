@@ -4,6 +4,7 @@ import { el, clear, when, score, mm, num, vec } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem } from '../api.js';
 import { TableView, COLORS, binLandings } from '../tableview.js';
 import { barChart, histogram } from '../charts.js';
+import { anglesText, robotName } from '../racket.js';
 
 const MAX_RALLY_PAGES = 50;
 
@@ -52,7 +53,7 @@ export function createMatchView(root) {
   function renderSummary(m) {
     title.textContent = `Match ${m.id}`;
     const rows = [
-      ['Status', m.status], ['Strategy', m.strategy], ['Parameters', m.params ? Object.entries(m.params).map(([k, v]) => `${k} = ${v}`).join(', ') : '—'],
+      ['Status', m.status], ['Robot', robotName(m.robot) || 'paper (not recorded)'], ['Strategy', m.strategy], ['Parameters', m.params ? Object.entries(m.params).map(([k, v]) => `${k} = ${v}`).join(', ') : '—'],
       ['Opponent', typeof m.opponent === 'string' ? m.opponent : JSON.stringify(m.opponent)],
       ['Best of', m.best_of], ['Pace', m.pace], ['Preset', m.preset], ['Seed', m.seed],
       ['Started', when(m.started_at)], ['Finished', when(m.finished_at)], ['Winner', m.winner || '—'],
@@ -60,6 +61,7 @@ export function createMatchView(root) {
       ['Mean landing error', m.mean_landing_error === null ? '—' : `${mm(m.mean_landing_error)} mm`],
       ['Event hash', m.event_hash || '—'],
     ];
+    summary.dataset.robot = robotName(m.robot) || '';
     summary.replaceChildren(...rows.flatMap(([k, v]) => [el('dt', {}, k), el('dd', {}, String(v ?? '—'))]));
     const detail = m.games_detail || (m.games || []).map((g, i) => ({ index: i, score: g }));
     games.replaceChildren(el('h3', {}, 'Games'),
@@ -84,11 +86,11 @@ export function createMatchView(root) {
   function showStrikes(rally) {
     strikeHost.replaceChildren(el('h4', {}, `Rally ${rally.index}: the robot's strikes`),
       el('div', { class: 'scroll' }, el('table', { class: 'data', id: 'strike-table' },
-        el('thead', {}, el('tr', {}, ...['#', 'Serve', 'Feasible', 'T (s)', 'Racket v (m/s)', 'Target (m)',
+        el('thead', {}, el('tr', {}, ...['#', 'Serve', 'Feasible', 'T (s)', 'Racket v (m/s)', 'Racket ψ, θ', 'Target (m)',
           'Predicted landing (m)', 'World landing (m)', 'Error (mm)', 'Plan time (ms)', 'Result'].map((h) => el('th', { scope: 'col' }, h)))),
         el('tbody', {}, ...(rally.strikes || []).map((s) => el('tr', {},
           el('td', {}, String(s.index)), el('td', {}, s.serve ? 'yes' : ''), el('td', {}, s.feasible ? 'yes' : `no${s.reason ? ': ' + s.reason : ''}`),
-          el('td', {}, num(s.time, 3)), el('td', {}, vec(s.racket_velocity)), el('td', {}, vec(s.target, 3)),
+          el('td', {}, num(s.time, 3)), el('td', {}, vec(s.racket_velocity)), el('td', { class: 'angles' }, anglesText(s.racket_angles)), el('td', {}, vec(s.target, 3)),
           el('td', {}, vec(s.predicted_landing, 3)), el('td', {}, vec(s.world_landing, 3)), el('td', {}, mm(s.error)),
           el('td', {}, num((s.plan_time ?? NaN) * 1000, 1)),
           el('td', {}, s.miss ? `missed${typeof s.miss === 'string' ? ' (' + s.miss + ')' : ''}` : s.on_opponent_half ? 'on table' : s.hit ? 'out' : 'no hit'))))))); 

@@ -2,8 +2,9 @@
 // watch its per-ball results come in.
 import { el, clear, when, mm, pct, vec, num } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem } from '../api.js';
-import { strategies, coachOnly, select } from '../catalog.js';
+import { strategies, robots, robotPicker, coachOnly, select } from '../catalog.js';
 import { TableView, COLORS } from '../tableview.js';
+import { robotName } from '../racket.js';
 
 const SPINS = ['topspin', 'backspin', 'sidespin', 'flat'];
 const POLL_MS = 500;
@@ -32,6 +33,8 @@ export function createTrainingView(root) {
   const feeder = ['x', 'y', 'z'].map((a, i) => coachOnly(el('input', { id: `drill-feeder-${a}`, type: 'number', step: 'any', value: String([0, 1.6, 0.3][i]), 'aria-label': `Feeder ${a} (m)` })));
   const seed = coachOnly(el('input', { id: 'drill-seed', type: 'number', min: '0', step: '1' }));
   const strategyHost = el('div', { class: 'field' });
+  const robotHost = el('div', { class: 'field' });
+  const robotHintHost = el('p', { class: 'muted hint' });
   const [presetLabel, preset] = select('Preset', 'drill-preset', ['default', 'paper'], 'default');
   coachOnly(preset);
   coachOnly(useJson);
@@ -106,9 +109,11 @@ export function createTrainingView(root) {
     el('div', { class: 'grid-form' },
       el('div', { class: 'field' }, el('label', { for: 'drill-name' }, 'Drill name'), name),
       el('div', { class: 'field wide' }, el('span', { class: 'label' }, 'Feeder position x, y, z (m)'), el('div', { class: 'row tight' }, ...feeder)),
+      robotHost,
       strategyHost,
       el('div', { class: 'field' }, presetLabel, preset),
-      el('div', { class: 'field' }, el('label', { for: 'drill-seed' }, 'Seed (optional)'), seed)),
+      el('div', { class: 'field' }, el('label', { for: 'drill-seed' }, 'Seed (optional)'), seed),
+      robotHintHost),
     el('h3', {}, 'Balls'), ballsHost, el('div', { class: 'row' }, addBall),
     el('details', {}, el('summary', {}, 'Drill JSON'),
       el('div', { class: 'row' }, useJson, el('label', { for: 'drill-use-json' }, 'Edit the JSON instead of the form')),
@@ -125,7 +130,7 @@ export function createTrainingView(root) {
           ballsBody)))),
     el('section', { class: 'card', 'aria-label': 'Training sessions' }, el('h2', {}, 'Sessions'), listErr,
       el('div', { class: 'scroll' }, el('table', { class: 'data' },
-        el('thead', {}, el('tr', {}, ...['Started', 'Status', 'Drill', 'Strategy', 'Fed', 'Returned', 'Return rate', 'Mean error (mm)', ''].map((h) => el('th', { scope: 'col' }, h)))),
+        el('thead', {}, el('tr', {}, ...['Started', 'Status', 'Drill', 'Robot', 'Strategy', 'Fed', 'Returned', 'Return rate', 'Mean error (mm)', ''].map((h) => el('th', { scope: 'col' }, h)))),
         listBody))));
 
   const map = new TableView(mapCanvas, 'top');
@@ -143,8 +148,9 @@ export function createTrainingView(root) {
 
   function renderSession(s) {
     const drillName = typeof s.drill === 'string' ? s.drill : s.drill && s.drill.name;
-    sessionHost.replaceChildren(el('p', { id: 'session-summary', dataset: { status: s.status } },
-      `Session ${s.id} (${drillName || 'drill'}, ${s.strategy}, seed ${s.seed}): ${s.status} — `,
+    const robot = robotName(s.robot);
+    sessionHost.replaceChildren(el('p', { id: 'session-summary', dataset: { status: s.status, robot: robot || '' } },
+      `Session ${s.id} (${drillName || 'drill'}, ${robot ? robot + ' robot' : 'paper robot (not recorded)'}, ${s.strategy}, seed ${s.seed}): ${s.status} — `,
       `fed ${s.fed ?? 0}, returned ${s.returned ?? 0} (${pct(s.return_rate)}), error mean ${mm(s.mean_error)} mm, `,
       `median ${mm(s.median_error)} mm, p90 ${mm(s.p90_error)} mm`));
     clear(ballsBody);
@@ -187,7 +193,8 @@ export function createTrainingView(root) {
     } else {
       drill = drillFromForm();
     }
-    const body = { drill, strategy: strategyHost.querySelector('select').value, preset: preset.value };
+    const robotSelect = robotHost.querySelector('select');
+    const body = { drill, robot: robotSelect ? robotSelect.value : 'wrist', strategy: strategyHost.querySelector('select').value, preset: preset.value };
     if (seed.value.trim() !== '') body.seed = Number(seed.value);
     try {
       const s = await post('/api/training-sessions', body);
@@ -210,10 +217,10 @@ export function createTrainingView(root) {
         open.addEventListener('click', () => { sessionId = s.id; poll(); });
         const drillName = typeof s.drill === 'string' ? s.drill : s.drill && s.drill.name;
         listBody.append(el('tr', {}, el('td', {}, when(s.started_at)), el('td', {}, s.status), el('td', {}, drillName || '—'),
-          el('td', {}, s.strategy), el('td', {}, String(s.fed ?? '—')), el('td', {}, String(s.returned ?? '—')),
+          el('td', {}, robotName(s.robot) || '—'), el('td', {}, s.strategy), el('td', {}, String(s.fed ?? '—')), el('td', {}, String(s.returned ?? '—')),
           el('td', {}, pct(s.return_rate)), el('td', {}, mm(s.mean_error)), el('td', {}, open)));
       }
-      if (!listBody.rows.length) listBody.append(el('tr', {}, el('td', { colspan: 9, class: 'muted' }, 'No sessions yet.')));
+      if (!listBody.rows.length) listBody.append(el('tr', {}, el('td', { colspan: 10, class: 'muted' }, 'No sessions yet.')));
     } catch (e) {
       showProblem(listErr, e);
     }
@@ -227,6 +234,11 @@ export function createTrainingView(root) {
       if (!built) {
         built = true;
         renderBalls();
+        robots().then((list) => {
+          const picker = robotPicker('drill-robot', list);
+          robotHost.replaceChildren(picker.label, picker.select);
+          robotHintHost.replaceWith(picker.hint);
+        });
         try {
           const list = await strategies();
           const [l, s] = select('Strategy', 'drill-strategy', list.map((x) => x.name), list[0]?.name);
