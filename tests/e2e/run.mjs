@@ -11,6 +11,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { racketUnits, racketPixels, liveSynthetic, postedBody, robotOf, checkMatchRacket } from './wrist.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const args = parseArgs(process.argv.slice(2));
@@ -201,6 +202,16 @@ async function main() {
       check((await page.getByLabel('Access mode').textContent()).trim() === 'coach', 'not in coach mode');
     });
 
+    await scenario('the racket from above and from the side: racket.js and TableView.racket in the page', async () => {
+      await racketUnits({ check }, page);
+      await racketPixels({ check }, page);
+    });
+
+    await scenario('the live view on synthetic events: a tilted wrist racket, an old event\'s paper racket, ψ θ in the feed', async () => {
+      await liveSynthetic({ check, server, TOKEN, TABLET, problems, screenshots, openPage, waitForAttr, noHorizontalScroll,
+        shot: (p, name) => shot(p, name) }, browser);
+    });
+
     await scenario('start a fast best-of-1 match: strikes drawn, rally feed rows, the score changes', async () => {
       const live = page.locator('#view-live');
       const start = live.getByRole('button', { name: 'Start match' });
@@ -211,17 +222,21 @@ async function main() {
       await live.getByLabel('Preset', { exact: true }).selectOption('paper');
       await live.getByLabel('Opponent', { exact: true }).selectOption('beginner');
       await live.getByLabel('Seed (optional)', { exact: true }).fill('7');
+      const robot = live.getByLabel('Robot', { exact: true });
+      check(await robot.inputValue() === 'wrist', `the robot picker defaults to ${await robot.inputValue()}`);
+      check(/wrist/.test(await page.locator('#start-robot-hint').textContent()), 'no hint on the wrist robot');
       const before = await page.evaluate(() => [...document.querySelectorAll('#scoreboard .games, #scoreboard .points')].map((n) => n.textContent).join(','));
-      await start.click();
+      const sent = await postedBody(page, '/api/matches', () => start.click());
+      check(sent.robot === 'wrist', `the match was started with robot ${sent.robot}`);
       await waitForAttr(page, '#live-top', 'data-strikes', (v) => Number(v) > 0, 'a strike drawn');
       await waitForAttr(page, '#live-top', 'data-drawn-points', (v) => Number(v) > 0, 'points drawn on the table');
       await page.locator('#live-status').filter({ hasText: /finished/ }).waitFor({ timeout: 90000 });
       const rows = await page.locator('#feed-body tr').count();
       check(rows > 0, 'no rows in the rally feed');
       const firstRow = await page.locator('#feed-body tr').first().locator('td').allTextContents();
-      check(firstRow.length === 9, `a feed row has ${firstRow.length} cells`);
+      check(firstRow.length === 10, `a feed row has ${firstRow.length} cells`);
       check(/^\d+\.\d{3}$/.test(firstRow[2]), `T is not a number: ${firstRow[2]}`);
-      check(/\d/.test(firstRow[7]), `plan time is not a number: ${firstRow[7]}`);
+      check(/\d/.test(firstRow[8]), `plan time is not a number: ${firstRow[8]}`);
       const after = await page.evaluate(() => [...document.querySelectorAll('#scoreboard .games, #scoreboard .points')].map((n) => n.textContent).join(','));
       check(after !== before, `the score did not change (${before} → ${after})`);
       const games = await page.evaluate(() => [...document.querySelectorAll('#scoreboard .games')].map((n) => Number(n.textContent)));
@@ -232,6 +247,9 @@ async function main() {
       const stored = await api(server.base, 'GET', `/api/matches/${encodeURIComponent(state.matchId)}`);
       check(stored.status === 200 && stored.json.status === 'finished', `the match is not finished in the store: ${stored.text.slice(0, 200)}`);
       check(stored.json.best_of === 1 && stored.json.preset === 'paper' && stored.json.seed === 7, 'the match was not started as asked');
+      check(robotOf(stored.json.robot) === 'wrist', `the stored match's robot is ${JSON.stringify(stored.json.robot)}`);
+      check(await page.getAttribute('#live-info', 'data-robot') === 'wrist', 'the live view does not show the wrist robot');
+      await checkMatchRacket({ check, api, server }, page, state.matchId, 'wrist');
       await noHorizontalScroll(page, 'live at 1280×800');
       screenshots.push(await shot(page, 'live-1280x800'));
     });
@@ -307,8 +325,14 @@ async function main() {
       check(Number(await page.getAttribute('#rally-length-chart', 'data-bars')) > 0, 'the rally-length chart is empty');
       const landed = Number(await page.getAttribute('#match-heatmap', 'data-landings'));
       check(landed > 0 || m.json.robot_strikes === 0, 'no landing on the heat map');
+      check(await page.getAttribute('#match-summary', 'data-robot') === 'wrist', 'the match page does not show the wrist robot');
       await page.locator('#rally-body button').first().click();
       await page.locator('#strike-table').waitFor();
+      const heads = await page.locator('#strike-table thead th').allTextContents();
+      const col = heads.indexOf('Racket ψ, θ') + 1;
+      check(col > 0, `no racket angles column in the strike table: ${heads}`);
+      const angleCells = await page.locator(`#strike-table tbody td:nth-child(${col})`).allTextContents();
+      check(angleCells.some((c) => /^ψ −?\d+\.\d°, θ −?\d+\.\d°$/.test(c)), `no ψ, θ in the strike table: ${angleCells}`);
       await noHorizontalScroll(page, 'match page at 1280×800');
       screenshots.push(await shot(page, 'match-1280x800'));
       // the result filter
@@ -335,8 +359,12 @@ async function main() {
       // one ball kind only, twice
       await page.getByRole('button', { name: 'Remove ball 2' }).click();
       await page.getByLabel('Ball 1 repeat').fill('3');
-      await page.getByRole('button', { name: 'Start drill' }).click();
+      const robot = page.locator('#view-training').getByLabel('Robot', { exact: true });
+      check(await robot.inputValue() === 'wrist', `the drill's robot picker defaults to ${await robot.inputValue()}`);
+      const sent = await postedBody(page, '/api/training-sessions', () => page.getByRole('button', { name: 'Start drill' }).click());
+      check(sent.robot === 'wrist', `the drill was started with robot ${sent.robot}`);
       await waitForAttr(page, '#session-summary', 'data-status', (v) => v === 'finished', 'the drill finishes', 90000);
+      check(await page.getAttribute('#session-summary', 'data-robot') === 'wrist', 'the session does not show the wrist robot');
       const n = Number(await page.getAttribute('#drill-balls', 'data-balls'));
       check(n === 3, `the drill shows ${n} balls, not 3`);
       await noHorizontalScroll(page, 'training at 1280×800');
@@ -353,7 +381,9 @@ async function main() {
       await live.getByLabel('Preset', { exact: true }).selectOption('paper');
       await live.getByLabel('Opponent', { exact: true }).selectOption('intermediate');
       await live.getByLabel('Seed (optional)', { exact: true }).fill('11');
-      await start.click();
+      await live.getByLabel('Robot', { exact: true }).selectOption('paper');
+      const sent = await postedBody(page, '/api/matches', () => start.click());
+      check(sent.robot === 'paper', `the match was started with robot ${sent.robot}`);
       await page.locator('#live-status').filter({ hasText: 'running' }).waitFor();
       await waitForAttr(page, '#live-top', 'data-animated-frames', (v) => Number(v) > 10, 'the ball animated', 30000);
       screenshots.push(await shot(page, 'live-realtime-1280x800'));
@@ -365,10 +395,14 @@ async function main() {
       const title = await page.locator('#live-title').textContent();
       const id = title.replace(/^Match /, '').trim();
       check(id !== state.matchId, 'the live view did not follow the new match');
+      await waitForAttr(page, '#live-side', 'data-racket', (v) => v !== null, 'the paper robot\'s racket drawn', 30000);
       await live.getByRole('button', { name: 'Stop match' }).click();
       await page.locator('#live-status').filter({ hasText: 'stopped' }).waitFor();
       const m = await api(server.base, 'GET', `/api/matches/${encodeURIComponent(id)}`);
       check(m.json.status === 'stopped' && m.json.pace === 'realtime', `the match is ${m.json.status}, ${m.json.pace}`);
+      check(robotOf(m.json.robot) === 'paper', `the stored match's robot is ${JSON.stringify(m.json.robot)}`);
+      check(await page.getAttribute('#live-info', 'data-robot') === 'paper', 'the live view does not show the paper robot');
+      await checkMatchRacket({ check, api, server }, page, id, 'paper', { stored: false });
     });
 
     await scenario('history: paging and filters', async () => {

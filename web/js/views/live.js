@@ -99,6 +99,7 @@ export function createLiveView(root, socket) {
       match: null, status: null, pace: 'fast', games: [0, 0], score: [0, 0], server: null,
       rally: null, strikes: new Map(), landings: [], counts: { incoming: 0, planned: 0, executed: 0, points: 0 },
       anims: [], feedKeys: new Map(), over: false, bounces: [],
+      lastRacket: {},  // per view, the racket drawn last in this match (kept across rallies)
     };
   }
 
@@ -348,7 +349,6 @@ export function createLiveView(root, socket) {
     let drawn = 0;
     let animating = false;
     let rackets = 0;
-    const lastRacket = {};
     for (const view of [top, side]) {
       view.begin();
       for (const p of st.landings) view.dot(p, COLORS.old, 2.5);
@@ -374,7 +374,7 @@ export function createLiveView(root, socket) {
         if (r) {
           const g = view.racket(r.point, r.normal);
           if (view === top) rackets++;
-          lastRacket[view.kind] = { rally: s.rally, strike: s.strike, source: r.source, normal: r.normal.map((v) => Math.round(v * 1e6) / 1e6), angles: r.angles, ...g };
+          st.lastRacket[view.kind] = { rally: s.rally, strike: s.strike, source: r.source, normal: r.normal.map((v) => Math.round(v * 1e6) / 1e6), angles: r.angles, ...g };
         }
         if (pl && pl.contact_point) view.dot(pl.contact_point, COLORS.contact, 6, { ring: true });
         const ex = s.executed;
@@ -398,8 +398,9 @@ export function createLiveView(root, socket) {
     topCanvas.dataset.animating = animating ? 'true' : 'false';
     topCanvas.dataset.rackets = String(rackets);
     const robot = st.match ? robotName(st.match.robot) : null;
+    // the racket drawn last in this match, what it was drawn from and where (for the tests)
     for (const [canvas, kind] of [[topCanvas, 'top'], [sideCanvas, 'side']]) {
-      if (lastRacket[kind]) canvas.dataset.racket = JSON.stringify({ robot, ...lastRacket[kind] });
+      if (st.lastRacket[kind]) canvas.dataset.racket = JSON.stringify({ robot, ...st.lastRacket[kind] });
       else delete canvas.dataset.racket;
     }
     if (animating) {
