@@ -59,6 +59,8 @@ export async function racketUnits(t, page) {
       robots404: cat.parseRobots(null).map((x) => x.name),
       robotsShaped: cat.parseRobots({ robots: [{ name: 'paper', description: {} }, { name: 'wrist', description: { wrist: { yaw: { limit: 0.5236 } } } }, 'paper', 7] }),
       robotsBare: cat.parseRobots(['wrist', { name: 'custom' }]).map((x) => x.name),
+      robotsFlat: cat.parseRobots({ robots: [{ name: 'paper', base: 'paper' }, { name: 'wrist', base: 'wrist', wrist: { yaw: { limit: 0.5236 }, pitch: { limit: 0.4363 } } }],
+        defaults: { match: 'wrist' } }).map((x) => cat.robotHint(x)),
       hint: cat.robotHint({ name: 'wrist', description: { wrist: { yaw: { limit: 0.5236 }, pitch: { limit: 0.3491 } } } }),
     };
   });
@@ -103,6 +105,7 @@ export async function racketUnits(t, page) {
   check(r.robotsShaped.map((x) => x.name).join() === 'paper,wrist' && r.robotsShaped[1].description.wrist.yaw.limit === 0.5236,
     `parseRobots of the documented shape: ${JSON.stringify(r.robotsShaped)}`);
   check(r.robotsBare.join() === 'wrist,custom', `parseRobots of a bare list: ${r.robotsBare}`);
+  check(/^paper:/.test(r.robotsFlat[0]) && /yaw ψ ±30°, pitch θ ±25°/.test(r.robotsFlat[1]), `the hints of flat descriptions: ${JSON.stringify(r.robotsFlat)}`);
   check(/±30°/.test(r.hint) && /±20°/.test(r.hint), `the wrist's hint does not give its limits: ${r.hint}`);
 }
 

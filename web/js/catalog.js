@@ -50,15 +50,20 @@ export function quantities() {
 }
 
 // GET /api/robots, read defensively: {"robots": [...]} or a bare list, each entry a name or an
-// object with `name` (and perhaps `description`). Any failure or an empty list gives the two
-// named robots, so the picker always works.
+// object with `name`: the robot's description itself ({"name", "wrist": {"yaw": {"limit"}, …}})
+// or one under `description`. Any failure or an empty list gives the two named robots, so the
+// picker always works.
 export function parseRobots(answer) {
   const list = Array.isArray(answer) ? answer : answer && Array.isArray(answer.robots) ? answer.robots : [];
   const out = [];
   for (const item of list) {
     const name = typeof item === 'string' ? item : item && typeof item.name === 'string' ? item.name : '';
     if (!name || out.some((r) => r.name === name)) continue;
-    out.push({ name, description: item && typeof item === 'object' ? item.description ?? null : null });
+    let description = null;
+    if (item && typeof item === 'object') {
+      description = item.description && typeof item.description === 'object' ? item.description : item;
+    }
+    out.push({ name, description });
   }
   return out.length ? out : FALLBACK_ROBOTS.map((r) => ({ ...r }));
 }
