@@ -4,7 +4,9 @@
 //   node run.mjs --bin build/bin/pingpong [--artifacts DIR] [--web DIR] [--keep]
 //
 // Every scenario fails on any console error or warning and any page error. Screenshots go to
-// the artefacts folder. The last line is "N passed, N failed".
+// the artefacts folder. The last line is "N passed, N failed". The wrist robot's checks (the
+// racket's geometry and pixels, the live view on synthetic events through a mocked /ws, the
+// real matches' rackets) are in wrist.mjs.
 import { spawn } from 'node:child_process';
 import { mkdtempSync, mkdirSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
