@@ -73,6 +73,7 @@ MatchObserver::~MatchObserver() = default;
 planner::PlannerOptions match_planner_options(planner::Preset preset) {
   planner::PlannerOptions options = planner::preset_options(preset);
   options.compensate = true;
+  options.robustness = 1.0;
   return options;
 }
 

@@ -24,7 +24,8 @@
 namespace pingpong::match {
 
 // The planner options a match uses by default: the default preset with compensation on (the
-// world is not the planner's linear model, and a match is played in the world).
+// world is not the planner's linear model, and a match is played in the world) and the
+// robustness term at weight 1 (strikes robust to the robot's actuator error).
 planner::PlannerOptions match_planner_options(planner::Preset preset = planner::Preset::kDefault);
 
 struct MatchConfig {

@@ -272,7 +272,14 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   StrikePlan plan;
   plan.target_valid = target_is_valid(model.table, request.target);
   const PlannerOptions& opt = request.options;
-  const StrikeProblem problem(model, request.ball, request.target, request.objectives,
+  // The request's terms, plus the robot's own preference for strikes robust to its actuator
+  // error (a `min sensitivity` term) when the options ask for one and there is room.
+  std::vector<Objective> objectives = request.objectives;
+  if (opt.robustness > 0.0 && objectives.size() < kMaxObjectives) {
+    objectives.push_back({Quantity::kSensitivity, Goal::kMin, opt.robustness});
+  }
+  const bool has_terms = !objectives.empty();
+  const StrikeProblem problem(model, request.ball, request.target, objectives,
                               !plan.target_valid || opt.require_legal_landing,
                               opt.infeasible, request.robot, opt.serve);
   plan.window_begin = problem.window_begin();
@@ -331,7 +338,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
         opt.seed + static_cast<std::uint64_t>(attempt) * 0x9e3779b97f4a7c15ULL;
     StrikeVector strike;
     double cost = 0.0;
-    search(problem, opt, !request.objectives.empty(), seed, &strike, &cost, &evaluations);
+    search(problem, opt, has_terms, seed, &strike, &cost, &evaluations);
     // Two restarts in a row that gain less than 0.1 mm of cost say the miss is the problem's,
     // not the search's (an unreachable target, or objective terms that pull the landing off).
     if (have_best && !(cost < best_cost - kRestartGain)) ++stale; else stale = 0;
@@ -354,7 +361,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     double c = problem.cost(p);
     ++evaluations;
     if (opt.refine_iterations > 0 && std::isfinite(c) && c < 1e8) {
-      refine_any(problem, opt.refine_iterations, !request.objectives.empty(), &p, &c,
+      refine_any(problem, opt.refine_iterations, has_terms, &p, &c,
                  &evaluations);
     }
     if (!have_best || c < best_cost) {
@@ -384,13 +391,13 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
         Vec2 shift(0.0, -0.2);
         if (first.uncorrected.lands) shift = first.uncorrected.landing - plan.outcome.landing;
         const Vec2 aim = request.target - shift;
-        const StrikeProblem aimed(model, request.ball, aim, request.objectives,
+        const StrikeProblem aimed(model, request.ball, aim, objectives,
                                   !plan.target_valid || opt.require_legal_landing,
                                   opt.infeasible, request.robot, opt.serve);
         StrikeVector second;
         double second_cost = 0.0;
         long second_evaluations = 0;
-        search(aimed, opt, !request.objectives.empty(), opt.seed ^ 0x5bd1e995ULL, &second,
+        search(aimed, opt, has_terms, opt.seed ^ 0x5bd1e995ULL, &second,
                &second_cost, &second_evaluations);
         plan.evaluations += second_evaluations;
         if (std::isfinite(second_cost) && problem.evaluate(second).feasible()) {

@@ -42,6 +42,12 @@ struct PlannerOptions {
   // struck ball must bounce on the robot's half first; the cost uses its second landing, on the
   // opponent's half. Compensation does not model the serve's bounce yet and is skipped.
   bool serve = false;
+  // The robot's own preference for strikes whose landing is robust to its actuator error: a
+  // `min sensitivity` term of this weight added to the request's objectives (0: none; the
+  // presets have none, matches and drills 1: match::match_planner_options). Measured in
+  // bench/wrist_bench's matches: weight 1 cuts the wrist's median distance from the target by
+  // about 2 cm for about twice the plan time.
+  double robustness = 0.0;
 };
 
 enum class Preset { kPaper, kDefault };

@@ -61,6 +61,7 @@ void decode_planner(const json& value, PlanJob* job) {
   o.cognitive = r.number("cognitive", o.cognitive, 0.0, 10.0);
   o.social = r.number("social", o.social, 0.0, 10.0);
   o.seed = r.unsigned_integer("seed", o.seed);
+  o.robustness = r.number("robustness", o.robustness, 0.0, 100.0);
   const std::string infeasible =
       r.string("infeasible", o.infeasible == planner::InfeasiblePolicy::kRanked ? "ranked"
                                                                               : "infinity",
