@@ -17,6 +17,8 @@ add_library(pingpong_engine
   match/drill.cpp
   match/match.cpp
   world/world.cpp
+  world/camera.cpp
+  perception/ball_filter.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)
 target_link_libraries(pingpong_engine PUBLIC pingpong_options Eigen3::Eigen)

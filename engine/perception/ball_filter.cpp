@@ -1,0 +1,375 @@
+#include "engine/perception/ball_filter.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "engine/physics/contact.hpp"
+
+namespace pingpong::perception {
+namespace {
+
+using Mat3 = Eigen::Matrix3d;
+
+Mat3 cross_matrix(const Vec3& a) {
+  Mat3 m;
+  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return m;
+}
+
+// dx/dt of the world's model: ṗ = v, v̇ = −kd|v|v + km ω × v − g ẑ, ω̇ = 0.
+Vec9 dynamics(const physics::WorldFlightParams& f, const Vec9& x) {
+  const Vec3 v = x.segment<3>(3);
+  const Vec3 w = x.segment<3>(6);
+  Vec9 d = Vec9::Zero();
+  d.segment<3>(0) = v;
+  d.segment<3>(3) = -f.kd * v.norm() * v + f.km * w.cross(v) + Vec3(0.0, 0.0, -f.g);
+  return d;
+}
+
+// ∂(dx/dt)/∂x. ∂(|v|v)/∂v = |v|I + v vᵀ/|v| (→ 0 as v → 0); ∂(ω × v)/∂ω = −[v]×.
+Mat9 jacobian(const physics::WorldFlightParams& f, const Vec9& x) {
+  const Vec3 v = x.segment<3>(3);
+  const Vec3 w = x.segment<3>(6);
+  const double speed = v.norm();
+  Mat9 a = Mat9::Zero();
+  a.block<3, 3>(0, 3) = Mat3::Identity();
+  Mat3 drag = speed * Mat3::Identity();
+  if (speed > 1e-12) drag += v * v.transpose() / speed;
+  a.block<3, 3>(3, 3) = -f.kd * drag + f.km * cross_matrix(w);
+  a.block<3, 3>(3, 6) = -f.km * cross_matrix(v);
+  return a;
+}
+
+// One RK4 step of the state and of its transition matrix Φ (Φ̇ = A(x)Φ, Φ(0) = I).
+void rk4(const physics::WorldFlightParams& f, Vec9& x, Mat9* phi, double h) {
+  const Vec9 k1 = dynamics(f, x);
+  const Vec9 x2 = x + 0.5 * h * k1;
+  const Vec9 k2 = dynamics(f, x2);
+  const Vec9 x3 = x + 0.5 * h * k2;
+  const Vec9 k3 = dynamics(f, x3);
+  const Vec9 x4 = x + h * k3;
+  const Vec9 k4 = dynamics(f, x4);
+  if (phi != nullptr) {
+    const Mat9 K1 = jacobian(f, x);
+    const Mat9 K2 = jacobian(f, x2) * (Mat9::Identity() + 0.5 * h * K1);
+    const Mat9 K3 = jacobian(f, x3) * (Mat9::Identity() + 0.5 * h * K2);
+    const Mat9 K4 = jacobian(f, x4) * (Mat9::Identity() + h * K3);
+    *phi = Mat9::Identity() + (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4);
+  }
+  x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// Process noise over |h| seconds: white acceleration (the discrete form of a continuous PSD on
+// each axis' position–velocity pair) and a spin random walk.
+Mat9 process_noise(const FilterParams& params, double h) {
+  const double dt = std::abs(h);
+  const double q = params.acceleration_psd;
+  Mat9 n = Mat9::Zero();
+  for (int i = 0; i < 3; ++i) {
+    n(i, i) = q * dt * dt * dt / 3.0;
+    n(i, i + 3) = n(i + 3, i) = q * dt * dt / 2.0;
+    n(i + 3, i + 3) = q * dt;
+    n(i + 6, i + 6) = params.spin_psd * dt;
+  }
+  return n;
+}
+
+Vec9 bounce_of(const Vec9& x, const physics::ContactParams& table) {
+  const auto after = physics::table_contact(to_state(x), table);
+  return after ? to_vector(*after) : x;
+}
+
+// The state at the contact's moment t_b carried through the contact, for a state `x` near the
+// table at t_b: it flies (to first order) the τ = −z/ż to z = 0, bounces, and flies −τ back, so
+// a state that would have met the table earlier or later is compared at the same time t_b.
+Vec9 through_contact(const FilterParams& params, const Vec9& x) {
+  if (!(x[5] < 0.0)) return x;  // not approaching: no contact
+  const double tau = -x[2] / x[5];
+  Vec9 at = x + tau * dynamics(params.flight, x);
+  at[2] = 0.0;
+  const Vec9 out = bounce_of(at, params.table_contact);
+  return out - tau * dynamics(params.flight, out);
+}
+
+// The mean and covariance through the bounce, by the unscented transform of through_contact:
+// the contact is far from linear in the spin the filter still doubts (r·ω of 100 rad/s is 2 m/s
+// of slip, as large as the slip itself, and the rolling cap is a kink), and linearising it there
+// was measured to make the filter overconfident after the bounce (mean NEES ≫ 9). 18 symmetric
+// sigma points at ±3σ (κ = 0), so every weight is positive. Then the table's coefficient doubt,
+// J_c diag(σ_e², σ_μ²) J_cᵀ (J_c by central differences), and the contact's floor.
+void bounce(const FilterParams& params, Vec9& x, Mat9& p) {
+  Eigen::LLT<Mat9> llt(p);
+  Mat9 root;
+  if (llt.info() == Eigen::Success) {
+    root = llt.matrixL();
+  } else {
+    // Semi-definite from rounding: the eigen-decomposition's root, negative values cut to 0.
+    Eigen::SelfAdjointEigenSolver<Mat9> eig(p);
+    root = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  }
+  const double spread = 3.0;  // √(n + κ), n = 9, κ = 0
+  std::array<Vec9, 18> out;
+  Vec9 mean = Vec9::Zero();
+  for (int j = 0; j < 9; ++j) {
+    out[static_cast<std::size_t>(2 * j)] = through_contact(params, x + spread * root.col(j));
+    out[static_cast<std::size_t>(2 * j + 1)] = through_contact(params, x - spread * root.col(j));
+  }
+  for (const Vec9& o : out) mean += o / 18.0;
+  Mat9 cov = Mat9::Zero();
+  for (const Vec9& o : out) cov += (o - mean) * (o - mean).transpose() / 18.0;
+  Eigen::Matrix<double, 9, 2> jc;
+  for (int k = 0; k < 2; ++k) {
+    constexpr double h = 1e-5;
+    physics::ContactParams up = params.table_contact, down = params.table_contact;
+    (k == 0 ? up.restitution : up.friction) += h;
+    (k == 0 ? down.restitution : down.friction) -= h;
+    jc.col(k) = (bounce_of(x, up) - bounce_of(x, down)) / (2.0 * h);
+  }
+  const Eigen::Vector2d var(params.restitution_sd * params.restitution_sd,
+                            params.friction_sd * params.friction_sd);
+  cov += jc * var.asDiagonal() * jc.transpose();
+  for (int i = 3; i < 6; ++i) cov(i, i) += params.bounce_velocity_sd * params.bounce_velocity_sd;
+  for (int i = 6; i < 9; ++i) cov(i, i) += params.bounce_spin_sd * params.bounce_spin_sd;
+  x = mean;
+  x[2] = 0.0;
+  p = cov;
+}
+
+void symmetrise(Mat9& p) { p = 0.5 * (p + p.transpose()).eval(); }
+
+}  // namespace
+
+Vec9 to_vector(const BallState& s) {
+  Vec9 x;
+  x << s.position, s.velocity, s.spin;
+  return x;
+}
+
+BallState to_state(const Vec9& x) {
+  BallState s;
+  s.position = x.segment<3>(0);
+  s.velocity = x.segment<3>(3);
+  s.spin = x.segment<3>(6);
+  return s;
+}
+
+namespace {
+
+// A root of `p`: L with L Lᵀ = p (Cholesky; for a semi-definite p, from its eigen-decomposition).
+Mat9 root_of(const Mat9& p) {
+  Eigen::LLT<Mat9> llt(p);
+  if (llt.info() == Eigen::Success) return llt.matrixL();
+  Eigen::SelfAdjointEigenSolver<Mat9> eig(p);
+  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
+// `dt` seconds of flight (no bounce) for the unscented filter: 18 sigma points at ±3σ, each
+// integrated in RK4 steps of at most params.step, then the process noise.
+void unscented_flight(const FilterParams& params, Vec9& x, Mat9& p, double dt) {
+  if (!(dt > 0.0)) return;
+  const auto steps = std::max(1, static_cast<int>(std::ceil(dt / params.step - 1e-9)));
+  const double h = dt / static_cast<double>(steps);
+  const Mat9 root = root_of(p);
+  std::array<Vec9, 18> points;
+  for (int j = 0; j < 9; ++j) {
+    points[static_cast<std::size_t>(2 * j)] = x + 3.0 * root.col(j);
+    points[static_cast<std::size_t>(2 * j + 1)] = x - 3.0 * root.col(j);
+  }
+  Vec9 mean = Vec9::Zero();
+  for (Vec9& point : points) {
+    for (int k = 0; k < steps; ++k) rk4(params.flight, point, nullptr, h);
+    mean += point / 18.0;
+  }
+  Mat9 cov = Mat9::Zero();
+  for (const Vec9& point : points) cov += (point - mean) * (point - mean).transpose() / 18.0;
+  x = mean;
+  p = cov + process_noise(params, dt);
+  symmetrise(p);
+}
+
+// The mean's first bounce on the table in (t, t_end], if any, by stepping it as the extended
+// filter does; the time only (the unscented filter carries its points there itself).
+std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, double t_end) {
+  const double span = t_end - t;
+  if (!(span > 0.0)) return std::nullopt;
+  const auto steps = std::max(1, static_cast<int>(std::ceil(span / params.step - 1e-9)));
+  const double h = span / static_cast<double>(steps);
+  for (int k = 0; k < steps; ++k) {
+    Vec9 next = x;
+    rk4(params.flight, next, nullptr, h);
+    if (next[2] <= 0.0 && next[5] < 0.0 && (x[2] > 0.0 || x[5] < 0.0)) {
+      double lo = 0.0, hi = x[2] > 0.0 ? h : 0.0;
+      while (hi - lo > 1e-9) {
+        const double mid = 0.5 * (lo + hi);
+        Vec9 m = x;
+        rk4(params.flight, m, nullptr, mid);
+        (m[2] > 0.0 ? lo : hi) = mid;
+      }
+      Vec9 at = x;
+      rk4(params.flight, at, nullptr, hi);
+      if (params.table.on_table(at[0], at[1])) return t + static_cast<double>(k) * h + hi;
+    }
+    x = next;
+  }
+  return std::nullopt;
+}
+
+void predict_unscented(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double t_to,
+                       std::optional<double>* bounce_time) {
+  double t = t_from;
+  while (t < t_to) {
+    const std::optional<double> hit = mean_bounce(params, x, t, t_to);
+    const double until = hit ? *hit : t_to;
+    unscented_flight(params, x, p, until - t);
+    t = until;
+    if (!hit) break;
+    bounce(params, x, p);  // its sigma points meet the table each at its own time
+    if (bounce_time != nullptr) *bounce_time = *hit;
+    if (!(x[5] > 0.0)) break;  // settled: nothing more to fly
+  }
+}
+
+}  // namespace
+
+void predict(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double t_to,
+             std::optional<double>* bounce_time) {
+  if (params.kind == FilterKind::kUnscented) {
+    predict_unscented(params, x, p, t_from, t_to, bounce_time);
+    return;
+  }
+  const double span = t_to - t_from;
+  if (!(span > 0.0)) return;
+  const double max_step = params.step > 0.0 ? params.step : 1e-3;
+  const auto steps = static_cast<int>(std::ceil(span / max_step - 1e-9));
+  const double h = span / static_cast<double>(std::max(steps, 1));
+  double t = t_from;
+  for (int k = 0; k < std::max(steps, 1); ++k) {
+    Vec9 next = x;
+    Mat9 phi;
+    rk4(params.flight, next, &phi, h);
+    // A mean already at or below z = 0 and falling (a measurement update can put it there just
+    // before a bounce) bounces at once rather than flying through the table.
+    if (next[2] <= 0.0 && next[5] < 0.0 && (x[2] > 0.0 || x[5] < 0.0)) {
+      // The ball meets the table within this step: bisect for the contact, bounce, fly on.
+      double lo = 0.0, hi = x[2] > 0.0 ? h : 0.0;
+      while (hi - lo > 1e-9) {
+        const double mid = 0.5 * (lo + hi);
+        Vec9 m = x;
+        rk4(params.flight, m, nullptr, mid);
+        (m[2] > 0.0 ? lo : hi) = mid;
+      }
+      Vec9 before = x;
+      Mat9 phi_before;
+      rk4(params.flight, before, &phi_before, hi);
+      if (!params.table.on_table(before[0], before[1])) {
+        // Past the table's edge: no bounce, and below z = 0 no later one is looked for.
+        p = phi * p * phi.transpose() + process_noise(params, h);
+        x = next;
+        t += h;
+        symmetrise(p);
+        continue;
+      }
+      p = phi_before * p * phi_before.transpose() + process_noise(params, hi);
+      before[2] = 0.0;
+      Vec9 after = before;
+      bounce(params, after, p);
+      if (bounce_time != nullptr) *bounce_time = t + hi;
+      const double rest = h - hi;
+      if (rest > 0.0) {
+        Mat9 phi_after;
+        rk4(params.flight, after, &phi_after, rest);
+        p = phi_after * p * phi_after.transpose() + process_noise(params, rest);
+      }
+      next = after;
+    } else {
+      p = phi * p * phi.transpose() + process_noise(params, h);
+    }
+    x = next;
+    t += h;
+    symmetrise(p);
+  }
+}
+
+BallFilter::BallFilter(const FilterParams& params) : params_(params) {}
+
+void BallFilter::add_frame(const Frame& frame) {
+  const double sigma2 = params_.sigma * params_.sigma;
+  if (!initialised_) {
+    if (!first_.empty() && !(frame.time_taken > first_.back().time_taken)) return;
+    first_.push_back(frame);
+    ++frames_;
+    if (first_.size() < 3) return;
+    // Position and velocity at the third frame by the three-point backward difference (exact
+    // for a parabola, so the unknown but nearly constant Magnus and drag accelerations do not
+    // bias it); its covariance follows from the weights. Spin: zero, with a wide prior.
+    const double t0 = first_[0].time_taken, t1 = first_[1].time_taken, t2 = first_[2].time_taken;
+    const double w0 = (t2 - t1) / ((t0 - t1) * (t0 - t2));
+    const double w1 = (t2 - t0) / ((t1 - t0) * (t1 - t2));
+    const double w2 = 1.0 / (t2 - t0) + 1.0 / (t2 - t1);
+    x_.setZero();
+    x_.segment<3>(0) = first_[2].position;
+    x_.segment<3>(3) = w0 * first_[0].position + w1 * first_[1].position + w2 * first_[2].position;
+    p_.setZero();
+    for (int i = 0; i < 3; ++i) {
+      p_(i, i) = sigma2;
+      p_(i, i + 3) = p_(i + 3, i) = sigma2 * w2;
+      p_(i + 3, i + 3) = sigma2 * (w0 * w0 + w1 * w1 + w2 * w2);
+      p_(i + 6, i + 6) = params_.initial_spin_sd * params_.initial_spin_sd;
+    }
+    time_ = t2;
+    initialised_ = true;
+    first_.clear();
+    return;
+  }
+  if (!(frame.time_taken >= time_)) return;
+  predict(params_, x_, p_, time_, frame.time_taken, &bounce_time_);
+  time_ = frame.time_taken;
+  // Update with the measured position (H = [I 0 0], R = σ²I), Joseph form for a covariance
+  // that stays symmetric positive definite.
+  const Vec3 innovation = frame.position - x_.segment<3>(0);
+  const Eigen::Matrix3d s = p_.block<3, 3>(0, 0) + sigma2 * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix<double, 9, 3> gain =
+      p_.block<9, 3>(0, 0) * s.llt().solve(Eigen::Matrix3d::Identity());
+  x_ += gain * innovation;
+  Mat9 ikh = Mat9::Identity();
+  ikh.block<9, 3>(0, 0) -= gain;
+  p_ = ikh * p_ * ikh.transpose() + sigma2 * gain * gain.transpose();
+  symmetrise(p_);
+  ++frames_;
+}
+
+Estimate BallFilter::estimate_at(double t) const {
+  Estimate e;
+  if (!ready()) return e;
+  Vec9 x = x_;
+  Mat9 p = p_;
+  e.bounce_time = bounce_time_;
+  if (t >= time_) {
+    predict(params_, x, p, time_, t, &e.bounce_time);
+    e.time = t;
+  } else {
+    // Retrodiction in flight: integrate backwards, never past the last bounce passed.
+    const double to = bounce_time_ ? std::max(t, *bounce_time_) : t;
+    const double span = time_ - to;
+    const auto steps = static_cast<int>(std::ceil(span / params_.step - 1e-9));
+    const double h = -span / static_cast<double>(std::max(steps, 1));
+    for (int k = 0; k < std::max(steps, 1) && span > 0.0; ++k) {
+      Mat9 phi;
+      rk4(params_.flight, x, &phi, h);
+      p = phi * p * phi.transpose() + process_noise(params_, h);
+      symmetrise(p);
+    }
+    e.time = to;
+  }
+  e.valid = true;
+  e.state = to_state(x);
+  e.covariance = p;
+  e.frames = frames_;
+  return e;
+}
+
+}  // namespace pingpong::perception
