@@ -78,6 +78,14 @@ Mat9 process_noise(const FilterParams& params, double h) {
   return n;
 }
 
+// A root of `p`: L with L Lᵀ = p (Cholesky; for a semi-definite p, from its eigen-decomposition).
+Mat9 root_of(const Mat9& p) {
+  Eigen::LLT<Mat9> llt(p);
+  if (llt.info() == Eigen::Success) return llt.matrixL();
+  Eigen::SelfAdjointEigenSolver<Mat9> eig(p);
+  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
 Vec9 bounce_of(const Vec9& x, const physics::ContactParams& table) {
   const auto after = physics::table_contact(to_state(x), table);
   return after ? to_vector(*after) : x;
@@ -102,15 +110,7 @@ Vec9 through_contact(const FilterParams& params, const Vec9& x) {
 // sigma points at ±3σ (κ = 0), so every weight is positive. Then the table's coefficient doubt,
 // J_c diag(σ_e², σ_μ²) J_cᵀ (J_c by central differences), and the contact's floor.
 void bounce(const FilterParams& params, Vec9& x, Mat9& p) {
-  Eigen::LLT<Mat9> llt(p);
-  Mat9 root;
-  if (llt.info() == Eigen::Success) {
-    root = llt.matrixL();
-  } else {
-    // Semi-definite from rounding: the eigen-decomposition's root, negative values cut to 0.
-    Eigen::SelfAdjointEigenSolver<Mat9> eig(p);
-    root = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  }
+  const Mat9 root = root_of(p);
   const double spread = 3.0;  // √(n + κ), n = 9, κ = 0
   std::array<Vec9, 18> out;
   Vec9 mean = Vec9::Zero();
@@ -158,14 +158,6 @@ BallState to_state(const Vec9& x) {
 }
 
 namespace {
-
-// A root of `p`: L with L Lᵀ = p (Cholesky; for a semi-definite p, from its eigen-decomposition).
-Mat9 root_of(const Mat9& p) {
-  Eigen::LLT<Mat9> llt(p);
-  if (llt.info() == Eigen::Success) return llt.matrixL();
-  Eigen::SelfAdjointEigenSolver<Mat9> eig(p);
-  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-}
 
 // `dt` seconds of flight (no bounce) for the unscented filter: 18 sigma points at ±3σ, each
 // integrated in RK4 steps of at most params.step, then the process noise.
@@ -352,7 +344,9 @@ Estimate BallFilter::estimate_at(double t) const {
     predict(params_, x, p, time_, t, &e.bounce_time);
     e.time = t;
   } else {
-    // Retrodiction in flight: integrate backwards, never past the last bounce passed.
+    // Retrodiction in flight: integrate backwards, never past the last bounce passed. The
+    // linearised transition serves both kinds here: once frames have come the covariance is small
+    // and the flight over it nearly linear.
     const double to = bounce_time_ ? std::max(t, *bounce_time_) : t;
     const double span = time_ - to;
     const auto steps = static_cast<int>(std::ceil(span / params_.step - 1e-9));

@@ -14,7 +14,8 @@
 //   no model, no spin, no covariance): median velocity error 30 cm/s 40 ms after the bounce,
 //   against the filter's 3.8 cm/s.
 // The unscented prediction costs 18 sigma points flown per frame instead of a 9×9 variational
-// RK4; both are far inside the 5 ms frame period (bench/perception_bench.cpp).
+// RK4: 10 µs against 6 µs a frame (bench/perception_bench.cpp, RelWithDebInfo, a shared core),
+// both far inside the 5 ms frame period.
 //
 // - Prediction: the state (and, extended, its transition matrix by RK4 on the variational
 //   equation with the analytic Jacobian; unscented, 18 sigma points at ±3σ) in RK4 steps of at

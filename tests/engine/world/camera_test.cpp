@@ -12,7 +12,7 @@
 namespace pingpong::world {
 namespace {
 
-// A drive from the opponent's side towards the robot's half.
+// A slow ball from the opponent's side (it bounces on their half first, and flies on for 0.6 s).
 BallState drive() {
   BallState s;
   s.position = Vec3(0.1, 1.7, 0.3);
