@@ -19,15 +19,14 @@ std::vector<world::Frame> drive_frames() {
   ball.velocity = physics::Vec3(-0.3, -6.0, 1.4);
   ball.spin = physics::Vec3(30.0, 0.0, 10.0);  // bounces on the robot's half at 0.39 s
   Rng rng(1);
-  return world::take_frames(world::WorldCoefficients{}, ball, physics::TableParams{}, 0.5, {},
-                            rng);
+  return world::take_frames(world::WorldCoefficients{}, ball, physics::TableParams{}, 0.5, {}, rng);
 }
 
 void BM_FilterFlight(benchmark::State& state) {
   const auto frames = drive_frames();
   perception::FilterParams params;
-  params.kind = state.range(0) == 0 ? perception::FilterKind::kUnscented
-                                    : perception::FilterKind::kExtended;
+  params.kind =
+      state.range(0) == 0 ? perception::FilterKind::kUnscented : perception::FilterKind::kExtended;
   for (auto _ : state) {
     perception::BallFilter filter(params);
     for (const auto& f : frames) filter.add_frame(f);
@@ -36,8 +35,8 @@ void BM_FilterFlight(benchmark::State& state) {
   // Per frame: the whole flight's time over its frames.
   state.counters["frames"] = static_cast<double>(frames.size());
   state.counters["per_frame"] = benchmark::Counter(
-      static_cast<double>(frames.size()), benchmark::Counter::kIsIterationInvariantRate |
-                                              benchmark::Counter::kInvert);
+      static_cast<double>(frames.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.SetLabel(state.range(0) == 0 ? "unscented" : "extended");
 }
 BENCHMARK(BM_FilterFlight)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);

@@ -60,11 +60,11 @@ enum class FilterKind {
 
 struct FilterParams {
   FilterKind kind = FilterKind::kUnscented;  // see the header's comment for the measurement
-  physics::WorldFlightParams flight;                  // the flight model, nominal coefficients
+  physics::WorldFlightParams flight;         // the flight model, nominal coefficients
   physics::ContactParams table_contact = physics::kTableContact;  // the bounce, nominal
-  physics::TableParams table;    // a ball meeting z = 0 off this footprint flies on, below it
-  double sigma = 0.002;          // the camera's position error, per axis [m]
-  int ready_frames = 5;          // frames before ready() (the first 3 initialise) [-]
+  physics::TableParams table;      // a ball meeting z = 0 off this footprint flies on, below it
+  double sigma = 0.002;            // the camera's position error, per axis [m]
+  int ready_frames = 5;            // frames before ready() (the first 3 initialise) [-]
   double initial_spin_sd = 100.0;  // prior on each spin component, mean 0 [rad/s]
   // Continuous white acceleration noise, per axis [m²/s³]: ≈ b²·τ for the bias b ≈ 0.2 m/s² that
   // a 3 % drag and Magnus error makes at 5 m/s and 80 rad/s, over the filter's memory τ ≈ 0.05 s.
@@ -72,21 +72,21 @@ struct FilterParams {
   // Spin random walk, per component [(rad/s)²/s]: spin is constant in flight; a small walk keeps
   // the filter from locking onto a spin it has seen for long.
   double spin_psd = 0.1;
-  double restitution_sd = 0.027; // the table's e uncertainty at a bounce (3 % of 0.9) [-]
-  double friction_sd = 0.0075;   // the table's μ uncertainty at a bounce (3 % of 0.25) [-]
+  double restitution_sd = 0.027;  // the table's e uncertainty at a bounce (3 % of 0.9) [-]
+  double friction_sd = 0.0075;    // the table's μ uncertainty at a bounce (3 % of 0.25) [-]
   // A floor added at the bounce: when the rolling cap binds, the contact pins the outgoing spin
   // to the outgoing velocity exactly and the covariance would be singular there.
   double bounce_velocity_sd = 0.0005;  // per component [m/s]
   double bounce_spin_sd = 0.02;        // per component [rad/s]
-  double step = 1e-3;            // largest integration step [s]
+  double step = 1e-3;                  // largest integration step [s]
 };
 
 struct Estimate {
-  bool valid = false;     // false before ready()
-  double time = 0.0;      // [s], the flight's time (0 = the ball left the opponent's racket)
+  bool valid = false;  // false before ready()
+  double time = 0.0;   // [s], the flight's time (0 = the ball left the opponent's racket)
   BallState state;
-  Mat9 covariance = Mat9::Zero();  // of (position, velocity, spin), SI units squared
-  int frames = 0;         // frames behind it
+  Mat9 covariance = Mat9::Zero();     // of (position, velocity, spin), SI units squared
+  int frames = 0;                     // frames behind it
   std::optional<double> bounce_time;  // the table bounce it has passed (estimated) [s]
 };
 

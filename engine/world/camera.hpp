@@ -20,8 +20,8 @@ struct CameraParams {
 
 // One camera frame: what the robot sees of the ball, and when.
 struct Frame {
-  double time_taken = 0.0;      // [s] in the flight's time (0 = the ball leaves the racket)
-  double time_available = 0.0;  // time_taken + latency: the robot cannot use it earlier [s]
+  double time_taken = 0.0;       // [s] in the flight's time (0 = the ball leaves the racket)
+  double time_available = 0.0;   // time_taken + latency: the robot cannot use it earlier [s]
   Vec3 position = Vec3::Zero();  // the measured centre [m]
 };
 

@@ -6,14 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <cstdint>
 #include <cstdio>
+#include <numbers>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
 
 #include "tests/engine/perception/flights.hpp"
 
@@ -25,10 +25,10 @@ using testing::Flight;
 using testing::truth_at;
 
 struct Errors {
-  double position = 0.0;      // |Δp| [m]
-  double velocity = 0.0;      // |Δv| [m/s]
-  double spin_across = 0.0;   // |Δω| across the velocity [rad/s]
-  double nees = 0.0;          // eᵀ P⁻¹ e over the 9 states
+  double position = 0.0;     // |Δp| [m]
+  double velocity = 0.0;     // |Δv| [m/s]
+  double spin_across = 0.0;  // |Δω| across the velocity [rad/s]
+  double nees = 0.0;         // eᵀ P⁻¹ e over the 9 states
   Estimate estimate;
 };
 
@@ -113,13 +113,14 @@ TEST(BallFilter, AccurateAfterTheBounce) {
     vel.push_back(e.velocity);
     spin.push_back(e.spin_across);
   }
-  std::printf("after the bounce (+40 ms), %d flights: position median %.2f mm p90 %.2f mm max %.2f mm\n"
-              "  velocity median %.1f cm/s p90 %.1f cm/s max %.1f cm/s\n"
-              "  spin across the velocity median %.1f rad/s p90 %.1f rad/s\n",
-              flights, 1e3 * median(pos), 1e3 * percentile(pos, 0.9),
-              1e3 * *std::max_element(pos.begin(), pos.end()), 1e2 * median(vel),
-              1e2 * percentile(vel, 0.9), 1e2 * *std::max_element(vel.begin(), vel.end()),
-              median(spin), percentile(spin, 0.9));
+  std::printf(
+      "after the bounce (+40 ms), %d flights: position median %.2f mm p90 %.2f mm max %.2f mm\n"
+      "  velocity median %.1f cm/s p90 %.1f cm/s max %.1f cm/s\n"
+      "  spin across the velocity median %.1f rad/s p90 %.1f rad/s\n",
+      flights, 1e3 * median(pos), 1e3 * percentile(pos, 0.9),
+      1e3 * *std::max_element(pos.begin(), pos.end()), 1e2 * median(vel),
+      1e2 * percentile(vel, 0.9), 1e2 * *std::max_element(vel.begin(), vel.end()), median(spin),
+      percentile(spin, 0.9));
   EXPECT_LT(median(pos), 2e-3);
   EXPECT_LT(percentile(pos, 0.9), 3e-3);
   EXPECT_LT(median(vel), 0.05);
@@ -134,7 +135,7 @@ TEST(BallFilter, AccurateAfterTheBounce) {
 // 25 ms after it (5 frames on; at the very frame of a bounce the state is bimodal — bounced or
 // not — and no Gaussian describes it).
 struct Consistency {
-  double before = 0.0, after = 0.0;      // mean NEES
+  double before = 0.0, after = 0.0;          // mean NEES
   double vel_before = 0.0, vel_after = 0.0;  // median |Δv| [m/s]
 };
 Consistency consistency(FilterKind kind, int n, std::uint64_t seed) {
@@ -178,9 +179,10 @@ TEST(BallFilter, CovarianceIsConsistent) {
   const double k = 2.0 / (81.0 * n);
   const double lo = 9.0 * std::pow(1.0 - k - 2.576 * std::sqrt(k), 3.0);
   const double hi = 9.0 * std::pow(1.0 - k + 2.576 * std::sqrt(k), 3.0);
-  std::printf("unscented: NEES mean over %d flights (99 %% band %.2f–%.2f): 20 ms before the "
-              "bounce %.2f, 25 ms after %.2f\n",
-              n, lo, hi, c.before, c.after);
+  std::printf(
+      "unscented: NEES mean over %d flights (99 %% band %.2f–%.2f): 20 ms before the "
+      "bounce %.2f, 25 ms after %.2f\n",
+      n, lo, hi, c.before, c.after);
   EXPECT_GT(c.before, lo);
   EXPECT_LT(c.before, hi);
   EXPECT_GT(c.after, 0.75 * 9.0);
@@ -194,10 +196,11 @@ TEST(BallFilter, UnscentedIsTheConsistentOne) {
   const int n = 150;
   const Consistency ekf = consistency(FilterKind::kExtended, n, 31);
   const Consistency ukf = consistency(FilterKind::kUnscented, n, 31);
-  std::printf("extended:  NEES before %.2f after %.2f, |dv| median before %.1f after %.1f cm/s\n"
-              "unscented: NEES before %.2f after %.2f, |dv| median before %.1f after %.1f cm/s\n",
-              ekf.before, ekf.after, 1e2 * ekf.vel_before, 1e2 * ekf.vel_after, ukf.before,
-              ukf.after, 1e2 * ukf.vel_before, 1e2 * ukf.vel_after);
+  std::printf(
+      "extended:  NEES before %.2f after %.2f, |dv| median before %.1f after %.1f cm/s\n"
+      "unscented: NEES before %.2f after %.2f, |dv| median before %.1f after %.1f cm/s\n",
+      ekf.before, ekf.after, 1e2 * ekf.vel_before, 1e2 * ekf.vel_after, ukf.before, ukf.after,
+      1e2 * ukf.vel_before, 1e2 * ukf.vel_after);
   EXPECT_LT(std::abs(ukf.before - 9.0), std::abs(ekf.before - 9.0));
   EXPECT_LT(ukf.vel_before, 1.2 * ekf.vel_before);
   EXPECT_LT(ukf.vel_after, 1.2 * ekf.vel_after);
@@ -220,9 +223,10 @@ TEST(BallFilter, NotOverconfidentWhenTheWorldVaries) {
   }
   const double k = 2.0 / (81.0 * n);
   const double hi = 9.0 * std::pow(1.0 - k + 2.576 * std::sqrt(k), 3.0);
-  std::printf("varied world (3 %%), %d flights: mean NEES %.2f (top %.2f), velocity median "
-              "%.1f cm/s p90 %.1f cm/s\n",
-              n, mean, hi, 1e2 * median(vel), 1e2 * percentile(vel, 0.9));
+  std::printf(
+      "varied world (3 %%), %d flights: mean NEES %.2f (top %.2f), velocity median "
+      "%.1f cm/s p90 %.1f cm/s\n",
+      n, mean, hi, 1e2 * median(vel), 1e2 * percentile(vel, 0.9));
   EXPECT_LT(mean, hi);
   EXPECT_LT(median(vel), 0.08);
 }
@@ -280,6 +284,27 @@ TEST(BallFilter, RetrodictsToJustAfterTheBounce) {
   EXPECT_LT(median(vel), 0.08);
 }
 
+// The estimate really comes from the frames: with σ = 1 cm instead of 2 mm (the filter told so)
+// the velocity error after the bounce at least doubles (issue 16's check).
+TEST(BallFilter, CoarserFramesWorseEstimate) {
+  std::vector<double> fine, coarse;
+  Rng rng(91);
+  for (int i = 0; i < 40; ++i) {
+    const Flight f = draw_flight(rng);
+    FilterParams params;
+    Rng frames_rng = rng;  // the same draws for both
+    fine.push_back(
+        track(f, {200.0, 0.002, 0.01}, params, f.bounce_time + 0.04, frames_rng).velocity);
+    params.sigma = 0.01;
+    coarse.push_back(track(f, {200.0, 0.01, 0.01}, params, f.bounce_time + 0.04, rng).velocity);
+  }
+  std::printf(
+      "velocity error +40 ms after the bounce: median %.1f cm/s at σ = 2 mm, %.1f cm/s at "
+      "σ = 1 cm\n",
+      1e2 * median(fine), 1e2 * median(coarse));
+  EXPECT_GT(median(coarse), 2.0 * median(fine));
+}
+
 TEST(BallFilter, SameFramesSameEstimate) {
   Rng a(71), b(71);
   const Flight fa = draw_flight(a);
@@ -305,8 +330,8 @@ TEST(BallFilter, NotReadyBeforeItsFrames) {
   EXPECT_NEAR(filter.estimate().state.velocity.y(), -6.0, 0.3);
 }
 
-// The model-free alternative measured against the filter: a quadratic fitted per axis to the last `window`
-// frames (no model, no spin), its velocity the derivative at the last frame.
+// The model-free alternative measured against the filter: a quadratic fitted per axis to the last
+// `window` frames (no model, no spin), its velocity the derivative at the last frame.
 Vec3 window_velocity(const std::vector<world::Frame>& frames, std::size_t window, double t) {
   const std::size_t n = std::min(window, frames.size());
   Eigen::MatrixXd a(n, 3);
@@ -340,10 +365,11 @@ TEST(BallFilter, BeatsASlidingWindowFit) {
     }
     fit.push_back((window_velocity(after, 20, t) - truth.velocity).norm());
   }
-  std::printf("velocity error at +40 ms after the bounce: filter median %.1f cm/s p90 %.1f, "
-              "window fit (quadratic, ≤ 20 frames after the bounce) median %.1f cm/s p90 %.1f\n",
-              1e2 * median(filtered), 1e2 * percentile(filtered, 0.9), 1e2 * median(fit),
-              1e2 * percentile(fit, 0.9));
+  std::printf(
+      "velocity error at +40 ms after the bounce: filter median %.1f cm/s p90 %.1f, "
+      "window fit (quadratic, ≤ 20 frames after the bounce) median %.1f cm/s p90 %.1f\n",
+      1e2 * median(filtered), 1e2 * percentile(filtered, 0.9), 1e2 * median(fit),
+      1e2 * percentile(fit, 0.9));
   EXPECT_LT(median(filtered), 0.5 * median(fit));
 }
 

@@ -15,11 +15,11 @@
 namespace pingpong::perception::testing {
 
 struct Flight {
-  physics::BallState initial;        // leaving the opponent's racket, t = 0
-  physics::SimulationParams sim;     // the truth's model and coefficients
+  physics::BallState initial;     // leaving the opponent's racket, t = 0
+  physics::SimulationParams sim;  // the truth's model and coefficients
   physics::Trajectory trajectory;
-  double bounce_time = 0.0;          // its first bounce, on the robot's half [s]
-  physics::BallState after_bounce;   // just after it
+  double bounce_time = 0.0;         // its first bounce, on the robot's half [s]
+  physics::BallState after_bounce;  // just after it
 };
 
 inline physics::Vec3 draw_spin(Rng& rng) {
@@ -57,7 +57,8 @@ inline Flight draw_flight(Rng& rng, const world::WorldCoefficients& coefficients
     f.trajectory = physics::simulate(f.initial, f.sim);
     if (f.trajectory.events.empty()) continue;
     const auto& first = f.trajectory.events.front();
-    if (first.type != physics::TrajectoryEvent::Type::kBounce || first.side != physics::Side::kRobot)
+    if (first.type != physics::TrajectoryEvent::Type::kBounce ||
+        first.side != physics::Side::kRobot)
       continue;
     f.bounce_time = first.time;
     f.after_bounce = first.state;

@@ -24,8 +24,8 @@ BallState drive() {
 TEST(Camera, FramesAtTheRateFromTheRacketWithTheLatency) {
   Rng rng(1);
   const CameraParams camera;  // 200 Hz, 2 mm, 10 ms
-  const auto frames = take_frames(WorldCoefficients{}, drive(), physics::TableParams{}, 0.5,
-                                  camera, rng);
+  const auto frames =
+      take_frames(WorldCoefficients{}, drive(), physics::TableParams{}, 0.5, camera, rng);
   ASSERT_FALSE(physics::simulate(drive(), world_simulation({}, {}, 0.6)).ended_early);
   ASSERT_EQ(frames.size(), 101u);  // 0, 5 ms, …, 500 ms
   for (std::size_t k = 0; k < frames.size(); ++k) {
