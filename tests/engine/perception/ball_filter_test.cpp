@@ -1,7 +1,8 @@
 // Tests of the ball filter (engine/perception/ball_filter.hpp, MODEL §9): convergence on
 // noiseless frames, accuracy after the bounce on the robot's half, a consistent covariance (NEES),
 // the weak observability of spin along the velocity, the bounce, determinism — and the
-// measurement behind the choice of an EKF over a sliding-window fit.
+// measurements behind the choices: unscented over extended prediction, a filter over a
+// sliding-window fit.
 #include "engine/perception/ball_filter.hpp"
 
 #include <algorithm>
