@@ -211,7 +211,7 @@ std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, 
 }
 
 void predict_unscented(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double t_to,
-                       std::optional<double>* bounce_time) {
+                       std::optional<double>* bounce_time, bool stop_at_bounce) {
   double t = t_from;
   while (t < t_to) {
     const std::optional<double> hit = mean_bounce(params, x, t, t_to);
@@ -221,16 +221,16 @@ void predict_unscented(const FilterParams& params, Vec9& x, Mat9& p, double t_fr
     if (!hit) break;
     bounce(params, x, p);  // its sigma points meet the table each at its own time
     if (bounce_time != nullptr) *bounce_time = *hit;
-    if (!(x[5] > 0.0)) break;  // settled: nothing more to fly
+    if (stop_at_bounce || !(x[5] > 0.0)) break;  // (settled: nothing more to fly)
   }
 }
 
 }  // namespace
 
 void predict(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double t_to,
-             std::optional<double>* bounce_time) {
+             std::optional<double>* bounce_time, bool stop_at_bounce) {
   if (params.kind == FilterKind::kUnscented) {
-    predict_unscented(params, x, p, t_from, t_to, bounce_time);
+    predict_unscented(params, x, p, t_from, t_to, bounce_time, stop_at_bounce);
     return;
   }
   const double span = t_to - t_from;
@@ -270,6 +270,11 @@ void predict(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double
       Vec9 after = before;
       bounce(params, after, p);
       if (bounce_time != nullptr) *bounce_time = t + hi;
+      if (stop_at_bounce) {
+        x = after;
+        symmetrise(p);
+        return;
+      }
       const double rest = h - hi;
       if (rest > 0.0) {
         Mat9 phi_after;
@@ -360,6 +365,22 @@ Estimate BallFilter::estimate_at(double t) const {
     e.time = to;
   }
   e.valid = true;
+  e.state = to_state(x);
+  e.covariance = p;
+  e.frames = frames_;
+  return e;
+}
+
+std::optional<Estimate> BallFilter::estimate_after_bounce(double horizon) const {
+  if (!ready()) return std::nullopt;
+  if (bounce_time_) return estimate_at(*bounce_time_);
+  Estimate e;
+  Vec9 x = x_;
+  Mat9 p = p_;
+  predict(params_, x, p, time_, time_ + horizon, &e.bounce_time, true);
+  if (!e.bounce_time) return std::nullopt;
+  e.valid = true;
+  e.time = *e.bounce_time;
   e.state = to_state(x);
   e.covariance = p;
   e.frames = frames_;

@@ -109,6 +109,10 @@ class BallFilter {
   // time(): retrodicted in flight, but never back past the last bounce the filter went through —
   // there the estimate just after that bounce (which the planner wants as its t = 0).
   Estimate estimate_at(double t) const;
+  // The estimate just after the table bounce, the planner's t = 0: the bounce the filter passed
+  // (retrodicted to it) or else the next one it predicts within `horizon` seconds of time().
+  // nullopt before ready() or when no bounce on the table comes within the horizon.
+  std::optional<Estimate> estimate_after_bounce(double horizon = 1.0) const;
   // The estimate now: at time().
   Estimate estimate() const { return estimate_at(time_); }
 
@@ -128,7 +132,8 @@ class BallFilter {
 // The mean and covariance carried from `t_from` to `t_to` ≥ t_from in the nominal model, through
 // at most one table bounce per step; the bounce time is written to `bounce_time` when one occurs.
 // Exposed for tests and for callers that predict without a filter.
+// With `stop_at_bounce`, it stops just after the first bounce (x, p are then at *bounce_time).
 void predict(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double t_to,
-             std::optional<double>* bounce_time);
+             std::optional<double>* bounce_time, bool stop_at_bounce = false);
 
 }  // namespace pingpong::perception

@@ -285,6 +285,42 @@ TEST(BallFilter, RetrodictsToJustAfterTheBounce) {
   EXPECT_LT(median(vel), 0.08);
 }
 
+// Before the bounce the filter predicts the state just after it; after, it retrodicts to it. In a
+// world varied by 3 % (the table's e and μ too, which only frames after the bounce reveal) the
+// retrodiction is the better.
+TEST(BallFilter, EstimatesJustAfterTheBounceBeforeAndAfterIt) {
+  Rng rng(65);
+  std::vector<double> early, late;
+  for (int i = 0; i < 30; ++i) {
+    const Flight f = draw_flight(rng, world::vary({}, rng, 0.03));
+    const auto frames = world::take_frames(f.trajectory, f.sim, f.bounce_time + 0.04, {}, rng);
+    BallFilter filter;
+    bool predicted = false;
+    for (const auto& frame : frames) {
+      if (!predicted && frame.time_taken > f.bounce_time - 0.03) {
+        const auto ahead = filter.estimate_after_bounce();
+        ASSERT_TRUE(ahead.has_value()) << "flight " << i;
+        EXPECT_NEAR(ahead->time, f.bounce_time, 3e-3) << "flight " << i;
+        EXPECT_EQ(ahead->state.position.z(), 0.0);
+        EXPECT_GT(ahead->state.velocity.z(), 0.0);
+        early.push_back((ahead->state.velocity - f.after_bounce.velocity).norm());
+        predicted = true;
+      }
+      filter.add_frame(frame);
+    }
+    const auto after = filter.estimate_after_bounce();
+    ASSERT_TRUE(after.has_value());
+    EXPECT_EQ(to_vector(after->state), to_vector(filter.estimate_at(*after->bounce_time).state));
+    late.push_back((after->state.velocity - f.after_bounce.velocity).norm());
+  }
+  std::printf(
+      "just after the bounce: velocity median %.1f cm/s predicted 30 ms before it, "
+      "%.1f cm/s retrodicted from 40 ms after\n",
+      1e2 * median(early), 1e2 * median(late));
+  EXPECT_LT(median(late), median(early));
+  EXPECT_LT(median(early), 0.3);
+}
+
 // The estimate really comes from the frames: with σ = 1 cm instead of 2 mm (the filter told so)
 // the velocity error after the bounce at least doubles (issue 16's check).
 TEST(BallFilter, CoarserFramesWorseEstimate) {
