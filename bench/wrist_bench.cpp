@@ -7,7 +7,7 @@
 //     1..--seeds), the match defaults (compensation, noise, world variation): the share of the
 //     robot's rally strikes (serves excluded) that land on the opponent's half, the median
 //     distance of their landings from the strategy's target, and the robot's win rate.
-// Usage: wrist_bench [--balls N] [--seeds N]
+// Usage: wrist_bench [--balls N] [--seeds N] [--matches-only]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -52,7 +52,9 @@ struct Returns : match::MatchObserver {
 
 int main(int argc, char** argv) {
   int balls = 300, seeds = 6;
+  bool matches_only = false;
   for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--matches-only")) matches_only = true;
     if (!std::strcmp(argv[i], "--balls") && i + 1 < argc) balls = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::atoi(argv[++i]);
   }
@@ -61,7 +63,7 @@ int main(int argc, char** argv) {
   const auto suite = bench::make_suite(balls);
 
   std::printf("wrist_bench: %d suite balls, uniform targets; one core\n\n", balls);
-  std::printf("| robot | search | balls with a window | within 1 cm | share | median miss [mm] | "
+  if (!matches_only) std::printf("| robot | search | balls with a window | within 1 cm | share | median miss [mm] | "
               "plan median [µs] | plan p90 [µs] |\n|---|---|---|---|---|---|---|---|\n");
   struct Search {
     const char* name;
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
   const Search searches[] = {{"paper preset", planner::preset_options(planner::Preset::kPaper)},
                              {"default preset", planner::preset_options(planner::Preset::kDefault)},
                              {"long search", long_search}};
-  for (int r = 0; r < 2; ++r) {
+  for (int r = 0; r < 2 && !matches_only; ++r) {
     const planner::StrikeModel model = planner::with_robot(planner::StrikeModel{}, robots[r]);
     for (const auto& search : searches) {
       int windowed = 0, within = 0;
@@ -105,12 +107,15 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\nMatches: best-of-1, strategies random, corner and spin-heavy, seeds 1..%d each, "
-              "default preset compensated, the match defaults' noise\n\n", seeds);
+              "match_planner_options (default preset, compensated, robustness 1), the match defaults' "
+              "noise\n\n", seeds);
   std::printf("| robot | opponent | matches | rally strikes | on the opponent's half | median "
               "distance from target [cm] | robot wins |\n|---|---|---|---|---|---|---|\n");
   const match::OpponentProfile profiles[] = {match::beginner(), match::intermediate(),
                                              match::advanced()};
   for (int r = 0; r < 2; ++r) {
+    Returns pooled;
+    int pooled_matches = 0, pooled_wins = 0;
     for (const auto& profile : profiles) {
       Returns seen;
       int matches = 0, wins = 0;
@@ -131,7 +136,16 @@ int main(int argc, char** argv) {
                   profile.name.c_str(), matches, seen.strikes,
                   100.0 * seen.on_half / std::max(seen.strikes, 1),
                   100.0 * percentile(seen.distance, 0.5), 100.0 * wins / std::max(matches, 1));
+      pooled.strikes += seen.strikes;
+      pooled.on_half += seen.on_half;
+      pooled.distance.insert(pooled.distance.end(), seen.distance.begin(), seen.distance.end());
+      pooled_matches += matches;
+      pooled_wins += wins;
     }
+    std::printf("| %s | all three | %d | %d | %.1f %% | %.1f | %.0f %% |\n", robot_names[r],
+                pooled_matches, pooled.strikes, 100.0 * pooled.on_half / std::max(pooled.strikes, 1),
+                100.0 * percentile(pooled.distance, 0.5),
+                100.0 * pooled_wins / std::max(pooled_matches, 1));
   }
   return 0;
 }
