@@ -103,6 +103,7 @@ DrillResult run_drill(const DrillConfig& config, const ShotChooser& strategy) {
           const planner::StrikePlan& plan =
               turn.seen.used != nullptr ? *turn.seen.used : turn.seen.replan;
           rec.feasible = turn.seen.strike.has_value();
+          if (turn.seen.strike) rec.racket_angles = turn.seen.strike->angles;
           rec.reason = rec.feasible ? "" : plan.reason;
           rec.target = turn.intent.target;
           rec.plan_evaluations =

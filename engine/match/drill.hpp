@@ -51,6 +51,7 @@ struct DrillRecord {
   bool hit = false;        // the racket met the ball
   bool returned = false;   // it landed on the opponent's half
   Vec2 target = Vec2::Zero();
+  Vec2 racket_angles = Vec2::Zero();  // the played strike's face (ψ, θ) as planned [rad]
   Vec2 landing = Vec2::Zero();
   double error = 0.0;      // landing − target when it landed [m]
   double plan_evaluations = 0.0;

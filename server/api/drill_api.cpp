@@ -72,6 +72,7 @@ json encode_drill_result(const match::Drill& drill, const match::DrillResult& re
     b["hit"] = rec.hit;
     b["returned"] = rec.returned;
     b["target"] = json::array({rec.target.x(), rec.target.y()});
+    b["racket_angles"] = json::array({rec.racket_angles.x(), rec.racket_angles.y()});
     if (rec.hit) {
       b["landing"] = json::array({rec.landing.x(), rec.landing.y()});
       b["error"] = rec.error;

@@ -4,6 +4,8 @@
 find_package(SQLiteCpp REQUIRED)
 
 file(GLOB PINGPONG_MIGRATIONS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/schema/[0-9][0-9][0-9][0-9]_*.sql")
+# Editing a migration re-runs the configure step (the SQL is read into migrations.cpp there).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PINGPONG_MIGRATIONS})
 list(SORT PINGPONG_MIGRATIONS)
 set(PINGPONG_MIGRATION_ENTRIES "")
 set(expected 1)

@@ -1233,8 +1233,8 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
                          "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
                          "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
                          "returned, target_x, target_y, landing_x, landing_y, error, "
-                         "evaluations) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                         "?, ?, ?, ?)");
+                         "evaluations, yaw, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                         "?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const auto& r : result.records) {
       b.reset();
       b.clearBindings();
@@ -1258,6 +1258,8 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
       b.bind(18, r.landing.y());
       b.bind(19, r.error);
       b.bind(20, r.plan_evaluations);
+      b.bind(21, r.racket_angles.x());
+      b.bind(22, r.racket_angles.y());
       b.exec();
     }
     json map = json::array();
@@ -1353,7 +1355,8 @@ api::json Store::get_training_session(std::int64_t id) const {
   SQLite::Statement b(*db,
                       "SELECT idx, ball, repetition, time, fed, aim_x, aim_y, aim_speed, "
                       "aim_spin, feasible, hit, returned, target_x, target_y, landing_x, "
-                      "landing_y, error, reason FROM training_balls WHERE session_id = ? "
+                      "landing_y, error, reason, yaw, pitch FROM training_balls "
+                      "WHERE session_id = ? "
                       "ORDER BY idx");
   b.bind(1, id);
   json balls = json::array();
@@ -1374,6 +1377,7 @@ api::json Store::get_training_session(std::int64_t id) const {
     r["hit"] = hit;
     r["returned"] = b.getColumn(11).getInt() != 0;
     r["target"] = json::array({b.getColumn(12).getDouble(), b.getColumn(13).getDouble()});
+    r["racket_angles"] = json::array({b.getColumn(18).getDouble(), b.getColumn(19).getDouble()});
     if (hit) {
       r["landing"] = json::array({b.getColumn(14).getDouble(), b.getColumn(15).getDouble()});
       r["error"] = b.getColumn(16).getDouble();

@@ -111,6 +111,20 @@ TEST_F(RobotStoreTest, ATrainingSessionKeepsItsRobot) {
   EXPECT_EQ(s->get_training_session(id)["robot"], api::encode_robot(robot));
   EXPECT_EQ(s->list_training_sessions({})["training_sessions"][0]["robot"],
             api::encode_robot(robot));
+  // Each ball keeps the played strike's face angles.
+  match::DrillResult result;
+  match::DrillRecord played;
+  played.fed = played.feasible = played.hit = true;
+  played.racket_angles = planner::Vec2(0.25, -0.125);
+  match::DrillRecord unplayed;
+  unplayed.index = 1;
+  result.records = {played, unplayed};
+  s->finish_training_session(id, result);
+  s->flush();
+  const json balls = s->get_training_session(id)["balls"];
+  ASSERT_EQ(balls.size(), 2u);
+  EXPECT_EQ(balls[0]["racket_angles"], json::array({0.25, -0.125}));
+  EXPECT_EQ(balls[1]["racket_angles"], json::array({0.0, 0.0}));
   info.robot = "paper";
   info.robot_description = nullptr;
   const auto old = s->create_training_session(info);
