@@ -7,6 +7,7 @@ add_library(pingpong_engine
   planner/strike.cpp
   planner/strike_planner.cpp
   planner/compensation.cpp
+  planner/evaluation_bound.cpp
   robot/robot.cpp
   robot/motion.cpp
   robot/wrist_motion.cpp

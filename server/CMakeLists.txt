@@ -3,6 +3,7 @@ add_library(pingpong_api
   api/json_util.cpp
   api/simulate_api.cpp
   api/plan_api.cpp
+  api/budget.cpp
   api/opponent_api.cpp
   api/drill_api.cpp
   api/match_api.cpp

@@ -65,37 +65,50 @@ int run_simulate(const std::string& path) {
   }
 }
 
+// `plan --jsonl`: one request per line, one answer per line, in order; a bad line answers with
+// its error. Each answer is written and flushed as soon as its line is read, so that a
+// controller can keep the pipe open and wait for each answer before it sends the next request.
+int run_plan_lines(const std::string& path) {
+  using namespace pingpong::api;
+  std::ifstream file;
+  if (!path.empty() && path != "-") {
+    file.open(path, std::ios::binary);
+    if (!file) {
+      std::cerr << "error: cannot open " << path << "\n";
+      return kExitBadInput;
+    }
+  }
+  std::istream& in = file.is_open() ? static_cast<std::istream&>(file) : std::cin;
+  std::string line;
+  long number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    try {
+      const auto job = decode_plan(parse_json(line, "line " + std::to_string(number)));
+      std::cout << dump17(pingpong::api::run_plan(job)) << std::endl;
+    } catch (const FieldError& e) {
+      std::cout << dump17(json{{"error", e.what()}, {"field", e.field()}}) << std::endl;
+    }
+  }
+  return 0;
+}
+
 int run_plan(const std::string& path, bool jsonl) {
   using namespace pingpong::api;
+  if (jsonl) return run_plan_lines(path);
   std::string text, error;
   if (!read_input(path, &text, &error)) {
     std::cerr << "error: " << error << "\n";
     return kExitBadInput;
   }
-  if (!jsonl) {
-    try {
-      const auto job = decode_plan(parse_json(text));
-      std::cout << dump17(pingpong::api::run_plan(job)) << "\n";
-      return 0;
-    } catch (const FieldError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitBadInput;
-    }
+  try {
+    const auto job = decode_plan(parse_json(text));
+    std::cout << dump17(pingpong::api::run_plan(job)) << "\n";
+    return 0;
+  } catch (const FieldError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
   }
-  // One request per line, one answer per line, in order; a bad line answers with its error.
-  std::istringstream lines(text);
-  std::string line;
-  long number = 0;
-  while (std::getline(lines, line)) {
-    ++number;
-    try {
-      const auto job = decode_plan(parse_json(line, "line " + std::to_string(number)));
-      std::cout << dump17(pingpong::api::run_plan(job)) << "\n";
-    } catch (const FieldError& e) {
-      std::cout << dump17(json{{"error", e.what()}, {"field", e.field()}}) << "\n";
-    }
-  }
-  return 0;
 }
 
 struct MatchArgs {
@@ -299,12 +312,13 @@ int run_train(const TrainArgs& args) {
   match::DrillConfig config;
   std::unique_ptr<strategies::Strategy> strategy;
   api::RobotChoice robot;
+  std::string text;  // the drill, read once: "-" is standard input, which cannot be read twice
   try {
     if (args.drill.empty()) throw FieldError("drill", "--drill is required");
     if (args.strategy.empty()) throw FieldError("strategy", "--strategy is required");
     strategy = make_strategy(args.strategy, args.strategy_params);
     robot = load_robot(args.robot);
-    std::string text, error;
+    std::string error;
     if (!read_input(args.drill, &text, &error)) throw FieldError("drill", error);
     config = service::make_drill_config(api::decode_drill(api::parse_json(text, "drill")),
                                         args.preset, args.seed, robot.model);
@@ -318,8 +332,6 @@ int run_train(const TrainArgs& args) {
   if (!args.db.empty()) {
     db = open_db(args.db);
     if (!db) return kExitBadInput;
-    std::string text, error;
-    read_input(args.drill, &text, &error);
     store::TrainingInfo info;
     info.drill = api::parse_json(text, "drill");
     info.drill_name = config.drill.name;
@@ -438,6 +450,7 @@ int main(int argc, char** argv) {
   serve->add_option("--plan-threads", serve_args.plan_threads,
                     "a pool for POST /api/plan and /api/simulate (default 0: the I/O threads)")
       ->check(CLI::Range(0, 256));
+  pingpong::add_serve_limit_options(*serve, serve_args);
 
   try {
     app.parse(argc, argv);

@@ -19,7 +19,9 @@
 #include <vector>
 
 #include "server/app/context.hpp"
+#include "server/http/cors.hpp"
 #include "server/http/listener.hpp"
+#include "server/http/rate_limit.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
@@ -71,6 +73,16 @@ int run_serve(const ServeArgs& args) {
     std::cerr << "error: coach-token: must be 16–256 characters of A–Z a–z 0–9 - _ . ~\n";
     return 2;
   }
+  std::vector<std::string> origins;
+  for (const auto& text : args.cors_origins) {
+    std::string why;
+    const auto origin = http::normalize_origin(text, &why);
+    if (!origin) {
+      std::cerr << "error: cors-origin: \"" << text << "\" " << why << "\n";
+      return 2;
+    }
+    origins.push_back(*origin);
+  }
   boost::system::error_code ec;
   const auto address = net::ip::make_address(args.host, ec);
   if (ec) {
@@ -97,6 +109,17 @@ int run_serve(const ServeArgs& args) {
 
   AppContext ctx;
   ctx.coach_token = args.coach_token.empty() ? random_token() : args.coach_token;
+  ctx.anonymous.max_evaluations = args.anonymous_max_evaluations;
+  ctx.anonymous.max_sim_seconds = args.anonymous_max_sim_seconds;
+  ctx.cors_origins = std::move(origins);
+  std::unique_ptr<http::RateLimiter> rate_limiter;
+  if (args.rate_limit > 0.0) {
+    http::RateLimit limit;
+    limit.rate = args.rate_limit;
+    limit.burst = args.rate_burst;
+    rate_limiter = std::make_unique<http::RateLimiter>(limit);
+    ctx.rate_limiter = rate_limiter.get();
+  }
   if (!args.web.empty()) {
     std::error_code fec;
     if (fs::is_directory(args.web, fec)) {
@@ -149,6 +172,15 @@ int run_serve(const ServeArgs& args) {
   spdlog::info("pingpong {} serving on {}:{} ({} I/O threads, {} plan threads, db {}, web {})",
                ctx.version, shown_host, endpoint.port(), threads, args.plan_threads, args.db,
                ctx.web_root.empty() ? std::string("none") : ctx.web_root.string());
+  std::string cors = ctx.cors_origins.empty() ? "off" : "for";
+  for (const auto& o : ctx.cors_origins) cors += " " + o;
+  spdlog::info("without the coach token: plans up to {} evaluations, simulations up to {} s, {}; "
+               "CORS {}",
+               ctx.anonymous.max_evaluations, ctx.anonymous.max_sim_seconds,
+               rate_limiter ? fmt::format("{} requests/s per address (burst {})", args.rate_limit,
+                                          args.rate_burst)
+                            : std::string("no rate limit"),
+               cors);
   std::cout << "dashboard: http://" << shown_host << ":" << endpoint.port()
             << "/?token=" << ctx.coach_token << std::endl;
 

@@ -2,6 +2,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
+
+namespace CLI { class App; }
 
 namespace pingpong {
 
@@ -14,7 +17,19 @@ struct ServeArgs {
   std::string coach_token;         // "": a random one, printed in the dashboard URL
   int plan_threads = 0;            // a pool for POST /api/plan and /api/simulate; 0: none (the
                                    // I/O threads plan; docs/server.md says why)
+  // Without the coach token (docs/operations.md, "Strangers"): a plan of at most this many cost
+  // evaluations, a simulation of at most this many seconds; 403 beyond.
+  long anonymous_max_evaluations = 200'000;
+  double anonymous_max_sim_seconds = 10.0;
+  // POST /api/plan and /api/simulate without the coach token: a token bucket per client address
+  // of `rate_limit` requests/s (0: no limit) and `rate_burst` requests; 429 when empty.
+  double rate_limit = 20.0;
+  int rate_burst = 40;
+  std::vector<std::string> cors_origins;  // --cors-origin; empty: CORS off
 };
+
+// The options above that the first version of `serve` did not have, on `serve` (CLI11).
+void add_serve_limit_options(CLI::App& serve, ServeArgs& args);
 
 // Opens the store (creating its folder), builds the settings, services, hub and AppContext,
 // serves until SIGINT or SIGTERM, then stops accepting, stops the running matches (marked

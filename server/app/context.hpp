@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace pingpong {
 namespace store { class Store; }
@@ -16,6 +17,7 @@ class MatchService;
 class TrainingService;
 }  // namespace service
 namespace ws { class Hub; }
+namespace http { class RateLimiter; }
 
 struct ServerLimits {
   std::size_t body_bytes = 1 << 20;           // request body limit: larger gets 413
@@ -25,6 +27,13 @@ struct ServerLimits {
   std::size_t ws_message_bytes = 64 * 1024;   // a WebSocket message larger is refused (close 1009)
   std::size_t ws_queue_messages = 1024;       // a WebSocket client further behind is dropped
   std::size_t ws_queue_bytes = 8 << 20;       // … or with this many bytes unsent
+};
+
+// What POST /api/plan and /api/simulate may ask without the coach token (server/api/budget.hpp);
+// beyond it 403. With the token: the decoders' maxima (10,000,000 evaluations, 60 s).
+struct AnonymousLimits {
+  long max_evaluations = 200'000;  // cost evaluations of one plan, as planner::evaluation_bound
+  double max_sim_seconds = 10.0;   // [s] of simulated flight of one simulation
 };
 
 struct AppContext {
@@ -37,6 +46,12 @@ struct AppContext {
   std::filesystem::path web_root;   // the dashboard's static files (empty: none served)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   ServerLimits limits;
+  AnonymousLimits anonymous;
+  // The compute endpoints' token bucket per client address (server/http/rate_limit.hpp); nullptr:
+  // no rate limit. Requests with the coach token are not limited.
+  http::RateLimiter* rate_limiter = nullptr;
+  // Origins allowed by CORS, lower case (server/http/cors.hpp); empty: CORS off.
+  std::vector<std::string> cors_origins;
   std::string version = "0.1.0";
 };
 

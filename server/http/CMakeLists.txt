@@ -7,6 +7,8 @@ find_package(spdlog REQUIRED)
 add_library(pingpong_http
   problem.cpp
   static_files.cpp
+  rate_limit.cpp
+  cors.cpp
   router.cpp
   routes.cpp
   openapi.cpp
@@ -18,5 +20,5 @@ target_link_libraries(pingpong_http PUBLIC pingpong_api pingpong_strategies ping
                                            Threads::Threads spdlog::spdlog pingpong_options)
 
 # `pingpong serve`: builds the store, services, hub and context and runs the server.
-add_library(pingpong_serve ../serve.cpp)
-target_link_libraries(pingpong_serve PUBLIC pingpong_http)
+add_library(pingpong_serve ../serve.cpp ../serve_options.cpp)
+target_link_libraries(pingpong_serve PUBLIC pingpong_http PRIVATE CLI11::CLI11)

@@ -12,6 +12,7 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 
 #include "server/http/problem.hpp"
+#include "server/http/rate_limit.hpp"
 #include "server/http/router.hpp"
 #include "server/ws/ws_session.hpp"
 
@@ -39,7 +40,11 @@ std::string_view view(beast::string_view s) { return {s.data(), s.size()}; }
 
 HttpSession::HttpSession(net::ip::tcp::socket&& socket, const AppContext& ctx,
                          net::thread_pool* compute)
-    : stream_(std::move(socket)), ctx_(ctx), compute_(compute) {}
+    : stream_(std::move(socket)), ctx_(ctx), compute_(compute) {
+  beast::error_code ec;
+  const auto remote = stream_.socket().remote_endpoint(ec);
+  if (!ec) client_.key = client_key(remote.address());
+}
 
 void HttpSession::run() {
   // On the connection's strand from the start.
@@ -170,9 +175,16 @@ void HttpSession::answer(Request&& req) {
   const bool heavy = req.method() == bhttp::verb::post &&
                      (target == "/api/plan" || target == "/api/simulate");
   if (compute_ != nullptr && heavy) {
+    // The rate limit here, so that a refused request does not wait behind the pool's queue.
+    if (auto refused = admit(req, ctx_, client_)) {
+      respond(req, std::move(*refused));
+      return;
+    }
     // On the pool, then back on the connection's strand to write.
     net::post(*compute_, [self = shared_from_this(), req = std::move(req)]() mutable {
-      Response res = handle(req, self->ctx_);
+      ClientInfo admitted = self->client_;
+      admitted.admitted = true;
+      Response res = handle(req, self->ctx_, admitted);
       net::post(self->stream_.get_executor(),
                 [self, req = std::move(req), res = std::move(res)]() mutable {
                   self->respond(req, std::move(res));
@@ -180,7 +192,7 @@ void HttpSession::answer(Request&& req) {
     });
     return;
   }
-  respond(req, handle(req, ctx_));
+  respond(req, handle(req, ctx_, client_));
 }
 
 void HttpSession::respond(const Request& req, Response&& res) {

@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "server/app/context.hpp"
+#include "server/http/router.hpp"
 #include "server/http/types.hpp"
 
 namespace pingpong::http {
@@ -50,6 +51,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
   const AppContext& ctx_;
   boost::asio::thread_pool* compute_;
+  ClientInfo client_;  // the remote address's rate-limit key
   std::optional<Response> res_;  // the answer being written
   // "100 Continue", being written to a client that sent "Expect: 100-continue" (curl does for
   // bodies over 1 KiB, and would otherwise wait a second before sending the body).

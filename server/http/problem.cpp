@@ -15,6 +15,7 @@ std::string_view status_title(int status) {
     case 409: return "Conflict";
     case 413: return "Content Too Large";
     case 426: return "Upgrade Required";
+    case 429: return "Too Many Requests";
     case 431: return "Request Header Fields Too Large";
     case 500: return "Internal Server Error";
     case 503: return "Service Unavailable";
@@ -33,6 +34,7 @@ std::string_view problem_type(int status) {
     case 409: return "/problems/conflict";
     case 413: return "/problems/body-too-large";
     case 426: return "/problems/upgrade-required";
+    case 429: return "/problems/too-many-requests";
     case 431: return "/problems/headers-too-large";
     case 500: return "/problems/internal-error";
     case 503: return "/problems/unavailable";
@@ -42,12 +44,18 @@ std::string_view problem_type(int status) {
 
 Response problem(int status, std::string_view detail, std::string_view field, unsigned version,
                  bool keep_alive, std::string_view title) {
+  return problem(status, detail, field, version, keep_alive, title, api::json::object());
+}
+
+Response problem(int status, std::string_view detail, std::string_view field, unsigned version,
+                 bool keep_alive, std::string_view title, const api::json& members) {
   api::json body;
   body["type"] = problem_type(status);
   body["title"] = title.empty() ? status_title(status) : title;
   body["status"] = status;
   body["detail"] = detail;
   if (!field.empty()) body["field"] = field;
+  for (const auto& [name, value] : members.items()) body[name] = value;
   Response res{static_cast<bhttp::status>(status), version};
   res.set(bhttp::field::content_type, "application/problem+json");
   res.set(bhttp::field::cache_control, "no-store");

@@ -4,6 +4,7 @@
 #include <string>
 #include <string_view>
 
+#include "server/api/json_util.hpp"
 #include "server/http/types.hpp"
 
 namespace pingpong::http {
@@ -17,5 +18,9 @@ std::string_view problem_type(int status);
 // defaults to the status's. `version` and `keep_alive` come from the request.
 Response problem(int status, std::string_view detail, std::string_view field = {},
                  unsigned version = 11, bool keep_alive = true, std::string_view title = {});
+// The same with extension members (RFC 9457 §3.2: "limit", …), added after the standard ones;
+// a "type" among them replaces the status's.
+Response problem(int status, std::string_view detail, std::string_view field, unsigned version,
+                 bool keep_alive, std::string_view title, const api::json& members);
 
 }  // namespace pingpong::http

@@ -3,9 +3,14 @@
 #include <spdlog/spdlog.h>
 
 #include <exception>
+#include <sstream>
+#include <utility>
 
+#include "server/api/budget.hpp"
 #include "server/api/errors.hpp"
+#include "server/http/cors.hpp"
 #include "server/http/problem.hpp"
+#include "server/http/rate_limit.hpp"
 #include "server/http/static_files.hpp"
 #include "strategies/registry.hpp"
 
@@ -62,48 +67,102 @@ Response unauthorized(const Request& req, std::string_view detail) {
   return res;
 }
 
-// nullopt when the request may go on; else the 401 / 403 answer.
-std::optional<Response> check_token(const Request& req, const AppContext& ctx) {
+enum class Token { kNone, kNotBearer, kWrong, kRight };
+
+Token token_of(const Request& req, const AppContext& ctx) {
   const auto it = req.find(bhttp::field::authorization);
-  if (it == req.end()) {
-    return unauthorized(req, "this request changes data: it needs \"Authorization: Bearer "
-                             "<coach token>\"");
-  }
+  if (it == req.end()) return Token::kNone;
   const std::string_view value = as_view(it->value());
   constexpr std::string_view kScheme = "Bearer ";
   if (value.size() <= kScheme.size() ||
       !std::equal(kScheme.begin(), kScheme.end(), value.begin(),
                   [](char x, char y) { return std::tolower(x) == std::tolower(y); })) {
-    return unauthorized(req, "the Authorization header must be \"Bearer <coach token>\"");
+    return Token::kNotBearer;
   }
   std::string_view token = value.substr(kScheme.size());
   while (!token.empty() && token.front() == ' ') token.remove_prefix(1);
   while (!token.empty() && token.back() == ' ') token.remove_suffix(1);
-  if (!same_token(token, ctx.coach_token)) {
-    return problem(403, "the coach token is wrong", {}, req.version(), req.keep_alive());
+  return same_token(token, ctx.coach_token) ? Token::kRight : Token::kWrong;
+}
+
+// nullopt when the request may go on; else the 401 / 403 answer.
+std::optional<Response> check_token(const Request& req, Token token) {
+  switch (token) {
+    case Token::kNone:
+      return unauthorized(req, "this request changes data: it needs \"Authorization: Bearer "
+                               "<coach token>\"");
+    case Token::kNotBearer:
+      return unauthorized(req, "the Authorization header must be \"Bearer <coach token>\"");
+    case Token::kWrong:
+      return problem(403, "the coach token is wrong", {}, req.version(), req.keep_alive());
+    case Token::kRight:
+      break;
   }
   return std::nullopt;
 }
 
+// nullopt when the client's bucket had a token (taken); else the 429 answer.
+std::optional<Response> rate_limited(const Request& req, const AppContext& ctx,
+                                     const ClientInfo& client) {
+  if (ctx.rate_limiter == nullptr || client.admitted) return std::nullopt;
+  const long wait = ctx.rate_limiter->take(client.key);
+  if (wait == 0) return std::nullopt;
+  const RateLimit& limit = ctx.rate_limiter->limit();
+  std::ostringstream detail;
+  detail << "more than " << limit.rate << " compute requests a second (bursts of " << limit.burst
+         << ") from " << client.key << ": retry after " << wait
+         << " s (the coach token is not limited)";
+  Response res = problem(429, detail.str(), {}, req.version(), req.keep_alive(), {},
+                         api::json{{"retry_after", wait}});
+  res.set(bhttp::field::retry_after, std::to_string(wait));
+  return res;
+}
+
+// GET's route answers HEAD.
+bhttp::verb route_method(const Request& req) {
+  return req.method() == bhttp::verb::head ? bhttp::verb::get : req.method();
+}
+
+std::pair<std::string_view, std::string_view> split_target(const Request& req) {
+  const std::string_view target = as_view(req.target());
+  const auto q = target.find('?');
+  return {target.substr(0, q),
+          q == std::string_view::npos ? std::string_view{} : target.substr(q + 1)};
+}
+
+bool is_api(std::string_view path) { return path == "/api" || path.starts_with("/api/"); }
+
+// What every answer gets last: Retry-After on a 503, the CORS headers, no body for HEAD (its
+// Content-Length that of the GET's body).
+void finish(const Request& req, const AppContext& ctx, Response& res) {
+  if (res.result() == bhttp::status::service_unavailable &&
+      res.find(bhttp::field::retry_after) == res.end()) {
+    res.set(bhttp::field::retry_after, std::to_string(kRetryAfterUnavailable));
+  }
+  add_cors_headers(req, ctx.cors_origins, res);
+  if (req.method() == bhttp::verb::head && !res.body().empty()) {
+    const auto length = res.body().size();
+    res.body().clear();
+    res.content_length(length);
+  }
+}
+
 Response api_route(const Request& req, const AppContext& ctx, std::string_view path,
-                   std::string_view query) {
+                   std::string_view query, const ClientInfo& client) {
   const auto segments = split_path(path);
-  std::string allow;
+  const bhttp::verb method = route_method(req);
   for (const Route& r : routes()) {
     std::map<std::string, std::string> params;
-    if (!match(r.pattern, segments, &params)) continue;
-    if (r.method != req.method()) {
-      const auto name = bhttp::to_string(r.method);
-      if (allow.find(as_view(name)) == std::string::npos) {
-        allow += (allow.empty() ? "" : ", ") + std::string(as_view(name));
-      }
-      continue;
-    }
+    if (r.method != method || !match(r.pattern, segments, &params)) continue;
+    const Token token = token_of(req, ctx);
     if (r.write) {
-      if (auto refused = check_token(req, ctx)) return std::move(*refused);
+      if (auto refused = check_token(req, token)) return std::move(*refused);
+    }
+    if (r.compute && token != Token::kRight) {
+      if (auto refused = rate_limited(req, ctx, client)) return std::move(*refused);
     }
     try {
-      Call call{req, ctx, std::move(params), parse_query(query)};
+      Call call{req, ctx, std::move(params), parse_query(query), token == Token::kRight};
       Reply reply = r.handler(call);
       Response res = json_response(req, reply.status, reply.body);
       if (!reply.location.empty()) res.set(bhttp::field::location, reply.location);
@@ -112,6 +171,13 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
       return problem(400, e.reason(), e.field(), req.version(), req.keep_alive());
     } catch (const strategies::ParamError& e) {
       return problem(400, e.reason(), e.field(), req.version(), req.keep_alive());
+    } catch (const api::BudgetError& e) {
+      std::string detail = e.what();
+      if (token == Token::kWrong) detail += " (the Authorization header's token is not it)";
+      return problem(e.status(), detail, e.field(), req.version(), req.keep_alive(), e.title(),
+                     api::json{{"type", "/problems/over-budget"},
+                               {"limit", e.limit()},
+                               {"requested", e.requested()}});
     } catch (const api::ApiError& e) {
       if (e.status() >= 500) spdlog::error("{} {}: {}", as_view(req.method_string()), path, e.what());
       return problem(e.status(), e.what(), e.field(), req.version(), req.keep_alive(), e.title());
@@ -121,6 +187,7 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
                      req.keep_alive());
     }
   }
+  const std::string allow = allowed_methods(path);
   if (!allow.empty()) {
     Response res = problem(405,
                            "method " + std::string(as_view(req.method_string())) +
@@ -131,6 +198,33 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
   }
   return problem(404, "no such endpoint: " + std::string(path), {}, req.version(),
                  req.keep_alive());
+}
+
+Response dispatch(const Request& req, const AppContext& ctx, const ClientInfo& client) {
+  const auto [path, query] = split_target(req);
+  if (!ctx.cors_origins.empty() && is_preflight(req)) {
+    return preflight(req, ctx.cors_origins, path == "/ws" ? "" : allowed_methods(path));
+  }
+  if (is_api(path)) {
+    try {
+      return api_route(req, ctx, path, query, client);
+    } catch (const api::FieldError& e) {  // a malformed query string
+      return problem(400, e.reason(), e.field(), req.version(), req.keep_alive());
+    }
+  }
+  if (path == "/ws") {
+    Response res = problem(426, "/ws is the WebSocket: send an upgrade request", {},
+                           req.version(), req.keep_alive());
+    res.set(bhttp::field::upgrade, "websocket");
+    return res;
+  }
+  if (req.method() != bhttp::verb::get && req.method() != bhttp::verb::head) {
+    Response res = problem(405, "the dashboard's files are read only (GET, HEAD)", {},
+                           req.version(), req.keep_alive());
+    res.set(bhttp::field::allow, "GET, HEAD");
+    return res;
+  }
+  return serve_static(req, ctx.web_root);
 }
 
 }  // namespace
@@ -181,33 +275,48 @@ Response json_response(const Request& req, int status, const api::json& body) {
   return res;
 }
 
-Response handle(const Request& req, const AppContext& ctx) {
+std::string allowed_methods(std::string_view path) {
+  if (!is_api(path)) return "GET, HEAD";
+  const auto segments = split_path(path);
+  std::string allow;
+  auto add = [&allow](std::string_view name) {
+    if (allow.find(name) == std::string::npos) {
+      allow += (allow.empty() ? "" : ", ") + std::string(name);
+    }
+  };
+  for (const Route& r : routes()) {
+    if (!match(r.pattern, segments, nullptr)) continue;
+    add(as_view(bhttp::to_string(r.method)));
+    if (r.method == bhttp::verb::get) add("HEAD");
+  }
+  return allow;
+}
+
+std::optional<Response> admit(const Request& req, const AppContext& ctx,
+                              const ClientInfo& client) {
+  if (ctx.rate_limiter == nullptr || client.admitted) return std::nullopt;
   try {
-    const std::string_view target = as_view(req.target());
-    const auto q = target.find('?');
-    const std::string_view path = target.substr(0, q);
-    const std::string_view query =
-        q == std::string_view::npos ? std::string_view{} : target.substr(q + 1);
-    if (path == "/api" || path.starts_with("/api/")) {
-      try {
-        return api_route(req, ctx, path, query);
-      } catch (const api::FieldError& e) {  // a malformed query string
-        return problem(400, e.reason(), e.field(), req.version(), req.keep_alive());
-      }
+    const auto [path, query] = split_target(req);
+    if (!is_api(path)) return std::nullopt;
+    const auto segments = split_path(path);
+    for (const Route& r : routes()) {
+      if (r.method != route_method(req) || !match(r.pattern, segments, nullptr)) continue;
+      if (!r.compute || token_of(req, ctx) == Token::kRight) return std::nullopt;
+      auto refused = rate_limited(req, ctx, client);
+      if (refused) finish(req, ctx, *refused);
+      return refused;
     }
-    if (path == "/ws") {
-      Response res = problem(426, "/ws is the WebSocket: send an upgrade request", {},
-                             req.version(), req.keep_alive());
-      res.set(bhttp::field::upgrade, "websocket");
-      return res;
-    }
-    if (req.method() != bhttp::verb::get && req.method() != bhttp::verb::head) {
-      Response res = problem(405, "the dashboard's files are read only (GET, HEAD)", {},
-                             req.version(), req.keep_alive());
-      res.set(bhttp::field::allow, "GET, HEAD");
-      return res;
-    }
-    return serve_static(req, ctx.web_root);
+  } catch (const std::exception& e) {
+    spdlog::error("rate limit: {}", e.what());
+  }
+  return std::nullopt;
+}
+
+Response handle(const Request& req, const AppContext& ctx, const ClientInfo& client) {
+  try {
+    Response res = dispatch(req, ctx, client);
+    finish(req, ctx, res);
+    return res;
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     return problem(500, "internal error (logged by the server)", {}, req.version(), false);

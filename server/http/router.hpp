@@ -1,13 +1,17 @@
 // The REST router: a pure function from a request (and the AppContext) to a response. One
 // route table names every endpoint; the OpenAPI document (openapi.cpp) is built from it too.
 //
-// Order of the checks: the route (404), the method (405 with Allow), the coach token for writes
-// (401 / 403), then the handler; whatever a handler throws becomes problem+json: FieldError and
-// ParamError 400 naming the field, ApiError its status, anything else 500 (logged).
+// Order of the checks: a CORS preflight (cors.hpp), the route (404), the method (405 with Allow;
+// HEAD is a GET without its body), the coach token for writes (401 / 403), the rate limit for
+// the compute routes (429 with Retry-After, rate_limit.hpp), then the handler; whatever a
+// handler throws becomes problem+json: FieldError and ParamError 400 naming the field,
+// ApiError its status (a BudgetError with its "limit" and "requested"), anything else 500
+// (logged). Every 503 gets a Retry-After; with CORS on, every answer its CORS headers.
 #pragma once
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,6 +29,7 @@ struct Call {
   const AppContext& ctx;
   std::map<std::string, std::string> path;
   std::map<std::string, std::string> query;
+  bool coach = false;  // the request carries the right coach token (write or not)
 
   // The body as JSON (FieldError "request" when it is not JSON; an empty body is an error).
   api::json body() const;
@@ -63,6 +68,10 @@ struct Route {
   bool write = false;   // needs the coach token
   Handler handler;
   RouteDoc doc;
+  // CPU-bound and open to anyone (plan, simulate): rate-limited per client unless the request
+  // carries the coach token. (Matches and training need the token, so they are not limited;
+  // their services bound their queues instead: 503 with Retry-After.)
+  bool compute = false;
 };
 
 // The route table (routes.cpp), in the order of docs/api.md.
@@ -75,9 +84,28 @@ const api::json& openapi_document();
 // escape in the query.
 std::map<std::string, std::string> parse_query(std::string_view query);
 
+// Who sent a request, as the rate limit sees it.
+struct ClientInfo {
+  std::string key = "unknown";  // client_key() of the remote address (rate_limit.hpp)
+  bool admitted = false;        // admit() has already taken its token: do not take another
+};
+
+// Seconds a 503's Retry-After asks a client to wait (a full queue, a shutdown).
+inline constexpr int kRetryAfterUnavailable = 5;
+
 // The whole HTTP side of one request: /api/… through the route table, anything else a static
 // file of ctx.web_root. Never throws.
-Response handle(const Request& req, const AppContext& ctx);
+Response handle(const Request& req, const AppContext& ctx, const ClientInfo& client = {});
+
+// The rate limit alone, for a session that hands compute requests to another thread: nullopt
+// when the request may go on (not a compute route, the coach token, a token left in the
+// client's bucket: taken), else the whole 429 answer. Then handle() with `admitted` set.
+std::optional<Response> admit(const Request& req, const AppContext& ctx,
+                              const ClientInfo& client);
+
+// The methods `path` answers ("POST, GET, HEAD"; HEAD after every GET), empty for an /api path
+// that names no route; "GET, HEAD" for the static files.
+std::string allowed_methods(std::string_view path);
 
 // A JSON answer (application/json, 17 significant digits).
 Response json_response(const Request& req, int status, const api::json& body);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 
+#include "server/api/budget.hpp"
 #include "server/api/errors.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/api/robot_api.hpp"
@@ -68,12 +69,16 @@ Reply openapi(const Call& call) {
 
 Reply plan(const Call& call) {
   call.allow_query({});
-  return {200, api::run_plan(api::decode_plan(call.body())), {}};
+  const api::PlanJob job = api::decode_plan(call.body());
+  if (!call.coach) api::check_plan_budget(job, call.ctx.anonymous.max_evaluations);
+  return {200, api::run_plan(job), {}};
 }
 
 Reply simulate(const Call& call) {
   call.allow_query({});
-  return {200, api::run_simulate(api::decode_simulate(call.body())), {}};
+  const api::SimulateRequest request = api::decode_simulate(call.body());
+  if (!call.coach) api::check_simulate_budget(request, call.ctx.anonymous.max_sim_seconds);
+  return {200, api::run_simulate(request), {}};
 }
 
 Reply list_robots(const Call& call) {
@@ -190,10 +195,12 @@ std::vector<Route> build_routes() {
        {"getOpenApi", "This OpenAPI 3.1 document", "", "OpenApiDocument", 200, {}}},
       {verb::post, "/api/plan", false, plan,
        {"plan", "Plan one strike (the `pingpong plan` request and answer)", "PlanRequest",
-        "PlanAnswer", 200, {}}},
+        "PlanAnswer", 200, {}},
+       true},
       {verb::post, "/api/simulate", false, simulate,
        {"simulate", "Fly one ball (the `pingpong simulate` request and answer)",
-        "SimulateRequest", "SimulateAnswer", 200, {}}},
+        "SimulateRequest", "SimulateAnswer", 200, {}},
+       true},
       {verb::get, "/api/robots", false, list_robots,
        {"listRobots", "The named robots, each with its full description, and the defaults", "",
         "RobotList", 200, {}}},

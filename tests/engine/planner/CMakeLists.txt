@@ -8,3 +8,4 @@ pingpong_test(planner_sensitivity_test SOURCES sensitivity_test.cpp LIBS pingpon
 pingpong_test(planner_serve_test SOURCES serve_test.cpp LIBS pingpong_engine)
 pingpong_test(planner_paper_golden_test SOURCES paper_golden_test.cpp LIBS pingpong_engine)
 pingpong_test(planner_wrist_test SOURCES wrist_plan_test.cpp LIBS pingpong_engine)
+pingpong_test(planner_evaluation_bound_test SOURCES evaluation_bound_test.cpp LIBS pingpong_engine)
