@@ -27,7 +27,8 @@ bool is_preflight(const Request& req);
 // The answer to a preflight: 204 with Access-Control-Allow-Origin (the request's origin),
 // -Methods (`methods`, the path's), -Headers (Authorization, Content-Type), -Max-Age and
 // Vary: Origin when the origin is one of `origins`; else 403 problem+json without any
-// Access-Control-* header; 404 when `methods` is empty (no such path).
+// Access-Control-* header; 404 when `methods` is empty (no such path: not an ok status, so the
+// browser does not send the request).
 Response preflight(const Request& req, const std::vector<std::string>& origins,
                    std::string_view methods);
 

@@ -241,6 +241,13 @@ json problem_response(int status) {
   return r;
 }
 
+json with_retry_after(json response) {
+  response["headers"]["Retry-After"] = {
+      {"description", "whole seconds to wait before trying again"},
+      {"schema", {{"type", "integer"}, {"minimum", 1}}}};
+  return response;
+}
+
 json build_document() {
   json doc;
   doc["openapi"] = "3.1.0";
@@ -293,6 +300,14 @@ json build_document() {
       responses["401"] = problem_response(401);
       responses["403"] = problem_response(403);
       op["security"] = json::array({{{"coachToken", json::array()}}});
+    }
+    if (r.compute) {  // without the coach token: the budget and the rate limit (docs/api.md)
+      responses["403"] = problem_response(403);
+      responses["403"]["description"] = "Over the budget without the coach token";
+      responses["429"] = with_retry_after(problem_response(429));
+    }
+    if (r.doc.operation_id == "startMatch" || r.doc.operation_id == "startTrainingSession") {
+      responses["503"] = with_retry_after(problem_response(503));
     }
     if (r.pattern.find('{') != std::string::npos) responses["404"] = problem_response(404);
     if (r.doc.operation_id == "stopMatch") responses["409"] = problem_response(409);

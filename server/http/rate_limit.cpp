@@ -30,8 +30,9 @@ long RateLimiter::take(const std::string& client) {
   const double elapsed = std::max(0.0, std::chrono::duration<double>(now - b.last).count());
   b.tokens = std::min(limit_.burst, b.tokens + elapsed * limit_.rate);
   b.last = std::max(b.last, now);
-  if (b.tokens >= 1.0) {
-    b.tokens -= 1.0;
+  constexpr double kWhole = 1.0 - 1e-9;  // a token refilled in steps that do not sum exactly
+  if (b.tokens >= kWhole) {
+    b.tokens = std::max(0.0, b.tokens - 1.0);
     return 0;
   }
   const double wait = (1.0 - b.tokens) / limit_.rate;

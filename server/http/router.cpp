@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <exception>
 #include <sstream>
 #include <utility>
@@ -118,6 +119,12 @@ std::optional<Response> rate_limited(const Request& req, const AppContext& ctx,
   return res;
 }
 
+// A whole number as a JSON integer ("limit": 200000, not 200000.0).
+api::json as_number(double x) {
+  if (std::floor(x) == x && std::abs(x) < 9e15) return api::json(static_cast<long>(x));
+  return api::json(x);
+}
+
 // GET's route answers HEAD.
 bhttp::verb route_method(const Request& req) {
   return req.method() == bhttp::verb::head ? bhttp::verb::get : req.method();
@@ -176,8 +183,8 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
       if (token == Token::kWrong) detail += " (the Authorization header's token is not it)";
       return problem(e.status(), detail, e.field(), req.version(), req.keep_alive(), e.title(),
                      api::json{{"type", "/problems/over-budget"},
-                               {"limit", e.limit()},
-                               {"requested", e.requested()}});
+                               {"limit", as_number(e.limit())},
+                               {"requested", as_number(e.requested())}});
     } catch (const api::ApiError& e) {
       if (e.status() >= 500) spdlog::error("{} {}: {}", as_view(req.method_string()), path, e.what());
       return problem(e.status(), e.what(), e.field(), req.version(), req.keep_alive(), e.title());

@@ -1,11 +1,12 @@
 // Tests of the command-line program (server/main.cpp), run as a child process: `pingpong
 // simulate` and `pingpong plan [--jsonl]` from a file and from standard input, their exit
-// status, standard output and standard error.
+// status, standard output and standard error; `plan --jsonl` through a pipe held open.
 #include <fcntl.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cli_fixture.hpp"
+#include "tests/support/pipe_child.hpp"
 
 #ifndef PINGPONG_BIN
 #error "PINGPONG_BIN must name the pingpong program"
@@ -258,6 +260,39 @@ TEST_F(Cli, JsonlSyntaxErrorNamesTheLine) {
   EXPECT_EQ(second.at("field"), "line 2");
   EXPECT_EQ(json::parse(lines[0]).at("feasible"), true);
   EXPECT_EQ(json::parse(lines[2]).at("feasible"), true);
+}
+
+// A controller keeps one `plan --jsonl` open and waits for each answer before it sends the next
+// request: every answer must come while the pipe is still open (it used to read all of standard
+// input first, and such a controller waited for ever). Reads are bounded: a regression fails.
+TEST_F(Cli, JsonlAnswersEachLineBeforeTheNextIsWritten) {
+  constexpr std::chrono::seconds kBound{60};
+  pingpong::testing::PipeChild child({PINGPONG_BIN, "plan", "--jsonl"}, dir_ / "stderr.txt");
+  ASSERT_TRUE(child.started());
+  const Result single = run({"plan"}, kPlanRequest);
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+
+  ASSERT_TRUE(child.write(kPlanRequest + "\n"));
+  const auto first = child.read_line(kBound);
+  ASSERT_TRUE(first.has_value()) << "no answer to the first line while the pipe is open";
+  EXPECT_EQ(without_elapsed(json::parse(*first)), without_elapsed(json::parse(single.out)));
+
+  ASSERT_TRUE(child.write("{\"ball\": \n"));
+  const auto second = child.read_line(kBound);
+  ASSERT_TRUE(second.has_value()) << "no answer to the second line while the pipe is open";
+  EXPECT_EQ(json::parse(*second).at("field"), "line 2");
+
+  ASSERT_TRUE(child.write(kOtherPlanRequest + "\n"));
+  const auto third = child.read_line(kBound);
+  ASSERT_TRUE(third.has_value()) << "no answer to the third line while the pipe is open";
+  EXPECT_EQ(json::parse(*third).at("preset"), "default");
+
+  child.close_stdin();
+  const auto rest = child.read_to_end(kBound);
+  ASSERT_TRUE(rest.has_value()) << "standard output not closed after the end of the input";
+  EXPECT_EQ(*rest, "");
+  EXPECT_EQ(child.wait(kBound), 0);
+  EXPECT_EQ(read_file(dir_ / "stderr.txt"), "");
 }
 
 }  // namespace

@@ -11,3 +11,10 @@ add_dependencies(http_test pingpong)
 pingpong_test(serve_test SOURCES serve_test.cpp LIBS pingpong_http SQLiteCpp)
 target_compile_definitions(serve_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
 add_dependencies(serve_test pingpong)
+
+# strangers_test: the anonymous budget, the rate limit (a fake clock), Retry-After on 503, CORS
+# and HEAD (issue 19); the router called directly, and through connections where the session
+# has a part.
+pingpong_test(strangers_test SOURCES strangers_test.cpp LIBS pingpong_http)
+target_compile_definitions(strangers_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
+                                                  PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

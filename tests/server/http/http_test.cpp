@@ -201,13 +201,13 @@ TEST_F(HttpTest, UnknownRoutesAndMethods) {
   EXPECT_TRUE(is_problem(get("/api/matches/1/nothing"), 404));
   const auto del = http_request(port_, verb::delete_, "/api/health");
   EXPECT_TRUE(is_problem(del, 405));
-  EXPECT_EQ(del[bhttp::field::allow], "GET");
+  EXPECT_EQ(del[bhttp::field::allow], "GET, HEAD");  // HEAD: every GET
   const auto get_plan = get("/api/plan");
   EXPECT_TRUE(is_problem(get_plan, 405));
   EXPECT_EQ(get_plan[bhttp::field::allow], "POST");
   const auto put_matches = put("/api/matches", "{}");
   EXPECT_TRUE(is_problem(put_matches, 405));
-  EXPECT_EQ(put_matches[bhttp::field::allow], "POST, GET");
+  EXPECT_EQ(put_matches[bhttp::field::allow], "POST, GET, HEAD");
   const auto post_static = post("/index.html", "{}");
   EXPECT_TRUE(is_problem(post_static, 405));
   EXPECT_TRUE(is_problem(get("/ws"), 426));  // not an upgrade

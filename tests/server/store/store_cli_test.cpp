@@ -19,6 +19,7 @@
 #include "strategies/registry.hpp"
 #include "tests/server/store/store_test_util.hpp"
 #include "tests/support/cli_fixture.hpp"
+#include "tests/support/pipe_child.hpp"
 
 namespace {
 
@@ -224,6 +225,42 @@ TEST_F(Cli, AWriterKilledMidMatchLeavesEveryFinishedRallyWhole) {
     }
   }
   EXPECT_EQ(integrity(db), "ok");
+}
+
+// `train --drill -` reads the drill from standard input once: it used to read it a second time
+// for the store's row and fail with "drill: invalid JSON … unexpected end of input". Through a
+// pipe, as a controller would feed it; reads bounded so that a regression fails, not hangs.
+TEST_F(Cli, TrainDrillFromStandardInputWithDbThroughAPipe) {
+  constexpr std::chrono::seconds kBound{120};
+  const auto db = (dir_ / "piped.db").string();
+  const std::string drill =
+      pingpong::testing::read_file(PINGPONG_EXAMPLES_DIR "/drill_forehand_backhand.json");
+  pingpong::testing::PipeChild child({PINGPONG_BIN, "train", "--drill", "-", "--strategy", "random",
+                            "--seed", "5", "--preset", "paper", "--json", "--db", db},
+                           dir_ / "stderr.txt");
+  ASSERT_TRUE(child.started());
+  ASSERT_TRUE(child.write(drill));
+  child.close_stdin();
+  const auto out = child.read_to_end(kBound);
+  ASSERT_TRUE(out.has_value()) << "no end of output";
+  const int status = child.wait(kBound);
+  ASSERT_EQ(status, 0) << pingpong::testing::read_file(dir_ / "stderr.txt");
+  const json result = json::parse(*out);
+  EXPECT_EQ(result["drill"], "forehand-backhand");
+
+  // The same drill from a file: the same results, and the store keeps the drill as sent.
+  const auto from_file = run({"train", "--drill", PINGPONG_EXAMPLES_DIR
+                              "/drill_forehand_backhand.json", "--strategy", "random", "--seed",
+                              "5", "--preset", "paper", "--json"});
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  json expected = json::parse(from_file.out);
+  json got = result;
+  got.erase("session_id");
+  EXPECT_EQ(got, expected);
+  auto s = store::Store::open(db);
+  const json session = s->get_training_session(result["session_id"].get<std::int64_t>());
+  EXPECT_EQ(session["status"], "finished");
+  EXPECT_EQ(session["drill"], json::parse(drill));
 }
 
 }  // namespace
