@@ -10,7 +10,8 @@ shift $(( $# >= 2 ? 2 : 1 ))
 here="$(cd "$(dirname "$0")" && pwd)"
 scratch="$(mktemp -d)"
 trap 'kill "$server" 2>/dev/null || true; wait "$server" 2>/dev/null || true; rm -rf "$scratch"' EXIT
-"$build/bin/pingpong" serve --port 0 --db "$scratch/load.db" --web "" "$@" \
+# --rate-limit 0: one client asking as fast as it can is the point here (docs/operations.md).
+"$build/bin/pingpong" serve --port 0 --db "$scratch/load.db" --web "" --rate-limit 0 "$@" \
   >"$scratch/out" 2>"$scratch/err" &
 server=$!
 for _ in $(seq 100); do grep -q dashboard "$scratch/out" 2>/dev/null && break; sleep 0.1; done

@@ -519,7 +519,7 @@ int soak(const Options& opt, const fs::path& dir, Failures& failures) {
   const fs::path out = dir / "serve.out", err = dir / "serve.err";
   const pid_t pid = spawn_server(opt.pingpong,
                                  {"--port", "0", "--db", (dir / "soak.db").string(), "--web", "",
-                                  "--threads", "2"},
+                                  "--threads", "2", "--rate-limit", "0"},  // plans at full rate
                                  out, err);
   if (pid < 0) {
     failures.add("cannot start " + opt.pingpong);

@@ -220,6 +220,89 @@ TEST_F(ServeTest, TakesTheCoachTokenFromTheEnvironment) {
   EXPECT_EQ(wait_exit(std::chrono::seconds(30)), 0) << read_file(err_);
 }
 
+// issue 19's options: the defaults (the anonymous budget on, 20 requests/s, CORS off), and each
+// option taking effect. The rate is set so low that nothing refills during the test (one token
+// in 1000 s): which request is refused does not depend on how fast the machine is.
+TEST_F(ServeTest, BoundsWhatStrangersMayAskAndTakesItsOptions) {
+  start({"--port", "0", "--db", (dir_ / "s.db").string(), "--web", ""});
+  auto [port, token] = wait_for_port_and_token();
+  ASSERT_NE(port, 0);
+  const std::string ball =
+      R"("ball": {"position": [-0.2, -0.4, 0.0], "velocity": [0.5, -5.0, 4.0]}, "target": [-0.3, 1.0])";
+  const std::string wide = "{" + ball + R"(, "planner": {"preset": "paper", "swarm": 1000, "iterations": 300}})";
+  auto res = http_request(port, bhttp::verb::post, "/api/plan", wide);
+  EXPECT_EQ(res.result_int(), 403u) << res.body();
+  EXPECT_EQ(json::parse(res.body())["field"], "planner.swarm");
+  EXPECT_EQ(json::parse(res.body())["limit"], 200000);
+  res = http_request(port, bhttp::verb::options, "/api/plan", {},
+                     {{"Origin", "https://coach.example"},
+                      {"Access-Control-Request-Method", "POST"}});
+  EXPECT_EQ(res.result_int(), 405u);  // CORS off
+  EXPECT_NE(read_file(err_).find("without the coach token: plans up to 200000 evaluations, "
+                                 "simulations up to 10 s, 20 requests/s per address (burst 40); "
+                                 "CORS off"),
+            std::string::npos)
+      << read_file(err_);
+  ASSERT_EQ(kill(pid_, SIGTERM), 0);
+  ASSERT_EQ(wait_exit(std::chrono::seconds(30)), 0) << read_file(err_);
+
+  start({"--port", "0", "--db", (dir_ / "s.db").string(), "--web", "",
+         "--anonymous-max-evaluations", "1000", "--anonymous-max-sim-seconds", "2",
+         "--rate-limit", "0.001", "--rate-burst", "3", "--cors-origin", "https://Coach.Example",
+         "--cors-origin", "http://localhost:5173"});
+  std::tie(port, token) = wait_for_port_and_token();
+  ASSERT_NE(port, 0);
+  // The default preset (2,763 evaluations at most) is over 1,000; the paper's (210) is not.
+  res = http_request(port, bhttp::verb::post, "/api/plan", "{" + ball + "}");
+  EXPECT_EQ(res.result_int(), 403u) << res.body();
+  EXPECT_EQ(json::parse(res.body())["field"], "planner.preset");
+  res = http_request(port, bhttp::verb::post, "/api/simulate",
+                     R"({"ball": {"position": [0, -0.4, 0.1], "velocity": [0, 0, 0]}, "duration": 3})");
+  EXPECT_EQ(res.result_int(), 403u) << res.body();
+  EXPECT_EQ(json::parse(res.body())["field"], "duration");
+  res = http_request(port, bhttp::verb::post, "/api/plan",
+                     "{" + ball + R"(, "planner": {"preset": "paper"}})");
+  EXPECT_EQ(res.result_int(), 200u) << res.body();
+  // Three requests took the burst of 3: the fourth waits for a token (1000 s).
+  res = http_request(port, bhttp::verb::post, "/api/plan",
+                     "{" + ball + R"(, "planner": {"preset": "paper"}})",
+                     {{"Origin", "https://coach.example"}});
+  EXPECT_EQ(res.result_int(), 429u) << res.body();
+  EXPECT_EQ(res[bhttp::field::retry_after], "1000");
+  EXPECT_EQ(res[bhttp::field::access_control_allow_origin], "https://coach.example");
+  // The coach is neither limited nor bounded.
+  res = http_request(port, bhttp::verb::post, "/api/plan", "{" + ball + "}",
+                     {{"Authorization", "Bearer " + token}});
+  EXPECT_EQ(res.result_int(), 200u) << res.body();
+  res = http_request(port, bhttp::verb::options, "/api/matches", {},
+                     {{"Origin", "http://localhost:5173"},
+                      {"Access-Control-Request-Method", "POST"}});
+  EXPECT_EQ(res.result_int(), 204u);
+  EXPECT_EQ(res[bhttp::field::access_control_allow_origin], "http://localhost:5173");
+  res = http_request(port, bhttp::verb::options, "/api/matches", {},
+                     {{"Origin", "https://other.example"},
+                      {"Access-Control-Request-Method", "POST"}});
+  EXPECT_EQ(res.result_int(), 403u);
+  ASSERT_EQ(kill(pid_, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(std::chrono::seconds(30)), 0) << read_file(err_);
+
+  // Bad values: exit 2 naming the option.
+  for (const std::string origin : {"*", "https://coach.example/", "coach.example"}) {
+    const Result bad = run({"serve", "--db", (dir_ / "t.db").string(), "--cors-origin", origin});
+    EXPECT_EQ(bad.exit_code, 2) << origin;
+    EXPECT_NE(bad.err.find("cors-origin"), std::string::npos) << bad.err;
+  }
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--rate-limit", "-1"}, {"--rate-burst", "0"},
+        {"--anonymous-max-evaluations", "0"}, {"--anonymous-max-sim-seconds", "61"}}) {
+    std::vector<std::string> argv = {"serve", "--db", (dir_ / "t.db").string()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const Result bad = run(argv);
+    EXPECT_NE(bad.exit_code, 0) << args[0];
+    EXPECT_NE(bad.err.find(args[0]), std::string::npos) << bad.err;
+  }
+}
+
 // issue 10's crash test: SIGKILL while two realtime matches are being written. A point is announced
 // only after its rally is committed, so every rally a watcher saw end must be in the file, with the
 // strikes that were announced for it; the file passes integrity_check; a restart marks both
