@@ -2,7 +2,9 @@
 // body give a well-formed answer and never a crash. The first byte picks the method, then the
 // target up to a newline, then the body. Writes need a token the fuzzer cannot know, so no
 // match is started; POST /api/plan and /api/simulate are left to their decoders' targets (a
-// valid plan request may ask for seconds of planning).
+// valid plan request may ask for seconds of planning). CORS is on for one origin, which bit 0x40
+// of the first byte sends as Origin: a HEAD answer has no body, and no answer wildcards the
+// origin, allows credentials or allows an origin that was not sent.
 #include <unistd.h>
 
 #include <filesystem>
@@ -35,6 +37,7 @@ struct Server {
     ctx.settings = settings.get();
     ctx.coach_token = "an-unguessable-token-f9b2c1d0e8a7";
     ctx.web_root = dir / "web";
+    ctx.cors_origins = {"https://coach.example"};
   }
   ~Server() {
     store.reset();
@@ -50,10 +53,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   namespace bhttp = boost::beast::http;
   static Server server;
   if (size == 0) return 0;
-  static const bhttp::verb kMethods[] = {bhttp::verb::get,    bhttp::verb::head,
-                                         bhttp::verb::post,   bhttp::verb::put,
-                                         bhttp::verb::delete_, bhttp::verb::patch};
-  const bhttp::verb method = kMethods[data[0] % 6];
+  static const bhttp::verb kMethods[] = {bhttp::verb::get,     bhttp::verb::head,
+                                         bhttp::verb::post,    bhttp::verb::put,
+                                         bhttp::verb::delete_, bhttp::verb::patch,
+                                         bhttp::verb::options};
+  const bhttp::verb method = kMethods[data[0] % 7];
   const std::string rest(fuzz::as_text(data + 1, size - 1));
   const auto nl = rest.find('\n');
   std::string target = rest.substr(0, nl);
@@ -70,6 +74,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   req.version(11);
   req.body() = body;
   if (data[0] & 0x80) req.set(bhttp::field::authorization, "Bearer wrong-token");
+  if (data[0] & 0x40) {
+    req.set(bhttp::field::origin, "https://coach.example");
+    req.set(bhttp::field::access_control_request_method, "POST");
+  }
   req.prepare_payload();
   const http::Response res = http::handle(req, server.ctx);
   const unsigned status = res.result_int();
@@ -84,6 +92,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::abort();
       }
     }
+  }
+  if (method == bhttp::verb::head && !res.body().empty()) std::abort();
+  if (res[bhttp::field::access_control_allow_origin] == "*") std::abort();
+  if (res.find(bhttp::field::access_control_allow_credentials) != res.end()) std::abort();
+  if (!(data[0] & 0x40) && res.find(bhttp::field::access_control_allow_origin) != res.end()) {
+    std::abort();
   }
   // Nothing is written without the coach token.
   if ((method == bhttp::verb::put || method == bhttp::verb::post ||

@@ -9,6 +9,8 @@
 //   - drives POST /api/plan (examples/case1_plan.json, paper preset, seed 1) on
 //     --plan-connections keep-alive connections, closed loop: every answer must be 200 and the
 //     same plan as the first one (`elapsed_us` aside), which is checked to be a feasible plan;
+//   - with --stalled-readers, holds that many WebSocket clients that subscribe to "all" and never
+//     read (tests/soak/stalled_reader.hpp): the server must drop them, not grow; reported at the end;
 //   - samples the server's VmRSS / VmHWM / RssAnon (/proc/<pid>/status) every second and prints
 //     a row: time, memory, plans so far, plans/s, events received.
 // At the end it stops the matches over REST (their watchers must each get match_over), closes
@@ -16,7 +18,7 @@
 // Exit 0 when everything held; 1 with "FAIL: …" lines otherwise.
 //
 //   pingpong_soak --pingpong build/bin/pingpong [--seconds 60] [--watchers 100]
-//                 [--plan-connections 4] [--rss-growth-mib 16] [--keep]
+//                 [--plan-connections 4] [--stalled-readers 0] [--rss-growth-mib 16] [--keep]
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -55,6 +57,7 @@
 #include <boost/beast/websocket.hpp>
 
 #include "tests/server/http/http_client.hpp"
+#include "tests/soak/stalled_reader.hpp"
 
 extern char** environ;
 
@@ -508,6 +511,7 @@ struct Options {
   double seconds = 60;
   int watchers = 100;
   int plan_connections = 4;
+  int stalled_readers = 0;  // WebSocket clients that subscribe to all and never read
   double rss_growth_mib = 16;
   bool keep = false;
 };
@@ -570,6 +574,7 @@ int soak(const Options& opt, const fs::path& dir, Failures& failures) {
   std::vector<Sample> samples;
   double cpu0 = 0, run_seconds = 0;
   std::string body, expected;  // the plan request and its answer (read by the plan threads)
+  std::vector<std::unique_ptr<pingpong::soak::StalledReader>> stalled;
   try {
     // Watchers first: the even ones on "all" before any match exists.
     const tcp::endpoint endpoint(net::ip::make_address("127.0.0.1"), port);
@@ -592,6 +597,9 @@ int soak(const Options& opt, const fs::path& dir, Failures& failures) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     if (counters.subscribed < want_subscribed) throw std::runtime_error("watchers not subscribed");
+    for (int i = 0; i < opt.stalled_readers; ++i) {
+      stalled.push_back(std::make_unique<pingpong::soak::StalledReader>(endpoint));
+    }
 
     auto fill_slot = [&](std::size_t k, std::uint64_t seed) {
       slots[k] = {start_match(port, token, seed), seed};
@@ -661,6 +669,13 @@ int soak(const Options& opt, const fs::path& dir, Failures& failures) {
   stop_plans = true;
   for (auto& t : plan_threads) t.join();
   const double cpu = exited ? 0 : cpu_seconds(pid) - cpu0;
+  int dropped = 0;
+  long long drained = 0;
+  for (auto& r : stalled) dropped += r->drained_to_end(std::chrono::seconds(30), &drained) ? 1 : 0;
+  if (!stalled.empty()) {
+    std::printf("stalled readers: %zu, dropped by the server: %d (%.1f MB were still buffered)\n",
+                stalled.size(), dropped, static_cast<double>(drained) / 1e6);
+  }
 
   // Stop the matches: every watcher must see each of its matches end with match_over.
   if (!exited) {
@@ -806,6 +821,9 @@ int main(int argc, char** argv) {
   app.add_option("--watchers", opt.watchers, "WebSocket clients")->check(CLI::Range(2, 1000));
   app.add_option("--plan-connections", opt.plan_connections, "keep-alive POST /api/plan clients")
       ->check(CLI::Range(1, 64));
+  app.add_option("--stalled-readers", opt.stalled_readers,
+                 "WebSocket clients that subscribe to all and never read")
+      ->check(CLI::Range(0, 100));
   app.add_option("--rss-growth-mib", opt.rss_growth_mib,
                  "how much the RSS may grow after the warm-up");
   app.add_flag("--keep", opt.keep, "keep the temp folder (database, server log)");
