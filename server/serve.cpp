@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "server/app/context.hpp"
+#include "server/http/compute_queue.hpp"
 #include "server/http/cors.hpp"
 #include "server/http/listener.hpp"
 #include "server/http/rate_limit.hpp"
@@ -141,8 +142,12 @@ int run_serve(const ServeArgs& args) {
 
   net::io_context ioc(threads);
   std::unique_ptr<net::thread_pool> compute;
+  std::unique_ptr<http::ComputeQueue> compute_queue;
   if (args.plan_threads > 0) {
     compute = std::make_unique<net::thread_pool>(static_cast<std::size_t>(args.plan_threads));
+    compute_queue =
+        std::make_unique<http::ComputeQueue>(static_cast<std::size_t>(args.plan_queue));
+    ctx.compute_queue = compute_queue.get();
   }
   std::shared_ptr<http::Listener> listener;
   try {

@@ -26,6 +26,7 @@ struct ServeArgs {
   double rate_limit = 20.0;
   int rate_burst = 40;
   std::vector<std::string> cors_origins;  // --cors-origin; empty: CORS off
+  int plan_queue = 64;  // with --plan-threads: requests queued or running at most; more get 503
 };
 
 // The options above that the first version of `serve` did not have, on `serve` (CLI11).

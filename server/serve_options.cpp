@@ -23,6 +23,11 @@ void add_serve_limit_options(CLI::App& serve, ServeArgs& args) {
       ->check(CLI::Range(0.0, 1e6));
   serve.add_option("--rate-burst", args.rate_burst, "the rate limit's burst (default 40)")
       ->check(CLI::Range(1, 1'000'000));
+  serve
+      .add_option("--plan-queue", args.plan_queue,
+                  "with --plan-threads: at most this many plan and simulate requests queued or "
+                  "running on the pool (default 64; more get 503 with Retry-After)")
+      ->check(CLI::Range(1, 100000));
   serve.add_option("--cors-origin", args.cors_origins,
                    "allow this origin (scheme://host[:port]) to call the API from a browser "
                    "(CORS); repeatable; default: none (CORS off)");

@@ -59,8 +59,8 @@ void check_plan_budget(const PlanJob& job, long max_evaluations) {
                        std::to_string(max_evaluations) +
                        " cost evaluations; this one may spend up to " + std::to_string(estimate) +
                        " (swarm × (iterations + 1) per attempt, times the preset's restarts, "
-                       "plus refinement and compensation; docs/api.md): lower " + field +
-                       ", or send the coach token";
+                       "plus refinement and compensation; docs/api.md): lower " +
+                       field + ", or send the coach token";
   throw BudgetError(field, std::move(detail), static_cast<double>(max_evaluations),
                     static_cast<double>(estimate));
 }

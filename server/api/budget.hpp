@@ -21,7 +21,8 @@ class BudgetError : public ApiError {
   BudgetError(std::string field, std::string detail, double limit, double requested)
       : ApiError(403, "Over the budget without the coach token", std::move(detail),
                  std::move(field)),
-        limit_(limit), requested_(requested) {}
+        limit_(limit),
+        requested_(requested) {}
   double limit() const { return limit_; }
   double requested() const { return requested_; }
 

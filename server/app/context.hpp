@@ -17,7 +17,10 @@ class MatchService;
 class TrainingService;
 }  // namespace service
 namespace ws { class Hub; }
-namespace http { class RateLimiter; }
+namespace http {
+class RateLimiter;
+class ComputeQueue;
+}  // namespace http
 
 struct ServerLimits {
   std::size_t body_bytes = 1 << 20;           // request body limit: larger gets 413
@@ -50,6 +53,9 @@ struct AppContext {
   // The compute endpoints' token bucket per client address (server/http/rate_limit.hpp); nullptr:
   // no rate limit. Requests with the coach token are not limited.
   http::RateLimiter* rate_limiter = nullptr;
+  // With a plan pool: how many requests may wait for it or run on it (compute_queue.hpp); more
+  // get 503. nullptr: no bound.
+  http::ComputeQueue* compute_queue = nullptr;
   // Origins allowed by CORS, lower case (server/http/cors.hpp); empty: CORS off.
   std::vector<std::string> cors_origins;
   std::string version = "0.1.0";

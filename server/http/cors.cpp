@@ -105,8 +105,7 @@ Response preflight(const Request& req, const std::vector<std::string>& origins,
   return res;
 }
 
-void add_cors_headers(const Request& req, const std::vector<std::string>& origins,
-                      Response& res) {
+void add_cors_headers(const Request& req, const std::vector<std::string>& origins, Response& res) {
   if (origins.empty()) return;
   add_vary_origin(res);
   const auto origin = allowed_origin(req, origins);

@@ -11,6 +11,7 @@
 #include <boost/beast/http/write.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
 
+#include "server/http/compute_queue.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/rate_limit.hpp"
 #include "server/http/router.hpp"
@@ -180,11 +181,20 @@ void HttpSession::answer(Request&& req) {
       respond(req, std::move(*refused));
       return;
     }
+    ComputeQueue* queue = ctx_.compute_queue;
+    if (queue != nullptr && !queue->try_enter()) {
+      respond(req, unavailable(req, ctx_,
+                               "the plan pool is full (" + std::to_string(queue->capacity()) +
+                                   " requests queued or running): try again shortly",
+                               kRetryAfterPoolFull));
+      return;
+    }
     // On the pool, then back on the connection's strand to write.
-    net::post(*compute_, [self = shared_from_this(), req = std::move(req)]() mutable {
+    net::post(*compute_, [self = shared_from_this(), req = std::move(req), queue]() mutable {
       ClientInfo admitted = self->client_;
       admitted.admitted = true;
       Response res = handle(req, self->ctx_, admitted);
+      if (queue != nullptr) queue->leave();
       net::post(self->stream_.get_executor(),
                 [self, req = std::move(req), res = std::move(res)]() mutable {
                   self->respond(req, std::move(res));

@@ -29,7 +29,8 @@ class RateLimiter {
   using Clock = std::chrono::steady_clock;
   using Now = std::function<Clock::time_point()>;
 
-  explicit RateLimiter(RateLimit limit, Now now = [] { return Clock::now(); });
+  explicit RateLimiter(
+      RateLimit limit, Now now = [] { return Clock::now(); });
 
   // Takes a token from `client`'s bucket: 0 when there was one (the request goes on), else the
   // whole seconds until there is one again (rounded up, at least 1: the Retry-After).

@@ -319,6 +319,14 @@ std::optional<Response> admit(const Request& req, const AppContext& ctx,
   return std::nullopt;
 }
 
+Response unavailable(const Request& req, const AppContext& ctx, std::string_view detail,
+                     int retry_after) {
+  Response res = problem(503, detail, {}, req.version(), req.keep_alive());
+  res.set(bhttp::field::retry_after, std::to_string(retry_after));
+  finish(req, ctx, res);
+  return res;
+}
+
 Response handle(const Request& req, const AppContext& ctx, const ClientInfo& client) {
   try {
     Response res = dispatch(req, ctx, client);

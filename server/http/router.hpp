@@ -103,6 +103,11 @@ Response handle(const Request& req, const AppContext& ctx, const ClientInfo& cli
 std::optional<Response> admit(const Request& req, const AppContext& ctx,
                               const ClientInfo& client);
 
+// A 503 problem with Retry-After: `retry_after` (and the CORS headers), for the session's own
+// refusals (a full plan pool).
+Response unavailable(const Request& req, const AppContext& ctx, std::string_view detail,
+                     int retry_after);
+
 // The methods `path` answers ("POST, GET, HEAD"; HEAD after every GET), empty for an /api path
 // that names no route; "GET, HEAD" for the static files.
 std::string allowed_methods(std::string_view path);

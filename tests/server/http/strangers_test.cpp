@@ -6,14 +6,19 @@
 // part (the client's address, the plan pool, HEAD framing) through real connections.
 #include <boost/asio/thread_pool.hpp>
 
+#include <boost/asio/post.hpp>
+
 #include <chrono>
+#include <future>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "engine/planner/evaluation_bound.hpp"
 #include "server/api/budget.hpp"
+#include "server/http/compute_queue.hpp"
 #include "server/http/cors.hpp"
 #include "server/http/rate_limit.hpp"
 #include "server/http/router.hpp"
@@ -22,8 +27,8 @@
 namespace pingpong::testing {
 namespace {
 
-using nlohmann::json;
 using bhttp::verb;
+using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 const std::string kBall =
@@ -88,6 +93,7 @@ class Strangers : public ServerFixture {
   }
   void TearDown() override {
     ctx_.rate_limiter = nullptr;
+    ctx_.compute_queue = nullptr;
     ServerFixture::TearDown();
   }
 
@@ -113,9 +119,10 @@ TEST_F(Strangers, APlanOverTheBudgetIs403NamingTheFieldAndTheLimit) {
   EXPECT_NE(detail.find("coach token"), std::string::npos) << detail;
 
   // 100 × (5000 + 1): the iterations.
-  p = problem_of(call(request(verb::post, "/api/plan",
-                              plan_body(R"({"preset": "paper", "swarm": 100, "iterations": 5000})"))),
-                 403);
+  p = problem_of(
+      call(request(verb::post, "/api/plan",
+                   plan_body(R"({"preset": "paper", "swarm": 100, "iterations": 5000})"))),
+      403);
   EXPECT_EQ(p["field"], "planner.iterations");
   EXPECT_EQ(p["requested"], 500100);
 
@@ -129,21 +136,22 @@ TEST_F(Strangers, APlanOverTheBudgetIs403NamingTheFieldAndTheLimit) {
   // Refinement counts: 50 Gauss–Newton iterations from 3 starts, 4 attempts, stay under; with a
   // budget of 2,000 the preset itself is over, and the refinement is named.
   ctx_.anonymous.max_evaluations = 2000;
-  p = problem_of(
-      call(request(verb::post, "/api/plan", plan_body(R"({"refine_iterations": 50})"))), 403);
+  p = problem_of(call(request(verb::post, "/api/plan", plan_body(R"({"refine_iterations": 50})"))),
+                 403);
   EXPECT_EQ(p["field"], "planner.refine_iterations");
   // Nothing set but the default preset, over a budget of 2,000: the preset is what to change.
   p = problem_of(call(request(verb::post, "/api/plan", plan_body("{}"))), 403);
   EXPECT_EQ(p["field"], "planner.preset");
-  EXPECT_EQ(call(request(verb::post, "/api/plan", plan_body(R"({"preset": "paper"})")))
-                .result_int(),
-            200u);
+  EXPECT_EQ(
+      call(request(verb::post, "/api/plan", plan_body(R"({"preset": "paper"})"))).result_int(),
+      200u);
 }
 
 TEST_F(Strangers, APlanAtTheBudgetIsPlanned) {
   // The paper's preset is the swarm alone: 1000 × (199 + 1) = 200,000 exactly.
-  const auto res = call(request(verb::post, "/api/plan",
-                                plan_body(R"({"preset": "paper", "swarm": 1000, "iterations": 199})")));
+  const auto res =
+      call(request(verb::post, "/api/plan",
+                   plan_body(R"({"preset": "paper", "swarm": 1000, "iterations": 199})")));
   ASSERT_EQ(res.result_int(), 200u) << res.body();
   EXPECT_EQ(json::parse(res.body())["evaluations"], 200000);
 }
@@ -154,13 +162,13 @@ TEST_F(Strangers, TheCoachTokenLiftsTheBudget) {
   ASSERT_EQ(res.result_int(), 200u) << res.body();
   EXPECT_EQ(json::parse(res.body())["evaluations"], 301000);
   // The token's own maximum still holds (swarm × (iterations + 1) ≤ 10,000,000).
-  const auto huge = call(request(verb::post, "/api/plan",
-                                 plan_body(R"({"swarm": 100000, "iterations": 1000})"),
-                                 with_token()));
+  const auto huge =
+      call(request(verb::post, "/api/plan", plan_body(R"({"swarm": 100000, "iterations": 1000})"),
+                   with_token()));
   EXPECT_EQ(problem_of(huge, 400)["field"], "planner");
   // A wrong token is no token: the budget, and the detail says the token was wrong.
-  const auto wrong = call(request(verb::post, "/api/plan", wide,
-                                  {{"Authorization", "Bearer not-the-coach-token"}}));
+  const auto wrong = call(
+      request(verb::post, "/api/plan", wide, {{"Authorization", "Bearer not-the-coach-token"}}));
   const json p = problem_of(wrong, 403);
   EXPECT_EQ(p["type"], "/problems/over-budget");
   EXPECT_NE(p["detail"].get<std::string>().find("not it"), std::string::npos) << p["detail"];
@@ -175,14 +183,14 @@ TEST_F(Strangers, ASimulationLongerThanTheBudgetIs403) {
   EXPECT_EQ(p["requested"], 30.0);
   EXPECT_NE(p["detail"].get<std::string>().find("10 s"), std::string::npos) << p["detail"];
   EXPECT_EQ(call(request(verb::post, "/api/simulate", simulate_body(10.0))).result_int(), 200u);
-  EXPECT_EQ(call(request(verb::post, "/api/simulate", simulate_body(30.0), with_token()))
-                .result_int(),
-            200u);
+  EXPECT_EQ(
+      call(request(verb::post, "/api/simulate", simulate_body(30.0), with_token())).result_int(),
+      200u);
   // Over the token's own maximum (60 s) stays a 400.
-  EXPECT_EQ(problem_of(call(request(verb::post, "/api/simulate", simulate_body(61.0),
-                                    with_token())),
-                       400)["field"],
-            "duration");
+  EXPECT_EQ(
+      problem_of(call(request(verb::post, "/api/simulate", simulate_body(61.0), with_token())),
+                 400)["field"],
+      "duration");
 }
 
 // ---------------------------------------------------------------- the rate limit
@@ -236,9 +244,9 @@ TEST_F(Strangers, TheLimitIsPerClientOnComputeEndpointsAndNotForTheCoach) {
   EXPECT_EQ(call(request(verb::get, "/api/health"), "192.0.2.1").result_int(), 200u);
   EXPECT_EQ(call(request(verb::get, "/api/objectives"), "192.0.2.1").result_int(), 200u);
   for (int i = 0; i < 5; ++i) {
-    EXPECT_EQ(call(request(verb::post, "/api/simulate", "{}", with_token()), "192.0.2.1")
-                  .result_int(),
-              400u);
+    EXPECT_EQ(
+        call(request(verb::post, "/api/simulate", "{}", with_token()), "192.0.2.1").result_int(),
+        400u);
   }
   EXPECT_EQ(call(request(verb::post, "/api/simulate", "{}"), "192.0.2.1").result_int(), 429u);
   // A route's other methods (405) and unknown routes (404) take nothing either.
@@ -321,6 +329,55 @@ TEST_F(Strangers, ThroughTheSessionAndThePlanPool) {
 
 // ---------------------------------------------------------------- 503
 
+// Polls `done` until it holds or 30 s pass (a bound for a regression, not an assertion on time).
+template <typename F>
+bool eventually(F done) {
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  while (!done()) {
+    if (Clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+// A plan pool with room for one request: while its thread is held (a task the test releases) and
+// one request waits for it, the next is answered 503 with Retry-After at once.
+TEST_F(Strangers, AFullPlanPoolIs503WithRetryAfter) {
+  boost::asio::thread_pool pool(1);
+  http::ComputeQueue queue(1);
+  ctx_.compute_queue = &queue;
+  std::promise<void> release, holding;
+  auto released = release.get_future().share();
+  boost::asio::post(pool, [&holding, released] {
+    holding.set_value();
+    released.wait();
+  });
+  holding.get_future().wait();
+  auto pooled = std::make_shared<http::Listener>(
+      ioc_, ctx_, boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0),
+      &pool);
+  const auto port = pooled->local_endpoint().port();
+  pooled->run();
+  const std::string body = simulate_body(0.5);
+  HttpClient waiting(port);
+  waiting.send_raw(
+      "POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+      "Content-Type: application/json\r\nContent-Length: " +
+      std::to_string(body.size()) + "\r\n\r\n" + body);
+  ASSERT_TRUE(eventually([&] { return queue.used() == 1; }));
+  const auto refused = http_request(port, verb::post, "/api/simulate", body);
+  EXPECT_TRUE(is_problem(refused, 503));
+  EXPECT_EQ(refused[bhttp::field::retry_after], std::to_string(http::kRetryAfterPoolFull));
+  EXPECT_NE(refused.body().find("plan pool is full"), std::string::npos) << refused.body();
+  release.set_value();
+  EXPECT_EQ(waiting.receive().result_int(), 200u);
+  ASSERT_TRUE(eventually([&] { return queue.used() == 0; }));
+  EXPECT_EQ(http_request(port, verb::post, "/api/simulate", body).result_int(), 200u);
+  pooled->stop();
+  pool.join();
+  ctx_.compute_queue = nullptr;
+}
+
 TEST_F(Strangers, Every503CarriesRetryAfter) {
   // No store, no services: the routes that need them.
   AppContext bare;
@@ -342,13 +399,12 @@ TEST_F(Strangers, Every503CarriesRetryAfter) {
   auto res = call(request(verb::post, "/api/matches",
                           R"({"strategy": "random", "opponent": "beginner", "best_of": 1})",
                           with_token()));
-  EXPECT_NE(problem_of(res, 503)["detail"].get<std::string>().find("too many"),
-            std::string::npos);
+  EXPECT_NE(problem_of(res, 503)["detail"].get<std::string>().find("too many"), std::string::npos);
   EXPECT_EQ(res[bhttp::field::retry_after], "5");
   ctx_.matches = matches_.get();
   training_->stop_all_and_wait();
-  const json drill = json::parse(read_file(fs::path(PINGPONG_EXAMPLES_DIR) /
-                                           "drill_forehand_backhand.json"));
+  const json drill =
+      json::parse(read_file(fs::path(PINGPONG_EXAMPLES_DIR) / "drill_forehand_backhand.json"));
   res = call(request(verb::post, "/api/training-sessions",
                      json{{"drill", drill}, {"strategy", "random"}}.dump(), with_token()));
   problem_of(res, 503);
@@ -393,9 +449,9 @@ TEST_F(Strangers, APreflightFromAnAllowedOriginIsAnswered) {
   EXPECT_EQ(res.find(bhttp::field::access_control_allow_credentials), res.end());
   EXPECT_TRUE(res.body().empty());
   // The path's own methods; the origin echoed as sent (compared without case).
-  res = call(request(verb::options, "/api/matches/7", {},
-                     {{"Origin", "http://LOCALHOST:5173"},
-                      {"Access-Control-Request-Method", "GET"}}));
+  res = call(
+      request(verb::options, "/api/matches/7", {},
+              {{"Origin", "http://LOCALHOST:5173"}, {"Access-Control-Request-Method", "GET"}}));
   EXPECT_EQ(res.result_int(), 204u);
   EXPECT_EQ(res[bhttp::field::access_control_allow_origin], "http://LOCALHOST:5173");
   EXPECT_EQ(res[bhttp::field::access_control_allow_methods], "GET, HEAD");
@@ -451,10 +507,12 @@ TEST_F(Strangers, CorsHeadersOnAnswersToAnAllowedOrigin) {
 
 TEST_F(Strangers, CorsOriginsAreValidated) {
   std::string why;
-  EXPECT_EQ(http::normalize_origin("https://Coach.Example:8443", &why), "https://coach.example:8443");
+  EXPECT_EQ(http::normalize_origin("https://Coach.Example:8443", &why),
+            "https://coach.example:8443");
   EXPECT_EQ(http::normalize_origin("http://[::1]:8080", &why), "http://[::1]:8080");
-  for (const std::string bad : {"*", "coach.example", "https://coach.example/",
-                                "https://coach.example/app", "ftp://x", "https://", "https://a b"}) {
+  for (const std::string bad :
+       {"*", "coach.example", "https://coach.example/", "https://coach.example/app", "ftp://x",
+        "https://", "https://a b"}) {
     why.clear();
     EXPECT_FALSE(http::normalize_origin(bad, &why).has_value()) << bad;
     EXPECT_FALSE(why.empty()) << bad;
@@ -515,8 +573,8 @@ TEST_F(Strangers, OpenApiDocumentsTheNewAnswers) {
     EXPECT_TRUE(responses["429"]["headers"].contains("Retry-After")) << path;
     EXPECT_TRUE(responses.contains("403")) << path;
   }
-  EXPECT_TRUE(doc["paths"]["/api/matches"]["post"]["responses"]["503"]["headers"].contains(
-      "Retry-After"));
+  EXPECT_TRUE(
+      doc["paths"]["/api/matches"]["post"]["responses"]["503"]["headers"].contains("Retry-After"));
   EXPECT_FALSE(doc["paths"]["/api/health"]["get"]["responses"].contains("429"));
 }
 
