@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -20,35 +21,58 @@ std::string number_text(double x) {
 }  // namespace
 
 long plan_evaluation_bound(const PlanJob& job) {
-  return planner::evaluation_bound(job.request.options, planner::kWristDims,
-                                   job.request.warm_start.has_value());
+  const int dims = job.robot.model.has_wrist ? planner::kWristDims : planner::kPaperDims;
+  const long bound =
+      planner::evaluation_bound(job.request.options, dims, job.request.warm_start.has_value());
+  // A sensitivity term (asked for, or the robustness option's) flies up to 2 × dims more
+  // landings in every feasible evaluation (strike.cpp: forward differences, backward when the
+  // forward one fails).
+  bool sensitivity = job.request.options.robustness > 0.0;
+  for (const auto& o : job.request.objectives) {
+    sensitivity = sensitivity || o.quantity == planner::Quantity::kSensitivity;
+  }
+  if (!sensitivity) return bound;
+  const long weight = 1 + 2L * dims;
+  return bound > std::numeric_limits<long>::max() / weight ? std::numeric_limits<long>::max()
+                                                           : bound * weight;
 }
 
 void check_plan_budget(const PlanJob& job, long max_evaluations) {
   const long estimate = plan_evaluation_bound(job);
   if (estimate <= max_evaluations) return;
-  // Which member to name: the one that, put back to its preset's value, saves the most.
+  // Which member to name: the one that, put back to its preset's value (or dropped), saves the
+  // most.
   const planner::PlannerOptions base = planner::preset_options(job.preset);
-  using Reset = void (*)(planner::PlannerOptions*, const planner::PlannerOptions&);
-  const std::array<std::pair<const char*, Reset>, 4> members{{
+  using Reset = void (*)(PlanJob*, const planner::PlannerOptions&);
+  const std::array<std::pair<const char*, Reset>, 6> members{{
       {"planner.iterations",
-       [](planner::PlannerOptions* o, const planner::PlannerOptions& b) {
-         o->iterations = b.iterations;
+       [](PlanJob* j, const planner::PlannerOptions& b) {
+         j->request.options.iterations = b.iterations;
        }},
       {"planner.swarm",
-       [](planner::PlannerOptions* o, const planner::PlannerOptions& b) { o->swarm = b.swarm; }},
+       [](PlanJob* j, const planner::PlannerOptions& b) { j->request.options.swarm = b.swarm; }},
       {"planner.refine_iterations",
-       [](planner::PlannerOptions* o, const planner::PlannerOptions& b) {
-         o->refine_iterations = b.refine_iterations;
+       [](PlanJob* j, const planner::PlannerOptions& b) {
+         j->request.options.refine_iterations = b.refine_iterations;
        }},
       {"compensate",
-       [](planner::PlannerOptions* o, const planner::PlannerOptions&) { o->compensate = false; }},
+       [](PlanJob* j, const planner::PlannerOptions&) { j->request.options.compensate = false; }},
+      {"planner.robustness",
+       [](PlanJob* j, const planner::PlannerOptions& b) {
+         j->request.options.robustness = b.robustness;
+       }},
+      {"objectives",  // its sensitivity terms
+       [](PlanJob* j, const planner::PlannerOptions&) {
+         std::erase_if(j->request.objectives, [](const planner::Objective& o) {
+           return o.quantity == planner::Quantity::kSensitivity;
+         });
+       }},
   }};
   std::string field = "planner.preset";
   long lowest = estimate;
   for (const auto& [name, reset] : members) {
     PlanJob trial = job;
-    reset(&trial.request.options, base);
+    reset(&trial, base);
     const long e = plan_evaluation_bound(trial);
     if (e < lowest) {
       lowest = e;
@@ -59,7 +83,8 @@ void check_plan_budget(const PlanJob& job, long max_evaluations) {
                        std::to_string(max_evaluations) +
                        " cost evaluations; this one may spend up to " + std::to_string(estimate) +
                        " (swarm × (iterations + 1) per attempt, times the preset's restarts, "
-                       "plus refinement and compensation; docs/api.md): lower " +
+                       "plus refinement and compensation, times 1 + 2 × the strike's "
+                       "components with a sensitivity term; docs/api.md): lower " +
                        field + ", or send the coach token";
   throw BudgetError(field, std::move(detail), static_cast<double>(max_evaluations),
                     static_cast<double>(estimate));

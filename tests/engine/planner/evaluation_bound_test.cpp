@@ -1,7 +1,7 @@
 // planner::evaluation_bound: never below what plan_strike really spends (StrikePlan::evaluations)
 // over the accuracy suite's balls (uniform targets, so restarts and infeasible balls occur), for
-// both presets, objective terms (the null-space steps), compensation, a warm start and the wrist;
-// exact for the paper's preset (a swarm and nothing else).
+// both presets, objective terms (the null-space steps), robustness, compensation, a warm start
+// and the wrist; exact for the paper's preset (a swarm and nothing else).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,6 +43,10 @@ std::vector<Config> configs() {
   wrist.wrist = true;
   wrist.objectives = true;
   out.push_back(wrist);
+  Config robust{"wrist default+robustness", preset_options(Preset::kDefault)};
+  robust.options.robustness = 1.0;  // a min-sensitivity term: terms without objectives
+  robust.wrist = true;
+  out.push_back(robust);
   Config warm{"default+warm start", preset_options(Preset::kDefault)};
   warm.warm_start = true;
   out.push_back(warm);

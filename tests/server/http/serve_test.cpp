@@ -252,7 +252,7 @@ TEST_F(ServeTest, BoundsWhatStrangersMayAskAndTakesItsOptions) {
          "--cors-origin", "http://localhost:5173"});
   std::tie(port, token) = wait_for_port_and_token();
   ASSERT_NE(port, 0);
-  // The default preset (2,763 evaluations at most) is over 1,000; the paper's (210) is not.
+  // The default preset (2,571 evaluations at most) is over 1,000; the paper's (210) is not.
   res = http_request(port, bhttp::verb::post, "/api/plan", "{" + ball + "}");
   EXPECT_EQ(res.result_int(), 403u) << res.body();
   EXPECT_EQ(json::parse(res.body())["field"], "planner.preset");

@@ -75,6 +75,13 @@ struct FakeClock {
   }
 };
 
+// The default preset's estimates (4 attempts of a 20 × 21 swarm and 3 refinements of 4
+// iterations; a refinement iteration costs 2 × components + 10).
+struct PlannerOptionsDefaults {
+  long paper_robot = 4 * (420 + 3 * (2 + 4 * 18)) + 3;  // 2,571
+  long wrist = 4 * (420 + 3 * (2 + 4 * 22)) + 3;        // 2,763
+};
+
 class Strangers : public ServerFixture {
  protected:
   http::Response call(const http::Request& req, const std::string& client = "192.0.2.1") {
@@ -130,7 +137,7 @@ TEST_F(Strangers, APlanOverTheBudgetIs403NamingTheFieldAndTheLimit) {
   const std::string deep = plan_body(R"({"swarm": 500, "iterations": 100})");
   p = problem_of(call(request(verb::post, "/api/plan", deep)), 403);
   api::PlanJob job = api::decode_plan(json::parse(deep));
-  EXPECT_EQ(p["requested"], planner::evaluation_bound(job.request.options, planner::kWristDims));
+  EXPECT_EQ(p["requested"], planner::evaluation_bound(job.request.options, planner::kPaperDims));
   EXPECT_GT(p["requested"].get<long>(), 4 * 500 * 101);
 
   // Refinement counts: 50 Gauss–Newton iterations from 3 starts, 4 attempts, stay under; with a
@@ -145,6 +152,36 @@ TEST_F(Strangers, APlanOverTheBudgetIs403NamingTheFieldAndTheLimit) {
   EXPECT_EQ(
       call(request(verb::post, "/api/plan", plan_body(R"({"preset": "paper"})"))).result_int(),
       200u);
+}
+
+// The estimate follows the request's robot (the wrist searches 6 components, the paper's robot
+// 4) and weighs a sensitivity term (an objective or planner.robustness): each evaluation then
+// flies up to 2 × components more landings.
+TEST_F(Strangers, TheEstimateFollowsTheRobotAndWeighsSensitivity) {
+  const auto requested = [this](const std::string& body) {
+    ctx_.anonymous.max_evaluations = 1;  // every plan is over: the answer says its estimate
+    const json p = problem_of(call(request(verb::post, "/api/plan", body)), 403);
+    return std::make_pair(p["requested"].get<long>(), p["field"].get<std::string>());
+  };
+  const PlannerOptionsDefaults d;
+  EXPECT_EQ(requested(plan_body("{}")).first, d.paper_robot);
+  EXPECT_EQ(requested(plan_body("{}", R"(, "robot": "wrist")")).first, d.wrist);
+  const auto robust = requested(plan_body(R"({"robustness": 1})"));
+  EXPECT_EQ(robust.first, d.paper_robot * 9);
+  const auto sensitive = requested(plan_body(
+      "{}", R"(, "robot": "wrist", "objectives": [{"quantity": "sensitivity", "goal": "min",)"
+            R"( "weight": 1}])"));
+  EXPECT_EQ(sensitive.first, d.wrist * 13);
+  // With a budget between the two, the member named is the one that brings it down.
+  ctx_.anonymous.max_evaluations = 10000;
+  EXPECT_EQ(problem_of(call(request(verb::post, "/api/plan", plan_body(R"({"robustness": 1})"))),
+                       403)["field"],
+            "planner.robustness");
+  EXPECT_EQ(problem_of(call(request(verb::post, "/api/plan",
+                                    plan_body("{}", R"(, "objectives": [{"quantity":)"
+                                                    R"( "sensitivity", "goal": "min", "weight": 1}])"))),
+                       403)["field"],
+            "objectives");
 }
 
 TEST_F(Strangers, APlanAtTheBudgetIsPlanned) {
