@@ -232,7 +232,7 @@ void dump_into(const json& v, std::string& out) {
       for (const auto& [key, item] : v.items()) {
         if (!first) out += ',';
         first = false;
-        out += json(key).dump();
+        out += json(key).dump(-1, ' ', false, json::error_handler_t::replace);
         out += ':';
         dump_into(item, out);
       }
@@ -260,7 +260,9 @@ void dump_into(const json& v, std::string& out) {
       break;
     }
     default:
-      out += v.dump();
+      // Invalid UTF-8 (a raw byte of a query or a header echoed in an error) is replaced by
+      // U+FFFD rather than thrown: an answer is always valid JSON (found by fuzz_http_router).
+      out += v.dump(-1, ' ', false, json::error_handler_t::replace);
   }
 }
 }  // namespace

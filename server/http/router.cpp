@@ -334,7 +334,13 @@ Response handle(const Request& req, const AppContext& ctx, const ClientInfo& cli
     return res;
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
-    return problem(500, "internal error (logged by the server)", {}, req.version(), false);
+    Response res = problem(500, "internal error (logged by the server)", {}, req.version(), false);
+    if (req.method() == bhttp::verb::head) {  // HEAD never has a body, not even an error's
+      const auto length = res.body().size();
+      res.body().clear();
+      res.content_length(length);
+    }
+    return res;
   }
 }
 

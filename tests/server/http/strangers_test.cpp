@@ -581,6 +581,18 @@ TEST_F(Strangers, HeadIsGetWithoutTheBody) {
   head = call(request(verb::head, "/api/health?x=1"));
   EXPECT_EQ(head.result_int(), 400u);
   EXPECT_TRUE(head.body().empty());
+  // A query parameter that is not UTF-8 (found by fuzz_http_router: it made a 500 whose body a
+  // HEAD kept): a 400 naming it, with U+FFFD for the bad byte, valid JSON; HEAD without a body.
+  const std::string bad = "/api/matches?p\xaage_ner";
+  const auto get = call(request(verb::get, bad));
+  EXPECT_EQ(get.result_int(), 400u);
+  const auto problem = nlohmann::json::parse(get.body(), nullptr, false);
+  ASSERT_FALSE(problem.is_discarded()) << get.body();
+  EXPECT_EQ(problem["status"], 400);
+  EXPECT_NE(get.body().find("\xef\xbf\xbd"), std::string::npos) << get.body();  // U+FFFD
+  head = call(request(verb::head, bad));
+  EXPECT_EQ(head.result_int(), 400u);
+  EXPECT_TRUE(head.body().empty());
 }
 
 // Over a kept-alive connection: HEAD's framing leaves the connection usable for the next GET.
