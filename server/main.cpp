@@ -48,7 +48,10 @@ bool read_input(const std::string& path, std::string* text, std::string* error) 
   return true;
 }
 
-int run_simulate(const std::string& path) {
+// One JSON request from FILE or standard input, one answer on standard output; bad input is
+// one line `error: <field>: <reason>` and kExitBadInput.
+template <class Answer>
+int answer_one(const std::string& path, Answer&& answer) {
   using namespace pingpong::api;
   std::string text, error;
   if (!read_input(path, &text, &error)) {
@@ -56,13 +59,19 @@ int run_simulate(const std::string& path) {
     return kExitBadInput;
   }
   try {
-    const auto request = decode_simulate(parse_json(text));
-    std::cout << dump17(pingpong::api::run_simulate(request)) << "\n";
+    std::cout << dump17(answer(parse_json(text))) << "\n";
     return 0;
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
+}
+
+int run_simulate(const std::string& path) {
+  using namespace pingpong::api;
+  return answer_one(path, [](const json& request) {
+    return pingpong::api::run_simulate(decode_simulate(request));
+  });
 }
 
 // `plan --jsonl`: one request per line, one answer per line, in order; a bad line answers with
@@ -96,19 +105,9 @@ int run_plan_lines(const std::string& path) {
 int run_plan(const std::string& path, bool jsonl) {
   using namespace pingpong::api;
   if (jsonl) return run_plan_lines(path);
-  std::string text, error;
-  if (!read_input(path, &text, &error)) {
-    std::cerr << "error: " << error << "\n";
-    return kExitBadInput;
-  }
-  try {
-    const auto job = decode_plan(parse_json(text));
-    std::cout << dump17(pingpong::api::run_plan(job)) << "\n";
-    return 0;
-  } catch (const FieldError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  return answer_one(path, [](const json& request) {
+    return pingpong::api::run_plan(decode_plan(request));
+  });
 }
 
 struct MatchArgs {

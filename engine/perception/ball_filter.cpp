@@ -183,6 +183,19 @@ void unscented_flight(const FilterParams& params, Vec9& x, Mat9& p, double dt) {
   symmetrise(p);
 }
 
+// The time in [0, h] at which the mean `x`, stepped from z > 0, meets z = 0 (bisection to
+// 1e-9 s); 0 when it is at or below the table already.
+double contact_in_step(const FilterParams& params, const Vec9& x, double h) {
+  double lo = 0.0, hi = x[2] > 0.0 ? h : 0.0;
+  while (hi - lo > 1e-9) {
+    const double mid = 0.5 * (lo + hi);
+    Vec9 m = x;
+    rk4(params.flight, m, nullptr, mid);
+    (m[2] > 0.0 ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 // The mean's first bounce on the table in (t, t_end], if any, by stepping it as the extended
 // filter does; the time only (the unscented filter carries its points there itself).
 std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, double t_end) {
@@ -194,13 +207,7 @@ std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, 
     Vec9 next = x;
     rk4(params.flight, next, nullptr, h);
     if (next[2] <= 0.0 && next[5] < 0.0 && (x[2] > 0.0 || x[5] < 0.0)) {
-      double lo = 0.0, hi = x[2] > 0.0 ? h : 0.0;
-      while (hi - lo > 1e-9) {
-        const double mid = 0.5 * (lo + hi);
-        Vec9 m = x;
-        rk4(params.flight, m, nullptr, mid);
-        (m[2] > 0.0 ? lo : hi) = mid;
-      }
+      const double hi = contact_in_step(params, x, h);
       Vec9 at = x;
       rk4(params.flight, at, nullptr, hi);
       if (params.table.on_table(at[0], at[1])) return t + static_cast<double>(k) * h + hi;
@@ -247,13 +254,7 @@ void predict(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double
     // before a bounce) bounces at once rather than flying through the table.
     if (next[2] <= 0.0 && next[5] < 0.0 && (x[2] > 0.0 || x[5] < 0.0)) {
       // The ball meets the table within this step: bisect for the contact, bounce, fly on.
-      double lo = 0.0, hi = x[2] > 0.0 ? h : 0.0;
-      while (hi - lo > 1e-9) {
-        const double mid = 0.5 * (lo + hi);
-        Vec9 m = x;
-        rk4(params.flight, m, nullptr, mid);
-        (m[2] > 0.0 ? lo : hi) = mid;
-      }
+      const double hi = contact_in_step(params, x, h);
       Vec9 before = x;
       Mat9 phi_before;
       rk4(params.flight, before, &phi_before, hi);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "engine/physics/contact.hpp"
+#include "engine/robot/wrist_motion.hpp"
 
 namespace pingpong::planner {
 namespace {
@@ -252,14 +253,8 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   // caller's strike may not).
   const bool wrist = model_.robot.has_wrist;
   if (wrist) {
-    const robot::Wrist& w = model_.robot.wrist;
-    for (int k = 0; k < 2; ++k) {
-      const double past = std::abs(p[4 + k]) - (k == 0 ? w.yaw.limit : w.pitch.limit);
-      if (!(past <= 0.0)) {
-        o->robot = {false, robot::kYawAxis + k, robot::Limit::kWorkspace, past};
-        return fail(Infeasibility::kRobotLimit, past + 1e-6);
-      }
-    }
+    o->robot = robot::check_wrist_angles(model_.robot.wrist, strike_angles(p));
+    if (!o->robot.feasible) return fail(Infeasibility::kRobotLimit, o->robot.violation + 1e-6);
   }
   o->normal = normal(p);
   // Rule 3: the ball approaches the racket: (v(T) − v_r)·n < 0 (for n = ŷ, v_y(T) − v_yr).

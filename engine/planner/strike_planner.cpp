@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "engine/planner/pso.hpp"
+#include "engine/robot/wrist_motion.hpp"
 
 namespace pingpong::planner {
 
@@ -290,6 +291,13 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     // swarm chase the smallest violation of whichever axis happens to be checked first.
     const robot::RobotModel& rm = model.robot;
     const robot::RacketState& now = request.robot->racket;
+    auto refuse = [&plan](const robot::Feasibility& f) {
+      plan.feasible = false;
+      plan.outcome.infeasibility = Infeasibility::kRobotLimit;
+      plan.outcome.robot = f;
+      plan.reason = robot_reason(f);
+      return plan;
+    };
     for (int axis = 0; axis < 3; ++axis) {
       robot::Feasibility f;
       if (const double out = rm.workspace.axis_excess(axis, now.position[axis]); !(out <= 0.0)) {
@@ -303,21 +311,11 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
       } else {
         continue;
       }
-      plan.feasible = false;
-      plan.outcome.infeasibility = Infeasibility::kRobotLimit;
-      plan.outcome.robot = f;
-      plan.reason = robot_reason(f);
-      return plan;
+      return refuse(f);
     }
-    for (int k = 0; rm.has_wrist && k < 2; ++k) {
-      const double limit = k == 0 ? rm.wrist.yaw.limit : rm.wrist.pitch.limit;
-      if (const double over = std::abs(now.angles[k]) - limit; !(over <= 0.0)) {
-        const robot::Feasibility f{false, robot::kYawAxis + k, robot::Limit::kWorkspace, over};
-        plan.feasible = false;
-        plan.outcome.infeasibility = Infeasibility::kRobotLimit;
-        plan.outcome.robot = f;
-        plan.reason = robot_reason(f);
-        return plan;
+    if (rm.has_wrist) {
+      if (const auto f = robot::check_wrist_angles(rm.wrist, now.angles); !f.feasible) {
+        return refuse(f);
       }
     }
   }

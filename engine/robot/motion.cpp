@@ -11,15 +11,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Feasibility fail(int axis, Limit limit, double violation) {
-  Feasibility f;
-  f.feasible = false;
-  f.axis = axis;
-  f.limit = limit;
-  f.violation = violation > 0.0 ? violation : (std::isnan(violation) ? violation : 0.0);
-  return f;
-}
-
 double excess(const AxisLimits& l, double x) {
   if (x < l.lower) return l.lower - x;
   if (x > l.upper) return x - l.upper;
@@ -144,9 +135,9 @@ double excursion(const AxisLimits& l, double p0, double v0, double p1, double v1
 // One axis of check_strike and plan_motion: the same code decides both.
 Feasibility check_axis(const AxisLimits& l, double ready, double p0, double v0, double p1,
                        double v1, double duration, int axis, AxisApproach* approach) {
-  if (const double x = excess(l, p0); x != 0.0) return fail(axis, Limit::kWorkspace, x);
-  if (const double x = excess(l, ready); x != 0.0) return fail(axis, Limit::kWorkspace, x);
-  if (const double x = excess(l, p1); x != 0.0) return fail(axis, Limit::kWorkspace, x);
+  if (const double x = excess(l, p0); x != 0.0) return refused(axis, Limit::kWorkspace, x);
+  if (const double x = excess(l, ready); x != 0.0) return refused(axis, Limit::kWorkspace, x);
+  if (const double x = excess(l, p1); x != 0.0) return refused(axis, Limit::kWorkspace, x);
   *approach = solve_axis_approach(l, p0, v0, p1, v1, duration);
   if (!approach->feasibility.feasible) {
     Feasibility f = approach->feasibility;
@@ -155,16 +146,8 @@ Feasibility check_axis(const AxisLimits& l, double ready, double p0, double v0, 
   }
   // The follow-through: brake at a_max, the shortest stop there is.
   const double stop = p1 + v1 * std::abs(v1) / (2.0 * l.max_acceleration);
-  if (const double x = excess(l, stop); x != 0.0) return fail(axis, Limit::kWorkspace, x);
+  if (const double x = excess(l, stop); x != 0.0) return refused(axis, Limit::kWorkspace, x);
   return Feasibility{};
-}
-
-void push(AxisMotion* m, double start, double position, double velocity, double acceleration) {
-  Segment& s = m->segments[static_cast<std::size_t>(m->count++)];
-  s.start = start;
-  s.position = position;
-  s.velocity = velocity;
-  s.acceleration = acceleration;
 }
 
 }  // namespace
@@ -219,15 +202,15 @@ AxisApproach solve_axis_approach(const AxisLimits& limits, double p0, double v0,
   const double v_max = limits.max_velocity;
   const double a_max = limits.max_acceleration;
   if (!(duration > 0.0)) {
-    out.feasibility = fail(-1, Limit::kTime, -duration);
+    out.feasibility = refused(-1, Limit::kTime, -duration);
     return out;
   }
   if (!(std::abs(v0) <= v_max)) {
-    out.feasibility = fail(-1, Limit::kVelocity, std::abs(v0) - v_max);
+    out.feasibility = refused(-1, Limit::kVelocity, std::abs(v0) - v_max);
     return out;
   }
   if (!(std::abs(v1) <= v_max)) {
-    out.feasibility = fail(-1, Limit::kVelocity, std::abs(v1) - v_max);
+    out.feasibility = refused(-1, Limit::kVelocity, std::abs(v1) - v_max);
     return out;
   }
   const double delta = p1 - p0;
@@ -235,7 +218,7 @@ AxisApproach solve_axis_approach(const AxisLimits& limits, double p0, double v0,
   const Solution least =
       least_acceleration(sign * delta, sign * v0, sign * v1, duration, v_max, a_max);
   if (least.limit != Limit::kNone) {
-    out.feasibility = fail(-1, least.limit, least.violation);
+    out.feasibility = refused(-1, least.limit, least.violation);
     return out;
   }
   out.profile = Profile::kLeastAcceleration;
@@ -253,9 +236,26 @@ AxisApproach solve_axis_approach(const AxisLimits& limits, double p0, double v0,
   for (Phase& ph : out.phases) ph.acceleration *= sign;
   out.acceleration = full.acceleration;
   if (const double x = excursion(limits, p0, v0, p1, v1, out.phases); x != 0.0) {
-    out.feasibility = fail(-1, Limit::kWorkspace, x);
+    out.feasibility = refused(-1, Limit::kWorkspace, x);
   }
   return out;
+}
+
+Feasibility refused(int axis, Limit limit, double violation) {
+  Feasibility f;
+  f.feasible = false;
+  f.axis = axis;
+  f.limit = limit;
+  f.violation = violation > 0.0 ? violation : (std::isnan(violation) ? violation : 0.0);
+  return f;
+}
+
+void AxisMotion::push(double start, double position, double velocity, double acceleration) {
+  Segment& s = segments[static_cast<std::size_t>(count++)];
+  s.start = start;
+  s.position = position;
+  s.velocity = velocity;
+  s.acceleration = acceleration;
 }
 
 std::string_view axis_name(int axis) {
@@ -279,7 +279,7 @@ Feasibility check_strike(const RobotModel& model, const RacketState& now, double
                          double T, const Vec3& strike_position, const Vec3& strike_velocity,
                          const Vec2& strike_angles) {
   const double duration = lead_time + T;
-  if (!(duration > 0.0)) return fail(-1, Limit::kTime, -duration);
+  if (!(duration > 0.0)) return refused(-1, Limit::kTime, -duration);
   AxisApproach approach;
   for (int axis = 0; axis < 3; ++axis) {
     const Feasibility f = check_axis(axis_limits(model, axis), model.ready[axis],
@@ -333,7 +333,7 @@ MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double l
   MotionPlan plan;
   const double duration = lead_time + T;
   if (!(duration > 0.0)) {
-    plan.feasibility = fail(-1, Limit::kTime, -duration);
+    plan.feasibility = refused(-1, Limit::kTime, -duration);
     return plan;
   }
   std::array<AxisApproach, 3> approaches;
@@ -376,7 +376,7 @@ MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double l
     double t = 0.0, p = now.position[axis], v = now.velocity[axis];
     for (const Phase& ph : ap.phases) {
       const double next = t + ph.duration;
-      if (next > t && t < duration) push(&am, t, p, v, ph.acceleration);
+      if (next > t && t < duration) am.push(t, p, v, ph.acceleration);
       p += ph.duration * (v + 0.5 * ph.acceleration * ph.duration);
       v += ph.acceleration * ph.duration;
       t = next;
@@ -387,29 +387,29 @@ MotionPlan plan_motion(const RobotModel& model, const RacketState& now, double l
     double stop = p1;
     if (axis_stop[ax] > duration) {
       const double brake = v1 > 0.0 ? -a_max : a_max;
-      push(&am, duration, p1, v1, brake);
+      am.push(duration, p1, v1, brake);
       const double dt = std::abs(v1) / a_max;
       stop = p1 + dt * (v1 + 0.5 * brake * dt);
     }
     m.stop_position[axis] = stop;
     const double ready = model.ready[axis];
     if (stop == ready) {
-      push(&am, axis_stop[ax], ready, 0.0, 0.0);
+      am.push(axis_stop[ax], ready, 0.0, 0.0);
       continue;
     }
-    if (axis_stop[ax] < m.stop_time) push(&am, axis_stop[ax], stop, 0.0, 0.0);
+    if (axis_stop[ax] < m.stop_time) am.push(axis_stop[ax], stop, 0.0, 0.0);
     // The return, time-optimal, from the common stop time.
     t = m.stop_time;
     p = stop;
     v = 0.0;
     for (const Phase& ph : rest_to_rest(ready - stop, v_max, a_max)) {
       const double next = t + ph.duration;
-      if (next > t) push(&am, t, p, v, ph.acceleration);
+      if (next > t) am.push(t, p, v, ph.acceleration);
       p += ph.duration * (v + 0.5 * ph.acceleration * ph.duration);
       v += ph.acceleration * ph.duration;
       t = next;
     }
-    push(&am, t, ready, 0.0, 0.0);
+    am.push(t, ready, 0.0, 0.0);
     m.ready_time = std::max(m.ready_time, t);
   }
   if (model.has_wrist) {
@@ -427,25 +427,27 @@ Feasibility check_motion(const RobotModel& model, const Motion& motion, double t
     const double v_lim = l.max_velocity * (1.0 + tolerance);
     const double a_lim = l.max_acceleration * (1.0 + tolerance);
     const AxisMotion& am = motion.axes[static_cast<std::size_t>(axis)];
-    if (am.count <= 0) return fail(axis, Limit::kTime, 0.0);
+    if (am.count <= 0) return refused(axis, Limit::kTime, 0.0);
     auto check_state = [&](double p, double v) -> Feasibility {
-      if (!(std::abs(v) <= v_lim)) return fail(axis, Limit::kVelocity, std::abs(v) - l.max_velocity);
+      if (!(std::abs(v) <= v_lim)) {
+        return refused(axis, Limit::kVelocity, std::abs(v) - l.max_velocity);
+      }
       if (const double x = excess(l, p); !(x <= tolerance)) {
-        return fail(axis, Limit::kWorkspace, x);
+        return refused(axis, Limit::kWorkspace, x);
       }
       return Feasibility{};
     };
     for (int i = 0; i < am.count; ++i) {
       const Segment& s = am.segments[static_cast<std::size_t>(i)];
       if (!(std::abs(s.acceleration) <= a_lim)) {
-        return fail(axis, Limit::kAcceleration, std::abs(s.acceleration) - l.max_acceleration);
+        return refused(axis, Limit::kAcceleration, std::abs(s.acceleration) - l.max_acceleration);
       }
       if (const Feasibility f = check_state(s.position, s.velocity); !f.feasible) return f;
       const double end = am.end(i);
       if (end == kInf) {  // the last segment holds for ever: it must be at rest
-        if (s.velocity != 0.0) return fail(axis, Limit::kVelocity, std::abs(s.velocity));
+        if (s.velocity != 0.0) return refused(axis, Limit::kVelocity, std::abs(s.velocity));
         if (s.acceleration != 0.0) {
-          return fail(axis, Limit::kAcceleration, std::abs(s.acceleration));
+          return refused(axis, Limit::kAcceleration, std::abs(s.acceleration));
         }
         continue;
       }
@@ -458,7 +460,7 @@ Feasibility check_motion(const RobotModel& model, const Motion& motion, double t
       }
     }
   }
-  if (model.has_wrist != motion.has_wrist) return fail(kYawAxis, Limit::kWorkspace, 0.0);
+  if (model.has_wrist != motion.has_wrist) return refused(kYawAxis, Limit::kWorkspace, 0.0);
   if (motion.has_wrist) {
     Vec2 strike_angles;
     motion.angles_at(motion.strike_time, &strike_angles, nullptr);

@@ -70,6 +70,8 @@ struct Feasibility {
   Limit limit = Limit::kNone;
   double violation = 0.0;      // how far past the limit, in the limit's unit (≥ 0; see above)
 };
+// A refusal naming `axis` and `limit`; the violation is clamped at 0 from below (NaN is kept).
+Feasibility refused(int axis, Limit limit, double violation);
 
 // One axis's travel and limits.
 struct AxisLimits {
@@ -138,6 +140,8 @@ struct AxisMotion {
   const Segment& at(double t) const;
   // The end of segment `i` (the next one's start; +∞ for the last).
   double end(int i) const;
+  // Appends a segment (at most kMaxSegments in all).
+  void push(double start, double position, double velocity, double acceleration);
 };
 
 // The whole motion, from now (t = 0, the racket's given state) to the ready pose.

@@ -7,31 +7,14 @@
 namespace pingpong::robot {
 namespace {
 
-Feasibility fail(int axis, Limit limit, double violation) {
-  Feasibility f;
-  f.feasible = false;
-  f.axis = axis;
-  f.limit = limit;
-  f.violation = violation > 0.0 ? violation : (std::isnan(violation) ? violation : 0.0);
-  return f;
-}
-
 const RotaryAxis& axis_of(const Wrist& wrist, int k) { return k == 0 ? wrist.yaw : wrist.pitch; }
-
-void push(AxisMotion* m, double start, double position, double velocity, double acceleration) {
-  Segment& s = m->segments[static_cast<std::size_t>(m->count++)];
-  s.start = start;
-  s.position = position;
-  s.velocity = velocity;
-  s.acceleration = acceleration;
-}
 
 // The move's phases pushed from `start` at `from`; returns the time it ends.
 double push_move(AxisMotion* m, const RotaryAxis& axis, double start, double from, double to) {
   double t = start, p = from, v = 0.0;
   for (const Phase& ph : rest_to_rest(to - from, axis.max_rate, axis.max_acceleration)) {
     const double next = t + ph.duration;
-    if (next > t) push(m, t, p, v, ph.acceleration);
+    if (next > t) m->push(t, p, v, ph.acceleration);
     p += ph.duration * (v + 0.5 * ph.acceleration * ph.duration);
     v += ph.acceleration * ph.duration;
     t = next;
@@ -49,29 +32,39 @@ double rotary_move_time(const RotaryAxis& axis, double distance) {
   return d / w + w / a;
 }
 
+Feasibility check_wrist_angle(const Wrist& wrist, int k, double angle) {
+  if (const double over = std::abs(angle) - axis_of(wrist, k).limit; !(over <= 0.0)) {
+    return refused(kYawAxis + k, Limit::kWorkspace, over);
+  }
+  return Feasibility{};
+}
+
+Feasibility check_wrist_angles(const Wrist& wrist, const Vec2& angles) {
+  for (int k = 0; k < 2; ++k) {
+    if (const Feasibility f = check_wrist_angle(wrist, k, angles[k]); !f.feasible) return f;
+  }
+  return Feasibility{};
+}
+
 Feasibility check_wrist(const Wrist& wrist, const Vec2& from, const Vec2& to, double available) {
   for (int k = 0; k < 2; ++k) {
     const RotaryAxis& ax = axis_of(wrist, k);
     const int id = kYawAxis + k;
-    if (const double over = std::abs(from[k]) - ax.limit; !(over <= 0.0)) {
-      return fail(id, Limit::kWorkspace, over);
-    }
-    if (const double over = std::abs(to[k]) - ax.limit; !(over <= 0.0)) {
-      return fail(id, Limit::kWorkspace, over);
-    }
+    if (const Feasibility f = check_wrist_angle(wrist, k, from[k]); !f.feasible) return f;
+    if (const Feasibility f = check_wrist_angle(wrist, k, to[k]); !f.feasible) return f;
     const double d = std::abs(to[k] - from[k]);
     if (d == 0.0) continue;
     if (rotary_move_time(ax, d) <= available) continue;
     const double t = std::max(available, 1e-3);
     const double a = ax.max_acceleration;
     if (2.0 * std::sqrt(d / a) > available) {
-      return fail(id, Limit::kAcceleration, 4.0 * d / (t * t) - a);
+      return refused(id, Limit::kAcceleration, 4.0 * d / (t * t) - a);
     }
     // Within max_acceleration a trapezoid with peak rate w covers w·t − w²/a in t: the least w
     // that covers d (the discriminant is ≥ 0 since the triangle fits).
     const double disc = std::max(a * a * t * t - 4.0 * a * d, 0.0);
     const double w = 0.5 * (a * t - std::sqrt(disc));
-    return fail(id, Limit::kVelocity, w - ax.max_rate);
+    return refused(id, Limit::kVelocity, w - ax.max_rate);
   }
   return Feasibility{};
 }
@@ -85,10 +78,10 @@ double plan_wrist(const Wrist& wrist, const Vec2& from, const Vec2& to, double s
     m = AxisMotion{};
     const double arrived = push_move(&m, ax, 0.0, from[k], to[k]);
     // Hold the strike angle through the contact and the follow-through.
-    push(&m, arrived, to[k], 0.0, 0.0);
+    m.push(arrived, to[k], 0.0, 0.0);
     if (to[k] != 0.0) {
       const double back = push_move(&m, ax, std::max(stop_time, arrived), to[k], 0.0);
-      push(&m, back, 0.0, 0.0, 0.0);
+      m.push(back, 0.0, 0.0, 0.0);
       ready = std::max(ready, back);
     }
   }
@@ -103,32 +96,34 @@ Feasibility check_wrist_motion(const Wrist& wrist, const std::array<AxisMotion, 
     const RotaryAxis& ax = axis_of(wrist, k);
     const int id = kYawAxis + k;
     const AxisMotion& m = rotary[static_cast<std::size_t>(k)];
-    if (m.count <= 0) return fail(id, Limit::kTime, 0.0);
+    if (m.count <= 0) return refused(id, Limit::kTime, 0.0);
     for (int i = 0; i < m.count; ++i) {
       const Segment& s = m.segments[static_cast<std::size_t>(i)];
       if (!(std::abs(s.acceleration) <= ax.max_acceleration * (1.0 + tolerance))) {
-        return fail(id, Limit::kAcceleration, std::abs(s.acceleration) - ax.max_acceleration);
+        return refused(id, Limit::kAcceleration, std::abs(s.acceleration) - ax.max_acceleration);
       }
       const double end = m.end(i);
       const double dt = std::isfinite(end) ? end - s.start : 0.0;
       for (const double v : {s.velocity, s.velocity_after(dt)}) {
         if (!(std::abs(v) <= ax.max_rate * (1.0 + tolerance))) {
-          return fail(id, Limit::kVelocity, std::abs(v) - ax.max_rate);
+          return refused(id, Limit::kVelocity, std::abs(v) - ax.max_rate);
         }
       }
       // Rest-to-rest moves are monotone: the angle's extrema are at the segments' ends.
       for (const double p : {s.position, s.position_after(dt)}) {
         if (!(std::abs(p) <= ax.limit + tolerance)) {
-          return fail(id, Limit::kWorkspace, std::abs(p) - ax.limit);
+          return refused(id, Limit::kWorkspace, std::abs(p) - ax.limit);
         }
       }
       // Moving while it must be at rest at the strike angle.
       const bool overlaps = s.start < stop_time && (!std::isfinite(end) || end > settle_start);
       const bool at_rest = s.velocity == 0.0 && s.acceleration == 0.0;
       if (overlaps && !(at_rest && std::abs(s.position - strike_angles[k]) <= tolerance)) {
-        return fail(id, Limit::kTime, std::max(s.start, settle_start) - settle_start);
+        return refused(id, Limit::kTime, std::max(s.start, settle_start) - settle_start);
       }
-      if (!std::isfinite(end) && !at_rest) return fail(id, Limit::kVelocity, std::abs(s.velocity));
+      if (!std::isfinite(end) && !at_rest) {
+        return refused(id, Limit::kVelocity, std::abs(s.velocity));
+      }
     }
   }
   return Feasibility{};

@@ -13,6 +13,11 @@ namespace pingpong::robot {
 // The time the rotary axis needs to turn by |distance| from rest to rest [s].
 double rotary_move_time(const RotaryAxis& axis, double distance);
 
+// Is `angle` within rotary axis k's travel (0 yaw, 1 pitch)? Else the refusal naming it
+// (kYawAxis + k, workspace, the radians past the limit). check_wrist_angles: both, yaw first.
+Feasibility check_wrist_angle(const Wrist& wrist, int k, double angle);
+Feasibility check_wrist_angles(const Wrist& wrist, const Vec2& angles);
+
 // Can the wrist go from `from` (at rest, now) to `to` within `available` seconds (the strike's
 // time from now less the settle time)? The first failing axis (kYawAxis, kPitchAxis) and limit:
 //   workspace     |angle| over the axis's limit, of `from` or `to` [rad];

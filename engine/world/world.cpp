@@ -80,12 +80,11 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
   const double t_hi = racket.time + kMeetingWindow;
   if (!(t_hi > t_lo)) return out;  // kNoMeeting
   // The face: the plane through the racket's centre with normal n(ψ, θ) (MODEL §8); the gap is
-  // the ball centre's signed distance in front of it. For the paper's racket (n = ŷ exactly) it
-  // is the difference of the y coordinates, written so.
+  // the ball centre's signed distance in front of it. (For the paper's racket, n = ŷ exactly,
+  // the products with n's zero components vanish and this is the difference of the y
+  // coordinates, bit for bit.)
   const Vec3 n = racket.normal();
-  const bool upright = n == Vec3::UnitY();
   auto gap = [&](double t, const BallState& s) {
-    if (upright) return s.position.y() - (racket.position.y() + racket.velocity.y() * (t - racket.time));
     return (s.position - (racket.position + racket.velocity * (t - racket.time))).dot(n);
   };
   out.racket_angles = racket.angles;
@@ -151,7 +150,11 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
   out.racket_centre = racket.position + racket.velocity * (t_contact - racket.time);
   out.before = at_contact;
   const Vec3 d = out.contact_point - out.racket_centre;
-  out.offset = upright ? std::hypot(d.x(), d.z()) : (d - d.dot(n) * n).norm();
+  // Within the face's plane, on its horizontal axis u = n × ẑ / |n × ẑ| and w = n × u (for
+  // n = ŷ: u = x̂ and w = −ẑ, so the offset is hypot(dx, dz)). |n × ẑ| = cos θ > 0 within the
+  // wrist's travel (|θ| < 90°).
+  const Vec3 u = n.cross(Vec3::UnitZ()).normalized();
+  out.offset = std::hypot(d.dot(u), d.dot(n.cross(u)));
   if (out.offset > racket_radius) {
     out.miss = Miss::kOffRacket;
     return out;

@@ -139,19 +139,23 @@ std::pair<std::string_view, std::string_view> split_target(const Request& req) {
 
 bool is_api(std::string_view path) { return path == "/api" || path.starts_with("/api/"); }
 
-// What every answer gets last: Retry-After on a 503, the CORS headers, no body for HEAD (its
-// Content-Length that of the GET's body).
+// HEAD never has a body, not even an error's; its Content-Length is that of the GET's body.
+void strip_head_body(const Request& req, Response& res) {
+  if (req.method() == bhttp::verb::head && !res.body().empty()) {
+    const auto length = res.body().size();
+    res.body().clear();
+    res.content_length(length);
+  }
+}
+
+// What every answer gets last: Retry-After on a 503, the CORS headers, no body for HEAD.
 void finish(const Request& req, const AppContext& ctx, Response& res) {
   if (res.result() == bhttp::status::service_unavailable &&
       res.find(bhttp::field::retry_after) == res.end()) {
     res.set(bhttp::field::retry_after, std::to_string(kRetryAfterUnavailable));
   }
   add_cors_headers(req, ctx.cors_origins, res);
-  if (req.method() == bhttp::verb::head && !res.body().empty()) {
-    const auto length = res.body().size();
-    res.body().clear();
-    res.content_length(length);
-  }
+  strip_head_body(req, res);
 }
 
 Response api_route(const Request& req, const AppContext& ctx, std::string_view path,
@@ -335,11 +339,7 @@ Response handle(const Request& req, const AppContext& ctx, const ClientInfo& cli
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     Response res = problem(500, "internal error (logged by the server)", {}, req.version(), false);
-    if (req.method() == bhttp::verb::head) {  // HEAD never has a body, not even an error's
-      const auto length = res.body().size();
-      res.body().clear();
-      res.content_length(length);
-    }
+    strip_head_body(req, res);
     return res;
   }
 }
