@@ -441,7 +441,7 @@ int main(int argc, char** argv) {
                               o.violation);
     md += format("| %s | %s | [%.3f, %.3f] | %s | %.2f m | %s |\n", c.name.c_str(),
                  strike(*c.printed_strike).c_str(), problem.window_begin(), problem.window_end(),
-                 vec3(at).c_str(), model.workspace.distance(at), verdict.c_str());
+                 vec3(at).c_str(), model.robot.workspace.distance(at), verdict.c_str());
   }
   {
     const PaperCase& c1 = cases[0];
@@ -457,7 +457,7 @@ int main(int argc, char** argv) {
         "%.2f), %.2f m outside the workspace%s. The ball is inside the workspace only for T in "
         "[%.3f, %.3f] s.\n\n",
         model.flight.kv, model.flight.km, T, vec3(at).c_str(), vec3(v).c_str(), end - at.y(),
-        end, model.workspace.distance(at), at.z() < 0.0 ? ", and below the table's surface" : "",
+        end, model.robot.workspace.distance(at), at.z() < 0.0 ? ", and below the table's surface" : "",
         planner::StrikeProblem(model, c1.ball, c1.target, c1.objectives, false,
                                planner::InfeasiblePolicy::kInfinity)
             .window_begin(),

@@ -79,7 +79,7 @@ Compensation compensate_n(const StrikeProblem& problem, const StrikeVector& star
   // strike is about a ball that does not exist): the meeting point in the workspace, the racket
   // within its speed (the box), the landing legal when the problem asks for it.
   auto world_rules_ok = [&](const StrikeVector& p, const WorldPrediction& w) {
-    if (!model.workspace.contains(w.before.position)) return false;
+    if (!model.robot.workspace.contains(w.before.position)) return false;
     if ((strike_velocity(p).cwiseAbs().array() > model.max_racket_speed).any()) return false;
     if (problem.requires_legal_landing() &&
         !model.table.on_opponent_half(w.landing.x(), w.landing.y())) {

@@ -135,7 +135,6 @@ std::string_view to_string(Infeasibility why) {
 
 StrikeModel with_robot(StrikeModel model, const robot::RobotModel& robot) {
   model.robot = robot;
-  model.workspace = robot.workspace;
   if (robot.has_wrist) {
     model.sensitivity_sigma[4] = robot.wrist.yaw.error;
     model.sensitivity_sigma[5] = robot.wrist.pitch.error;
@@ -163,7 +162,7 @@ StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming
   // plane again (a second bounce on the robot's half is never struck). Each face of the box is
   // taken as entered and left at most once, which holds for any ball whose horizontal velocity
   // keeps its sign over the window.
-  const Workspace& ws = model_.workspace;
+  const Workspace& ws = model_.robot.workspace;
   const double horizon = model_.max_flight_time;
   double t_end = horizon;
   if (const auto again = incoming_.first_crossing(Plane::table(), 0.0, horizon)) t_end = *again;
@@ -239,7 +238,7 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   };
   o->before.spin = incoming_.initial().spin;
   incoming_.kinematics_at(T, &o->before.position, &o->before.velocity);
-  const Workspace& ws = model_.workspace;
+  const Workspace& ws = model_.robot.workspace;
   // Rule 1: reach. Also T inside the window, so the ball has not met the table again.
   if (!ws.contains(o->before.position) || T < t_min_ || T > t_max_) {
     const double outside_window = std::max(t_min_ - T, T - t_max_);

@@ -54,8 +54,9 @@ struct StrikeModel {
   physics::ContactParams racket = physics::kRacketContact;
   physics::ContactParams table_contact = physics::kTableContact;  // the serve's own-half bounce
   physics::TableParams table;
-  Workspace workspace;
-  robot::RobotModel robot;         // its limits, for rule 5 when the racket's state is given
+  // The robot: its workspace is rule 1's reach, its limits rule 5's when the racket's state is
+  // given (there is no second copy of the workspace to keep in step).
+  robot::RobotModel robot;
   double max_racket_speed = 4.0;   // per component, |v_ir| ≤ this [m/s] (rule 2)
   double max_flight_time = 3.0;    // the struck ball must land within this [s] (rule 4)
   // The actuator's standard deviations behind the `sensitivity` quantity: strike timing [s],
@@ -66,8 +67,7 @@ struct StrikeModel {
   StrikeVector sensitivity_sigma = make_strike(0.002, Vec3(0.05, 0.05, 0.05), 0.005, 0.005);
 };
 
-// The model with `robot` as its robot: the robot, its workspace (rule 1) and the wrist's angle
-// errors in the sensitivity's σ.
+// The model with `robot` as its robot, and the wrist's angle errors in the sensitivity's σ.
 StrikeModel with_robot(StrikeModel model, const robot::RobotModel& robot);
 
 enum class Quantity {

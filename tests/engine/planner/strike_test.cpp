@@ -177,7 +177,7 @@ void expect_window_brackets_the_workspace(const BallState& ball, const char* nam
   }
 
   const physics::LinearFlight flight(model.flight, ball);
-  const Workspace& ws = model.workspace;
+  const Workspace& ws = model.robot.workspace;
   // The ball's first return to the table plane (z falling through 0) after leaving it.
   double table_again = 3.0;
   for (double t = 1e-4; t < 3.0; t += 1e-4) {
@@ -250,13 +250,13 @@ TEST(StrikeWindow, BallThatLeavesBeforeItEntersHasNoWindow) {
   const BallState ball = make_ball(Vec3(0.0, -1.55, 0.0), Vec3(0.0, -5.0, 1.5));
   const physics::LinearFlight flight(model.flight, ball);
   for (double t = 0.0; t < 0.5; t += 1e-4) {
-    ASSERT_FALSE(model.workspace.contains(flight.position_at(t))) << "t = " << t;
+    ASSERT_FALSE(model.robot.workspace.contains(flight.position_at(t))) << "t = " << t;
   }
   const StrikeProblem problem(model, ball, Vec2(0.0, 0.8), {}, false, InfeasiblePolicy::kInfinity);
   EXPECT_FALSE(problem.has_window()) << "window [" << problem.window_begin() << ", "
                                      << problem.window_end() << "]";
   if (problem.has_window()) {
-    EXPECT_TRUE(model.workspace.contains(flight.position_at(problem.window_begin())))
+    EXPECT_TRUE(model.robot.workspace.contains(flight.position_at(problem.window_begin())))
         << "the window begins at a time the ball is out of reach";
   }
   PlanRequest request;

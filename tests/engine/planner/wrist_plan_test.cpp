@@ -163,7 +163,7 @@ TEST(WristPlanner, StrikesReflownIndependentlyAndLegal) {
     ++feasible;
     const StrikeVector& p = plan.strike;
     // Every rule of MODEL §8.
-    EXPECT_TRUE(model.workspace.contains(plan.outcome.before.position));
+    EXPECT_TRUE(model.robot.workspace.contains(plan.outcome.before.position));
     EXPECT_LE(strike_velocity(p).cwiseAbs().maxCoeff(), 4.0);
     EXPECT_LE(std::abs(p[4]), 30 * kDeg + 1e-12);
     EXPECT_LE(std::abs(p[5]), 30 * kDeg + 1e-12);
