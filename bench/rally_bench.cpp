@@ -1,7 +1,8 @@
 // The robot's return rate against each simulated opponent profile (issue 5's benchmark), one
 // table per run. Each shot: the opponent (engine/match/opponent) chooses a shot from its
 // repertoire and solves it in the world; the world flies it to its bounce on the robot's half;
-// the robot's turn is match::robot_turn, as in a match: it observes at the opponent's strike
+// the robot's turn is match::robot_turn in state sensing (the camera's tables are
+// bench/eyes_bench's): it observes at the opponent's strike
 // (predicts the bounce, plans, starts moving) and again at the bounce (replans from the moving
 // racket, or carries on), default preset with and without compensation; world::execute_strike
 // plays the strike with actuator error in
@@ -101,13 +102,13 @@ int main(int argc, char** argv) {
           continue;  // the opponent's error: not a ball for the robot
         }
         ++t.shots;
-        const physics::BallState truth_t0 = traj.events[0].state;
         // The robot's turn as in a match: two observations (match::robot_turn).
         const Vec2 target(rng.uniform(-table.half_width() + 0.15, table.half_width() - 0.15),
                           rng.uniform(0.3, table.half_length() - 0.15));
         match::RobotTurnConfig turn_config;
         turn_config.truth = truth;
-        turn_config.sensor = sensor;
+        turn_config.sensing.mode = match::Sensing::kState;  // this table: the two observations
+        turn_config.sensing.state = sensor;
         turn_config.actuator = actuator;
         turn_config.model = model;
         turn_config.planner = planner::preset_options(planner::Preset::kDefault);
@@ -116,16 +117,16 @@ int main(int argc, char** argv) {
         match::RallyContext context;
         context.opponent_position = hit;
         const auto t0 = std::chrono::steady_clock::now();
-        const match::RobotTurn turn = match::robot_turn(turn_config, *shot, 0, truth_t0,
-                                                        traj.events[0].time, context,
-                                                        FixedTarget(target), rng);
+        const match::RobotTurn turn =
+            match::robot_turn(turn_config, match::IncomingFlight{traj, sim, 0}, context,
+                              FixedTarget(target), match::TurnStreams{rng, rng, rng, rng});
         const auto t1 = std::chrono::steady_clock::now();
         t.plan_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
         if (!turn.executed) {
           ++t.infeasible;
           continue;
         }
-        const world::ExecutedStrike& e = turn.strike;
+        const world::ExecutedStrike& e = turn.result;
         if (!e.hit) {
           ++t.missed;
           continue;

@@ -21,13 +21,6 @@ Vec3 spin_of(SpinKind kind, double amount) {
   return Vec3::Zero();
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(i, v.size() - 1)];
-}
-
 }  // namespace
 
 std::string validate(const Drill& drill) {
@@ -60,10 +53,16 @@ std::string validate(const Drill& drill) {
 
 DrillResult run_drill(const DrillConfig& config, const ShotChooser& strategy) {
   DrillResult result;
-  Rng rng(config.seed);
-  // Independent streams: the session's world, the feeder, the robot.
+  // Independent streams: the session's world, the feeder, and the robot's turn's four (sensing,
+  // strategy, actuator, planner), as a match has them.
   Rng world_rng(config.seed ^ 0xa0761d6478bd642fULL);
   Rng feed_rng(config.seed ^ 0xe7037ed1a0b428dbULL);
+  Rng sensor_rng(config.seed ^ 0x8ebc6af09c88c6e3ULL);
+  Rng strategy_rng(config.seed ^ 0x589965cc75374cc3ULL);
+  Rng actuator_rng(config.seed ^ 0x1d8e4e27c47d124fULL);
+  Rng planner_rng(config.seed ^ 0xd3a2646cab3487e3ULL);
+  const TurnStreams streams{sensor_rng, strategy_rng, actuator_rng, planner_rng};
+  std::vector<EstimateError> estimate_errors;
   RobotTurnConfig turn_config = config.robot;
   turn_config.truth = world::vary(config.robot.truth, world_rng, config.world_variation);
   const physics::TableParams& table = config.robot.model.table;
@@ -98,28 +97,29 @@ DrillResult run_drill(const DrillConfig& config, const ShotChooser& strategy) {
           RallyContext context;
           context.opponent_position = config.drill.feeder;
           context.rally_index = index;
-          const RobotTurn turn = robot_turn(turn_config, *shot, 0, traj.events[0].state,
-                                            traj.events[0].time, context, strategy, rng);
-          const planner::StrikePlan& plan =
-              turn.seen.used != nullptr ? *turn.seen.used : turn.seen.replan;
-          rec.feasible = turn.seen.strike.has_value();
-          if (turn.seen.strike) rec.racket_angles = turn.seen.strike->angles;
-          rec.reason = rec.feasible ? "" : plan.reason;
+          const RobotTurn turn = robot_turn(turn_config, IncomingFlight{traj, sim, 0}, context,
+                                            strategy, streams);
+          rec.feasible = turn.feasible;
+          if (turn.feasible) rec.racket_angles = turn.strike.angles;
+          rec.reason = rec.feasible ? "" : turn.plan.reason;
           rec.target = turn.intent.target;
-          rec.plan_evaluations =
-              static_cast<double>(turn.seen.first.evaluations + turn.seen.replan.evaluations);
-          rec.hit = turn.executed && turn.strike.hit;
+          rec.plan_evaluations = static_cast<double>(turn.evaluations);
+          rec.frames = turn.frames;
+          rec.plans = turn.plans;
+          rec.estimate_error = turn.error;
+          if (turn.error) estimate_errors.push_back(*turn.error);
+          rec.hit = turn.executed && turn.result.hit;
           rec.returned = turn.returned;
-          if (rec.hit && turn.strike.landed) {
-            rec.landing = turn.strike.landing;
-            rec.error = turn.error;
+          if (rec.hit && turn.result.landed) {
+            rec.landing = turn.result.landing;
+            rec.error = turn.error_to_target;
             errors.push_back(rec.error);
           }
           if (!rec.feasible) {
             // reason already set
           } else if (!rec.hit) {
-            rec.reason = std::string("miss: ") + world::to_string(turn.strike.miss);
-          } else if (turn.strike.hit_net) {
+            rec.reason = std::string("miss: ") + world::to_string(turn.result.miss);
+          } else if (turn.result.hit_net) {
             rec.reason = "net";
           } else if (!rec.returned) {
             rec.reason = "out";
@@ -150,6 +150,7 @@ DrillResult run_drill(const DrillConfig& config, const ShotChooser& strategy) {
     result.median_error = quantile(errors, 0.5);
     result.p90_error = quantile(errors, 0.9);
   }
+  result.median_estimate_error = median_error(estimate_errors);
   return result;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,7 +34,7 @@ struct Drill {
 
 struct DrillConfig {
   Drill drill;
-  RobotTurnConfig robot;         // world, noise, planner, coach objectives
+  RobotTurnConfig robot;         // world, sensing, actuator noise, planner, coach objectives
   double world_variation = 0.03; // the session's coefficients vary by this (1 σ, relative)
   std::uint64_t seed = 1;
 };
@@ -55,6 +56,9 @@ struct DrillRecord {
   Vec2 landing = Vec2::Zero();
   double error = 0.0;      // landing − target when it landed [m]
   double plan_evaluations = 0.0;
+  int frames = 0;          // camera frames behind the estimate it struck from
+  int plans = 0;           // plans made for this ball
+  std::optional<EstimateError> estimate_error;  // at the strike (a plan was committed)
 };
 
 inline constexpr int kMapColumns = 6;  // across the opponent's half (x)
@@ -65,6 +69,7 @@ struct DrillResult {
   int fed = 0, returned = 0;
   double return_rate = 0.0;    // returned / fed
   double mean_error = 0.0, median_error = 0.0, p90_error = 0.0;  // over the balls that landed [m]
+  EstimateError median_estimate_error;  // over the balls with a committed plan
   // Landings on the opponent's half, counted per cell (row 0 at the net, column 0 at −x).
   std::array<std::array<int, kMapColumns>, kMapRows> landing_map{};
 };

@@ -22,18 +22,15 @@
 //   serve that touches the net never lands legally: lets are handled but do not happen.
 //
 // The robot's turn. The ball's first event after the sender's strike must be a bounce on the
-// robot's half (net, floor, a bounce on the sender's own half: the robot's point). The robot
-// observes twice (robot_turn.hpp, plan_two_observations): just after the sender's strike it
-// predicts the bounce (world model at nominal coefficients, compensation being on), the strategy
-// chooses the intent from the prediction (the coach's objectives appended), and it plans from the
-// racket at rest at the ready pose, the lead time being the predicted flight; just after the real
-// bounce it observes again and replans from the racket's state on its first motion, with no lead
-// time, warm-started from the first strike; if the replan finds nothing it carries on with the
-// first strike. Neither feasible: no_feasible_strike. Else world::execute_strike with the true
-// post-bounce state, the racket at the world's meeting point when the plan carries a
-// compensation that lands (else the linear model's), actuator error by robot::apply. A miss is
-// robot_miss (double_bounce when the ball fell back on the table first); then the struck ball's
-// first event decides: net, out (floor or no landing within 3 s), wrong_half.
+// robot's half (net, floor, a bounce on the sender's own half: the robot's point). Then
+// robot_turn.hpp's robot_turn, the one turn matches and drills share: by default camera frames
+// from the sender's strike, a ball filter, a first plan once the estimate is worth moving on,
+// replans while the frames show the swing in force would no longer land where planned, and a
+// commit 30 ms before the strike; or (sensing "state") the two direct observations. No plan:
+// no_feasible_strike. Else world::execute_strike with the true post-bounce state and actuator
+// error by robot::apply. A miss is robot_miss (double_bounce when the ball fell back on the
+// table first); then the struck ball's first event decides: net, out (floor or no landing
+// within 3 s), wrong_half. The summary counts the robot's rally losses by cause.
 //
 // The opponent's turn. decide_return on the state just after the ball's bounce on their half
 // (one draw, whatever follows). The opponent meets the ball at its world trajectory 0.15 s after
@@ -221,6 +218,12 @@ class MatchEngine {
         Eigen::Vector4d(config.actuator.timing, config.actuator.velocity.x(),
                         config.actuator.velocity.y(), config.actuator.velocity.z());
     actuator_ = robot::with_wrist_errors(config.actuator, config.robot);
+    turn_config_.truth = truth_;
+    turn_config_.sensing = config.sensing;
+    turn_config_.actuator = config.actuator;  // robot_turn adds the wrist's errors
+    turn_config_.model = model_;
+    turn_config_.planner = config.planner;
+    turn_config_.coach_objectives = config.coach_objectives;
   }
 
   MatchSummary run() {
@@ -243,6 +246,7 @@ class MatchEngine {
           if (coach_objectives_.size() > planner::kMaxObjectives) {
             coach_objectives_.resize(planner::kMaxObjectives);
           }
+          turn_config_.coach_objectives = coach_objectives_;
           Line changed("objectives_changed");
           changed << rally_ << static_cast<int>(coach_objectives_.size());
           record(changed);
@@ -287,10 +291,14 @@ class MatchEngine {
     summary.mean_landing_error = landed_ > 0 ? landing_error_sum_ / landed_ : 0.0;
     summary.robot_points = robot_points_;
     summary.opponent_points = opponent_points_;
+    summary.robot_losses = losses_;
+    summary.median_estimate_error = median_error(estimate_errors_);
+    summary.median_plans = plans_.empty() ? 0.0 : quantile(plans_, 0.5);
     Line last("match_over");
     last << to_string(summary.winner) << summary.rallies << summary.robot_strikes
          << summary.robot_returns_on_table << summary.mean_landing_error;
     for (const auto& g : summary.games) last << g.first << g.second;
+    last << losses_.infeasible << losses_.missed << losses_.out << losses_.net;
     record(last);
     summary.event_hash = hash_.value();
     if (observer_) observer_->on_match_over(summary);
@@ -475,7 +483,7 @@ class MatchEngine {
       intent.objectives.push_back(term);
     }
     toss.position.x() = std::clamp(intent.target.x(), -kRobotTossMaxX, kRobotTossMaxX);
-    const BallState observed = world::observe(toss, config_.sensor, sensor_rng_);
+    const BallState observed = world::observe(toss, config_.sensing.state, sensor_rng_);
     if (observer_) {
       // The ball the robot is about to strike: its own toss (t = 0 at the release).
       BallIncoming incoming;
@@ -540,37 +548,26 @@ class MatchEngine {
     const TrajectoryEvent bounce = flight->trajectory.events[flight->bounce];
     const BallState truth_t0 = bounce.state;
     const double lead_time = bounce.time;
-    // Two observations (robot_turn.hpp): just after the sender's strike (predict the bounce,
-    // choose, plan, start moving), then just after the bounce (replan from there, or carry on).
-    planner::PlannerOptions options = config_.planner;
-    options.seed = planner_rng_.next_u64();
-    ShotIntent intent;
-    TwoObservations seen;
     const double plan_begin = config_.clock ? config_.clock() : 0.0;
-    plan_two_observations(
-        model_, options, config_.sensor, sensor_rng_, flight->trajectory.segments.front().start,
-        static_cast<int>(flight->bounce), truth_t0, lead_time,
-        [&](const BallState& incoming) {
-          RallyContext c = context();
-          c.incoming = incoming;
-          ShotIntent chosen = strategy_->choose(c, strategy_rng_);
-          for (const auto& term : coach_objectives_) {
-            if (chosen.objectives.size() >= planner::kMaxObjectives) break;
-            chosen.objectives.push_back(term);
-          }
-          return chosen;
-        },
-        &intent, &seen);
+    const RobotTurn turn =
+        match::robot_turn(turn_config_, IncomingFlight{flight->trajectory, sim_, flight->bounce},
+                          context(), *strategy_,
+                          TurnStreams{sensor_rng_, strategy_rng_, actuator_rng_, planner_rng_});
     StrikePlanInfo info;
     info.rally_index = rally_;
     info.strike_in_rally = robot_strikes_in_rally_;
     info.plan_time = config_.clock ? config_.clock() - plan_begin : 0.0;
-    info.evaluations = seen.first.evaluations + seen.replan.evaluations;
-    info.replanned = seen.used == &seen.replan;
-    const BallState& observed = seen.bounce_observed;
-    record(Line("ball_incoming") << rally_ << robot_strikes_in_rally_ << truth_t0 << observed
-                                 << lead_time << seen.predicted << seen.predicted_bounce
-                                 << seen.first.feasible << seen.replan.feasible);
+    info.evaluations = turn.evaluations;
+    info.replanned = turn.replanned;
+    info.sensing = turn.sensing;
+    info.frames = turn.frames;
+    info.plans = turn.plans;
+    info.estimate_error = turn.error;
+    Line seen("ball_incoming");
+    seen << rally_ << robot_strikes_in_rally_ << truth_t0 << turn.observed << lead_time
+         << turn.observed_bounce_time << to_string(turn.sensing) << turn.frames << turn.plans
+         << turn.feasible;
+    record(seen);
     if (observer_) {
       BallIncoming incoming;
       incoming.rally_index = rally_;
@@ -581,22 +578,27 @@ class MatchEngine {
         incoming.positions.push_back(st.position);
       }
       incoming.truth = truth_t0;
-      incoming.observed = observed;
+      incoming.observed = turn.observed;
       incoming.lead_time = lead_time;
+      incoming.observed_bounce_time = turn.observed_bounce_time;
+      incoming.frames = turn.frames_seen;
+      incoming.track = turn.track;
       observer_->on_ball_incoming(incoming);
     }
-    const planner::StrikePlan& plan = seen.used != nullptr ? *seen.used : seen.replan;
+    const ShotIntent& intent = turn.intent;
+    const planner::StrikePlan& plan = turn.plan;
     record(Line("strike_planned") << rally_ << intent.target
                                   << static_cast<int>(intent.objectives.size()) << plan.feasible
                                   << plan.reason << plan.strike[0] << plan.strike[1]
                                   << plan.strike[2] << plan.strike[3]);
     if (observer_) observer_->on_strike_planned(plan, intent, info);
-    if (!seen.strike) {
+    if (!turn.feasible) {
+      ++losses_.infeasible;
       return point_to(Player::kOpponent, PointReason::kNoFeasibleStrike, plan.reason);
     }
-    const robot::Strike& strike = *seen.strike;
-    const robot::Strike executed = robot::apply(actuator_, actuator_rng_, strike);
-    const world::ExecutedStrike e = world::execute_strike(truth_, truth_t0, executed, table_);
+    if (turn.error) estimate_errors_.push_back(*turn.error);
+    plans_.push_back(turn.plans);
+    const world::ExecutedStrike& e = turn.result;
     ++strikes_;
     ++robot_strikes_;
     ++robot_strikes_in_rally_;
@@ -634,12 +636,17 @@ class MatchEngine {
       observer_->on_strike_executed(s);
     }
     if (!e.hit) {
+      ++losses_.missed;
       if (e.miss == world::Miss::kBouncedFirst) {
         return point_to(Player::kOpponent, PointReason::kDoubleBounce, "bounced before the racket");
       }
       return point_to(Player::kOpponent, PointReason::kRobotMiss, world::to_string(e.miss));
     }
-    if (auto end = check_return(Player::kRobot, e.flight)) return end;
+    if (auto end = check_return(Player::kRobot, e.flight)) {
+      if (end->reason == PointReason::kNet) ++losses_.net;
+      else ++losses_.out;  // out, wrong_half
+      return end;
+    }
     flight->trajectory = e.flight;
     flight->bounce = 0;
     return std::nullopt;
@@ -690,6 +697,7 @@ class MatchEngine {
   physics::SimulationParams sim_;
   planner::StrikeModel model_;
   robot::ActuatorErrorModel actuator_;  // config_.actuator with the robot's wrist errors
+  RobotTurnConfig turn_config_;         // the robot's turn (coach_objectives kept up to date)
   Rng world_rng_, sensor_rng_, actuator_rng_, opponent_rng_, strategy_rng_, planner_rng_;
   Fnv1a hash_;
 
@@ -703,6 +711,9 @@ class MatchEngine {
   int landed_ = 0;
   double landing_error_sum_ = 0.0;
   int robot_points_ = 0, opponent_points_ = 0;
+  RobotLosses losses_;
+  std::vector<EstimateError> estimate_errors_;
+  std::vector<double> plans_;
 };
 
 }  // namespace

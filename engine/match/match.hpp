@@ -16,6 +16,7 @@
 #include "engine/match/intent.hpp"
 #include "engine/match/opponent.hpp"
 #include "engine/match/referee.hpp"
+#include "engine/match/robot_turn.hpp"
 #include "engine/physics/types.hpp"
 #include "engine/planner/strike_planner.hpp"
 #include "engine/robot/actuator.hpp"
@@ -35,7 +36,10 @@ struct MatchConfig {
   double world_variation = 0.03;     // relative sd of each coefficient, drawn once per match [-]
   // The robot: the paper's 3-DOF robot here; the interfaces (CLI, server) default to the wrist.
   robot::RobotModel robot = robot::paper_robot();
-  world::SensorNoise sensor{0.002, 0.05, 5.0};  // [m], [m/s], [rad/s]
+  // How the robot senses the incoming ball: cameras and a filter by default (MODEL §9), or the
+  // ball's state read directly (robot_turn.hpp). The robot's own toss before its serve is always
+  // read directly with sensing.state's noise (it knows what it threw).
+  SensingConfig sensing;
   robot::ActuatorErrorModel actuator{0.002, physics::Vec3::Constant(0.05),
                                      physics::Vec3::Constant(0.005)};  // [s], [m/s], [m]
   // The planner's options; each strike's PSO seed is drawn from the match's planner stream (the
@@ -80,8 +84,14 @@ struct BallIncoming {
   std::vector<double> times;        // [s] from the sender's strike, every kDisplayStep, to the bounce
   std::vector<physics::Vec3> positions;  // the world's true trajectory at `times` [m]
   physics::BallState truth;         // just after the bounce (t = 0 of the plan)
-  physics::BallState observed;      // what the robot's sensors report: what it plans from
+  physics::BallState observed;      // the robot's estimate just after the bounce (state mode:
+                                    // its second observation); what it struck from
   double lead_time = 0.0;           // sender's strike to the bounce [s]
+  double observed_bounce_time = 0.0;  // the bounce as the robot estimated it [s]
+  // Camera sensing: the frames the robot used (times from the sender's strike) and its filter's
+  // estimate after each (the estimated path and its uncertainty). Empty in state sensing.
+  std::vector<world::Frame> frames;
+  std::vector<TrackPoint> track;
   // The robot's own toss before its serve: `times` run from the release (the plan's t = 0) over
   // the toss, `truth` is the released ball and lead_time is 0.
   bool serve = false;
@@ -125,6 +135,10 @@ struct PointEvent {
   std::pair<int, int> games;    // games won after the point, robot first
 };
 
+struct RobotLosses {
+  int infeasible = 0, missed = 0, out = 0, net = 0;
+};
+
 // About one planned strike of the robot (serve or return).
 struct StrikePlanInfo {
   int rally_index = 0;
@@ -132,7 +146,11 @@ struct StrikePlanInfo {
   bool serve = false;
   double plan_time = 0.0;    // wall time of the planning (both observations) [s]; 0 without a clock
   long evaluations = 0;      // cost evaluations, over every plan made for this strike
-  bool replanned = false;    // the second observation's replan was the one played
+  bool replanned = false;    // the plan played is not the first one made
+  Sensing sensing = Sensing::kState;  // the serve's toss is read directly
+  int frames = 0;            // camera frames behind the estimate it struck from
+  int plans = 1;             // plans made for this strike
+  std::optional<EstimateError> estimate_error;  // at the strike, when one was committed
 };
 
 // What the caller may change between rallies (MatchObserver::before_rally). Applied from the
@@ -156,6 +174,14 @@ struct MatchSummary {
   int robot_strikes = 0;           // strikes the robot executed (planned feasible)
   int robot_returns_on_table = 0;  // of them, landed on the opponent's half
   double mean_landing_error = 0.0; // robot strikes that landed, vs their targets [m]
+  // The robot's rally points lost, by cause (serves not counted): no feasible plan
+  // (no_feasible_strike), a racket that missed the ball (robot_miss, double_bounce), a ball off
+  // the table or on its own half (out, wrong_half), the net.
+  RobotLosses robot_losses;
+  // Medians over the robot's committed rally strikes of the estimate's error at the strike
+  // (robot_turn.hpp's EstimateError), and of the plans made per strike. Zero without strikes.
+  EstimateError median_estimate_error;
+  double median_plans = 0.0;
   int robot_points = 0, opponent_points = 0;
   std::uint64_t event_hash = 0;    // FNV-1a over a canonical text of every event
   bool stopped = false;            // stopped by before_rally; `winner` is then the leader (or

@@ -372,6 +372,49 @@ Estimate BallFilter::estimate_at(double t) const {
   return e;
 }
 
+namespace {
+
+// The mean from t_from to t_to in RK4 steps of at most params.step, through the first table
+// bounce (stopping just after it with `stop_at_bounce`); the bounce's time into *bounce_time.
+void fly_mean(const FilterParams& params, Vec9& x, double t_from, double t_to,
+              std::optional<double>* bounce_time, bool stop_at_bounce) {
+  double t = t_from;
+  if (const std::optional<double> hit = mean_bounce(params, x, t, t_to)) {
+    const double span = *hit - t;
+    const auto steps = std::max(1, static_cast<int>(std::ceil(span / params.step - 1e-9)));
+    for (int k = 0; k < steps; ++k) rk4(params.flight, x, nullptr, span / steps);
+    x[2] = 0.0;
+    x = bounce_of(x, params.table_contact);
+    if (bounce_time != nullptr) *bounce_time = *hit;
+    t = *hit;
+    if (stop_at_bounce) return;
+  }
+  const double span = t_to - t;
+  if (!(span > 0.0)) return;
+  const auto steps = std::max(1, static_cast<int>(std::ceil(span / params.step - 1e-9)));
+  for (int k = 0; k < steps; ++k) rk4(params.flight, x, nullptr, span / steps);
+}
+
+}  // namespace
+
+BallState BallFilter::mean_at(double t, std::optional<double>* bounce_time) const {
+  Vec9 x = x_;
+  std::optional<double> bounce = bounce_time_;
+  if (t > time_) fly_mean(params_, x, time_, t, &bounce, false);
+  if (bounce_time != nullptr) *bounce_time = bounce;
+  return to_state(x);
+}
+
+std::optional<std::pair<double, BallState>> BallFilter::mean_after_next_bounce(
+    double horizon) const {
+  if (!ready()) return std::nullopt;
+  Vec9 x = x_;
+  std::optional<double> bounce;
+  fly_mean(params_, x, time_, time_ + horizon, &bounce, true);
+  if (!bounce) return std::nullopt;
+  return std::make_pair(*bounce, to_state(x));
+}
+
 std::optional<Estimate> BallFilter::estimate_after_bounce(double horizon) const {
   if (!ready()) return std::nullopt;
   if (bounce_time_) return estimate_at(*bounce_time_);

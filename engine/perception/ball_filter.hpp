@@ -37,6 +37,7 @@
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -115,6 +116,19 @@ class BallFilter {
   std::optional<Estimate> estimate_after_bounce(double horizon = 1.0) const;
   // The estimate now: at time().
   Estimate estimate() const { return estimate_at(time_); }
+
+  // The mean alone, flown forward from time() in the nominal model through at most one table
+  // bounce (no covariance: a few RK4 steps, for checking a plan at every frame). `t` ≥ time();
+  // for an earlier t, the mean at time(). `bounce_time`, when given, receives the bounce the
+  // flight passed (or the filter's own, else nullopt).
+  BallState mean_at(double t, std::optional<double>* bounce_time = nullptr) const;
+  // The mean just after the next table bounce within `horizon` seconds of time() (whatever
+  // bounces the filter passed before): its time and state. nullopt before ready() or when none
+  // comes in time.
+  std::optional<std::pair<double, BallState>> mean_after_next_bounce(double horizon = 1.0) const;
+
+  // The last table bounce the filter passed [s], if any.
+  std::optional<double> bounce_time() const { return bounce_time_; }
 
   const FilterParams& params() const { return params_; }
 

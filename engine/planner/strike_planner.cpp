@@ -269,7 +269,11 @@ void refine_any(const StrikeProblem& problem, int iterations, bool has_terms, St
 
 constexpr double kRestartGain = 1e-4;  // [cost units ≈ m]
 
-StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
+namespace {
+
+// One plan; `swarm` false skips the swarm's search (the warm start alone is refined and
+// compensated).
+StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool swarm) {
   StrikePlan plan;
   plan.target_valid = target_is_valid(model.table, request.target);
   const PlannerOptions& opt = request.options;
@@ -330,7 +334,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   double best_cost = std::numeric_limits<double>::infinity();
   bool have_best = false;
   int stale = 0;
-  for (int attempt = 0; attempt <= std::max(opt.max_restarts, 0); ++attempt) {
+  for (int attempt = 0; swarm && attempt <= std::max(opt.max_restarts, 0); ++attempt) {
     // Seeds of later attempts: a fixed odd-constant stride from the request's seed.
     const std::uint64_t seed =
         opt.seed + static_cast<std::uint64_t>(attempt) * 0x9e3779b97f4a7c15ULL;
@@ -425,6 +429,26 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     }
   }
   return plan;
+}
+
+}  // namespace
+
+StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
+  if (request.options.local_first && request.warm_start) {
+    StrikePlan local = plan_once(model, request, false);
+    const double error = local.compensation && local.compensation->world.lands
+                             ? local.compensation->world.error
+                             : local.outcome.error;
+    const bool motion_ok = !request.robot || local.motion.has_value();
+    if (local.feasible && motion_ok &&
+        (!local.target_valid || error <= request.options.restart_tolerance)) {
+      return local;
+    }
+    StrikePlan full = plan_once(model, request, true);
+    full.evaluations += local.evaluations;
+    return full;
+  }
+  return plan_once(model, request, true);
 }
 
 }  // namespace pingpong::planner

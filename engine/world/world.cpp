@@ -71,7 +71,7 @@ const char* to_string(Miss miss) {
 
 ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallState& ball_at_t0,
                               const robot::Strike& racket, const physics::TableParams& table,
-                              double racket_radius) {
+                              double racket_radius, bool with_flight) {
   ExecutedStrike out;
   const WorldFlight incoming(coefficients.flight, ball_at_t0);
   const double h = coefficients.flight.step;
@@ -175,7 +175,7 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
   sim.table_contact = coefficients.table;
   sim.table = table;
   sim.duration = 3.0;
-  out.flight = physics::simulate(out.after, sim);
+  if (with_flight) out.flight = physics::simulate(out.after, sim);
 
   // The landing, as planner::predict_world defines it: the first fall through z = 0, passing (or
   // hitting) the net on the way.

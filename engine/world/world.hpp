@@ -105,9 +105,11 @@ inline constexpr double kMeetingWindow = 0.1;
 //   velocity and the world's racket coefficients, then physics::simulate in the world model with
 //   the world's table contact for 3 s.
 // With zero actuator error and the racket at predict_world's meeting point at T, the meeting is
-// at T (to 1e-7 s) and the landing is predict_world's.
+// at T (to 1e-7 s) and the landing is predict_world's. `with_flight` false skips the struck
+// ball's 3 s flight (`flight` stays empty; the landing is found all the same): for a robot that
+// only asks where a swing would land.
 ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallState& ball_at_t0,
                               const robot::Strike& racket, const physics::TableParams& table,
-                              double racket_radius = kRacketRadius);
+                              double racket_radius = kRacketRadius, bool with_flight = true);
 
 }  // namespace pingpong::world

@@ -47,7 +47,7 @@ match::DrillConfig make_drill_config(const match::Drill& drill, const std::strin
   match::DrillConfig config;
   config.drill = drill;
   config.robot.planner = match::match_planner_options(decode_preset(preset));
-  config.robot.sensor = {0.002, 0.05, 5.0};
+  config.robot.sensing.state = {0.002, 0.05, 5.0};
   config.robot.actuator.timing = 0.002;
   config.robot.actuator.velocity = physics::Vec3::Constant(0.05);
   config.robot.actuator.position = physics::Vec3::Constant(0.005);

@@ -109,56 +109,6 @@ TEST(Drill, InvalidDrillsNameTheField) {
 namespace pingpong::match {
 namespace {
 
-// The robot's two observations (issue 5): it plans at the sender's strike from a predicted
-// bounce and starts moving, then replans at the bounce from the racket's state on that motion.
-TEST(TwoObservations, PlansAtTheStrikeThenReplansFromTheMovingRacket) {
-  const physics::TableParams table;
-  const planner::StrikeModel model;
-  const ShotAim aim{Vec2(0.2, -0.8), 6.0, Vec3(20.0, 0.0, 0.0)};
-  const auto shot = solve_shot(physics::WorldFlightParams{}, table, Vec3(0.0, 1.6, 0.3), aim);
-  ASSERT_TRUE(shot.has_value());
-  physics::SimulationParams sim;
-  sim.model = physics::FlightModelKind::kWorld;
-  const auto traj = physics::simulate(*shot, sim);
-  ASSERT_FALSE(traj.events.empty());
-  const auto& bounce = traj.events[0];
-  ASSERT_EQ(bounce.side, physics::Side::kRobot);
-
-  planner::PlannerOptions options = planner::preset_options(planner::Preset::kDefault);
-  options.compensate = true;
-  Rng rng(3);
-  ShotIntent intent;
-  TwoObservations seen;
-  plan_two_observations(model, options, world::SensorNoise{}, rng, *shot, 0, bounce.state,
-                        bounce.time,
-                        [](const physics::BallState&) {
-                          ShotIntent in;
-                          in.target = Vec2(0.0, 0.9);
-                          return in;
-                        },
-                        &intent, &seen);
-  // Noiseless, the prediction (world model at nominal coefficients) is the true bounce.
-  ASSERT_TRUE(seen.predicted);
-  EXPECT_NEAR(seen.predicted_time, bounce.time, 1e-5);
-  EXPECT_LT((seen.predicted_bounce.position - bounce.state.position).norm(), 1e-4);
-  ASSERT_TRUE(seen.first.feasible) << seen.first.reason;
-  ASSERT_TRUE(seen.first.motion.has_value());
-  // The racket at the bounce is where the first motion has it.
-  Vec3 p, v;
-  seen.first.motion->state_at(bounce.time, &p, &v, nullptr);
-  EXPECT_EQ(seen.racket_at_bounce.position, p);
-  EXPECT_EQ(seen.racket_at_bounce.velocity, v);
-  EXPECT_GT(v.norm(), 0.0) << "the racket is moving when the ball bounces";
-  // A strike comes out, in the bounce's frame, and the world returns it.
-  ASSERT_TRUE(seen.strike.has_value());
-  ASSERT_NE(seen.used, nullptr);
-  EXPECT_GT(seen.strike->time, 0.0);
-  const auto e = world::execute_strike(world::WorldCoefficients{}, bounce.state, *seen.strike,
-                                       table);
-  EXPECT_TRUE(e.hit);
-  EXPECT_TRUE(e.on_opponent_half);
-}
-
 // A fixed target in the opponent's deep forehand corner.
 class DeepCorner : public ShotChooser {
  public:

@@ -1,0 +1,2 @@
+add_executable(eyes_bench eyes_bench.cpp)
+target_link_libraries(eyes_bench PRIVATE pingpong_strategies pingpong_engine pingpong_options)
