@@ -412,3 +412,39 @@ TEST(BallFilter, BeatsASlidingWindowFit) {
 
 }  // namespace
 }  // namespace pingpong::perception
+
+namespace pingpong::perception {
+namespace {
+
+// The mean alone (what the robot checks its swing against every frame) stays within the full
+// estimate's uncertainty of its mean, before and after the bounce, and its next bounce is the
+// predicted one.
+TEST(BallFilter, TheMeanAloneFollowsTheEstimate) {
+  Rng rng(71);
+  for (int i = 0; i < 10; ++i) {
+    const testing::Flight f = testing::draw_flight(rng, world::vary({}, rng, 0.03));
+    const auto frames = world::take_frames(f.trajectory, f.sim, f.bounce_time - 0.05, {}, rng);
+    BallFilter filter;
+    for (const auto& frame : frames) filter.add_frame(frame);
+    ASSERT_TRUE(filter.ready());
+    const auto full = filter.estimate_after_bounce();
+    const auto mean = filter.mean_after_next_bounce();
+    ASSERT_TRUE(full && mean) << "flight " << i;
+    EXPECT_NEAR(mean->first, full->time, 1e-3);
+    // Not equal: the unscented mean averages sigma points through the bounce (far from linear
+    // in the spin still in doubt), the mean alone flies one state through it. Within the
+    // estimate's own velocity deviation.
+    const double sd = std::sqrt(full->covariance.block<3, 3>(3, 3).trace());
+    EXPECT_LT((mean->second.velocity - full->state.velocity).norm(), sd) << "flight " << i;
+    std::optional<double> bounce;
+    const physics::BallState later = filter.mean_at(f.bounce_time + 0.05, &bounce);
+    ASSERT_TRUE(bounce.has_value());
+    EXPECT_NEAR(*bounce, mean->first, 1e-9);
+    const physics::BallState at_full = filter.estimate_at(f.bounce_time + 0.05).state;
+    EXPECT_LT((later.position - at_full.position).norm(), 0.005);
+    EXPECT_EQ(to_vector(filter.mean_at(filter.time() - 1.0)), to_vector(filter.estimate().state));
+  }
+}
+
+}  // namespace
+}  // namespace pingpong::perception
