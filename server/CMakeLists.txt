@@ -9,6 +9,7 @@ add_library(pingpong_api
   api/match_api.cpp
   api/event_api.cpp
   api/robot_api.cpp
+  api/sensing_api.cpp
 )
 add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "engine/match/drill.hpp"
 #include "engine/match/match.hpp"
@@ -20,6 +21,7 @@
 #include "server/api/opponent_api.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/api/robot_api.hpp"
+#include "server/api/sensing_api.hpp"
 #include "server/api/simulate_api.hpp"
 #include "server/serve.hpp"
 #include "server/service/match_setup.hpp"
@@ -110,6 +112,70 @@ int run_plan(const std::string& path, bool jsonl) {
   });
 }
 
+// --sensing and the camera's flags, shared by `match` and `train`.
+struct SensingArgs {
+  std::string sensing = "camera";
+  pingpong::world::CameraParams camera;  // the engine's defaults: 200 Hz, 2 mm, 10 ms
+  std::vector<const CLI::Option*> camera_flags;  // to tell a given flag from its default
+};
+
+void add_sensing_options(CLI::App* command, SensingArgs& a) {
+  const pingpong::world::CameraParams defaults;
+  command->add_option("--sensing", a.sensing,
+                      "how the robot senses the incoming ball: camera (default; frames and a "
+                      "filter, MODEL.md §9) or state (its state read directly, with noise)");
+  char help[160];
+  std::snprintf(help, sizeof help, "camera frames per second [Hz] (default %g)", defaults.rate);
+  a.camera_flags.push_back(command->add_option("--camera-hz", a.camera.rate, help));
+  std::snprintf(help, sizeof help,
+                "the camera's position error, per axis, 1 sd [m] (default %g)", defaults.sigma);
+  a.camera_flags.push_back(command->add_option("--camera-sigma", a.camera.sigma, help));
+  std::snprintf(help, sizeof help,
+                "from taking a frame to the robot having it [s] (default %g)", defaults.latency);
+  a.camera_flags.push_back(command->add_option("--camera-latency", a.camera.latency, help));
+}
+
+// The flag of a sensing field as match::validate names it.
+std::string sensing_flag(const std::string& field) {
+  if (field == "camera.hz") return "--camera-hz";
+  if (field == "camera.sigma") return "--camera-sigma";
+  if (field == "camera.latency") return "--camera-latency";
+  if (field == "sensing") return "--sensing";
+  return field;
+}
+
+// The sensing the flags ask for, checked by the engine (api::sensing_problem); a FieldError
+// names the flag ("--camera-hz") and the reason.
+pingpong::match::SensingConfig sensing_config(const SensingArgs& a) {
+  using namespace pingpong;
+  match::SensingConfig out;
+  if (!match::parse_sensing(a.sensing, &out.mode)) {
+    throw api::FieldError("--sensing", "must be camera or state, got \"" + a.sensing + "\"");
+  }
+  if (out.mode == match::Sensing::kState) {
+    for (const CLI::Option* flag : a.camera_flags) {
+      if (flag->count() > 0) {
+        throw api::FieldError(flag->get_name(), "only with --sensing camera (state sensing has "
+                                                "no camera)");
+      }
+    }
+  }
+  out.camera = a.camera;
+  if (auto problem = api::sensing_problem(out)) {
+    throw api::FieldError(sensing_flag(problem->field()), problem->reason());
+  }
+  return out;
+}
+
+// "camera 200 Hz, σ 2.0 mm, latency 10.0 ms" or "state".
+std::string sensing_text(const pingpong::match::SensingConfig& s) {
+  if (s.mode != pingpong::match::Sensing::kCamera) return "state";
+  char text[96];
+  std::snprintf(text, sizeof text, "camera %g Hz, sigma %.1f mm, latency %.1f ms", s.camera.rate,
+                1000.0 * s.camera.sigma, 1000.0 * s.camera.latency);
+  return text;
+}
+
 struct MatchArgs {
   std::string strategy;
   std::string strategy_params;
@@ -120,6 +186,7 @@ struct MatchArgs {
   bool json = false;
   std::string preset = "default";
   std::string robot = pingpong::api::kMatchRobot;
+  SensingArgs sensing;
 };
 
 struct TrainArgs {
@@ -131,6 +198,7 @@ struct TrainArgs {
   bool json = false;
   std::string preset = "default";
   std::string robot = pingpong::api::kMatchRobot;
+  SensingArgs sensing;
 };
 
 // A one-line progress report on a terminal, rewritten after every point.
@@ -229,10 +297,11 @@ int run_match(const MatchArgs& args) {
     if (args.opponent.empty()) throw FieldError("opponent", "--opponent is required");
     strategy = make_strategy(args.strategy, args.strategy_params);
     robot = load_robot(args.robot);
+    const match::SensingConfig sensing = sensing_config(args.sensing);
     // The server's configuration of a match (service/match_setup.hpp): the same seed, the same
     // match, whether played here or through POST /api/matches.
     config = service::make_match_config(load_opponent(args.opponent), args.best_of, args.preset,
-                                        args.seed, robot.model);
+                                        args.seed, robot.model, sensing);
     config.clock = service::steady_seconds;  // times each plan for the store; changes nothing
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -256,6 +325,8 @@ int run_match(const MatchArgs& args) {
     info.preset = args.preset;
     info.robot = robot.name;
     info.robot_description = api::encode_robot(robot);
+    info.sensing = match::to_string(config.sensing.mode);
+    info.camera = api::camera_or_null(config.sensing);
     match_id = db->create_match(info);
     writer = db->match_writer(match_id);
   }
@@ -277,6 +348,8 @@ int run_match(const MatchArgs& args) {
     api::json out =
         api::encode_match_summary(s, args.seed, args.strategy, config.opponent.name);
     out["robot"] = robot.name;
+    out["sensing"] = match::to_string(config.sensing.mode);
+    out["camera"] = api::camera_or_null(config.sensing);
     if (db) out["match_id"] = match_id;
     std::cout << api::dump17(out) << "\n";
     return 0;
@@ -287,6 +360,7 @@ int run_match(const MatchArgs& args) {
   std::cout << match::to_string(s.winner) << " wins " << robot_games << "-" << opponent_games
             << " (robot first) against " << config.opponent.name << ", strategy "
             << args.strategy << ", robot " << robot.name << ", seed " << args.seed << "\n";
+  std::cout << "sensing: " << sensing_text(config.sensing) << "\n";
   std::cout << "games:";
   for (const auto& g : s.games) std::cout << " " << g.first << "-" << g.second;
   std::cout << "\n";
@@ -298,6 +372,15 @@ int run_match(const MatchArgs& args) {
                 s.robot_strikes > 0 ? 100.0 * s.robot_returns_on_table / s.robot_strikes : 0.0,
                 1000.0 * s.mean_landing_error, s.robot_points, s.opponent_points,
                 api::hash_hex(s.event_hash).c_str());
+  std::cout << line;
+  const auto& l = s.robot_losses;
+  const auto& e = s.median_estimate_error;
+  std::snprintf(line, sizeof line,
+                "robot's rally points lost: %d infeasible, %d missed, %d out, %d net\n"
+                "at the strike (median): estimate error %.1f mm, %.3f m/s, %.1f rad/s; %.1f "
+                "plans\n",
+                l.infeasible, l.missed, l.out, l.net, 1000.0 * e.position, e.velocity, e.spin,
+                s.median_plans);
   std::cout << line;
   if (db) std::cout << "stored as match " << match_id << " in " << args.db << "\n";
   return 0;
@@ -319,8 +402,9 @@ int run_train(const TrainArgs& args) {
     robot = load_robot(args.robot);
     std::string error;
     if (!read_input(args.drill, &text, &error)) throw FieldError("drill", error);
+    const match::SensingConfig sensing = sensing_config(args.sensing);
     config = service::make_drill_config(api::decode_drill(api::parse_json(text, "drill")),
-                                        args.preset, args.seed, robot.model);
+                                        args.preset, args.seed, robot.model, sensing);
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
@@ -340,6 +424,8 @@ int run_train(const TrainArgs& args) {
     info.preset = args.preset;
     info.robot = robot.name;
     info.robot_description = api::encode_robot(robot);
+    info.sensing = match::to_string(config.robot.sensing.mode);
+    info.camera = api::camera_or_null(config.robot.sensing);
     session_id = db->create_training_session(info);
   }
   match::DrillResult r;
@@ -356,6 +442,8 @@ int run_train(const TrainArgs& args) {
   if (args.json) {
     api::json out = api::encode_drill_result(config.drill, r);
     out["robot"] = robot.name;
+    out["sensing"] = match::to_string(config.robot.sensing.mode);
+    out["camera"] = api::camera_or_null(config.robot.sensing);
     if (db) out["session_id"] = session_id;
     std::cout << api::dump17(out) << "\n";
     return 0;
@@ -368,6 +456,9 @@ int run_train(const TrainArgs& args) {
               100.0 * r.return_rate);
   std::printf("landing error: mean %.1f mm, median %.1f mm, p90 %.1f mm\n", 1000.0 * r.mean_error,
               1000.0 * r.median_error, 1000.0 * r.p90_error);
+  std::printf("sensing: %s; estimate error at the strike (median): %.1f mm, %.3f m/s, %.1f rad/s\n",
+              sensing_text(config.robot.sensing).c_str(), 1000.0 * r.median_estimate_error.position,
+              r.median_estimate_error.velocity, r.median_estimate_error.spin);
   std::printf("landings on the opponent's half (net at the top, -x on the left):\n");
   for (const auto& row : r.landing_map) {
     std::printf("  ");
@@ -414,6 +505,7 @@ int main(int argc, char** argv) {
                     "planner preset: paper or default (compensation on in both)");
   match->add_option("--robot", match_args.robot,
                     "robot: paper, wrist (default) or a JSON robot description FILE");
+  add_sensing_options(match, match_args.sensing);
 
   TrainArgs train_args;
   auto* train = app.add_subcommand(
@@ -430,6 +522,7 @@ int main(int argc, char** argv) {
   train->add_option("--preset", train_args.preset, "planner preset: paper or default");
   train->add_option("--robot", train_args.robot,
                     "robot: paper, wrist (default) or a JSON robot description FILE");
+  add_sensing_options(train, train_args.sensing);
 
   pingpong::ServeArgs serve_args;
   auto* serve = app.add_subcommand(

@@ -1,5 +1,7 @@
 #include "server/api/drill_api.hpp"
 
+#include "server/api/sensing_api.hpp"
+
 namespace pingpong::api {
 namespace {
 
@@ -73,6 +75,9 @@ json encode_drill_result(const match::Drill& drill, const match::DrillResult& re
     b["returned"] = rec.returned;
     b["target"] = json::array({rec.target.x(), rec.target.y()});
     b["racket_angles"] = json::array({rec.racket_angles.x(), rec.racket_angles.y()});
+    b["frames"] = rec.frames;
+    b["plans"] = rec.plans;
+    b["estimate_error"] = encode_estimate_error(rec.estimate_error);
     if (rec.hit) {
       b["landing"] = json::array({rec.landing.x(), rec.landing.y()});
       b["error"] = rec.error;
@@ -93,6 +98,7 @@ json encode_drill_result(const match::Drill& drill, const match::DrillResult& re
           {"mean_error", result.mean_error},
           {"median_error", result.median_error},
           {"p90_error", result.p90_error},
+          {"median_estimate_error", encode_estimate_error(result.median_estimate_error)},
           {"landing_map", {{"rows", match::kMapRows},
                            {"columns", match::kMapColumns},
                            {"counts", std::move(map)}}},

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/physics/simulator.hpp"
+#include "server/api/sensing_api.hpp"
 
 namespace pingpong::api {
 
@@ -53,7 +54,10 @@ json encode_ball_incoming(const match::BallIncoming& ball) {
               {"times", times_json(ball.times)},
               {"positions", positions_json(ball.positions)},
               {"truth", encode_ball(ball.truth)},
-              {"observed", encode_ball(ball.observed)}};
+              {"observed", encode_ball(ball.observed)},
+              {"observed_bounce_time", ball.observed_bounce_time},
+              {"frames", encode_frames(ball.frames)},
+              {"track", encode_track(ball.track)}};
 }
 
 std::vector<physics::Vec3> predicted_path(const planner::StrikePlan& plan) {
@@ -115,6 +119,10 @@ json encode_strike_planned(const planner::StrikePlan& plan, const match::ShotInt
   out["evaluations"] = info.evaluations;
   out["plan_time"] = info.plan_time;
   out["replanned"] = info.replanned;
+  out["sensing"] = match::to_string(info.sensing);
+  out["frames"] = info.frames;
+  out["plans"] = info.plans;
+  out["estimate_error"] = encode_estimate_error(info.estimate_error);
   return out;
 }
 

@@ -22,11 +22,13 @@ json event_message(const std::string& type, std::int64_t match_id, std::uint64_t
 json encode_rally_started(int rally, match::Player server, std::pair<int, int> score,
                           std::pair<int, int> games);
 // ball_incoming: {"rally", "strike", "serve", "lead_time", "times", "positions", "truth",
-// "observed"}.
+// "observed", "observed_bounce_time", "frames": [{"t", "p"}…], "track": [{"t", "p", "sd"}…]}
+// (frames and track empty in state sensing; sensing_api.hpp).
 json encode_ball_incoming(const match::BallIncoming& ball);
 // strike_planned: {"rally", "strike", "serve", "target", "objectives", "feasible", "reason",
 // "time", "racket_velocity", "racket_angles" ([ψ, θ]), "racket_normal", "contact_point", "predicted_landing", "predicted_path", "cost",
-// "evaluations", "plan_time", "replanned"}. With a compensation that lands, the strike, contact
+// "evaluations", "plan_time", "replanned", "sensing", "frames", "plans", "estimate_error"
+// (null without a committed plan)}. With a compensation that lands, the strike, contact
 // point, landing and path are the world model's (what is played); otherwise the linear model's.
 // Infeasible: reason a string, contact_point / predicted_landing null, predicted_path [].
 json encode_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent& intent,

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "server/api/sensing_api.hpp"
+
 namespace pingpong::api {
 
 std::string hash_hex(std::uint64_t hash) {
@@ -21,6 +23,9 @@ json encode_match_summary(const match::MatchSummary& summary, std::uint64_t seed
   out["robot_strikes"] = summary.robot_strikes;
   out["robot_returns_on_table"] = summary.robot_returns_on_table;
   out["mean_landing_error"] = summary.mean_landing_error;
+  out["robot_losses"] = encode_robot_losses(summary.robot_losses);
+  out["median_estimate_error"] = encode_estimate_error(summary.median_estimate_error);
+  out["median_plans"] = summary.median_plans;
   out["robot_points"] = summary.robot_points;
   out["opponent_points"] = summary.opponent_points;
   out["event_hash"] = hash_hex(summary.event_hash);

@@ -8,6 +8,7 @@
 #include "server/api/errors.hpp"
 #include "server/api/event_api.hpp"
 #include "server/api/opponent_api.hpp"
+#include "server/api/sensing_api.hpp"
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
@@ -259,7 +260,7 @@ api::json MatchService::start(const api::json& body) {
   run->strategy = make_strategy(request.strategy, nlohmann::json::parse(params.dump()));
   run->config = make_match_config(request.opponent, request.best_of, request.preset,
                                   request.seed ? *request.seed : draw_seed(),
-                                  request.robot.model);
+                                  request.robot.model, request.sensing);
   run->config.coach_objectives = settings_.objective_terms();
   run->config.clock = steady_seconds;
   run->realtime = request.pace == "realtime";
@@ -277,6 +278,8 @@ api::json MatchService::start(const api::json& body) {
   info.preset = request.preset;
   info.robot = request.robot.name;
   info.robot_description = api::encode_robot(request.robot);
+  info.sensing = match::to_string(request.sensing.mode);
+  info.camera = api::camera_or_null(request.sensing);
 
   std::unique_lock lock(mutex_);
   if (shutting_down_) throw unavailable("the server is shutting down");

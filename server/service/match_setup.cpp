@@ -3,6 +3,7 @@
 #include <chrono>
 #include <random>
 
+#include "server/api/sensing_api.hpp"
 #include "strategies/registry.hpp"
 
 namespace pingpong::service {
@@ -31,7 +32,8 @@ planner::Preset decode_preset(const std::string& name) {
 
 match::MatchConfig make_match_config(const match::OpponentProfile& opponent, int best_of,
                                      const std::string& preset, std::uint64_t seed,
-                                     const robot::RobotModel& robot) {
+                                     const robot::RobotModel& robot,
+                                     const match::SensingConfig& sensing) {
   match::MatchConfig config;
   config.opponent = opponent;
   config.rules.best_of = best_of;
@@ -39,15 +41,19 @@ match::MatchConfig make_match_config(const match::OpponentProfile& opponent, int
   config.planner = match::match_planner_options(decode_preset(preset));
   config.seed = seed;
   config.robot = robot;
+  if (auto problem = api::sensing_problem(sensing)) throw *problem;
+  config.sensing = sensing;
   return config;
 }
 
 match::DrillConfig make_drill_config(const match::Drill& drill, const std::string& preset,
-                                     std::uint64_t seed, const robot::RobotModel& robot) {
+                                     std::uint64_t seed, const robot::RobotModel& robot,
+                                     const match::SensingConfig& sensing) {
   match::DrillConfig config;
   config.drill = drill;
   config.robot.planner = match::match_planner_options(decode_preset(preset));
-  config.robot.sensor = {0.002, 0.05, 5.0};
+  if (auto problem = api::sensing_problem(sensing)) throw *problem;
+  config.robot.sensing = sensing;
   config.robot.actuator.timing = 0.002;
   config.robot.actuator.velocity = physics::Vec3::Constant(0.05);
   config.robot.actuator.position = physics::Vec3::Constant(0.005);

@@ -22,15 +22,18 @@ std::unique_ptr<strategies::Strategy> make_strategy(const std::string& name,
 
 // A match's configuration: rules best_of (FieldError "best_of"), preset "paper" | "default"
 // (FieldError "preset"), the planner options of match_planner_options(preset), the seed, and the
-// robot that plays (planner::with_robot on the robot's strike model).
+// robot that plays (planner::with_robot on the robot's strike model), and how it senses the
+// incoming ball (FieldError "camera.hz" and the like: api::sensing_problem).
 match::MatchConfig make_match_config(const match::OpponentProfile& opponent, int best_of,
                                      const std::string& preset, std::uint64_t seed,
-                                     const robot::RobotModel& robot);
+                                     const robot::RobotModel& robot,
+                                     const match::SensingConfig& sensing = {});
 
 // A drill's configuration: the robot's planner for `preset` (FieldError "preset"), the match's
-// sensing and actuator noise, the seed, and the robot.
+// actuator noise, the seed, the robot, and its sensing (checked as the match's).
 match::DrillConfig make_drill_config(const match::Drill& drill, const std::string& preset,
-                                     std::uint64_t seed, const robot::RobotModel& robot);
+                                     std::uint64_t seed, const robot::RobotModel& robot,
+                                     const match::SensingConfig& sensing = {});
 
 // A monotonic clock in seconds (MatchConfig::clock).
 double steady_seconds();

@@ -2,6 +2,7 @@
 
 #include "server/api/drill_api.hpp"
 #include "server/api/opponent_api.hpp"
+#include "server/api/sensing_api.hpp"
 #include "strategies/registry.hpp"
 
 namespace pingpong::service {
@@ -48,6 +49,13 @@ api::RobotChoice read_robot(api::ObjectReader& r) {
   return api::named_robot(api::kMatchRobot);
 }
 
+// "sensing" and "camera" (api::decode_sensing); absent, the engine's default cameras.
+match::SensingConfig read_sensing(api::ObjectReader& r) {
+  const api::json* sensing = r.get("sensing");
+  const api::json* camera = r.get("camera");
+  return api::decode_sensing(sensing, camera);
+}
+
 }  // namespace
 
 MatchRequest decode_match_request(const api::json& request) {
@@ -62,6 +70,7 @@ MatchRequest decode_match_request(const api::json& request) {
   out.pace = r.string("pace", "fast", {"fast", "realtime"});
   out.preset = read_preset(r);
   out.robot = read_robot(r);
+  out.sensing = read_sensing(r);
   r.finish();
   return out;
 }
@@ -76,6 +85,7 @@ TrainingRequest decode_training_request(const api::json& request) {
   out.seed = read_seed(r);
   out.preset = read_preset(r);
   out.robot = read_robot(r);
+  out.sensing = read_sensing(r);
   r.finish();
   return out;
 }

@@ -14,13 +14,15 @@
 #include "engine/match/opponent.hpp"
 #include "server/api/json_util.hpp"
 #include "server/api/robot_api.hpp"
+#include "engine/match/robot_turn.hpp"
 
 namespace pingpong::service {
 
 // docs/api.md MatchRequest. FieldError "request" (not an object), "strategy" (missing, not a
 // string, unknown: the message lists the known ones), "opponent…", "best_of" (not an integer in
 // [0, 99]; the rules' own check is make_match_config's), "seed", "pace", "preset", "robot…"
-// (api::decode_robot), or an unknown member.
+// (api::decode_robot), "sensing", "camera…" (api::decode_sensing: "camera.hz"), or an unknown
+// member.
 struct MatchRequest {
   std::string strategy;
   std::optional<api::json> params;  // as sent (null counts as {}); absent: the stored config
@@ -31,11 +33,12 @@ struct MatchRequest {
   std::string pace = "fast";          // "fast" | "realtime"
   std::string preset = "default";     // "default" | "paper"
   api::RobotChoice robot = api::named_robot(api::kMatchRobot);  // absent: the wrist
+  match::SensingConfig sensing;  // absent: the engine's default, cameras at 200 Hz
 };
 MatchRequest decode_match_request(const api::json& request);
 
 // docs/api.md TrainingRequest. FieldError "request", "drill…" (api::decode_drill), "strategy",
-// "seed", "preset", "robot…", or an unknown member.
+// "seed", "preset", "robot…", "sensing", "camera…", or an unknown member.
 struct TrainingRequest {
   api::json drill_value;  // as sent (the store keeps it)
   match::Drill drill;
@@ -44,6 +47,7 @@ struct TrainingRequest {
   std::optional<std::uint64_t> seed;
   std::string preset = "default";
   api::RobotChoice robot = api::named_robot(api::kMatchRobot);  // absent: the wrist
+  match::SensingConfig sensing;  // as MatchRequest's
 };
 TrainingRequest decode_training_request(const api::json& request);
 

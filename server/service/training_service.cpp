@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "server/api/errors.hpp"
+#include "server/api/sensing_api.hpp"
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
@@ -32,7 +33,8 @@ api::json TrainingService::start(const api::json& body) {
       make_strategy(request.strategy, nlohmann::json::parse(params.dump()));
   auto config =
       std::make_shared<match::DrillConfig>(make_drill_config(request.drill, request.preset, seed,
-                                                              request.robot.model));
+                                                              request.robot.model,
+                                                              request.sensing));
   config->robot.coach_objectives = settings_.objective_terms();
 
   store::TrainingInfo info;
@@ -44,6 +46,8 @@ api::json TrainingService::start(const api::json& body) {
   info.preset = request.preset;
   info.robot = request.robot.name;
   info.robot_description = api::encode_robot(request.robot);
+  info.sensing = match::to_string(request.sensing.mode);
+  info.camera = api::camera_or_null(request.sensing);
 
   std::unique_lock lock(mutex_);
   if (shutting_down_) throw api::ApiError(503, "Service Unavailable", "the server is shutting down");

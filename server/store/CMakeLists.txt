@@ -35,6 +35,7 @@ add_library(pingpong_store
   store.cpp
   store_json.cpp
   robot_rows.cpp
+  eyes_rows.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp"
 )
 add_library(pingpong::store ALIAS pingpong_store)

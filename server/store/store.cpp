@@ -23,6 +23,7 @@
 #include "server/api/match_api.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/store/migrations.hpp"
+#include "server/store/eyes_rows.hpp"
 #include "server/store/robot_rows.hpp"
 #include "server/store/store_json.hpp"
 
@@ -169,6 +170,8 @@ struct StrikeRow {
   long evaluations = 0;
   double plan_time = 0.0;
   bool replanned = false;
+  int frames = 0, plans = 1;
+  std::optional<match::EstimateError> estimate_error;
   bool executed = false;
   std::optional<bool> hit;
   std::string miss;
@@ -419,8 +422,9 @@ class Store::Impl {
                    "target_x, target_y, objectives, feasible, reason, t, vx, vy, vz, "
                    "predicted_x, predicted_y, predicted_error, world_x, world_y, error, cost, "
                    "evaluations, plan_time, replanned, executed, hit, miss, on_opponent_half, "
-                   "yaw, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                   "yaw, pitch, frames, plans, position_error, velocity_error, spin_error) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const StrikeRow& k : r.strikes) {
       s.reset();
       s.clearBindings();
@@ -471,6 +475,9 @@ class Store::Impl {
       }
       s.bind(30, k.yaw);
       s.bind(31, k.pitch);
+      s.bind(32, k.frames);
+      s.bind(33, k.plans);
+      bind_estimate_error(s, 34, k.estimate_error);
       s.exec();
     }
     auto& up = stmt(db,
@@ -514,7 +521,10 @@ class Store::Impl {
     auto& up = stmt(db,
                     "UPDATE matches SET status = ?, finished_at = ?, winner = ?, rallies = ?, "
                     "robot_strikes = ?, robot_returns_on_table = ?, mean_landing_error = ?, "
-                    "robot_points = ?, opponent_points = ?, event_hash = ? WHERE id = ?");
+                    "robot_points = ?, opponent_points = ?, event_hash = ?, "
+                    "losses_infeasible = ?, losses_missed = ?, losses_out = ?, losses_net = ?, "
+                    "median_position_error = ?, median_velocity_error = ?, "
+                    "median_spin_error = ?, median_plans = ? WHERE id = ?");
     up.bind(1, s.stopped ? "stopped" : "finished");
     up.bind(2, finished_at);
     if (s.stopped) {
@@ -538,7 +548,10 @@ class Store::Impl {
     up.bind(8, s.robot_points);
     up.bind(9, s.opponent_points);
     up.bind(10, api::hash_hex(s.event_hash));
-    up.bind(11, match_id);
+    bind_robot_losses(up, 11, s.robot_losses);
+    bind_estimate_error(up, 15, s.median_estimate_error);
+    up.bind(18, s.median_plans);
+    up.bind(19, match_id);
     up.exec();
   }
 
@@ -548,7 +561,9 @@ class Store::Impl {
       "id, status, strategy, params, opponent, best_of, seed, pace, preset, started_at, "
       "finished_at, winner, score_robot, score_opponent, rallies, robot_strikes, "
       "robot_returns_on_table, landed, landing_error_sum, mean_landing_error, event_hash, robot, "
-      "robot_description";
+      "robot_description, sensing, camera, losses_infeasible, losses_missed, losses_out, "
+      "losses_net, median_position_error, median_velocity_error, median_spin_error, "
+      "median_plans";
 
   static json games_of(SQLite::Database& db, std::int64_t match_id, json* detail) {
     SQLite::Statement g(db,
@@ -578,6 +593,8 @@ class Store::Impl {
     out["pace"] = m.getColumn(7).getString();
     out["preset"] = m.getColumn(8).getString();
     out["robot"] = robot_of_row(m.getColumn(21), m.getColumn(22));
+    out["sensing"] = m.getColumn(23).getString();
+    out["camera"] = camera_of_row(m.getColumn(24));
     out["started_at"] = m.getColumn(9).getString();
     out["finished_at"] = opt_string(m.getColumn(10));
     out["winner"] = opt_string(m.getColumn(11));
@@ -594,6 +611,11 @@ class Store::Impl {
     } else {
       out["mean_landing_error"] = nullptr;
     }
+    out["robot_losses"] =
+        robot_losses_of_row(m.getColumn(25), m.getColumn(26), m.getColumn(27), m.getColumn(28));
+    out["median_estimate_error"] =
+        estimate_error_of_row(m.getColumn(29), m.getColumn(30), m.getColumn(31));
+    out["median_plans"] = opt_double(m.getColumn(32));
     out["event_hash"] = opt_string(m.getColumn(20));
     return out;
   }
@@ -602,7 +624,7 @@ class Store::Impl {
       "idx, serve, observed, truth, lead_time, target_x, target_y, objectives, feasible, "
       "reason, t, vx, vy, vz, predicted_x, predicted_y, world_x, world_y, error, "
       "predicted_error, cost, evaluations, plan_time, replanned, hit, miss, on_opponent_half, yaw, "
-      "pitch";
+      "pitch, frames, plans, position_error, velocity_error, spin_error";
 
   static json encode_strike(SQLite::Statement& s) {
     json out;
@@ -627,6 +649,10 @@ class Store::Impl {
     out["evaluations"] = s.getColumn(21).getInt64();
     out["plan_time"] = s.getColumn(22).getDouble();
     out["replanned"] = s.getColumn(23).getInt() != 0;
+    out["frames"] = s.getColumn(29).getInt();
+    out["plans"] = s.getColumn(30).getInt();
+    out["estimate_error"] =
+        estimate_error_of_row(s.getColumn(31), s.getColumn(32), s.getColumn(33));
     out["hit"] = opt_bool(s.getColumn(24));
     out["miss"] = opt_string(s.getColumn(25));
     out["on_opponent_half"] = opt_bool(s.getColumn(26));
@@ -674,7 +700,8 @@ class Store::Impl {
   static constexpr const char* kSessionColumns =
       "id, status, drill, strategy, params, seed, started_at, finished_at, fed, returned, "
       "return_rate, mean_error, median_error, p90_error, landing_map, preset, robot, "
-      "robot_description";
+      "robot_description, sensing, camera, median_position_error, median_velocity_error, "
+      "median_spin_error";
 
   static json encode_session(SQLite::Statement& s) {
     json out;
@@ -686,6 +713,8 @@ class Store::Impl {
     out["seed"] = static_cast<std::uint64_t>(s.getColumn(5).getInt64());
     out["preset"] = s.getColumn(15).getString();
     out["robot"] = robot_of_row(s.getColumn(16), s.getColumn(17));
+    out["sensing"] = s.getColumn(18).getString();
+    out["camera"] = camera_of_row(s.getColumn(19));
     out["started_at"] = s.getColumn(6).getString();
     out["finished_at"] = opt_string(s.getColumn(7));
     out["fed"] = s.getColumn(8).isNull() ? json(nullptr) : json(s.getColumn(8).getInt());
@@ -694,6 +723,8 @@ class Store::Impl {
     out["mean_error"] = opt_double(s.getColumn(11));
     out["median_error"] = opt_double(s.getColumn(12));
     out["p90_error"] = opt_double(s.getColumn(13));
+    out["median_estimate_error"] =
+        estimate_error_of_row(s.getColumn(20), s.getColumn(21), s.getColumn(22));
     out["landing_map"] = column_json(s.getColumn(14));
     return out;
   }
@@ -778,6 +809,9 @@ class MatchWriter final : public match::MatchObserver {
     k.evaluations = info.evaluations;
     k.plan_time = info.plan_time;
     k.replanned = info.replanned;
+    k.frames = info.frames;
+    k.plans = info.plans;
+    k.estimate_error = info.estimate_error;
     rally_.strikes.push_back(std::move(k));
     have_incoming_ = false;
   }
@@ -901,7 +935,8 @@ std::int64_t Store::create_match(const MatchInfo& info) {
     auto& st = impl_->stmt(db,
                            "INSERT INTO matches (status, strategy, params, opponent, "
                            "opponent_profile, best_of, seed, pace, preset, started_at, robot, "
-                           "robot_description) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                           "robot_description, sensing, camera) "
+                           "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     st.bind(1, info.strategy);
     st.bind(2, info.params.dump());
     st.bind(3, info.opponent);
@@ -916,6 +951,7 @@ std::int64_t Store::create_match(const MatchInfo& info) {
     st.bind(8, info.preset);
     st.bind(9, at);
     bind_robot(st, 10, info.robot, info.robot_description);
+    bind_sensing(st, 12, info.sensing, info.camera);
     st.exec();
     return db.getLastInsertRowid();
   });
@@ -1209,8 +1245,8 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
   return impl_->call([this, &info, &at](SQLite::Database& db) {
     auto& st = impl_->stmt(db,
                            "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
-                           "params, seed, preset, started_at, robot, robot_description) "
-                           "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                           "params, seed, preset, started_at, robot, robot_description, "
+                           "sensing, camera) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     st.bind(1, info.drill.dump());
     st.bind(2, info.drill_name);
     st.bind(3, info.strategy);
@@ -1219,6 +1255,7 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
     st.bind(6, info.preset);
     st.bind(7, at);
     bind_robot(st, 8, info.robot, info.robot_description);
+    bind_sensing(st, 10, info.sensing, info.camera);
     st.exec();
     return db.getLastInsertRowid();
   });
@@ -1233,8 +1270,9 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
                          "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
                          "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
                          "returned, target_x, target_y, landing_x, landing_y, error, "
-                         "evaluations, yaw, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                         "?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                         "evaluations, yaw, pitch, frames, plans, position_error, "
+                         "velocity_error, spin_error) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                         "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const auto& r : result.records) {
       b.reset();
       b.clearBindings();
@@ -1260,6 +1298,9 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
       b.bind(20, r.plan_evaluations);
       b.bind(21, r.racket_angles.x());
       b.bind(22, r.racket_angles.y());
+      b.bind(23, r.frames);
+      b.bind(24, r.plans);
+      bind_estimate_error(b, 25, r.estimate_error);
       b.exec();
     }
     json map = json::array();
@@ -1271,7 +1312,9 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
     auto& up = impl->stmt(db,
                           "UPDATE training_sessions SET status = 'finished', finished_at = ?, "
                           "fed = ?, returned = ?, return_rate = ?, mean_error = ?, "
-                          "median_error = ?, p90_error = ?, landing_map = ? WHERE id = ?");
+                          "median_error = ?, p90_error = ?, landing_map = ?, "
+                          "median_position_error = ?, median_velocity_error = ?, "
+                          "median_spin_error = ? WHERE id = ?");
     up.bind(1, at);
     up.bind(2, result.fed);
     up.bind(3, result.returned);
@@ -1280,7 +1323,8 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
     up.bind(6, result.median_error);
     up.bind(7, result.p90_error);
     up.bind(8, map.dump());
-    up.bind(9, id);
+    bind_estimate_error(up, 9, result.median_estimate_error);
+    up.bind(12, id);
     up.exec();
     tx.commit();
   });
@@ -1355,7 +1399,8 @@ api::json Store::get_training_session(std::int64_t id) const {
   SQLite::Statement b(*db,
                       "SELECT idx, ball, repetition, time, fed, aim_x, aim_y, aim_speed, "
                       "aim_spin, feasible, hit, returned, target_x, target_y, landing_x, "
-                      "landing_y, error, reason, yaw, pitch FROM training_balls "
+                      "landing_y, error, reason, yaw, pitch, frames, plans, position_error, "
+                      "velocity_error, spin_error FROM training_balls "
                       "WHERE session_id = ? "
                       "ORDER BY idx");
   b.bind(1, id);
@@ -1378,6 +1423,9 @@ api::json Store::get_training_session(std::int64_t id) const {
     r["returned"] = b.getColumn(11).getInt() != 0;
     r["target"] = json::array({b.getColumn(12).getDouble(), b.getColumn(13).getDouble()});
     r["racket_angles"] = json::array({b.getColumn(18).getDouble(), b.getColumn(19).getDouble()});
+    r["frames"] = b.getColumn(20).getInt();
+    r["plans"] = b.getColumn(21).getInt();
+    r["estimate_error"] = estimate_error_of_row(b.getColumn(22), b.getColumn(23), b.getColumn(24));
     if (hit) {
       r["landing"] = json::array({b.getColumn(14).getDouble(), b.getColumn(15).getDouble()});
       r["error"] = b.getColumn(16).getDouble();

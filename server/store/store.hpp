@@ -48,6 +48,8 @@ struct MatchInfo {
   std::string preset = "default";                    // "default" | "paper"
   std::string robot = "paper";                       // the robot's name ("wrist", custom name)
   api::json robot_description = nullptr;             // api::encode_robot(robot), or null
+  std::string sensing = "state";                     // "camera" | "state" (match::to_string)
+  api::json camera = nullptr;                        // api::encode_camera, or null (state)
 };
 
 // What a training session is played with.
@@ -60,6 +62,8 @@ struct TrainingInfo {
   std::string preset = "default";
   std::string robot = "paper";             // as MatchInfo's
   api::json robot_description = nullptr;
+  std::string sensing = "state";           // as MatchInfo's
+  api::json camera = nullptr;
 };
 
 // A page of a list: page_size 1–200 (default 50); page_token from the previous answer's

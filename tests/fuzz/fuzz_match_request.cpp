@@ -25,8 +25,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::uint64_t seed = request.seed.value_or(0);
     const match::MatchConfig config =
         service::make_match_config(request.opponent, request.best_of, request.preset, seed,
-                                   request.robot.model);
+                                   request.robot.model, request.sensing);
     if (config.rules.best_of != request.best_of || config.seed != seed) std::abort();
+    // A decoded sensing is one the engine accepts.
+    if (!match::validate(config.sensing).empty()) std::abort();
     if (match::validate(config.rules)) std::abort();
   });
   return 0;

@@ -15,7 +15,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::make_request_strategy(request.strategy, request.params);
     const std::uint64_t seed = request.seed.value_or(0);
     const match::DrillConfig config =
-        service::make_drill_config(request.drill, request.preset, seed, request.robot.model);
+        service::make_drill_config(request.drill, request.preset, seed, request.robot.model,
+                                   request.sensing);
+    if (!match::validate(config.robot.sensing).empty()) std::abort();
     if (config.seed != seed || config.drill.balls.size() != request.drill.balls.size()) {
       std::abort();
     }
