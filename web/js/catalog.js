@@ -130,3 +130,45 @@ export function select(label, id, options, value) {
   }
   return [el('label', { for: id }, label), s];
 }
+
+// The robot's eyes (MODEL.md §9): the cameras' defaults, as the server's.
+export const DEFAULT_CAMERA = { hz: 200, sigma: 0.002, latency: 0.010 };
+
+// A sensing <select> (camera, the default, or state) and the camera's three numbers (SI units,
+// as the API: Hz, m, s), disabled in state sensing. value() gives the request's members:
+// {sensing} or {sensing, camera: {hz, sigma, latency}} (an empty number is left out, so the
+// server's default applies; anything typed is sent as typed, for the server to judge).
+export function sensingPicker(prefix) {
+  const [label, sel] = select('Sensing', `${prefix}-sensing`,
+    [['camera', 'camera (frames and a filter)'], ['state', 'state (read directly)']], 'camera');
+  coachOnly(sel);
+  const numbers = [
+    ['hz', 'Camera rate (Hz)', '1'],
+    ['sigma', 'Camera σ (m)', '0.0005'],
+    ['latency', 'Camera latency (s)', '0.001'],
+  ].map(([key, text, step]) => {
+    const id = `${prefix}-camera-${key}`;
+    const input = el('input', { id, name: id, type: 'number', step, inputmode: 'decimal', value: String(DEFAULT_CAMERA[key]) });
+    coachOnly(input);
+    return { key, label: el('label', { for: id }, text), input };
+  });
+  const update = () => {
+    for (const n of numbers) n.input.disabled = sel.value !== 'camera' || !isCoach();
+  };
+  sel.addEventListener('change', update);
+  update();
+  return {
+    fields: [[label, sel], ...numbers.map((n) => [n.label, n.input])],
+    value() {
+      const out = { sensing: sel.value };
+      if (sel.value !== 'camera') return out;
+      const camera = {};
+      for (const n of numbers) {
+        const text = n.input.value.trim();
+        if (text !== '') camera[n.key] = Number(text);
+      }
+      out.camera = camera;
+      return out;
+    },
+  };
+}

@@ -20,7 +20,7 @@ export const COLORS = {
   table: '#1d5c8c', line: '#f4f7fb', net: '#e9eef3', floor: '#5b6470',
   incoming: '#f39c12', predicted: '#6ab0ff', outgoing: '#2ecc71', target: '#ff5a5f',
   landing: '#ffe066', contact: '#ffffff', ball: '#fff7e0', old: 'rgba(255,224,102,0.55)',
-  racket: '#e056fd',
+  racket: '#e056fd', frame: '#9be7ff', track: '#c792ea', band: 'rgba(199,146,234,0.22)',
 };
 
 export class TableView {
@@ -242,6 +242,43 @@ export class TableView {
       tip: round(inPlane(seg.tip, this.kind)),
       px: [a, b].map((p) => p.map((v) => Math.round(v * 10) / 10)),
     };
+  }
+
+  // The camera's frames ({t, p: [x, y, z]}, MODEL.md §9) as small dots. Returns how many.
+  frames(frames, color = COLORS.frame) {
+    if (!Array.isArray(frames)) return 0;
+    let n = 0;
+    for (const f of frames) {
+      if (!f || !Array.isArray(f.p)) continue;
+      this.dot(f.p, color, 1.6);
+      n++;
+    }
+    return n;
+  }
+
+  // The ball filter's track ({t, p, sd: [sx, sy, sz]}): a band of ±k·sd ellipses (the
+  // uncertainty of the estimated position, in this view's two axes) under the estimated path.
+  // Returns how many points it drew and the largest band half-width it drew [m].
+  track(track, { k = 2, color = COLORS.track, band = COLORS.band } = {}) {
+    if (!Array.isArray(track)) return { points: 0, widest: 0 };
+    const pts = track.filter((q) => q && Array.isArray(q.p) && Array.isArray(q.sd));
+    const c = this.ctx;
+    let widest = 0;
+    c.save();
+    c.fillStyle = band;
+    for (const q of pts) {
+      // top: horizontal y, vertical x; side: horizontal y, vertical z
+      const rh = Math.max(0, k * q.sd[1]);
+      const rv = Math.max(0, k * (this.kind === 'top' ? q.sd[0] : q.sd[2]));
+      widest = Math.max(widest, rh, rv);
+      const [h, v] = this.px(q.p);
+      c.beginPath();
+      c.ellipse(h, v, Math.max(1, rh * this.scale), Math.max(1, rv * this.scale), 0, 0, Math.PI * 2);
+      c.fill();
+    }
+    c.restore();
+    this.line(pts.map((q) => q.p), color, { width: 1.5 });
+    return { points: pts.length, widest };
   }
 
   // A heat map over a region of the table: counts[row][col], rows along y from y[0], columns

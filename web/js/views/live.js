@@ -2,7 +2,7 @@
 // controls to start, stop and steer a match.
 import { el, clear, num, vec, mm } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem } from '../api.js';
-import { strategies, quantities, robots, robotPicker, coachOnly, select, OPPONENTS } from '../catalog.js';
+import { strategies, quantities, robots, robotPicker, sensingPicker, coachOnly, select, OPPONENTS } from '../catalog.js';
 import { objectivesEditor } from '../objectives.js';
 import { TableView, COLORS } from '../tableview.js';
 import { racketOf, anglesText, robotName } from '../racket.js';
@@ -15,7 +15,8 @@ export function createLiveView(root, socket) {
   const sideCanvas = el('canvas', { id: 'live-side', role: 'img', 'aria-label': 'Table from the side' });
   const legend = el('ul', { class: 'legend', 'aria-label': 'Legend' },
     ...[['incoming', 'incoming ball'], ['predicted', 'predicted outgoing'], ['outgoing', 'actual outgoing'],
-      ['target', 'target ✕'], ['contact', 'strike point ○'], ['racket', 'racket face, normal →'], ['landing', 'landing ●'], ['old', 'earlier landings'], ['incoming', 'bounces ○']]
+      ['target', 'target ✕'], ['contact', 'strike point ○'], ['racket', 'racket face, normal →'], ['landing', 'landing ●'], ['old', 'earlier landings'], ['incoming', 'bounces ○'],
+      ['frame', 'camera frames ·'], ['track', 'estimated path (filter)'], ['band', '±2σ of the estimate']]
       .map(([k, t]) => el('li', {}, el('span', { class: 'swatch', style: `background:${COLORS[k]}` }), t)));
   const matchTitle = el('h2', { id: 'live-title' }, 'No match followed');
   const matchInfo = el('p', { class: 'muted', id: 'live-info' }, 'Start a match, or wait for one to start.');
@@ -349,6 +350,9 @@ export function createLiveView(root, socket) {
     let drawn = 0;
     let animating = false;
     let rackets = 0;
+    let frames = 0;
+    let tracked = 0;
+    let widest = 0;
     for (const view of [top, side]) {
       view.begin();
       for (const p of st.landings) view.dot(p, COLORS.old, 2.5);
@@ -356,6 +360,18 @@ export function createLiveView(root, socket) {
       for (const s of st.strikes.values()) {
         if (s.incoming) {
           const anim = st.anims.find((a) => a.positions === s.incoming.positions);
+          // what the robot saw: its camera's frames and its filter's estimate with ±2σ, as far as
+          // the ball has got (all of it once it has arrived)
+          const seenBy = anim && Array.isArray(s.incoming.times) && s.incoming.times.length
+            ? s.incoming.times[0] + (now - anim.wall) / 1000 : Infinity;
+          const upTo = (list) => (Array.isArray(list) ? list.filter((q) => q && q.t <= seenBy) : []);
+          const tr = view.track(upTo(s.incoming.track));
+          const nf = view.frames(upTo(s.incoming.frames));
+          if (view === top) {
+            frames += nf;
+            tracked += tr.points;
+            widest = Math.max(widest, tr.widest);
+          }
           const r = reveal(s.incoming.times, s.incoming.positions, anim, now);
           view.path(r.points, COLORS.incoming);
           if (view === top) drawn += r.points.length;
@@ -397,6 +413,9 @@ export function createLiveView(root, socket) {
     topCanvas.dataset.landings = String(st.landings.length);
     topCanvas.dataset.animating = animating ? 'true' : 'false';
     topCanvas.dataset.rackets = String(rackets);
+    topCanvas.dataset.frames = String(frames);
+    topCanvas.dataset.track = String(tracked);
+    topCanvas.dataset.bandWidest = String(Math.round(widest * 1e6) / 1e6);
     const robot = st.match ? robotName(st.match.robot) : null;
     // the racket drawn last in this match, what it was drawn from and where (for the tests)
     for (const [canvas, kind] of [[topCanvas, 'top'], [sideCanvas, 'side']]) {
@@ -425,9 +444,11 @@ export function createLiveView(root, socket) {
       matchTitle.textContent = `Match ${followed}`;
       const robot = m ? robotName(m.robot) : null;
       matchInfo.dataset.robot = robot || '';
+      matchInfo.dataset.sensing = (m && m.sensing) || '';
       matchInfo.replaceChildren(
         m ? el('strong', { class: 'robot-name' }, robot ? `${robot} robot` : 'paper robot (not recorded)') : '',
         m ? `: ${m.strategy} vs ${typeof m.opponent === 'string' ? m.opponent : 'custom opponent'}, best of ${m.best_of}, ${m.pace}, ${m.preset} preset, seed ${m.seed}` : '',
+        m && m.sensing ? `, ${sensingText(m)}` : '',
         m && m.winner ? ` — winner: ${m.winner}` : '',
         ' · ', el('a', { href: `#/match/${encodeURIComponent(followed)}` }, 'match page'));
     }
@@ -439,9 +460,17 @@ export function createLiveView(root, socket) {
     requestDraw();
   }
 
+  // "camera 200 Hz, σ 2 mm, 10 ms" or "state sensing".
+  function sensingText(m) {
+    const c = m.camera;
+    if (m.sensing !== 'camera' || !c) return `${m.sensing} sensing`;
+    return `camera ${num(c.hz, 0)} Hz, σ ${num(c.sigma * 1000, 1)} mm, ${num(c.latency * 1000, 0)} ms`;
+  }
+
   // ---- controls ----
   let objectivesEd = null;
   let strategySelect = null;
+  let sensing = null;
 
   async function buildControls() {
     try {
@@ -449,6 +478,7 @@ export function createLiveView(root, socket) {
       const names = list.map((s) => s.name);
       clear(form);
       const picker = robotPicker('start-robot', robotList);
+      sensing = sensingPicker('start');
       const fields = [
         [picker.label, picker.select],
         select('Strategy', 'start-strategy', names, names[0]),
@@ -458,6 +488,7 @@ export function createLiveView(root, socket) {
         select('Preset', 'start-preset', ['default', 'paper'], 'default'),
         [el('label', { for: 'start-seed' }, 'Seed (optional)'),
           el('input', { id: 'start-seed', name: 'seed', type: 'number', min: '0', step: '1', inputmode: 'numeric' })],
+        ...sensing.fields,
       ];
       for (const [label, input] of fields) {
         coachOnly(input);
@@ -491,6 +522,7 @@ export function createLiveView(root, socket) {
       best_of: Number(form.querySelector('#start-best-of').value),
       pace: form.querySelector('#start-pace').value,
       preset: form.querySelector('#start-preset').value,
+      ...(sensing ? sensing.value() : {}),
     };
     const seed = form.querySelector('#start-seed').value.trim();
     if (seed !== '') body.seed = Number(seed);

@@ -59,9 +59,14 @@ export function createMatchView(root) {
       ['Started', when(m.started_at)], ['Finished', when(m.finished_at)], ['Winner', m.winner || '—'],
       ['Rallies', m.rallies], ['Robot strikes', m.robot_strikes], ['Returns on the table', m.robot_returns_on_table],
       ['Mean landing error', m.mean_landing_error === null ? '—' : `${mm(m.mean_landing_error)} mm`],
+      ['Sensing', m.sensing === 'camera' && m.camera ? `camera ${m.camera.hz} Hz, σ ${mm(m.camera.sigma)} mm, latency ${mm(m.camera.latency)} ms` : (m.sensing || '—')],
+      ['Points lost by the robot', m.robot_losses ? `${m.robot_losses.infeasible} infeasible, ${m.robot_losses.missed} missed, ${m.robot_losses.out} out, ${m.robot_losses.net} net` : '—'],
+      ['Estimate error at the strike (median)', m.median_estimate_error ? `${mm(m.median_estimate_error.position)} mm, ${m.median_estimate_error.velocity.toFixed(3)} m/s, ${m.median_estimate_error.spin.toFixed(1)} rad/s` : '—'],
+      ['Plans per strike (median)', m.median_plans ?? '—'],
       ['Event hash', m.event_hash || '—'],
     ];
     summary.dataset.robot = robotName(m.robot) || '';
+    summary.dataset.sensing = m.sensing || '';
     summary.replaceChildren(...rows.flatMap(([k, v]) => [el('dt', {}, k), el('dd', {}, String(v ?? '—'))]));
     const detail = m.games_detail || (m.games || []).map((g, i) => ({ index: i, score: g }));
     games.replaceChildren(el('h3', {}, 'Games'),

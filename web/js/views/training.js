@@ -2,7 +2,7 @@
 // watch its per-ball results come in.
 import { el, clear, when, mm, pct, vec, num } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem } from '../api.js';
-import { strategies, robots, robotPicker, coachOnly, select } from '../catalog.js';
+import { strategies, robots, robotPicker, sensingPicker, coachOnly, select } from '../catalog.js';
 import { TableView, COLORS } from '../tableview.js';
 import { robotName } from '../racket.js';
 
@@ -35,6 +35,7 @@ export function createTrainingView(root) {
   const strategyHost = el('div', { class: 'field' });
   const robotHost = el('div', { class: 'field' });
   const robotHintHost = el('p', { class: 'muted hint' });
+  const sensing = sensingPicker('drill');
   const [presetLabel, preset] = select('Preset', 'drill-preset', ['default', 'paper'], 'default');
   coachOnly(preset);
   coachOnly(useJson);
@@ -113,6 +114,7 @@ export function createTrainingView(root) {
       strategyHost,
       el('div', { class: 'field' }, presetLabel, preset),
       el('div', { class: 'field' }, el('label', { for: 'drill-seed' }, 'Seed (optional)'), seed),
+      ...sensing.fields.map(([label, input]) => el('div', { class: 'field' }, label, input)),
       robotHintHost),
     el('h3', {}, 'Balls'), ballsHost, el('div', { class: 'row' }, addBall),
     el('details', {}, el('summary', {}, 'Drill JSON'),
@@ -152,7 +154,9 @@ export function createTrainingView(root) {
     sessionHost.replaceChildren(el('p', { id: 'session-summary', dataset: { status: s.status, robot: robot || '' } },
       `Session ${s.id} (${drillName || 'drill'}, ${robot ? robot + ' robot' : 'paper robot (not recorded)'}, ${s.strategy}, seed ${s.seed}): ${s.status} — `,
       `fed ${s.fed ?? 0}, returned ${s.returned ?? 0} (${pct(s.return_rate)}), error mean ${mm(s.mean_error)} mm, `,
-      `median ${mm(s.median_error)} mm, p90 ${mm(s.p90_error)} mm`));
+      `median ${mm(s.median_error)} mm, p90 ${mm(s.p90_error)} mm`,
+      s.sensing ? `; ${s.sensing} sensing` : '',
+      s.median_estimate_error ? `, estimate error at the strike ${mm(s.median_estimate_error.position)} mm, ${num(s.median_estimate_error.velocity, 3)} m/s` : ''));
     clear(ballsBody);
     for (const b of s.balls || []) {
       ballsBody.append(el('tr', {},
@@ -194,7 +198,7 @@ export function createTrainingView(root) {
       drill = drillFromForm();
     }
     const robotSelect = robotHost.querySelector('select');
-    const body = { drill, robot: robotSelect ? robotSelect.value : 'wrist', strategy: strategyHost.querySelector('select').value, preset: preset.value };
+    const body = { drill, robot: robotSelect ? robotSelect.value : 'wrist', strategy: strategyHost.querySelector('select').value, preset: preset.value, ...sensing.value() };
     if (seed.value.trim() !== '') body.seed = Number(seed.value);
     try {
       const s = await post('/api/training-sessions', body);
