@@ -43,3 +43,10 @@ add_subdirectory(http)
 add_subdirectory(store)
 add_subdirectory(ws)
 add_subdirectory(service)
+
+# eyes_cli_test: `pingpong match` and `train` with --sensing and the camera's flags (issue 16;
+# child processes).
+pingpong_test(eyes_cli_test SOURCES eyes_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(eyes_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
+                                                 PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(eyes_cli_test pingpong)

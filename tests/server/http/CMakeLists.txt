@@ -18,3 +18,8 @@ add_dependencies(serve_test pingpong)
 pingpong_test(strangers_test SOURCES strangers_test.cpp LIBS pingpong_http)
 target_compile_definitions(strangers_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
+# eyes_http_test: "sensing" and "camera" on match and training requests (problem+json naming
+# the field), what the stored Match, strikes and balls and the match events report (issue 16).
+pingpong_test(eyes_http_test SOURCES eyes_http_test.cpp LIBS pingpong_http)
+target_compile_definitions(eyes_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")

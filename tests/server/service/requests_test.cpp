@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 
@@ -228,6 +229,88 @@ TEST(StrategyChangeTest, BadMembersArePrefixedWithPayload) {
   } catch (const api::FieldError& e) {
     EXPECT_EQ(e.field(), "payload.strategy");
     EXPECT_EQ(e.reason(), "unknown strategy \"nope\"");
+  }
+}
+
+
+// ---- the robot's eyes (issue 16): "sensing" and "camera" ----
+
+TEST(SensingRequestTest, CamerasByDefaultOrAsAsked) {
+  const json good{{"strategy", "corner"}, {"opponent", "beginner"}};
+  const match::SensingConfig engine;  // the engine's defaults
+  const auto d = service::decode_match_request(good);
+  EXPECT_EQ(d.sensing.mode, match::Sensing::kCamera);
+  EXPECT_EQ(d.sensing.camera.rate, 200.0);
+  EXPECT_EQ(d.sensing.camera.sigma, 0.002);
+  EXPECT_EQ(d.sensing.camera.latency, 0.010);
+  EXPECT_EQ(d.sensing.commit_time, engine.commit_time);
+  const auto state = service::decode_match_request(with(good, "sensing", "state"));
+  EXPECT_EQ(state.sensing.mode, match::Sensing::kState);
+  // Each camera member optional: the others keep their defaults.
+  const auto fast = service::decode_match_request(
+      with(with(good, "sensing", "camera"), "camera", json{{"hz", 500}}));
+  EXPECT_EQ(fast.sensing.camera.rate, 500.0);
+  EXPECT_EQ(fast.sensing.camera.sigma, 0.002);
+  const auto all = service::decode_match_request(
+      with(good, "camera", json{{"hz", 120.5}, {"sigma", 0.01}, {"latency", 0.025}}));
+  EXPECT_EQ(all.sensing.mode, match::Sensing::kCamera);
+  EXPECT_EQ(all.sensing.camera.rate, 120.5);
+  EXPECT_EQ(all.sensing.camera.sigma, 0.01);
+  EXPECT_EQ(all.sensing.camera.latency, 0.025);
+  const auto empty = service::decode_match_request(with(good, "camera", json::object()));
+  EXPECT_EQ(empty.sensing.camera.rate, 200.0);
+  // Training requests read the same members.
+  const auto t = service::decode_training_request(
+      json{{"drill", kDrill}, {"strategy", "corner"}, {"sensing", "camera"},
+           {"camera", {{"sigma", 0.004}}}});
+  EXPECT_EQ(t.sensing.mode, match::Sensing::kCamera);
+  EXPECT_EQ(t.sensing.camera.sigma, 0.004);
+  EXPECT_EQ(service::decode_training_request(
+                json{{"drill", kDrill}, {"strategy", "corner"}, {"sensing", "state"}})
+                .sensing.mode,
+            match::Sensing::kState);
+}
+
+TEST(SensingRequestTest, BadSensingOrCameraNamesTheField) {
+  const json match_good{{"strategy", "corner"}, {"opponent", "beginner"}};
+  const json drill_good{{"drill", kDrill}, {"strategy", "corner"}};
+  auto decode_match = [](const json& r) { service::decode_match_request(r); };
+  auto decode_drill = [](const json& r) { service::decode_training_request(r); };
+  for (const auto& [good, decode] :
+       {std::pair{match_good, std::function<void(const json&)>(decode_match)},
+        std::pair{drill_good, std::function<void(const json&)>(decode_drill)}}) {
+    const auto camera = [&](json c) { return with(good, "camera", std::move(c)); };
+    testing::expect_field_error(decode, camera({{"hz", 0}}), "camera.hz", "a rate of 0");
+    testing::expect_field_error(decode, camera({{"hz", -50}}), "camera.hz", "a negative rate");
+    testing::expect_field_error(decode, camera({{"hz", 1e6}}), "camera.hz", "a rate too high");
+    testing::expect_field_error(decode, camera({{"hz", "200"}}), "camera.hz", "a string");
+    testing::expect_field_error(decode, camera({{"sigma", -0.001}}), "camera.sigma",
+                                "a negative sigma");
+    testing::expect_field_error(decode, camera({{"sigma", 1.0}}), "camera.sigma",
+                                "a sigma of a metre");
+    testing::expect_field_error(decode, camera({{"latency", 1.0}}), "camera.latency",
+                                "a latency longer than the flight");
+    testing::expect_field_error(decode, camera({{"latency", -0.01}}), "camera.latency",
+                                "a negative latency");
+    testing::expect_field_error(decode, camera({{"latency", nullptr}}), "camera.latency",
+                                "null");
+    testing::expect_field_error(decode, camera({{"fps", 30}}), "camera.fps", "unknown member");
+    testing::expect_field_error(decode, camera("fast"), "camera", "not an object");
+    testing::expect_field_error(decode, camera(json::array({200, 0.002, 0.01})), "camera",
+                                "an array");
+    testing::expect_field_error(decode, with(good, "sensing", "eyes"), "sensing",
+                                "unknown sensing");
+    testing::expect_field_error(decode, with(good, "sensing", true), "sensing", "not a string");
+    testing::expect_field_error(decode, with(with(good, "sensing", "state"), "camera",
+                                             json{{"hz", 100}}),
+                                "camera", "a camera with state sensing");
+  }
+  // The reasons say what is wrong, not only where.
+  try {
+    service::decode_match_request(with(match_good, "camera", json{{"hz", 0}}));
+    ADD_FAILURE() << "hz 0 accepted";
+  } catch (const api::FieldError& e) {
+    EXPECT_NE(e.reason().find("> 0"), std::string::npos) << e.what();
   }
 }
 

@@ -16,3 +16,8 @@ add_dependencies(store_cli_test pingpong)
 # robot_store_test: the robot of matches and training sessions, the strikes' racket angles, and
 # the upgrade of a version-1 file (schema/0002_wrist.sql).
 pingpong_test(robot_store_test SOURCES robot_store_test.cpp LIBS pingpong_store SQLiteCpp)
+
+# eyes_store_test: the sensing and camera of matches and training sessions, the strikes' and
+# balls' frames, plans and estimate errors, a match's robot losses and median errors, and the
+# upgrade of a version-2 file (schema/0003_eyes.sql).
+pingpong_test(eyes_store_test SOURCES eyes_store_test.cpp LIBS pingpong_store SQLiteCpp)
