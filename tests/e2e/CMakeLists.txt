@@ -1,5 +1,5 @@
 # Browser end-to-end tests of the dashboard (web/): the real `pingpong serve` driven through
-# Debian's Chromium by playwright-core (tests/e2e/run.mjs). They need node, /usr/bin/chromium
+# Debian's Chromium by playwright-core (tests/e2e/run.mjs, with wrist.mjs and eyes.mjs). They need node, /usr/bin/chromium
 # and tests/e2e/node_modules (`npm ci` here; scripts/setup.sh does it).
 # PINGPONG_REQUIRE_E2E=ON (scripts/test.sh sets it) turns a skip into a configure error, so
 # that the test command cannot pass without having run the browser tests.
@@ -23,5 +23,5 @@ else()
            COMMAND ${PINGPONG_NODE} run.mjs --bin $<TARGET_FILE:pingpong>
                    --web ${CMAKE_SOURCE_DIR}/web --artifacts ${CMAKE_BINARY_DIR}/e2e-artifacts
            WORKING_DIRECTORY ${_e2e_dir})
-  set_tests_properties(e2e_dashboard PROPERTIES TIMEOUT 180 LABELS e2e)
+  set_tests_properties(e2e_dashboard PROPERTIES TIMEOUT 300 LABELS e2e)
 endif()

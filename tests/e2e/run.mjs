@@ -6,7 +6,8 @@
 // Every scenario fails on any console error or warning and any page error. Screenshots go to
 // the artefacts folder. The last line is "N passed, N failed". The wrist robot's checks (the
 // racket's geometry and pixels, the live view on synthetic events through a mocked /ws, the
-// real matches' rackets) are in wrist.mjs.
+// real matches' rackets) are in wrist.mjs; the robot's eyes (camera frames, the filter's track,
+// the sensing picker and its errors) in eyes.mjs.
 import { spawn } from 'node:child_process';
 import { mkdtempSync, mkdirSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -14,6 +15,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { racketUnits, racketPixels, liveSynthetic, postedBody, robotOf, checkMatchRacket } from './wrist.mjs';
+import { eyesPixels, eyesSynthetic, eyesRealMatch } from './eyes.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const args = parseArgs(process.argv.slice(2));
@@ -214,6 +216,15 @@ async function main() {
         shot: (p, name) => shot(p, name) }, browser);
     });
 
+    await scenario('camera frames and the estimated path with its band: TableView.frames and track in the page', async () => {
+      await eyesPixels({ check }, page);
+    });
+
+    await scenario('the live view on synthetic events: a camera ball\'s frames and track drawn, none without them', async () => {
+      await eyesSynthetic({ check, server, TOKEN, TABLET, problems, screenshots, openPage, waitForAttr,
+        shot: (p, name) => shot(p, name) }, browser);
+    });
+
     await scenario('start a fast best-of-1 match: strikes drawn, rally feed rows, the score changes', async () => {
       const live = page.locator('#view-live');
       const start = live.getByRole('button', { name: 'Start match' });
@@ -230,6 +241,7 @@ async function main() {
       const before = await page.evaluate(() => [...document.querySelectorAll('#scoreboard .games, #scoreboard .points')].map((n) => n.textContent).join(','));
       const sent = await postedBody(page, '/api/matches', () => start.click());
       check(sent.robot === 'wrist', `the match was started with robot ${sent.robot}`);
+      check(sent.sensing === 'camera' && sent.camera && sent.camera.hz === 200, `the match was started with ${JSON.stringify({ sensing: sent.sensing, camera: sent.camera })}`);
       await waitForAttr(page, '#live-top', 'data-strikes', (v) => Number(v) > 0, 'a strike drawn');
       await waitForAttr(page, '#live-top', 'data-drawn-points', (v) => Number(v) > 0, 'points drawn on the table');
       await page.locator('#live-status').filter({ hasText: /finished/ }).waitFor({ timeout: 90000 });
@@ -481,6 +493,12 @@ async function main() {
       await noHorizontalScroll(p, 'match page at tablet width');
       screenshots.push(await shot(p, 'match-tablet'));
       await tablet.context.close();
+    });
+
+    // after history's counts (7 matches, 1 stopped): this one adds a stopped match
+    await scenario('a camera match from the form: a rate of 0 shows the server\'s error; frames and the estimated path drawn', async () => {
+      await eyesRealMatch({ check, api, server, problems, screenshots, waitForAttr, postedBody,
+        shot: (p, name) => shot(p, name) }, page);
     });
 
     await scenario('read-only without a token: banner shown, controls disabled, no write possible', async () => {

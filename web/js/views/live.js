@@ -365,15 +365,15 @@ export function createLiveView(root, socket) {
           const seenBy = anim && Array.isArray(s.incoming.times) && s.incoming.times.length
             ? s.incoming.times[0] + (now - anim.wall) / 1000 : Infinity;
           const upTo = (list) => (Array.isArray(list) ? list.filter((q) => q && q.t <= seenBy) : []);
-          const tr = view.track(upTo(s.incoming.track));
-          const nf = view.frames(upTo(s.incoming.frames));
+          const tr = view.track(upTo(s.incoming.track));  // under the true path
+          const r = reveal(s.incoming.times, s.incoming.positions, anim, now);
+          view.path(r.points, COLORS.incoming);
+          const nf = view.frames(upTo(s.incoming.frames));  // over it
           if (view === top) {
             frames += nf;
             tracked += tr.points;
             widest = Math.max(widest, tr.widest);
           }
-          const r = reveal(s.incoming.times, s.incoming.positions, anim, now);
-          view.path(r.points, COLORS.incoming);
           if (view === top) drawn += r.points.length;
           if (r.ball) { ball = r.ball; animating = true; }
           if (anim && !r.done) continue;  // the rest once the ball has arrived
