@@ -33,6 +33,8 @@ configure_file(migrations.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp" @O
 
 add_library(pingpong_store
   store.cpp
+  store_training.cpp
+  store_stats.cpp
   store_json.cpp
   robot_rows.cpp
   eyes_rows.cpp
