@@ -128,18 +128,28 @@ TEST_F(EyesHttpTest, ACameraMatchReportsWhatTheRobotKnew) {
       const json& frames = p.at("frames");
       const json& track = p.at("track");
       ASSERT_FALSE(frames.empty()) << p.dump();
-      ASSERT_EQ(track.size(), frames.size());
+      // The filter's estimate after each frame once it has enough of them.
+      ASSERT_FALSE(track.empty()) << p.dump();
+      ASSERT_LE(track.size(), frames.size());
       double last = -1.0;
-      for (std::size_t i = 0; i < frames.size(); ++i) {
-        const double t = frames[i].at("t").get<double>();
+      for (const auto& f : frames) {
+        const double t = f.at("t").get<double>();
         EXPECT_GT(t, last);
         last = t;
-        EXPECT_EQ(frames[i].at("p").size(), 3u);
+        EXPECT_EQ(f.at("p").size(), 3u);
         // Frames every 1/150 s from the sender's strike.
         EXPECT_NEAR(std::remainder(t, 1.0 / 150.0), 0.0, 1e-9) << t;
-        EXPECT_EQ(track[i].at("t").get<double>(), t);
-        ASSERT_EQ(track[i].at("sd").size(), 3u);
-        for (const auto& sd : track[i].at("sd")) EXPECT_GE(sd.get<double>(), 0.0);
+      }
+      double previous = -1.0;
+      for (const auto& q : track) {
+        const double t = q.at("t").get<double>();
+        EXPECT_GT(t, previous);
+        previous = t;
+        EXPECT_GE(t, frames.front().at("t").get<double>() - 1e-12);
+        EXPECT_LE(t, last + 1e-12);
+        ASSERT_EQ(q.at("p").size(), 3u);
+        ASSERT_EQ(q.at("sd").size(), 3u);
+        for (const auto& sd : q.at("sd")) EXPECT_GE(sd.get<double>(), 0.0);
       }
       EXPECT_TRUE(p.at("observed_bounce_time").is_number());
     }
