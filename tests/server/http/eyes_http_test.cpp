@@ -58,7 +58,8 @@ TEST_F(EyesHttpTest, BadCameraSettingsAre400NamingTheField) {
   EXPECT_TRUE(is_problem(match(R"("sensing": "sonar"})"), 400, "sensing"));
   EXPECT_TRUE(is_problem(match(R"("sensing": "state", "camera": {"hz": 100}})"), 400, "camera"));
   const auto bad = match(R"("camera": {"hz": 0}})");
-  EXPECT_NE(body_of(bad)["detail"].get<std::string>().find("camera.hz"), std::string::npos)
+  // The field in "field", the reason in "detail".
+  EXPECT_NE(body_of(bad)["detail"].get<std::string>().find("> 0"), std::string::npos)
       << bad.body();
   const std::string train = std::string(R"({"strategy": "corner", "drill": )") + kDrill + ", ";
   EXPECT_TRUE(is_problem(post("/api/training-sessions", train + R"("camera": {"hz": 0}})"), 400,
