@@ -167,7 +167,7 @@ pingpong::match::SensingConfig sensing_config(const SensingArgs& a) {
   return out;
 }
 
-// "camera 200 Hz, σ 2.0 mm, latency 10.0 ms" or "state".
+// "camera 200 Hz, sigma 2.0 mm, latency 10.0 ms" or "state".
 std::string sensing_text(const pingpong::match::SensingConfig& s) {
   if (s.mode != pingpong::match::Sensing::kCamera) return "state";
   char text[96];
