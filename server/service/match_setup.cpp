@@ -53,7 +53,7 @@ match::DrillConfig make_drill_config(const match::Drill& drill, const std::strin
   config.drill = drill;
   config.robot.planner = match::match_planner_options(decode_preset(preset));
   if (auto problem = api::sensing_problem(sensing)) throw *problem;
-  config.robot.sensing = sensing;
+  config.robot.sensing = sensing;  // its state noise: the match's, {0.002, 0.05, 5.0}
   config.robot.actuator.timing = 0.002;
   config.robot.actuator.velocity = physics::Vec3::Constant(0.05);
   config.robot.actuator.position = physics::Vec3::Constant(0.005);
