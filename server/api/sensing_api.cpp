@@ -19,12 +19,11 @@ match::SensingConfig decode_sensing(const json* sensing, const json* camera,
   match::SensingConfig out = base;
   if (sensing != nullptr) {
     const std::string field = prefix + "sensing";
-    if (!sensing->is_string() ||
-        !match::parse_sensing(sensing->get<std::string>(), &out.mode)) {
-      throw FieldError(field, "must be \"camera\" or \"state\"" +
-                                  (sensing->is_string()
-                                       ? ", got \"" + sensing->get<std::string>() + "\""
-                                       : std::string()));
+    if (!sensing->is_string() || !match::parse_sensing(sensing->get<std::string>(), &out.mode)) {
+      throw FieldError(field,
+                       "must be \"camera\" or \"state\"" +
+                           (sensing->is_string() ? ", got \"" + sensing->get<std::string>() + "\""
+                                                 : std::string()));
     }
   }
   if (camera != nullptr) {

@@ -29,8 +29,7 @@ std::optional<FieldError> sensing_problem(const match::SensingConfig& sensing,
 // "sensing": "state" is refused ("camera": only with camera sensing). The result is validated
 // (sensing_problem). `prefix` goes before the fields ("" for a request's own members).
 match::SensingConfig decode_sensing(const json* sensing, const json* camera,
-                                    match::SensingConfig base = {},
-                                    const std::string& prefix = "");
+                                    match::SensingConfig base = {}, const std::string& prefix = "");
 
 // {"hz", "sigma", "latency"}.
 json encode_camera(const world::CameraParams& camera);

@@ -21,8 +21,8 @@ using pingpong::testing::Result;
 using Cli = pingpong::testing::CliFixture;
 
 const std::vector<std::string> kMatch = {"match",    "--strategy", "corner", "--opponent",
-                                          "beginner", "--best-of",  "1",      "--seed",
-                                          "5",        "--json"};
+                                         "beginner", "--best-of",  "1",      "--seed",
+                                         "5",        "--json"};
 
 std::vector<std::string> plus(std::vector<std::string> args, std::vector<std::string> more) {
   args.insert(args.end(), more.begin(), more.end());
@@ -58,8 +58,8 @@ TEST_F(Cli, AMatchSeesThroughCamerasByDefaultAndReportsWhatTheRobotKnew) {
 
   // The same seed, the same match, bit for bit; the flags at their defaults change nothing.
   EXPECT_EQ(run(kMatch).out, a.out);
-  const Result d = run(plus(kMatch, {"--sensing", "camera", "--camera-hz", "200",
-                                     "--camera-sigma", "0.002", "--camera-latency", "0.010"}));
+  const Result d = run(plus(kMatch, {"--sensing", "camera", "--camera-hz", "200", "--camera-sigma",
+                                     "0.002", "--camera-latency", "0.010"}));
   ASSERT_EQ(d.exit_code, 0) << d.err;
   EXPECT_EQ(d.out, a.out);
   // Other cameras, another match (the robot sees different frames).
@@ -123,8 +123,8 @@ TEST_F(Cli, BadCameraSettingsAreRefusedNamingTheFlag) {
 }
 
 TEST_F(Cli, TrainTakesTheSameFlags) {
-  const std::vector<std::string> train = {"train", "--drill", drill(), "--strategy", "corner",
-                                          "--seed", "2", "--json"};
+  const std::vector<std::string> train = {"train",  "--drill", drill(), "--strategy",
+                                          "corner", "--seed",  "2",     "--json"};
   const Result a = run(train);
   ASSERT_EQ(a.exit_code, 0) << a.err;
   const json j = json::parse(a.out);

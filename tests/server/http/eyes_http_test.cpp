@@ -59,16 +59,14 @@ TEST_F(EyesHttpTest, BadCameraSettingsAre400NamingTheField) {
   EXPECT_TRUE(is_problem(match(R"("sensing": "state", "camera": {"hz": 100}})"), 400, "camera"));
   const auto bad = match(R"("camera": {"hz": 0}})");
   // The field in "field", the reason in "detail".
-  EXPECT_NE(body_of(bad)["detail"].get<std::string>().find("> 0"), std::string::npos)
-      << bad.body();
+  EXPECT_NE(body_of(bad)["detail"].get<std::string>().find("> 0"), std::string::npos) << bad.body();
   const std::string train = std::string(R"({"strategy": "corner", "drill": )") + kDrill + ", ";
   EXPECT_TRUE(is_problem(post("/api/training-sessions", train + R"("camera": {"hz": 0}})"), 400,
                          "camera.hz"));
-  EXPECT_TRUE(is_problem(
-      post("/api/training-sessions", train + R"("camera": {"latency": 0.5}})"), 400,
-      "camera.latency"));
-  EXPECT_TRUE(is_problem(post("/api/training-sessions", train + R"("sensing": 1})"), 400,
-                         "sensing"));
+  EXPECT_TRUE(is_problem(post("/api/training-sessions", train + R"("camera": {"latency": 0.5}})"),
+                         400, "camera.latency"));
+  EXPECT_TRUE(
+      is_problem(post("/api/training-sessions", train + R"("sensing": 1})"), 400, "sensing"));
   // Nothing was started.
   EXPECT_EQ(body_of(get("/api/matches"))["matches"].size(), 0u);
   EXPECT_EQ(body_of(get("/api/training-sessions"))["training_sessions"].size(), 0u);
@@ -174,9 +172,9 @@ TEST_F(EyesHttpTest, AStateMatchAndACameraDrillAreStoredAsSuch) {
   EXPECT_EQ(m["sensing"], "state");
   EXPECT_TRUE(m["camera"].is_null());
 
-  const auto t = post("/api/training-sessions",
-                      std::string(R"({"strategy": "corner", "seed": 2, "drill": )") + kDrill +
-                          R"(, "camera": {"hz": 250}})");
+  const auto t =
+      post("/api/training-sessions", std::string(R"({"strategy": "corner", "seed": 2, "drill": )") +
+                                         kDrill + R"(, "camera": {"hz": 250}})");
   ASSERT_EQ(t.result_int(), 201u) << t.body();
   const json session = body_of(t);
   EXPECT_EQ(session["sensing"], "camera");
