@@ -1,6 +1,8 @@
 // The robot's eyes (issue 16), measured: one program, three tables, one core.
 //
 //   eyes_bench [--filter] [--matches] [--seeds N] [--shots N]     (no flag: both)
+//              [--widened] [--wrist-only]   matches: add the rows with SensingConfig::
+//                                           widen_sensitivity; the wrist robot only
 //
 // --filter: robot turns on the intermediate opponent's shots (its repertoire, solved in a world
 //   varied by 3 %, the wrist robot, no actuator error): the estimate's error at the strike (the
@@ -122,11 +124,13 @@ struct Outcomes : match::MatchObserver {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool filter = false, matches = false;
+  bool filter = false, matches = false, widened = false, wrist_only = false;
   int seeds = 3, shots = 120;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--filter")) filter = true;
     if (!std::strcmp(argv[i], "--matches")) matches = true;
+    if (!std::strcmp(argv[i], "--widened")) widened = true;  // add the widened-sensitivity rows
+    if (!std::strcmp(argv[i], "--wrist-only")) wrist_only = true;
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--shots") && i + 1 < argc) shots = std::atoi(argv[++i]);
   }
@@ -176,9 +180,12 @@ int main(int argc, char** argv) {
     const match::OpponentProfile profiles[] = {match::beginner(), match::intermediate(),
                                                match::advanced()};
     for (const char* robot_name : {"wrist", "paper"}) {
+      if (wrist_only && std::strcmp(robot_name, "wrist") != 0) continue;
       const robot::RobotModel robot_model =
           std::strcmp(robot_name, "wrist") == 0 ? robot::wrist_robot() : robot::paper_robot();
-      for (const match::Sensing sensing : {match::Sensing::kCamera, match::Sensing::kState}) {
+      for (const int mode : {0, 1, 2}) {  // camera, camera with widened sensitivity, state
+        const match::Sensing sensing = mode == 2 ? match::Sensing::kState : match::Sensing::kCamera;
+        if (mode == 1 && !widened) continue;
         for (const auto& profile : profiles) {
           Outcomes seen;
           match::RobotLosses losses;
@@ -193,6 +200,7 @@ int main(int argc, char** argv) {
               config.opponent = profile;
               config.rules.best_of = 1;
               config.sensing.mode = sensing;
+              config.sensing.widen_sensitivity = mode == 1;
               config.seed = static_cast<std::uint64_t>(s);
               const auto summary = match::play_match(config, *strategy, &seen);
               losses.infeasible += summary.robot_losses.infeasible;
@@ -209,7 +217,8 @@ int main(int argc, char** argv) {
           auto pct = [&](int n) { return 100.0 * n / std::max(strikes, 1); };
           std::printf("| %s | %s | %s | %d | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | "
                       "%.3f | %.0f | %.2f |\n",
-                      robot_name, match::to_string(sensing), profile.name.c_str(), played, strikes,
+                      robot_name, mode == 1 ? "camera, widened" : match::to_string(sensing),
+                      profile.name.c_str(), played, strikes,
                       pct(seen.on_half), pct(losses.missed), pct(losses.out), pct(losses.net),
                       100.0 * losses.infeasible / std::max(turns, 1), match::quantile(seen.velocity_error, 0.5),
                       match::quantile(seen.plans, 0.5), per_match);

@@ -75,9 +75,11 @@ using physics::BallState;
 // plan_strike, recorded in the turn's history (timed with the config's clock when it has one).
 planner::StrikePlan plan_and_record(const RobotTurnConfig& config,
                                     const planner::PlanRequest& request, double time,
-                                    double origin, int frames, RobotTurn* turn) {
+                                    double origin, int frames, RobotTurn* turn,
+                                    const planner::StrikeModel* model = nullptr) {
   const double begin = config.clock ? config.clock() : 0.0;
-  planner::StrikePlan plan = planner::plan_strike(config.model, request);
+  planner::StrikePlan plan =
+      planner::plan_strike(model != nullptr ? *model : config.model, request);
   PlanStep step;
   step.time = time;
   step.origin = origin;
@@ -280,6 +282,25 @@ struct Current {
   Believed believed;     // the swing's outcome then
 };
 
+// The model with its sensitivity σ widened by the estimate's uncertainty (SensingConfig::
+// widen_sensitivity): the position's deviation along the path over the speed as timing, the
+// velocity's deviation per axis added to the racket velocity's, in quadrature.
+planner::StrikeModel widen(const planner::StrikeModel& model, const perception::Estimate& e) {
+  planner::StrikeModel m = model;
+  const double speed = e.state.velocity.norm();
+  if (speed > 0.5) {
+    const Vec3 along = e.state.velocity / speed;
+    const double along_sd =
+        std::sqrt(std::max(along.dot(e.covariance.block<3, 3>(0, 0) * along), 0.0));
+    m.sensitivity_sigma[0] = std::hypot(m.sensitivity_sigma[0], along_sd / speed);
+  }
+  for (int k = 0; k < 3; ++k) {
+    m.sensitivity_sigma[1 + k] =
+        std::hypot(m.sensitivity_sigma[1 + k], std::sqrt(std::max(e.covariance(3 + k, 3 + k), 0.0)));
+  }
+  return m;
+}
+
 perception::FilterParams filter_params(const RobotTurnConfig& config) {
   perception::FilterParams p;
   p.flight = config.model.world;
@@ -392,7 +413,10 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
       request.warm_start = warm;
       request.options.local_first = true;  // a correction of the last strike, else in full
     }
-    planner::StrikePlan plan = plan_and_record(config, request, now, origin, filter.frames(), turn);
+    std::optional<planner::StrikeModel> widened;
+    if (sensing.widen_sensitivity) widened = widen(model, filter.estimate());
+    planner::StrikePlan plan = plan_and_record(config, request, now, origin, filter.frames(), turn,
+                                               widened ? &*widened : nullptr);
     if (!plan.feasible || !plan.motion) {
       last_tried = std::move(plan);
       tried = true;

@@ -60,6 +60,11 @@ struct SensingConfig {
   // later (the estimate changes little from one frame to the next; a ball out of reach stays
   // out of reach).
   int retry_frames = 4;
+  // Widen the planner's sensitivity σ (the robustness term's actuator errors) by the estimate's
+  // own uncertainty: the position's deviation along the ball's path as a timing error, the
+  // velocity's per axis as a racket velocity error. Measured in docs/benchmarks.md ("The
+  // robot's eyes"): it does not pay at the default camera, so it is off.
+  bool widen_sensitivity = false;
   // The first plan sets the racket moving, so it waits for an estimate worth moving on: the
   // predicted position just after the bounce known to `first_plan_sd` (the largest axis' standard
   // deviation) — unless the bounce is less than `first_plan_deadline` ahead, when the robot

@@ -155,6 +155,20 @@ TEST(RobotTurn, TheSameSeedGivesTheSameTurn) {
   EXPECT_NE(a.observed.velocity, c.observed.velocity);  // other frames
 }
 
+// The option that widens the robustness term's σ by the estimate's uncertainty reaches the
+// planner (it changes the strikes chosen) and still returns the ball.
+TEST(RobotTurn, WideningTheSensitivityByTheEstimateChangesThePlans) {
+  const Ball ball = incoming_ball(kTopspinDrive);
+  RobotTurnConfig config = turn_config(Sensing::kCamera);
+  config.planner.robustness = 1.0;
+  const RobotTurn plain = play(config, ball, 9);
+  config.sensing.widen_sensitivity = true;
+  const RobotTurn widened = play(config, ball, 9);
+  ASSERT_TRUE(plain.feasible && widened.feasible);
+  EXPECT_NE(plain.plan.strike, widened.plan.strike);
+  EXPECT_TRUE(widened.returned);
+}
+
 // The estimate really comes from the frames: five times the camera's σ, several times the error.
 TEST(RobotTurn, NoisierFramesGiveAWorseEstimate) {
   std::vector<double> fine, coarse;
