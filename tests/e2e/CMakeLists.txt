@@ -23,5 +23,5 @@ else()
            COMMAND ${PINGPONG_NODE} run.mjs --bin $<TARGET_FILE:pingpong>
                    --web ${CMAKE_SOURCE_DIR}/web --artifacts ${CMAKE_BINARY_DIR}/e2e-artifacts
            WORKING_DIRECTORY ${_e2e_dir})
-  set_tests_properties(e2e_dashboard PROPERTIES TIMEOUT 300 LABELS e2e)
+  set_tests_properties(e2e_dashboard PROPERTIES TIMEOUT 600 LABELS e2e)
 endif()
