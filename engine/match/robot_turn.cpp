@@ -212,30 +212,27 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
   }
   request.robot = planner::RobotStart{at_bounce, 0.0};
   planner::StrikePlan replan = plan_and_record(config, request, bounce_time, bounce_time, 0, turn);
-  const bool replanned = replan.feasible;
+  const bool replan_feasible = replan.feasible;
   if (first.feasible) turn->history.front().adopted = true;  // the racket moves on it
-  if (replanned) {
+  if (replan_feasible) {
     turn->history.back().adopted = true;
     turn->replanned = first.feasible;
     turn->plan = std::move(replan);
     turn->feasible = true;
-    turn->plan_time = bounce_time;
-    turn->plan_origin = bounce_time;
     turn->strike = strike_of(turn->plan, 0.0);
   } else if (first.feasible) {
     // Carry on with the first strike: its time was counted from the predicted bounce.
     turn->plan = std::move(first);
     turn->feasible = true;
-    turn->plan_time = 0.0;
-    turn->plan_origin = predicted_time;
     turn->strike = strike_of(turn->plan, predicted_time - bounce_time);
   } else {
     turn->plan = std::move(replan);
   }
   if (turn->feasible) {
     // The state it struck from: the observation at the bounce, or the prediction it planned on.
-    const BallState& from = replanned ? bounce_observed : predicted_bounce;
-    turn->error = error_at(model, from, turn->plan_origin, bounce_time + turn->strike.time, incoming);
+    const BallState& from = replan_feasible ? bounce_observed : predicted_bounce;
+    turn->error = error_at(model, from, replan_feasible ? bounce_time : predicted_time,
+                           bounce_time + turn->strike.time, incoming);
   }
 }
 
@@ -277,9 +274,9 @@ struct Current {
   planner::StrikePlan plan;
   double made = 0.0;     // when it was made [s, flight clock]: the motion's t = 0
   double origin = 0.0;   // its t = 0 [s, flight clock]
-  double strike = 0.0;   // the strike [s, flight clock]
   Knowledge checked;     // the estimate the swing was last checked against (or planned from)
   Believed believed;     // the swing's outcome then
+  double strike() const { return origin + plan.strike[0]; }  // [s, flight clock]
 };
 
 // The model with its sensitivity σ widened by the estimate's uncertainty (SensingConfig::
@@ -338,7 +335,7 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
   int retry_at = 0;  // the frame count from which a failed first plan is tried again
   for (const world::Frame& frame : frames) {
     const double now = frame.time_available;
-    if (current && now > current->strike - sensing.commit_time) break;  // committed: swing
+    if (current && now > current->strike() - sensing.commit_time) break;  // committed: swing
     filter.add_frame(frame);
     turn->frames_seen.push_back(frame);
     if (filter.ready()) {
@@ -409,7 +406,7 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     request.robot = planner::RobotStart{racket, origin - now};
     if (current) {
       planner::StrikeVector warm = current->plan.strike;
-      warm[0] = current->strike - origin;
+      warm[0] = current->strike() - origin;
       request.warm_start = warm;
       request.options.local_first = true;  // a correction of the last strike, else in full
     }
@@ -434,7 +431,6 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     Current next;
     next.made = now;
     next.origin = origin;
-    next.strike = origin + plan.strike[0];
     next.checked = Knowledge{from, origin, filter.frames()};
     next.believed = b;
     next.plan = std::move(plan);
@@ -458,10 +454,8 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     return;
   }
   turn->feasible = true;
-  turn->plan_time = current->made;
-  turn->plan_origin = current->origin;
   turn->strike = strike_of(current->plan, current->origin - bounce_time);
-  turn->error = error_at(model, current->checked.from, current->checked.origin, current->strike,
+  turn->error = error_at(model, current->checked.from, current->checked.origin, current->strike(),
                          incoming);
   turn->plan = std::move(current->plan);
 }

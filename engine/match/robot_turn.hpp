@@ -152,8 +152,6 @@ struct RobotTurn {
   // The plan played, or when none was feasible the last one tried (reason says why).
   planner::StrikePlan plan;
   bool feasible = false;           // a feasible plan was committed
-  double plan_time = 0.0;          // when that plan was made, on the flight clock [s]
-  double plan_origin = 0.0;        // that plan's t = 0 on the flight clock [s]
   robot::Strike strike;            // the committed strike, time after the real bounce
   // What the robot knew: its estimate just after the bounce (the estimated one), and when.
   physics::BallState observed;

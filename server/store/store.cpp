@@ -213,20 +213,7 @@ void Store::mark_match(std::int64_t id, std::string_view status) {
   if (!valid_match_status(status)) {
     throw std::invalid_argument("mark_match: not a match status: " + std::string(status));
   }
-  const std::string s(status);
-  const std::string at = impl_->now();
-  auto* impl = impl_.get();
-  impl->post([impl, id, s, at](SQLite::Database& db) {
-    auto& st = impl->stmt(db, "UPDATE matches SET status = ?, finished_at = ? WHERE id = ?");
-    st.bind(1, s);
-    if (s == "running") {
-      st.bind(2);
-    } else {
-      st.bind(2, at);
-    }
-    st.bind(3, id);
-    st.exec();
-  });
+  impl_->post_status("matches", id, std::string(status));
 }
 
 std::string Store::match_status(std::int64_t id) const {

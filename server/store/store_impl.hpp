@@ -351,6 +351,25 @@ class Store::Impl {
     wake_.notify_one();
   }
 
+  // Sets the status of row `id` of `table` (matches or training_sessions), finished_at now, or
+  // cleared for "running". The caller has checked the status.
+  void post_status(const char* table, std::int64_t id, std::string status) {
+    std::string sql = std::string("UPDATE ") + table +
+                      " SET status = ?, finished_at = ? WHERE id = ?";
+    post([this, sql = std::move(sql), id, status = std::move(status),
+          at = now()](SQLite::Database& db) {
+      auto& st = stmt(db, sql);
+      st.bind(1, status);
+      if (status == "running") {
+        st.bind(2);
+      } else {
+        st.bind(2, at);
+      }
+      st.bind(3, id);
+      st.exec();
+    });
+  }
+
   // Runs `f` on the writer thread and waits for its result (exceptions are rethrown here).
   template <class F>
   auto call(F f) -> decltype(f(std::declval<SQLite::Database&>())) {

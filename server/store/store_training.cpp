@@ -152,21 +152,7 @@ void Store::mark_training_session(std::int64_t id, std::string_view status) {
     throw std::invalid_argument("mark_training_session: not a session status: " +
                                 std::string(status));
   }
-  const std::string s(status);
-  const std::string at = impl_->now();
-  auto* impl = impl_.get();
-  impl->post([impl, id, s, at](SQLite::Database& db) {
-    auto& st = impl->stmt(db,
-                          "UPDATE training_sessions SET status = ?, finished_at = ? WHERE id = ?");
-    st.bind(1, s);
-    if (s == "running") {
-      st.bind(2);
-    } else {
-      st.bind(2, at);
-    }
-    st.bind(3, id);
-    st.exec();
-  });
+  impl_->post_status("training_sessions", id, std::string(status));
 }
 
 api::json Store::list_training_sessions(const PageRequest& page) const {
