@@ -174,13 +174,14 @@ class Fnv1a {
 // How a rally ended.
 struct RallyEnd {
   bool let = false;
+  bool stopped = false;  // MatchObserver::stop_now: the rally is abandoned, unscored
   Player winner = Player::kRobot;
   PointReason reason = PointReason::kRobotMiss;
   std::string detail;
 };
 
 RallyEnd point_to(Player winner, PointReason reason, std::string detail) {
-  return RallyEnd{false, winner, reason, std::move(detail)};
+  return RallyEnd{false, false, winner, reason, std::move(detail)};
 }
 
 // A ball in flight: its true trajectory from the sender's strike (t = 0 there), and the index of
@@ -264,6 +265,11 @@ class MatchEngine {
       record(Line("rally_started") << rally_ << to_string(server));
       if (observer_) observer_->on_rally_started(rally_, server);
       RallyEnd end = play_rally(server);
+      if (end.stopped) {
+        record(Line("stopped") << rally_ << strikes_);
+        stopped = true;
+        break;
+      }
       if (end.let && ++lets_in_a_row <= kMaxLetsInARow) {
         record(Line("let") << rally_);
         referee_.let();
@@ -344,6 +350,11 @@ class MatchEngine {
     }
     Player receiver = other(server);
     while (true) {
+      if (observer_ && observer_->stop_now()) {
+        RallyEnd stop;
+        stop.stopped = true;
+        return stop;
+      }
       if (strikes_ >= kMaxStrikesPerRally) {
         return point_to(server, PointReason::kRallyCap,
                         std::to_string(kMaxStrikesPerRally) + " strikes");
@@ -406,7 +417,7 @@ class MatchEngine {
                                          is_bounce_on(1, false), touched_net);
     record(Line("serve") << rally_ << to_string(server) << toss_height << check.legal << check.let
                          << check.reason);
-    if (check.let) return RallyEnd{true, server, PointReason::kFailedServe, "let"};
+    if (check.let) return RallyEnd{true, false, server, PointReason::kFailedServe, "let"};
     if (!check.legal) return point_to(other(server), PointReason::kFailedServe, check.reason);
     flight->bounce = 1;
     return std::nullopt;
@@ -603,7 +614,7 @@ class MatchEngine {
     ++robot_strikes_;
     ++robot_strikes_in_rally_;
     if (e.landed) {
-      landing_error_sum_ += (e.landing - intent.target).norm();
+      landing_error_sum_ += turn.error_to_target;
       ++landed_;
       if (e.on_opponent_half) ++robot_returns_on_table_;
     }

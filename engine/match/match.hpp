@@ -184,7 +184,7 @@ struct MatchSummary {
   double median_plans = 0.0;
   int robot_points = 0, opponent_points = 0;
   std::uint64_t event_hash = 0;    // FNV-1a over a canonical text of every event
-  bool stopped = false;            // stopped by before_rally; `winner` is then the leader (or
+  bool stopped = false;            // stopped by before_rally or stop_now; `winner` is then the leader (or
                                    // the robot on a tie) and the match is not over
 };
 
@@ -196,6 +196,10 @@ class MatchObserver {
   // Before every rally (lets included), before on_rally_started: a chance to stop the match or
   // change the coach's objectives or the strategy from this rally on.
   virtual void before_rally(int /*rally_index*/, RallyControl& /*control*/) {}
+  // Polled before every stroke of a rally after its serve: true ends the match at once, the rally
+  // unscored (on_match_over comes with summary.stopped), so a stop waits for one stroke at most,
+  // not for the rest of a long rally.
+  virtual bool stop_now() { return false; }
   virtual void on_rally_started(int /*rally_index*/, Player /*server*/) {}
   virtual void on_ball_incoming(const BallIncoming& /*ball*/) {}
   // `intent`: the strategy's, with the coach's objectives appended (what was planned).

@@ -134,6 +134,11 @@ class MatchService::Run : public match::MatchObserver {
            api::json{{"from_rally", rally_index}, {"strategy", name}, {"params", params}});
     }
   }
+  // Mid-rally: a stop waits for the stroke in play, not for the rest of the rally.
+  bool stop_now() override {
+    std::lock_guard lock(mutex_);
+    return stop_requested_;
+  }
   void on_rally_started(int rally_index, match::Player server) override {
     if (writer_) writer_->on_rally_started(rally_index, server);
     emit("rally_started", api::encode_rally_started(rally_index, server, score_, games_));

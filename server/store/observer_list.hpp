@@ -1,7 +1,7 @@
 // Several match observers as one: each event goes to every observer, in the order added. What
 // `pingpong match --db` plays with (the progress line and the store's writer); the server's
 // match service may use it for the hub and the store. before_rally: every observer sees the
-// same RallyControl, in order (a later one sees what an earlier one set).
+// same RallyControl, in order (a later one sees what an earlier one set); stop_now: any one.
 #pragma once
 
 #include <vector>
@@ -22,6 +22,11 @@ class ObserverList final : public match::MatchObserver {
   }
   void before_rally(int rally, match::RallyControl& control) override {
     for (auto* o : observers_) o->before_rally(rally, control);
+  }
+  bool stop_now() override {
+    bool stop = false;
+    for (auto* o : observers_) stop = o->stop_now() || stop;  // every one is asked
+    return stop;
   }
   void on_rally_started(int rally, match::Player server) override {
     for (auto* o : observers_) o->on_rally_started(rally, server);

@@ -258,6 +258,62 @@ TEST(Match, BeforeRallyStopsTheMatchAndReportsIt) {
   EXPECT_GE(none.controls, full.rallies);
 }
 
+// Asks stop_now once the robot has executed `stop_after` strikes: mid-rally, after the robot's stroke.
+class MidRallyStopper : public match::MatchObserver {
+ public:
+  int stop_after = 0;
+  int executed = 0, executed_at_stop = -1, polls = 0, points = 0, rallies_started = 0;
+  int rally_at_stop = -1, rally = -1;
+  bool over = false, stopped = false;
+  int rallies_in_summary = -1;
+  void on_rally_started(int r, Player) override {
+    ++rallies_started;
+    rally = r;
+  }
+  void on_strike_executed(const match::StrikeExecuted&) override { ++executed; }
+  bool stop_now() override {
+    ++polls;
+    if (executed < stop_after) return false;
+    if (executed_at_stop < 0) {
+      executed_at_stop = executed;
+      rally_at_stop = rally;
+    }
+    return true;
+  }
+  void on_point(const match::PointEvent&) override { ++points; }
+  void on_match_over(const MatchSummary& s) override {
+    over = true;
+    stopped = s.stopped;
+    rallies_in_summary = s.rallies;
+  }
+};
+
+TEST(Match, StopNowEndsTheMatchMidRallyUnscored) {
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  MatchConfig config = paper_config(match::intermediate(), 4);
+  MidRallyStopper stopper;
+  stopper.stop_after = 3;  // a few of the robot's strikes in: some rally is under way
+  const MatchSummary s = match::play_match(config, *strategy, &stopper);
+  ASSERT_TRUE(stopper.over);
+  EXPECT_TRUE(s.stopped);
+  EXPECT_TRUE(stopper.stopped);
+  ASSERT_GE(stopper.executed_at_stop, 3) << "the robot struck three times before the stop";
+  // Not one strike more once stop_now said so, and the rally it stopped in was not scored: the
+  // points are those of the rallies before it.
+  EXPECT_EQ(stopper.executed, stopper.executed_at_stop);
+  EXPECT_EQ(stopper.points, stopper.rally_at_stop);
+  EXPECT_EQ(s.rallies, stopper.rally_at_stop);
+  EXPECT_EQ(s.robot_points + s.opponent_points, stopper.rally_at_stop);
+  EXPECT_GE(stopper.rallies_started, stopper.rally_at_stop + 1);  // lets replay a rally index
+  // The same match without a stop goes on past that point, and replays identically.
+  MidRallyStopper never;
+  never.stop_after = 1 << 30;
+  const MatchSummary full = match::play_match(config, *strategy, &never);
+  EXPECT_FALSE(full.stopped);
+  EXPECT_GT(never.executed, stopper.executed);
+  EXPECT_GT(never.polls, 0);
+}
+
 TEST(Match, StrategyAndObjectivesChangeFromTheNextRallyOnly) {
   const auto random = strategies::Registry::global().create("random", nlohmann::json::object());
   const auto corner = strategies::Registry::global().create("corner", nlohmann::json::object());

@@ -396,9 +396,13 @@ TEST_F(ServiceTest, ShutdownStopsRunningMatchesAndMarksThemStopped) {
   const auto b = id_of(svc.start(json{{"strategy", "random"}, {"opponent", "advanced"},
                                       {"seed", 2}, {"pace", "realtime"}}));
   ASSERT_TRUE(recorder_->wait_for(a, [](const std::vector<json>& ev) { return has_type(ev, "ball_incoming"); }));
+  // Each match stops at its next stroke (MatchObserver::stop_now; match_test's
+  // StopNowEndsTheMatchMidRallyUnscored proves the "one stroke"), not after its paced rallies,
+  // which take minutes. The bound is that, with room for a sanitizer build on a busy machine:
+  // one camera-sensed stroke there takes up to about a second.
   const auto t0 = steady_clock::now();
   svc.stop_all_and_wait();
-  EXPECT_LT(std::chrono::duration<double>(steady_clock::now() - t0).count(), 1.0);
+  EXPECT_LT(std::chrono::duration<double>(steady_clock::now() - t0).count(), 5.0);
   EXPECT_EQ(store_->match_status(a), "stopped");
   EXPECT_EQ(store_->match_status(b), "stopped");
   EXPECT_EQ(svc.running(), 0);
