@@ -2,12 +2,15 @@
 // the `random` strategy against each opponent profile, for the paper and default planner presets,
 // both compensated (the match default), with the match's default world variation, sensor and
 // actuator noise and no observer. Matches of seeds 1, 2, … are played until at least --rallies
-// rallies; the wall time covers play_match only. Usage: match_bench [--rallies N]
+// rallies; the wall time covers play_match only. Each row is played with the world's adaptive
+// integrator and with the fixed 1 ms RK4 reference (issue 17), side by side in one run.
+// Usage: match_bench [--rallies N] [--sensing state|camera] [--integrator both|adaptive|rk4]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -18,41 +21,57 @@ using namespace pingpong;
 
 int main(int argc, char** argv) {
   int min_rallies = 300;
+  const char* sensing = "state";
+  const char* integrators = "both";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--rallies") && i + 1 < argc) min_rallies = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--sensing") && i + 1 < argc) sensing = argv[++i];
+    if (!std::strcmp(argv[i], "--integrator") && i + 1 < argc) integrators = argv[++i];
   }
+  using Integrator = physics::WorldFlightParams::Integrator;
+  std::vector<Integrator> which;
+  if (std::strcmp(integrators, "rk4") != 0) which.push_back(Integrator::kAdaptive);
+  if (std::strcmp(integrators, "adaptive") != 0) which.push_back(Integrator::kRk4);
+  const bool camera = !std::strcmp(sensing, "camera");
   const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
-  std::printf("match_bench: best-of-5 matches, strategy random, at least %d rallies per row, one "
-              "core, no observer\n\n", min_rallies);
-  std::printf("| preset | opponent | matches | rallies | robot strikes per rally | robot returns "
-              "on table | robot points | rallies/s | µs/rally |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "match_bench: best-of-5 matches, strategy random, at least %d rallies per row, one "
+      "core, no observer, %s sensing, the paper's robot\n\n",
+      min_rallies, camera ? "camera" : "state");
+  std::printf(
+      "| preset | opponent | world integrator | matches | rallies | robot strikes per "
+      "rally | robot returns on table | robot points | rallies/s | µs/rally |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   const match::OpponentProfile profiles[] = {match::beginner(), match::intermediate(),
                                              match::advanced()};
   for (const auto preset : {planner::Preset::kPaper, planner::Preset::kDefault}) {
     for (const auto& profile : profiles) {
-      match::MatchConfig config;
-      config.opponent = profile;
-      config.planner = match::match_planner_options(preset);
-      int matches = 0, rallies = 0, strikes = 0, on_table = 0, robot_points = 0;
-      double seconds = 0.0;
-      while (rallies < min_rallies) {
-        config.seed = static_cast<std::uint64_t>(matches + 1);
-        const auto t0 = std::chrono::steady_clock::now();
-        const match::MatchSummary s = match::play_match(config, *strategy);
-        const auto t1 = std::chrono::steady_clock::now();
-        seconds += std::chrono::duration<double>(t1 - t0).count();
-        ++matches;
-        rallies += s.rallies;
-        strikes += s.robot_strikes;
-        on_table += s.robot_returns_on_table;
-        robot_points += s.robot_points;
+      for (const Integrator integrator : which) {
+        match::MatchConfig config;
+        config.opponent = profile;
+        config.planner = match::match_planner_options(preset);
+        config.nominal.flight.integrator = integrator;
+        config.sensing.mode = camera ? match::Sensing::kCamera : match::Sensing::kState;
+        int matches = 0, rallies = 0, strikes = 0, on_table = 0, robot_points = 0;
+        double seconds = 0.0;
+        while (rallies < min_rallies) {
+          config.seed = static_cast<std::uint64_t>(matches + 1);
+          const auto t0 = std::chrono::steady_clock::now();
+          const match::MatchSummary s = match::play_match(config, *strategy);
+          const auto t1 = std::chrono::steady_clock::now();
+          seconds += std::chrono::duration<double>(t1 - t0).count();
+          ++matches;
+          rallies += s.rallies;
+          strikes += s.robot_strikes;
+          on_table += s.robot_returns_on_table;
+          robot_points += s.robot_points;
+        }
+        std::printf("| %s | %s | %s | %d | %d | %.2f | %.1f%% | %.1f%% | %.0f | %.0f |\n",
+                    preset == planner::Preset::kPaper ? "paper" : "default", profile.name.c_str(),
+                    integrator == Integrator::kRk4 ? "RK4 1 ms" : "adaptive", matches, rallies,
+                    static_cast<double>(strikes) / rallies, 100.0 * on_table / std::max(strikes, 1),
+                    100.0 * robot_points / rallies, rallies / seconds, 1e6 * seconds / rallies);
       }
-      std::printf("| %s | %s | %d | %d | %.2f | %.1f%% | %.1f%% | %.0f | %.0f |\n",
-                  preset == planner::Preset::kPaper ? "paper" : "default", profile.name.c_str(),
-                  matches, rallies, static_cast<double>(strikes) / rallies,
-                  100.0 * on_table / std::max(strikes, 1), 100.0 * robot_points / rallies,
-                  rallies / seconds, 1e6 * seconds / rallies);
     }
   }
   return 0;

@@ -201,10 +201,18 @@ void BM_TableContact(benchmark::State& state) {
 }
 BENCHMARK(BM_TableContact);
 
-// The world's landing of a post-strike ball: RK4 at 1 ms with the event bisected to 1e-7 s.
+// The world's landing of a post-strike ball: Arg 0 the adaptive Dormand–Prince (the default),
+// Arg 1 the fixed 1 ms RK4 reference; the event located to 1e-7 s on each.
+WorldFlightParams world_params(std::int64_t integrator) {
+  WorldFlightParams params;
+  if (integrator == 1) params.integrator = WorldFlightParams::Integrator::kRk4;
+  return params;
+}
+
 void BM_WorldFlightLanding(benchmark::State& state) {
   const auto balls = post_strike_balls();
-  const WorldFlightParams params;
+  const WorldFlightParams params = world_params(state.range(0));
+  state.SetLabel(state.range(0) == 0 ? "adaptive" : "rk4 1 ms");
   const std::array<Plane, 1> table{Plane::table()};
   std::size_t i = 0;
   for (auto _ : state) {
@@ -214,7 +222,24 @@ void BM_WorldFlightLanding(benchmark::State& state) {
     i = (i + 1) & (kCount - 1);
   }
 }
-BENCHMARK(BM_WorldFlightLanding);
+BENCHMARK(BM_WorldFlightLanding)->Arg(0)->Arg(1);
+
+// Ten states read along one world flight (a display's or a camera's samples).
+void BM_WorldFlightTenStates(benchmark::State& state) {
+  const auto balls = post_strike_balls();
+  const WorldFlightParams params = world_params(state.range(0));
+  state.SetLabel(state.range(0) == 0 ? "adaptive" : "rk4 1 ms");
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const WorldFlight flight(params, balls[i]);
+    for (int k = 1; k <= 10; ++k) {
+      BallState s = flight.state_at(0.05 * k);
+      benchmark::DoNotOptimize(s);
+    }
+    i = (i + 1) & (kCount - 1);
+  }
+}
+BENCHMARK(BM_WorldFlightTenStates)->Arg(0)->Arg(1);
 
 void BM_WorldFlightStep(benchmark::State& state) {
   const auto balls = post_strike_balls();
@@ -228,12 +253,16 @@ void BM_WorldFlightStep(benchmark::State& state) {
 }
 BENCHMARK(BM_WorldFlightStep);
 
-// A whole trajectory to the floor (bounces, net, floor) in either model.
+// A whole trajectory to the floor (bounces, net, floor): Arg 0 the planner's model, 1 the
+// world's adaptive integrator, 2 the world's 1 ms RK4.
 void BM_Simulate(benchmark::State& state) {
   const auto balls = post_strike_balls();
   SimulationParams params;
   params.model = state.range(0) == 0 ? FlightModelKind::kPlanner : FlightModelKind::kWorld;
-  state.SetLabel(state.range(0) == 0 ? "planner" : "world");
+  params.world = world_params(state.range(0) == 2 ? 1 : 0);
+  state.SetLabel(state.range(0) == 0   ? "planner"
+                 : state.range(0) == 1 ? "world adaptive"
+                                       : "world rk4 1 ms");
   std::size_t i = 0;
   for (auto _ : state) {
     Trajectory tr = simulate(balls[i], params);
@@ -241,6 +270,6 @@ void BM_Simulate(benchmark::State& state) {
     i = (i + 1) & (kCount - 1);
   }
 }
-BENCHMARK(BM_Simulate)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Simulate)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -125,9 +125,8 @@ std::vector<BallState> sample(const Trajectory& trajectory, const SimulationPara
   };
   std::optional<BallState> final_cached;
   std::size_t seg = 0;
-  // World flight is stepped forward once per segment across the sorted times.
-  BallState world_state;
-  double world_time = -1.0;
+  // One world flight per segment, integrated once and read at every sample time in it.
+  std::optional<WorldFlight> world;
   std::size_t world_seg = static_cast<std::size_t>(-1);
   for (std::size_t idx : order) {
     const double t = std::max(times[idx], 0.0);
@@ -145,20 +144,11 @@ std::vector<BallState> sample(const Trajectory& trajectory, const SimulationPara
       out[idx] = LinearFlight(params.linear, s.start).state_at(local);
       continue;
     }
-    const WorldFlight flight(params.world, s.start);
     if (world_seg != seg) {
       world_seg = seg;
-      world_state = s.start;
-      world_time = 0.0;
+      world.emplace(params.world, s.start);
     }
-    // Advance on the step grid, then one partial step to the sample time.
-    const double h = params.world.step;
-    while (world_time + h <= local) {
-      world_state = flight.step(world_state, h);
-      world_time += h;
-    }
-    const double rest = local - world_time;
-    out[idx] = rest > 0.0 ? flight.step(world_state, rest) : world_state;
+    out[idx] = world->state_at(local);
   }
   return out;
 }

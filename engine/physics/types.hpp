@@ -25,12 +25,21 @@ struct LinearFlightParams {
   double g = kGravity;    // gravity [m/s²]
 };
 
-// The world's flight model (MODEL §3): dv/dt = −kd·|v|·v + km·(ω × v) − g·ẑ, fixed-step RK4.
+// The world's flight model (MODEL §3): dv/dt = −kd·|v|·v + km·(ω × v) − g·ẑ, integrated by
+// Dormand–Prince 5(4) with error control and dense output (world_flight.hpp), or by the fixed-step
+// RK4 the benchmarks keep as the reference.
 struct WorldFlightParams {
+  enum class Integrator { kAdaptive, kRk4 };
   double kd = 0.13;       // quadratic drag [1/m] (Cd ≈ 0.47, ρ = 1.18 kg/m³)
   double km = 0.008;      // Magnus coefficient [dimensionless]
   double g = kGravity;    // gravity [m/s²]
-  double step = 1e-3;     // RK4 step [s]
+  Integrator integrator = Integrator::kAdaptive;
+  // kAdaptive: the error allowed per step, absolute [m, m/s] and relative alike, and the
+  // longest step [s]. Measured (flight_test's AdaptiveFlightMatchesATightReference): states and
+  // landings within 1e-6 m of a 1e-12 reference.
+  double tolerance = 1e-9;
+  double max_step = 0.02;
+  double step = 1e-3;     // kRk4: the fixed step [s]
   double event_tolerance = 1e-7;  // events located to within this time [s]
 };
 

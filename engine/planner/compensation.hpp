@@ -37,8 +37,8 @@ struct Compensation {
 // over the free components of p, halved until the world's error decreases. Every accepted strike
 // satisfies the rules as the world predicts them (meeting point in the workspace, racket within
 // its speed, no net, a legal landing when the problem requires one) and, with a racket state,
-// the robot's rule 5 at the world's meeting point. One world evaluation costs a few RK4
-// flights (≈ 50 µs), the Jacobian none.
+// the robot's rule 5 at the world's meeting point. One world evaluation costs a few Dormand–Prince
+// flights (≈ 10 µs; 50 µs at the 1 ms RK4 it had before issue 17), the Jacobian none.
 Compensation compensate(const StrikeProblem& problem, const StrikeVector& start, int iterations);
 
 }  // namespace pingpong::planner

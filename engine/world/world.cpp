@@ -74,75 +74,39 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
                               double racket_radius, bool with_flight) {
   ExecutedStrike out;
   const WorldFlight incoming(coefficients.flight, ball_at_t0);
-  const double h = coefficients.flight.step;
-  const double tol = coefficients.flight.event_tolerance;
   const double t_lo = std::max(0.0, racket.time - kMeetingWindow);
   const double t_hi = racket.time + kMeetingWindow;
   if (!(t_hi > t_lo)) return out;  // kNoMeeting
-  // The face: the plane through the racket's centre with normal n(ψ, θ) (MODEL §8); the gap is
-  // the ball centre's signed distance in front of it. (For the paper's racket, n = ŷ exactly,
-  // the products with n's zero components vanish and this is the difference of the y
-  // coordinates, bit for bit.)
+  // The face: the plane through the racket's centre with normal n(ψ, θ) (MODEL §8), moving with
+  // the racket; its gap is the ball centre's signed distance in front of it. (For the paper's
+  // racket, n = ŷ exactly and this is the difference of the y coordinates.)
   const Vec3 n = racket.normal();
-  auto gap = [&](double t, const BallState& s) {
-    return (s.position - (racket.position + racket.velocity * (t - racket.time))).dot(n);
-  };
+  physics::Gap face;
+  face.normal = n;
+  face.point = racket.position - racket.velocity * racket.time;
+  face.velocity = racket.velocity;
   out.racket_angles = racket.angles;
   out.racket_normal = n;
 
-  // Step on the same grid as WorldFlight::state_at (whole steps of h from t = 0, then one partial
-  // step), so that a meeting at T sees exactly the ball predict_world sees.
-  BallState s = ball_at_t0;                                   // the state at grid time k·h
-  bool above = s.position.z() > 0.0 || s.velocity.z() > 0.0;  // a fall through z = 0 counts
-  bool armed = false;  // the ball has been seen in front of the racket (gap > 0) in the window
-  bool found = false;
-  double t_contact = 0.0;
-  BallState at_contact;
-  for (long k = 0;; ++k) {
-    const double t_k = static_cast<double>(k) * h;
-    if (t_k >= t_hi) break;
-    const double t_next = std::min(static_cast<double>(k + 1) * h, t_hi);
-    const BallState next = t_next == static_cast<double>(k + 1) * h
-                               ? incoming.step(s, h)
-                               : incoming.step(s, t_next - t_k);
-    if (t_next > t_lo) {
-      double a = t_k;
-      BallState at_a = s;
-      if (t_lo > t_k) {
-        a = t_lo;
-        at_a = incoming.step(s, t_lo - t_k);
-      }
-      if (gap(a, at_a) > 0.0) armed = true;
-      if (armed && gap(t_next, next) <= 0.0) {
-        double lo = a, hi = t_next;
-        BallState at_hi = next;
-        while (hi - lo > tol) {
-          const double mid = 0.5 * (lo + hi);
-          const BallState m = incoming.step(s, mid - t_k);
-          if (gap(mid, m) > 0.0) {
-            lo = mid;
-          } else {
-            hi = mid;
-            at_hi = m;
-          }
-        }
-        found = true;
-        t_contact = hi;
-        at_contact = at_hi;
-        break;
-      }
-    }
-    if (above && next.position.z() <= 0.0) {
-      out.miss = Miss::kBouncedFirst;
-      return out;
-    }
-    if (next.position.z() > 0.0) above = true;
-    s = next;
+  // The meeting: the first time in the window that the ball, having been in front of the face
+  // there, reaches it. The same flight (one integration, its dense output) that
+  // planner::predict_world reads, so a meeting at T sees the ball it predicted.
+  const std::array<physics::Gap, 1> faces{face};
+  const auto meeting = incoming.first_fall(faces, t_lo, t_hi);
+  // A fall through z = 0 before it (or, without a meeting, within the window) is a bounce
+  // first. A ball starting on the surface and rising counts as above it.
+  const std::array<physics::Gap, 1> surface{physics::plane_gap(Plane::table(), ball_at_t0)};
+  const auto fell = incoming.first_fall(surface, 0.0, meeting ? meeting->time : t_hi);
+  if (fell && (!meeting || fell->time < meeting->time)) {
+    out.miss = Miss::kBouncedFirst;
+    return out;
   }
-  if (!found) return out;  // kNoMeeting
-
+  if (!meeting) return out;  // kNoMeeting
+  const double t_contact = meeting->time;
+  const BallState& at_contact = meeting->state;
+  const bool above = ball_at_t0.position.z() > 0.0 || ball_at_t0.velocity.z() > 0.0;
   if (above && at_contact.position.z() <= 0.0) {
-    out.miss = Miss::kBouncedFirst;  // it fell through z = 0 in the step it reached the racket
+    out.miss = Miss::kBouncedFirst;  // it reached the racket at or below the surface
     return out;
   }
   out.contact_time = t_contact;

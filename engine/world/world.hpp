@@ -31,7 +31,7 @@ inline constexpr double kMaxRestitution = 0.98;
 // order, always six standard normals) each multiplied by (1 + fraction·N(0,1)); the factor is
 // clamped to [1 − 3·fraction, 1 + 3·fraction], restitutions to [0, kMaxRestitution] and
 // frictions to ≥ 0. `fraction` ≤ 0 returns the nominal coefficients (the draws still happen).
-// Everything else (g, RK4 step, event tolerance, ball radius, rolling cap) is nominal.
+// Everything else (g, the integrator and its tolerance, event tolerance, ball radius, rolling cap) is nominal.
 WorldCoefficients vary(const WorldCoefficients& nominal, Rng& rng, double fraction);
 
 // Sensor noise: standard deviations per component (0: a perfect sensor).
@@ -96,10 +96,10 @@ inline constexpr double kMeetingWindow = 0.1;
 // - The racket moves at constant velocity through its strike state: p_r(t) = position +
 //   velocity·(t − time). Its face is the plane through p_r(t) with normal n(ψ, θ).
 // - The meeting is the first time in [max(0, time − kMeetingWindow), time + kMeetingWindow] at
-//   which the ball's y falls through the racket's y (found as a sign change of y_b − y_r on the
-//   RK4 step grid, refined by bisection to the flight's event tolerance, 1e-7 s by default). The
-//   face is tilted by the strike's angles (MODEL §8): the meeting is the ball's centre crossing
-//   the plane through the racket's centre with normal n(ψ, θ) (for ψ = θ = 0, its y plane).
+//   which the ball's centre falls through the face: the plane through the racket's centre with
+//   normal n(ψ, θ) (MODEL §8; for ψ = θ = 0, its y plane), found on the flight's dense output
+//   (physics::WorldFlight::first_fall, a graze inside one step included) to the flight's event
+//   tolerance, 1e-7 s by default.
 // - A contact point farther than `racket_radius` (within the face's plane) from the racket's
 //   centre then is a miss (kOffRacket); else MODEL §4's contact with n and the racket's
 //   velocity and the world's racket coefficients, then physics::simulate in the world model with

@@ -19,7 +19,19 @@ SimulateRequest decode_simulate(const json& request) {
     p.kd = w.number("kd", p.kd, 0.0, 10.0);
     p.km = w.number("km", p.km, -1.0, 1.0);
     p.g = w.number("g", p.g, 0.0, 100.0);
+    // The integrator: adaptive Dormand–Prince (error per step `tolerance`), or the fixed-step
+    // RK4 reference (`step`); each knob only with its integrator.
+    const std::string integrator = w.string("integrator", "adaptive", {"adaptive", "rk4"});
+    using Integrator = physics::WorldFlightParams::Integrator;
+    p.integrator = integrator == "rk4" ? Integrator::kRk4 : Integrator::kAdaptive;
+    if (w.get("step") && integrator != "rk4") {
+      throw FieldError("world.step", "is the RK4 step: only with \"integrator\": \"rk4\"");
+    }
+    if (w.get("tolerance") && integrator != "adaptive") {
+      throw FieldError("world.tolerance", "only with \"integrator\": \"adaptive\"");
+    }
     p.step = w.number("step", p.step, 1e-5, 1e-2);
+    p.tolerance = w.number("tolerance", p.tolerance, 1e-13, 1e-3);
     w.finish();
   }
   if (const json* table = r.get("table_contact")) {

@@ -402,6 +402,15 @@ TEST(DecodeSimulate, BadInputNamesTheField) {
          for (std::size_t i = 0; i <= kMaxTimes; ++i) j["times"].push_back(0.0);
        },
        "times"},
+      {"unknown integrator", [](json& j) { j["world"] = {{"integrator", "euler"}}; },
+       "world.integrator"},
+      {"an RK4 step for the adaptive integrator", [](json& j) { j["world"] = {{"step", 1e-3}}; },
+       "world.step"},
+      {"a tolerance for RK4",
+       [](json& j) { j["world"] = {{"integrator", "rk4"}, {"tolerance", 1e-9}}; },
+       "world.tolerance"},
+      {"tolerance too loose", [](json& j) { j["world"] = {{"tolerance", 0.1}}; },
+       "world.tolerance"},
   };
   for (const BadInput& c : cases) {
     json request = full_simulate_request();
@@ -414,6 +423,29 @@ TEST(DecodeSimulate, BadInputNamesTheField) {
   edge["ball"]["velocity"] = {0.0, -100.0, 0.0};
   edge["ball"]["spin"] = {2000.0, 0.0, 0.0};
   EXPECT_NO_THROW((void)decode_simulate(edge));
+}
+
+TEST(DecodeSimulate, TheWorldsIntegratorIsChosenWithItsKnob) {
+  json adaptive = full_simulate_request();
+  adaptive["world"] = {{"tolerance", 1e-11}};
+  const SimulateRequest a = decode_simulate(adaptive);
+  using Integrator = physics::WorldFlightParams::Integrator;
+  EXPECT_EQ(a.params.world.integrator, Integrator::kAdaptive);
+  EXPECT_EQ(a.params.world.tolerance, 1e-11);
+  json rk4 = full_simulate_request();
+  rk4["world"] = {{"integrator", "rk4"}, {"step", 2e-4}};
+  const SimulateRequest r = decode_simulate(rk4);
+  EXPECT_EQ(r.params.world.integrator, Integrator::kRk4);
+  EXPECT_EQ(r.params.world.step, 2e-4);
+  // Both fly the same ball to within the integrators' errors.
+  const json x = run_simulate(a), y = run_simulate(r);
+  ASSERT_EQ(x.at("states").size(), y.at("states").size());
+  for (std::size_t i = 0; i < x.at("states").size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(x["states"][i]["position"][k].get<double>(),
+                  y["states"][i]["position"][k].get<double>(), 1e-6);
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

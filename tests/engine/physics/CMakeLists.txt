@@ -1,4 +1,5 @@
-# tests for engine/physics: three executables (flight and events, contact, simulator).
+# tests for engine/physics: flight and events, contact, simulator, the adaptive world flight.
 pingpong_test(physics_flight_test SOURCES flight_test.cpp LIBS pingpong_engine)
 pingpong_test(physics_contact_test SOURCES contact_test.cpp LIBS pingpong_engine)
 pingpong_test(physics_simulator_test SOURCES simulator_test.cpp LIBS pingpong_engine)
+pingpong_test(physics_world_flight_test SOURCES world_flight_test.cpp LIBS pingpong_engine)

@@ -31,13 +31,7 @@ using pingpong::testing::scan_root;
 using pingpong::testing::to_double;
 using pingpong::testing::to_ref;
 
-BallState ball(Vec3 p, Vec3 v, Vec3 w) {
-  BallState b;
-  b.position = p;
-  b.velocity = v;
-  b.spin = w;
-  return b;
-}
+using pingpong::testing::ball;
 
 // A typical ball just after the robot's strike (bench/physics_bench.cpp uses the same one).
 BallState post_strike_ball() { return ball({0.1, -1.0, 0.25}, {0.3, 6.0, 1.5}, {-50.0, 0.0, 20.0}); }
@@ -542,10 +536,12 @@ TEST(LinearFlightEvents, RestartingAtACrossingDoesNotFindItAgain) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 8. The world's flight (quadratic drag, RK4).
+// 8. The world's flight (quadratic drag; adaptive by default, RK4 where named; more in
+//    world_flight_test.cpp).
 
 TEST(WorldFlight, OneMillisecondStepMatchesAFineStep) {
   WorldFlightParams coarse;
+  coarse.integrator = WorldFlightParams::Integrator::kRk4;  // the fixed-step reference
   WorldFlightParams fine = coarse;
   fine.step = 1e-5;
   for (const auto& c : linear_cases()) {
@@ -585,8 +581,9 @@ TEST(WorldFlight, NoDragNoMagnusIsTheParabola) {
   }
 }
 
-TEST(WorldFlight, StateAtIsStepping) {
-  const WorldFlightParams params;
+TEST(WorldFlight, Rk4StateAtIsStepping) {
+  WorldFlightParams params;
+  params.integrator = WorldFlightParams::Integrator::kRk4;
   const WorldFlight flight(params, post_strike_ball());
   BallState s = post_strike_ball();
   for (int k = 0; k < 250; ++k) s = flight.step(s, params.step);

@@ -24,6 +24,16 @@ struct RefState {
   LVec3 v = LVec3::Zero();
 };
 
+// A ball state from its three vectors (the tests' shorthand).
+inline physics::BallState ball(const physics::Vec3& p, const physics::Vec3& v,
+                               const physics::Vec3& w) {
+  physics::BallState b;
+  b.position = p;
+  b.velocity = v;
+  b.spin = w;
+  return b;
+}
+
 inline RefState to_ref(const physics::BallState& b) { return {to_long(b.position), to_long(b.velocity)}; }
 
 // dv/dt = −Kv·v + km·(ω × v) − g·ẑ (MODEL §2).

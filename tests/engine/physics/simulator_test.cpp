@@ -24,13 +24,7 @@ namespace {
 using pingpong::testing::CompareMatrices;
 using Type = TrajectoryEvent::Type;
 
-BallState ball(Vec3 p, Vec3 v, Vec3 w) {
-  BallState b;
-  b.position = p;
-  b.velocity = v;
-  b.spin = w;
-  return b;
-}
+using pingpong::testing::ball;
 
 // A serve: struck over the robot's end, it bounces on the robot's half, clears the net and
 // bounces on the opponent's half.
