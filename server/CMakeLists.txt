@@ -19,9 +19,11 @@ add_subdirectory(ws)
 add_subdirectory(http)
 
 add_subdirectory(store)
+add_subdirectory(cli)
 
 add_executable(pingpong main.cpp)
 target_link_libraries(pingpong PRIVATE pingpong_api pingpong_strategies CLI11::CLI11)
 target_link_libraries(pingpong PRIVATE pingpong_store)  # --db of match and train
 target_link_libraries(pingpong PRIVATE pingpong_serve)  # serve (server/http/CMakeLists.txt)
 target_link_libraries(pingpong PRIVATE pingpong_service)  # match/train configs shared with serve
+target_link_libraries(pingpong PRIVATE pingpong_cli)  # inputs shared by the sub-commands, evaluate

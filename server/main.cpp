@@ -3,14 +3,16 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <iterator>
 #include <memory>
-#include <sstream>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "engine/match/drill.hpp"
@@ -23,6 +25,9 @@
 #include "server/api/robot_api.hpp"
 #include "server/api/sensing_api.hpp"
 #include "server/api/simulate_api.hpp"
+#include "server/cli/evaluate.hpp"
+#include "server/cli/evaluate_report.hpp"
+#include "server/cli/inputs.hpp"
 #include "server/serve.hpp"
 #include "server/service/match_setup.hpp"
 #include "server/store/observer_list.hpp"
@@ -33,22 +38,13 @@ namespace {
 
 constexpr int kExitBadInput = 2;
 
-// Reads a whole file, or standard input for "" or "-".
-bool read_input(const std::string& path, std::string* text, std::string* error) {
-  if (path.empty() || path == "-") {
-    *text = std::string(std::istreambuf_iterator<char>(std::cin), {});
-    return true;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = "cannot open " + path;
-    return false;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  *text = ss.str();
-  return true;
-}
+// The inputs the sub-commands share (server/cli/inputs.hpp).
+using pingpong::cli::load_opponent;
+using pingpong::cli::load_robot;
+using pingpong::cli::make_strategy;
+using pingpong::cli::open_db;
+using pingpong::cli::read_input;
+using pingpong::cli::stored_params;
 
 // One JSON request from FILE or standard input, one answer on standard output; bad input is
 // one line `error: <field>: <reason>` and kExitBadInput.
@@ -221,71 +217,6 @@ class ProgressBar : public pingpong::match::MatchObserver {
   int game_ = 0;
 };
 
-// "beginner", "intermediate", "advanced", or a JSON profile file.
-pingpong::match::OpponentProfile load_opponent(const std::string& arg) {
-  using namespace pingpong::api;
-  if (arg == "beginner" || arg == "intermediate" || arg == "advanced") {
-    return decode_opponent(json(arg), "opponent");
-  }
-  std::string text, error;
-  if (arg.empty() || arg == "-" || !read_input(arg, &text, &error)) {
-    throw FieldError("opponent", "must be beginner, intermediate, advanced or a readable JSON "
-                                 "profile file, got \"" + arg + "\"");
-  }
-  return decode_opponent(parse_json(text, "opponent"), "opponent");
-}
-
-// "paper", "wrist", or a JSON robot description file (docs/robot.md).
-pingpong::api::RobotChoice load_robot(const std::string& arg) {
-  using namespace pingpong::api;
-  if (arg == "paper" || arg == "wrist") return decode_robot(json(arg), "robot");
-  std::string text, error;
-  if (arg.empty() || arg == "-" || !read_input(arg, &text, &error)) {
-    throw FieldError("robot", "must be paper, wrist or a readable JSON robot description file, "
-                              "got \"" + arg + "\"");
-  }
-  return decode_robot(parse_json(text, "robot"), "robot");
-}
-
-// The strategy named on the command line, with its parameters (a JSON object) validated
-// (service::make_strategy: the server's own, so both play the same strategies).
-std::unique_ptr<pingpong::strategies::Strategy> make_strategy(const std::string& name,
-                                                              const std::string& params_text) {
-  using namespace pingpong;
-  using api::FieldError;
-  nlohmann::json params = nlohmann::json::object();
-  if (!params_text.empty()) {
-    try {
-      params = nlohmann::json::parse(params_text);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw FieldError("params", std::string("--strategy-params is not valid JSON: ") + e.what());
-    }
-  }
-  return service::make_strategy(name, params);
-}
-
-// The strategy's parameters as the store keeps them: every parameter, defaults filled in.
-// Called after make_strategy has accepted the same name and text, so it cannot fail.
-pingpong::api::json stored_params(const std::string& name, const std::string& params_text) {
-  using namespace pingpong;
-  const nlohmann::json given =
-      params_text.empty() ? nlohmann::json::object() : nlohmann::json::parse(params_text);
-  const auto& registry = strategies::Registry::global();
-  return api::json(
-      strategies::params_to_json(registry.schema(name), registry.validate(name, given)));
-}
-
-// `--db FILE` opened for writing; nullptr after printing why it cannot be (the caller exits with
-// kExitBadInput).
-std::unique_ptr<pingpong::store::Store> open_db(const std::string& path) {
-  try {
-    return pingpong::store::Store::open(path);
-  } catch (const pingpong::store::StoreError& e) {
-    std::cerr << "error: db: " << e.what() << "\n";
-    return nullptr;
-  }
-}
-
 int run_match(const MatchArgs& args) {
   using namespace pingpong;
   using api::FieldError;
@@ -314,20 +245,9 @@ int run_match(const MatchArgs& args) {
   if (!args.db.empty()) {
     db = open_db(args.db);
     if (!db) return kExitBadInput;
-    store::MatchInfo info;
-    info.strategy = args.strategy;
-    info.params = stored_params(args.strategy, args.strategy_params);
-    info.opponent = config.opponent.name;
-    info.opponent_profile = api::encode_opponent(config.opponent);
-    info.best_of = args.best_of;
-    info.seed = args.seed;
-    info.pace = "fast";
-    info.preset = args.preset;
-    info.robot = robot.name;
-    info.robot_description = api::encode_robot(robot);
-    info.sensing = match::to_string(config.sensing.mode);
-    info.camera = api::camera_or_null(config.sensing);
-    match_id = db->create_match(info);
+    match_id = db->create_match(
+        cli::match_info(config, args.strategy, args.strategy_params, robot, args.best_of,
+                        args.preset));
     writer = db->match_writer(match_id);
   }
   ProgressBar progress;
@@ -383,6 +303,135 @@ int run_match(const MatchArgs& args) {
                 s.median_plans);
   std::cout << line;
   if (db) std::cout << "stored as match " << match_id << " in " << args.db << "\n";
+  return 0;
+}
+
+// ---- evaluate ----
+
+struct EvaluateArgs {
+  std::string strategies;
+  std::string opponents;
+  std::string robots = pingpong::api::kMatchRobot;
+  std::string matches = "20";
+  std::uint64_t seed = 1;
+  int best_of = 1;
+  std::string preset = "default";
+  std::string threads;  // "" for one per core
+  std::string db;
+  bool json = false;
+  SensingArgs sensing;
+};
+
+// A comma-separated list of names: at least one, none empty.
+std::vector<std::string> split_list(const std::string& text, const std::string& field) {
+  if (text.empty()) throw pingpong::api::FieldError(field, "give at least one (a, b, …)");
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    out.push_back(text.substr(start, comma == std::string::npos ? comma : comma - start));
+    if (out.back().empty()) {
+      throw pingpong::api::FieldError(field, "an empty name in \"" + text + "\"");
+    }
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
+// A whole number from lo to hi, or FieldError naming `field`.
+int parse_count(const std::string& text, int lo, int hi, const std::string& field) {
+  long long value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || ptr != end || value < lo || value > hi) {
+    throw pingpong::api::FieldError(field, "must be a whole number from " + std::to_string(lo) +
+                                               " to " + std::to_string(hi) + ", got \"" + text +
+                                               "\"");
+  }
+  return static_cast<int>(value);
+}
+
+// Loads one item of a list with `load` (load_opponent, load_robot), its FieldError renamed from
+// the singular field to the list's ("opponent.serve" → "opponents.serve"), naming the item.
+template <class Load>
+auto load_item(const std::string& item, const std::string& singular, const std::string& plural,
+               Load load) {
+  try {
+    return load(item);
+  } catch (const pingpong::api::FieldError& e) {
+    const std::string& f = e.field();
+    const std::string field =
+        f.rfind(singular, 0) == 0 ? plural + f.substr(singular.size()) : plural + "." + f;
+    std::string reason = e.reason();
+    if (reason.find(item) == std::string::npos) reason += " (in " + item + ")";
+    throw pingpong::api::FieldError(field, reason);
+  }
+}
+
+int default_threads() {
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores == 0
+             ? 1
+             : static_cast<int>(std::min<unsigned>(cores, pingpong::cli::kMaxEvaluateThreads));
+}
+
+int run_evaluate(const EvaluateArgs& args) {
+  using namespace pingpong;
+  cli::EvaluateSpec spec;
+  try {
+    spec.strategies = split_list(args.strategies, "strategies");
+    for (const auto& name : split_list(args.opponents, "opponents")) {
+      spec.opponents.push_back(load_item(name, "opponent", "opponents", load_opponent));
+    }
+    for (const auto& name : split_list(args.robots, "robots")) {
+      spec.robots.push_back(load_item(name, "robot", "robots", load_robot));
+    }
+    spec.matches = parse_count(args.matches, 1, cli::kMaxEvaluateMatches, "matches");
+    spec.threads = args.threads.empty()
+                       ? default_threads()
+                       : parse_count(args.threads, 1, cli::kMaxEvaluateThreads, "threads");
+    spec.seed = args.seed;
+    spec.best_of = args.best_of;
+    spec.preset = args.preset;
+    spec.sensing = sensing_config(args.sensing);
+    cli::check_spec(spec);
+  } catch (const api::FieldError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::unique_ptr<store::Store> db;
+  if (!args.db.empty()) {
+    db = open_db(args.db);
+    if (!db) return kExitBadInput;
+  }
+  // The progress line, on a terminal only; the workers call it one at a time.
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  const double start = service::steady_seconds();
+  cli::EvaluateProgress progress;
+  if (terminal) {
+    progress = [start](int done, int total) {
+      const double elapsed = service::steady_seconds() - start;
+      std::fprintf(stderr, "\r  %d/%d matches (%.0f%%), %.1f s, %.2f matches/s ", done, total,
+                   100.0 * done / total, elapsed, done / elapsed);
+      std::fflush(stderr);
+    };
+  }
+  const cli::EvaluateRun run = cli::run_evaluate(spec, db.get(), progress);
+  const double wall = service::steady_seconds() - start;
+  if (terminal) std::fprintf(stderr, "\n");
+  if (db) db->flush();
+  const auto cells = cli::aggregate(spec, run);
+  if (args.json) {
+    std::cout << api::dump17(cli::report_json(spec, run, cells, db != nullptr)) << "\n";
+  } else {
+    std::cout << cli::report_table(spec, cells, sensing_text(spec.sensing));
+    if (db) std::cout << "stored " << run.matches.size() << " matches in " << args.db << "\n";
+  }
+  // Wall time: for a human, on standard error, never in the report (which the seed decides).
+  const int played = static_cast<int>(run.matches.size());
+  const int threads = std::min(spec.threads, played);
+  std::fprintf(stderr, "evaluated %d matches in %.2f s on %d thread%s: %.3f matches/s\n", played,
+               wall, threads, threads == 1 ? "" : "s", played / wall);
   return 0;
 }
 
@@ -524,6 +573,35 @@ int main(int argc, char** argv) {
                     "robot: paper, wrist (default) or a JSON robot description FILE");
   add_sensing_options(train, train_args.sensing);
 
+  EvaluateArgs evaluate_args;
+  auto* evaluate = app.add_subcommand(
+      "evaluate",
+      "Play every strategy against every opponent with every robot, N matches a "
+      "cell on a pool of threads, and print each cell's win rate (95% CI), points "
+      "won, strikes on the table and median placement error");
+  evaluate->add_option("--strategies", evaluate_args.strategies,
+                       "comma-separated strategies: random, corner, spin-heavy (their default "
+                       "parameters)");
+  evaluate->add_option("--opponents", evaluate_args.opponents,
+                       "comma-separated opponents: beginner, intermediate, advanced, or JSON "
+                       "profile FILEs");
+  evaluate->add_option("--robots", evaluate_args.robots,
+                       "comma-separated robots: paper, wrist (default), or JSON robot "
+                       "description FILEs");
+  evaluate->add_option("--matches", evaluate_args.matches, "matches a cell (default 20)");
+  evaluate->add_option("--seed", evaluate_args.seed,
+                       "the base seed S: match k (0-based) of every cell is played with seed "
+                       "S + k, as `pingpong match --seed S+k` plays it (default 1)");
+  evaluate->add_option("--best-of", evaluate_args.best_of, "games a match: 1 (default), 3, 5, 7");
+  evaluate->add_option("--preset", evaluate_args.preset, "planner preset: paper or default");
+  add_sensing_options(evaluate, evaluate_args.sensing);
+  evaluate->add_option("--threads", evaluate_args.threads,
+                       "worker threads, each playing whole matches (default: one per core)");
+  evaluate->add_flag("--json", evaluate_args.json, "print the report as JSON");
+  evaluate->add_option("--db", evaluate_args.db,
+                       "SQLite store FILE: every match is recorded as `pingpong match --db` "
+                       "records it");
+
   pingpong::ServeArgs serve_args;
   auto* serve = app.add_subcommand(
       "serve", "Serve the REST API, the WebSocket and the dashboard on one port until SIGINT or "
@@ -555,6 +633,7 @@ int main(int argc, char** argv) {
     if (*plan) return run_plan(plan_input, plan_jsonl);
     if (*match) return run_match(match_args);
     if (*train) return run_train(train_args);
+    if (*evaluate) return run_evaluate(evaluate_args);
   } catch (const std::exception& e) {
     std::cerr << "error: internal: " << e.what() << "\n";
     return 1;

@@ -50,3 +50,14 @@ pingpong_test(eyes_cli_test SOURCES eyes_cli_test.cpp LIBS nlohmann_json::nlohma
 target_compile_definitions(eyes_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                                  PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(eyes_cli_test pingpong)
+
+# evaluate_report_test: evaluate's report on synthetic outcomes (the Wilson interval, the
+# aggregation, the cells' order and seeds, the spec's checks).
+pingpong_test(evaluate_report_test SOURCES evaluate_report_test.cpp LIBS pingpong_cli)
+
+# evaluate_cli_test: `pingpong evaluate` (issue 17; child processes): the JSON report and the
+# table, replay by `pingpong match`, the same report whatever --threads, --db, bad arguments.
+pingpong_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp
+              LIBS nlohmann_json::nlohmann_json pingpong_store)
+target_compile_definitions(evaluate_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+add_dependencies(evaluate_cli_test pingpong)
