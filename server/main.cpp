@@ -588,7 +588,8 @@ int main(int argc, char** argv) {
   evaluate->add_option("--robots", evaluate_args.robots,
                        "comma-separated robots: paper, wrist (default), or JSON robot "
                        "description FILEs");
-  evaluate->add_option("--matches", evaluate_args.matches, "matches a cell (default 20)");
+  evaluate->add_option("--matches", evaluate_args.matches, "matches a cell (default 20)")
+      ->type_name("INT");
   evaluate->add_option("--seed", evaluate_args.seed,
                        "the base seed S: match k (0-based) of every cell is played with seed "
                        "S + k, as `pingpong match --seed S+k` plays it (default 1)");
@@ -596,7 +597,8 @@ int main(int argc, char** argv) {
   evaluate->add_option("--preset", evaluate_args.preset, "planner preset: paper or default");
   add_sensing_options(evaluate, evaluate_args.sensing);
   evaluate->add_option("--threads", evaluate_args.threads,
-                       "worker threads, each playing whole matches (default: one per core)");
+                       "worker threads, each playing whole matches (default: one per core)")
+      ->type_name("INT");
   evaluate->add_flag("--json", evaluate_args.json, "print the report as JSON");
   evaluate->add_option("--db", evaluate_args.db,
                        "SQLite store FILE: every match is recorded as `pingpong match --db` "
