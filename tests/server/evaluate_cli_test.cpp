@@ -114,7 +114,7 @@ TEST_F(Cli, EvaluatePlaysTheMatchesPingpongMatchPlaysFromTheSameSeeds) {
   const Result r = run(with(kEvaluate, "--strategies", "corner"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json cell = json::parse(r.out)["cells"][0];
-  for (int k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < 2; ++k) {
     const Result m = run({"match", "--strategy", "corner", "--opponent", "beginner", "--best-of",
                           "1", "--seed", std::to_string(5 + k), "--sensing", "state", "--json"});
     ASSERT_EQ(m.exit_code, 0) << m.err;
