@@ -57,7 +57,7 @@ int answer_one(const std::string& path, Answer&& answer) {
     return kExitBadInput;
   }
   try {
-    std::cout << dump17(answer(parse_json(text))) << "\n";
+    std::cout << dump_json(answer(parse_json(text))) << "\n";
     return 0;
   } catch (const FieldError& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -92,9 +92,9 @@ int run_plan_lines(const std::string& path) {
     ++number;
     try {
       const auto job = decode_plan(parse_json(line, "line " + std::to_string(number)));
-      std::cout << dump17(pingpong::api::run_plan(job)) << std::endl;
+      std::cout << dump_json(pingpong::api::run_plan(job)) << std::endl;
     } catch (const FieldError& e) {
-      std::cout << dump17(json{{"error", e.what()}, {"field", e.field()}}) << std::endl;
+      std::cout << dump_json(json{{"error", e.what()}, {"field", e.field()}}) << std::endl;
     }
   }
   return 0;
@@ -271,7 +271,7 @@ int run_match(const MatchArgs& args) {
     out["sensing"] = match::to_string(config.sensing.mode);
     out["camera"] = api::camera_or_null(config.sensing);
     if (db) out["match_id"] = match_id;
-    std::cout << api::dump17(out) << "\n";
+    std::cout << api::dump_json(out) << "\n";
     return 0;
   }
   int robot_games = 0;
@@ -422,7 +422,7 @@ int run_evaluate(const EvaluateArgs& args) {
   if (db) db->flush();
   const auto cells = cli::aggregate(spec, run);
   if (args.json) {
-    std::cout << api::dump17(cli::report_json(spec, run, cells, db != nullptr)) << "\n";
+    std::cout << api::dump_json(cli::report_json(spec, run, cells, db != nullptr)) << "\n";
   } else {
     std::cout << cli::report_table(spec, cells, sensing_text(spec.sensing));
     if (db) std::cout << "stored " << run.matches.size() << " matches in " << args.db << "\n";
@@ -494,7 +494,7 @@ int run_train(const TrainArgs& args) {
     out["sensing"] = match::to_string(config.robot.sensing.mode);
     out["camera"] = api::camera_or_null(config.robot.sensing);
     if (db) out["session_id"] = session_id;
-    std::cout << api::dump17(out) << "\n";
+    std::cout << api::dump_json(out) << "\n";
     return 0;
   }
   if (db) std::printf("stored as training session %lld in %s\n",

@@ -223,54 +223,12 @@ json encode_ball(const physics::BallState& ball) {
           {"spin", encode_vec(ball.spin)}};
 }
 
-namespace {
-void dump_into(const json& v, std::string& out) {
-  switch (v.type()) {
-    case json::value_t::object: {
-      out += '{';
-      bool first = true;
-      for (const auto& [key, item] : v.items()) {
-        if (!first) out += ',';
-        first = false;
-        out += json(key).dump(-1, ' ', false, json::error_handler_t::replace);
-        out += ':';
-        dump_into(item, out);
-      }
-      out += '}';
-      break;
-    }
-    case json::value_t::array: {
-      out += '[';
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        if (i) out += ',';
-        dump_into(v[i], out);
-      }
-      out += ']';
-      break;
-    }
-    case json::value_t::number_float: {
-      const double x = v.get<double>();
-      if (!std::isfinite(x)) {
-        out += "null";
-        break;
-      }
-      char buf[40];
-      std::snprintf(buf, sizeof buf, "%.17g", x);
-      out += buf;
-      break;
-    }
-    default:
-      // Invalid UTF-8 (a raw byte of a query or a header echoed in an error) is replaced by
-      // U+FFFD rather than thrown: an answer is always valid JSON (found by fuzz_http_router).
-      out += v.dump(-1, ' ', false, json::error_handler_t::replace);
-  }
-}
-}  // namespace
-
-std::string dump17(const json& value) {
-  std::string out;
-  dump_into(value, out);
-  return out;
+std::string dump_json(const json& value) {
+  // nlohmann prints each double in the shortest form that reads back to the same double (0.3,
+  // not 0.29999999999999999), and a NaN or an infinity as null. Invalid UTF-8 (a raw byte of a
+  // query or a header echoed in an error) is replaced by U+FFFD rather than thrown: an answer
+  // is always valid JSON (found by fuzz_http_router).
+  return value.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 }  // namespace pingpong::api

@@ -1,5 +1,5 @@
-// Strict JSON decoding with errors that name the field, and a printer with 17 significant
-// digits. Shared by every request decoder (CLI and, later, the REST API).
+// Strict JSON decoding with errors that name the field, and the printer (shortest round-trip
+// doubles). Shared by every request decoder (CLI and, later, the REST API).
 #pragma once
 
 #include <cstdint>
@@ -75,7 +75,8 @@ physics::BallState decode_ball(const json& value, const std::string& field);
 json encode_ball(const physics::BallState& ball);
 json encode_vec(const physics::Vec3& v);
 
-// Serialises with every floating-point number printed to 17 significant digits.
-std::string dump17(const json& value);
+// Serialises compactly, every double in the shortest form that reads back to the same double
+// (exact, without the noise of 17 digits), non-finite numbers as null.
+std::string dump_json(const json& value);
 
 }  // namespace pingpong::api

@@ -60,7 +60,7 @@ Response problem(int status, std::string_view detail, std::string_view field, un
   res.set(bhttp::field::content_type, "application/problem+json");
   res.set(bhttp::field::cache_control, "no-store");
   res.keep_alive(keep_alive);
-  res.body() = api::dump17(body);
+  res.body() = api::dump_json(body);
   res.prepare_payload();
   return res;
 }

@@ -281,7 +281,7 @@ Response json_response(const Request& req, int status, const api::json& body) {
   res.set(bhttp::field::content_type, "application/json");
   res.set(bhttp::field::cache_control, "no-store");
   res.keep_alive(req.keep_alive());
-  res.body() = api::dump17(body);
+  res.body() = api::dump_json(body);
   res.prepare_payload();
   return res;
 }

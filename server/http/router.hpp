@@ -112,7 +112,7 @@ Response unavailable(const Request& req, const AppContext& ctx, std::string_view
 // that names no route; "GET, HEAD" for the static files.
 std::string allowed_methods(std::string_view path);
 
-// A JSON answer (application/json, 17 significant digits).
+// A JSON answer (application/json, doubles in their shortest round-trip form).
 Response json_response(const Request& req, int status, const api::json& body);
 
 }  // namespace pingpong::http

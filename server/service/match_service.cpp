@@ -188,7 +188,7 @@ class MatchService::Run : public match::MatchObserver {
     const std::uint64_t seq = seq_++;
     if (!hub_) return;
     auto text = std::make_shared<const std::string>(
-        api::dump17(api::event_message(type, id, seq, std::move(payload))));
+        api::dump_json(api::event_message(type, id, seq, std::move(payload))));
     if (type == "match_over") {
       hub_->publish_last(id, text);
     } else {

@@ -24,7 +24,7 @@ void bind_sensing(SQLite::Statement& st, int index, const std::string& sensing,
   if (camera.is_null()) {
     st.bind(index + 1);
   } else {
-    st.bind(index + 1, api::dump17(camera));
+    st.bind(index + 1, api::dump_json(camera));
   }
 }
 

@@ -10,7 +10,7 @@ void bind_robot(SQLite::Statement& st, int index, const std::string& name,
   if (description.is_null()) {
     st.bind(index + 1);
   } else {
-    st.bind(index + 1, api::dump17(description));
+    st.bind(index + 1, api::dump_json(description));
   }
 }
 

@@ -244,7 +244,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
 
   // A reply to this client (on the strand); counts against the bound like the events.
   void reply(const json& message) {
-    auto text = std::make_shared<const std::string>(api::dump17(message));
+    auto text = std::make_shared<const std::string>(api::dump_json(message));
     queued_messages_.fetch_add(1);
     queued_bytes_.fetch_add(text->size());
     enqueue(text, true);

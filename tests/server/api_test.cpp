@@ -1,8 +1,9 @@
 // Tests of the JSON request decoders and answers (server/api/): decode_plan and decode_simulate
 // on valid requests and on every kind of bad input (each a FieldError naming the exact field),
-// the 17-digit printer, and the shape of run_simulate's and run_plan's answers.
+// the JSON printer (shortest round-trip doubles), and the shape of run_simulate's and run_plan's answers.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <string>
@@ -534,14 +535,24 @@ TEST(RunSimulate, WithoutTimesSamplesEveryCentisecondToTheEnd) {
 // ---------------------------------------------------------------------------------------------
 // The printer and run_plan's answer
 
-TEST(Dump17, PrintsSeventeenSignificantDigits) {
+TEST(DumpJson, PrintsTheShortestFormThatReadsBackExactly) {
   const json j = {{"x", -0.2}, {"y", 0.1}, {"n", 3}, {"inf", kInf}, {"s", "a\"b"}, {"b", true}};
-  EXPECT_EQ(dump17(j),
-            R"({"x":-0.20000000000000001,"y":0.10000000000000001,"n":3,"inf":null,)"
-            R"("s":"a\"b","b":true})");
-  // Round trip, bit for bit.
+  EXPECT_EQ(dump_json(j), R"({"x":-0.2,"y":0.1,"n":3,"inf":null,"s":"a\"b","b":true})");
+  EXPECT_EQ(dump_json(json::array({0.3, kNaN, 1e-300, 5e-324})), "[0.3,null,1e-300,5e-324]");
+  // Round trip, bit for bit, over doubles of every magnitude (a fixed LCG: deterministic).
   const double x = 0.1 + 0.2;
-  EXPECT_EQ(json::parse(dump17(json::array({x})))[0].get<double>(), x);
+  EXPECT_EQ(dump_json(json::array({x})), "[0.30000000000000004]");
+  std::uint64_t state = 12345;
+  for (int i = 0; i < 20000; ++i) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    double d;
+    const std::uint64_t bits = state & 0x7FEFFFFFFFFFFFFFULL;  // finite, either sign below
+    std::memcpy(&d, &bits, sizeof d);
+    if (i % 2 == 1) d = -d;
+    ASSERT_EQ(json::parse(dump_json(json::array({d})))[0].get<double>(), d) << i;
+  }
+  // Invalid UTF-8 is replaced, not thrown.
+  EXPECT_EQ(dump_json(json(std::string("a\xff"))), "\"a\xef\xbf\xbd\"");
 }
 
 TEST(RunPlan, AnswerShapeForAFeasibleAndAnInfeasiblePlan) {

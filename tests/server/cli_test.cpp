@@ -115,13 +115,14 @@ TEST_F(Cli, SimulateExampleFileRuns) {
   EXPECT_EQ(single_json_line(r.out).at("states").size(), 9u);
 }
 
-TEST_F(Cli, NumbersArePrintedWithSeventeenSignificantDigits) {
+TEST_F(Cli, NumbersArePrintedInTheShortestFormThatReadsBack) {
   const Result r = run({"simulate"}, kSimulateRequest);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // The initial position −0.2, −0.4 printed so that it reads back bit for bit.
-  EXPECT_NE(r.out.find("[-0.20000000000000001,-0.40000000000000002,0"), std::string::npos)
-      << r.out.substr(0, 300);
-  EXPECT_NE(r.out.find("\"time\":0.10000000000000001"), std::string::npos);
+  // The initial position −0.2, −0.4 printed as given (not −0.20000000000000001), and read back
+  // bit for bit.
+  EXPECT_NE(r.out.find("[-0.2,-0.4,0"), std::string::npos) << r.out.substr(0, 300);
+  EXPECT_NE(r.out.find("\"time\":0.1,"), std::string::npos);
+  EXPECT_EQ(r.out.find("00000000000"), std::string::npos) << "no 17-digit noise";
   const json answer = json::parse(r.out);
   EXPECT_EQ(answer["states"][0]["position"][0].get<double>(), -0.2);
   EXPECT_EQ(answer["states"][0]["velocity"][1].get<double>(), -5.0);

@@ -209,8 +209,8 @@ TEST(RunPlanRacket, FeasibleAnswerCarriesTheSampledMotion) {
   EXPECT_FALSE(answer.contains("reason"));
   expect_motion_member(answer, {0.0, -1.45, 0.25}, {0.0, 0.0, 0.0}, 0.3);
 
-  // Printed with 17 digits and read back: still a sample exactly at the strike time.
-  const json back = json::parse(dump17(answer));
+  // Printed in the shortest round-trip form and read back: still a sample exactly at the strike time.
+  const json back = json::parse(dump_json(answer));
   const double strike_time = back.at("motion").at("strike_time").get<double>();
   const json& times = back.at("motion").at("times");
   EXPECT_TRUE(std::any_of(times.begin(), times.end(),
@@ -321,7 +321,7 @@ TEST_F(RobotCli, PlanOnTheRacketExampleExitsZeroWithAMotion) {
                        racket.at("lead_time").get<double>());
 
   // The library gives the same answer (the same seed), but for the wall time.
-  json direct = json::parse(dump17(run_plan(decode_plan(request))));
+  json direct = json::parse(dump_json(run_plan(decode_plan(request))));
   json printed = answer;
   direct.erase("elapsed_us");
   printed.erase("elapsed_us");

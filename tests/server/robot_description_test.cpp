@@ -100,7 +100,7 @@ TEST(RobotDescription, TheFullDescriptionReadsBackToTheSameRobot) {
   odd.model.wrist.pitch.max_rate = 1.0 / 3.0;
   odd.model.wrist.settle_time = 0.1 / 7.0;
   for (const RobotChoice& r : {named_robot("paper"), named_robot("wrist"), odd}) {
-    const json text = json::parse(dump17(encode_robot(r)));
+    const json text = json::parse(dump_json(encode_robot(r)));
     const RobotChoice back = decode(text);
     EXPECT_EQ(back.name, r.name);
     EXPECT_TRUE(same_robot(back.model, r.model)) << text.dump();

@@ -39,7 +39,7 @@ json with_racket(json request, const json& angles = nullptr) {
   return request;
 }
 
-json plan(const json& request) { return json::parse(dump17(run_plan(decode_plan(request)))); }
+json plan(const json& request) { return json::parse(dump_json(run_plan(decode_plan(request)))); }
 
 json without_time(json answer) {
   answer.erase("elapsed_us");

@@ -140,7 +140,7 @@ TEST_F(HttpTest, RobotsAreListedAndThePlanTakesOne) {
   const auto res = get("/api/robots");
   ASSERT_EQ(res.result_int(), 200u) << res.body();
   const json list = body_of(res);
-  EXPECT_EQ(list, json::parse(api::dump17(api::encode_robot_list())));
+  EXPECT_EQ(list, json::parse(api::dump_json(api::encode_robot_list())));
   ASSERT_EQ(list["robots"].size(), 2u);
   EXPECT_EQ(list["robots"][1]["name"], "wrist");
   EXPECT_EQ(list["defaults"]["match"], "wrist");
