@@ -10,6 +10,7 @@ add_library(pingpong_api
   api/event_api.cpp
   api/robot_api.cpp
   api/sensing_api.cpp
+  api/csv.cpp
 )
 add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)
@@ -19,6 +20,10 @@ add_subdirectory(ws)
 add_subdirectory(http)
 
 add_subdirectory(store)
+
+# The exports (issue 18): the store's typed rows as JSON and CSV.
+add_library(pingpong_export api/export_api.cpp api/export_csv.cpp)
+target_link_libraries(pingpong_export PUBLIC pingpong_api PRIVATE pingpong_options)
 add_subdirectory(cli)
 
 add_executable(pingpong main.cpp)

@@ -11,11 +11,12 @@ add_library(pingpong_http
   cors.cpp
   router.cpp
   routes.cpp
+  negotiate.cpp
   openapi.cpp
   http_session.cpp
   listener.cpp
 )
-target_link_libraries(pingpong_http PUBLIC pingpong_api pingpong_strategies pingpong_store
+target_link_libraries(pingpong_http PUBLIC pingpong_api pingpong_export pingpong_strategies pingpong_store
                                            pingpong_service pingpong_ws Boost::boost
                                            Threads::Threads spdlog::spdlog pingpong_options)
 

@@ -221,8 +221,8 @@ const char* const kSchemas = R"json({
       "frames": {"type": "integer", "description": "camera frames behind the estimate it struck from (0 in state sensing)"},
       "plans": {"type": "integer", "description": "plans made for it"},
       "estimate_error": {"$ref": "#/components/schemas/EstimateError"},
-      "hit": {"type": "boolean"},
-      "miss": {"type": "boolean"}, "on_opponent_half": {"type": "boolean"}}},
+      "hit": {"type": ["boolean", "null"]},
+      "miss": {"type": ["string", "null"]}, "on_opponent_half": {"type": ["boolean", "null"]}}},
   "Rally": {"type": "object",
     "properties": {"index": {"type": "integer"}, "game": {"type": "integer"},
       "server": {"type": "string", "enum": ["robot", "opponent"]}, "winner": {"type": "string"},
@@ -231,6 +231,64 @@ const char* const kSchemas = R"json({
       "strikes": {"type": "array", "items": {"$ref": "#/components/schemas/Strike"}}}},
   "RallyList": {"type": "object", "required": ["rallies", "next_page_token"],
     "properties": {"rallies": {"type": "array", "items": {"$ref": "#/components/schemas/Rally"}},
+      "next_page_token": {"type": ["string", "null"]}}},
+  "NullableVec2": {"type": ["array", "null"], "items": {"type": "number"}, "minItems": 2, "maxItems": 2},
+  "MatchStrike": {"type": "object", "additionalProperties": false,
+    "description": "a robot strike of GET /api/matches/{id}/strikes: the Rally's Strike with its rally and game",
+    "required": ["rally", "game", "index", "serve", "incoming", "target", "objectives", "feasible",
+      "reason", "time", "racket_velocity", "racket_angles", "predicted_landing", "world_landing",
+      "error", "predicted_error", "cost", "evaluations", "plan_time", "replanned", "frames",
+      "plans", "estimate_error", "hit", "miss", "on_opponent_half"],
+    "properties": {"rally": {"type": "integer", "minimum": 0, "description": "the rally's index in the match"},
+      "game": {"type": "integer", "minimum": 0, "description": "the game it was played in"},
+      "index": {"type": "integer", "minimum": 0, "description": "the robot's strikes before it in the rally, its serve included"},
+      "serve": {"type": "boolean"},
+      "incoming": {"type": "object", "required": ["observed", "truth", "lead_time"],
+        "properties": {"observed": {"oneOf": [{"$ref": "#/components/schemas/BallState"}, {"type": "null"}],
+            "description": "the estimate it struck from (just after the bounce)"},
+          "truth": {"oneOf": [{"$ref": "#/components/schemas/BallState"}, {"type": "null"}]},
+          "lead_time": {"type": "number", "description": "[s]"}}},
+      "target": {"$ref": "#/components/schemas/Vec2"},
+      "objectives": {"type": "array", "items": {"$ref": "#/components/schemas/Objective"}},
+      "feasible": {"type": "boolean"}, "reason": {"type": ["string", "null"]},
+      "time": {"type": "number", "description": "T, s after the bounce"},
+      "racket_velocity": {"$ref": "#/components/schemas/Vec3"},
+      "racket_angles": {"$ref": "#/components/schemas/Vec2", "description": "the planned [ψ, θ] [rad]"},
+      "predicted_landing": {"$ref": "#/components/schemas/NullableVec2"},
+      "world_landing": {"$ref": "#/components/schemas/NullableVec2"},
+      "error": {"type": ["number", "null"], "description": "|world landing − target| [m]"},
+      "predicted_error": {"type": ["number", "null"], "description": "[m]"},
+      "cost": {"type": ["number", "null"]}, "evaluations": {"type": "integer"},
+      "plan_time": {"type": "number", "description": "[s]"}, "replanned": {"type": "boolean"},
+      "frames": {"type": "integer"}, "plans": {"type": "integer"},
+      "estimate_error": {"$ref": "#/components/schemas/EstimateError"},
+      "hit": {"type": ["boolean", "null"]},
+      "miss": {"type": ["string", "null"], "enum": ["no_meeting", "bounced_first", "off_racket", "not_approaching", null]},
+      "on_opponent_half": {"type": ["boolean", "null"]}}},
+  "StrikeList": {"type": "object", "required": ["strikes", "next_page_token"],
+    "properties": {"strikes": {"type": "array", "items": {"$ref": "#/components/schemas/MatchStrike"}},
+      "next_page_token": {"type": ["string", "null"]}}},
+  "TrainingBall": {"type": "object", "additionalProperties": false,
+    "description": "a ball of a training session (as `pingpong train --json`'s, with the evaluations of its plan)",
+    "required": ["index", "ball", "repetition", "time", "fed", "aim", "feasible", "hit", "returned",
+      "target", "racket_angles", "frames", "plans", "estimate_error", "evaluations"],
+    "properties": {"index": {"type": "integer"}, "ball": {"type": "integer"},
+      "repetition": {"type": "integer"}, "time": {"type": "number", "description": "[s]"},
+      "fed": {"type": "boolean"},
+      "aim": {"type": "object", "required": ["bounce_point", "speed", "spin"],
+        "properties": {"bounce_point": {"$ref": "#/components/schemas/Vec2"},
+          "speed": {"type": "number"}, "spin": {"$ref": "#/components/schemas/Vec3"}}},
+      "feasible": {"type": "boolean"}, "hit": {"type": "boolean"}, "returned": {"type": "boolean"},
+      "target": {"$ref": "#/components/schemas/Vec2"},
+      "racket_angles": {"$ref": "#/components/schemas/Vec2"},
+      "frames": {"type": "integer"}, "plans": {"type": "integer"},
+      "estimate_error": {"$ref": "#/components/schemas/EstimateError"},
+      "landing": {"$ref": "#/components/schemas/Vec2", "description": "only for a hit"},
+      "error": {"type": "number", "description": "only for a hit [m]"},
+      "reason": {"type": "string", "description": "only when there is one"},
+      "evaluations": {"type": "number"}}},
+  "TrainingBallList": {"type": "object", "required": ["balls", "next_page_token"],
+    "properties": {"balls": {"type": "array", "items": {"$ref": "#/components/schemas/TrainingBall"}},
       "next_page_token": {"type": ["string", "null"]}}},
   "TrainingRequest": {"type": "object", "required": ["drill", "strategy"],
     "properties": {"drill": {"type": "object", "description": "as `pingpong train --drill` (docs/drills.md)"},
@@ -331,6 +389,16 @@ json build_document() {
         "#/components/schemas/" + r.doc.response_schema;
     if (r.doc.success_status == 201) {
       ok["headers"]["Location"]["schema"]["type"] = "string";
+    }
+    if (!r.doc.csv.empty()) {  // Accept: text/csv or ?format=csv
+      ok["description"] = "OK: JSON, or with Accept: text/csv (or ?format=csv) a CSV (RFC 4180) of " +
+                          r.doc.csv;
+      ok["content"]["text/csv"]["schema"] = {{"type", "string"}};
+      ok["headers"]["Content-Disposition"] = {
+          {"description", "with CSV: attachment; filename=\"…csv\""},
+          {"schema", {{"type", "string"}}}};
+      responses["406"] = problem_response(406);
+      responses["406"]["description"] = "Not Acceptable: Accept allows neither JSON nor CSV";
     }
     responses[std::to_string(r.doc.success_status)] = std::move(ok);
     if (!r.doc.request_schema.empty() || !r.doc.query.empty()) {

@@ -11,6 +11,7 @@ std::string_view status_title(int status) {
     case 403: return "Forbidden";
     case 404: return "Not Found";
     case 405: return "Method Not Allowed";
+    case 406: return "Not Acceptable";
     case 408: return "Request Timeout";
     case 409: return "Conflict";
     case 413: return "Content Too Large";
@@ -30,6 +31,7 @@ std::string_view problem_type(int status) {
     case 403: return "/problems/forbidden";
     case 404: return "/problems/not-found";
     case 405: return "/problems/method-not-allowed";
+    case 406: return "/problems/not-acceptable";
     case 408: return "/problems/request-timeout";
     case 409: return "/problems/conflict";
     case 413: return "/problems/body-too-large";

@@ -158,6 +158,18 @@ void finish(const Request& req, const AppContext& ctx, Response& res) {
   strip_head_body(req, res);
 }
 
+// A handler's non-JSON answer (a CSV export).
+Response text_response(const Request& req, const Reply& reply) {
+  Response res{static_cast<bhttp::status>(reply.status), req.version()};
+  res.set(bhttp::field::content_type, reply.content_type);
+  res.set(bhttp::field::cache_control, "no-store");
+  if (!reply.disposition.empty()) res.set(bhttp::field::content_disposition, reply.disposition);
+  res.keep_alive(req.keep_alive());
+  res.body() = reply.text;
+  res.prepare_payload();
+  return res;
+}
+
 Response api_route(const Request& req, const AppContext& ctx, std::string_view path,
                    std::string_view query, const ClientInfo& client) {
   const auto segments = split_path(path);
@@ -175,8 +187,10 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
     try {
       Call call{req, ctx, std::move(params), parse_query(query), token == Token::kRight};
       Reply reply = r.handler(call);
-      Response res = json_response(req, reply.status, reply.body);
+      Response res = reply.content_type.empty() ? json_response(req, reply.status, reply.body)
+                                                : text_response(req, reply);
       if (!reply.location.empty()) res.set(bhttp::field::location, reply.location);
+      if (!r.doc.csv.empty()) res.set(bhttp::field::vary, "Accept");
       return res;
     } catch (const api::FieldError& e) {
       return problem(400, e.reason(), e.field(), req.version(), req.keep_alive());

@@ -37,11 +37,16 @@ struct Call {
   void allow_query(std::initializer_list<std::string_view> allowed) const;
 };
 
-// A handler's answer: a JSON body with a status (and a Location for 201).
+// A handler's answer: a JSON body with a status (and a Location for 201); or, with a
+// content_type (the CSV exports), `text` sent as it is, with Content-Disposition `disposition`
+// when set.
 struct Reply {
   int status = 200;
   api::json body;
   std::string location;
+  std::string content_type{};
+  std::string text{};
+  std::string disposition{};
 };
 
 using Handler = std::function<Reply(const Call&)>;
@@ -60,6 +65,9 @@ struct RouteDoc {
   std::string response_schema;  // idem, for the success answer
   int success_status = 200;
   std::vector<QueryDoc> query;
+  // Non-empty: the route also answers text/csv (Accept or ?format=csv; 406 for neither), and
+  // this says what the CSV holds.
+  std::string csv{};
 };
 
 struct Route {

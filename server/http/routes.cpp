@@ -5,9 +5,12 @@
 
 #include "server/api/budget.hpp"
 #include "server/api/errors.hpp"
+#include "server/api/export_api.hpp"
+#include "server/api/export_csv.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/api/robot_api.hpp"
 #include "server/api/simulate_api.hpp"
+#include "server/http/negotiate.hpp"
 #include "server/http/router.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
@@ -121,9 +124,35 @@ Reply start_match(const Call& call) {
   return {201, std::move(match), location};
 }
 
+// The query of an export for the store: without "format" (negotiate() has read it); a CSV is
+// every row, so it takes no page_size or page_token.
+store::QueryParams export_query(const Call& call, Format format) {
+  store::QueryParams query = call.query;
+  query.erase("format");
+  if (format == Format::kCsv) {
+    for (const char* name : {"page_size", "page_token"}) {
+      if (query.contains(name)) {
+        throw api::FieldError(name, "the CSV holds every row, not a page: leave it out");
+      }
+    }
+  }
+  return query;
+}
+
+Reply csv_reply(std::string text, const std::string& filename) {
+  Reply reply;
+  reply.content_type = "text/csv; charset=utf-8";
+  reply.text = std::move(text);
+  reply.disposition = attachment(filename);
+  return reply;
+}
+
 Reply list_matches(const Call& call) {
   auto& store = need(call.ctx.store, "a store");
-  return {200, store.list_matches(store::decode_match_filter(call.query)), {}};
+  const Format format = negotiate(call.req, call.query);
+  const store::MatchFilter filter = store::decode_match_filter(export_query(call, format));
+  if (format == Format::kCsv) return csv_reply(api::matches_csv(store.matches(filter)), "matches.csv");
+  return {200, store.list_matches(filter), {}};
 }
 
 Reply get_match(const Call& call) {
@@ -136,6 +165,18 @@ Reply list_rallies(const Call& call) {
   const auto id = path_id(call, "match");
   auto& store = need(call.ctx.store, "a store");
   return {200, store.list_rallies(id, store::decode_page(call.query)), {}};
+}
+
+Reply list_strikes(const Call& call) {
+  const auto id = path_id(call, "match");
+  auto& store = need(call.ctx.store, "a store");
+  const Format format = negotiate(call.req, call.query);
+  const store::PageRequest page = store::decode_page(export_query(call, format));
+  if (format == Format::kCsv) {
+    return csv_reply(api::strikes_csv(store.strikes(id)),
+                     "match-" + std::to_string(id) + "-strikes.csv");
+  }
+  return {200, api::encode_strike_page(store.list_strikes(id, page)), {}};
 }
 
 Reply stop_match(const Call& call) {
@@ -165,6 +206,18 @@ Reply get_training(const Call& call) {
   return {200, need(call.ctx.store, "a store").get_training_session(id), {}};
 }
 
+Reply list_training_balls(const Call& call) {
+  const auto id = path_id(call, "training session");
+  auto& store = need(call.ctx.store, "a store");
+  const Format format = negotiate(call.req, call.query);
+  const store::PageRequest page = store::decode_page(export_query(call, format));
+  if (format == Format::kCsv) {
+    return csv_reply(api::training_balls_csv(store.training_balls(id)),
+                     "training-session-" + std::to_string(id) + "-balls.csv");
+  }
+  return {200, api::encode_training_ball_page(store.list_training_balls(id, page)), {}};
+}
+
 Reply stats(const Call& call) {
   auto& store = need(call.ctx.store, "a store");
   return {200, store.stats(store::decode_stats_by(call.query)), {}};
@@ -188,6 +241,12 @@ std::vector<Route> build_routes() {
       {"from", R"({"type": "string"})", "started at or after (ISO 8601 date or UTC time)"},
       {"to", R"({"type": "string"})", "started at or before (ISO 8601 date or UTC time)"}};
   match_filter.insert(match_filter.end(), page.begin(), page.end());
+  const QueryDoc format = {"format", R"({"type": "string", "enum": ["json", "csv"]})",
+                           "csv: the same as Accept: text/csv (for a link, which cannot set "
+                           "Accept); json: JSON whatever Accept says"};
+  match_filter.push_back(format);
+  std::vector<QueryDoc> export_page = page;
+  export_page.push_back(format);
   return {
       {verb::get, "/api/health", false, health,
        {"getHealth", "The server's health", "", "Health", 200, {}}},
@@ -221,11 +280,18 @@ std::vector<Route> build_routes() {
       {verb::post, "/api/matches", true, start_match,
        {"startMatch", "Start a match", "MatchRequest", "Match", 201, {}}},
       {verb::get, "/api/matches", false, list_matches,
-       {"listMatches", "Matches, newest first", "", "MatchList", 200, match_filter}},
+       {"listMatches", "Matches, newest first", "", "MatchList", 200, match_filter,
+        "every match the filters keep (not paged: page_size and page_token are refused), a "
+        "header row then a match a row"}},
       {verb::get, "/api/matches/{id}", false, get_match,
        {"getMatch", "One match with its games", "", "MatchDetail", 200, {}}},
       {verb::get, "/api/matches/{id}/rallies", false, list_rallies,
        {"listRallies", "A match's rallies, oldest first", "", "RallyList", 200, page}},
+      {verb::get, "/api/matches/{id}/strikes", false, list_strikes,
+       {"listStrikes", "A match's robot strikes, oldest first (by rally, then strike)", "",
+        "StrikeList", 200, export_page,
+        "every robot strike of the match (not paged: page_size and page_token are refused), "
+        "a header row then a strike a row"}},
       {verb::post, "/api/matches/{id}/stop", true, stop_match,
        {"stopMatch", "Stop a running match (409 unless running)", "", "Match", 200, {}}},
       {verb::post, "/api/training-sessions", true, start_training,
@@ -237,6 +303,11 @@ std::vector<Route> build_routes() {
       {verb::get, "/api/training-sessions/{id}", false, get_training,
        {"getTrainingSession", "One training session with its balls", "", "TrainingSession",
         200, {}}},
+      {verb::get, "/api/training-sessions/{id}/balls", false, list_training_balls,
+       {"listTrainingBalls", "A training session's balls by index (none while it runs)", "",
+        "TrainingBallList", 200, export_page,
+        "every ball of the session (not paged: page_size and page_token are refused), a "
+        "header row then a ball a row"}},
       {verb::get, "/api/stats", false, stats,
        {"getStats",
         "Aggregates by strategy and by opponent",

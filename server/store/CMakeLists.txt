@@ -36,6 +36,8 @@ add_library(pingpong_store
   store_training.cpp
   store_stats.cpp
   store_json.cpp
+  store_export.cpp
+  match_filter.cpp
   robot_rows.cpp
   eyes_rows.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp"

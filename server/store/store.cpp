@@ -1,5 +1,6 @@
 #include "server/store/store.hpp"
 
+#include "server/store/match_filter.hpp"
 #include "server/store/store_impl.hpp"
 
 namespace pingpong::store {
@@ -236,37 +237,7 @@ api::json Store::list_matches(const MatchFilter& f) const {
   check_page_size(f.page.page_size);
   std::string sql = std::string("SELECT ") + Impl::kMatchColumns + " FROM matches WHERE 1";
   std::vector<std::string> args;
-  if (!f.strategy.empty()) {
-    sql += " AND strategy = ?";
-    args.push_back(f.strategy);
-  }
-  if (!f.opponent.empty()) {
-    sql += " AND opponent = ?";
-    args.push_back(f.opponent);
-  }
-  if (f.result == "won") {
-    sql += " AND status = 'finished' AND winner = 'robot'";
-  } else if (f.result == "lost") {
-    sql += " AND status = 'finished' AND winner = 'opponent'";
-  } else if (!f.result.empty()) {
-    throw api::FieldError("result", "must be won or lost, got \"" + f.result + "\"");
-  }
-  if (!f.status.empty()) {
-    if (!valid_match_status(f.status)) {
-      throw api::FieldError("status", "must be running, finished, stopped or aborted, got \"" +
-                                          f.status + "\"");
-    }
-    sql += " AND status = ?";
-    args.push_back(f.status);
-  }
-  if (!f.from.empty()) {
-    sql += " AND started_at >= ?";
-    args.push_back(f.from);
-  }
-  if (!f.to.empty()) {
-    sql += " AND started_at <= ?";
-    args.push_back(f.to);
-  }
+  sql += match_filter_sql(f, &args);
   std::string after_time;
   std::int64_t after_id = 0;
   const bool paged = !f.page.page_token.empty();

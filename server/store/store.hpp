@@ -22,10 +22,12 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "engine/match/drill.hpp"
 #include "engine/match/match.hpp"
 #include "server/api/json_util.hpp"
+#include "server/store/rows.hpp"
 
 namespace pingpong::store {
 
@@ -183,6 +185,19 @@ class Store {
   api::json list_training_sessions(const PageRequest& page) const;
   // TrainingSession with "balls" ([DrillRecord as `pingpong train --json`]). ApiError 404.
   api::json get_training_session(std::int64_t id) const;
+
+  // ---- typed reads for the exports (rows.hpp; no JSON: server/api encodes them) ----
+  // A match's robot strikes, oldest first (by rally, then strike); page_size / page_token as
+  // list_rallies' (a token of this list only). ApiError 404 for no such match.
+  StrikePage list_strikes(std::int64_t match_id, const PageRequest& page) const;
+  // Every robot strike of a match, in the same order, not paged. ApiError 404.
+  std::vector<StrikeRecord> strikes(std::int64_t match_id) const;
+  // Every match `filter` keeps (its page is ignored), newest first, as list_matches orders them.
+  std::vector<MatchRecord> matches(const MatchFilter& filter) const;
+  // A training session's balls by index, paged as list_strikes. ApiError 404 for no session.
+  TrainingBallPage list_training_balls(std::int64_t session_id, const PageRequest& page) const;
+  // Every ball of a training session, not paged. ApiError 404.
+  std::vector<TrainingBallRecord> training_balls(std::int64_t session_id) const;
 
   class Impl;
 

@@ -1,0 +1,144 @@
+// The typed rows the store's export queries answer (issue 18, "Export"): plain structs of what
+// the strikes, matches and training_balls tables hold, with no JSON and nothing of the API;
+// server/api/export_api.hpp encodes them as docs/api.md's JSON and as CSV. (The older queries
+// of store.hpp still answer JSON.)
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pingpong::store {
+
+using Xy = std::array<double, 2>;
+using Xyz = std::array<double, 3>;
+
+// A ball's state as stored: position [m], velocity [m/s], spin [rad/s].
+struct BallRecord {
+  Xyz position{};
+  Xyz velocity{};
+  Xyz spin{};
+};
+
+// The norms of the estimate's error at the strike; a component is nullopt when it was not finite.
+struct EstimateErrorRecord {
+  std::optional<double> position;  // [m]
+  std::optional<double> velocity;  // [m/s]
+  std::optional<double> spin;      // [rad/s]
+};
+
+struct ObjectiveRecord {
+  std::string quantity;  // "landing_speed", …
+  std::string goal;      // "max" | "min"
+  double weight = 0.0;
+};
+
+// One robot strike (a row of `strikes` with its rally's index and game).
+struct StrikeRecord {
+  int rally = 0;  // the rally's index in the match, from 0
+  int game = 0;   // the game it was played in, from 0
+  int index = 0;  // the robot's strikes before it in the rally, its serve included
+  bool serve = false;
+  std::optional<BallRecord> observed;  // the estimate it struck from (none for a lone serve)
+  std::optional<BallRecord> truth;
+  double lead_time = 0.0;
+  Xy target{};
+  std::vector<ObjectiveRecord> objectives;
+  bool feasible = false;
+  std::optional<std::string> reason;  // why not feasible
+  double time = 0.0;                  // T after the bounce [s]
+  Xyz racket_velocity{};
+  Xy racket_angles{};  // planned [ψ, θ] [rad]
+  std::optional<Xy> predicted_landing;
+  std::optional<Xy> world_landing;
+  std::optional<double> error;  // |world landing − target| [m]
+  std::optional<double> predicted_error;
+  std::optional<double> cost;
+  std::int64_t evaluations = 0;
+  double plan_time = 0.0;  // [s]
+  bool replanned = false;
+  int frames = 0;
+  int plans = 1;
+  std::optional<EstimateErrorRecord> estimate_error;
+  std::optional<bool> hit;
+  std::optional<std::string> miss;
+  std::optional<bool> on_opponent_half;
+};
+
+struct StrikePage {
+  std::vector<StrikeRecord> strikes;
+  std::optional<std::string> next_page_token;  // nullopt on the last page
+};
+
+struct CameraRecord {
+  double hz = 0.0;
+  double sigma = 0.0;
+  double latency = 0.0;
+};
+
+struct RobotLossesRecord {
+  int infeasible = 0, missed = 0, out = 0, net = 0;
+};
+
+// One match (a row of `matches` with its finished games).
+struct MatchRecord {
+  std::int64_t id = 0;
+  std::string status;
+  std::string strategy;
+  std::string params;  // the strategy's parameters as stored: a JSON object's text
+  std::string opponent;
+  int best_of = 0;
+  std::uint64_t seed = 0;
+  std::string pace;
+  std::string preset;
+  std::string robot;  // the robot's name
+  std::string sensing;
+  std::optional<CameraRecord> camera;  // nullopt in state sensing
+  std::string started_at;
+  std::optional<std::string> finished_at;
+  std::optional<std::string> winner;
+  std::vector<std::pair<int, int>> games;  // finished games' scores [robot, opponent]
+  std::pair<int, int> score;               // the game in play
+  int rallies = 0;
+  int robot_strikes = 0;
+  int robot_returns_on_table = 0;
+  std::optional<double> mean_landing_error;
+  std::optional<RobotLossesRecord> robot_losses;
+  std::optional<EstimateErrorRecord> median_estimate_error;
+  std::optional<double> median_plans;
+  std::optional<std::string> event_hash;
+};
+
+// One ball of a training session (a row of `training_balls`).
+struct TrainingBallRecord {
+  int index = 0;
+  int ball = 0;
+  int repetition = 0;
+  double time = 0.0;
+  bool fed = false;
+  Xy aim_bounce_point{};
+  double aim_speed = 0.0;
+  Xyz aim_spin{};
+  bool feasible = false;
+  bool hit = false;
+  bool returned = false;
+  Xy target{};
+  Xy racket_angles{};
+  int frames = 0;
+  int plans = 1;
+  std::optional<EstimateErrorRecord> estimate_error;
+  std::optional<Xy> landing;    // only when hit
+  std::optional<double> error;  // only when hit [m]
+  std::string reason;           // "" when none
+  double evaluations = 0.0;
+};
+
+struct TrainingBallPage {
+  std::vector<TrainingBallRecord> balls;
+  std::optional<std::string> next_page_token;
+};
+
+}  // namespace pingpong::store
