@@ -19,6 +19,7 @@ class CsvWriter {
  public:
   CsvWriter& text(std::string_view value);
   CsvWriter& text(const std::string& value) { return text(std::string_view(value)); }
+  CsvWriter& text(const char* value) { return text(std::string_view(value)); }
   CsvWriter& text(const std::optional<std::string>& value);
   CsvWriter& number(double value);  // a NaN or infinity as an empty field
   CsvWriter& number(const std::optional<double>& value);

@@ -61,3 +61,6 @@ pingpong_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp
               LIBS nlohmann_json::nlohmann_json pingpong_store)
 target_compile_definitions(evaluate_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
 add_dependencies(evaluate_cli_test pingpong)
+
+# csv_test: the exports' RFC 4180 writer (issue 18), read back by the tests' own reader.
+pingpong_test(csv_test SOURCES csv_test.cpp LIBS pingpong_api)

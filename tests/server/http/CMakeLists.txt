@@ -23,3 +23,9 @@ target_compile_definitions(strangers_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pi
 # the field), what the stored Match, strikes and balls and the match events report (issue 16).
 pingpong_test(eyes_http_test SOURCES eyes_http_test.cpp LIBS pingpong_http)
 target_compile_definitions(eyes_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+
+# export_http_test: the exports (issue 18): strikes paged as JSON and whole as CSV (read back by
+# the tests' own RFC 4180 reader), the matches list and a training session's balls as CSV, 404,
+# 406 and 400 naming the parameter.
+pingpong_test(export_http_test SOURCES export_http_test.cpp LIBS pingpong_http)
+target_compile_definitions(export_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
