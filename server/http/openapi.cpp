@@ -391,8 +391,8 @@ json build_document() {
       ok["headers"]["Location"]["schema"]["type"] = "string";
     }
     if (!r.doc.csv.empty()) {  // Accept: text/csv or ?format=csv
-      ok["description"] = "OK: JSON, or with Accept: text/csv (or ?format=csv) a CSV (RFC 4180) of " +
-                          r.doc.csv;
+      ok["description"] =
+          "OK: JSON, or with Accept: text/csv (or ?format=csv) a CSV (RFC 4180) of " + r.doc.csv;
       ok["content"]["text/csv"]["schema"] = {{"type", "string"}};
       ok["headers"]["Content-Disposition"] = {
           {"description", "with CSV: attachment; filename=\"…csv\""},

@@ -151,7 +151,9 @@ Reply list_matches(const Call& call) {
   auto& store = need(call.ctx.store, "a store");
   const Format format = negotiate(call.req, call.query);
   const store::MatchFilter filter = store::decode_match_filter(export_query(call, format));
-  if (format == Format::kCsv) return csv_reply(api::matches_csv(store.matches(filter)), "matches.csv");
+  if (format == Format::kCsv) {
+    return csv_reply(api::matches_csv(store.matches(filter)), "matches.csv");
+  }
   return {200, store.list_matches(filter), {}};
 }
 
@@ -167,16 +169,27 @@ Reply list_rallies(const Call& call) {
   return {200, store.list_rallies(id, store::decode_page(call.query)), {}};
 }
 
+// An export of one match's or session's rows: a page of JSON (`page_json(PageRequest)`), or as
+// CSV every row (`all_csv()`), downloaded as `filename`.
+template <class PageJson, class AllCsv>
+Reply paged_or_csv(const Call& call, PageJson page_json, AllCsv all_csv,
+                   const std::string& filename) {
+  const Format format = negotiate(call.req, call.query);
+  const store::PageRequest page = store::decode_page(export_query(call, format));
+  if (format == Format::kCsv) return csv_reply(all_csv(), filename);
+  return {200, page_json(page), {}};
+}
+
 Reply list_strikes(const Call& call) {
   const auto id = path_id(call, "match");
   auto& store = need(call.ctx.store, "a store");
-  const Format format = negotiate(call.req, call.query);
-  const store::PageRequest page = store::decode_page(export_query(call, format));
-  if (format == Format::kCsv) {
-    return csv_reply(api::strikes_csv(store.strikes(id)),
-                     "match-" + std::to_string(id) + "-strikes.csv");
-  }
-  return {200, api::encode_strike_page(store.list_strikes(id, page)), {}};
+  return paged_or_csv(
+      call,
+      [&](const store::PageRequest& p) {
+        return api::encode_strike_page(store.list_strikes(id, p));
+      },
+      [&] { return api::strikes_csv(store.strikes(id)); },
+      "match-" + std::to_string(id) + "-strikes.csv");
 }
 
 Reply stop_match(const Call& call) {
@@ -209,13 +222,13 @@ Reply get_training(const Call& call) {
 Reply list_training_balls(const Call& call) {
   const auto id = path_id(call, "training session");
   auto& store = need(call.ctx.store, "a store");
-  const Format format = negotiate(call.req, call.query);
-  const store::PageRequest page = store::decode_page(export_query(call, format));
-  if (format == Format::kCsv) {
-    return csv_reply(api::training_balls_csv(store.training_balls(id)),
-                     "training-session-" + std::to_string(id) + "-balls.csv");
-  }
-  return {200, api::encode_training_ball_page(store.list_training_balls(id, page)), {}};
+  return paged_or_csv(
+      call,
+      [&](const store::PageRequest& p) {
+        return api::encode_training_ball_page(store.list_training_balls(id, p));
+      },
+      [&] { return api::training_balls_csv(store.training_balls(id)); },
+      "training-session-" + std::to_string(id) + "-balls.csv");
 }
 
 Reply stats(const Call& call) {

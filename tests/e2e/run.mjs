@@ -7,7 +7,7 @@
 // the artefacts folder. The last line is "N passed, N failed". The wrist robot's checks (the
 // racket's geometry and pixels, the live view on synthetic events through a mocked /ws, the
 // real matches' rackets) are in wrist.mjs; the robot's eyes (camera frames, the filter's track,
-// the sensing picker and its errors) in eyes.mjs.
+// the sensing picker and its errors) in eyes.mjs; the CSV download links in export.mjs.
 import { spawn } from 'node:child_process';
 import { mkdtempSync, mkdirSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -16,6 +16,7 @@ import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { racketUnits, racketPixels, liveSynthetic, postedBody, robotOf, checkMatchRacket } from './wrist.mjs';
 import { eyesPixels, eyesSynthetic, eyesRealMatch } from './eyes.mjs';
+import { checkStrikesCsv, checkMatchesCsv, checkBallsCsv } from './export.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const args = parseArgs(process.argv.slice(2));
@@ -326,6 +327,7 @@ async function main() {
       await page.locator('#stats-rally-lengths canvas').waitFor();
       await noHorizontalScroll(page, 'history at 1280×800');
       screenshots.push(await shot(page, 'history-1280x800'));
+      await checkMatchesCsv({ check, api, server }, page);
       // the filters: this match is not among the lost ones if the robot won, and vice versa
       await link.click();
       await waitForAttr(page, '#view-match', 'data-loaded', (v) => v === 'true', 'the match page loads');
@@ -340,6 +342,7 @@ async function main() {
       const landed = Number(await page.getAttribute('#match-heatmap', 'data-landings'));
       check(landed > 0 || m.json.robot_strikes === 0, 'no landing on the heat map');
       check(await page.getAttribute('#match-summary', 'data-robot') === 'wrist', 'the match page does not show the wrist robot');
+      await checkStrikesCsv({ check, api, server }, page, state.matchId);
       await page.locator('#rally-body button').first().click();
       await page.locator('#strike-table').waitFor();
       const heads = await page.locator('#strike-table thead th').allTextContents();
@@ -381,6 +384,7 @@ async function main() {
       check(await page.getAttribute('#session-summary', 'data-robot') === 'wrist', 'the session does not show the wrist robot');
       const n = Number(await page.getAttribute('#drill-balls', 'data-balls'));
       check(n === 3, `the drill shows ${n} balls, not 3`);
+      await checkBallsCsv({ check, api, server }, page, 3);
       await noHorizontalScroll(page, 'training at 1280×800');
       screenshots.push(await shot(page, 'training-1280x800'));
     });

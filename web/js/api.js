@@ -35,16 +35,30 @@ export class ApiError extends Error {
   }
 }
 
-export async function request(method, path, body, { query } = {}) {
-  let url = path;
-  if (query) {
-    const params = new URLSearchParams();
-    for (const [k, v] of Object.entries(query)) {
-      if (v !== undefined && v !== null && v !== '') params.set(k, String(v));
-    }
-    const qs = params.toString();
-    if (qs) url += '?' + qs;
+// `path` with the query string of `query` (members undefined, null or '' left out).
+function withQuery(path, query) {
+  const params = new URLSearchParams();
+  for (const [k, v] of Object.entries(query || {})) {
+    if (v !== undefined && v !== null && v !== '') params.set(k, String(v));
   }
+  const qs = params.toString();
+  return qs ? path + '?' + qs : path;
+}
+
+// The address of a list's CSV export (docs/api.md, Export) for a download link: a link cannot
+// set Accept, so ?format=csv. The CSV is every row, so no page_size or page_token.
+export function csvUrl(path, query = {}) {
+  const { page_size: _size, page_token: _token, ...rest } = query;
+  return withQuery(path, { ...rest, format: 'csv' });
+}
+
+// A download link to a CSV export.
+export function csvLink(id, label) {
+  return el('a', { id, class: 'download', download: true, href: '#' }, label);
+}
+
+export async function request(method, path, body, { query } = {}) {
+  const url = withQuery(path, query);
   const headers = { Accept: 'application/json, application/problem+json' };
   const write = method !== 'GET' && method !== 'HEAD';
   if (write) {

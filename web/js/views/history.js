@@ -1,6 +1,6 @@
 // History: the matches, filtered and paged, and the statistics per strategy and opponent.
 import { el, clear, when, score, mm, pct } from '../util.js';
-import { get, problemBox, showProblem } from '../api.js';
+import { get, problemBox, showProblem, csvUrl, csvLink } from '../api.js';
 import { strategies, OPPONENTS } from '../catalog.js';
 import { TableView } from '../tableview.js';
 import { barChart } from '../charts.js';
@@ -11,6 +11,7 @@ export function createHistoryView(root) {
   const form = el('form', { class: 'filters', id: 'history-filters', 'aria-label': 'Filters' });
   const body = el('tbody', { id: 'history-body' });
   const pager = el('div', { class: 'row pager' });
+  const matchesCsv = csvLink('history-csv', 'Download matches (CSV)');
   const pageInfo = el('span', { class: 'muted', id: 'history-page' });
   const prevBtn = el('button', { type: 'button', class: 'secondary' }, '← Newer');
   const nextBtn = el('button', { type: 'button', class: 'secondary' }, 'Older →');
@@ -50,7 +51,7 @@ export function createHistoryView(root) {
           el('thead', {}, el('tr', {}, ...['Started', 'Status', 'Strategy', 'Opponent', 'Best of', 'Pace',
             'Games', 'Winner', 'Rallies', 'Returns', 'Mean error (mm)', ''].map((h) => el('th', { scope: 'col' }, h)))),
           body)),
-      pager),
+      pager, el('div', { class: 'row' }, matchesCsv)),
     el('section', { class: 'card', 'aria-label': 'Statistics' },
       el('h2', {}, 'Statistics'), statsErr,
       el('div', { class: 'two-col' },
@@ -79,6 +80,7 @@ export function createHistoryView(root) {
     showProblem(err, null);
     const mine = ++loads;
     try {
+      matchesCsv.href = csvUrl('/api/matches', query());  // every match the filters keep
       const r = await get('/api/matches', query());
       if (mine !== loads) return;
       clear(body);

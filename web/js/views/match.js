@@ -1,7 +1,7 @@
 // One match: its summary, games, rallies, a landing heat map, an error histogram and a
 // rally-length chart.
 import { el, clear, when, score, mm, num, vec } from '../util.js';
-import { get, post, isCoach, problemBox, showProblem } from '../api.js';
+import { get, post, isCoach, problemBox, showProblem, csvUrl, csvLink } from '../api.js';
 import { TableView, COLORS, binLandings } from '../tableview.js';
 import { barChart, histogram } from '../charts.js';
 import { anglesText, robotName } from '../racket.js';
@@ -14,6 +14,7 @@ export function createMatchView(root) {
   const summary = el('dl', { class: 'summary', id: 'match-summary' });
   const games = el('div', { id: 'match-games' });
   const stopBtn = el('button', { type: 'button', class: 'danger', hidden: true }, 'Stop match');
+  const strikesCsv = csvLink('match-strikes-csv', 'Download strikes (CSV)');
   const heatCanvas = el('canvas', { id: 'match-heatmap', role: 'img', 'aria-label': 'Landing heat map' });
   const errorChart = el('div', { class: 'chart', id: 'error-histogram', 'aria-label': 'Error histogram' });
   const lengthChart = el('div', { class: 'chart', id: 'rally-length-chart', 'aria-label': 'Rally length chart' });
@@ -22,7 +23,7 @@ export function createMatchView(root) {
 
   root.append(
     el('section', { class: 'card' }, el('p', {}, el('a', { href: '#/history' }, '← History')),
-      title, err, summary, games, el('div', { class: 'row' }, stopBtn)),
+      title, err, summary, games, el('div', { class: 'row' }, stopBtn, strikesCsv)),
     el('div', { class: 'two-col' },
       el('section', { class: 'card', 'aria-label': 'Landing heat map' }, el('h3', {}, 'Where the robot\u2019s strikes landed'),
         el('div', { class: 'canvas-host' }, heatCanvas),
@@ -148,6 +149,7 @@ export function createMatchView(root) {
       matchId = id;
       showProblem(err, null);
       title.textContent = `Match ${id}`;
+      strikesCsv.href = csvUrl(`/api/matches/${encodeURIComponent(id)}/strikes`);
       summary.replaceChildren();
       strikeHost.replaceChildren();
       root.dataset.loaded = 'false';

@@ -1,7 +1,7 @@
 // Training: program a drill (a form that builds the Drill JSON, or pasted JSON), start it, and
 // watch its per-ball results come in.
 import { el, clear, when, mm, pct, vec, num } from '../util.js';
-import { get, post, isCoach, problemBox, showProblem } from '../api.js';
+import { get, post, isCoach, problemBox, showProblem, csvUrl, csvLink } from '../api.js';
 import { strategies, robots, robotPicker, sensingPicker, coachOnly, select } from '../catalog.js';
 import { TableView, COLORS } from '../tableview.js';
 import { robotName } from '../racket.js';
@@ -157,6 +157,11 @@ export function createTrainingView(root) {
       `median ${mm(s.median_error)} mm, p90 ${mm(s.p90_error)} mm`,
       s.sensing ? `; ${s.sensing} sensing` : '',
       s.median_estimate_error ? `, estimate error at the strike ${mm(s.median_estimate_error.position)} mm, ${num(s.median_estimate_error.velocity, 3)} m/s` : ''));
+    if (s.status !== 'running') {  // the balls are stored when the session ends
+      const link = csvLink('session-balls-csv', 'Download balls (CSV)');
+      link.href = csvUrl(`/api/training-sessions/${encodeURIComponent(s.id)}/balls`);
+      sessionHost.append(el('p', {}, link));
+    }
     clear(ballsBody);
     for (const b of s.balls || []) {
       ballsBody.append(el('tr', {},
