@@ -9,13 +9,14 @@ add_library(pingpong_http
   static_files.cpp
   rate_limit.cpp
   cors.cpp
+  preconditions.cpp
   router.cpp
   routes.cpp
   openapi.cpp
   http_session.cpp
   listener.cpp
 )
-target_link_libraries(pingpong_http PUBLIC pingpong_api pingpong_strategies pingpong_store
+target_link_libraries(pingpong_http PUBLIC pingpong_api pingpong_auth pingpong_strategies pingpong_store
                                            pingpong_service pingpong_ws Boost::boost
                                            Threads::Threads spdlog::spdlog pingpong_options)
 

@@ -98,7 +98,8 @@ Response preflight(const Request& req, const std::vector<std::string>& origins,
   res.keep_alive(req.keep_alive());
   res.set(bhttp::field::access_control_allow_origin, *origin);
   res.set(bhttp::field::access_control_allow_methods, std::string(methods));
-  res.set(bhttp::field::access_control_allow_headers, "Authorization, Content-Type");
+  res.set(bhttp::field::access_control_allow_headers,
+          "Authorization, Content-Type, If-Match, If-None-Match");
   res.set(bhttp::field::access_control_max_age, std::to_string(kCorsMaxAge));
   res.set(bhttp::field::vary, "Origin");
   res.prepare_payload();
@@ -112,7 +113,7 @@ void add_cors_headers(const Request& req, const std::vector<std::string>& origin
   if (!origin) return;
   res.set(bhttp::field::access_control_allow_origin, *origin);
   res.set(bhttp::field::access_control_expose_headers,
-          "Location, Retry-After, WWW-Authenticate, Allow");
+          "Location, Retry-After, WWW-Authenticate, Allow, ETag");
 }
 
 }  // namespace pingpong::http

@@ -288,6 +288,45 @@ json with_retry_after(json response) {
   return response;
 }
 
+// The settings' conditional requests (issue 18, preconditions.hpp).
+json precondition_parameter(bhttp::verb method) {
+  if (method == bhttp::verb::get) {
+    return {{"name", "If-None-Match"},
+            {"in", "header"},
+            {"required", false},
+            {"description",
+             "entity tags (or *): 304 without a body when the current ETag is "
+             "among them"},
+            {"schema", {{"type", "string"}}}};
+  }
+  return {{"name", "If-Match"},
+          {"in", "header"},
+          {"required", false},
+          {"description",
+           "optional precondition: the ETag of the settings as last read (a list, "
+           "or *); 412 when they have changed since. Without it the change is "
+           "made unconditionally"},
+          {"schema", {{"type", "string"}}}};
+}
+
+void add_etag_responses(bhttp::verb method, json& responses) {
+  json& ok = responses["200"];
+  ok["headers"]["ETag"] = {{"description", "strong entity tag of the settings returned"},
+                           {"schema", {{"type", "string"}}}};
+  if (method == bhttp::verb::get) {
+    responses["304"] = {{"description", "Not Modified (If-None-Match names the current ETag)"},
+                        {"headers", {{"ETag", ok["headers"]["ETag"]}}}};
+    return;
+  }
+  json failed = problem_response(412);
+  failed["description"] =
+      "Precondition Failed: the settings changed since the If-Match ETag was read; the "
+      "problem's \"etag\" member and the ETag header give the current one";
+  failed["headers"]["ETag"] = {{"description", "the current entity tag"},
+                               {"schema", {{"type", "string"}}}};
+  responses["412"] = std::move(failed);
+}
+
 json build_document() {
   json doc;
   doc["openapi"] = "3.1.0";
@@ -318,6 +357,7 @@ json build_document() {
                         {"description", q.description},
                         {"schema", json::parse(q.schema)}});
     }
+    if (r.doc.etag) params.push_back(precondition_parameter(r.method));
     if (!params.empty()) op["parameters"] = std::move(params);
     if (!r.doc.request_schema.empty()) {
       op["requestBody"]["required"] = true;
@@ -352,6 +392,7 @@ json build_document() {
     if (r.pattern.find('{') != std::string::npos) responses["404"] = problem_response(404);
     if (r.doc.operation_id == "stopMatch") responses["409"] = problem_response(409);
     if (!r.doc.request_schema.empty()) responses["413"] = problem_response(413);
+    if (r.doc.etag) add_etag_responses(r.method, responses);
     responses["default"] = problem_response(500);
     op["responses"] = std::move(responses);
     std::string method(bhttp::to_string(r.method));

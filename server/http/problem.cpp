@@ -13,6 +13,7 @@ std::string_view status_title(int status) {
     case 405: return "Method Not Allowed";
     case 408: return "Request Timeout";
     case 409: return "Conflict";
+    case 412: return "Precondition Failed";
     case 413: return "Content Too Large";
     case 426: return "Upgrade Required";
     case 429: return "Too Many Requests";
@@ -32,6 +33,7 @@ std::string_view problem_type(int status) {
     case 405: return "/problems/method-not-allowed";
     case 408: return "/problems/request-timeout";
     case 409: return "/problems/conflict";
+    case 412: return "/problems/precondition-failed";
     case 413: return "/problems/body-too-large";
     case 426: return "/problems/upgrade-required";
     case 429: return "/problems/too-many-requests";

@@ -9,7 +9,9 @@
 
 #include "server/api/budget.hpp"
 #include "server/api/errors.hpp"
+#include "server/auth/bearer.hpp"
 #include "server/http/cors.hpp"
+#include "server/http/preconditions.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/rate_limit.hpp"
 #include "server/http/static_files.hpp"
@@ -51,15 +53,6 @@ bool match(std::string_view pattern, const std::vector<std::string_view>& segmen
   return true;
 }
 
-// Compares without an early exit, so the time does not tell how much of a token was right.
-bool same_token(std::string_view a, std::string_view b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    diff = static_cast<unsigned char>(diff | (a[i] ^ b[i % (b.empty() ? 1 : b.size())]));
-  }
-  return diff == 0 && !b.empty();
-}
-
 std::string_view as_view(boost::beast::string_view s) { return {s.data(), s.size()}; }
 
 Response unauthorized(const Request& req, std::string_view detail) {
@@ -68,22 +61,21 @@ Response unauthorized(const Request& req, std::string_view detail) {
   return res;
 }
 
-enum class Token { kNone, kNotBearer, kWrong, kRight };
+using Token = auth::Bearer;
 
 Token token_of(const Request& req, const AppContext& ctx) {
   const auto it = req.find(bhttp::field::authorization);
-  if (it == req.end()) return Token::kNone;
-  const std::string_view value = as_view(it->value());
-  constexpr std::string_view kScheme = "Bearer ";
-  if (value.size() <= kScheme.size() ||
-      !std::equal(kScheme.begin(), kScheme.end(), value.begin(),
-                  [](char x, char y) { return std::tolower(x) == std::tolower(y); })) {
-    return Token::kNotBearer;
-  }
-  std::string_view token = value.substr(kScheme.size());
-  while (!token.empty() && token.front() == ' ') token.remove_prefix(1);
-  while (!token.empty() && token.back() == ' ') token.remove_suffix(1);
-  return same_token(token, ctx.coach_token) ? Token::kRight : Token::kWrong;
+  if (it == req.end()) return auth::check_bearer(std::nullopt, ctx.coach_token);
+  return auth::check_bearer(as_view(it->value()), ctx.coach_token);
+}
+
+// 304: the client's copy (If-None-Match) is the current one.
+Response not_modified_response(const Request& req, const std::string& etag) {
+  Response res{bhttp::status::not_modified, req.version()};
+  res.set(bhttp::field::etag, etag);
+  res.set(bhttp::field::cache_control, "no-store");
+  res.keep_alive(req.keep_alive());
+  return res;
 }
 
 // nullopt when the request may go on; else the 401 / 403 answer.
@@ -92,7 +84,7 @@ std::optional<Response> check_token(const Request& req, Token token) {
     case Token::kNone:
       return unauthorized(req, "this request changes data: it needs \"Authorization: Bearer "
                                "<coach token>\"");
-    case Token::kNotBearer:
+    case Token::kMalformed:
       return unauthorized(req, "the Authorization header must be \"Bearer <coach token>\"");
     case Token::kWrong:
       return problem(403, "the coach token is wrong", {}, req.version(), req.keep_alive());
@@ -175,8 +167,16 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
     try {
       Call call{req, ctx, std::move(params), parse_query(query), token == Token::kRight};
       Reply reply = r.handler(call);
+      if (!reply.etag.empty() && not_modified(req, reply.etag))
+        return not_modified_response(req, reply.etag);
       Response res = json_response(req, reply.status, reply.body);
       if (!reply.location.empty()) res.set(bhttp::field::location, reply.location);
+      if (!reply.etag.empty()) res.set(bhttp::field::etag, reply.etag);
+      return res;
+    } catch (const PreconditionFailed& e) {
+      Response res = problem(412, e.what(), {}, req.version(), req.keep_alive(), {},
+                             api::json{{"etag", e.etag()}});
+      res.set(bhttp::field::etag, e.etag());
       return res;
     } catch (const api::FieldError& e) {
       return problem(400, e.reason(), e.field(), req.version(), req.keep_alive());

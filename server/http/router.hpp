@@ -37,11 +37,14 @@ struct Call {
   void allow_query(std::initializer_list<std::string_view> allowed) const;
 };
 
-// A handler's answer: a JSON body with a status (and a Location for 201).
+// A handler's answer: a JSON body with a status (and a Location for 201). With an `etag` (the
+// settings' GETs and PUTs, preconditions.hpp) the answer carries it as its ETag, and a GET whose
+// If-None-Match names it is answered 304 without a body.
 struct Reply {
   int status = 200;
   api::json body;
   std::string location;
+  std::string etag{};  // (an initializer: the handlers that set none need not name it)
 };
 
 using Handler = std::function<Reply(const Call&)>;
@@ -60,6 +63,9 @@ struct RouteDoc {
   std::string response_schema;  // idem, for the success answer
   int success_status = 200;
   std::vector<QueryDoc> query;
+  // The answer carries an ETag (the settings, issue 18): a GET takes If-None-Match (304), a PUT
+  // If-Match (412).
+  bool etag = false;
 };
 
 struct Route {

@@ -8,7 +8,9 @@
 #include "server/api/plan_api.hpp"
 #include "server/api/robot_api.hpp"
 #include "server/api/simulate_api.hpp"
+#include "server/http/preconditions.hpp"
 #include "server/http/router.hpp"
+#include "server/service/etag.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
@@ -91,9 +93,20 @@ Reply list_strategies(const Call& call) {
   return {200, need(call.ctx.settings, "settings").strategies(), {}};
 }
 
+// The settings' answers carry their ETag; a PUT's If-Match is checked under the settings' lock
+// (preconditions.hpp, issue 18).
+Reply tagged(json body) {
+  std::string etag = service::etag_of(body);
+  return {200, std::move(body), {}, std::move(etag)};
+}
+
+service::Precondition if_match_of(const Call& call) {
+  return [&req = call.req](const std::string& current) { if_match(req, current); };
+}
+
 Reply get_strategy(const Call& call) {
   call.allow_query({});
-  return {200, need(call.ctx.settings, "settings").strategy(call.path.at("name")), {}};
+  return tagged(need(call.ctx.settings, "settings").strategy(call.path.at("name")));
 }
 
 Reply put_strategy_config(const Call& call) {
@@ -101,17 +114,18 @@ Reply put_strategy_config(const Call& call) {
   auto& settings = need(call.ctx.settings, "settings");
   const std::string& name = call.path.at("name");
   settings.strategy(name);  // 404 before looking at the body
-  return {200, settings.put_strategy_config(name, call.body()), {}};
+  return tagged(settings.put_strategy_config(name, call.body(), if_match_of(call)));
 }
 
 Reply get_objectives(const Call& call) {
   call.allow_query({});
-  return {200, need(call.ctx.settings, "settings").objectives(), {}};
+  return tagged(need(call.ctx.settings, "settings").objectives());
 }
 
 Reply put_objectives(const Call& call) {
   call.allow_query({});
-  return {200, need(call.ctx.settings, "settings").put_objectives(call.body()), {}};
+  auto& settings = need(call.ctx.settings, "settings");
+  return tagged(settings.put_objectives(call.body(), if_match_of(call)));
 }
 
 Reply start_match(const Call& call) {
@@ -209,15 +223,15 @@ std::vector<Route> build_routes() {
         "StrategyList", 200, {}}},
       {verb::get, "/api/strategies/{name}", false, get_strategy,
        {"getStrategy", "One strategy: parameter schema and current configuration", "",
-        "Strategy", 200, {}}},
+        "Strategy", 200, {}, true}},
       {verb::put, "/api/strategies/{name}/config", true, put_strategy_config,
        {"putStrategyConfig", "Set a strategy's configuration (kept in the store)",
-        "StrategyConfig", "Strategy", 200, {}}},
+        "StrategyConfig", "Strategy", 200, {}, true}},
       {verb::get, "/api/objectives", false, get_objectives,
-       {"getObjectives", "The coach's objective terms", "", "Objectives", 200, {}}},
+       {"getObjectives", "The coach's objective terms", "", "Objectives", 200, {}, true}},
       {verb::put, "/api/objectives", true, put_objectives,
        {"putObjectives", "Set the coach's objective terms (at most 16)", "ObjectivesRequest",
-        "Objectives", 200, {}}},
+        "Objectives", 200, {}, true}},
       {verb::post, "/api/matches", true, start_match,
        {"startMatch", "Start a match", "MatchRequest", "Match", 201, {}}},
       {verb::get, "/api/matches", false, list_matches,

@@ -3,6 +3,7 @@ add_library(pingpong_service
   match_setup.cpp
   requests.cpp
   settings.cpp
+  etag.cpp
   match_service.cpp
   training_service.cpp
 )

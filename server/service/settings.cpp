@@ -6,6 +6,7 @@
 
 #include "server/api/errors.hpp"
 #include "server/api/plan_api.hpp"
+#include "server/service/etag.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
 
@@ -89,16 +90,18 @@ Settings::Settings(store::Store* store) : store_(store) {
   }
 }
 
-api::json Settings::strategy_config(const std::string& name) const {
-  entry_or_404(name);
-  {
-    std::lock_guard lock(mutex_);
-    if (auto it = configs_.find(name); it != configs_.end()) return it->second;
-  }
+api::json Settings::config_locked(const std::string& name) const {
+  if (auto it = configs_.find(name); it != configs_.end()) return it->second;
   return validated_params(name, api::json::object(), "params.");
 }
 
-api::json Settings::strategy(const std::string& name) const {
+api::json Settings::strategy_config(const std::string& name) const {
+  entry_or_404(name);
+  std::lock_guard lock(mutex_);
+  return config_locked(name);
+}
+
+api::json Settings::strategy_locked(const std::string& name) const {
   const auto& e = entry_or_404(name);
   api::json parameters = api::json::array();
   for (const auto& p : e.schema) {
@@ -112,7 +115,13 @@ api::json Settings::strategy(const std::string& name) const {
   return api::json{{"name", e.name},
                    {"description", e.description},
                    {"parameters", std::move(parameters)},
-                   {"config", strategy_config(name)}};
+                   {"config", config_locked(name)}};
+}
+
+api::json Settings::strategy(const std::string& name) const {
+  entry_or_404(name);
+  std::lock_guard lock(mutex_);
+  return strategy_locked(name);
 }
 
 api::json Settings::strategies() const {
@@ -121,19 +130,19 @@ api::json Settings::strategies() const {
   return api::json{{"strategies", std::move(list)}};
 }
 
-api::json Settings::put_strategy_config(const std::string& name, const api::json& body) {
+api::json Settings::put_strategy_config(const std::string& name, const api::json& body,
+                                        const Precondition& check) {
   entry_or_404(name);
+  std::lock_guard lock(mutex_);
+  if (check) check(etag_of(strategy_locked(name)));
   if (!body.is_object()) throw api::FieldError("request", "must be an object");
   api::ObjectReader r(body, "");
   const api::json& params = r.require("params");
   r.finish();
   api::json config = validated_params(name, params, "");
-  {
-    std::lock_guard lock(mutex_);
-    if (store_) store_->put_strategy_config(name, config);
-    configs_[name] = config;
-  }
-  return strategy(name);
+  if (store_) store_->put_strategy_config(name, config);
+  configs_[name] = std::move(config);
+  return strategy_locked(name);
 }
 
 api::json Settings::objectives() const {
@@ -141,10 +150,11 @@ api::json Settings::objectives() const {
   return objectives_;
 }
 
-api::json Settings::put_objectives(const api::json& body) {
+api::json Settings::put_objectives(const api::json& body, const Precondition& check) {
+  std::lock_guard lock(mutex_);
+  if (check) check(etag_of(objectives_));
   auto terms = decode_objective_list(body);
   const api::json list = api::encode_objectives(terms);
-  std::lock_guard lock(mutex_);
   if (store_) {
     objectives_ = store_->put_objectives(list);
   } else {

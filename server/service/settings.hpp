@@ -3,6 +3,7 @@
 // Thread-safe.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -14,6 +15,12 @@
 namespace pingpong::store { class Store; }
 
 namespace pingpong::service {
+
+// Called by a change with the current representation's entity tag (etag_of, etag.hpp), under
+// the settings' lock and before the body is looked at: it throws to refuse the change (the HTTP
+// layer's If-Match, answered 412), so that no other change can come between the check and the
+// write. Empty: no precondition.
+using Precondition = std::function<void(const std::string& current_etag)>;
 
 class Settings {
  public:
@@ -27,19 +34,25 @@ class Settings {
   api::json strategies() const;
   // Body {"params": {…}}: validated by the strategies::Registry (FieldError "params.<field>"),
   // defaults filled in, saved to the store. Answers the new Strategy. ApiError 404 unknown name.
-  api::json put_strategy_config(const std::string& name, const api::json& body);
+  // `check` gets the ETag of strategy(name) as it stands before the change.
+  api::json put_strategy_config(const std::string& name, const api::json& body,
+                                const Precondition& check = {});
   // The strategy's current configuration (every parameter). ApiError 404 unknown name.
   api::json strategy_config(const std::string& name) const;
 
   // {"objectives": [Objective, …], "updated_at": string | null}.
   api::json objectives() const;
   // Body {"objectives": [Objective, …]} (≤ 16, each as in the plan request; FieldError
-  // "objectives[i].weight" …). Saved; answers as objectives().
-  api::json put_objectives(const api::json& body);
+  // "objectives[i].weight" …). Saved; answers as objectives(). `check` gets the ETag of
+  // objectives() as it stands before the change.
+  api::json put_objectives(const api::json& body, const Precondition& check = {});
   // The coach's objective terms, decoded (what a new match appends to every intent).
   std::vector<planner::Objective> objective_terms() const;
 
  private:
+  api::json strategy_locked(const std::string& name) const;  // mutex_ held
+  api::json config_locked(const std::string& name) const;    // mutex_ held
+
   store::Store* store_;
   mutable std::mutex mutex_;
   std::map<std::string, api::json> configs_;  // name → params (defaults filled)

@@ -11,5 +11,5 @@ add_library(pingpong_ws_protocol ws_protocol.cpp)
 target_link_libraries(pingpong_ws_protocol PUBLIC pingpong_api pingpong_options)
 
 add_library(pingpong_ws ws_session.cpp ws_listener.cpp)
-target_link_libraries(pingpong_ws PUBLIC pingpong_hub pingpong_ws_protocol pingpong_service
+target_link_libraries(pingpong_ws PUBLIC pingpong_hub pingpong_ws_protocol pingpong_service pingpong_auth
                                          Boost::boost Threads::Threads pingpong_options)

@@ -23,6 +23,7 @@
 #include "server/api/errors.hpp"
 #include "server/api/json_util.hpp"
 #include "server/app/context.hpp"
+#include "server/auth/bearer.hpp"
 #include "server/service/match_service.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
@@ -39,26 +40,12 @@ using api::json;
 
 namespace {
 
-// Compares in time that depends only on the lengths (the token is not leaked byte by byte).
-bool same_token(const std::string& given, const std::string& expected) {
-  if (expected.empty()) return false;  // no coach token configured: nobody is coach
-  unsigned diff = given.size() == expected.size() ? 0u : 1u;
-  const std::size_t n = expected.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const char g = i < given.size() ? given[i] : '\0';
-    diff |= static_cast<unsigned>(static_cast<unsigned char>(g) ^
-                                  static_cast<unsigned char>(expected[i]));
-  }
-  return diff == 0;
-}
-
-std::string bearer_token(const http::request<http::string_body>& request) {
+// The upgrade request's Authorization carries the coach token (auth::check_bearer).
+bool coach_by_header(const http::request<http::string_body>& request, const std::string& token) {
   const auto it = request.find(http::field::authorization);
-  if (it == request.end()) return {};
-  std::string value(it->value());
-  const std::string prefix = "Bearer ";
-  if (value.size() <= prefix.size() || value.compare(0, prefix.size(), prefix) != 0) return {};
-  return value.substr(prefix.size());
+  if (it == request.end()) return false;
+  const std::string_view value(it->value().data(), it->value().size());
+  return auth::check_bearer(value, token) == auth::Bearer::kRight;
 }
 
 json error_message(int status, const std::string& title, const std::string& detail,
@@ -79,7 +66,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
       : ws_(std::move(socket)), upgrade_(std::move(upgrade)), ctx_(ctx),
         close_timer_(ws_.get_executor()) {
     if (ctx_.hub) ctx_.hub->session_opened();
-    coach_ = same_token(bearer_token(upgrade_), ctx_.coach_token);
+    coach_ = coach_by_header(upgrade_, ctx_.coach_token);
   }
   ~Session() override {
     if (ctx_.hub) {
@@ -190,7 +177,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
   void subscribe(const ClientMessage& message) {
     const MatchRef& ref = message.match;
     if (message.token) {
-      if (!same_token(*message.token, ctx_.coach_token)) {
+      if (!auth::same_token(*message.token, ctx_.coach_token)) {
         throw api::ApiError(403, "Forbidden", "wrong coach token", "token");
       }
       coach_ = true;

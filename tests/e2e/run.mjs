@@ -317,6 +317,50 @@ async function main() {
       }
     });
 
+    await scenario('a stale save (issue 18): someone else changed the objectives, the page says so and reloads', async () => {
+      await page.goto(`${server.base}/#/settings`);
+      await page.reload();
+      const settings = page.locator('#view-settings');
+      const w1 = settings.getByLabel('Objective 1 weight', { exact: true });
+      await w1.waitFor();
+      const before = await api(server.base, 'GET', '/api/objectives');
+      // Another coach saves through the API with the current ETag, after this page has read it.
+      const other = await page.evaluate(async () => {
+        const auth = { Authorization: 'Bearer ' + sessionStorage.getItem('pingpong.coachToken') };
+        const got = await fetch('/api/objectives', { cache: 'no-store' });
+        const res = await fetch('/api/objectives', {
+          method: 'PUT',
+          headers: { ...auth, 'Content-Type': 'application/json', 'If-Match': got.headers.get('ETag') },
+          body: JSON.stringify({ objectives: [{ quantity: 'spin_z', goal: 'min', weight: 0.125 }] }),
+        });
+        return { status: res.status, etag: res.headers.get('ETag'), first: got.headers.get('ETag') };
+      });
+      check(other.status === 200 && other.etag && other.etag !== other.first, `the other save: ${JSON.stringify(other)}`);
+      // This page saves with the ETag it read before: refused, said plainly, reloaded.
+      await w1.fill('0.5');
+      await settings.getByRole('button', { name: 'Save objectives' }).click();
+      await settings.locator('.problem').filter({ hasText: /someone else changed these settings; reloaded/ }).waitFor();
+      await page.waitForFunction(() => {
+        const q = document.querySelector('#view-settings [aria-label="Objective 1 quantity"]');
+        const w = document.querySelector('#view-settings [aria-label="Objective 1 weight"]');
+        return q && w && q.value === 'spin_z' && w.value === '0.125' &&
+          document.querySelectorAll('#view-settings .objective-row').length === 1;
+      });
+      check(!(await page.locator('#objectives-status').textContent()).includes('Saved'), 'a refused save says Saved');
+      const stored = await api(server.base, 'GET', '/api/objectives');
+      check(JSON.stringify(stored.json.objectives) === JSON.stringify([{ quantity: 'spin_z', goal: 'min', weight: 0.125 }]),
+        `the other coach's change was overwritten: ${stored.text}`);
+      // Saving again now goes through (the page holds the new ETag).
+      await settings.getByRole('button', { name: 'Save objectives' }).click();
+      await page.locator('#objectives-status').filter({ hasText: /Saved 1 objective/ }).waitFor();
+      // Put back what the other scenarios expect; the 412 is an expected failed fetch.
+      const restored = await api(server.base, 'PUT', '/api/objectives', { objectives: before.json.objectives }, TOKEN);
+      check(restored.status === 200, `restoring the objectives: ${restored.text}`);
+      for (let i = problems.length - 1; i >= 0; i--) {
+        if (/status of 412/.test(problems[i]) && /\/api\/objectives/.test(problems[i])) problems.splice(i, 1);
+      }
+    });
+
     await scenario('open the finished match in history: its rallies and charts render', async () => {
       check(state.matchId, 'no match from the earlier scenario');
       await page.goto(`${server.base}/#/history`);

@@ -39,6 +39,7 @@ target_compile_definitions(match_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pi
 add_dependencies(match_cli_test pingpong)
 
 # http/: the HTTP server (server/http) in process, and `pingpong serve` as a child.
+add_subdirectory(auth)
 add_subdirectory(http)
 add_subdirectory(store)
 add_subdirectory(ws)

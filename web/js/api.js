@@ -35,7 +35,14 @@ export class ApiError extends Error {
   }
 }
 
-export async function request(method, path, body, { query } = {}) {
+export async function request(method, path, body, options = {}) {
+  return (await send(method, path, body, options)).data;
+}
+
+// As request(), and the answer's ETag too: { data, etag } (etag null when the answer has none).
+// `ifMatch`: the ETag the change is based on (sent as If-Match; the server answers 412 when the
+// resource has changed since, see isStale()).
+export async function send(method, path, body, { query, ifMatch } = {}) {
   let url = path;
   if (query) {
     const params = new URLSearchParams();
@@ -53,6 +60,7 @@ export async function request(method, path, body, { query } = {}) {
         detail: 'this dashboard has no coach token, so it cannot change anything' });
     }
     headers.Authorization = 'Bearer ' + token();
+    if (ifMatch) headers['If-Match'] = ifMatch;
   }
   let payload;
   if (body !== undefined) {
@@ -82,12 +90,19 @@ export async function request(method, path, body, { query } = {}) {
     if (!problem.detail && !data && text) problem.detail = text.slice(0, 300);
     throw new ApiError(problem);
   }
-  return data;
+  return { data, etag: res.headers.get('ETag') };
+}
+
+// The change was refused because someone else changed the resource first (412).
+export function isStale(err) {
+  return err instanceof ApiError && err.problem && err.problem.status === 412;
 }
 
 export const get = (path, query) => request('GET', path, undefined, { query });
 export const post = (path, body) => request('POST', path, body ?? {});
 export const put = (path, body) => request('PUT', path, body);
+export const getTagged = (path) => send('GET', path);
+export const putIfMatch = (path, body, etag) => send('PUT', path, body, { ifMatch: etag });
 
 // Shows an error plainly in `box` (an element with role=alert): title, status, detail, field.
 export function showProblem(box, err) {

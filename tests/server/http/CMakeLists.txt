@@ -23,3 +23,7 @@ target_compile_definitions(strangers_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pi
 # the field), what the stored Match, strikes and balls and the match events report (issue 16).
 pingpong_test(eyes_http_test SOURCES eyes_http_test.cpp LIBS pingpong_http)
 target_compile_definitions(eyes_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+
+# etag_http_test: ETag, If-Match (412) and If-None-Match (304) on the settings (issue 18), and
+# the bearer check as the router applies it; the router called directly.
+pingpong_test(etag_http_test SOURCES etag_http_test.cpp LIBS pingpong_http)

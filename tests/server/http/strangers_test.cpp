@@ -480,7 +480,8 @@ TEST_F(Strangers, APreflightFromAnAllowedOriginIsAnswered) {
   EXPECT_EQ(res.result_int(), 204u) << res.body();
   EXPECT_EQ(res[bhttp::field::access_control_allow_origin], "https://coach.example");
   EXPECT_EQ(res[bhttp::field::access_control_allow_methods], "POST");
-  EXPECT_EQ(res[bhttp::field::access_control_allow_headers], "Authorization, Content-Type");
+  EXPECT_EQ(res[bhttp::field::access_control_allow_headers],
+            "Authorization, Content-Type, If-Match, If-None-Match");
   EXPECT_EQ(res[bhttp::field::access_control_max_age], std::to_string(http::kCorsMaxAge));
   EXPECT_EQ(res[bhttp::field::vary], "Origin");
   EXPECT_EQ(res.find(bhttp::field::access_control_allow_credentials), res.end());

@@ -30,6 +30,7 @@
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 #include "server/ws/ws_listener.hpp"
+#include "tests/server/auth/bearer_cases.hpp"
 
 namespace pingpong {
 namespace {
@@ -45,7 +46,10 @@ using namespace std::chrono_literals;
 // A blocking client with a receive timeout (a hung test fails instead of hanging).
 class Client {
  public:
-  Client(unsigned short port, const std::string& bearer = {}, int receive_buffer = 0) : ws_(ioc_) {
+  // `authorization`, when given, is the upgrade's Authorization value as it stands.
+  Client(unsigned short port, const std::string& bearer = {}, int receive_buffer = 0,
+         const std::string& authorization = {})
+      : ws_(ioc_) {
     auto& sock = ws_.next_layer();
     sock.open(tcp::v4());
     if (receive_buffer > 0) {
@@ -53,10 +57,11 @@ class Client {
                    sizeof receive_buffer);
     }
     sock.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-    if (!bearer.empty()) {
-      ws_.set_option(websocket::stream_base::decorator([bearer](websocket::request_type& req) {
-        req.set(bhttp::field::authorization, "Bearer " + bearer);
-      }));
+    const std::string value =
+        authorization.empty() && !bearer.empty() ? "Bearer " + bearer : authorization;
+    if (!value.empty()) {
+      ws_.set_option(websocket::stream_base::decorator(
+          [value](websocket::request_type& req) { req.set(bhttp::field::authorization, value); }));
     }
     ws_.handshake("127.0.0.1", "/ws");
     ws_.text(true);
@@ -339,6 +344,19 @@ TEST_F(WsTest, SlowClientIsDroppedWhileAFastOneReceivesEverything) {
   EXPECT_LT(got, seen.size());
   if (slow.error() == websocket::error::closed) {
     EXPECT_EQ(slow.close_reason().code, websocket::close_code::policy_error);
+  }
+}
+
+// The upgrade's Authorization is judged by auth::check_bearer, as the REST router judges it
+// (the same cases in tests/server/http/etag_http_test.cpp).
+TEST_F(WsTest, TheUpgradesBearerTokenIsCheckedAsRestChecksIt) {
+  start_server();
+  for (const auto& c : bearer_cases("s3cret-token")) {
+    Client client(port(), {}, 0, c.authorization);
+    client.send({{"type", "subscribe"}, {"match", "all"}});
+    const auto sub = client.read_until([](const json& m) { return is(m, "subscribed"); });
+    ASSERT_TRUE(sub) << c.authorization;
+    EXPECT_EQ(sub->at("payload").at("coach"), c.coach) << c.authorization;
   }
 }
 

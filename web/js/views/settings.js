@@ -1,6 +1,6 @@
 // Settings: each strategy's stored parameters and the coach's objectives.
 import { el, clear, when } from '../util.js';
-import { get, put, isCoach, problemBox, showProblem, forgetToken } from '../api.js';
+import { getTagged, putIfMatch, isStale, isCoach, problemBox, showProblem, forgetToken } from '../api.js';
 import { refreshStrategies, quantities, coachOnly, select } from '../catalog.js';
 import { objectivesEditor } from '../objectives.js';
 
@@ -33,6 +33,27 @@ export function createSettingsView(root) {
   let list = [];
   let current = null;
   let editor = null;
+  // The ETags of the settings as last read: a save sends them as If-Match, so that it cannot
+  // overwrite unseen what someone else saved meanwhile (412: reloaded, and the coach is told).
+  let strategyEtag = null;
+  let objectivesEtag = null;
+  const staleProblem = {
+    title: 'Changed by someone else', status: 412,
+    detail: 'someone else changed these settings; reloaded — check them and save again',
+  };
+
+  async function loadStrategy(name) {
+    const { data, etag } = await getTagged(`/api/strategies/${encodeURIComponent(name)}`);
+    strategyEtag = etag;
+    renderParams(data);
+  }
+
+  async function loadObjectives() {
+    const { data, etag } = await getTagged('/api/objectives');
+    objectivesEtag = etag;
+    editor.setValue(data.objectives);
+    objUpdated.textContent = data.updated_at ? `Last changed ${when(data.updated_at)}` : 'Never changed';
+  }
 
   function renderParams(strategy) {
     current = strategy;
@@ -76,14 +97,25 @@ export function createSettingsView(root) {
       params[p.name] = text !== '' && Number.isFinite(Number(text)) ? Number(text) : text;
     }
     try {
-      const s = await put(`/api/strategies/${encodeURIComponent(current.name)}/config`, { params });
+      const { data: s, etag } = await putIfMatch(
+        `/api/strategies/${encodeURIComponent(current.name)}/config`, { params }, strategyEtag);
+      strategyEtag = etag;
       const i = list.findIndex((x) => x.name === s.name);
       if (i >= 0) list[i] = s;
       renderParams(s);
       stratOk.textContent = `Saved ${s.name}'s parameters.`;
       refreshStrategies().catch(() => {});
     } catch (err) {
-      showProblem(stratErr, err);
+      if (!isStale(err)) {
+        showProblem(stratErr, err);
+        return;
+      }
+      showProblem(stratErr, { problem: staleProblem });
+      try {
+        await loadStrategy(current.name);
+      } catch (again) {
+        showProblem(stratErr, again);
+      }
     }
   });
 
@@ -91,12 +123,23 @@ export function createSettingsView(root) {
     showProblem(objErr, null);
     objOk.textContent = '';
     try {
-      const r = await put('/api/objectives', { objectives: editor.getValue() });
+      const { data: r, etag } = await putIfMatch('/api/objectives', { objectives: editor.getValue() },
+        objectivesEtag);
+      objectivesEtag = etag;
       editor.setValue(r.objectives);
       objUpdated.textContent = `Last changed ${when(r.updated_at)}`;
       objOk.textContent = `Saved ${r.objectives.length} objective${r.objectives.length === 1 ? '' : 's'}.`;
     } catch (err) {
-      showProblem(objErr, err);
+      if (!isStale(err)) {
+        showProblem(objErr, err);
+        return;
+      }
+      showProblem(objErr, { problem: staleProblem });
+      try {
+        await loadObjectives();
+      } catch (again) {
+        showProblem(objErr, again);
+      }
     }
   });
 
@@ -110,22 +153,21 @@ export function createSettingsView(root) {
         showProblem(stratErr, null);
         stratOk.textContent = '';
         try {
-          renderParams(await get(`/api/strategies/${encodeURIComponent(sel.value)}`));
+          await loadStrategy(sel.value);
         } catch (err) {
           showProblem(stratErr, err);
         }
       });
       stratHost.replaceChildren(el('div', { class: 'field' }, label, sel));
-      if (list.length) renderParams(await get(`/api/strategies/${encodeURIComponent(sel.value)}`));
+      if (list.length) await loadStrategy(sel.value);
     } catch (err) {
       showProblem(stratErr, err);
     }
     try {
-      const [qs, cur] = await Promise.all([quantities(), get('/api/objectives')]);
+      const qs = await quantities();
       editor = objectivesEditor(qs, { label: 'Objective' });
-      editor.setValue(cur.objectives);
       objHost.replaceChildren(editor.element);
-      objUpdated.textContent = cur.updated_at ? `Last changed ${when(cur.updated_at)}` : 'Never changed';
+      await loadObjectives();
     } catch (err) {
       showProblem(objErr, err);
     }
