@@ -351,7 +351,7 @@ TEST_F(WsTest, SlowClientIsDroppedWhileAFastOneReceivesEverything) {
 // (the same cases in tests/server/http/etag_http_test.cpp).
 TEST_F(WsTest, TheUpgradesBearerTokenIsCheckedAsRestChecksIt) {
   start_server();
-  for (const auto& c : bearer_cases("s3cret-token")) {
+  for (const auto& c : pingpong::testing::bearer_cases("s3cret-token")) {
     Client client(port(), {}, 0, c.authorization);
     client.send({{"type", "subscribe"}, {"match", "all"}});
     const auto sub = client.read_until([](const json& m) { return is(m, "subscribed"); });
