@@ -1,5 +1,6 @@
 #include "server/api/csv.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -37,10 +38,11 @@ CsvWriter& CsvWriter::text(const std::optional<std::string>& value) {
 
 CsvWriter& CsvWriter::number(double value) {
   if (!std::isfinite(value)) return empty();
+  // The shortest form that reads back to the same double, as the JSON answers print it.
   char buf[32];
-  const int n = std::snprintf(buf, sizeof buf, "%.17g", value);
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
   separate();
-  out_.append(buf, static_cast<std::size_t>(n));
+  out_.append(buf, r.ptr);
   return *this;
 }
 

@@ -14,6 +14,7 @@ std::string_view status_title(int status) {
     case 406: return "Not Acceptable";
     case 408: return "Request Timeout";
     case 409: return "Conflict";
+    case 412: return "Precondition Failed";
     case 413: return "Content Too Large";
     case 426: return "Upgrade Required";
     case 429: return "Too Many Requests";
@@ -34,6 +35,7 @@ std::string_view problem_type(int status) {
     case 406: return "/problems/not-acceptable";
     case 408: return "/problems/request-timeout";
     case 409: return "/problems/conflict";
+    case 412: return "/problems/precondition-failed";
     case 413: return "/problems/body-too-large";
     case 426: return "/problems/upgrade-required";
     case 429: return "/problems/too-many-requests";

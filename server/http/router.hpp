@@ -39,7 +39,8 @@ struct Call {
 
 // A handler's answer: a JSON body with a status (and a Location for 201); or, with a
 // content_type (the CSV exports), `text` sent as it is, with Content-Disposition `disposition`
-// when set.
+// when set. With an `etag` (the settings' GETs and PUTs, preconditions.hpp) the answer carries
+// it as its ETag, and a GET whose If-None-Match names it is answered 304 without a body.
 struct Reply {
   int status = 200;
   api::json body;
@@ -47,6 +48,7 @@ struct Reply {
   std::string content_type{};
   std::string text{};
   std::string disposition{};
+  std::string etag{};  // (an initializer: the handlers that set none need not name it)
 };
 
 using Handler = std::function<Reply(const Call&)>;
@@ -68,6 +70,9 @@ struct RouteDoc {
   // Non-empty: the route also answers text/csv (Accept or ?format=csv; 406 for neither), and
   // this says what the CSV holds.
   std::string csv{};
+  // The answer carries an ETag (the settings, issue 18): a GET takes If-None-Match (304), a PUT
+  // If-Match (412).
+  bool etag = false;
 };
 
 struct Route {

@@ -32,8 +32,8 @@ TEST(CsvTest, WritesRecordsWithCrlfAndTypedFields) {
   w.number(0.1).flag(true).flag(std::optional<bool>()).number(std::optional<double>());
   w.number(std::numeric_limits<double>::quiet_NaN()).text(std::optional<std::string>("x"));
   w.end_row();
-  EXPECT_EQ(w.str(), "a,-3,18446744073709551615\r\n0.10000000000000001,true,,,,x\r\n");
-  // 17 significant digits read back to the same double.
+  EXPECT_EQ(w.str(), "a,-3,18446744073709551615\r\n0.1,true,,,,x\r\n");
+  // The shortest round-trip form reads back to the same double.
   CsvWriter n;
   n.number(1.0 / 3.0);
   EXPECT_EQ(std::stod(n.str()), 1.0 / 3.0);

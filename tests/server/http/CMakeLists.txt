@@ -29,3 +29,6 @@ target_compile_definitions(eyes_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pi
 # 406 and 400 naming the parameter.
 pingpong_test(export_http_test SOURCES export_http_test.cpp LIBS pingpong_http)
 target_compile_definitions(export_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+# etag_http_test: ETag, If-Match (412) and If-None-Match (304) on the settings (issue 18), and
+# the bearer check as the router applies it; the router called directly.
+pingpong_test(etag_http_test SOURCES etag_http_test.cpp LIBS pingpong_http)
