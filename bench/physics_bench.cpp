@@ -124,6 +124,21 @@ void BM_LinearFlightKinematicsAt(benchmark::State& state) {
 }
 BENCHMARK(BM_LinearFlightKinematicsAt);
 
+// The same by the closed form alone (exp, sincos): what kinematics_at did before issue 17.
+void BM_LinearFlightClosedFormKinematicsAt(benchmark::State& state) {
+  const auto fl = flights<LinearFlight>(LinearFlightParams{});
+  const auto times = flight_times();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    Vec3 p, v;
+    fl[i]->closed_form_kinematics_at(times[i], &p, &v);
+    benchmark::DoNotOptimize(p);
+    benchmark::DoNotOptimize(v);
+    i = (i + 1) & (kCount - 1);
+  }
+}
+BENCHMARK(BM_LinearFlightClosedFormKinematicsAt);
+
 void BM_LinearFlightPositionAt(benchmark::State& state) {
   const auto fl = flights<LinearFlight>(LinearFlightParams{});
   const auto times = flight_times();

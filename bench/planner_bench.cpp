@@ -1,5 +1,6 @@
 // Planner latency and accuracy on the seeded suite (bench/suite.hpp), one table per run.
-// Usage: planner_bench [--balls N] [--quick]
+// Usage: planner_bench [--balls N] [--quick] [--only NAME]
+// --only runs the one configuration of that name on the reachable suite (for profiling).
 // Every figure is measured in this run on this machine: medians of per-plan wall times
 // (steady_clock around plan_strike, single thread), shares over the suite's balls.
 #include <algorithm>
@@ -101,9 +102,11 @@ void print_row(const Row& r) {
 int main(int argc, char** argv) {
   int balls = 1000;
   bool quick = false;
+  std::string only;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--balls") && i + 1 < argc) balls = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--quick")) quick = true;
+    if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
   }
   std::vector<Config> configs = {
       {"paper (10x20, +inf)", planner::preset_options(planner::Preset::kPaper)},
@@ -152,6 +155,12 @@ int main(int argc, char** argv) {
               " random draws)\n\n",
               suite_b.size(), balls, static_cast<std::size_t>(balls) - suite_b.size());
   print_header();
+  if (!only.empty()) {
+    for (const auto& c : configs) {
+      if (c.name == only) print_row(run(c, suite_b));
+    }
+    return 0;
+  }
   for (const auto& c : configs) print_row(run(c, suite_b));
 
   // 2. Uniform targets over the opponent's half, as the issue specifies. Many are not

@@ -35,6 +35,22 @@ constexpr SeriesCoefficients series_coefficients() {
 }
 constexpr SeriesCoefficients kSeries = series_coefficients();
 
+// k! and 1/k! for the Taylor polynomial (exact in double up to 18!).
+struct Factorials {
+  double value[LinearFlight::kSeriesDegree + 2];
+  double inverse[LinearFlight::kSeriesDegree + 2];
+};
+constexpr Factorials factorials() {
+  Factorials f{};
+  f.value[0] = 1.0;
+  for (int k = 1; k <= LinearFlight::kSeriesDegree + 1; ++k) f.value[k] = f.value[k - 1] * k;
+  for (int k = 0; k <= LinearFlight::kSeriesDegree + 1; ++k) f.inverse[k] = 1.0 / f.value[k];
+  return f;
+}
+constexpr Factorials kFactorials = factorials();
+constexpr const double* kFactorial = kFactorials.value;
+constexpr const double* kInverseFactorial = kFactorials.inverse;
+
 // The arithmetic is written out on real and imaginary parts (Horner's scheme for the series):
 // std::complex's operator* checks every product for NaNs, and this is the planner's innermost
 // loop (two root solves per cost evaluation call it dozens of times).
@@ -88,7 +104,7 @@ LinearFlight::LinearFlight(const LinearFlightParams& params, const BallState& in
   const double spin = initial.spin.norm();
   if (spin > 0.0) axis_ = initial.spin / spin;
   omega_ = params.km * spin;
-  norm_m_ = std::hypot(params.kv, omega_);
+  norm_m_ = std::sqrt(params.kv * params.kv + omega_ * omega_);
   speed0_ = initial.velocity.norm();
   auto split = [this](const Vec3& a, Vec3* par, Vec3* perp, Vec3* cross) {
     *par = axis_ * axis_.dot(a);
@@ -97,6 +113,55 @@ LinearFlight::LinearFlight(const LinearFlightParams& params, const BallState& in
   };
   split(initial.velocity, &v_par_, &v_perp_, &v_cross_);
   split(Vec3(0.0, 0.0, -params.g), &b_par_, &b_perp_, &b_cross_);
+  build_series();
+}
+
+void LinearFlight::build_series() {
+  constexpr int n = kSeriesDegree;
+  const Vec3 km_spin = params_.km * initial_.spin;
+  const Vec3& v0 = initial_.velocity;
+  // d_k: the k-th derivative of the position at t = 0. d_2 = M v0 + b, d_{k+1} = M d_k.
+  Vec3 d = -params_.kv * v0 + km_spin.cross(v0) + Vec3(0.0, 0.0, -params_.g);
+  const double a_norm = d.norm();
+  for (int axis = 0; axis < 3; ++axis) {
+    series_position_[axis][0] = initial_.position[axis];
+    series_position_[axis][1] = v0[axis];
+  }
+  for (int k = 2; k <= n; ++k) {
+    for (int axis = 0; axis < 3; ++axis) series_position_[axis][k] = d[axis] * kInverseFactorial[k];
+    d = -params_.kv * d + km_spin.cross(d);
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = 0; k < n; ++k) {
+      series_velocity_[axis][k] = double(k + 1) * series_position_[axis][k + 1];
+    }
+  }
+  // The remainder bounds (see the header) as thresholds on s = ‖M‖·|t|: the series is used
+  // when s^n ≤ K_v, s^(n+1) ≤ K_p and s ≤ (n+1)/2 (checked per evaluation: no pow here).
+  const double m = norm_m_;
+  if (!(m > 0.0) || !(a_norm > 0.0)) {
+    series_exact_ = true;  // M = 0 or M v0 + b = 0: the polynomial is the solution
+    return;
+  }
+  series_k_velocity_ = 0.5 * kSeriesVelocityTolerance * m * kFactorial[n] / a_norm;
+  series_k_position_ = 0.5 * kSeriesPositionTolerance * m * m * kFactorial[n + 1] / a_norm;
+}
+
+bool LinearFlight::series_covers(double t) const {
+  if (series_exact_) return true;
+  const double s = norm_m_ * std::abs(t);
+  const double s2 = s * s, s4 = s2 * s2, s8 = s4 * s4, s16 = s8 * s8;
+  static_assert(kSeriesDegree == 16, "series_covers computes s^16 and s^17");
+  return s16 <= series_k_velocity_ && s16 * s <= series_k_position_ &&
+         s <= 0.5 * (kSeriesDegree + 1);
+}
+
+double LinearFlight::series_horizon() const {
+  if (series_exact_) return std::numeric_limits<double>::infinity();
+  constexpr int n = kSeriesDegree;
+  const double s = std::min({std::pow(series_k_velocity_, 1.0 / n),
+                             std::pow(series_k_position_, 1.0 / (n + 1)), 0.5 * (n + 1)});
+  return s / norm_m_;
 }
 
 namespace {
@@ -122,7 +187,41 @@ inline PhiValues phi_values(double kv, double omega, double t) {
 
 }  // namespace
 
+namespace {
+
+// c[0] + c[1]·t + … + c[N−1]·t^(N−1) as E(t²) + t·O(t²): Horner in two independent chains, so
+// that the multiply-adds of one wait less on the other.
+template <int N>
+inline double polynomial(const double* c, double t) {
+  static_assert(N >= 2);
+  const double t2 = t * t;
+  constexpr int kLastEven = (N - 1) & ~1;
+  constexpr int kLastOdd = (N - 2) | 1;
+  double even = c[kLastEven];
+  for (int k = kLastEven - 2; k >= 0; k -= 2) even = even * t2 + c[k];
+  double odd = c[kLastOdd];
+  for (int k = kLastOdd - 2; k >= 1; k -= 2) odd = odd * t2 + c[k];
+  return even + t * odd;
+}
+
+}  // namespace
+
 void LinearFlight::kinematics_at(double t, Vec3* position, Vec3* velocity) const {
+  if (series_covers(t)) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (position != nullptr) {
+        (*position)[axis] = polynomial<kSeriesDegree + 1>(series_position_[axis], t);
+      }
+      if (velocity != nullptr) {
+        (*velocity)[axis] = polynomial<kSeriesDegree>(series_velocity_[axis], t);
+      }
+    }
+    return;
+  }
+  closed_form_kinematics_at(t, position, velocity);
+}
+
+void LinearFlight::closed_form_kinematics_at(double t, Vec3* position, Vec3* velocity) const {
   const PhiValues f = phi_values(params_.kv, omega_, t);
   if (velocity != nullptr) {
     *velocity = f.e_r * v_par_ + f.e_c.real() * v_perp_ + f.e_c.imag() * v_cross_ +
@@ -154,7 +253,16 @@ Vec3 LinearFlight::acceleration(const Vec3& velocity) const {
 }
 
 void LinearFlight::axis_kinematics(int axis, double t, double* position, double* velocity) const {
-  // kinematics_at for one coordinate (the root finders' inner loop): the same closed form, scalar.
+  // kinematics_at for one coordinate (the root finders' inner loop).
+  if (series_covers(t)) {
+    *position = polynomial<kSeriesDegree + 1>(series_position_[axis], t);
+    *velocity = polynomial<kSeriesDegree>(series_velocity_[axis], t);
+    return;
+  }
+  closed_form_axis(axis, t, position, velocity);
+}
+
+void LinearFlight::closed_form_axis(int axis, double t, double* position, double* velocity) const {
   const PhiValues f = phi_values(params_.kv, omega_, t);
   const int i = axis;
   *velocity = f.e_r * v_par_[i] + f.e_c.real() * v_perp_[i] + f.e_c.imag() * v_cross_[i] +

@@ -4,6 +4,15 @@
 // M is normal; on the spin axis it acts as −Kv, on the plane ⟂ ω as the complex number
 // λ = −Kv + i·km·|ω| (multiplying by i is ω̂ × ·). Every matrix function f(M) applied to a
 // vector therefore splits into one real and one complex scalar function, evaluated exactly.
+//
+// The hot path (issue 17): the same solution as its Taylor series about t = 0,
+//   x(t) = x0 + v0·t + Σ_{k=2..n} M^{k−2}(M v0 + b)·t^k/k!,
+// with its coefficients computed once per flight, is a polynomial of degree n = 16 in t: no exp,
+// no sincos, 16 multiply-adds per coordinate. M is normal, so ‖M^j‖₂ = ‖M‖₂^j and the dropped
+// terms are bounded in closed form: with s = ‖M‖·|t| and A = |M v0 + b|,
+//   |Δx| ≤ 2·(A/‖M‖²)·s^{n+1}/(n+1)!,   |Δv| ≤ 2·(A/‖M‖)·s^n/n!   (s ≤ (n+1)/2).
+// The series is used for |t| ≤ series_horizon(), where those bounds are ≤ 1e-12 m and 1e-11 m/s;
+// beyond it, the closed form. Both answer the same ODE; they differ by rounding within that bound.
 #pragma once
 
 #include <optional>
@@ -27,6 +36,14 @@ class LinearFlight {
   void kinematics_at(double t, Vec3* position, Vec3* velocity) const;
   // dv/dt for a ball moving at `velocity` with this flight's spin.
   Vec3 acceleration(const Vec3& velocity) const;
+  // kinematics_at by the closed form alone (the series' reference in tests and benchmarks).
+  void closed_form_kinematics_at(double t, Vec3* position, Vec3* velocity) const;
+  // |t| up to which kinematics_at evaluates the Taylor polynomial (+∞ when it is exact: no drag
+  // and no spin, or no acceleration at all).
+  double series_horizon() const;
+  static constexpr int kSeriesDegree = 16;
+  static constexpr double kSeriesPositionTolerance = 1e-12;  // [m]
+  static constexpr double kSeriesVelocityTolerance = 1e-11;  // [m/s]
 
   // The first time in (t_begin, t_end] at which the ball crosses `plane` in its direction,
   // to 1e-9 s or better. Conservative advancement on a rigorous bound of the coordinate's
@@ -41,6 +58,9 @@ class LinearFlight {
   void signed_distance(int axis, double level, double sign, double t, double* f, double* df) const;
   // One coordinate of position and velocity at t (the root finders' inner loop).
   void axis_kinematics(int axis, double t, double* position, double* velocity) const;
+  void closed_form_axis(int axis, double t, double* position, double* velocity) const;
+  void build_series();
+  bool series_covers(double t) const;
   // A bound on |v| over [t0, t1].
   double speed_bound(double t0, double t1) const;
   std::optional<double> first_root(int axis, double level, double sign, double t_begin,
@@ -55,6 +75,11 @@ class LinearFlight {
   // v0 and b split along ω̂, in the plane ⟂ ω̂, and that plane rotated by +90° about ω̂.
   Vec3 v_par_, v_perp_, v_cross_;
   Vec3 b_par_, b_perp_, b_cross_;
+  // The Taylor polynomial per axis: position coefficients of t^0 … t^n, velocity of t^0 … t^(n−1).
+  double series_position_[3][kSeriesDegree + 1];  // written by build_series
+  double series_velocity_[3][kSeriesDegree];
+  bool series_exact_ = false;
+  double series_k_velocity_ = 0.0, series_k_position_ = 0.0;  // thresholds on s^n, s^(n+1)
 };
 
 }  // namespace pingpong::physics

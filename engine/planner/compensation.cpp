@@ -96,7 +96,7 @@ Compensation compensate_n(const StrikeProblem& problem, const StrikeVector& star
       const double h = 1e-6 * std::max(1.0, hi[k] - lo[k]);
       a[k] = std::min(a[k] + h, hi[k]);
       b[k] = std::max(b[k] - h, lo[k]);
-      const StrikeOutcome oa = problem.evaluate(a), ob = problem.evaluate(b);
+      const StrikeOutcome oa = problem.outcome(a), ob = problem.outcome(b);
       c.linear_evaluations += 2;
       ok = oa.feasible() && ob.feasible() && a[k] > b[k];
       if (ok) J.col(k) = (oa.landing - ob.landing) / (a[k] - b[k]);

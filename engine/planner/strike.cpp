@@ -412,4 +412,11 @@ StrikeOutcome StrikeProblem::evaluate(const StrikeVector& p) const {
   return o;
 }
 
+StrikeOutcome StrikeProblem::outcome(const StrikeVector& p) const {
+  StrikeOutcome o;
+  fly(p, needs_max_height_, needs_sensitivity_, &o);
+  if (!o.feasible()) o.cost = infeasible_cost(o.infeasibility, o.violation);
+  return o;
+}
+
 }  // namespace pingpong::planner

@@ -155,6 +155,9 @@ class StrikeProblem {
   // Everything about one strike (max height included); `cost` equals evaluate(p).cost or the
   // infeasible cost of the policy.
   StrikeOutcome evaluate(const StrikeVector& p) const;
+  // The same without the apex unless an objective needs it (max_height is then the strike's
+  // height): what the refinement's finite differences and the restarts' checks read.
+  StrikeOutcome outcome(const StrikeVector& p) const;
   double infeasible_cost(Infeasibility why, double violation) const;
 
   const StrikeModel& model() const { return model_; }

@@ -109,7 +109,7 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
   const Vec lo = problem.lower().template head<N>(), hi = problem.upper().template head<N>();
   const Vec width = (hi - lo).cwiseMax(1e-12);
   constexpr double kStep = 1e-6;  // finite-difference step, relative to the box (≥ 1e-6 absolute)
-  StrikeOutcome at = problem.evaluate(expand(*best));
+  StrikeOutcome at = problem.outcome(expand(*best));
   ++*evaluations;
   if (!at.feasible()) return;
   for (int it = 0; it < iterations; ++it) {
@@ -122,7 +122,7 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
       const double h = std::max(kStep, kStep * width[k]);
       a[k] = std::min(a[k] + h, hi[k]);
       b[k] = std::max(b[k] - h, lo[k]);
-      const StrikeOutcome oa = problem.evaluate(expand(a)), ob = problem.evaluate(expand(b));
+      const StrikeOutcome oa = problem.outcome(expand(a)), ob = problem.outcome(expand(b));
       *evaluations += 2;
       const double du = (a[k] - b[k]) / width[k];
       if (oa.feasible() && ob.feasible() && du > 0.0) {
@@ -157,7 +157,7 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
     const double null_norm = d_null.norm();
     auto try_step = [&](const Vec& du) {
       const Vec trial = (lo + (u + du).cwiseProduct(width)).cwiseMax(lo).cwiseMin(hi);
-      const StrikeOutcome ot = problem.evaluate(expand(trial));
+      const StrikeOutcome ot = problem.outcome(expand(trial));
       ++*evaluations;
       if (ot.feasible() && ot.cost < *best_cost) {
         *best = trial;
@@ -352,7 +352,7 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
     }
     if (!gained) break;
     if (attempt >= opt.max_restarts) break;
-    const StrikeOutcome o = problem.evaluate(best);
+    const StrikeOutcome o = problem.outcome(best);
     ++evaluations;
     const bool good =
         o.feasible() && (!plan.target_valid || o.error <= opt.restart_tolerance);

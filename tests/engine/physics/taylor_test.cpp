@@ -1,0 +1,153 @@
+// The linear flight's Taylor polynomial (issue 17; engine/physics/linear_flight.hpp): inside its
+// horizon it agrees with the closed form within the remainder bound it claims (1e-12 m,
+// 1e-11 m/s, plus the closed form's own rounding), beyond it the closed form is used unchanged,
+// the state is continuous where the two meet, and typical struck balls are inside the horizon
+// for their whole flight (or the speed-up would be a claim only).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+
+#include <gtest/gtest.h>
+
+#include "engine/physics/linear_flight.hpp"
+#include "engine/physics/types.hpp"
+
+namespace pingpong::physics {
+namespace {
+
+// A small seeded generator of its own (the test must not depend on the engine's).
+struct SplitMix {
+  std::uint64_t state;
+  double uniform(double lo, double hi) {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return lo + (hi - lo) * static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+};
+
+BallState random_ball(SplitMix& r, double max_spin) {
+  BallState b;
+  b.position = Vec3(r.uniform(-0.8, 0.8), r.uniform(-1.5, 1.5), r.uniform(0.0, 0.5));
+  b.velocity = Vec3(r.uniform(-2.0, 2.0), r.uniform(-9.0, 9.0), r.uniform(-4.0, 4.0));
+  b.spin = Vec3(r.uniform(-max_spin, max_spin), r.uniform(-max_spin, max_spin),
+                r.uniform(-max_spin, max_spin));
+  return b;
+}
+
+TEST(LinearFlightTaylor, WithinItsBoundOfTheClosedFormInsideTheHorizon) {
+  SplitMix r{17};
+  const LinearFlightParams params;
+  int inside = 0;
+  double worst_p = 0.0, worst_v = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    const LinearFlight flight(params, random_ball(r, i < 200 ? 150.0 : 600.0));
+    const double horizon = flight.series_horizon();
+    ASSERT_GT(horizon, 0.0);
+    for (int j = 0; j <= 40; ++j) {
+      // Both signs of t (the closed form extrapolates backwards too), up to the horizon.
+      const double t = (j % 2 ? -1.0 : 1.0) * std::min(horizon, 3.0) * j / 40.0;
+      if (std::abs(t) > horizon) continue;
+      Vec3 p, v, pc, vc;
+      flight.kinematics_at(t, &p, &v);
+      flight.closed_form_kinematics_at(t, &pc, &vc);
+      // The closed form's rounding: a few ulps of the largest terms (|x0| + |v0|·|t| + g·t²).
+      const double scale = flight.initial().position.norm() +
+                           flight.initial().velocity.norm() * (1.0 + std::abs(t)) + 10.0 * t * t;
+      const double rounding = 64.0 * std::numeric_limits<double>::epsilon() * scale;
+      EXPECT_LE((p - pc).norm(), LinearFlight::kSeriesPositionTolerance + rounding)
+          << "flight " << i << " t " << t;
+      EXPECT_LE((v - vc).norm(), LinearFlight::kSeriesVelocityTolerance + rounding)
+          << "flight " << i << " t " << t;
+      worst_p = std::max(worst_p, (p - pc).norm());
+      worst_v = std::max(worst_v, (v - vc).norm());
+      ++inside;
+    }
+  }
+  EXPECT_GT(inside, 10000);  // the comparison ran where the series is used
+  std::printf("series vs closed form over %d states: worst %.3g m, %.3g m/s\n", inside, worst_p,
+              worst_v);
+}
+
+TEST(LinearFlightTaylor, BeyondTheHorizonItIsTheClosedFormBitForBit) {
+  SplitMix r{5};
+  const LinearFlightParams params;
+  int beyond = 0;
+  for (int i = 0; i < 200; ++i) {
+    const LinearFlight flight(params, random_ball(r, 2000.0));
+    const double horizon = flight.series_horizon();
+    for (double t : {horizon * 1.001, horizon * 1.5, horizon + 1.0, -horizon * 1.01}) {
+      if (!std::isfinite(t)) continue;
+      Vec3 p, v, pc, vc;
+      flight.kinematics_at(t, &p, &v);
+      flight.closed_form_kinematics_at(t, &pc, &vc);
+      EXPECT_EQ(p, pc) << "flight " << i << " t " << t;
+      EXPECT_EQ(v, vc) << "flight " << i << " t " << t;
+      ++beyond;
+    }
+  }
+  EXPECT_EQ(beyond, 800);
+}
+
+TEST(LinearFlightTaylor, ContinuousWhereTheSeriesHandsOverToTheClosedForm) {
+  SplitMix r{9};
+  const LinearFlightParams params;
+  for (int i = 0; i < 200; ++i) {
+    const LinearFlight flight(params, random_ball(r, 400.0));
+    const double h = flight.series_horizon();
+    const double before = std::nextafter(h, 0.0), after = std::nextafter(h, 10.0);
+    const BallState a = flight.state_at(before), b = flight.state_at(after);
+    EXPECT_LE((a.position - b.position).norm(), 2e-12) << "flight " << i;
+    EXPECT_LE((a.velocity - b.velocity).norm(), 2e-11) << "flight " << i;
+  }
+}
+
+TEST(LinearFlightTaylor, ExactWithoutDragAndSpinOrAcceleration) {
+  LinearFlightParams vacuum;
+  vacuum.kv = 0.0;
+  BallState b;
+  b.position = Vec3(0.1, -1.0, 0.3);
+  b.velocity = Vec3(0.5, 5.0, 2.0);
+  const LinearFlight parabola(vacuum, b);
+  EXPECT_EQ(parabola.series_horizon(), std::numeric_limits<double>::infinity());
+  for (double t : {0.0, 0.5, 2.0, 30.0}) {
+    const Vec3 p = parabola.position_at(t);
+    const Vec3 want = b.position + b.velocity * t + Vec3(0.0, 0.0, -0.5 * vacuum.g * t * t);
+    EXPECT_LE((p - want).norm(), 1e-13 * (1.0 + t * t)) << t;
+  }
+  LinearFlightParams weightless;
+  weightless.g = 0.0;
+  BallState rest;
+  rest.position = Vec3(0.0, 0.0, 1.0);
+  rest.spin = Vec3(0.0, 100.0, 0.0);
+  const LinearFlight still(weightless, rest);
+  EXPECT_EQ(still.series_horizon(), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(still.position_at(5.0), rest.position);
+}
+
+// The speed-up is real only if the planner's flights stay inside the horizon: a struck ball of
+// up to 12 m/s is covered for at least a second at up to 100 rad/s of spin and for 0.8 s at up
+// to 150 rad/s (a landing is 0.3–1 s away).
+TEST(LinearFlightTaylor, TypicalFlightsAreCoveredForTheirLanding) {
+  SplitMix r{23};
+  const LinearFlightParams params;
+  for (const auto& [max_spin, covered] : {std::pair{100.0, 1.0}, std::pair{150.0, 0.8}}) {
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 500; ++i) {
+      BallState b = random_ball(r, max_spin);
+      b.spin *= std::min(1.0, max_spin / b.spin.norm());
+      b.velocity *= std::min(1.0, 12.0 / b.velocity.norm());
+      const LinearFlight flight(params, b);
+      shortest = std::min(shortest, flight.series_horizon());
+    }
+    EXPECT_GE(shortest, covered) << "spin up to " << max_spin << " rad/s";
+    std::printf("spin up to %g rad/s, speed up to 12 m/s: horizon at least %.3f s\n", max_spin,
+                shortest);
+  }
+}
+
+}  // namespace
+}  // namespace pingpong::physics
