@@ -25,6 +25,9 @@ add_subdirectory(store)
 # The exports (issue 18): the store's typed rows as JSON and CSV.
 add_library(pingpong_export api/export_api.cpp api/export_csv.cpp)
 target_link_libraries(pingpong_export PUBLIC pingpong_api PRIVATE pingpong_options)
+# The replay (issue 18): pages of a match's stored events as JSON.
+add_library(pingpong_replay api/replay_api.cpp)
+target_link_libraries(pingpong_replay PUBLIC pingpong_api PRIVATE pingpong_options)
 add_subdirectory(cli)
 
 add_executable(pingpong main.cpp)

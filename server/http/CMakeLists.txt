@@ -17,7 +17,7 @@ add_library(pingpong_http
   http_session.cpp
   listener.cpp
 )
-target_link_libraries(pingpong_http PUBLIC pingpong_api pingpong_export pingpong_auth pingpong_strategies pingpong_store
+target_link_libraries(pingpong_http PUBLIC pingpong_api pingpong_export pingpong_replay pingpong_auth pingpong_strategies pingpong_store
                                            pingpong_service pingpong_ws Boost::boost
                                            Threads::Threads spdlog::spdlog pingpong_options)
 

@@ -2,12 +2,14 @@
 #include <charconv>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 
 #include "server/api/budget.hpp"
 #include "server/api/errors.hpp"
 #include "server/api/export_api.hpp"
 #include "server/api/export_csv.hpp"
 #include "server/api/plan_api.hpp"
+#include "server/api/replay_api.hpp"
 #include "server/api/robot_api.hpp"
 #include "server/api/simulate_api.hpp"
 #include "server/http/negotiate.hpp"
@@ -208,6 +210,21 @@ Reply list_strikes(const Call& call) {
       "match-" + std::to_string(id) + "-strikes.csv");
 }
 
+// The match's stored event stream (issue 18, Replay): pages of the envelopes its watchers got;
+// ?rally=N: that rally's only.
+Reply list_events(const Call& call) {
+  const auto id = path_id(call, "match");
+  auto& store = need(call.ctx.store, "a store");
+  store::QueryParams query = call.query;
+  std::optional<int> rally;
+  if (const auto it = query.find("rally"); it != query.end()) {
+    rally = api::decode_rally_index(it->second);
+    query.erase(it);
+  }
+  return {200, api::encode_event_page(store.list_events(id, store::decode_page(query), rally)),
+          {}};
+}
+
 Reply stop_match(const Call& call) {
   call.allow_query({});
   const auto id = path_id(call, "match");
@@ -274,6 +291,9 @@ std::vector<Route> build_routes() {
                            "csv: the same as Accept: text/csv (for a link, which cannot set "
                            "Accept); json: JSON whatever Accept says"};
   match_filter.push_back(format);
+  std::vector<QueryDoc> event_page = page;
+  event_page.push_back({"rally", R"({"type": "integer", "minimum": 0})",
+                        "only this rally's events (and the game_over it ended a game with)"});
   std::vector<QueryDoc> export_page = page;
   export_page.push_back(format);
   return {
@@ -321,6 +341,11 @@ std::vector<Route> build_routes() {
         "StrikeList", 200, export_page,
         "every robot strike of the match (not paged: page_size and page_token are refused), "
         "a header row then a strike a row"}},
+      {verb::get, "/api/matches/{id}/events", false, list_events,
+       {"listMatchEvents",
+        "A match's stored events, oldest first: the WebSocket envelopes its watchers got, with "
+        "their seq",
+        "", "EventList", 200, event_page}},
       {verb::post, "/api/matches/{id}/stop", true, stop_match,
        {"stopMatch", "Stop a running match (409 unless running)", "", "Match", 200, {}}},
       {verb::post, "/api/training-sessions", true, start_training,

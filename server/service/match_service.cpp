@@ -86,7 +86,7 @@ class MatchService::Run : public match::MatchObserver {
   // ---- the match thread ----
   void play() {
     try {
-      writer_ = store_.match_writer(id);
+      writer_ = store_.match_writer(id, &events_);
       match::play_match(config, *strategy, this);
     } catch (const std::exception& e) {
       std::cerr << "match " << id << " failed: " << e.what() << "\n";
@@ -103,11 +103,14 @@ class MatchService::Run : public match::MatchObserver {
   // ---- MatchObserver ----
   void on_match_started(const match::MatchConfig& c) override {
     if (writer_) writer_->on_match_started(c);
-    emit("match_started", started_match);
+    const ws::Message text = envelope("match_started", started_match);
+    store_part(std::nullopt);
+    publish(text);
   }
   void before_rally(int rally_index, match::RallyControl& control) override {
     if (writer_) writer_->before_rally(rally_index, control);
     if (rally_index > 0) pace(options_.rally_pause);
+    rally_in_play_ = rally_index;  // what is announced now is stored with this rally
     std::optional<std::vector<planner::Objective>> objectives;
     std::unique_ptr<strategies::Strategy> new_strategy;
     std::string name;
@@ -165,17 +168,22 @@ class MatchService::Run : public match::MatchObserver {
   void on_point(const match::PointEvent& point) override {
     // The point is announced only once its rally is committed (on_point returns then): a rally a
     // watcher saw end is in the database even if the server is killed the next instant
-    // (serve_test's crash test). A failed write throws: the match ends there, aborted.
-    if (writer_) writer_->on_point(point);
+    // (serve_test's crash test). A failed write throws: the match ends there, aborted. The
+    // rally's envelopes, the point's included, are committed with it (the writer takes them).
     score_ = point.score;
     games_ = point.games;
-    emit("point", api::encode_point(point));
+    const ws::Message text = envelope("point", api::encode_point(point));
+    if (writer_) writer_->on_point(point);
+    last_rally_ = point.rally_index;
+    publish(text);
   }
   void on_game_over(const match::GameOver& game) override {
     if (writer_) writer_->on_game_over(game);
     score_ = {0, 0};
     games_ = game.games;
-    emit("game_over", api::encode_game_over(game));
+    const ws::Message text = envelope("game_over", api::encode_game_over(game));
+    store_part(last_rally_);
+    publish(text);
   }
   void on_match_over(const match::MatchSummary& summary) override {
     if (writer_) writer_->on_match_over(summary);
@@ -184,15 +192,34 @@ class MatchService::Run : public match::MatchObserver {
   std::uint64_t events_sent() const { return seq_; }
 
  private:
-  void emit(const std::string& type, api::json payload) {
+  // The event's envelope, encoded once, with the next seq; appended to the part of the stream
+  // in play (events_), which is stored as it is: the replay is what the watchers got.
+  ws::Message envelope(const std::string& type, api::json payload) {
     const std::uint64_t seq = seq_++;
-    if (!hub_) return;
     auto text = std::make_shared<const std::string>(
         api::dump_json(api::event_message(type, id, seq, std::move(payload))));
-    if (type == "match_over") {
+    events_.append(static_cast<std::int64_t>(seq), *text);
+    return text;
+  }
+  void publish(const ws::Message& text, bool last = false) {
+    if (!hub_) return;
+    if (last) {
       hub_->publish_last(id, text);
     } else {
       hub_->publish(id, text);
+    }
+  }
+  void emit(const std::string& type, api::json payload) {
+    publish(envelope(type, std::move(payload)));
+  }
+  // Stores the part in play now, as `rally`'s (none: match_started / match_over). A failure
+  // costs the replay that part, not the match: it is logged and the match goes on.
+  void store_part(std::optional<int> rally) {
+    if (events_.empty()) return;
+    try {
+      store_.append_events(id, events_.take(rally));
+    } catch (const std::exception& e) {
+      std::cerr << "match " << id << ": cannot store its events: " << e.what() << "\n";
     }
   }
 
@@ -205,6 +232,7 @@ class MatchService::Run : public match::MatchObserver {
   }
 
   void finish() {
+    store_part(rally_in_play_);  // a rally cut short (a stop mid-rally, a failure), as sent
     api::json final_match;
     try {
       store_.flush();
@@ -218,7 +246,9 @@ class MatchService::Run : public match::MatchObserver {
       final_match = started_match;
       final_match["status"] = "aborted";
     }
-    emit("match_over", std::move(final_match));
+    const ws::Message text = envelope("match_over", std::move(final_match));
+    store_part(std::nullopt);
+    publish(text, true);
     writer_.reset();
     std::lock_guard lock(mutex_);
     done_ = true;
@@ -230,6 +260,9 @@ class MatchService::Run : public match::MatchObserver {
   MatchServiceOptions options_;
   std::unique_ptr<match::MatchObserver> writer_;
   std::uint64_t seq_ = 0;
+  store::EventBuffer events_;           // the envelopes not yet stored
+  std::optional<int> rally_in_play_;    // the rally the envelopes in events_ belong to
+  std::optional<int> last_rally_;       // the last rally that ended (a game_over's)
   std::pair<int, int> score_{0, 0}, games_{0, 0};
   std::vector<std::unique_ptr<strategies::Strategy>> kept_;  // strategies set mid-match
 

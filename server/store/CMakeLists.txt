@@ -37,6 +37,7 @@ add_library(pingpong_store
   store_stats.cpp
   store_json.cpp
   store_export.cpp
+  store_events.cpp
   match_filter.cpp
   robot_rows.cpp
   eyes_rows.cpp

@@ -11,7 +11,8 @@ namespace {
 
 class MatchWriter final : public match::MatchObserver {
  public:
-  MatchWriter(Store::Impl* store, std::int64_t match_id) : store_(store), match_id_(match_id) {}
+  MatchWriter(Store::Impl* store, std::int64_t match_id, EventBuffer* events)
+      : store_(store), match_id_(match_id), events_(events) {}
 
   void on_rally_started(int rally_index, match::Player server) override {
     rally_ = RallyRow{};
@@ -106,6 +107,7 @@ class MatchWriter final : public match::MatchObserver {
     const auto id = match_id_;
     RallyRow rally = std::move(rally_);
     rally_ = RallyRow{};
+    if (events_ && !events_->empty()) rally.events = events_->take(rally.index);
     // Synchronous: when on_point returns, the rally is committed, so whatever the caller does next
     // (the server announces the point) happens after the commit.
     try {
@@ -135,6 +137,7 @@ class MatchWriter final : public match::MatchObserver {
  private:
   Store::Impl* store_;
   std::int64_t match_id_;
+  EventBuffer* events_;  // the rally's envelopes, stored with it (may be nullptr)
   int game_ = 0;
   RallyRow rally_;
   match::BallIncoming incoming_;
@@ -206,8 +209,9 @@ std::int64_t Store::create_match(const MatchInfo& info) {
   });
 }
 
-std::unique_ptr<match::MatchObserver> Store::match_writer(std::int64_t match_id) {
-  return std::make_unique<MatchWriter>(impl_.get(), match_id);
+std::unique_ptr<match::MatchObserver> Store::match_writer(std::int64_t match_id,
+                                                         EventBuffer* events) {
+  return std::make_unique<MatchWriter>(impl_.get(), match_id, events);
 }
 
 void Store::mark_match(std::int64_t id, std::string_view status) {

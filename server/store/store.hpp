@@ -27,6 +27,7 @@
 #include "engine/match/drill.hpp"
 #include "engine/match/match.hpp"
 #include "server/api/json_util.hpp"
+#include "server/store/event_rows.hpp"
 #include "server/store/rows.hpp"
 
 namespace pingpong::store {
@@ -131,8 +132,11 @@ class Store {
   // rally, when it failed: the match should end there); at on_game_over the game; at
   // on_match_over the status "finished" (or "stopped" when summary.stopped), finished_at, winner
   // (finished only) and the summary's totals and event hash. The game and the match's end are
-  // asynchronous (call flush() to wait). The Store must outlive it.
-  std::unique_ptr<match::MatchObserver> match_writer(std::int64_t match_id);
+  // asynchronous (call flush() to wait). The Store must outlive it. With `events` (kept by the
+  // caller, who fills it on the match thread; event_rows.hpp), at on_point the writer takes the
+  // rally's envelopes out of it and stores them in the rally's transaction.
+  std::unique_ptr<match::MatchObserver> match_writer(std::int64_t match_id,
+                                                     EventBuffer* events = nullptr);
   // Sets a match's status ("running", "finished", "stopped", "aborted"), e.g. aborted when the
   // match thread failed; finished_at is set for every status but running. Asynchronous.
   // std::invalid_argument for another status.
@@ -185,6 +189,16 @@ class Store {
   api::json list_training_sessions(const PageRequest& page) const;
   // TrainingSession with "balls" ([DrillRecord as `pingpong train --json`]). ApiError 404.
   api::json get_training_session(std::int64_t id) const;
+
+  // ---- the event stream of a match (store_events.cpp, event_rows.hpp) ----
+  // Stores a part of the stream (match_started, a game_over, match_over, a rally cut short).
+  // Synchronous: it is committed when this returns. Throws as the writes do.
+  void append_events(std::int64_t match_id, EventRecord part);
+  // The parts holding the page's envelopes, oldest first: page_size envelopes (1–200) after the
+  // page_token's seq (a token of this list only); with `rally`, only that rally's parts (its
+  // events, and the game_over it ended a game with). ApiError 404 for no such match.
+  EventPage list_events(std::int64_t match_id, const PageRequest& page,
+                        std::optional<int> rally = std::nullopt) const;
 
   // ---- typed reads for the exports (rows.hpp; no JSON: server/api encodes them) ----
   // A match's robot strikes, oldest first (by rally, then strike); page_size / page_token as

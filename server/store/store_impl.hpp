@@ -192,6 +192,7 @@ struct RallyRow {
   int executed = 0, returns_on_table = 0, landed = 0;
   double landing_error_sum = 0.0;
   int robot_points = 0, opponent_points = 0;
+  std::optional<EventRecord> events;  // the rally's envelopes (store_events.cpp), if given
 };
 
 using Job = std::function<void(SQLite::Database&)>;
@@ -518,8 +519,12 @@ class Store::Impl {
     up.bind(8, r.opponent_points);
     up.bind(9, match_id);
     up.exec();
+    if (r.events) insert_events(db, match_id, *r.events);
     tx.commit();
   }
+
+  // A part of a match's event stream (store_events.cpp), in the caller's transaction if any.
+  void insert_events(SQLite::Database& db, std::int64_t match_id, const EventRecord& part);
 
   void write_game(SQLite::Database& db, std::int64_t match_id, const match::GameOver& g) {
     SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);

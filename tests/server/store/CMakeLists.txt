@@ -21,3 +21,7 @@ pingpong_test(robot_store_test SOURCES robot_store_test.cpp LIBS pingpong_store 
 # balls' frames, plans and estimate errors, a match's robot losses and median errors, and the
 # upgrade of a version-2 file (schema/0003_eyes.sql).
 pingpong_test(eyes_store_test SOURCES eyes_store_test.cpp LIBS pingpong_store SQLiteCpp)
+
+# events_store_test: a match's event stream (issue 18, Replay; schema/0004_events.sql): a rally's
+# envelopes committed in its transaction (both or neither), the other parts, pages by seq.
+pingpong_test(events_store_test SOURCES events_store_test.cpp LIBS pingpong_store SQLiteCpp)

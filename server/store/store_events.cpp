@@ -1,0 +1,107 @@
+// The event stream of every match (issue 18, Replay; event_rows.hpp): the parts written by the
+// match writer (a rally's, in its transaction) and by append_events, and the paged reads.
+#include <stdexcept>
+
+#include "server/store/store_impl.hpp"
+
+namespace pingpong::store {
+
+// ---- EventBuffer ----
+
+void EventBuffer::append(std::int64_t seq, std::string_view envelope) {
+  if (count_ > 0 && seq != last_seq_ + 1) {
+    throw std::logic_error("EventBuffer: seq " + std::to_string(seq) + " after " +
+                           std::to_string(last_seq_));
+  }
+  if (count_ == 0) {
+    array_ = "[";
+    first_seq_ = seq;
+  } else {
+    array_ += ',';
+  }
+  array_ += envelope;
+  last_seq_ = seq;
+  ++count_;
+}
+
+EventRecord EventBuffer::take(std::optional<int> rally) {
+  if (count_ == 0) throw std::logic_error("EventBuffer: nothing to take");
+  EventRecord out;
+  out.rally = rally;
+  out.first_seq = first_seq_;
+  out.last_seq = last_seq_;
+  array_ += ']';
+  out.envelopes = std::move(array_);
+  array_.clear();
+  count_ = 0;
+  return out;
+}
+
+// ---- writes ----
+
+void Store::Impl::insert_events(SQLite::Database& db, std::int64_t match_id,
+                                const EventRecord& part) {
+  auto& st = stmt(db,
+                  "INSERT INTO match_events (match_id, first_seq, last_seq, rally, envelopes) "
+                  "VALUES (?, ?, ?, ?, ?)");
+  st.bind(1, match_id);
+  st.bind(2, part.first_seq);
+  st.bind(3, part.last_seq);
+  if (part.rally) {
+    st.bind(4, *part.rally);
+  } else {
+    st.bind(4);
+  }
+  st.bind(5, part.envelopes);
+  st.exec();
+}
+
+void Store::append_events(std::int64_t match_id, EventRecord part) {
+  impl_->call([this, match_id, &part](SQLite::Database& db) {
+    impl_->insert_events(db, match_id, part);
+  });
+}
+
+// ---- reads ----
+
+EventPage Store::list_events(std::int64_t match_id, const PageRequest& page,
+                             std::optional<int> rally) const {
+  check_page_size(page.page_size);
+  EventPage out;
+  out.after_seq = page.page_token.empty() ? -1 : decode_index_token('e', page.page_token);
+  auto db = impl_->reader();
+  SQLite::Transaction snapshot(*db);
+  Impl::require_match(*db, match_id);
+  SQLite::Statement q(*db, std::string("SELECT first_seq, last_seq, rally, envelopes FROM "
+                                       "match_events WHERE match_id = ? AND last_seq > ?") +
+                               (rally ? " AND rally = ?" : "") + " ORDER BY first_seq");
+  q.bind(1, match_id);
+  q.bind(2, out.after_seq);
+  if (rally) q.bind(3, *rally);
+  std::int64_t taken = 0;  // envelopes of the page so far
+  while (q.executeStep()) {
+    const std::int64_t first = std::max(q.getColumn(0).getInt64(), out.after_seq + 1);
+    const std::int64_t last = q.getColumn(1).getInt64();
+    if (taken == page.page_size) {  // a part beyond the page: there is a next one
+      out.next_page_token = index_token('e', out.last_seq);
+      break;
+    }
+    EventRecord part;
+    if (!q.getColumn(2).isNull()) part.rally = q.getColumn(2).getInt();
+    part.first_seq = q.getColumn(0).getInt64();
+    part.last_seq = last;
+    part.envelopes = q.getColumn(3).getString();
+    out.records.push_back(std::move(part));
+    const std::int64_t room = page.page_size - taken;
+    if (last - first + 1 > room) {  // the page ends inside this part
+      out.last_seq = first + room - 1;
+      out.next_page_token = index_token('e', out.last_seq);
+      break;
+    }
+    taken += last - first + 1;
+    out.last_seq = last;
+  }
+  return out;
+}
+
+}  // namespace pingpong::store
