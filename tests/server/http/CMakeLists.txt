@@ -32,3 +32,8 @@ target_compile_definitions(export_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:
 # etag_http_test: ETag, If-Match (412) and If-None-Match (304) on the settings (issue 18), and
 # the bearer check as the router applies it; the router called directly.
 pingpong_test(etag_http_test SOURCES etag_http_test.cpp LIBS pingpong_http)
+# replay_http_test: the replay (issue 18): GET /api/matches/{id}/events is, envelope for envelope
+# with seq, what a watcher attached to the hub got (a finished match; a steered one stopped
+# mid-match), paged and by rally; 404 and 400 naming the parameter.
+pingpong_test(replay_http_test SOURCES replay_http_test.cpp LIBS pingpong_http)
+target_compile_definitions(replay_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
