@@ -1,7 +1,7 @@
 # Browser end-to-end tests of the dashboard (web/): the real `pingpong serve` driven through
-# Debian's Chromium by playwright-core (tests/e2e/run.mjs, with wrist.mjs, eyes.mjs and
-# export.mjs). They need node, /usr/bin/chromium and tests/e2e/node_modules (`npm ci` here;
-# scripts/setup.sh).
+# Debian's Chromium by playwright-core (tests/e2e/run.mjs, with wrist.mjs, eyes.mjs,
+# export.mjs and replay.mjs). They need node, /usr/bin/chromium and tests/e2e/node_modules
+# (`npm ci` here; scripts/setup.sh).
 # PINGPONG_REQUIRE_E2E=ON (scripts/test.sh sets it) turns a skip into a configure error, so
 # that the test command cannot pass without having run the browser tests.
 option(PINGPONG_REQUIRE_E2E "Fail the configure when the browser tests cannot run" OFF)

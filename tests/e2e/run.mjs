@@ -7,7 +7,8 @@
 // the artefacts folder. The last line is "N passed, N failed". The wrist robot's checks (the
 // racket's geometry and pixels, the live view on synthetic events through a mocked /ws, the
 // real matches' rackets) are in wrist.mjs; the robot's eyes (camera frames, the filter's track,
-// the sensing picker and its errors) in eyes.mjs; the CSV download links in export.mjs.
+// the sensing picker and its errors) in eyes.mjs; the CSV download links in export.mjs; the
+// replay of a finished match in replay.mjs.
 import { spawn } from 'node:child_process';
 import { mkdtempSync, mkdirSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -17,6 +18,7 @@ import { chromium } from 'playwright-core';
 import { racketUnits, racketPixels, liveSynthetic, postedBody, robotOf, checkMatchRacket } from './wrist.mjs';
 import { eyesPixels, eyesSynthetic, eyesRealMatch } from './eyes.mjs';
 import { checkStrikesCsv, checkMatchesCsv, checkBallsCsv } from './export.mjs';
+import { checkReplay } from './replay.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const args = parseArgs(process.argv.slice(2));
@@ -401,6 +403,11 @@ async function main() {
       await page.locator('#view-history').getByLabel('Result').selectOption(m.json.winner === 'robot' ? 'lost' : 'won');
       await page.getByRole('button', { name: 'Apply filters' }).click();
       await page.getByRole('link', { name: `Open match ${state.matchId}`, exact: true }).waitFor({ state: 'detached' });
+    });
+
+    await scenario('replay the finished match on its page: pick a rally, play, pause, change the speed', async () => {
+      check(state.matchId, 'no match from the earlier scenario');
+      await checkReplay({ check, api, server, waitForAttr, shot: (p, name) => shot(p, name) }, page, state.matchId);
     });
 
     await scenario('program a drill and see its per-ball results', async () => {

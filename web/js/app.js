@@ -38,6 +38,7 @@ function route() {
   const view = views[name] ? name : 'live';
   for (const key of Object.keys(views)) {
     document.getElementById(`view-${key}`).hidden = key !== view;
+    if (key !== view && views[key].hide) views[key].hide();  // e.g. a replay stops playing
   }
   for (const a of document.querySelectorAll('nav a')) {
     const active = a.dataset.route === view || (view === 'match' && a.dataset.route === 'history');

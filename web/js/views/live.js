@@ -4,8 +4,9 @@ import { el, clear, num, vec, mm } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem } from '../api.js';
 import { strategies, quantities, robots, robotPicker, sensingPicker, coachOnly, select, OPPONENTS } from '../catalog.js';
 import { objectivesEditor } from '../objectives.js';
-import { TableView, COLORS } from '../tableview.js';
-import { racketOf, anglesText, robotName } from '../racket.js';
+import { COLORS } from '../tableview.js';
+import { createTableScene } from '../scene.js';
+import { anglesText, robotName } from '../racket.js';
 
 const FEED_ROWS = 300;
 
@@ -84,33 +85,18 @@ export function createLiveView(root, socket) {
         feed),
       scoreboard, controls, steer));
 
-  const top = new TableView(topCanvas, 'top');
-  const side = new TableView(sideCanvas, 'side');
-  top.onResize = side.onResize = () => requestDraw();
+  const scene = createTableScene(topCanvas, sideCanvas);
+  const requestDraw = () => scene.requestDraw();
 
   // ---- the followed match ----
   const logs = new Map();     // match id → events (seq order)
   const lastSeq = new Map();  // match id → last seq applied
   let followed = null;
   let awaiting = null;        // the id of a match we just started
-  let st = freshState();
-
-  function freshState() {
-    return {
-      match: null, status: null, pace: 'fast', games: [0, 0], score: [0, 0], server: null,
-      rally: null, strikes: new Map(), landings: [], counts: { incoming: 0, planned: 0, executed: 0, points: 0 },
-      anims: [], feedKeys: new Map(), over: false, bounces: [],
-      lastRacket: {},  // per view, the racket drawn last in this match (kept across rallies)
-    };
-  }
+  let st = scene.state;       // the followed match's state (scene.js)
+  let feedKeys = new Map();   // "rally:strike" → its row in the feed
 
   function key(rally, strike) { return `${rally}:${strike}`; }
-
-  function strikeOf(p) {
-    const k = key(p.rally, p.strike);
-    if (!st.strikes.has(k)) st.strikes.set(k, { rally: p.rally, strike: p.strike });
-    return st.strikes.get(k);
-  }
 
   function follow(id, match) {
     if (followed === id) {
@@ -118,7 +104,9 @@ export function createLiveView(root, socket) {
       return;
     }
     followed = id;
-    st = freshState();
+    scene.reset();
+    st = scene.state;
+    feedKeys = new Map();
     clear(feedBody);
     clear(changes);
     steerMsg.textContent = '';
@@ -128,24 +116,7 @@ export function createLiveView(root, socket) {
     render();
   }
 
-  function applyMatch(m) {
-    st.match = m;
-    st.status = m.status;
-    st.pace = m.pace || 'fast';
-    if (Array.isArray(m.games)) st.games = countGames(m.games);
-    if (Array.isArray(m.score)) st.score = m.score;
-    st.over = m.status && m.status !== 'running';
-  }
-
-  function countGames(games) {
-    let r = 0;
-    let o = 0;
-    for (const g of games) {
-      if (g[0] > g[1]) r++;
-      else if (g[1] > g[0]) o++;
-    }
-    return [r, o];
-  }
+  function applyMatch(m) { scene.applyMatch(m); }
 
   function onEvent(msg) {
     if (msg.type === 'error') {
@@ -200,58 +171,16 @@ export function createLiveView(root, socket) {
     }
   }
 
+
+  // An event of the followed match: into the scene (animated at the ball's pace for a realtime
+  // match in play), then the feed and the list of changes.
   function apply(ev) {
     const p = ev.payload || {};
-    const now = performance.now();
-    const live = st.pace === 'realtime' && !st.over;
+    const s = scene.apply(ev, { animate: st.pace === 'realtime' && !st.over });
     switch (ev.type) {
-      case 'match_started':
-        applyMatch(p);
-        break;
-      case 'rally_started':
-        st.rally = p.rally;
-        st.server = p.server;
-        if (p.score) st.score = p.score;
-        if (p.games) st.games = p.games;
-        for (const k of [...st.strikes.keys()]) if (st.strikes.get(k).rally !== p.rally) st.strikes.delete(k);
-        st.bounces = [];
-        st.anims = [];
-        break;
-      case 'ball_incoming': {
-        const s = strikeOf(p);
-        s.incoming = p;
-        st.counts.incoming++;
-        if (live) st.anims.push({ times: p.times, positions: p.positions, wall: now });
-        break;
-      }
-      case 'strike_planned': {
-        const s = strikeOf(p);
-        s.planned = p;
-        st.counts.planned++;
+      case 'strike_planned':
+      case 'strike_executed':
         feedRow(s);
-        break;
-      }
-      case 'strike_executed': {
-        const s = strikeOf(p);
-        s.executed = p;
-        st.counts.executed++;
-        if (p.landing) st.landings.push(p.landing);
-        if (live && Array.isArray(p.times)) st.anims.push({ times: p.times, positions: p.positions, wall: now });
-        feedRow(s);
-        break;
-      }
-      case 'ball_landed':
-        // every bounce of the rally, the robot's serves too (they have no strike_executed)
-        if (Array.isArray(p.position)) st.bounces.push(p);
-        break;
-      case 'point':
-        st.counts.points++;
-        if (p.score) st.score = p.score;
-        if (p.games) st.games = p.games;
-        st.lastPoint = p;
-        break;
-      case 'game_over':
-        if (p.games) st.games = p.games;
         break;
       case 'objectives_changed':
       case 'strategy_changed': {
@@ -261,11 +190,6 @@ export function createLiveView(root, socket) {
         changes.prepend(el('li', {}, `from rally ${p.from_rally}: ${what}`));
         break;
       }
-      case 'match_over':
-        applyMatch(p);
-        st.over = true;
-        st.server = null;
-        break;
       default:
         break;
     }
@@ -279,18 +203,18 @@ export function createLiveView(root, socket) {
       : ex.miss ? `missed (${ex.miss})` : ex.hit_net ? 'net' : ex.on_opponent_half ? 'on table' : ex.hit ? 'out' : 'no hit';
     const cells = [
       String(s.rally), String(s.strike) + (pl.serve ? ' (serve)' : ''),
-      num(pl.time, 3), vec(pl.racket_velocity, 2), anglesText(strikeAngles(s)), vec(pl.predicted_landing, 3),
+      num(pl.time, 3), vec(pl.racket_velocity, 2), anglesText(scene.strikeAngles(s)), vec(pl.predicted_landing, 3),
       ex ? vec(ex.landing, 3) : '—', ex ? mm(ex.error) : '—',
       pl.plan_time !== undefined ? num(pl.plan_time * 1000, 1) : '—', result,
     ];
-    let tr = st.feedKeys.get(k);
+    let tr = feedKeys.get(k);
     if (!tr) {
       tr = el('tr', { dataset: { rally: s.rally, strike: s.strike } });
-      st.feedKeys.set(k, tr);
+      feedKeys.set(k, tr);
       feedBody.prepend(tr);
       while (feedBody.rows.length > FEED_ROWS) {
         const last = feedBody.rows[feedBody.rows.length - 1];
-        st.feedKeys.delete(key(last.dataset.rally, last.dataset.strike));
+        feedKeys.delete(key(last.dataset.rally, last.dataset.strike));
         last.remove();
       }
     }
@@ -299,135 +223,6 @@ export function createLiveView(root, socket) {
   }
 
   // The racket's angles of a strike: as executed when the event has them, else as planned.
-  function strikeAngles(s) {
-    const ex = s.executed && Array.isArray(s.executed.racket_angles) ? s.executed.racket_angles : null;
-    return ex || (s.planned ? s.planned.racket_angles : null);
-  }
-
-  // Where and how the racket met (or is to meet) the ball: the executed contact and normal when
-  // there are, else the planned ones; the paper's +ŷ for events without the racket's fields.
-  function racketFor(s) {
-    const ex = s.executed || null;
-    const pl = s.planned || null;
-    const point = (ex && ex.contact_point) || (pl && pl.contact_point);
-    if (!Array.isArray(point)) return null;
-    let r = racketOf(ex);
-    if (r.source === 'paper') r = racketOf(pl);
-    return { point, ...r };
-  }
-
-  // ---- drawing ----
-  let drawQueued = false;
-  let animatedFrames = 0;
-  function requestDraw() {
-    if (drawQueued) return;
-    drawQueued = true;
-    requestAnimationFrame(draw);
-  }
-
-  // The points of a sampled path that the ball has reached, for an animation started at `wall`.
-  function reveal(times, positions, anim, now) {
-    if (!anim || !Array.isArray(times) || !times.length) return { points: positions || [], ball: null };
-    const t = times[0] + (now - anim.wall) / 1000;
-    let i = 0;
-    while (i < times.length && times[i] <= t) i++;
-    const points = positions.slice(0, Math.max(1, i));
-    let ball = null;
-    if (i < times.length) {
-      const a = positions[Math.max(0, i - 1)];
-      const b = positions[i];
-      const ta = times[Math.max(0, i - 1)];
-      const f = times[i] > ta ? (t - ta) / (times[i] - ta) : 0;
-      ball = a.map((v, j) => v + (b[j] - v) * Math.max(0, Math.min(1, f)));
-      points.push(ball);
-    }
-    return { points, ball, done: i >= times.length };
-  }
-
-  function draw() {
-    drawQueued = false;
-    const now = performance.now();
-    let drawn = 0;
-    let animating = false;
-    let rackets = 0;
-    let frames = 0;
-    let tracked = 0;
-    let widest = 0;
-    for (const view of [top, side]) {
-      view.begin();
-      for (const p of st.landings) view.dot(p, COLORS.old, 2.5);
-      let ball = null;
-      for (const s of st.strikes.values()) {
-        if (s.incoming) {
-          const anim = st.anims.find((a) => a.positions === s.incoming.positions);
-          // what the robot saw: its camera's frames and its filter's estimate with ±2σ, as far as
-          // the ball has got (all of it once it has arrived)
-          const seenBy = anim && Array.isArray(s.incoming.times) && s.incoming.times.length
-            ? s.incoming.times[0] + (now - anim.wall) / 1000 : Infinity;
-          const upTo = (list) => (Array.isArray(list) ? list.filter((q) => q && q.t <= seenBy) : []);
-          const tr = view.track(upTo(s.incoming.track));  // under the true path
-          const r = reveal(s.incoming.times, s.incoming.positions, anim, now);
-          view.path(r.points, COLORS.incoming);
-          const nf = view.frames(upTo(s.incoming.frames));  // over it
-          if (view === top) {
-            frames += nf;
-            tracked += tr.points;
-            widest = Math.max(widest, tr.widest);
-          }
-          if (view === top) drawn += r.points.length;
-          if (r.ball) { ball = r.ball; animating = true; }
-          if (anim && !r.done) continue;  // the rest once the ball has arrived
-        }
-        const pl = s.planned;
-        if (pl) {
-          if (Array.isArray(pl.predicted_path)) {
-            view.path(pl.predicted_path, COLORS.predicted, { dash: [6, 4] });
-            if (view === top) drawn += pl.predicted_path.length;
-          }
-          if (pl.target) view.cross(pl.target, COLORS.target);
-        }
-        const r = racketFor(s);
-        if (r) {
-          const g = view.racket(r.point, r.normal);
-          if (view === top) rackets++;
-          st.lastRacket[view.kind] = { rally: s.rally, strike: s.strike, source: r.source, normal: r.normal.map((v) => Math.round(v * 1e6) / 1e6), angles: r.angles, ...g };
-        }
-        if (pl && pl.contact_point) view.dot(pl.contact_point, COLORS.contact, 6, { ring: true });
-        const ex = s.executed;
-        if (ex) {
-          const anim = st.anims.find((a) => a.positions === ex.positions);
-          const r = reveal(ex.times, ex.positions, anim, now);
-          view.path(r.points, COLORS.outgoing);
-          if (view === top) drawn += r.points.length;
-          if (r.ball) { ball = r.ball; animating = true; }
-          if ((!anim || r.done) && ex.landing) view.dot(ex.landing, COLORS.landing, 5);
-        }
-      }
-      // the bounces once the ball has got there (the server reports a bounce before the flight)
-      if (!ball) for (const b of st.bounces) view.dot(b.position, b.struck_by === 'robot' ? COLORS.landing : COLORS.incoming, 4, { ring: true });
-      if (ball) view.dot(ball, COLORS.ball, 5);
-    }
-    topCanvas.dataset.drawnPoints = String(drawn);
-    topCanvas.dataset.strikes = String(st.counts.executed);
-    topCanvas.dataset.incoming = String(st.counts.incoming);
-    topCanvas.dataset.landings = String(st.landings.length);
-    topCanvas.dataset.animating = animating ? 'true' : 'false';
-    topCanvas.dataset.rackets = String(rackets);
-    topCanvas.dataset.frames = String(frames);
-    topCanvas.dataset.track = String(tracked);
-    topCanvas.dataset.bandWidest = String(Math.round(widest * 1e6) / 1e6);
-    const robot = st.match ? robotName(st.match.robot) : null;
-    // the racket drawn last in this match, what it was drawn from and where (for the tests)
-    for (const [canvas, kind] of [[topCanvas, 'top'], [sideCanvas, 'side']]) {
-      if (st.lastRacket[kind]) canvas.dataset.racket = JSON.stringify({ robot, ...st.lastRacket[kind] });
-      else delete canvas.dataset.racket;
-    }
-    if (animating) {
-      animatedFrames++;
-      topCanvas.dataset.animatedFrames = String(animatedFrames);
-      requestDraw();
-    }
-  }
 
   function render() {
     sb.robotGames.textContent = String(st.games[0]);
@@ -598,8 +393,7 @@ export function createLiveView(root, socket) {
         buildControls();
         findRunning();
       }
-      top.resize();
-      side.resize();
+      scene.resize();
       render();
     },
   };

@@ -1,10 +1,11 @@
-// One match: its summary, games, rallies, a landing heat map, an error histogram and a
-// rally-length chart.
+// One match: its summary, games, replay (replay_panel.js), rallies, a landing heat map, an error
+// histogram and a rally-length chart.
 import { el, clear, when, score, mm, num, vec } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem, csvUrl, csvLink } from '../api.js';
 import { TableView, COLORS, binLandings } from '../tableview.js';
 import { barChart, histogram } from '../charts.js';
 import { anglesText, robotName } from '../racket.js';
+import { createReplayPanel } from './replay_panel.js';
 
 const MAX_RALLY_PAGES = 50;
 
@@ -20,10 +21,12 @@ export function createMatchView(root) {
   const lengthChart = el('div', { class: 'chart', id: 'rally-length-chart', 'aria-label': 'Rally length chart' });
   const rallyBody = el('tbody', { id: 'rally-body' });
   const strikeHost = el('div', { id: 'rally-strikes' });
+  const replay = createReplayPanel();
 
   root.append(
     el('section', { class: 'card' }, el('p', {}, el('a', { href: '#/history' }, '← History')),
       title, err, summary, games, el('div', { class: 'row' }, stopBtn, strikesCsv)),
+    replay.element,
     el('div', { class: 'two-col' },
       el('section', { class: 'card', 'aria-label': 'Landing heat map' }, el('h3', {}, 'Where the robot\u2019s strikes landed'),
         el('div', { class: 'canvas-host' }, heatCanvas),
@@ -145,6 +148,7 @@ export function createMatchView(root) {
   });
 
   return {
+    hide() { replay.hide(); },
     async show(id) {
       matchId = id;
       showProblem(err, null);
@@ -161,6 +165,7 @@ export function createMatchView(root) {
         const rallies = await allRallies(id);
         if (matchId !== id) return;
         renderRallies(rallies);
+        replay.show(m, rallies);
         root.dataset.loaded = 'true';
       } catch (e) {
         showProblem(err, e);
