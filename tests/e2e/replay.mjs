@@ -21,6 +21,10 @@ async function rallyEvents(t, matchId, rally) {
 
 const attr = (page, name) => page.getAttribute('#replay', name);
 
+// A predicate for waitForAttr, which runs its source in the page: the values written into it.
+// eslint-disable-next-line no-new-func
+const predicate = (body, value) => new Function(`return (v) => ${body.replace('$', JSON.stringify(value))}`)();
+
 export async function checkReplay(t, page, matchId) {
   const id = encodeURIComponent(matchId);
   const rallies = (await t.api(t.server.base, 'GET', `/api/matches/${id}/rallies?page_size=200`)).json.rallies;
@@ -38,7 +42,7 @@ export async function checkReplay(t, page, matchId) {
 
   // pick a rally: its events at time 0 are shown, nothing plays
   await page.locator('#replay-rally').selectOption(String(pick));
-  await t.waitForAttr(page, '#replay', 'data-rally', (v) => v === String(pick), 'the picked rally loads');
+  await t.waitForAttr(page, '#replay', 'data-rally', predicate('v === $', String(pick)), 'the picked rally loads');
   await t.waitForAttr(page, '#replay', 'data-state', (v) => v === 'paused', 'the picked rally waits for play');
   t.check(Number(await attr(page, 'data-events')) === events.length, `the replay has ${await attr(page, 'data-events')} events of rally ${pick}, the API ${events.length}`);
   const first = Number(await attr(page, 'data-shown'));
@@ -67,7 +71,7 @@ export async function checkReplay(t, page, matchId) {
   await page.locator('#replay-speed').selectOption('4');
   await t.waitForAttr(page, '#replay', 'data-speed', (v) => v === '4', 'the speed 4×');
   await page.locator('#replay-play').click();
-  await t.waitForAttr(page, '#replay', 'data-rally', (v) => Number(v) > pick, 'the next rally follows', 30000);
+  await t.waitForAttr(page, '#replay', 'data-rally', predicate('Number(v) > $', pick), 'the next rally follows', 30000);
   await t.waitForAttr(page, '#replay-side', 'data-racket', (v) => v !== null, 'a racket drawn in the replay', 30000);
   const status = await page.locator('#replay-status').textContent();
   t.check(/Rally \d+ · event \d+ of \d+ · 4× · games \d+[–-]\d+, points \d+[–-]\d+/.test(status), `the replay's status: ${status}`);

@@ -3,8 +3,18 @@
 // face, predicted and actual outgoing flight, target, landing and bounces, animated at the
 // ball's pace when asked. The live view feeds it the /ws messages as they come, the match page's
 // replay the stored ones (GET /api/matches/{id}/events): one code path for both.
+import { el } from './util.js';
 import { TableView, COLORS } from './tableview.js';
 import { racketOf, robotName } from './racket.js';
+
+// What the scene's colours mean, as a list.
+export function sceneLegend(label = 'Legend') {
+  return el('ul', { class: 'legend', 'aria-label': label },
+    ...[['incoming', 'incoming ball'], ['predicted', 'predicted outgoing'], ['outgoing', 'actual outgoing'],
+      ['target', 'target ✕'], ['contact', 'strike point ○'], ['racket', 'racket face, normal →'], ['landing', 'landing ●'], ['old', 'earlier landings'], ['incoming', 'bounces ○'],
+      ['frame', 'camera frames ·'], ['track', 'estimated path (filter)'], ['band', '±2σ of the estimate']]
+      .map(([k, t]) => el('li', {}, el('span', { class: 'swatch', style: `background:${COLORS[k]}` }), t)));
+}
 
 function countGames(games) {
   let r = 0;

@@ -4,8 +4,7 @@ import { el, clear, num, vec, mm } from '../util.js';
 import { get, post, isCoach, problemBox, showProblem } from '../api.js';
 import { strategies, quantities, robots, robotPicker, sensingPicker, coachOnly, select, OPPONENTS } from '../catalog.js';
 import { objectivesEditor } from '../objectives.js';
-import { COLORS } from '../tableview.js';
-import { createTableScene } from '../scene.js';
+import { createTableScene, sceneLegend } from '../scene.js';
 import { anglesText, robotName } from '../racket.js';
 
 const FEED_ROWS = 300;
@@ -14,11 +13,7 @@ export function createLiveView(root, socket) {
   // ---- layout ----
   const topCanvas = el('canvas', { id: 'live-top', role: 'img', 'aria-label': 'Table from above' });
   const sideCanvas = el('canvas', { id: 'live-side', role: 'img', 'aria-label': 'Table from the side' });
-  const legend = el('ul', { class: 'legend', 'aria-label': 'Legend' },
-    ...[['incoming', 'incoming ball'], ['predicted', 'predicted outgoing'], ['outgoing', 'actual outgoing'],
-      ['target', 'target ✕'], ['contact', 'strike point ○'], ['racket', 'racket face, normal →'], ['landing', 'landing ●'], ['old', 'earlier landings'], ['incoming', 'bounces ○'],
-      ['frame', 'camera frames ·'], ['track', 'estimated path (filter)'], ['band', '±2σ of the estimate']]
-      .map(([k, t]) => el('li', {}, el('span', { class: 'swatch', style: `background:${COLORS[k]}` }), t)));
+  const legend = sceneLegend();
   const matchTitle = el('h2', { id: 'live-title' }, 'No match followed');
   const matchInfo = el('p', { class: 'muted', id: 'live-info' }, 'Start a match, or wait for one to start.');
   const liveErr = problemBox();

@@ -2,7 +2,7 @@
 // ones, drawn on the live view's tables (scene.js) with play, pause, a speed and a rally picker.
 import { el, score } from '../util.js';
 import { get, problemBox, showProblem } from '../api.js';
-import { createTableScene } from '../scene.js';
+import { createTableScene, sceneLegend } from '../scene.js';
 import { ReplayPlayer } from '../replay.js';
 
 const MAX_EVENT_PAGES = 50;
@@ -25,7 +25,8 @@ export function createReplayPanel() {
       el('label', { for: 'replay-speed' }, 'Speed'), speedSelect),
     status, err,
     el('div', { class: 'canvas-host' }, topCanvas),
-    el('div', { class: 'canvas-host' }, sideCanvas));
+    el('div', { class: 'canvas-host' }, sideCanvas),
+    sceneLegend('Replay legend'));
 
   let player = null;
   const scene = createTableScene(topCanvas, sideCanvas, { now: () => (player ? player.now() : 0) });
