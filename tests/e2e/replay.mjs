@@ -36,6 +36,17 @@ export async function checkReplay(t, page, matchId) {
   t.check(events.every((e) => e.match === Number(matchId)), 'an event of another match');
 
   await page.goto(`${t.server.base}/#/match/${id}`);
+  // the replay's clock: the server's pacing (after ball_incoming its lead_time, or the toss's
+  // flight for a serve; after a struck ball its flight), from 0, never backwards
+  const tl = await page.evaluate(async (evs) => (await import('/js/replay.js')).timeline(evs), events);
+  t.check(tl.at.length === events.length && tl.at[0] === 0 && tl.at.every((v, i) => i === 0 || v >= tl.at[i - 1]),
+    `the replay's timeline: ${tl.at}`);
+  const k = events.findIndex((e) => e.type === 'ball_incoming');
+  t.check(k >= 0, `rally ${pick} has no ball_incoming`);
+  const b = events[k].payload;
+  const wait = 1000 * (b.serve ? b.times[b.times.length - 1] : b.lead_time);
+  t.check(k + 1 < events.length && Math.abs(tl.at[k + 1] - tl.at[k] - wait) < 1e-6,
+    `the replay waits ${tl.at[k + 1] - tl.at[k]} ms after ball_incoming, the server ${wait} ms`);
   await t.waitForAttr(page, '#view-match', 'data-loaded', (v) => v === 'true', 'the match page loads');
   await t.waitForAttr(page, '#replay', 'data-state', (v) => v === 'paused', 'the replay loads its first rally');
   t.check(await page.locator('#replay-rally option').count() === rallies.length, 'the rally picker does not list every rally');
