@@ -2,7 +2,8 @@
 // WebSocket's set_objectives / set_strategy, and the shutdown. Each match plays on a worker thread
 // of the service's own bounded pool (never on an I/O thread); its observer writes the store's rows
 // (store::Store::match_writer), publishes every event to the Hub as
-// {"type", "match", "seq" (0, 1, … no gaps), "payload"} (server/api/event_api.hpp), and for pace
+// {"type", "match", "seq" (0, 1, … no gaps), "payload"} (server/api/event_api.hpp), stores those
+// very envelopes as the match's event stream (a rally's in the rally's transaction), and for pace
 // "realtime" sleeps on the match thread so the events leave at the ball's pace. Thread-safe.
 #pragma once
 

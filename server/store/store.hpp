@@ -1,5 +1,6 @@
-// The SQLite store (issue 7): every match, rally and strike, the training sessions and their
-// balls, the strategies' stored configurations and the coach's objectives.
+// The SQLite store (issue 7): every match, rally and strike, each match's event stream as its
+// watchers got it (issue 18, Replay: store_events.cpp, event_rows.hpp), the training sessions
+// and their balls, the strategies' stored configurations and the coach's objectives.
 //
 // One file, opened with open(): the migrations in schema/ are applied at open (each in one
 // transaction, the version in PRAGMA user_version; a newer file is refused), WAL, a busy
