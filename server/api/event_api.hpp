@@ -15,6 +15,13 @@
 namespace pingpong::api {
 
 // {"type": type, "match": match_id, "seq": seq, "payload": payload}.
+// Every match event's "type", in the order a match sends them (docs/api.md's table; the AsyncAPI
+// document has a message for each).
+inline constexpr std::string_view kEventTypes[] = {
+    "match_started",   "rally_started", "ball_incoming",      "strike_planned",
+    "strike_executed", "ball_landed",   "point",              "game_over",
+    "objectives_changed", "strategy_changed", "match_over"};
+
 json event_message(const std::string& type, std::int64_t match_id, std::uint64_t seq,
                    json payload);
 

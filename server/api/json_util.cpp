@@ -154,6 +154,11 @@ bool ObjectReader::boolean(const std::string& key, bool fallback) {
 
 std::string ObjectReader::string(const std::string& key, const std::string& fallback,
                                  std::initializer_list<std::string_view> allowed) {
+  return string(key, fallback, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+}
+
+std::string ObjectReader::string(const std::string& key, const std::string& fallback,
+                                 std::span<const std::string_view> allowed) {
   const json* v = get(key);
   if (v == nullptr) return fallback;
   if (!v->is_string()) throw FieldError(path_of(key), "must be a string, got " + type_name(*v));

@@ -6,6 +6,7 @@
 #include <initializer_list>
 #include <optional>
 #include <set>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -51,6 +52,9 @@ class ObjectReader {
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key, const std::string& fallback,
                      std::initializer_list<std::string_view> allowed);
+  // The same with the allowed values from a table (the OpenAPI document's enums are these).
+  std::string string(const std::string& key, const std::string& fallback,
+                     std::span<const std::string_view> allowed);
   physics::Vec3 vec3(const std::string& key, std::optional<physics::Vec3> fallback);
 
   std::string path_of(const std::string& key) const;

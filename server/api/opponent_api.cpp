@@ -1,12 +1,15 @@
 #include "server/api/opponent_api.hpp"
 
+#include <iterator>
+
 namespace pingpong::api {
 namespace {
 
 match::OpponentProfile builtin(const std::string& name, const std::string& field) {
-  if (name == "beginner") return match::beginner();
-  if (name == "intermediate") return match::intermediate();
-  if (name == "advanced") return match::advanced();
+  static_assert(std::size(kOpponentProfiles) == 3);
+  if (name == kOpponentProfiles[0]) return match::beginner();
+  if (name == kOpponentProfiles[1]) return match::intermediate();
+  if (name == kOpponentProfiles[2]) return match::advanced();
   throw FieldError(field, "must be \"beginner\", \"intermediate\", \"advanced\" or an object, got \"" +
                               name + "\"");
 }

@@ -6,6 +6,9 @@
 
 namespace pingpong::api {
 
+// The built-in profiles' names (the OpenAPI document's enum).
+inline constexpr std::string_view kOpponentProfiles[] = {"beginner", "intermediate", "advanced"};
+
 // "beginner", "intermediate", "advanced", or a JSON object: a full custom profile, or
 // {"base_profile": NAME, …} overriding some fields of a built-in one. Errors name the field.
 match::OpponentProfile decode_opponent(const json& value, const std::string& field = "opponent");

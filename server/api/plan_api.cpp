@@ -32,7 +32,7 @@ Objective decode_objective(const json& value, const std::string& field) {
   if (!q.is_string() || !planner::parse_quantity(q.get<std::string>(), &o.quantity)) {
     throw FieldError(field + ".quantity", "must be one of " + quantity_list());
   }
-  o.goal = r.string("goal", "max", {"max", "min"}) == "min" ? Goal::kMin : Goal::kMax;
+  o.goal = r.string("goal", "max", kObjectiveGoals) == "min" ? Goal::kMin : Goal::kMax;
   o.weight = r.required_number("weight", 0.0, kMaxObjectiveWeight);
   r.finish();
   return o;
@@ -52,7 +52,7 @@ namespace {
 
 void decode_planner(const json& value, PlanJob* job) {
   ObjectReader r(value, "planner");
-  const std::string preset = r.string("preset", "default", {"paper", "default"});
+  const std::string preset = r.string("preset", "default", kPresets);
   planner::parse_preset(preset, &job->preset);
   planner::PlannerOptions o = planner::preset_options(job->preset);
   o.swarm = static_cast<int>(r.integer("swarm", o.swarm, 1, 100000));

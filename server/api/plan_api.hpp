@@ -14,6 +14,10 @@ struct PlanJob {
 };
 
 inline constexpr double kMaxObjectiveWeight = 100.0;
+// An objective's "goal" and a request's "preset" (the planner's and the match's), as decoded and
+// as the OpenAPI document's enums.
+inline constexpr std::string_view kObjectiveGoals[] = {"max", "min"};
+inline constexpr std::string_view kPresets[] = {"default", "paper"};
 inline constexpr long kMaxPlannerEvaluations = 10'000'000;  // swarm × (iterations + 1)
 
 // One objective term {"quantity", "goal"?, "weight"}; FieldErrors under `field`

@@ -112,7 +112,12 @@ void check_geometry(const robot::RobotModel& m, const std::string& field) {
   }
 }
 
-bool is_named(const std::string& name) { return name == "paper" || name == "wrist"; }
+bool is_named(const std::string& name) {
+  for (const std::string_view n : kNamedRobots) {
+    if (n == name) return true;
+  }
+  return false;
+}
 
 }  // namespace
 

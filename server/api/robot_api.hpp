@@ -28,6 +28,8 @@ struct RobotChoice {
 // dashboard play the wrist (what a coach wants on the table).
 inline constexpr const char* kPlanRobot = "paper";
 inline constexpr const char* kMatchRobot = "wrist";
+// The named robots (a request's "robot" as a string, a description's "base").
+inline constexpr std::string_view kNamedRobots[] = {kPlanRobot, kMatchRobot};
 
 // The limits a description is checked against.
 inline constexpr double kMaxWristLimit = 80.0 * robot::kDegree;  // |ψ|, |θ| ≤ this [rad]

@@ -14,6 +14,14 @@ add_library(pingpong_http
   routes.cpp
   negotiate.cpp
   openapi.cpp
+  asyncapi.cpp
+  schemas/schemas.cpp
+  schemas/common.cpp
+  schemas/robot.cpp
+  schemas/compute.cpp
+  schemas/match.cpp
+  schemas/training.cpp
+  schemas/events.cpp
   http_session.cpp
   listener.cpp
 )

@@ -56,7 +56,7 @@ using Handler = std::function<Reply(const Call&)>;
 // For the OpenAPI document.
 struct QueryDoc {
   std::string name;
-  std::string schema;  // a JSON Schema, as JSON text
+  std::string schema;  // a JSON Schema, as JSON text ("enum": "@table" as in schemas/schemas.hpp)
   std::string description;
 };
 
@@ -92,6 +92,8 @@ const std::vector<Route>& routes();
 
 // The OpenAPI 3.1 document of routes() (openapi.cpp).
 const api::json& openapi_document();
+// The AsyncAPI 3.0 document of the WebSocket /ws (asyncapi.cpp); the same component schemas.
+const api::json& asyncapi_document();
 
 // Splits a target into its path and decoded query ("a=1&b=x%20y"); FieldError for a malformed
 // escape in the query.

@@ -72,6 +72,11 @@ Reply openapi(const Call& call) {
   return {200, openapi_document(), {}};
 }
 
+Reply asyncapi(const Call& call) {
+  call.allow_query({});
+  return {200, asyncapi_document(), {}};
+}
+
 Reply plan(const Call& call) {
   call.allow_query({});
   const api::PlanJob job = api::decode_plan(call.body());
@@ -263,9 +268,9 @@ std::vector<Route> build_routes() {
       {"page_token", kPageToken, "the previous page's next_page_token"}};
   std::vector<QueryDoc> match_filter = {
       {"strategy", R"({"type": "string"})", "only matches of this strategy"},
-      {"opponent", R"({"type": "string"})", "only matches against this opponent"},
-      {"result", R"({"type": "string", "enum": ["won", "lost"]})", "finished matches won or lost"},
-      {"status", R"({"type": "string", "enum": ["running", "finished", "stopped", "aborted"]})",
+      {"opponent", R"({"type": "string"})", "only matches against this opponent (a name)"},
+      {"result", R"({"type": "string", "enum": "@match_result"})", "finished matches won or lost"},
+      {"status", R"({"type": "string", "enum": "@match_status"})",
        "only matches with this status"},
       {"from", R"({"type": "string"})", "started at or after (ISO 8601 date or UTC time)"},
       {"to", R"({"type": "string"})", "started at or before (ISO 8601 date or UTC time)"}};
@@ -281,6 +286,9 @@ std::vector<Route> build_routes() {
        {"getHealth", "The server's health", "", "Health", 200, {}}},
       {verb::get, "/api/openapi.json", false, openapi,
        {"getOpenApi", "This OpenAPI 3.1 document", "", "OpenApiDocument", 200, {}}},
+      {verb::get, "/api/asyncapi.json", false, asyncapi,
+       {"getAsyncApi", "The AsyncAPI 3.0 document of the WebSocket /ws", "", "AsyncApiDocument",
+        200, {}}},
       {verb::post, "/api/plan", false, plan,
        {"plan", "Plan one strike (the `pingpong plan` request and answer)", "PlanRequest",
         "PlanAnswer", 200, {}},
@@ -322,16 +330,16 @@ std::vector<Route> build_routes() {
         "every robot strike of the match (not paged: page_size and page_token are refused), "
         "a header row then a strike a row"}},
       {verb::post, "/api/matches/{id}/stop", true, stop_match,
-       {"stopMatch", "Stop a running match (409 unless running)", "", "Match", 200, {}}},
+       {"stopMatch", "Stop a running match (409 unless running)", "", "MatchDetail", 200, {}}},
       {verb::post, "/api/training-sessions", true, start_training,
        {"startTrainingSession", "Start a training drill in the background", "TrainingRequest",
-        "TrainingSession", 201, {}}},
+        "TrainingSessionDetail", 201, {}}},
       {verb::get, "/api/training-sessions", false, list_training,
        {"listTrainingSessions", "Training sessions, newest first (without balls)", "",
         "TrainingSessionList", 200, page}},
       {verb::get, "/api/training-sessions/{id}", false, get_training,
-       {"getTrainingSession", "One training session with its balls", "", "TrainingSession",
-        200, {}}},
+       {"getTrainingSession", "One training session with its balls", "",
+        "TrainingSessionDetail", 200, {}}},
       {verb::get, "/api/training-sessions/{id}/balls", false, list_training_balls,
        {"listTrainingBalls", "A training session's balls by index (none while it runs)", "",
         "TrainingBallList", 200, export_page,

@@ -2,6 +2,7 @@
 
 #include "server/api/drill_api.hpp"
 #include "server/api/opponent_api.hpp"
+#include "server/api/plan_api.hpp"
 #include "server/api/sensing_api.hpp"
 #include "strategies/registry.hpp"
 
@@ -40,7 +41,7 @@ std::optional<std::uint64_t> read_seed(api::ObjectReader& r) {
 }
 
 std::string read_preset(api::ObjectReader& r) {
-  return r.string("preset", "default", {"default", "paper"});
+  return r.string("preset", "default", api::kPresets);
 }
 
 // "robot": a named robot or a description; absent, the wrist (matches and drills).
@@ -67,7 +68,7 @@ MatchRequest decode_match_request(const api::json& request) {
   out.opponent = api::decode_opponent(out.opponent_value, "opponent");
   out.best_of = static_cast<int>(r.integer("best_of", 5, 0, 99));
   out.seed = read_seed(r);
-  out.pace = r.string("pace", "fast", {"fast", "realtime"});
+  out.pace = r.string("pace", "fast", kPaces);
   out.preset = read_preset(r);
   out.robot = read_robot(r);
   out.sensing = read_sensing(r);

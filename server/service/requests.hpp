@@ -18,6 +18,9 @@
 
 namespace pingpong::service {
 
+// A MatchRequest's "pace" (the OpenAPI document's enum).
+inline constexpr std::string_view kPaces[] = {"fast", "realtime"};
+
 // docs/api.md MatchRequest. FieldError "request" (not an object), "strategy" (missing, not a
 // string, unknown: the message lists the known ones), "opponent…", "best_of" (not an integer in
 // [0, 99]; the rules' own check is make_match_config's), "seed", "pace", "preset", "robot…"

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <ctime>
 
+#include "server/store/statuses.hpp"
+
 namespace pingpong::store {
 namespace {
 
@@ -39,6 +41,14 @@ bool take(std::string_view text, std::size_t* pos, char c) {
   if (*pos < text.size() && text[*pos] == c) {
     ++*pos;
     return true;
+  }
+  return false;
+}
+
+template <typename Table>
+bool one_of(const Table& table, std::string_view value) {
+  for (const std::string_view v : table) {
+    if (v == value) return true;
   }
   return false;
 }
@@ -85,12 +95,11 @@ MatchFilter decode_match_filter(const QueryParams& query) {
   f.strategy = get("strategy");
   f.opponent = get("opponent");
   f.result = get("result");
-  if (!f.result.empty() && f.result != "won" && f.result != "lost") {
+  if (!f.result.empty() && !one_of(kMatchResults, f.result)) {
     throw FieldError("result", "must be won or lost, got \"" + f.result + "\"");
   }
   f.status = get("status");
-  if (!f.status.empty() && f.status != "running" && f.status != "finished" &&
-      f.status != "stopped" && f.status != "aborted") {
+  if (!f.status.empty() && !one_of(kMatchStatuses, f.status)) {
     throw FieldError("status",
                      "must be running, finished, stopped or aborted, got \"" + f.status + "\"");
   }

@@ -32,3 +32,6 @@ target_compile_definitions(export_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:
 # etag_http_test: ETag, If-Match (412) and If-None-Match (304) on the settings (issue 18), and
 # the bearer check as the router applies it; the router called directly.
 pingpong_test(etag_http_test SOURCES etag_http_test.cpp LIBS pingpong_http)
+# contract_test: the OpenAPI and AsyncAPI documents cannot drift (issue 18): every route an
+# operation, every component schema complete, request bodies closed, enums from the code's tables.
+pingpong_test(contract_test SOURCES contract_test.cpp LIBS pingpong_http)
