@@ -67,18 +67,23 @@ if ((${#missing[@]} > 0)); then
 fi
 
 # The browser tests' tool chain (tests/e2e: playwright-core, pinned by its package-lock.json to
-# a release that supports Debian 12's Node.js 18), when missing or not the locked version.
+# a release that supports Debian 12's Node.js 18; ajv and ajv-formats, the JSON Schema validator
+# of the contract checks), when any is missing or not the locked version.
 if ((e2e)); then
   E2E_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/e2e"
-  want=$(sed -n '/"node_modules\/playwright-core"/,/}/s/.*"version": "\([^"]*\)".*/\1/p' \
-         "$E2E_DIR/package-lock.json" | head -1)
-  have=""
-  if [[ -f "$E2E_DIR/node_modules/playwright-core/package.json" ]]; then
-    have=$(sed -n 's/^ *"version": "\([^"]*\)".*/\1/p' \
-           "$E2E_DIR/node_modules/playwright-core/package.json" | head -1)
-  fi
-  if [[ "$have" != "$want" ]]; then
-    echo "setup: installing the e2e tool chain (npm ci in tests/e2e: playwright-core $want)" >&2
+  stale=""
+  for pkg in playwright-core ajv ajv-formats; do
+    want=$(sed -n "/\"node_modules\/$pkg\"/,/}/s/.*\"version\": \"\([^\"]*\)\".*/\1/p" \
+           "$E2E_DIR/package-lock.json" | head -1)
+    have=""
+    if [[ -f "$E2E_DIR/node_modules/$pkg/package.json" ]]; then
+      have=$(sed -n 's/^ *"version": "\([^"]*\)".*/\1/p' \
+             "$E2E_DIR/node_modules/$pkg/package.json" | head -1)
+    fi
+    if [[ "$have" != "$want" ]]; then stale+=" $pkg $want"; fi
+  done
+  if [[ -n "$stale" ]]; then
+    echo "setup: installing the e2e tool chain (npm ci in tests/e2e:$stale)" >&2
     (cd "$E2E_DIR" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
   fi
 fi

@@ -7,7 +7,9 @@
 // the artefacts folder. The last line is "N passed, N failed". The wrist robot's checks (the
 // racket's geometry and pixels, the live view on synthetic events through a mocked /ws, the
 // real matches' rackets) are in wrist.mjs; the robot's eyes (camera frames, the filter's track,
-// the sensing picker and its errors) in eyes.mjs; the CSV download links in export.mjs.
+// the sensing picker and its errors) in eyes.mjs; the CSV download links in export.mjs; the
+// contract (every answer of an API tour and every WebSocket frame the pages see validated against
+// /api/openapi.json and /api/asyncapi.json by ajv) in contract.mjs.
 import { spawn } from 'node:child_process';
 import { mkdtempSync, mkdirSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -17,6 +19,7 @@ import { chromium } from 'playwright-core';
 import { racketUnits, racketPixels, liveSynthetic, postedBody, robotOf, checkMatchRacket } from './wrist.mjs';
 import { eyesPixels, eyesSynthetic, eyesRealMatch } from './eyes.mjs';
 import { checkStrikesCsv, checkMatchesCsv, checkBallsCsv } from './export.mjs';
+import { loadContract, apiTour, recordWebSockets, wsTour, contractVerdict } from './contract.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const args = parseArgs(process.argv.slice(2));
@@ -194,8 +197,14 @@ async function main() {
         '--disable-background-networking', '--disable-component-update', '--disable-sync'],
     });
 
+    await scenario('the OpenAPI and AsyncAPI documents compile in ajv (strict), which rejects broken bodies', async () => {
+      state.contract = await loadContract({ check, api, server, TOKEN });
+    });
+    const record = (p, label) => { if (state.contract) recordWebSockets(state.contract, p, label); };
+
     const coach = await openPage(browser, DESKTOP, problems, 'coach');
     const page = coach.page;
+    record(page, 'coach');
 
     await scenario('open the dashboard with the token: kept for the session, taken out of the address bar', async () => {
       await page.goto(`${server.base}/?token=${TOKEN}#/live`);
@@ -527,6 +536,7 @@ async function main() {
       check(state.matchId, 'no match from the earlier scenario');
       const tablet = await openPage(browser, TABLET, problems, 'tablet');
       const p = tablet.page;
+      record(p, 'tablet');
       await p.goto(`${server.base}/?token=${TOKEN}#/live`);
       await p.getByRole('status', { name: 'Connection state' }).filter({ hasText: 'live' }).waitFor();
       await noHorizontalScroll(p, 'live at tablet width');
@@ -552,6 +562,7 @@ async function main() {
     await scenario('read-only without a token: banner shown, controls disabled, no write possible', async () => {
       const ro = await openPage(browser, DESKTOP, problems, 'read-only');
       const p = ro.page;
+      record(p, 'read-only');
       const writes = [];
       p.on('request', (req) => { if (req.method() !== 'GET' && req.method() !== 'HEAD') writes.push(`${req.method()} ${req.url()}`); });
       await p.goto(`${server.base}/#/live`);
@@ -587,6 +598,18 @@ async function main() {
       const r = await api(server.base, 'POST', '/api/matches', { strategy: 'random', opponent: 'beginner', best_of: 1 });
       check(r.status === 401, `POST /api/matches without a token answered ${r.status}`);
       await ro.context.close();
+    });
+
+    // After the others (they count matches): the contract's own matches and drill.
+    await scenario('API tour: every documented operation, its answers (2xx and problem+json) valid against the OpenAPI document', async () => {
+      check(state.contract, 'no contract: the documents did not load');
+      state.tour = await apiTour({ check, api, server, TOKEN }, state.contract);
+    });
+    await scenario('WebSocket: every message type of the AsyncAPI document sent by the server, every frame valid', async () => {
+      check(state.contract && state.tour, 'no contract or no API tour');
+      await wsTour({ check, api, server, TOKEN }, state.contract, page, state.tour.matchId);
+      const v = contractVerdict({ check }, state.contract);
+      console.log(`     contract: ${v.operations} operations called, ${v.messages} message types seen, ${v.schemas} schemas compiled`);
     });
 
     await scenario('no console errors, warnings or page errors', async () => {
