@@ -47,7 +47,8 @@ struct ClientMessage {
 // The second step: the members of the frame's type. subscribe: {"type", "match" (id or "all"),
 // "token"?: string}; unsubscribe: {"type", "match" (id or "all"), …}; set_objectives /
 // set_strategy: {"type", "match" (id), "payload"}. FieldError "match", "token", "payload", or an
-// unknown member's name (subscribe and the coach commands; unsubscribe ignores other members).
+// unknown member's name (every type refuses members it does not know, as the AsyncAPI
+// document's additionalProperties: false says).
 ClientMessage decode_client_frame(ClientFrame frame);
 
 // Both steps.
