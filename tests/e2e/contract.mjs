@@ -88,6 +88,8 @@ export async function loadContract(t) {
     called: new Set(),   // "get /api/health", … : the operations the tour has called
     seen: new Set(),     // the WebSocket message types validated
     failures: [],        // every validation failure, to be reported at the end
+    answers: 0,          // HTTP answers validated
+    frames: 0,           // WebSocket frames validated
     // The operation of a concrete path: "/api/matches/12/rallies" → "/api/matches/{id}/rallies".
     operation(method, target) {
       const path = target.split('?')[0];
@@ -117,6 +119,7 @@ export async function loadContract(t) {
       const found = this.operation(method, target);
       if (found) this.called.add(`${method.toLowerCase()} ${found.pattern}`);
       const problem = this.responseProblem(method, target, res.status, res.type, res.json);
+      this.answers++;
       if (problem) this.failures.push(problem);
       return !problem;
     },
@@ -131,6 +134,7 @@ export async function loadContract(t) {
     },
     checkMessage(text, direction, where) {
       const problem = this.messageProblem(text, direction);
+      this.frames++;
       if (problem) this.failures.push(`${where}: ${problem}`);
       else this.seen.add(JSON.parse(text).type);
       return !problem;
@@ -318,8 +322,23 @@ function deliberatelyBad(text) {
   return BAD_MESSAGES.includes(text) || text.includes('"weight":-1');
 }
 
-// Records and validates every frame of `page`'s WebSockets (the dashboard's and wsTour's).
+// Records and validates every frame of `page`'s WebSockets (the dashboard's and wsTour's), and
+// every answer of the API the page fetches.
 export function recordWebSockets(c, page, label) {
+  page.on('response', async (res) => {
+    const url = new URL(res.url());
+    if (!url.pathname.startsWith('/api/')) return;
+    const method = res.request().method();
+    let text = '';
+    try { text = await res.text(); } catch { return; }  // gone with a navigation: nothing to check
+    let json = null;
+    try { json = text ? JSON.parse(text) : null; } catch { json = null; }
+    const out = { status: res.status(), type: res.headers()['content-type'] || '', json };
+    if (method === 'HEAD' || out.status === 304) return;
+    const problem = c.responseProblem(method, url.pathname + url.search, out.status, out.type, json);
+    c.answers++;
+    if (problem) c.failures.push(`${label} page: ${problem}`);
+  });
   page.on('websocket', (ws) => {
     ws.on('framereceived', (f) => c.checkMessage(String(f.payload), 'received', `${label} ${ws.url()}`));
     ws.on('framesent', (f) => {
@@ -401,5 +420,5 @@ export function contractVerdict(t, c) {
     [...new Set(c.failures)].slice(0, 30).join('\n'));
   t.check(uncalled.length === 0, `operations the tour never called: ${uncalled.join(', ')}`);
   t.check(unseen.length === 0, `WebSocket messages never seen: ${unseen.join(', ')}`);
-  return { operations: operations.length, messages: c.seen.size, schemas: c.schemas };
+  return { operations: operations.length, messages: c.seen.size, schemas: c.schemas, answers: c.answers, frames: c.frames };
 }

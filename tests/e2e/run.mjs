@@ -95,6 +95,10 @@ async function stopServer(server) {
   clearTimeout(t);
 }
 
+// Once loaded (the first scenario), every answer api() gets is checked against the OpenAPI
+// document too (contract.mjs).
+let contractOfApi = null;
+
 async function api(base, method, p, body, token) {
   const headers = { Accept: 'application/json' };
   if (body !== undefined) headers['Content-Type'] = 'application/json';
@@ -103,6 +107,7 @@ async function api(base, method, p, body, token) {
   const text = await res.text();
   let json = null;
   try { json = text ? JSON.parse(text) : null; } catch { json = null; }
+  if (contractOfApi) contractOfApi.checkResponse(method, p, { status: res.status, type: res.headers.get('content-type'), json });
   return { status: res.status, json, text };
 }
 
@@ -199,6 +204,7 @@ async function main() {
 
     await scenario('the OpenAPI and AsyncAPI documents compile in ajv (strict), which rejects broken bodies', async () => {
       state.contract = await loadContract({ check, api, server, TOKEN });
+      contractOfApi = state.contract;
     });
     const record = (p, label) => { if (state.contract) recordWebSockets(state.contract, p, label); };
 
@@ -609,7 +615,8 @@ async function main() {
       check(state.contract && state.tour, 'no contract or no API tour');
       await wsTour({ check, api, server, TOKEN }, state.contract, page, state.tour.matchId);
       const v = contractVerdict({ check }, state.contract);
-      console.log(`     contract: ${v.operations} operations called, ${v.messages} message types seen, ${v.schemas} schemas compiled`);
+      console.log(`     contract: ${v.operations} operations called, ${v.answers} answers and ${v.frames} WebSocket frames ` +
+        `valid, all ${v.messages} message types seen, ${v.schemas} schemas compiled`);
     });
 
     await scenario('no console errors, warnings or page errors', async () => {

@@ -54,6 +54,12 @@ void check_schema(const json& schema, const std::string& where, const json& comp
       problem("$ref " + ref + " names no component");
     }
   }
+  // The AsyncAPI document's payloads are read as AsyncAPI schemas (a superset of draft-07), the
+  // OpenAPI document's as 2020-12: the table keeps to the keywords both mean alike.
+  for (const char* key : {"prefixItems", "$defs", "unevaluatedProperties", "unevaluatedItems",
+                          "dependentRequired", "dependentSchemas", "$anchor", "$dynamicRef"}) {
+    if (schema.contains(key)) problem(std::string("uses ") + key + ", which draft-07 lacks");
+  }
   if (schema.contains("enum") && !schema["enum"].is_array()) {
     problem("enum is not a list (an unresolved table?): " + schema["enum"].dump());
   }
@@ -181,7 +187,8 @@ TEST(Contract, TheCompletenessCheckFindsIncompleteSchemas) {
     "Table": {"type": "string", "enum": "@quantity"},
     "Deep": {"type": "object", "additionalProperties": false,
       "properties": {"inner": {"type": ["object", "null"]}}},
-    "Map": {"type": "object", "additionalProperties": {"type": "number"}}
+    "Map": {"type": "object", "additionalProperties": {"type": "number"}},
+    "Modern": {"type": "array", "prefixItems": [{"type": "number"}], "items": false}
   })");
   const auto problems = problems_of(broken);
   std::set<std::string> where;
@@ -192,6 +199,7 @@ TEST(Contract, TheCompletenessCheckFindsIncompleteSchemas) {
                                           "#/components/schemas/List",
                                           "#/components/schemas/Dangling",
                                           "#/components/schemas/Table",
+                                          "#/components/schemas/Modern",
                                           "#/components/schemas/Deep/properties/inner"}))
       << joined(problems);
 }
