@@ -37,3 +37,6 @@ pingpong_test(etag_http_test SOURCES etag_http_test.cpp LIBS pingpong_http)
 # mid-match), paged and by rally; 404 and 400 naming the parameter.
 pingpong_test(replay_http_test SOURCES replay_http_test.cpp LIBS pingpong_http)
 target_compile_definitions(replay_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+# contract_test: the OpenAPI and AsyncAPI documents cannot drift (issue 18): every route an
+# operation, every component schema complete, request bodies closed, enums from the code's tables.
+pingpong_test(contract_test SOURCES contract_test.cpp LIBS pingpong_http)
