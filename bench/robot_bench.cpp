@@ -8,7 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/robot/motion.hpp"
 
 namespace {

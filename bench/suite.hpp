@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/planner/strike_planner.hpp"
 
 namespace pingpong::bench {

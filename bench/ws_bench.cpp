@@ -30,7 +30,7 @@
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/store/store.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 #include "server/ws/ws_listener.hpp"
 
 namespace {
@@ -44,9 +44,9 @@ using pingpong::api::json;
 
 // Stamps the publish time of every event (it is the hub's first subscriber, so it is handed each
 // event before any session).
-class Stamper : public pingpong::ws::Subscriber {
+class Stamper : public pingpong::hub::Subscriber {
  public:
-  void deliver(std::int64_t, const pingpong::ws::Message& message) override {
+  void deliver(std::int64_t, const pingpong::hub::Message& message) override {
     const auto now = Clock::now();
     const long seq = seq_of(*message);
     std::lock_guard lock(mutex_);
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
   {
     auto store = store::Store::open(dir / "bench.db");
     service::Settings settings(store.get());
-    ws::Hub hub;
+    hub::Hub hub;
     auto stamper = std::make_shared<Stamper>();
     hub.subscribe_all(stamper);
     service::MatchServiceOptions options;

@@ -16,6 +16,7 @@ add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)
 
 add_subdirectory(auth)
+add_subdirectory(hub)
 add_subdirectory(service)
 add_subdirectory(ws)
 add_subdirectory(http)

@@ -27,7 +27,7 @@
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
 #include "server/store/store.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 
 namespace pingpong {
 
@@ -130,7 +130,7 @@ int run_serve(const ServeArgs& args) {
     }
   }
 
-  ws::Hub hub;
+  hub::Hub hub;
   auto settings = std::make_unique<service::Settings>(store.get());
   auto matches = std::make_unique<service::MatchService>(*store, *settings, &hub);
   auto training = std::make_unique<service::TrainingService>(*store, *settings);

@@ -11,7 +11,7 @@
 
 #include "engine/match/intent.hpp"
 #include "engine/physics/types.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/planner/strike.hpp"
 
 namespace pingpong::strategies {

@@ -21,3 +21,8 @@ add_subdirectory(server)
 add_subdirectory(soak)
 add_subdirectory(docker)
 add_subdirectory(e2e)
+
+# include_layers: every include in engine/, strategies/ and server/ points down (issue 18).
+add_test(NAME include_layers
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/house/include_layers.cmake)

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "engine/physics/types.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/planner/strike.hpp"
 
 namespace pingpong::match {

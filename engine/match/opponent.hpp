@@ -13,7 +13,7 @@
 #include <Eigen/Core>
 
 #include "engine/physics/types.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 
 namespace pingpong::match {
 

@@ -41,7 +41,7 @@
 
 #include <Eigen/Core>
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 
 namespace pingpong::planner {
 

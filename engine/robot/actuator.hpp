@@ -3,7 +3,7 @@
 // standard deviations, drawn from a seeded generator passed in, so a match replays from its seed.
 #pragma once
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/robot/robot.hpp"
 
 namespace pingpong::robot {

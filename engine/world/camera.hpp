@@ -7,7 +7,7 @@
 
 #include "engine/physics/simulator.hpp"
 #include "engine/physics/types.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/world/world.hpp"
 
 namespace pingpong::world {

@@ -8,7 +8,7 @@
 
 #include "engine/physics/simulator.hpp"
 #include "engine/physics/types.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/robot/robot.hpp"
 
 namespace pingpong::world {

@@ -16,7 +16,7 @@ class Settings;
 class MatchService;
 class TrainingService;
 }  // namespace service
-namespace ws { class Hub; }
+namespace hub { class Hub; }
 namespace http {
 class RateLimiter;
 class ComputeQueue;
@@ -44,7 +44,7 @@ struct AppContext {
   service::Settings* settings = nullptr;
   service::MatchService* matches = nullptr;
   service::TrainingService* training = nullptr;
-  ws::Hub* hub = nullptr;
+  hub::Hub* hub = nullptr;
   std::string coach_token;          // writes need "Authorization: Bearer <coach_token>"
   std::filesystem::path web_root;   // the dashboard's static files (empty: none served)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();

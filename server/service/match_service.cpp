@@ -14,7 +14,7 @@
 #include "server/service/settings.hpp"
 #include "server/service/workers.hpp"
 #include "server/store/store.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 
 namespace pingpong::service {
 
@@ -34,7 +34,7 @@ api::json without_detail(api::json match) {
 // One match: its configuration, its observer (store writer + hub + pacer) and its controls.
 class MatchService::Run : public match::MatchObserver {
  public:
-  Run(store::Store& store, ws::Hub* hub, const MatchServiceOptions& options)
+  Run(store::Store& store, hub::Hub* hub, const MatchServiceOptions& options)
       : store_(store), hub_(hub), options_(options) {}
 
   std::int64_t id = 0;
@@ -103,7 +103,7 @@ class MatchService::Run : public match::MatchObserver {
   // ---- MatchObserver ----
   void on_match_started(const match::MatchConfig& c) override {
     if (writer_) writer_->on_match_started(c);
-    const ws::Message text = envelope("match_started", started_match);
+    const hub::Message text = envelope("match_started", started_match);
     store_part(std::nullopt);
     publish(text);
   }
@@ -172,7 +172,7 @@ class MatchService::Run : public match::MatchObserver {
     // rally's envelopes, the point's included, are committed with it (the writer takes them).
     score_ = point.score;
     games_ = point.games;
-    const ws::Message text = envelope("point", api::encode_point(point));
+    const hub::Message text = envelope("point", api::encode_point(point));
     if (writer_) writer_->on_point(point);
     last_rally_ = point.rally_index;
     publish(text);
@@ -181,7 +181,7 @@ class MatchService::Run : public match::MatchObserver {
     if (writer_) writer_->on_game_over(game);
     score_ = {0, 0};
     games_ = game.games;
-    const ws::Message text = envelope("game_over", api::encode_game_over(game));
+    const hub::Message text = envelope("game_over", api::encode_game_over(game));
     store_part(last_rally_);
     publish(text);
   }
@@ -194,14 +194,14 @@ class MatchService::Run : public match::MatchObserver {
  private:
   // The event's envelope, encoded once, with the next seq; appended to the part of the stream
   // in play (events_), which is stored as it is: the replay is what the watchers got.
-  ws::Message envelope(const std::string& type, api::json payload) {
+  hub::Message envelope(const std::string& type, api::json payload) {
     const std::uint64_t seq = seq_++;
     auto text = std::make_shared<const std::string>(
         api::dump_json(api::event_message(type, id, seq, std::move(payload))));
     events_.append(static_cast<std::int64_t>(seq), *text);
     return text;
   }
-  void publish(const ws::Message& text, bool last = false) {
+  void publish(const hub::Message& text, bool last = false) {
     if (!hub_) return;
     if (last) {
       hub_->publish_last(id, text);
@@ -246,7 +246,7 @@ class MatchService::Run : public match::MatchObserver {
       final_match = started_match;
       final_match["status"] = "aborted";
     }
-    const ws::Message text = envelope("match_over", std::move(final_match));
+    const hub::Message text = envelope("match_over", std::move(final_match));
     store_part(std::nullopt);
     publish(text, true);
     writer_.reset();
@@ -256,7 +256,7 @@ class MatchService::Run : public match::MatchObserver {
   }
 
   store::Store& store_;
-  ws::Hub* hub_;
+  hub::Hub* hub_;
   MatchServiceOptions options_;
   std::unique_ptr<match::MatchObserver> writer_;
   std::uint64_t seq_ = 0;
@@ -278,7 +278,7 @@ class MatchService::Run : public match::MatchObserver {
   api::json pending_params_;
 };
 
-MatchService::MatchService(store::Store& store, Settings& settings, ws::Hub* hub,
+MatchService::MatchService(store::Store& store, Settings& settings, hub::Hub* hub,
                            MatchServiceOptions options)
     : store_(store), settings_(settings), hub_(hub), options_(options) {
   int n = options_.workers;

@@ -20,7 +20,7 @@
 #include "server/api/json_util.hpp"
 
 namespace pingpong::store { class Store; }
-namespace pingpong::ws { class Hub; }
+namespace pingpong::hub { class Hub; }
 
 namespace pingpong::service {
 
@@ -38,7 +38,7 @@ struct MatchServiceOptions {
 class MatchService {
  public:
   // `store` and `settings` must outlive the service; `hub` may be nullptr (no WebSocket).
-  MatchService(store::Store& store, Settings& settings, ws::Hub* hub,
+  MatchService(store::Store& store, Settings& settings, hub::Hub* hub,
                MatchServiceOptions options = {});
   ~MatchService();  // stop_all_and_wait()
   MatchService(const MatchService&) = delete;
@@ -82,7 +82,7 @@ class MatchService {
 
   store::Store& store_;
   Settings& settings_;
-  ws::Hub* hub_;
+  hub::Hub* hub_;
   MatchServiceOptions options_;
 
   mutable std::mutex mutex_;

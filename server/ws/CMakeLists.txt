@@ -1,10 +1,6 @@
-# server/ws/: the WebSocket hub and sessions (issue 8).
+# server/ws/: the WebSocket sessions (issue 8); they subscribe to the hub (server/hub/).
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
-
-# The hub alone (the services publish to it without depending on Beast).
-add_library(pingpong_hub hub.cpp)
-target_link_libraries(pingpong_hub PUBLIC pingpong_options Threads::Threads)
 
 # The client messages' decoder alone (pure: the unit test and fuzz_ws_message use it).
 add_library(pingpong_ws_protocol ws_protocol.cpp)

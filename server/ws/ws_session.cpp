@@ -26,7 +26,7 @@
 #include "server/auth/bearer.hpp"
 #include "server/service/match_service.hpp"
 #include "server/store/store.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 #include "server/ws/ws_protocol.hpp"
 
 namespace pingpong::ws {
@@ -60,7 +60,7 @@ json error_message(int status, const std::string& title, const std::string& deta
 
 constexpr int kSendBufferBytes = 128 * 1024;  // Linux doubles it
 
-class Session : public Subscriber, public std::enable_shared_from_this<Session> {
+class Session : public hub::Subscriber, public std::enable_shared_from_this<Session> {
  public:
   Session(tcp::socket&& socket, http::request<http::string_body>&& upgrade, const AppContext& ctx)
       : ws_(std::move(socket)), upgrade_(std::move(upgrade)), ctx_(ctx),
@@ -93,7 +93,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
   }
 
   // Any thread (a match's publisher): count it against the bound, then hand it to the strand.
-  void deliver(std::int64_t /*match_id*/, const Message& message) override {
+  void deliver(std::int64_t /*match_id*/, const hub::Message& message) override {
     if (dropped_.load()) return;
     const std::size_t n = queued_messages_.fetch_add(1) + 1;
     const std::size_t b = queued_bytes_.fetch_add(message->size()) + message->size();
@@ -238,7 +238,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
   }
 
   // On the strand. `counted`: the message was added to the counters.
-  void enqueue(const Message& message, bool /*counted*/) {
+  void enqueue(const hub::Message& message, bool /*counted*/) {
     if (dropped_.load() || closing_) {
       release(*message);
       return;
@@ -315,7 +315,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
   const AppContext& ctx_;
   net::steady_timer close_timer_;
   beast::flat_buffer buffer_;
-  std::deque<Message> queue_;
+  std::deque<hub::Message> queue_;
   std::atomic<std::size_t> queued_messages_{0};
   std::atomic<std::size_t> queued_bytes_{0};
   std::atomic<bool> dropped_{false};

@@ -40,6 +40,7 @@ add_dependencies(match_cli_test pingpong)
 
 # http/: the HTTP server (server/http) in process, and `pingpong serve` as a child.
 add_subdirectory(auth)
+add_subdirectory(hub)
 add_subdirectory(http)
 add_subdirectory(store)
 add_subdirectory(ws)

@@ -2,7 +2,7 @@
 // naming the field.
 #include <gtest/gtest.h>
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "server/api/opponent_api.hpp"
 
 namespace pingpong::api {

@@ -9,7 +9,7 @@
 
 #include "engine/match/opponent.hpp"
 #include "engine/physics/simulator.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/world/camera.hpp"
 
 namespace pingpong::perception::testing {

@@ -1,4 +1,4 @@
-// Tests of the deterministic Rng (engine/planner/random.hpp) and the generic PSO
+// Tests of the deterministic Rng (engine/core/random.hpp) and the generic PSO
 // (engine/planner/pso.hpp, MODEL §7).
 #include "engine/planner/pso.hpp"
 
@@ -15,7 +15,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "tests/engine/planner/test_functions.hpp"
 #include "tests/support/bitwise.hpp"
 

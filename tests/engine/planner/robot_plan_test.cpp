@@ -18,7 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "bench/suite.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/planner/strike_planner.hpp"
 #include "engine/robot/motion.hpp"
 

@@ -6,7 +6,7 @@
 
 #include "engine/physics/contact.hpp"
 #include "engine/physics/linear_flight.hpp"
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "bench/suite.hpp"
 #include "engine/planner/strike_planner.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "tests/support/counting_new.hpp"
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "engine/robot/motion.hpp"
 
 namespace pingpong::robot {

@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/planner/random.hpp"
+#include "engine/core/random.hpp"
 #include "tests/engine/physics/eigen_matchers.hpp"
 
 namespace pingpong::robot {

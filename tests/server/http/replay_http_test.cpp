@@ -23,9 +23,9 @@ using api::json;  // ordered: members in the order the server wrote them
 using namespace std::chrono_literals;
 
 // A watcher of "all": every message's text as the hub handed it out, by match.
-class Watcher : public ws::Subscriber {
+class Watcher : public hub::Subscriber {
  public:
-  void deliver(std::int64_t match_id, const ws::Message& message) override {
+  void deliver(std::int64_t match_id, const hub::Message& message) override {
     std::lock_guard lock(mutex_);
     texts_[match_id].push_back(*message);
     if (json::parse(*message).at("type") == "match_over") ended_[match_id] = true;

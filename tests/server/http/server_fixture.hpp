@@ -18,7 +18,7 @@
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
 #include "server/store/store.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 #include "tests/server/http/http_client.hpp"
 #include "tests/support/cli_fixture.hpp"
 
@@ -97,7 +97,7 @@ class ServerFixture : public CliFixture {
   fs::path web_;
   std::unique_ptr<store::Store> store_;
   std::unique_ptr<service::Settings> settings_;
-  ws::Hub hub_;
+  hub::Hub hub_;
   std::unique_ptr<service::MatchService> matches_;
   std::unique_ptr<service::TrainingService> training_;
   AppContext ctx_;

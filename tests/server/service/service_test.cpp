@@ -17,7 +17,7 @@
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
 #include "server/store/store.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 #include "tests/server/ws/recorder.hpp"
 #include "tests/support/field_error.hpp"
 
@@ -61,7 +61,7 @@ class ServiceTest : public ::testing::Test {
   std::filesystem::path dir_;
   std::unique_ptr<store::Store> store_;
   std::unique_ptr<service::Settings> settings_;
-  ws::Hub hub_;
+  hub::Hub hub_;
   std::shared_ptr<Recorder> recorder_;
   std::unique_ptr<service::MatchService> matches_;
   std::unique_ptr<service::TrainingService> training_;

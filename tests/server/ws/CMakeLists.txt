@@ -4,5 +4,3 @@ pingpong_test(ws_test SOURCES ws_test.cpp LIBS pingpong_ws pingpong_service)
 # ws_protocol_test: the client messages' decoder alone.
 pingpong_test(ws_protocol_test SOURCES ws_protocol_test.cpp LIBS pingpong_ws_protocol)
 
-# hub_test: the hub's subscriptions and its memory of ended matches, without sockets.
-pingpong_test(hub_test SOURCES hub_test.cpp LIBS pingpong_ws)

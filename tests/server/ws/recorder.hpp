@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "server/api/json_util.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 
 namespace pingpong::testing {
 
-class Recorder : public ws::Subscriber {
+class Recorder : public hub::Subscriber {
  public:
-  void deliver(std::int64_t /*match_id*/, const ws::Message& message) override {
+  void deliver(std::int64_t /*match_id*/, const hub::Message& message) override {
     std::lock_guard lock(mutex_);
     events_.push_back(api::json::parse(*message));
     cv_.notify_all();

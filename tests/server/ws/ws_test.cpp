@@ -28,7 +28,7 @@
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/store/store.hpp"
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 #include "server/ws/ws_listener.hpp"
 #include "tests/server/auth/bearer_cases.hpp"
 
@@ -171,7 +171,7 @@ class WsTest : public ::testing::Test {
   std::filesystem::path dir_;
   std::unique_ptr<store::Store> store_;
   std::unique_ptr<service::Settings> settings_;
-  ws::Hub hub_;
+  hub::Hub hub_;
   std::unique_ptr<service::MatchService> matches_;
   AppContext ctx_;
   net::io_context ioc_{2};

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace pingpong::ws {
+namespace pingpong::hub {
 
 using Message = std::shared_ptr<const std::string>;
 
@@ -72,4 +72,4 @@ class Hub {
   std::size_t sessions_ = 0;
 };
 
-}  // namespace pingpong::ws
+}  // namespace pingpong::hub

@@ -1,8 +1,8 @@
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 
 #include <algorithm>
 
-namespace pingpong::ws {
+namespace pingpong::hub {
 
 void Hub::add(std::vector<Entry>& list, const std::shared_ptr<Subscriber>& s) {
   for (const auto& e : list) {
@@ -117,4 +117,4 @@ void Hub::session_closed() {
   if (sessions_ > 0) --sessions_;
 }
 
-}  // namespace pingpong::ws
+}  // namespace pingpong::hub

@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "server/ws/hub.hpp"
+#include "server/hub/hub.hpp"
 
-namespace pingpong::ws {
+namespace pingpong::hub {
 namespace {
 
 class Inbox : public Subscriber {
@@ -81,4 +81,4 @@ TEST(Hub, ADestroyedSubscriberIsSkipped) {
 }
 
 }  // namespace
-}  // namespace pingpong::ws
+}  // namespace pingpong::hub
