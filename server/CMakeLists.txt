@@ -22,9 +22,10 @@ add_subdirectory(http)
 
 add_subdirectory(store)
 
-# The exports (issue 18): the store's typed rows as JSON and CSV.
-add_library(pingpong_export api/export_api.cpp api/export_csv.cpp)
-target_link_libraries(pingpong_export PUBLIC pingpong_api PRIVATE pingpong_options)
+# The history (issue 18): the store's typed rows as docs/api.md's JSON and as CSV, the query
+# strings decoded into the store's filters.
+add_library(pingpong_export api/history_api.cpp api/history_query.cpp api/export_csv.cpp)
+target_link_libraries(pingpong_export PUBLIC pingpong_api pingpong_store PRIVATE pingpong_options)
 add_subdirectory(cli)
 
 add_executable(pingpong main.cpp)

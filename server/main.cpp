@@ -30,6 +30,7 @@
 #include "server/cli/inputs.hpp"
 #include "server/serve.hpp"
 #include "server/service/match_setup.hpp"
+#include "server/store/match_writer.hpp"
 #include "server/store/observer_list.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"

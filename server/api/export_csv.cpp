@@ -3,7 +3,7 @@
 #include <functional>
 
 #include "server/api/csv.hpp"
-#include "server/api/export_api.hpp"
+#include "server/api/history_api.hpp"
 
 namespace pingpong::api {
 

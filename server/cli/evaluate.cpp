@@ -9,6 +9,7 @@
 
 #include "server/cli/inputs.hpp"
 #include "server/service/match_setup.hpp"
+#include "server/store/match_writer.hpp"
 #include "server/store/observer_list.hpp"
 #include "strategies/registry.hpp"
 

@@ -5,8 +5,9 @@
 
 #include "server/api/budget.hpp"
 #include "server/api/errors.hpp"
-#include "server/api/export_api.hpp"
 #include "server/api/export_csv.hpp"
+#include "server/api/history_api.hpp"
+#include "server/api/history_query.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/api/robot_api.hpp"
 #include "server/api/simulate_api.hpp"
@@ -18,7 +19,6 @@
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
 #include "server/store/store.hpp"
-#include "server/store/store_json.hpp"
 
 namespace pingpong::http {
 
@@ -142,8 +142,8 @@ Reply start_match(const Call& call) {
 
 // The query of an export for the store: without "format" (negotiate() has read it); a CSV is
 // every row, so it takes no page_size or page_token.
-store::QueryParams export_query(const Call& call, Format format) {
-  store::QueryParams query = call.query;
+api::QueryParams export_query(const Call& call, Format format) {
+  api::QueryParams query = call.query;
   query.erase("format");
   if (format == Format::kCsv) {
     for (const char* name : {"page_size", "page_token"}) {
@@ -166,23 +166,27 @@ Reply csv_reply(std::string text, const std::string& filename) {
 Reply list_matches(const Call& call) {
   auto& store = need(call.ctx.store, "a store");
   const Format format = negotiate(call.req, call.query);
-  const store::MatchFilter filter = store::decode_match_filter(export_query(call, format));
+  const store::MatchFilter filter = api::decode_match_filter(export_query(call, format));
   if (format == Format::kCsv) {
-    return csv_reply(api::matches_csv(store.matches(filter)), "matches.csv");
+    return csv_reply(api::matches_csv(api::store_call([&] { return store.matches(filter); })),
+                     "matches.csv");
   }
-  return {200, store.list_matches(filter), {}};
+  return {200, api::store_call([&] { return api::encode_match_page(store.list_matches(filter)); }),
+          {}};
 }
 
 Reply get_match(const Call& call) {
   call.allow_query({});
   const auto id = path_id(call, "match");
-  return {200, need(call.ctx.store, "a store").get_match(id), {}};
+  return {200, api::match_json(need(call.ctx.store, "a store"), id), {}};
 }
 
 Reply list_rallies(const Call& call) {
   const auto id = path_id(call, "match");
   auto& store = need(call.ctx.store, "a store");
-  return {200, store.list_rallies(id, store::decode_page(call.query)), {}};
+  const store::PageRequest page = api::decode_page(call.query);
+  return {200, api::store_call([&] { return api::encode_rally_page(store.list_rallies(id, page)); }),
+          {}};
 }
 
 // An export of one match's or session's rows: a page of JSON (`page_json(PageRequest)`), or as
@@ -191,7 +195,7 @@ template <class PageJson, class AllCsv>
 Reply paged_or_csv(const Call& call, PageJson page_json, AllCsv all_csv,
                    const std::string& filename) {
   const Format format = negotiate(call.req, call.query);
-  const store::PageRequest page = store::decode_page(export_query(call, format));
+  const store::PageRequest page = api::decode_page(export_query(call, format));
   if (format == Format::kCsv) return csv_reply(all_csv(), filename);
   return {200, page_json(page), {}};
 }
@@ -202,9 +206,9 @@ Reply list_strikes(const Call& call) {
   return paged_or_csv(
       call,
       [&](const store::PageRequest& p) {
-        return api::encode_strike_page(store.list_strikes(id, p));
+        return api::store_call([&] { return api::encode_strike_page(store.list_strikes(id, p)); });
       },
-      [&] { return api::strikes_csv(store.strikes(id)); },
+      [&] { return api::strikes_csv(api::store_call([&] { return store.strikes(id); })); },
       "match-" + std::to_string(id) + "-strikes.csv");
 }
 
@@ -213,7 +217,7 @@ Reply stop_match(const Call& call) {
   const auto id = path_id(call, "match");
   auto& store = need(call.ctx.store, "a store");
   need(call.ctx.matches, "a match service").stop(id);
-  return {200, store.get_match(id), {}};
+  return {200, api::match_json(store, id), {}};
 }
 
 Reply start_training(const Call& call) {
@@ -225,14 +229,18 @@ Reply start_training(const Call& call) {
 
 Reply list_training(const Call& call) {
   auto& store = need(call.ctx.store, "a store");
-  return {200, store.list_training_sessions(store::decode_page(call.query)), {}};
+  const store::PageRequest page = api::decode_page(call.query);
+  return {200, api::store_call([&] {
+            return api::encode_training_session_page(store.list_training_sessions(page));
+          }),
+          {}};
 }
 
 Reply get_training(const Call& call) {
   call.allow_query({});
   const auto id = path_id(call, "training session");
   if (call.ctx.training != nullptr) return {200, call.ctx.training->get(id), {}};
-  return {200, need(call.ctx.store, "a store").get_training_session(id), {}};
+  return {200, api::training_session_json(need(call.ctx.store, "a store"), id), {}};
 }
 
 Reply list_training_balls(const Call& call) {
@@ -241,15 +249,18 @@ Reply list_training_balls(const Call& call) {
   return paged_or_csv(
       call,
       [&](const store::PageRequest& p) {
-        return api::encode_training_ball_page(store.list_training_balls(id, p));
+        return api::store_call(
+            [&] { return api::encode_training_ball_page(store.list_training_balls(id, p)); });
       },
-      [&] { return api::training_balls_csv(store.training_balls(id)); },
+      [&] {
+        return api::training_balls_csv(api::store_call([&] { return store.training_balls(id); }));
+      },
       "training-session-" + std::to_string(id) + "-balls.csv");
 }
 
 Reply stats(const Call& call) {
   auto& store = need(call.ctx.store, "a store");
-  return {200, store.stats(store::decode_stats_by(call.query)), {}};
+  return {200, api::stats_json(store, api::decode_stats_query(call.query)), {}};
 }
 
 const char* const kPageSize =

@@ -7,12 +7,14 @@
 
 #include "server/api/errors.hpp"
 #include "server/api/event_api.hpp"
+#include "server/api/history_api.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/api/sensing_api.hpp"
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/workers.hpp"
+#include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 
@@ -105,8 +107,9 @@ class MatchService::Run : public match::MatchObserver {
     if (writer_) writer_->on_match_started(c);
     emit("match_started", started_match);
   }
+  // The store's writer sees the control once it is filled: the rallies from this one on are
+  // attributed to the strategy and objectives set here (schema/0004_attribution.sql).
   void before_rally(int rally_index, match::RallyControl& control) override {
-    if (writer_) writer_->before_rally(rally_index, control);
     if (rally_index > 0) pace(options_.rally_pause);
     std::optional<std::vector<planner::Objective>> objectives;
     std::unique_ptr<strategies::Strategy> new_strategy;
@@ -121,7 +124,10 @@ class MatchService::Run : public match::MatchObserver {
       params = pending_params_;
       next_rally_ = rally_index + 1;
     }
-    if (control.stop) return;
+    if (control.stop) {
+      if (writer_) writer_->before_rally(rally_index, control);
+      return;
+    }
     if (objectives) {
       emit("objectives_changed",
            api::json{{"from_rally", rally_index}, {"objectives", api::encode_objectives(*objectives)}});
@@ -130,9 +136,11 @@ class MatchService::Run : public match::MatchObserver {
     if (new_strategy) {
       control.strategy = new_strategy.get();
       kept_.push_back(std::move(new_strategy));
+      if (writer_) writer_->play_with(name, api::dump_json(params));
       emit("strategy_changed",
            api::json{{"from_rally", rally_index}, {"strategy", name}, {"params", params}});
     }
+    if (writer_) writer_->before_rally(rally_index, control);
   }
   // Mid-rally: a stop waits for the stroke in play, not for the rest of the rally.
   bool stop_now() override {
@@ -212,7 +220,7 @@ class MatchService::Run : public match::MatchObserver {
       std::cerr << "match " << id << ": store: " << e.what() << "\n";
     }
     try {
-      final_match = without_detail(store_.get_match(id));
+      final_match = without_detail(api::match_json(store_, id));
     } catch (const std::exception& e) {
       std::cerr << "match " << id << ": cannot read the final row: " << e.what() << "\n";
       final_match = started_match;
@@ -228,7 +236,7 @@ class MatchService::Run : public match::MatchObserver {
   store::Store& store_;
   ws::Hub* hub_;
   MatchServiceOptions options_;
-  std::unique_ptr<match::MatchObserver> writer_;
+  std::unique_ptr<store::MatchWriter> writer_;
   std::uint64_t seq_ = 0;
   std::pair<int, int> score_{0, 0}, games_{0, 0};
   std::vector<std::unique_ptr<strategies::Strategy>> kept_;  // strategies set mid-match
@@ -293,7 +301,7 @@ api::json MatchService::start(const api::json& body) {
                       " running or queued; try again later");
   }
   run->id = store_.create_match(info);
-  run->started_match = without_detail(store_.get_match(run->id));
+  run->started_match = without_detail(api::match_json(store_, run->id));
   runs_[run->id] = run;
   queue_.push_back(run);
   work_cv_.notify_one();
@@ -306,7 +314,7 @@ std::shared_ptr<MatchService::Run> MatchService::find(std::int64_t id) const {
     if (auto it = runs_.find(id); it != runs_.end()) return it->second;
   }
   // Not ours: 404 when the store has no such match, else it is over.
-  const std::string status = store_.match_status(id);
+  const std::string status = api::store_call([&] { return store_.match_status(id); });
   throw api::conflict("match " + std::to_string(id) + " is not running (status " + status + ")");
 }
 

@@ -5,6 +5,7 @@
 #include <ctime>
 
 #include "server/api/errors.hpp"
+#include "server/api/history_api.hpp"
 #include "server/api/plan_api.hpp"
 #include "server/service/etag.hpp"
 #include "server/store/store.hpp"
@@ -81,7 +82,7 @@ Settings::Settings(store::Store* store) : store_(store) {
       // A stored configuration the current schema refuses: the defaults apply.
     }
   }
-  api::json stored = store_->objectives();
+  api::json stored = api::encode_objectives(store_->objectives());
   try {
     terms_ = decode_objective_list(api::json{{"objectives", stored.at("objectives")}});
     objectives_ = std::move(stored);
@@ -156,7 +157,7 @@ api::json Settings::put_objectives(const api::json& body, const Precondition& ch
   auto terms = decode_objective_list(body);
   const api::json list = api::encode_objectives(terms);
   if (store_) {
-    objectives_ = store_->put_objectives(list);
+    objectives_ = api::encode_objectives(store_->put_objectives(store::objective_records(terms)));
   } else {
     objectives_ = api::json{{"objectives", list}, {"updated_at", iso_now()}};
   }

@@ -10,6 +10,7 @@
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/workers.hpp"
+#include "server/api/history_api.hpp"
 #include "server/store/store.hpp"
 
 namespace pingpong::service {
@@ -72,10 +73,12 @@ api::json TrainingService::start(const api::json& body) {
   });
   work_cv_.notify_one();
   lock.unlock();
-  return store_.get_training_session(id);
+  return api::training_session_json(store_, id);
 }
 
-api::json TrainingService::get(std::int64_t id) const { return store_.get_training_session(id); }
+api::json TrainingService::get(std::int64_t id) const {
+  return api::training_session_json(store_, id);
+}
 
 int TrainingService::running() const {
   std::lock_guard lock(mutex_);

@@ -31,17 +31,23 @@ if(PINGPONG_MIGRATIONS STREQUAL "")
 endif()
 configure_file(migrations.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp" @ONLY)
 
+# The store knows nothing of the API (issue 18): it links the engine and nlohmann's JSON (for the
+# blobs it keeps), not pingpong_api.
+find_package(nlohmann_json REQUIRED)
 add_library(pingpong_store
   store.cpp
-  store_training.cpp
+  store_open.cpp
+  writer_thread.cpp
+  match_writer.cpp
+  store_queries.cpp
   store_stats.cpp
-  store_json.cpp
-  store_export.cpp
+  store_training.cpp
+  store_settings.cpp
+  columns.cpp
+  page_tokens.cpp
   match_filter.cpp
-  robot_rows.cpp
-  eyes_rows.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp"
 )
 add_library(pingpong::store ALIAS pingpong_store)
-target_link_libraries(pingpong_store PUBLIC pingpong_api pingpong_engine PRIVATE pingpong_options
-                                            SQLiteCpp)
+target_link_libraries(pingpong_store PUBLIC pingpong_engine nlohmann_json::nlohmann_json
+                                     PRIVATE pingpong_options SQLiteCpp)

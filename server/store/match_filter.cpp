@@ -19,11 +19,11 @@ std::string match_filter_sql(const MatchFilter& f, std::vector<std::string>* arg
   } else if (f.result == "lost") {
     sql += " AND status = 'finished' AND winner = 'opponent'";
   } else if (!f.result.empty()) {
-    throw api::FieldError("result", "must be won or lost, got \"" + f.result + "\"");
+    throw BadQuery("result", "must be won or lost, got \"" + f.result + "\"");
   }
   if (!f.status.empty()) {
     if (!valid_match_status(f.status)) {
-      throw api::FieldError(
+      throw BadQuery(
           "status", "must be running, finished, stopped or aborted, got \"" + f.status + "\"");
     }
     sql += " AND status = ?";

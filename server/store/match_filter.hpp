@@ -1,4 +1,4 @@
-// The SQL of a MatchFilter (GET /api/matches' filters), shared by the JSON list and the typed
+// The SQL of a MatchFilter (GET /api/matches' filters), shared by the paged list and the
 // export query. Internal to server/store.
 #pragma once
 
@@ -10,7 +10,7 @@
 namespace pingpong::store {
 
 // " AND strategy = ? AND …" for the filter's non-empty members (its page aside), with their
-// values appended to `args` in order. FieldError("result" | "status", …) for a bad value.
+// values appended to `args` in order. BadQuery("result" | "status", …) for a bad value.
 std::string match_filter_sql(const MatchFilter& filter, std::vector<std::string>* args);
 
 }  // namespace pingpong::store

@@ -1,7 +1,8 @@
-// The typed rows the store's export queries answer (issue 18, "Export"): plain structs of what
-// the strikes, matches and training_balls tables hold, with no JSON and nothing of the API;
-// server/api/export_api.hpp encodes them as docs/api.md's JSON and as CSV. (The older queries
-// of store.hpp still answer JSON.)
+// The typed rows the store takes and answers (issue 18, "Typed rows, JSON at the edge"): plain
+// structs of what its tables hold, nothing of the API. server/api/history_api.hpp encodes them
+// as docs/api.md's JSON (Match, Rally, Strike, TrainingSession, Stats), server/api/export_csv.hpp
+// as CSV. Free-form blobs the store only saves and returns (a strategy's parameters, a drill, a
+// robot's description) are JSON text or a Json value.
 #pragma once
 
 #include <array>
@@ -11,7 +12,12 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace pingpong::store {
+
+// An opaque JSON value the store saves and returns as given (members kept in order).
+using Json = nlohmann::ordered_json;
 
 using Xy = std::array<double, 2>;
 using Xyz = std::array<double, 3>;
@@ -95,12 +101,13 @@ struct MatchRecord {
   std::string pace;
   std::string preset;
   std::string robot;  // the robot's name
+  std::optional<std::string> robot_description;  // its description as stored (JSON text)
   std::string sensing;
   std::optional<CameraRecord> camera;  // nullopt in state sensing
   std::string started_at;
   std::optional<std::string> finished_at;
   std::optional<std::string> winner;
-  std::vector<std::pair<int, int>> games;  // finished games' scores [robot, opponent]
+  std::vector<std::pair<int, int>> games;  // finished games' scores [robot, opponent], by index
   std::pair<int, int> score;               // the game in play
   int rallies = 0;
   int robot_strikes = 0;
@@ -110,6 +117,98 @@ struct MatchRecord {
   std::optional<EstimateErrorRecord> median_estimate_error;
   std::optional<double> median_plans;
   std::optional<std::string> event_hash;
+};
+
+struct MatchPage {
+  std::vector<MatchRecord> matches;
+  std::optional<std::string> next_page_token;
+};
+
+// What played a rally (schema/0004_attribution.sql): the strategy, its parameters and the coach's
+// objectives. `objectives` is nullopt for a rally stored before migration 0004 (not known).
+struct Attribution {
+  std::string strategy;
+  std::string params = "{}";  // a JSON object's text
+  std::optional<std::vector<ObjectiveRecord>> objectives;
+};
+
+// One rally of a match with its robot strikes (their `rally` and `game` are the rally's).
+struct RallyRecord {
+  int index = 0;
+  int game = 0;
+  std::string server;  // "robot" | "opponent"
+  std::string winner;
+  std::string reason;
+  std::string detail;
+  std::pair<int, int> score;  // the game's score after it
+  Attribution played_with;
+  std::vector<StrikeRecord> strikes;
+};
+
+struct RallyPage {
+  std::vector<RallyRecord> rallies;
+  std::optional<std::string> next_page_token;
+};
+
+// A match with its rallies, read in one snapshot.
+struct MatchDetail {
+  MatchRecord match;
+  std::vector<RallyRecord> rallies;
+};
+
+// One training session (a row of `training_sessions`); its balls are list_training_balls'.
+struct TrainingSessionRecord {
+  std::int64_t id = 0;
+  std::string status;
+  Json drill;          // the Drill as given
+  std::string strategy;
+  Json params;         // the strategy's parameters
+  std::uint64_t seed = 0;
+  std::string preset;
+  std::string robot;
+  std::optional<std::string> robot_description;  // JSON text, as MatchRecord's
+  std::string sensing;
+  std::optional<CameraRecord> camera;
+  std::string started_at;
+  std::optional<std::string> finished_at;
+  std::optional<int> fed, returned;
+  std::optional<double> return_rate, mean_error, median_error, p90_error;
+  std::optional<EstimateErrorRecord> median_estimate_error;
+  std::optional<std::vector<std::vector<int>>> landing_map;
+};
+
+struct TrainingSessionPage {
+  std::vector<TrainingSessionRecord> sessions;
+  std::optional<std::string> next_page_token;
+};
+
+// The coach's objectives as last saved (updated_at nullopt and no objectives when never set).
+struct ObjectivesRecord {
+  std::vector<ObjectiveRecord> objectives;
+  std::optional<std::string> updated_at;
+};
+
+// The heat map's grid over the opponent's half (docs/api.md Stats): 6 columns (x) by 4 rows (y
+// from the net), row 0 at the net.
+struct HeatGrid {
+  static constexpr int kColumns = 6, kRows = 4;
+  static constexpr double kX0 = -0.7625, kX1 = 0.7625, kY0 = 0.0, kY1 = 1.37;
+};
+
+// The aggregates of one strategy or opponent (docs/api.md Stats).
+struct StatsRecord {
+  std::string key;
+  int matches = 0, finished = 0, wins = 0;
+  int robot_strikes = 0, returns_on_table = 0;
+  std::optional<double> mean_landing_error, median_landing_error;
+  std::vector<std::pair<int, int>> rally_length_histogram;  // (strikes, rallies), by strikes
+  std::array<std::array<int, HeatGrid::kColumns>, HeatGrid::kRows> heat{};  // [row][column]
+};
+
+// GET /api/stats: the asked groups, each sorted by key (nullopt: not asked).
+struct StatsRecords {
+  std::optional<std::vector<StatsRecord>> by_strategy;
+  std::optional<std::vector<StatsRecord>> by_opponent;
 };
 
 // One ball of a training session (a row of `training_balls`).

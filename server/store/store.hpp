@@ -7,9 +7,10 @@
 // queue of jobs, prepared statements cached on it); every read opens its own read-only
 // connection, so reads run beside the writer. A Store is thread-safe.
 //
-// The queries answer docs/api.md's JSON objects (Match, Rally, Strike, TrainingSession, Stats;
-// lists with "next_page_token"), so the REST layer forwards them. The decoding of the query
-// strings into MatchFilter / PageRequest / StatsBy is in store_json.hpp.
+// The store takes and answers plain rows (rows.hpp) and knows nothing of the API (issue 18):
+// server/api/history_api.hpp encodes them as docs/api.md's JSON and maps the store's errors
+// (errors.hpp: NotFound, BadQuery naming the field) to 404 / 400; server/api/history_query.hpp
+// decodes the query strings into MatchFilter / PageRequest / StatsQuery.
 #pragma once
 
 #include <chrono>
@@ -19,67 +20,64 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "engine/match/drill.hpp"
 #include "engine/match/match.hpp"
-#include "server/api/json_util.hpp"
+#include "server/store/errors.hpp"
 #include "server/store/rows.hpp"
 
 namespace pingpong::store {
 
-// The file cannot be opened, is not a database, is newer than the program, a migration failed,
-// or a write failed (flush()). The message says which file and why.
-class StoreError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+class MatchWriter;
+
+// A planner's objectives as the store's rows ({"quantity", "goal", "weight"}).
+std::vector<ObjectiveRecord> objective_records(const std::vector<planner::Objective>& terms);
 
 // What a match is played with (the Match object's settings).
 struct MatchInfo {
-  std::string strategy;                              // registry name ("corner")
-  api::json params = api::json::object();            // the strategy's parameters, defaults filled
-  std::string opponent;                              // the profile's name ("beginner", custom name)
-  api::json opponent_profile = nullptr;              // api::encode_opponent(profile), or null
+  std::string strategy;                    // registry name ("corner")
+  Json params = Json::object();            // the strategy's parameters, defaults filled
+  std::string opponent;                    // the profile's name ("beginner", custom name)
+  Json opponent_profile = nullptr;         // the profile as JSON (api::encode_opponent), or null
   int best_of = 5;
   std::uint64_t seed = 1;
   std::string pace = "fast";                         // "fast" | "realtime"
   std::string preset = "default";                    // "default" | "paper"
-  std::string robot = "paper";                       // the robot's name ("wrist", custom name)
-  api::json robot_description = nullptr;             // api::encode_robot(robot), or null
-  std::string sensing = "state";                     // "camera" | "state" (match::to_string)
-  api::json camera = nullptr;                        // api::encode_camera, or null (state)
+  std::string robot = "paper";             // the robot's name ("wrist", custom name)
+  Json robot_description = nullptr;        // the Robot object (api::encode_robot), or null
+  std::string sensing = "state";           // "camera" | "state" (match::to_string)
+  Json camera = nullptr;                   // {"hz", "sigma", "latency"}, or null (state)
 };
 
 // What a training session is played with.
 struct TrainingInfo {
-  api::json drill = api::json::object();  // the Drill as JSON (as given to decode_drill)
-  std::string drill_name;                 // Drill::name
+  Json drill = Json::object();  // the Drill as JSON (as given to decode_drill)
+  std::string drill_name;       // Drill::name
   std::string strategy;
-  api::json params = api::json::object();
+  Json params = Json::object();
   std::uint64_t seed = 1;
   std::string preset = "default";
-  std::string robot = "paper";             // as MatchInfo's
-  api::json robot_description = nullptr;
-  std::string sensing = "state";           // as MatchInfo's
-  api::json camera = nullptr;
+  std::string robot = "paper";  // as MatchInfo's
+  Json robot_description = nullptr;
+  std::string sensing = "state";  // as MatchInfo's
+  Json camera = nullptr;
 };
 
 // A page of a list: page_size 1–200 (default 50); page_token from the previous answer's
-// next_page_token ("" for the first page). A token that is not one of ours is a
-// FieldError("page_token", …) when the query runs.
+// next_page_token ("" for the first page). A page_size out of range is a BadQuery("page_size"),
+// a token that is not one of ours a BadPageToken, when the query runs.
 struct PageRequest {
   int page_size = 50;
   std::string page_token;
 };
 
 // GET /api/matches. Empty members do not filter. `from` / `to` are normalised ISO 8601 UTC
-// times ("2026-12-13T00:00:00.000Z"): started_at ≥ from and started_at ≤ to (store_json.hpp turns
-// a date into the start / end of that day). `result`: "won" (finished, winner robot) or "lost"
-// (finished, winner opponent). Newest first.
+// times ("2026-12-13T00:00:00.000Z"): started_at ≥ from and started_at ≤ to
+// (api::decode_match_filter turns a date into the start / end of that day). `result`: "won"
+// (finished, winner robot) or "lost" (finished, winner opponent). Newest first.
 struct MatchFilter {
   std::string strategy;
   std::string opponent;
@@ -91,6 +89,17 @@ struct MatchFilter {
 };
 
 enum class StatsBy { kBoth, kStrategy, kOpponent };
+
+// GET /api/stats: the groups asked, over the matches started in [from, to] (normalised times as
+// MatchFilter's; empty: unbounded).
+struct StatsQuery {
+  StatsBy by = StatsBy::kBoth;
+  std::string from;
+  std::string to;
+};
+
+// "2026-12-13T05:44:53.123Z" (UTC, milliseconds): the store's times.
+std::string format_time(std::chrono::system_clock::time_point t);
 
 struct StoreOptions {
   // The wall clock for started_at / finished_at / updated_at (tests inject one).
@@ -124,56 +133,50 @@ class Store {
   // ---- matches ----
   // A new match row, status "running", started_at now. Synchronous: returns the new id.
   std::int64_t create_match(const MatchInfo& info);
-  // An observer of play_match that writes the match's rows through the writer thread: the
-  // strikes are kept in memory during a rally; at on_point the rally, its strikes and the match
-  // row's running totals (rallies, strikes, returns, landing error, score) are written in ONE
-  // transaction, and on_point returns once it is committed (StoreError, naming the match and the
-  // rally, when it failed: the match should end there); at on_game_over the game; at
-  // on_match_over the status "finished" (or "stopped" when summary.stopped), finished_at, winner
-  // (finished only) and the summary's totals and event hash. The game and the match's end are
-  // asynchronous (call flush() to wait). The Store must outlive it.
-  std::unique_ptr<match::MatchObserver> match_writer(std::int64_t match_id);
+  // An observer of play_match that writes the match's rows through the writer thread
+  // (match_writer.hpp); its rallies are attributed to the match's strategy and parameters until
+  // MatchWriter::play_with says otherwise. The Store must outlive it.
+  std::unique_ptr<MatchWriter> match_writer(std::int64_t match_id);
   // Sets a match's status ("running", "finished", "stopped", "aborted"), e.g. aborted when the
   // match thread failed; finished_at is set for every status but running. Asynchronous.
   // std::invalid_argument for another status.
   void mark_match(std::int64_t id, std::string_view status);
-  // The match's status; ApiError 404 when there is none.
+  // The match's status; NotFound when there is none.
   std::string match_status(std::int64_t id) const;
   // How many matches have this status.
   int count_matches(std::string_view status) const;
 
-  // {"matches": [Match, …], "next_page_token": string | null}, newest first.
-  api::json list_matches(const MatchFilter& filter) const;
-  // A Match's "robot" and a TrainingSession's is the Robot object (robot_rows.hpp); a Strike's
-  // "racket_angles" its planned [ψ, θ].
-  // Match with "games_detail": [{"index", "score": [r, o]}]; with include_rallies also
-  // "rallies_detail": [Rally, …] (every rally with its strikes, oldest first). ApiError 404.
-  // A Strike's "index" counts the robot's strikes in the rally, its serve included; "hit",
-  // "miss" and "on_opponent_half" are null for a feasible serve (the engine reports no
-  // execution for serves), false / null / false for a strike the planner found infeasible.
-  api::json get_match(std::int64_t id, bool include_rallies = false) const;
-  // {"rallies": [Rally, …], "next_page_token"}, oldest first. ApiError 404 for no such match.
-  api::json list_rallies(std::int64_t match_id, const PageRequest& page) const;
-  // {"by_strategy": [Stats…], "by_opponent": [Stats…]} (only the asked member for kStrategy /
-  // kOpponent), each sorted by key. Over every match of the key (any status):
+  // The matches `filter` keeps, newest first, a page of them.
+  MatchPage list_matches(const MatchFilter& filter) const;
+  // One match. NotFound.
+  MatchRecord get_match(std::int64_t id) const;
+  // One match with every rally and its strikes, oldest first, in one snapshot. NotFound.
+  // A Strike's `index` counts the robot's strikes in the rally, its serve included; `hit`,
+  // `miss` and `on_opponent_half` are nullopt for a feasible serve (the engine reports no
+  // execution for serves), false / nullopt / false for a strike the planner found infeasible.
+  MatchDetail get_match_detail(std::int64_t id) const;
+  // A match's rallies with their strikes, oldest first. NotFound for no such match.
+  RallyPage list_rallies(std::int64_t match_id, const PageRequest& page) const;
+  // The aggregates per strategy and / or per opponent, each sorted by key, over the matches
+  // started in [query.from, query.to]. By opponent everything counts under the match's
+  // opponent. By strategy, matches / finished / wins count under the match's starting strategy,
+  // and the rallies and strikes under the strategy that played them (a strategy set mid-match
+  // may have rallies and no matches):
   //   rally_length_histogram counts rallies by their number of robot strikes (serves included);
-  //   robot_strikes / returns_on_table / return_rate count executed returns (not serves), as the
-  //   match summary does; mean/median_landing_error over the strikes that landed (null if none);
-  //   landing_heatmap counts the landings on the opponent's half, 6 columns (x from −0.7625) by
-  //   4 rows (y from the net), row 0 at the net. win_rate = wins / finished (null when 0).
-  api::json stats(StatsBy by = StatsBy::kBoth) const;
+  //   robot_strikes / returns_on_table count executed returns (not serves), as the match
+  //   summary does; mean/median_landing_error over the strikes that landed (nullopt if none);
+  //   heat counts the landings on the opponent's half on HeatGrid.
+  StatsRecords stats(const StatsQuery& query = {}) const;
 
   // ---- strategy configurations (versioned rows; the latest wins) ----
-  void put_strategy_config(const std::string& strategy, const api::json& params);  // synchronous
-  std::optional<api::json> strategy_config(const std::string& strategy) const;
-  std::map<std::string, api::json> strategy_configs() const;  // the latest of each strategy
+  void put_strategy_config(const std::string& strategy, const Json& params);  // synchronous
+  std::optional<Json> strategy_config(const std::string& strategy) const;
+  std::map<std::string, Json> strategy_configs() const;  // the latest of each strategy
 
   // ---- the coach's objectives (versioned rows; the latest wins) ----
-  // `objectives`: a JSON array of Objective objects (already validated by the caller).
-  // Synchronous; returns {"objectives": […], "updated_at"}.
-  api::json put_objectives(const api::json& objectives);
-  // {"objectives": […], "updated_at": string | null} ([] and null when never set).
-  api::json objectives() const;
+  // Already validated by the caller. Synchronous; answers what objectives() will.
+  ObjectivesRecord put_objectives(const std::vector<ObjectiveRecord>& objectives);
+  ObjectivesRecord objectives() const;
 
   // ---- training sessions ----
   std::int64_t create_training_session(const TrainingInfo& info);  // status running; synchronous
@@ -181,22 +184,22 @@ class Store {
   void finish_training_session(std::int64_t id, const match::DrillResult& result);
   // "running", "finished", "aborted". Asynchronous. std::invalid_argument for another status.
   void mark_training_session(std::int64_t id, std::string_view status);
-  // {"training_sessions": [TrainingSession without "balls"], "next_page_token"}, newest first.
-  api::json list_training_sessions(const PageRequest& page) const;
-  // TrainingSession with "balls" ([DrillRecord as `pingpong train --json`]). ApiError 404.
-  api::json get_training_session(std::int64_t id) const;
+  // Newest first, a page of them.
+  TrainingSessionPage list_training_sessions(const PageRequest& page) const;
+  // One session. NotFound.
+  TrainingSessionRecord get_training_session(std::int64_t id) const;
 
-  // ---- typed reads for the exports (rows.hpp; no JSON: server/api encodes them) ----
+  // ---- strikes and balls (the exports) ----
   // A match's robot strikes, oldest first (by rally, then strike); page_size / page_token as
-  // list_rallies' (a token of this list only). ApiError 404 for no such match.
+  // list_rallies' (a token of this list only). NotFound for no such match.
   StrikePage list_strikes(std::int64_t match_id, const PageRequest& page) const;
-  // Every robot strike of a match, in the same order, not paged. ApiError 404.
+  // Every robot strike of a match, in the same order, not paged. NotFound.
   std::vector<StrikeRecord> strikes(std::int64_t match_id) const;
   // Every match `filter` keeps (its page is ignored), newest first, as list_matches orders them.
   std::vector<MatchRecord> matches(const MatchFilter& filter) const;
-  // A training session's balls by index, paged as list_strikes. ApiError 404 for no session.
+  // A training session's balls by index, paged as list_strikes. NotFound for no session.
   TrainingBallPage list_training_balls(std::int64_t session_id, const PageRequest& page) const;
-  // Every ball of a training session, not paged. ApiError 404.
+  // Every ball of a training session, not paged. NotFound.
   std::vector<TrainingBallRecord> training_balls(std::int64_t session_id) const;
 
   class Impl;
@@ -207,3 +210,6 @@ class Store {
 };
 
 }  // namespace pingpong::store
+
+// The match writer Store::match_writer answers (needs Store::Impl declared above).
+#include "server/store/match_writer.hpp"  // IWYU pragma: export

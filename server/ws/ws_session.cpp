@@ -25,6 +25,7 @@
 #include "server/app/context.hpp"
 #include "server/auth/bearer.hpp"
 #include "server/service/match_service.hpp"
+#include "server/api/history_api.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 #include "server/ws/ws_protocol.hpp"
@@ -182,7 +183,9 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
       }
       coach_ = true;
     }
-    if (!ref.all && ctx_.store) ctx_.store->match_status(ref.id);  // ApiError 404 if none
+    if (!ref.all && ctx_.store) {  // ApiError 404 if none
+      api::store_call([&] { return ctx_.store->match_status(ref.id); });
+    }
     // Exactly one match_over per subscription, even while the match ends: asked before the
     // subscription, "running" means the hub will hand out its match_over unless it already has
     // (the hub says so, under the lock it hands it out with); a match not running here (an
@@ -200,7 +203,7 @@ class Session : public Subscriber, public std::enable_shared_from_this<Session> 
     reply(json{{"type", "subscribed"},
                {"payload", {{"match", encode_match_ref(ref)}, {"coach", coach_}}}});
     if (!ref.all && ctx_.store && (ended || !was_running)) {
-      json match = ctx_.store->get_match(ref.id);
+      json match = api::match_json(*ctx_.store, ref.id);
       match.erase("games_detail");
       reply(json{{"type", "match_over"}, {"match", ref.id}, {"payload", std::move(match)}});
     }

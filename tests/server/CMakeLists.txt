@@ -59,7 +59,7 @@ pingpong_test(evaluate_report_test SOURCES evaluate_report_test.cpp LIBS pingpon
 # evaluate_cli_test: `pingpong evaluate` (issue 17; child processes): the JSON report and the
 # table, replay by `pingpong match`, the same report whatever --threads, --db, bad arguments.
 pingpong_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp
-              LIBS nlohmann_json::nlohmann_json pingpong_store)
+              LIBS nlohmann_json::nlohmann_json pingpong_store pingpong_export)
 target_compile_definitions(evaluate_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
 add_dependencies(evaluate_cli_test pingpong)
 

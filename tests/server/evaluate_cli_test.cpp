@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "server/api/history_api.hpp"
 #include "server/store/store.hpp"
 #include "tests/support/cli_fixture.hpp"
 
@@ -200,7 +201,7 @@ TEST_F(Cli, EvaluateRecordsEveryMatchInTheStore) {
   auto store = pingpong::store::Store::open(db);
   EXPECT_EQ(store->count_matches("finished"), 4);
   EXPECT_EQ(store->count_matches("running"), 0);
-  const auto stats = store->stats(pingpong::store::StatsBy::kStrategy);
+  const auto stats = pingpong::api::stats_json(*store, {.by = pingpong::store::StatsBy::kStrategy});
   ASSERT_EQ(stats["by_strategy"].size(), 2u);  // corner, random (sorted by key)
   for (const auto& s : stats["by_strategy"]) {
     const std::size_t cell = s["key"] == "random" ? 0 : 1;
@@ -209,7 +210,7 @@ TEST_F(Cli, EvaluateRecordsEveryMatchInTheStore) {
     EXPECT_EQ(s["robot_strikes"], report["cells"][cell]["robot_strikes"]);
   }
   for (std::int64_t id : ids) {
-    const auto m = store->get_match(id);
+    const auto m = pingpong::api::match_json(*store, id);
     EXPECT_EQ(m["opponent"], "beginner");
     EXPECT_TRUE(m["seed"] == 5 || m["seed"] == 6) << m["seed"];
     EXPECT_EQ(m["sensing"], "state");

@@ -16,6 +16,7 @@
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
+#include "server/api/history_api.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 #include "tests/server/ws/recorder.hpp"
@@ -128,7 +129,7 @@ TEST_F(ServiceTest, FastMatchPublishesEveryEventInOrderEndingWithMatchOver) {
   EXPECT_EQ(games, 1);
   EXPECT_GT(planned, 0);
   EXPECT_GT(executed, 0);
-  const json stored = store_->get_match(id);
+  const json stored = api::match_json(*store_, id);
   EXPECT_EQ(stored.at("status"), "finished");
   EXPECT_EQ(stored.at("event_hash"), over.at("event_hash"));
 }
@@ -170,7 +171,7 @@ TEST_F(ServiceTest, AMatchsRobotIsAnnouncedAndStoredWithEachStrikesAngles) {
       }
     }
     EXPECT_GT(executed, 0);
-    const json stored = store_->get_match(id, true);
+    const json stored = api::match_json(*store_, id, true);
     EXPECT_EQ(stored.at("robot"), m->at("robot"));
     std::vector<json> stored_angles;
     int tilted = 0;
@@ -491,7 +492,7 @@ TEST_F(ServiceTest, SettingsKeepObjectivesAndStrategyConfigsInTheStore) {
   const auto id = id_of(matches().start(json{{"strategy", "corner"}, {"opponent", "beginner"},
                                              {"best_of", 1}, {"seed", 4}}));
   matches().wait_idle();
-  EXPECT_EQ(store_->get_match(id).at("params").at(pname), value);
+  EXPECT_EQ(api::match_json(*store_, id).at("params").at(pname), value);
   bool saw_term = false;
   for (const auto& e : recorder_->events(id)) {
     if (e.at("type") != "strike_planned") continue;

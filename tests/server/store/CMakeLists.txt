@@ -1,23 +1,37 @@
 # tests for server/store (issue 7), on temporary file databases.
 find_package(SQLiteCpp REQUIRED)
 
-# store_test: migrations, refused newer files, round trips of every row type, the queries with
-# their filters, paging and aggregates, a real short match through the match writer.
-pingpong_test(store_test SOURCES store_test.cpp LIBS pingpong_store pingpong_strategies SQLiteCpp)
+# store_test: migrations, refused newer files, one writer at a time, round trips of the settings
+# and training sessions, a real short match through the match writer.
+pingpong_test(store_test SOURCES store_test.cpp
+              LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
+
+# store_queries_test: the queries over synthetic matches with their filters, paging and
+# aggregates, and the query strings' decoding.
+pingpong_test(store_queries_test SOURCES store_queries_test.cpp
+              LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
+
+# store_attribution_test: what played each rally (schema/0004_attribution.sql): two strategies
+# and two sets of objectives in one match, the rallies and the statistics, stats from / to, and
+# the upgrade of a version-3 file.
+pingpong_test(store_attribution_test SOURCES store_attribution_test.cpp
+              LIBS pingpong_store pingpong_export SQLiteCpp)
 
 # store_cli_test: `pingpong match --db` and `pingpong train --db` (child processes), and a writer
 # process killed with SIGKILL in the middle of a match.
 pingpong_test(store_cli_test SOURCES store_cli_test.cpp
-              LIBS pingpong_store pingpong_strategies SQLiteCpp)
+              LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
 target_compile_definitions(store_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(store_cli_test pingpong)
 
 # robot_store_test: the robot of matches and training sessions, the strikes' racket angles, and
 # the upgrade of a version-1 file (schema/0002_wrist.sql).
-pingpong_test(robot_store_test SOURCES robot_store_test.cpp LIBS pingpong_store SQLiteCpp)
+pingpong_test(robot_store_test SOURCES robot_store_test.cpp
+              LIBS pingpong_store pingpong_export SQLiteCpp)
 
 # eyes_store_test: the sensing and camera of matches and training sessions, the strikes' and
 # balls' frames, plans and estimate errors, a match's robot losses and median errors, and the
 # upgrade of a version-2 file (schema/0003_eyes.sql).
-pingpong_test(eyes_store_test SOURCES eyes_store_test.cpp LIBS pingpong_store SQLiteCpp)
+pingpong_test(eyes_store_test SOURCES eyes_store_test.cpp
+              LIBS pingpong_store pingpong_export SQLiteCpp)

@@ -12,12 +12,14 @@
 #include "server/api/sensing_api.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
+#include "tests/server/store/store_json_view.hpp"
 #include "tests/server/store/store_test_util.hpp"
 
 namespace {
 
 using namespace pingpong;
 using api::json;
+using namespace store::testing;  // the *_json views
 using store::Store;
 using store::testing::user_version;
 
@@ -96,12 +98,12 @@ TEST_F(EyesStoreTest, AMatchKeepsItsSensingAndEachStrikeWhatTheRobotKnew) {
   info.sensing = "camera";
   info.camera = api::camera_or_null(sensing);
   const auto id = s->create_match(info);
-  EXPECT_EQ(s->get_match(id)["robot_losses"], json(nullptr)) << "null until the match is over";
-  EXPECT_EQ(s->get_match(id)["median_estimate_error"], json(nullptr));
+  EXPECT_EQ(get_match_json(*s, id)["robot_losses"], json(nullptr)) << "null until the match is over";
+  EXPECT_EQ(get_match_json(*s, id)["median_estimate_error"], json(nullptr));
   write_rally(*s, id, 37, 4, kError);
   s->flush();
 
-  const json m = s->get_match(id, true);
+  const json m = get_match_json(*s, id, true);
   EXPECT_EQ(m["sensing"], "camera");
   EXPECT_EQ(m["camera"], json({{"hz", 100.0}, {"sigma", 0.004 / 3.0}, {"latency", 0.02}}));
   EXPECT_EQ(m["robot_losses"], json({{"infeasible", 3}, {"missed", 2}, {"out", 5}, {"net", 1}}));
@@ -120,11 +122,11 @@ TEST_F(EyesStoreTest, AMatchKeepsItsSensingAndEachStrikeWhatTheRobotKnew) {
   EXPECT_EQ(strikes[1]["incoming"]["observed"]["position"], json::array({0.1, -1.0, 0.1}));
   EXPECT_EQ(strikes[1]["incoming"]["truth"]["position"], json::array({0.1, -1.0, 0.1005}));
   // The list and the rally pages answer the same.
-  const json listed = s->list_matches({})["matches"][0];
+  const json listed = list_matches_json(*s, {})["matches"][0];
   EXPECT_EQ(listed["sensing"], "camera");
   EXPECT_EQ(listed["camera"], m["camera"]);
   EXPECT_EQ(listed["robot_losses"], m["robot_losses"]);
-  EXPECT_EQ(s->list_rallies(id, {})["rallies"][0]["strikes"], strikes);
+  EXPECT_EQ(list_rallies_json(*s, id, {})["rallies"][0]["strikes"], strikes);
 }
 
 TEST_F(EyesStoreTest, AStrikeWithoutACommittedPlanHasNoError) {
@@ -136,7 +138,7 @@ TEST_F(EyesStoreTest, AStrikeWithoutACommittedPlanHasNoError) {
   const auto id = s->create_match(info);
   write_rally(*s, id, 0, 2, std::nullopt);
   s->flush();
-  const json m = s->get_match(id, true);
+  const json m = get_match_json(*s, id, true);
   EXPECT_EQ(m["sensing"], "state");
   EXPECT_EQ(m["camera"], json(nullptr));
   const json& strike = m["rallies_detail"][0]["strikes"][1];
@@ -154,8 +156,8 @@ TEST_F(EyesStoreTest, ATrainingSessionKeepsItsSensingAndEachBallWhatTheRobotKnew
   info.sensing = "camera";
   info.camera = api::encode_camera({400.0, 0.001, 0.005});
   const auto id = s->create_training_session(info);
-  EXPECT_EQ(s->get_training_session(id)["sensing"], "camera");
-  EXPECT_EQ(s->get_training_session(id)["median_estimate_error"], json(nullptr));
+  EXPECT_EQ(get_training_session_json(*s, id)["sensing"], "camera");
+  EXPECT_EQ(get_training_session_json(*s, id)["median_estimate_error"], json(nullptr));
   match::DrillResult result;
   match::DrillRecord played;
   played.fed = played.feasible = played.hit = true;
@@ -170,7 +172,7 @@ TEST_F(EyesStoreTest, ATrainingSessionKeepsItsSensingAndEachBallWhatTheRobotKnew
   result.median_estimate_error = kError;
   s->finish_training_session(id, result);
   s->flush();
-  const json t = s->get_training_session(id);
+  const json t = get_training_session_json(*s, id);
   EXPECT_EQ(t["camera"], json({{"hz", 400.0}, {"sigma", 0.001}, {"latency", 0.005}}));
   EXPECT_EQ(t["median_estimate_error"], error_json(kError));
   const json& balls = t["balls"];
@@ -181,7 +183,7 @@ TEST_F(EyesStoreTest, ATrainingSessionKeepsItsSensingAndEachBallWhatTheRobotKnew
   EXPECT_EQ(balls[1]["frames"], 0);
   EXPECT_EQ(balls[1]["plans"], 0);
   EXPECT_EQ(balls[1]["estimate_error"], json(nullptr));
-  EXPECT_EQ(s->list_training_sessions({})["training_sessions"][0]["sensing"], "camera");
+  EXPECT_EQ(list_training_sessions_json(*s, {})["training_sessions"][0]["sensing"], "camera");
 }
 
 // A file written by the program before migration 0003 (at version 2): its match, strike, session
@@ -217,7 +219,7 @@ TEST_F(EyesStoreTest, AVersionTwoFileUpgradesAsStateSensed) {
   }
   auto s = Store::open(db_path());
   EXPECT_EQ(user_version(db_path()), Store::schema_version());
-  const json m = s->get_match(1, true);
+  const json m = get_match_json(*s, 1, true);
   EXPECT_EQ(m["sensing"], "state");
   EXPECT_EQ(m["camera"], json(nullptr));
   EXPECT_EQ(m["robot_losses"], json(nullptr));
@@ -230,7 +232,7 @@ TEST_F(EyesStoreTest, AVersionTwoFileUpgradesAsStateSensed) {
   EXPECT_EQ(strike["plans"], 1);
   EXPECT_EQ(strike["estimate_error"], json(nullptr));
   EXPECT_EQ(strike["racket_angles"], json::array({0.1, -0.05}));
-  const json t = s->get_training_session(1);
+  const json t = get_training_session_json(*s, 1);
   EXPECT_EQ(t["sensing"], "state");
   EXPECT_EQ(t["camera"], json(nullptr));
   EXPECT_EQ(t["median_estimate_error"], json(nullptr));
@@ -244,7 +246,7 @@ TEST_F(EyesStoreTest, AVersionTwoFileUpgradesAsStateSensed) {
   info.opponent = "beginner";
   info.sensing = "camera";
   info.camera = api::encode_camera({});
-  EXPECT_EQ(s->get_match(s->create_match(info))["sensing"], "camera");
+  EXPECT_EQ(get_match_json(*s, s->create_match(info))["sensing"], "camera");
 }
 
 // The schema refuses a sensing that is not one (a row written by hand, or a bug).

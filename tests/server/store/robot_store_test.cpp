@@ -12,12 +12,14 @@
 #include "server/api/robot_api.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
+#include "tests/server/store/store_json_view.hpp"
 #include "tests/server/store/store_test_util.hpp"
 
 namespace {
 
 using namespace pingpong;
 using api::json;
+using namespace store::testing;  // the *_json views
 using store::Store;
 using store::testing::user_version;
 
@@ -68,7 +70,7 @@ TEST_F(RobotStoreTest, AMatchKeepsItsRobotAndEachStrikeItsAngles) {
   write_one_rally(*s, id, angles);
   s->flush();
 
-  const json m = s->get_match(id, true);
+  const json m = get_match_json(*s, id, true);
   EXPECT_EQ(m["robot"], api::encode_robot(robot));
   const api::RobotChoice back = api::decode_robot(m["robot"]);
   EXPECT_EQ(back.name, "stiff wrist");
@@ -78,8 +80,8 @@ TEST_F(RobotStoreTest, AMatchKeepsItsRobotAndEachStrikeItsAngles) {
   // Bit for bit: the angles are REAL columns.
   EXPECT_EQ(m["rallies_detail"][0]["strikes"][0]["racket_angles"],
             json::array({angles.x(), angles.y()}));
-  EXPECT_EQ(s->list_matches({})["matches"][0]["robot"], m["robot"]);
-  EXPECT_EQ(s->list_rallies(id, {})["rallies"][0]["strikes"][0]["racket_angles"],
+  EXPECT_EQ(list_matches_json(*s, {})["matches"][0]["robot"], m["robot"]);
+  EXPECT_EQ(list_rallies_json(*s, id, {})["rallies"][0]["strikes"][0]["racket_angles"],
             json::array({angles.x(), angles.y()}));
 }
 
@@ -93,9 +95,9 @@ TEST_F(RobotStoreTest, ARowWithoutADescriptionAnswersTheNamedRobots) {
   const auto wrist = s->create_match(info);
   info.robot = "prototype";
   const auto other = s->create_match(info);
-  EXPECT_EQ(s->get_match(paper)["robot"], api::encode_robot(api::named_robot("paper")));
-  EXPECT_EQ(s->get_match(wrist)["robot"], api::encode_robot(api::named_robot("wrist")));
-  EXPECT_EQ(s->get_match(other)["robot"], json({{"name", "prototype"}}));
+  EXPECT_EQ(get_match_json(*s, paper)["robot"], api::encode_robot(api::named_robot("paper")));
+  EXPECT_EQ(get_match_json(*s, wrist)["robot"], api::encode_robot(api::named_robot("wrist")));
+  EXPECT_EQ(get_match_json(*s, other)["robot"], json({{"name", "prototype"}}));
 }
 
 TEST_F(RobotStoreTest, ATrainingSessionKeepsItsRobot) {
@@ -108,8 +110,8 @@ TEST_F(RobotStoreTest, ATrainingSessionKeepsItsRobot) {
   info.robot = robot.name;
   info.robot_description = api::encode_robot(robot);
   const auto id = s->create_training_session(info);
-  EXPECT_EQ(s->get_training_session(id)["robot"], api::encode_robot(robot));
-  EXPECT_EQ(s->list_training_sessions({})["training_sessions"][0]["robot"],
+  EXPECT_EQ(get_training_session_json(*s, id)["robot"], api::encode_robot(robot));
+  EXPECT_EQ(list_training_sessions_json(*s, {})["training_sessions"][0]["robot"],
             api::encode_robot(robot));
   // Each ball keeps the played strike's face angles.
   match::DrillResult result;
@@ -121,15 +123,15 @@ TEST_F(RobotStoreTest, ATrainingSessionKeepsItsRobot) {
   result.records = {played, unplayed};
   s->finish_training_session(id, result);
   s->flush();
-  const json balls = s->get_training_session(id)["balls"];
+  const json balls = get_training_session_json(*s, id)["balls"];
   ASSERT_EQ(balls.size(), 2u);
   EXPECT_EQ(balls[0]["racket_angles"], json::array({0.25, -0.125}));
   EXPECT_EQ(balls[1]["racket_angles"], json::array({0.0, 0.0}));
   info.robot = "paper";
   info.robot_description = nullptr;
   const auto old = s->create_training_session(info);
-  EXPECT_EQ(s->get_training_session(old)["robot"]["name"], "paper");
-  EXPECT_FALSE(s->get_training_session(old)["robot"].contains("wrist"));
+  EXPECT_EQ(get_training_session_json(*s, old)["robot"]["name"], "paper");
+  EXPECT_FALSE(get_training_session_json(*s, old)["robot"].contains("wrist"));
 }
 
 // A file written by the program before migration 0002: its match and strike read back after the
@@ -157,11 +159,11 @@ TEST_F(RobotStoreTest, AVersionOneFileUpgradesToThePaperRobot) {
   }
   auto s = Store::open(db_path());
   EXPECT_EQ(user_version(db_path()), Store::schema_version());
-  const json m = s->get_match(1, true);
+  const json m = get_match_json(*s, 1, true);
   EXPECT_EQ(m["robot"], api::encode_robot(api::named_robot("paper")));
   EXPECT_EQ(m["rallies_detail"][0]["strikes"][0]["racket_angles"], json::array({0.0, 0.0}));
   EXPECT_EQ(m["rallies_detail"][0]["strikes"][0]["racket_velocity"], json::array({0.5, 2.5, 1.0}));
-  const json sessions = s->list_training_sessions({});
+  const json sessions = list_training_sessions_json(*s, {});
   ASSERT_EQ(sessions["training_sessions"].size(), 1u);
   EXPECT_EQ(sessions["training_sessions"][0]["robot"]["name"], "paper");
 }

@@ -17,6 +17,7 @@
 #include "server/api/robot_api.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
+#include "tests/server/store/store_json_view.hpp"
 #include "tests/server/store/store_test_util.hpp"
 #include "tests/support/cli_fixture.hpp"
 #include "tests/support/pipe_child.hpp"
@@ -25,6 +26,7 @@ namespace {
 
 using namespace pingpong;
 using api::json;
+using namespace store::testing;  // the *_json views
 using store::testing::count_rows;
 using store::testing::integrity;
 using Cli = pingpong::testing::CliFixture;
@@ -42,7 +44,7 @@ TEST_F(Cli, MatchAndTrainWithDbWriteRowsThatCanBeQueried) {
   const json drill = json::parse(t.out);
 
   auto s = store::Store::open(db);
-  const json list = s->list_matches({});
+  const json list = list_matches_json(*s, {});
   ASSERT_EQ(list["matches"].size(), 1u);
   const json& match = list["matches"][0];
   EXPECT_EQ(match["id"], summary["match_id"]);
@@ -60,20 +62,20 @@ TEST_F(Cli, MatchAndTrainWithDbWriteRowsThatCanBeQueried) {
   EXPECT_TRUE(match["params"].is_object());
   EXPECT_FALSE(match["params"].empty());  // the strategy's defaults, filled in
   const auto id = match["id"].get<std::int64_t>();
-  EXPECT_EQ(s->get_match(id, true)["rallies_detail"].size(),
+  EXPECT_EQ(get_match_json(*s, id, true)["rallies_detail"].size(),
             summary["rallies"].get<std::size_t>());
 
-  const json sessions = s->list_training_sessions({});
+  const json sessions = list_training_sessions_json(*s, {});
   ASSERT_EQ(sessions["training_sessions"].size(), 1u);
   const auto sid = sessions["training_sessions"][0]["id"].get<std::int64_t>();
   EXPECT_EQ(sid, drill["session_id"]);
-  const json session = s->get_training_session(sid);
+  const json session = get_training_session_json(*s, sid);
   EXPECT_EQ(session["status"], "finished");
   EXPECT_EQ(session["drill"]["name"], "forehand-backhand");
   EXPECT_EQ(session["fed"], drill["fed"]);
   EXPECT_EQ(session["returned"], drill["returned"]);
   EXPECT_EQ(session["balls"], drill["balls"]);
-  const json stats = s->stats();
+  const json stats = stats_json(*s);
   EXPECT_EQ(stats["by_strategy"][0]["key"], "corner");
   EXPECT_EQ(stats["by_strategy"][0]["matches"], 1);
   EXPECT_EQ(integrity(db), "ok");
@@ -93,7 +95,7 @@ TEST_F(Cli, MatchAndTrainWithDbStoreTheRobotAndTheStrikesAngles) {
   ASSERT_EQ(t.exit_code, 0) << t.err;
 
   auto s = store::Store::open(db);
-  const json match = s->get_match(json::parse(m.out)["match_id"].get<std::int64_t>(), true);
+  const json match = get_match_json(*s, json::parse(m.out)["match_id"].get<std::int64_t>(), true);
   EXPECT_EQ(match["robot"], api::encode_robot(api::named_robot("wrist")));
   const double limit = robot::wrist_robot().wrist.yaw.limit;
   int planned = 0, tilted = 0;
@@ -112,7 +114,7 @@ TEST_F(Cli, MatchAndTrainWithDbStoreTheRobotAndTheStrikesAngles) {
   EXPECT_GT(tilted, 0) << "the wrist never tilted the face";
 
   const json session =
-      s->get_training_session(json::parse(t.out)["session_id"].get<std::int64_t>());
+      get_training_session_json(*s, json::parse(t.out)["session_id"].get<std::int64_t>());
   EXPECT_EQ(session["robot"]["name"], "slow wrist");
   EXPECT_EQ(session["robot"]["wrist"]["settle_time"], 0.03);
   EXPECT_EQ(session["robot"]["wrist"]["yaw"]["max_rate"], 6.0);
@@ -209,10 +211,10 @@ TEST_F(Cli, AWriterKilledMidMatchLeavesEveryFinishedRallyWhole) {
   {
     auto s = store::Store::open(db);
     EXPECT_EQ(s->aborted_at_open(), 1);
-    const json list = s->list_matches({});
+    const json list = list_matches_json(*s, {});
     ASSERT_EQ(list["matches"].size(), 1u);
     const auto id = list["matches"][0]["id"].get<std::int64_t>();
-    const json m = s->get_match(id, true);
+    const json m = get_match_json(*s, id, true);
     EXPECT_EQ(m["status"], "aborted");
     ASSERT_EQ(m["rallies_detail"].size(), static_cast<std::size_t>(rallies));
     for (std::size_t r = 0; r < m["rallies_detail"].size(); ++r) {
@@ -258,7 +260,7 @@ TEST_F(Cli, TrainDrillFromStandardInputWithDbThroughAPipe) {
   got.erase("session_id");
   EXPECT_EQ(got, expected);
   auto s = store::Store::open(db);
-  const json session = s->get_training_session(result["session_id"].get<std::int64_t>());
+  const json session = get_training_session_json(*s, result["session_id"].get<std::int64_t>());
   EXPECT_EQ(session["status"], "finished");
   EXPECT_EQ(session["drill"], json::parse(drill));
 }

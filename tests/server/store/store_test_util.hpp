@@ -1,13 +1,17 @@
-// Shared by the store's tests: a per-test temporary folder, and raw SQLite access to a file.
+// Shared by the store's tests: a per-test temporary folder, a clock the test sets, and raw
+// SQLite access to a file.
 #pragma once
 
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <stdlib.h>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "server/store/store.hpp"
 
 namespace pingpong::store::testing {
 
@@ -27,6 +31,17 @@ class TempDirTest : public ::testing::Test {
   fs::path db_path(const std::string& name = "store.db") const { return dir_ / name; }
 
   fs::path dir_;
+};
+
+// A clock the test sets: every time the store asks, it answers `now`.
+struct TestClock {
+  std::chrono::system_clock::time_point now =
+      std::chrono::sys_days{std::chrono::year{2026} / 12 / 1} + std::chrono::hours{9};
+  StoreOptions options() {
+    StoreOptions o;
+    o.clock = [this] { return now; };
+    return o;
+  }
 };
 
 inline int user_version(const fs::path& file) {

@@ -27,6 +27,7 @@
 #include "server/app/context.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
+#include "server/api/history_api.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 #include "server/ws/ws_listener.hpp"
@@ -257,7 +258,7 @@ TEST_F(WsTest, SubscribeToOneRunningMatchAndToAFinishedOne) {
   EXPECT_EQ(stored->at("match"), other);
   EXPECT_EQ(stored->at("payload").at("status"), "finished");
   EXPECT_EQ(stored->at("payload"), [&] {
-    json m = store_->get_match(other);
+    json m = api::match_json(*store_, other);
     m.erase("games_detail");
     return m;
   }());

@@ -1,13 +1,15 @@
-#include "server/store/store_json.hpp"
+#include "server/api/history_query.hpp"
 
 #include <charconv>
 #include <cstdio>
 #include <ctime>
 
-namespace pingpong::store {
+namespace pingpong::api {
 namespace {
 
-using api::FieldError;
+using store::MatchFilter;
+using store::PageRequest;
+using store::StatsBy;
 
 void reject_unknown(const QueryParams& query, std::initializer_list<std::string_view> known) {
   for (const auto& [name, value] : query) {
@@ -50,6 +52,17 @@ int days_in_month(int year, int month) {
 }
 
 }  // namespace
+
+// from / to: an ISO date (the day's first / last millisecond) or UTC time; to ≥ from.
+static void decode_range(const QueryParams& query, std::string* from, std::string* to) {
+  if (auto it = query.find("from"); it != query.end()) {
+    *from = normalize_time(it->second, "from", false);
+  }
+  if (auto it = query.find("to"); it != query.end()) *to = normalize_time(it->second, "to", true);
+  if (!from->empty() && !to->empty() && *to < *from) {
+    throw FieldError("to", "is before from (" + *to + " < " + *from + ")");
+  }
+}
 
 static PageRequest decode_page_members(const QueryParams& query) {
   PageRequest page;
@@ -94,36 +107,29 @@ MatchFilter decode_match_filter(const QueryParams& query) {
     throw FieldError("status",
                      "must be running, finished, stopped or aborted, got \"" + f.status + "\"");
   }
-  if (query.count("from")) f.from = normalize_time(get("from"), "from", false);
-  if (query.count("to")) f.to = normalize_time(get("to"), "to", true);
-  if (!f.from.empty() && !f.to.empty() && f.to < f.from) {
-    throw FieldError("to", "is before from (" + f.to + " < " + f.from + ")");
-  }
+  decode_range(query, &f.from, &f.to);
   return f;
 }
 
 StatsBy decode_stats_by(const QueryParams& query) {
   reject_unknown(query, {"by"});
-  auto it = query.find("by");
-  if (it == query.end()) return StatsBy::kBoth;
-  if (it->second == "strategy") return StatsBy::kStrategy;
-  if (it->second == "opponent") return StatsBy::kOpponent;
-  throw FieldError("by", "must be strategy or opponent, got \"" + it->second + "\"");
+  return decode_stats_query(query).by;
 }
 
-std::string format_time(std::chrono::system_clock::time_point t) {
-  using namespace std::chrono;
-  const auto ms = time_point_cast<milliseconds>(t);
-  const auto day = floor<days>(ms);
-  const year_month_day ymd{day};
-  const hh_mm_ss hms{ms - day};
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%04d-%02u-%02uT%02d:%02d:%02d.%03dZ", static_cast<int>(ymd.year()),
-                static_cast<unsigned>(ymd.month()), static_cast<unsigned>(ymd.day()),
-                static_cast<int>(hms.hours().count()), static_cast<int>(hms.minutes().count()),
-                static_cast<int>(hms.seconds().count()),
-                static_cast<int>(hms.subseconds().count()));
-  return buf;
+store::StatsQuery decode_stats_query(const QueryParams& query) {
+  reject_unknown(query, {"by", "from", "to"});
+  store::StatsQuery q;
+  if (auto it = query.find("by"); it != query.end()) {
+    if (it->second == "strategy") {
+      q.by = StatsBy::kStrategy;
+    } else if (it->second == "opponent") {
+      q.by = StatsBy::kOpponent;
+    } else {
+      throw FieldError("by", "must be strategy or opponent, got \"" + it->second + "\"");
+    }
+  }
+  decode_range(query, &q.from, &q.to);
+  return q;
 }
 
 std::string normalize_time(std::string_view text, const std::string& field, bool end_of_day) {
@@ -180,4 +186,4 @@ std::string normalize_time(std::string_view text, const std::string& field, bool
   return buf;
 }
 
-}  // namespace pingpong::store
+}  // namespace pingpong::api

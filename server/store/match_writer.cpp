@@ -1,0 +1,364 @@
+#include "server/store/match_writer.hpp"
+
+#include <cmath>
+
+#include "server/store/columns.hpp"
+#include "server/store/store_impl.hpp"
+
+namespace pingpong::store {
+
+namespace {
+
+BallRecord ball_record(const physics::BallState& b) {
+  const auto xyz = [](const physics::Vec3& v) { return Xyz{v.x(), v.y(), v.z()}; };
+  return {xyz(b.position), xyz(b.velocity), xyz(b.spin)};
+}
+
+std::optional<double> finite(double v) {
+  if (!std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+void bind_opt_xy(SQLite::Statement& st, int index, const std::optional<Xy>& v) {
+  bind_opt(st, index, v ? std::optional<double>((*v)[0]) : std::nullopt);
+  bind_opt(st, index + 1, v ? std::optional<double>((*v)[1]) : std::nullopt);
+}
+
+void bind_text(SQLite::Statement& st, int index, const std::optional<std::string>& v) {
+  if (v) {
+    st.bind(index, *v);
+  } else {
+    st.bind(index);
+  }
+}
+
+void bind_flag(SQLite::Statement& st, int index, const std::optional<bool>& v) {
+  if (v) {
+    st.bind(index, *v ? 1 : 0);
+  } else {
+    st.bind(index);
+  }
+}
+
+void write_rally(Store::Impl& store, SQLite::Database& db, std::int64_t match_id,
+                 const PendingRally& p) {
+  const RallyRecord& r = p.rally;
+  SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  auto& ins = store.writer_.stmt(
+      db,
+      "INSERT INTO rallies (match_id, idx, game, server, winner, reason, detail, score_robot, "
+      "score_opponent, strategy, params, objectives) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  ins.bind(1, match_id);
+  ins.bind(2, r.index);
+  ins.bind(3, r.game);
+  ins.bind(4, r.server);
+  ins.bind(5, r.winner);
+  ins.bind(6, r.reason);
+  ins.bind(7, r.detail);
+  ins.bind(8, r.score.first);
+  ins.bind(9, r.score.second);
+  ins.bind(10, r.played_with.strategy);
+  ins.bind(11, r.played_with.params);
+  bind_text(ins, 12,
+            r.played_with.objectives ? std::optional(objectives_text(*r.played_with.objectives))
+                                     : std::nullopt);
+  ins.exec();
+  const std::int64_t rally_id = db.getLastInsertRowid();
+  auto& s = store.writer_.stmt(
+      db,
+      "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, target_x, target_y, "
+      "objectives, feasible, reason, t, vx, vy, vz, predicted_x, predicted_y, predicted_error, "
+      "world_x, world_y, error, cost, evaluations, plan_time, replanned, executed, hit, miss, "
+      "on_opponent_half, yaw, pitch, frames, plans, position_error, velocity_error, spin_error) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, ?, ?, ?, ?, ?, ?)");
+  for (const PendingStrike& pk : p.strikes) {
+    const StrikeRecord& k = pk.record;
+    s.reset();
+    s.clearBindings();
+    s.bind(1, rally_id);
+    s.bind(2, k.index);
+    s.bind(3, k.serve ? 1 : 0);
+    s.bind(4, ball_text(k.observed));
+    s.bind(5, ball_text(k.truth));
+    s.bind(6, k.lead_time);
+    s.bind(7, k.target[0]);
+    s.bind(8, k.target[1]);
+    s.bind(9, objectives_text(k.objectives));
+    s.bind(10, k.feasible ? 1 : 0);
+    bind_text(s, 11, k.reason);
+    s.bind(12, k.time);
+    s.bind(13, k.racket_velocity[0]);
+    s.bind(14, k.racket_velocity[1]);
+    s.bind(15, k.racket_velocity[2]);
+    bind_opt_xy(s, 16, k.predicted_landing);
+    bind_opt(s, 18, k.predicted_error);
+    bind_opt_xy(s, 19, k.world_landing);
+    bind_opt(s, 21, k.error);
+    bind_opt(s, 22, k.cost);
+    s.bind(23, k.evaluations);
+    s.bind(24, k.plan_time);
+    s.bind(25, k.replanned ? 1 : 0);
+    s.bind(26, pk.executed ? 1 : 0);
+    bind_flag(s, 27, k.hit);
+    bind_text(s, 28, k.miss);
+    bind_flag(s, 29, k.on_opponent_half);
+    s.bind(30, k.racket_angles[0]);
+    s.bind(31, k.racket_angles[1]);
+    s.bind(32, k.frames);
+    s.bind(33, k.plans);
+    if (k.estimate_error) {
+      bind_opt(s, 34, k.estimate_error->position);
+      bind_opt(s, 35, k.estimate_error->velocity);
+      bind_opt(s, 36, k.estimate_error->spin);
+    } else {
+      for (int i = 34; i <= 36; ++i) s.bind(i);
+    }
+    s.exec();
+  }
+  auto& up = store.writer_.stmt(
+      db,
+      "UPDATE matches SET rallies = rallies + 1, robot_strikes = robot_strikes + ?, "
+      "robot_returns_on_table = robot_returns_on_table + ?, landed = landed + ?, "
+      "landing_error_sum = landing_error_sum + ?, score_robot = ?, score_opponent = ?, "
+      "robot_points = robot_points + ?, opponent_points = opponent_points + ? WHERE id = ?");
+  up.bind(1, p.executed);
+  up.bind(2, p.returns_on_table);
+  up.bind(3, p.landed);
+  up.bind(4, p.landing_error_sum);
+  up.bind(5, r.score.first);
+  up.bind(6, r.score.second);
+  up.bind(7, p.robot_points);
+  up.bind(8, p.opponent_points);
+  up.bind(9, match_id);
+  up.exec();
+  tx.commit();
+}
+
+void write_game(Store::Impl& store, SQLite::Database& db, std::int64_t match_id,
+                const match::GameOver& g) {
+  SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  auto& ins = store.writer_.stmt(db,
+                                 "INSERT INTO games (match_id, idx, score_robot, score_opponent) "
+                                 "VALUES (?, ?, ?, ?)");
+  ins.bind(1, match_id);
+  ins.bind(2, g.game_index);
+  ins.bind(3, g.score.first);
+  ins.bind(4, g.score.second);
+  ins.exec();
+  auto& up =
+      store.writer_.stmt(db, "UPDATE matches SET score_robot = 0, score_opponent = 0 WHERE id = ?");
+  up.bind(1, match_id);
+  up.exec();
+  tx.commit();
+}
+
+std::string hash_text(std::uint64_t hash) {
+  static const char* digits = "0123456789abcdef";
+  std::string out(16, '0');
+  for (int i = 15; i >= 0; --i, hash >>= 4) out[static_cast<std::size_t>(i)] = digits[hash & 15];
+  return out;
+}
+
+void write_match_over(Store::Impl& store, SQLite::Database& db, std::int64_t match_id,
+                      const match::MatchSummary& s, const std::string& finished_at) {
+  auto& up = store.writer_.stmt(
+      db,
+      "UPDATE matches SET status = ?, finished_at = ?, winner = ?, rallies = ?, "
+      "robot_strikes = ?, robot_returns_on_table = ?, mean_landing_error = ?, "
+      "robot_points = ?, opponent_points = ?, event_hash = ?, "
+      "losses_infeasible = ?, losses_missed = ?, losses_out = ?, losses_net = ?, "
+      "median_position_error = ?, median_velocity_error = ?, "
+      "median_spin_error = ?, median_plans = ? WHERE id = ?");
+  up.bind(1, s.stopped ? "stopped" : "finished");
+  up.bind(2, finished_at);
+  if (s.stopped) {
+    up.bind(3);
+  } else {
+    up.bind(3, std::string(match::to_string(s.winner)));
+  }
+  up.bind(4, s.rallies);
+  up.bind(5, s.robot_strikes);
+  up.bind(6, s.robot_returns_on_table);
+  // The summary's mean is 0 when nothing landed: null says so.
+  auto& landed = store.writer_.stmt(db, "SELECT landed FROM matches WHERE id = ?");
+  landed.bind(1, match_id);
+  const bool any_landed = landed.executeStep() && landed.getColumn(0).getInt() > 0;
+  landed.reset();
+  if (any_landed) {
+    up.bind(7, s.mean_landing_error);
+  } else {
+    up.bind(7);
+  }
+  up.bind(8, s.robot_points);
+  up.bind(9, s.opponent_points);
+  up.bind(10, hash_text(s.event_hash));
+  bind_robot_losses(up, 11, s.robot_losses);
+  bind_estimate_error(up, 15, s.median_estimate_error);
+  up.bind(18, s.median_plans);
+  up.bind(19, match_id);
+  up.exec();
+}
+
+}  // namespace
+
+std::vector<ObjectiveRecord> objective_records(const std::vector<planner::Objective>& terms) {
+  std::vector<ObjectiveRecord> out;
+  for (const auto& o : terms) {
+    out.push_back({std::string(planner::to_string(o.quantity)),
+                   o.goal == planner::Goal::kMax ? "max" : "min", o.weight});
+  }
+  return out;
+}
+
+MatchWriter::MatchWriter(Store::Impl* store, std::int64_t match_id, Attribution initial)
+    : store_(store), match_id_(match_id), playing_(std::move(initial)) {}
+
+void MatchWriter::play_with(std::string strategy, std::string params) {
+  playing_.strategy = std::move(strategy);
+  playing_.params = std::move(params);
+}
+
+void MatchWriter::play_with_objectives(std::vector<ObjectiveRecord> objectives) {
+  playing_.objectives = std::move(objectives);
+}
+
+void MatchWriter::on_match_started(const match::MatchConfig& config) {
+  playing_.objectives = objective_records(config.coach_objectives);
+}
+
+void MatchWriter::before_rally(int, match::RallyControl& control) {
+  if (control.coach_objectives) {
+    // As the engine applies them: at most kMaxObjectives terms.
+    auto terms = *control.coach_objectives;
+    if (terms.size() > planner::kMaxObjectives) terms.resize(planner::kMaxObjectives);
+    playing_.objectives = objective_records(terms);
+  }
+}
+
+void MatchWriter::on_rally_started(int rally_index, match::Player server) {
+  rally_ = PendingRally{};
+  rally_.rally.index = rally_index;
+  rally_.rally.game = game_;
+  rally_.rally.server = match::to_string(server);
+  rally_.rally.played_with = playing_;
+  have_incoming_ = false;
+}
+
+void MatchWriter::on_ball_incoming(const match::BallIncoming& ball) {
+  incoming_ = ball;
+  incoming_.times.clear();
+  incoming_.positions.clear();
+  have_incoming_ = true;
+}
+
+void MatchWriter::on_strike_planned(const planner::StrikePlan& plan,
+                                    const match::ShotIntent& intent,
+                                    const match::StrikePlanInfo& info) {
+  PendingStrike pk;
+  pk.engine_index = info.strike_in_rally;
+  StrikeRecord& k = pk.record;
+  k.rally = rally_.rally.index;
+  k.game = rally_.rally.game;
+  k.index = static_cast<int>(rally_.strikes.size());
+  k.serve = info.serve;
+  if (have_incoming_) {
+    k.observed = ball_record(incoming_.observed);
+    k.truth = ball_record(incoming_.truth);
+    k.lead_time = incoming_.lead_time;
+  }
+  k.target = {intent.target.x(), intent.target.y()};
+  k.objectives = objective_records(intent.objectives);
+  k.feasible = plan.feasible;
+  if (!plan.reason.empty()) k.reason = plan.reason;
+  k.time = plan.strike[0];
+  k.racket_velocity = {plan.strike[1], plan.strike[2], plan.strike[3]};
+  k.racket_angles = {plan.strike[4], plan.strike[5]};
+  if (plan.feasible) {
+    // The landing the plan expects: the world's (compensation) when it was asked for.
+    const planner::Vec2 landing = plan.compensation && plan.compensation->world.lands
+                                      ? plan.compensation->world.landing
+                                      : plan.outcome.landing;
+    k.predicted_landing = Xy{landing.x(), landing.y()};
+    k.predicted_error = (landing - intent.target).norm();
+    k.cost = plan.outcome.cost;
+  } else {
+    k.hit = false;
+    k.on_opponent_half = false;
+  }
+  k.evaluations = info.evaluations;
+  k.plan_time = info.plan_time;
+  k.replanned = info.replanned;
+  k.frames = info.frames;
+  k.plans = info.plans;
+  if (info.estimate_error) {
+    k.estimate_error = EstimateErrorRecord{finite(info.estimate_error->position),
+                                           finite(info.estimate_error->velocity),
+                                           finite(info.estimate_error->spin)};
+  }
+  rally_.strikes.push_back(std::move(pk));
+  have_incoming_ = false;
+}
+
+void MatchWriter::on_strike_executed(const match::StrikeExecuted& s) {
+  for (auto it = rally_.strikes.rbegin(); it != rally_.strikes.rend(); ++it) {
+    StrikeRecord& k = it->record;
+    if (k.serve || it->engine_index != s.strike_in_rally) continue;
+    it->executed = true;
+    k.hit = s.hit;
+    if (s.hit) {
+      k.miss.reset();
+    } else {
+      k.miss = std::string(world::to_string(s.miss));
+    }
+    k.on_opponent_half = s.on_opponent_half;
+    ++rally_.executed;
+    if (s.on_opponent_half) ++rally_.returns_on_table;
+    if (s.landed) {
+      k.world_landing = Xy{s.landing.x(), s.landing.y()};
+      k.error = (s.landing - s.target).norm();
+      ++rally_.landed;
+      rally_.landing_error_sum += *k.error;
+    }
+    break;
+  }
+}
+
+void MatchWriter::on_point(const match::PointEvent& p) {
+  rally_.rally.winner = match::to_string(p.winner);
+  rally_.rally.reason = p.reason_text;
+  rally_.rally.detail = p.detail;
+  rally_.rally.score = p.score;
+  (p.winner == match::Player::kRobot ? rally_.robot_points : rally_.opponent_points) = 1;
+  auto* store = store_;
+  const auto id = match_id_;
+  PendingRally rally = std::move(rally_);
+  rally_ = PendingRally{};
+  // Synchronous: when on_point returns, the rally is committed, so whatever the caller does next
+  // (the server announces the point) happens after the commit.
+  try {
+    store->writer_.call(
+        [store, id, &rally](SQLite::Database& db) { write_rally(*store, db, id, rally); });
+  } catch (const std::exception& e) {
+    throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
+                     std::to_string(rally.rally.index) + ": a write failed: " + e.what());
+  }
+}
+
+void MatchWriter::on_game_over(const match::GameOver& g) {
+  ++game_;
+  auto* store = store_;
+  const auto id = match_id_;
+  store->writer_.post([store, id, g](SQLite::Database& db) { write_game(*store, db, id, g); });
+}
+
+void MatchWriter::on_match_over(const match::MatchSummary& summary) {
+  auto* store = store_;
+  const auto id = match_id_;
+  const std::string at = store->now();
+  store->writer_.post([store, id, summary, at](SQLite::Database& db) {
+    write_match_over(*store, db, id, summary, at);
+  });
+}
+
+}  // namespace pingpong::store

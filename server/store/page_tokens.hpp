@@ -1,0 +1,25 @@
+// The lists' page tokens (keyset paging): hex of "<kind>|<started_at>|<id>" for the newest-first
+// lists, "<kind>|<index>" for the oldest-first ones, "k|<rally>|<index>" for the strikes. A token
+// that is not one of the list's is a BadPageToken. Internal to server/store.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+
+namespace pingpong::store {
+
+// BadQuery("page_size", …) unless 1–200.
+void check_page_size(int page_size);
+
+std::string time_token(char kind, const std::string& started_at, std::int64_t id);
+void decode_time_token(char kind, const std::string& token, std::string* started_at,
+                       std::int64_t* id);
+
+std::string index_token(char kind, std::int64_t index);
+std::int64_t decode_index_token(char kind, const std::string& token);
+
+std::string pair_token(char kind, std::int64_t first, std::int64_t second);
+std::pair<std::int64_t, std::int64_t> decode_pair_token(char kind, const std::string& token);
+
+}  // namespace pingpong::store

@@ -1,0 +1,152 @@
+// Opening a store: the file's lock, the writer connection, the migrations, the sweep of rows
+// a crash left running.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "server/store/migrations.hpp"
+#include "server/store/store_impl.hpp"
+
+namespace pingpong::store {
+
+Store::Impl::~Impl() {
+  writer_.stop();
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the lock
+}
+
+// One writing process per file: the `running` → `aborted` sweep at open would otherwise abort
+// another process's live matches. An flock on `<file>.lock`, held while the Store lives
+// (released by the kernel when the process dies, so a crash leaves no stale lock). A separate
+// file, since closing any descriptor of the database itself would drop SQLite's POSIX locks.
+void Store::Impl::acquire_file_lock() {
+  const std::string lock_path = file_.string() + ".lock";
+  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd_ < 0) {
+    throw StoreError(file_.string() + ": cannot open its lock file " + lock_path + ": " +
+                     std::strerror(errno));
+  }
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char holder[32] = {0};
+    const ssize_t n = ::pread(lock_fd_, holder, sizeof holder - 1, 0);
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    if (err == EWOULDBLOCK) {
+      std::string pid = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "";
+      while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+      throw StoreError(file_.string() + ": in use by another pingpong process" +
+                       (pid.empty() ? "" : " (pid " + pid + ")") +
+                       "; one process writes a store at a time (read it with sqlite3, or "
+                       "through the server's API)");
+    }
+    throw StoreError(file_.string() + ": cannot lock " + lock_path + ": " + std::strerror(err));
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(lock_fd_, 0) == 0) {
+    [[maybe_unused]] const ssize_t w = ::pwrite(lock_fd_, pid.data(), pid.size(), 0);
+  }
+}
+
+// Opens the writer connection, migrates, marks crashed rows aborted, starts the writer.
+void Store::Impl::open() {
+  const auto where = file_.string();
+  acquire_file_lock();
+  try {
+    db_ = std::make_unique<SQLite::Database>(
+        where, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE | SQLite::OPEN_FULLMUTEX,
+        static_cast<int>(options_.busy_timeout.count()));
+  } catch (const SQLite::Exception& e) {
+    throw StoreError(where + ": cannot open: " + e.what());
+  }
+  try {
+    // The first read of the header tells a database from any other file.
+    const int version = db_->execAndGet("PRAGMA user_version").getInt();
+    check_not_newer(version);
+    const std::string mode = db_->execAndGet("PRAGMA journal_mode = WAL").getString();
+    if (mode != "wal") throw StoreError(where + ": cannot use WAL (journal_mode " + mode + ")");
+    db_->exec("PRAGMA synchronous = NORMAL");  // WAL: durable against a killed process
+    db_->exec("PRAGMA foreign_keys = ON");
+    migrate();
+    SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+    SQLite::Statement m(*db_,
+                        "UPDATE matches SET status = 'aborted', finished_at = ? "
+                        "WHERE status = 'running'");
+    const std::string t = now();
+    m.bind(1, t);
+    aborted_at_open_ = m.exec();
+    SQLite::Statement s(*db_,
+                        "UPDATE training_sessions SET status = 'aborted', finished_at = ? "
+                        "WHERE status = 'running'");
+    s.bind(1, t);
+    aborted_at_open_ += s.exec();
+    tx.commit();
+  } catch (const StoreError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw StoreError(where + ": " + e.what());
+  }
+  writer_.start(*db_);
+}
+
+void Store::Impl::check_not_newer(int version) const {
+  if (version > schema_version()) {
+    throw StoreError(file_.string() + ": schema version " + std::to_string(version) +
+                     " is newer than this program's " + std::to_string(schema_version()) +
+                     "; use a newer pingpong, or another file");
+  }
+  if (version < 0) {
+    throw StoreError(file_.string() + ": schema version " + std::to_string(version) +
+                     " is not one of this program's");
+  }
+}
+
+// Each migration in its own IMMEDIATE transaction; the version is read inside it, so two
+// processes opening the same old file do not both apply it.
+void Store::Impl::migrate() {
+  for (const Migration& m : migrations()) {
+    SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
+    const int version = db_->execAndGet("PRAGMA user_version").getInt();
+    check_not_newer(version);
+    if (version >= m.version) continue;  // the transaction rolls back: nothing was done
+    try {
+      db_->exec(m.sql);
+      db_->exec("PRAGMA user_version = " + std::to_string(m.version));
+    } catch (const SQLite::Exception& e) {
+      throw StoreError(file_.string() + ": migration " + m.name + " failed: " + e.what() +
+                       " (rolled back; the file stays at schema version " +
+                       std::to_string(version) + ")");
+    }
+    tx.commit();
+  }
+}
+
+std::unique_ptr<SQLite::Database> Store::Impl::reader() const {
+  try {
+    return std::make_unique<SQLite::Database>(file_.string(),
+                                              SQLite::OPEN_READONLY | SQLite::OPEN_FULLMUTEX,
+                                              static_cast<int>(options_.busy_timeout.count()));
+  } catch (const SQLite::Exception& e) {
+    throw StoreError(file_.string() + ": cannot open for reading: " + e.what());
+  }
+}
+
+void Store::Impl::post_status(const char* table, std::int64_t id, std::string status) {
+  std::string sql = std::string("UPDATE ") + table + " SET status = ?, finished_at = ? WHERE id = ?";
+  writer_.post([this, sql = std::move(sql), id, status = std::move(status),
+                at = now()](SQLite::Database& db) {
+    auto& st = writer_.stmt(db, sql);
+    st.bind(1, status);
+    if (status == "running") {
+      st.bind(2);
+    } else {
+      st.bind(2, at);
+    }
+    st.bind(3, id);
+    st.exec();
+  });
+}
+
+}  // namespace pingpong::store
