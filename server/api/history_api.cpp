@@ -162,9 +162,8 @@ json encode_rally(const store::RallyRecord& r) {
   out["score"] = pair(r.score);
   out["strategy"] = r.played_with.strategy;
   out["params"] = stored(r.played_with.params);
-  out["objectives"] = r.played_with.objectives
-                          ? encode_objective_records(*r.played_with.objectives)
-                          : json(nullptr);
+  out["objectives"] = r.played_with.objectives ? encode_objective_records(*r.played_with.objectives)
+                                               : json(nullptr);
   json strikes = json::array();
   for (const auto& k : r.strikes) strikes.push_back(encode_strike(k));
   out["strikes"] = std::move(strikes);

@@ -70,8 +70,7 @@ static PageRequest decode_page_members(const QueryParams& query) {
     const std::string& s = it->second;
     int value = 0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (s.empty() || ec != std::errc() || end != s.data() + s.size() || value < 1 ||
-        value > 200) {
+    if (s.empty() || ec != std::errc() || end != s.data() + s.size() || value < 1 || value > 200) {
       throw FieldError("page_size", "must be 1–200, got \"" + s + "\"");
     }
     page.page_size = value;
@@ -86,9 +85,8 @@ PageRequest decode_page(const QueryParams& query) {
 }
 
 MatchFilter decode_match_filter(const QueryParams& query) {
-  reject_unknown(query,
-                 {"strategy", "opponent", "result", "status", "from", "to", "page_size",
-                  "page_token"});
+  reject_unknown(
+      query, {"strategy", "opponent", "result", "status", "from", "to", "page_size", "page_token"});
   MatchFilter f;
   f.page = decode_page_members(query);
   auto get = [&](const char* name) -> std::string {
@@ -134,8 +132,10 @@ store::StatsQuery decode_stats_query(const QueryParams& query) {
 
 std::string normalize_time(std::string_view text, const std::string& field, bool end_of_day) {
   const auto bad = [&]() {
-    return FieldError(field, "must be an ISO 8601 date (2026-12-13) or UTC time "
-                             "(2026-12-13T05:44:53.123Z), got \"" + std::string(text) + "\"");
+    return FieldError(field,
+                      "must be an ISO 8601 date (2026-12-13) or UTC time "
+                      "(2026-12-13T05:44:53.123Z), got \"" +
+                          std::string(text) + "\"");
   };
   std::size_t pos = 0;
   int year = 0, month = 0, day = 0;

@@ -185,7 +185,8 @@ Reply list_rallies(const Call& call) {
   const auto id = path_id(call, "match");
   auto& store = need(call.ctx.store, "a store");
   const store::PageRequest page = api::decode_page(call.query);
-  return {200, api::store_call([&] { return api::encode_rally_page(store.list_rallies(id, page)); }),
+  return {200,
+          api::store_call([&] { return api::encode_rally_page(store.list_rallies(id, page)); }),
           {}};
 }
 
@@ -355,7 +356,11 @@ std::vector<Route> build_routes() {
         "StatsAnswer",
         200,
         {{"by", R"({"type": "string", "enum": ["strategy", "opponent"]})",
-          "only one of the two groupings (default: both)"}}}},
+          "only one of the two groupings (default: both)"},
+         {"from", R"({"type": "string"})",
+          "only matches started at or after (ISO 8601 date or UTC time)"},
+         {"to", R"({"type": "string"})",
+          "only matches started at or before (ISO 8601 date or UTC time)"}}}},
   };
 }
 

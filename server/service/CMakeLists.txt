@@ -7,5 +7,6 @@ add_library(pingpong_service
   match_service.cpp
   training_service.cpp
 )
-target_link_libraries(pingpong_service PUBLIC pingpong_api pingpong_export pingpong_strategies pingpong_store
+target_link_libraries(pingpong_service PUBLIC pingpong_api pingpong_export pingpong_strategies
+                                              pingpong_store
                                               pingpong_hub pingpong_options)

@@ -278,8 +278,8 @@ void require_session(SQLite::Database& db, std::int64_t id) {
   if (!q.executeStep()) throw NotFound("no training session " + std::to_string(id));
 }
 
-std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id,
-                                    std::int64_t after, int limit) {
+std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id, std::int64_t after,
+                                    int limit) {
   // A rally stored before migration 0004 without a strategy would be the match's (the
   // migration fills them; COALESCE keeps a read of a hand-made row sound).
   SQLite::Statement r(db,
@@ -342,8 +342,8 @@ std::vector<StrikeRecord> strikes_of(SQLite::Database& db, std::int64_t match_id
   return out;
 }
 
-std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id,
-                                         std::int64_t after, int limit) {
+std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id, std::int64_t after,
+                                         int limit) {
   SQLite::Statement b(db,
                       "SELECT idx, ball, repetition, time, fed, aim_x, aim_y, aim_speed, "
                       "aim_spin, feasible, hit, returned, target_x, target_y, landing_x, "

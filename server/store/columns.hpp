@@ -41,11 +41,9 @@ Xyz xyz_of(const Json& v);
 // Binds v at `index`, NULL for nullopt or a non-finite value.
 void bind_opt(SQLite::Statement& st, int index, const std::optional<double>& v);
 // The name at `index`, the description's text (NULL for null) at `index + 1`.
-void bind_robot(SQLite::Statement& st, int index, const std::string& name,
-                const Json& description);
+void bind_robot(SQLite::Statement& st, int index, const std::string& name, const Json& description);
 // The sensing at `index`, the camera's text (NULL for null) at `index + 1`.
-void bind_sensing(SQLite::Statement& st, int index, const std::string& sensing,
-                  const Json& camera);
+void bind_sensing(SQLite::Statement& st, int index, const std::string& sensing, const Json& camera);
 // The three errors (position, velocity, spin) at `index`…`index + 2`; NULLs for nullopt.
 void bind_estimate_error(SQLite::Statement& st, int index,
                          const std::optional<match::EstimateError>& error);
@@ -70,13 +68,13 @@ void require_match(SQLite::Database& db, std::int64_t id);
 void require_session(SQLite::Database& db, std::int64_t id);
 
 // Rallies of a match with index > after, oldest first, at most `limit` (all for limit < 0).
-std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id,
-                                    std::int64_t after, int limit);
+std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id, std::int64_t after,
+                                    int limit);
 // Strikes of a match after (rally, index) = `after` (all for rally < 0), at most `limit`.
 std::vector<StrikeRecord> strikes_of(SQLite::Database& db, std::int64_t match_id,
                                      std::pair<std::int64_t, std::int64_t> after, int limit);
 // Balls of a session with index > after, at most `limit` (all for < 0).
-std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id,
-                                         std::int64_t after, int limit);
+std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id, std::int64_t after,
+                                         int limit);
 
 }  // namespace pingpong::store

@@ -26,7 +26,8 @@ class NotFound : public std::runtime_error {
 class BadQuery : public std::invalid_argument {
  public:
   BadQuery(std::string field, std::string reason)
-      : std::invalid_argument(field + ": " + reason), field_(std::move(field)),
+      : std::invalid_argument(field + ": " + reason),
+        field_(std::move(field)),
         reason_(std::move(reason)) {}
   const std::string& field() const { return field_; }
   const std::string& reason() const { return reason_; }

@@ -23,8 +23,8 @@ std::string match_filter_sql(const MatchFilter& f, std::vector<std::string>* arg
   }
   if (!f.status.empty()) {
     if (!valid_match_status(f.status)) {
-      throw BadQuery(
-          "status", "must be running, finished, stopped or aborted, got \"" + f.status + "\"");
+      throw BadQuery("status",
+                     "must be running, finished, stopped or aborted, got \"" + f.status + "\"");
     }
     sql += " AND status = ?";
     args->push_back(f.status);

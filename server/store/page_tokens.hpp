@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace pingpong::store {
 
@@ -21,5 +23,14 @@ std::int64_t decode_index_token(char kind, const std::string& token);
 
 std::string pair_token(char kind, std::int64_t first, std::int64_t second);
 std::pair<std::int64_t, std::int64_t> decode_pair_token(char kind, const std::string& token);
+
+// A page of `rows` read with LIMIT page_size + 1: keeps the first page_size and, when there was
+// one more, answers the token of the last one kept (`token(row)`), else nullopt.
+template <class Row, class Token>
+std::optional<std::string> trim_page(std::vector<Row>* rows, int page_size, Token token) {
+  if (static_cast<int>(rows->size()) <= page_size) return std::nullopt;
+  rows->erase(rows->begin() + page_size, rows->end());
+  return token(rows->back());
+}
 
 }  // namespace pingpong::store

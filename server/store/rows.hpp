@@ -100,7 +100,7 @@ struct MatchRecord {
   std::uint64_t seed = 0;
   std::string pace;
   std::string preset;
-  std::string robot;  // the robot's name
+  std::string robot;                             // the robot's name
   std::optional<std::string> robot_description;  // its description as stored (JSON text)
   std::string sensing;
   std::optional<CameraRecord> camera;  // nullopt in state sensing
@@ -160,9 +160,9 @@ struct MatchDetail {
 struct TrainingSessionRecord {
   std::int64_t id = 0;
   std::string status;
-  Json drill;          // the Drill as given
+  Json drill;  // the Drill as given
   std::string strategy;
-  Json params;         // the strategy's parameters
+  Json params;  // the strategy's parameters
   std::uint64_t seed = 0;
   std::string preset;
   std::string robot;

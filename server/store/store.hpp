@@ -38,18 +38,18 @@ std::vector<ObjectiveRecord> objective_records(const std::vector<planner::Object
 
 // What a match is played with (the Match object's settings).
 struct MatchInfo {
-  std::string strategy;                    // registry name ("corner")
-  Json params = Json::object();            // the strategy's parameters, defaults filled
-  std::string opponent;                    // the profile's name ("beginner", custom name)
-  Json opponent_profile = nullptr;         // the profile as JSON (api::encode_opponent), or null
+  std::string strategy;             // registry name ("corner")
+  Json params = Json::object();     // the strategy's parameters, defaults filled
+  std::string opponent;             // the profile's name ("beginner", custom name)
+  Json opponent_profile = nullptr;  // the profile as JSON (api::encode_opponent), or null
   int best_of = 5;
   std::uint64_t seed = 1;
-  std::string pace = "fast";                         // "fast" | "realtime"
-  std::string preset = "default";                    // "default" | "paper"
-  std::string robot = "paper";             // the robot's name ("wrist", custom name)
-  Json robot_description = nullptr;        // the Robot object (api::encode_robot), or null
-  std::string sensing = "state";           // "camera" | "state" (match::to_string)
-  Json camera = nullptr;                   // {"hz", "sigma", "latency"}, or null (state)
+  std::string pace = "fast";         // "fast" | "realtime"
+  std::string preset = "default";    // "default" | "paper"
+  std::string robot = "paper";       // the robot's name ("wrist", custom name)
+  Json robot_description = nullptr;  // the Robot object (api::encode_robot), or null
+  std::string sensing = "state";     // "camera" | "state" (match::to_string)
+  Json camera = nullptr;             // {"hz", "sigma", "latency"}, or null (state)
 };
 
 // What a training session is played with.

@@ -134,7 +134,8 @@ std::unique_ptr<SQLite::Database> Store::Impl::reader() const {
 }
 
 void Store::Impl::post_status(const char* table, std::int64_t id, std::string status) {
-  std::string sql = std::string("UPDATE ") + table + " SET status = ?, finished_at = ? WHERE id = ?";
+  std::string sql =
+      std::string("UPDATE ") + table + " SET status = ?, finished_at = ? WHERE id = ?";
   writer_.post([this, sql = std::move(sql), id, status = std::move(status),
                 at = now()](SQLite::Database& db) {
     auto& st = writer_.stmt(db, sql);

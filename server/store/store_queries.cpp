@@ -85,10 +85,8 @@ RallyPage Store::list_rallies(std::int64_t match_id, const PageRequest& page) co
   require_match(*db, match_id);
   RallyPage out;
   out.rallies = rallies_of(*db, match_id, after, page.page_size + 1);
-  if (static_cast<int>(out.rallies.size()) > page.page_size) {
-    out.rallies.pop_back();
-    out.next_page_token = index_token('r', out.rallies.back().index);
-  }
+  out.next_page_token = trim_page(&out.rallies, page.page_size,
+                                  [](const RallyRecord& r) { return index_token('r', r.index); });
   return out;
 }
 
@@ -101,10 +99,9 @@ StrikePage Store::list_strikes(std::int64_t match_id, const PageRequest& page) c
   require_match(*db, match_id);
   StrikePage out;
   out.strikes = strikes_of(*db, match_id, after, page.page_size + 1);
-  if (static_cast<int>(out.strikes.size()) > page.page_size) {
-    out.strikes.pop_back();
-    out.next_page_token = pair_token('k', out.strikes.back().rally, out.strikes.back().index);
-  }
+  out.next_page_token = trim_page(&out.strikes, page.page_size, [](const StrikeRecord& k) {
+    return pair_token('k', k.rally, k.index);
+  });
   return out;
 }
 

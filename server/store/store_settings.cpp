@@ -34,7 +34,8 @@ std::map<std::string, Json> Store::strategy_configs() const {
                       "WHERE c.id = (SELECT max(id) FROM strategy_configs d "
                       "WHERE d.strategy = c.strategy)");
   std::map<std::string, Json> out;
-  while (q.executeStep()) out[q.getColumn(0).getString()] = parse_stored(q.getColumn(1).getString());
+  while (q.executeStep())
+    out[q.getColumn(0).getString()] = parse_stored(q.getColumn(1).getString());
   return out;
 }
 
@@ -52,7 +53,8 @@ ObjectivesRecord Store::put_objectives(const std::vector<ObjectiveRecord>& objec
 
 ObjectivesRecord Store::objectives() const {
   auto db = impl_->reader();
-  SQLite::Statement q(*db, "SELECT objectives, updated_at FROM objectives ORDER BY id DESC LIMIT 1");
+  SQLite::Statement q(*db,
+                      "SELECT objectives, updated_at FROM objectives ORDER BY id DESC LIMIT 1");
   if (!q.executeStep()) return {};
   return {objectives_of(q.getColumn(0).getString()), q.getColumn(1).getString()};
 }

@@ -60,7 +60,8 @@ std::vector<StatsRecord> group(SQLite::Database& db, const StatsQuery& query,
                               ", count(*), sum(m.status = 'finished'), "
                               "sum(m.status = 'finished' AND m.winner = 'robot'), "
                               "sum(m.robot_strikes), sum(m.robot_returns_on_table) "
-                              "FROM matches m WHERE 1" + range + " GROUP BY " + match_key);
+                              "FROM matches m WHERE 1" +
+                              range + " GROUP BY " + match_key);
   bind_all(m, args);
   while (m.executeStep()) {
     StatsRecord& a = acc[m.getColumn(0).getString()].record;
@@ -72,8 +73,10 @@ std::vector<StatsRecord> group(SQLite::Database& db, const StatsQuery& query,
       a.returns_on_table = m.getColumn(5).getInt();
     }
   }
-  const std::string joined = " FROM strikes s JOIN rallies r ON s.rally_id = r.id "
-                             "JOIN matches m ON r.match_id = m.id WHERE 1" + range;
+  const std::string joined =
+      " FROM strikes s JOIN rallies r ON s.rally_id = r.id "
+      "JOIN matches m ON r.match_id = m.id WHERE 1" +
+      range;
   if (!strikes_from_matches) {
     // The executed returns (not serves) the rally's strategy played, as the summary counts them.
     SQLite::Statement k(db, "SELECT " + rally_key +
@@ -94,8 +97,8 @@ std::vector<StatsRecord> group(SQLite::Database& db, const StatsQuery& query,
     Acc& a = acc[e.getColumn(0).getString()];
     a.errors.push_back(e.getColumn(1).getDouble());
     if (e.getColumn(4).getInt() == 0) continue;
-    const int col = heat_cell(e.getColumn(2).getDouble(), HeatGrid::kX0, HeatGrid::kX1,
-                              HeatGrid::kColumns);
+    const int col =
+        heat_cell(e.getColumn(2).getDouble(), HeatGrid::kX0, HeatGrid::kX1, HeatGrid::kColumns);
     const int row =
         heat_cell(e.getColumn(3).getDouble(), HeatGrid::kY0, HeatGrid::kY1, HeatGrid::kRows);
     ++a.record.heat[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)];

@@ -8,10 +8,11 @@ namespace pingpong::store {
 std::int64_t Store::create_training_session(const TrainingInfo& info) {
   const std::string at = impl_->now();
   return impl_->writer_.call([this, &info, &at](SQLite::Database& db) {
-    auto& st = impl_->writer_.stmt(db,
-                           "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
-                           "params, seed, preset, started_at, robot, robot_description, "
-                           "sensing, camera) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    auto& st =
+        impl_->writer_.stmt(db,
+                            "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
+                            "params, seed, preset, started_at, robot, robot_description, "
+                            "sensing, camera) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     st.bind(1, blob_text(info.drill));
     st.bind(2, info.drill_name);
     st.bind(3, info.strategy);
@@ -31,13 +32,14 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
   auto* impl = impl_.get();
   impl->writer_.post([impl, id, result, at](SQLite::Database& db) {
     SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
-    auto& b = impl->writer_.stmt(db,
-                         "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
-                         "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
-                         "returned, target_x, target_y, landing_x, landing_y, error, "
-                         "evaluations, yaw, pitch, frames, plans, position_error, "
-                         "velocity_error, spin_error) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                         "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    auto& b =
+        impl->writer_.stmt(db,
+                           "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
+                           "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
+                           "returned, target_x, target_y, landing_x, landing_y, error, "
+                           "evaluations, yaw, pitch, frames, plans, position_error, "
+                           "velocity_error, spin_error) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                           "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const auto& r : result.records) {
       b.reset();
       b.clearBindings();
@@ -74,12 +76,13 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
       for (int n : row) cells.push_back(n);
       map.push_back(std::move(cells));
     }
-    auto& up = impl->writer_.stmt(db,
-                          "UPDATE training_sessions SET status = 'finished', finished_at = ?, "
-                          "fed = ?, returned = ?, return_rate = ?, mean_error = ?, "
-                          "median_error = ?, p90_error = ?, landing_map = ?, "
-                          "median_position_error = ?, median_velocity_error = ?, "
-                          "median_spin_error = ? WHERE id = ?");
+    auto& up =
+        impl->writer_.stmt(db,
+                           "UPDATE training_sessions SET status = 'finished', finished_at = ?, "
+                           "fed = ?, returned = ?, return_rate = ?, mean_error = ?, "
+                           "median_error = ?, p90_error = ?, landing_map = ?, "
+                           "median_position_error = ?, median_velocity_error = ?, "
+                           "median_spin_error = ? WHERE id = ?");
     up.bind(1, at);
     up.bind(2, result.fed);
     up.bind(3, result.returned);
@@ -137,8 +140,8 @@ TrainingSessionPage Store::list_training_sessions(const PageRequest& page) const
 
 TrainingSessionRecord Store::get_training_session(std::int64_t id) const {
   auto db = impl_->reader();
-  SQLite::Statement q(*db, std::string("SELECT ") + kSessionColumns +
-                               " FROM training_sessions WHERE id = ?");
+  SQLite::Statement q(
+      *db, std::string("SELECT ") + kSessionColumns + " FROM training_sessions WHERE id = ?");
   q.bind(1, id);
   if (!q.executeStep()) throw NotFound("no training session " + std::to_string(id));
   return session_of(q);
@@ -154,10 +157,9 @@ TrainingBallPage Store::list_training_balls(std::int64_t session_id,
   require_session(*db, session_id);
   TrainingBallPage out;
   out.balls = balls_of(*db, session_id, after, page.page_size + 1);
-  if (static_cast<int>(out.balls.size()) > page.page_size) {
-    out.balls.pop_back();
-    out.next_page_token = index_token('b', out.balls.back().index);
-  }
+  out.next_page_token = trim_page(&out.balls, page.page_size, [](const TrainingBallRecord& b) {
+    return index_token('b', b.index);
+  });
   return out;
 }
 

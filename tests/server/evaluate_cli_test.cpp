@@ -201,7 +201,8 @@ TEST_F(Cli, EvaluateRecordsEveryMatchInTheStore) {
   auto store = pingpong::store::Store::open(db);
   EXPECT_EQ(store->count_matches("finished"), 4);
   EXPECT_EQ(store->count_matches("running"), 0);
-  const auto stats = pingpong::api::stats_json(*store, {.by = pingpong::store::StatsBy::kStrategy});
+  const auto stats =
+      pingpong::api::stats_json(*store, {pingpong::store::StatsBy::kStrategy, {}, {}});
   ASSERT_EQ(stats["by_strategy"].size(), 2u);  // corner, random (sorted by key)
   for (const auto& s : stats["by_strategy"]) {
     const std::size_t cell = s["key"] == "random" ? 0 : 1;

@@ -32,3 +32,7 @@ target_compile_definitions(export_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:
 # etag_http_test: ETag, If-Match (412) and If-None-Match (304) on the settings (issue 18), and
 # the bearer check as the router applies it; the router called directly.
 pingpong_test(etag_http_test SOURCES etag_http_test.cpp LIBS pingpong_http)
+
+# attribution_http_test: a mid-match set_strategy seen in the rallies and /api/stats, and stats'
+# from / to (issue 18).
+pingpong_test(attribution_http_test SOURCES attribution_http_test.cpp LIBS pingpong_http)

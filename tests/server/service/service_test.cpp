@@ -12,11 +12,12 @@
 #include <thread>
 
 #include "server/api/errors.hpp"
+#include "server/api/history_api.hpp"
+#include "server/api/history_query.hpp"
 #include "server/api/robot_api.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
-#include "server/api/history_api.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 #include "tests/server/ws/recorder.hpp"
@@ -357,6 +358,95 @@ TEST_F(ServiceTest, SetStrategyAppliesFromTheNextRallyAndValidates) {
   } catch (const api::ApiError& e) {
     EXPECT_EQ(e.status(), 409);
   }
+}
+
+// Attribution (issue 18, schema/0004_attribution.sql): the strategy and objectives set mid-match
+// (as the WebSocket's coach commands do) are what the stored rallies say played them, as the
+// strategy_changed event announced, and /api/stats counts the rallies and strikes under them.
+TEST_F(ServiceTest, RalliesAfterAMidMatchSetStrategyAreAttributedToIt) {
+  auto& svc = matches(scaled(0.05));
+  // Until rally `index` has started (every rally before it is stored) or the match is over.
+  const auto wait_for_rally = [&](std::int64_t match, int index) {
+    return recorder_->wait_for(match, [index](const std::vector<json>& ev) {
+      for (const auto& e : ev) {
+        if (e.at("type") == "match_over") return true;
+        if (e.at("type") == "rally_started" && e.at("payload").at("rally").get<int>() >= index) {
+          return true;
+        }
+      }
+      return false;
+    });
+  };
+  const json started = svc.start(json{{"strategy", "corner"},
+                                      {"opponent", "beginner"},
+                                      {"best_of", 5},
+                                      {"seed", 9},
+                                      {"pace", "realtime"}});
+  const auto id = started.at("id").get<std::int64_t>();
+  ASSERT_TRUE(wait_for_rally(id, 1));
+  const json spin = json::array({{{"quantity", "spin"}, {"goal", "max"}, {"weight", 0.5}}});
+  const int objectives_from = svc.set_objectives(id, json{{"objectives", spin}});
+  const int from = svc.set_strategy(id, json{{"strategy", "spin-heavy"}});
+  EXPECT_EQ(from, objectives_from);
+  ASSERT_TRUE(wait_for_rally(id, from + 2));
+  svc.stop(id);
+
+  json changed;
+  for (const auto& e : recorder_->events(id)) {
+    if (e.at("type") == "strategy_changed") changed = e.at("payload");
+  }
+  ASSERT_TRUE(changed.is_object()) << "no strategy_changed event";
+  ASSERT_EQ(changed.at("from_rally"), from);
+
+  const json match = api::match_json(*store_, id, true);
+  const json& rallies = match.at("rallies_detail");
+  ASSERT_GE(static_cast<int>(rallies.size()), from + 1) << "no rally played after the change";
+  int corner_rallies = 0, spin_rallies = 0;
+  for (const json& r : rallies) {
+    const int index = r.at("index").get<int>();
+    if (index < from) {
+      ++corner_rallies;
+      EXPECT_EQ(r.at("strategy"), "corner") << "rally " << index;
+      EXPECT_EQ(r.at("params"), started.at("params")) << "rally " << index;
+      EXPECT_EQ(r.at("objectives"), json::array()) << "rally " << index;
+    } else {
+      ++spin_rallies;
+      EXPECT_EQ(r.at("strategy"), "spin-heavy") << "rally " << index;
+      EXPECT_EQ(r.at("params"), changed.at("params")) << "rally " << index;
+      EXPECT_EQ(r.at("objectives"), spin) << "rally " << index;
+    }
+  }
+  EXPECT_GT(corner_rallies, 0);
+  EXPECT_GT(spin_rallies, 0);
+  EXPECT_EQ(match.at("strategy"), "corner");  // the match keeps its starting strategy
+
+  // /api/stats: the rallies under the strategy that played them, the match under corner.
+  const json stats = api::stats_json(*store_, api::decode_stats_query({{"by", "strategy"}}));
+  const auto& by = stats.at("by_strategy");
+  ASSERT_EQ(by.size(), 2u);
+  EXPECT_EQ(by[0].at("key"), "corner");  // sorted by key
+  EXPECT_EQ(by[1].at("key"), "spin-heavy");
+  EXPECT_EQ(by[0].at("matches"), 1);
+  EXPECT_EQ(by[1].at("matches"), 0);
+  const auto rallies_of = [](const json& s) {
+    int n = 0;
+    for (const json& h : s.at("rally_length_histogram")) n += h.at("rallies").get<int>();
+    return n;
+  };
+  EXPECT_EQ(rallies_of(by[0]), corner_rallies);
+  EXPECT_EQ(rallies_of(by[1]), spin_rallies);
+  // The executed returns (not serves) of each strategy's stored rallies.
+  int corner_strikes = 0, spin_strikes = 0;
+  for (const json& r : rallies) {
+    for (const json& k : r.at("strikes")) {
+      if (k.at("serve").get<bool>() || !k.at("feasible").get<bool>() || k.at("hit").is_null()) {
+        continue;
+      }
+      ++(r.at("index").get<int>() < from ? corner_strikes : spin_strikes);
+    }
+  }
+  EXPECT_EQ(by[0].at("robot_strikes"), corner_strikes);
+  EXPECT_EQ(by[1].at("robot_strikes"), spin_strikes);
 }
 
 TEST_F(ServiceTest, BadMatchRequestsNameTheField) {

@@ -183,8 +183,8 @@ TEST_F(AttributionTest, StatsFromAndToFilterByTheMatchesStart) {
   EXPECT_EQ(matches_in({{"to", "2026-12-01"}}), 1);  // a date is its whole day
   EXPECT_EQ(matches_in({{"from", "2026-12-01T09:00Z"}, {"to", "2026-12-04T09:00:00.000Z"}}), 2);
   EXPECT_EQ(matches_in({{"from", "2026-12-05"}}), 0);
-  const json only = api::stats_json(*s, api::decode_stats_query({{"by", "opponent"},
-                                                                 {"from", "2026-12-02"}}));
+  const json only =
+      api::stats_json(*s, api::decode_stats_query({{"by", "opponent"}, {"from", "2026-12-02"}}));
   EXPECT_FALSE(only.contains("by_strategy"));
   ASSERT_EQ(only["by_opponent"].size(), 1u);
   EXPECT_EQ(only["by_opponent"][0]["key"], "advanced");

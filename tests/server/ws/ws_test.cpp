@@ -23,11 +23,11 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "server/api/history_api.hpp"
 #include "server/api/json_util.hpp"
 #include "server/app/context.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
-#include "server/api/history_api.hpp"
 #include "server/store/store.hpp"
 #include "server/ws/hub.hpp"
 #include "server/ws/ws_listener.hpp"
