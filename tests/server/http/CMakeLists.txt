@@ -36,3 +36,4 @@ pingpong_test(etag_http_test SOURCES etag_http_test.cpp LIBS pingpong_http)
 # attribution_http_test: a mid-match set_strategy seen in the rallies and /api/stats, and stats'
 # from / to (issue 18).
 pingpong_test(attribution_http_test SOURCES attribution_http_test.cpp LIBS pingpong_http)
+target_compile_definitions(attribution_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")

@@ -38,7 +38,7 @@ TEST_F(AttributionHttpTest, RalliesAndStatsFollowAMidMatchSetStrategy) {
   const std::string match = "/api/matches/" + std::to_string(id);
   ASSERT_GE(wait_for_rallies(match, 1)["rallies"].get<int>(), 1);
   const int from =
-      matches_->set_strategy(id, api::json{{"strategy", "random"}, {"params", {{"spread", 0.05}}}});
+      matches_->set_strategy(id, api::json{{"strategy", "random"}, {"params", {{"margin", 0.05}}}});
   const json before_stop = wait_for_rallies(match, from + 1);
   ASSERT_EQ(before_stop["status"], "running") << "the match ended before a rally after the change";
   ASSERT_EQ(post(match + "/stop", "").result_int(), 200u);
@@ -57,7 +57,7 @@ TEST_F(AttributionHttpTest, RalliesAndStatsFollowAMidMatchSetStrategy) {
     } else {
       ++random;
       EXPECT_EQ(r["strategy"], "random");
-      EXPECT_EQ(r["params"]["spread"], 0.05);
+      EXPECT_EQ(r["params"]["margin"], 0.05);
     }
   }
   EXPECT_GT(corner, 0);
