@@ -1,4 +1,4 @@
--- 0004: attribution (issue 18): each rally records what played it, the strategy, its parameters and
+-- attribution (issue 18): each rally records what played it, the strategy, its parameters and
 -- the coach's objectives, since the coach may change them mid-match (set_strategy,
 -- set_objectives). Rallies stored before this migration get their match's strategy and params,
 -- and NULL objectives (not known).

@@ -108,7 +108,7 @@ class MatchService::Run : public match::MatchObserver {
     emit("match_started", started_match);
   }
   // The store's writer sees the control once it is filled: the rallies from this one on are
-  // attributed to the strategy and objectives set here (schema/0004_attribution.sql).
+  // attributed to the strategy and objectives set here (schema/NNNN_attribution.sql).
   void before_rally(int rally_index, match::RallyControl& control) override {
     if (rally_index > 0) pace(options_.rally_pause);
     std::optional<std::vector<planner::Objective>> objectives;

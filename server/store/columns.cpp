@@ -280,7 +280,7 @@ void require_session(SQLite::Database& db, std::int64_t id) {
 
 std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id, std::int64_t after,
                                     int limit) {
-  // A rally stored before migration 0004 without a strategy would be the match's (the
+  // A rally stored before the attribution migration without a strategy would be the match's (the
   // migration fills them; COALESCE keeps a read of a hand-made row sound).
   SQLite::Statement r(db,
                       "SELECT r.id, r.idx, r.game, r.server, r.winner, r.reason, r.detail, "

@@ -7,7 +7,7 @@
 // (finished only) and the summary's totals and event hash. The game and the match's end are
 // asynchronous (Store::flush() waits). The Store must outlive it.
 //
-// Attribution (schema/0004_attribution.sql): each rally records the strategy, its parameters and
+// Attribution (schema/NNNN_attribution.sql): each rally records the strategy, its parameters and
 // the coach's objectives it was played with. They start as the match row's strategy and params
 // and the config's coach objectives (on_match_started); a RallyControl's coach_objectives (seen
 // in before_rally, so call it after the control is filled) and play_with() change them from the

@@ -124,8 +124,9 @@ struct MatchPage {
   std::optional<std::string> next_page_token;
 };
 
-// What played a rally (schema/0004_attribution.sql): the strategy, its parameters and the coach's
-// objectives. `objectives` is nullopt for a rally stored before migration 0004 (not known).
+// What played a rally (schema/NNNN_attribution.sql): the strategy, its parameters and the coach's
+// objectives. `objectives` is nullopt for a rally stored before the attribution migration (not
+// known).
 struct Attribution {
   std::string strategy;
   std::string params = "{}";  // a JSON object's text

@@ -1,6 +1,6 @@
 // The store's statistics (GET /api/stats): per strategy and per opponent, over the matches
 // started in a time range. By strategy, the rallies and strikes count under the strategy that
-// played them (the rally's, schema/0004_attribution.sql), the matches and their results under
+// played them (the rally's, schema/NNNN_attribution.sql), the matches and their results under
 // the match's starting strategy.
 #include <algorithm>
 #include <cmath>

@@ -360,7 +360,7 @@ TEST_F(ServiceTest, SetStrategyAppliesFromTheNextRallyAndValidates) {
   }
 }
 
-// Attribution (issue 18, schema/0004_attribution.sql): the strategy and objectives set mid-match
+// Attribution (issue 18, schema/NNNN_attribution.sql): the strategy and objectives set mid-match
 // (as the WebSocket's coach commands do) are what the stored rallies say played them, as the
 // strategy_changed event announced, and /api/stats counts the rallies and strikes under them.
 TEST_F(ServiceTest, RalliesAfterAMidMatchSetStrategyAreAttributedToIt) {

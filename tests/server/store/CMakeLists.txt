@@ -11,7 +11,7 @@ pingpong_test(store_test SOURCES store_test.cpp
 pingpong_test(store_queries_test SOURCES store_queries_test.cpp
               LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
 
-# store_attribution_test: what played each rally (schema/0004_attribution.sql): two strategies
+# store_attribution_test: what played each rally (schema/NNNN_attribution.sql): two strategies
 # and two sets of objectives in one match, the rallies and the statistics, stats from / to, and
 # the upgrade of a version-3 file.
 pingpong_test(store_attribution_test SOURCES store_attribution_test.cpp

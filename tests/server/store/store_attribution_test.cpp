@@ -1,8 +1,8 @@
-// Attribution (issue 18, schema/0004_attribution.sql): each rally records the strategy, its
+// Attribution (issue 18, schema/NNNN_attribution.sql): each rally records the strategy, its
 // parameters and the coach's objectives it was played with. A match whose strategy and
 // objectives change mid-way through the match writer: the rallies say what played them, and the
 // statistics count the rallies and strikes under the strategy that played them (the matches and
-// wins under the starting one); /api/stats' from / to; a version-3 file's rallies get their
+// wins under the starting one); /api/stats' from / to; an earlier file's rallies get their
 // match's strategy and params and null objectives.
 #include <SQLiteCpp/SQLiteCpp.h>
 
@@ -203,11 +203,17 @@ TEST_F(AttributionTest, StatsFromAndToFilterByTheMatchesStart) {
   EXPECT_EQ(field_of({{"by", "strategy"}, {"from", "2026-12-01T00:00Z"}}), "<no error>");
 }
 
-TEST_F(AttributionTest, AVersionThreeFilesRalliesGetTheirMatchsStrategy) {
-  ASSERT_GE(store::migrations().size(), 4u);
+// A file at the version before the attribution migration (whatever its number after merges).
+TEST_F(AttributionTest, AnEarlierFilesRalliesGetTheirMatchsStrategy) {
+  const auto& all = store::migrations();
+  std::size_t attribution = all.size();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (std::string(all[i].name).find("_attribution.sql") != std::string::npos) attribution = i;
+  }
+  ASSERT_LT(attribution, all.size()) << "no schema/NNNN_attribution.sql";
   {
     SQLite::Database db(db_path().string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-    for (int i = 0; i < 3; ++i) db.exec(store::migrations()[static_cast<std::size_t>(i)].sql);
+    for (std::size_t i = 0; i < attribution; ++i) db.exec(all[i].sql);
     db.exec(
         "INSERT INTO matches (id, status, strategy, params, opponent, best_of, seed, started_at) "
         "VALUES (1, 'finished', 'corner', '{\"margin\":0.2}', 'beginner', 1, 3, "
@@ -215,7 +221,7 @@ TEST_F(AttributionTest, AVersionThreeFilesRalliesGetTheirMatchsStrategy) {
     db.exec(
         "INSERT INTO rallies (id, match_id, idx, game, server, winner, reason, score_robot, "
         "score_opponent) VALUES (1, 1, 0, 0, 'opponent', 'robot', 'opponent_miss', 1, 0)");
-    db.exec("PRAGMA user_version = 3");
+    db.exec("PRAGMA user_version = " + std::to_string(all[attribution].version - 1));
   }
   auto s = Store::open(db_path());
   EXPECT_EQ(user_version(db_path()), Store::schema_version());
