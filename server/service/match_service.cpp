@@ -7,12 +7,14 @@
 
 #include "server/api/errors.hpp"
 #include "server/api/event_api.hpp"
+#include "server/api/history_api.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/api/sensing_api.hpp"
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/workers.hpp"
+#include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
 #include "server/hub/hub.hpp"
 
@@ -107,8 +109,9 @@ class MatchService::Run : public match::MatchObserver {
     store_part(std::nullopt);
     publish(text);
   }
+  // The store's writer sees the control once it is filled: the rallies from this one on are
+  // attributed to the strategy and objectives set here (schema/NNNN_attribution.sql).
   void before_rally(int rally_index, match::RallyControl& control) override {
-    if (writer_) writer_->before_rally(rally_index, control);
     if (rally_index > 0) pace(options_.rally_pause);
     rally_in_play_ = rally_index;  // what is announced now is stored with this rally
     std::optional<std::vector<planner::Objective>> objectives;
@@ -124,7 +127,10 @@ class MatchService::Run : public match::MatchObserver {
       params = pending_params_;
       next_rally_ = rally_index + 1;
     }
-    if (control.stop) return;
+    if (control.stop) {
+      if (writer_) writer_->before_rally(rally_index, control);
+      return;
+    }
     if (objectives) {
       emit("objectives_changed",
            api::json{{"from_rally", rally_index}, {"objectives", api::encode_objectives(*objectives)}});
@@ -133,9 +139,11 @@ class MatchService::Run : public match::MatchObserver {
     if (new_strategy) {
       control.strategy = new_strategy.get();
       kept_.push_back(std::move(new_strategy));
+      if (writer_) writer_->play_with(name, api::dump_json(params));
       emit("strategy_changed",
            api::json{{"from_rally", rally_index}, {"strategy", name}, {"params", params}});
     }
+    if (writer_) writer_->before_rally(rally_index, control);
   }
   // Mid-rally: a stop waits for the stroke in play, not for the rest of the rally.
   bool stop_now() override {
@@ -240,7 +248,7 @@ class MatchService::Run : public match::MatchObserver {
       std::cerr << "match " << id << ": store: " << e.what() << "\n";
     }
     try {
-      final_match = without_detail(store_.get_match(id));
+      final_match = without_detail(api::match_json(store_, id));
     } catch (const std::exception& e) {
       std::cerr << "match " << id << ": cannot read the final row: " << e.what() << "\n";
       final_match = started_match;
@@ -258,7 +266,7 @@ class MatchService::Run : public match::MatchObserver {
   store::Store& store_;
   hub::Hub* hub_;
   MatchServiceOptions options_;
-  std::unique_ptr<match::MatchObserver> writer_;
+  std::unique_ptr<store::MatchWriter> writer_;
   std::uint64_t seq_ = 0;
   store::EventBuffer events_;           // the envelopes not yet stored
   std::optional<int> rally_in_play_;    // the rally the envelopes in events_ belong to
@@ -326,7 +334,7 @@ api::json MatchService::start(const api::json& body) {
                       " running or queued; try again later");
   }
   run->id = store_.create_match(info);
-  run->started_match = without_detail(store_.get_match(run->id));
+  run->started_match = without_detail(api::match_json(store_, run->id));
   runs_[run->id] = run;
   queue_.push_back(run);
   work_cv_.notify_one();
@@ -339,7 +347,7 @@ std::shared_ptr<MatchService::Run> MatchService::find(std::int64_t id) const {
     if (auto it = runs_.find(id); it != runs_.end()) return it->second;
   }
   // Not ours: 404 when the store has no such match, else it is over.
-  const std::string status = store_.match_status(id);
+  const std::string status = api::store_call([&] { return store_.match_status(id); });
   throw api::conflict("match " + std::to_string(id) + " is not running (status " + status + ")");
 }
 

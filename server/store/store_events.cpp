@@ -2,6 +2,8 @@
 // match writer (a rally's, in its transaction) and by append_events, and the paged reads.
 #include <stdexcept>
 
+#include "server/store/columns.hpp"
+#include "server/store/page_tokens.hpp"
 #include "server/store/store_impl.hpp"
 
 namespace pingpong::store {
@@ -41,7 +43,7 @@ EventRecord EventBuffer::take(std::optional<int> rally) {
 
 void Store::Impl::insert_events(SQLite::Database& db, std::int64_t match_id,
                                 const EventRecord& part) {
-  auto& st = stmt(db,
+  auto& st = writer_.stmt(db,
                   "INSERT INTO match_events (match_id, first_seq, last_seq, rally, envelopes) "
                   "VALUES (?, ?, ?, ?, ?)");
   st.bind(1, match_id);
@@ -57,7 +59,7 @@ void Store::Impl::insert_events(SQLite::Database& db, std::int64_t match_id,
 }
 
 void Store::append_events(std::int64_t match_id, EventRecord part) {
-  impl_->call([this, match_id, &part](SQLite::Database& db) {
+  impl_->writer_.call([this, match_id, &part](SQLite::Database& db) {
     impl_->insert_events(db, match_id, part);
   });
 }
@@ -71,7 +73,7 @@ EventPage Store::list_events(std::int64_t match_id, const PageRequest& page,
   out.after_seq = page.page_token.empty() ? -1 : decode_index_token('e', page.page_token);
   auto db = impl_->reader();
   SQLite::Transaction snapshot(*db);
-  Impl::require_match(*db, match_id);
+  require_match(*db, match_id);
   SQLite::Statement q(*db, std::string("SELECT first_seq, last_seq, rally, envelopes FROM "
                                        "match_events WHERE match_id = ? AND last_seq > ?") +
                                (rally ? " AND rally = ?" : "") + " ORDER BY first_seq");

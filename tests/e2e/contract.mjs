@@ -153,7 +153,8 @@ function selfCheck(t, c) {
     evaluations: 10, plan_time: 0.001, replanned: false, frames: 0, plans: 1, estimate_error: null,
     hit: true, miss: null, on_opponent_half: true,
   };
-  const rally = { index: 0, game: 0, server: 'robot', winner: 'robot', reason: 'net', detail: '', score: [1, 0], strikes: [strike] };
+  const rally = { index: 0, game: 0, server: 'robot', winner: 'robot', reason: 'net', detail: '', score: [1, 0],
+    strategy: 'random', params: { margin: 0.1 }, objectives: null, strikes: [strike] };
   const good = { rallies: [rally], next_page_token: null };
   const rallies = (body) => c.responseProblem('GET', '/api/matches/1/rallies', 200, 'application/json', body);
   t.check(rallies(good) === null, `self-check: a good rally list fails: ${rallies(good)}`);

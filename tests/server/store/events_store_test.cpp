@@ -136,9 +136,9 @@ TEST_F(EventsStoreTest, PagesCountEnvelopesAcrossPartsAndFilterByRally) {
   EXPECT_FALSE(one.next_page_token);
   EXPECT_TRUE(s->list_events(id, {200, ""}, 7).records.empty());
 
-  EXPECT_THROW(s->list_events(id + 1, {50, ""}), api::ApiError);  // 404
-  EXPECT_THROW(s->list_events(id, {0, ""}), api::FieldError);
-  EXPECT_THROW(s->list_events(id, {50, "zz"}), api::FieldError);
+  EXPECT_THROW(s->list_events(id + 1, {50, ""}), store::NotFound);  // 404 at the edge
+  EXPECT_THROW(s->list_events(id, {0, ""}), store::BadQuery);
+  EXPECT_THROW(s->list_events(id, {50, "zz"}), store::BadPageToken);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "server/store/store_json.hpp"
+#include "server/api/history_query.hpp"
 
 #include <charconv>
 #include <cstdio>
@@ -6,10 +6,12 @@
 
 #include "server/store/statuses.hpp"
 
-namespace pingpong::store {
+namespace pingpong::api {
 namespace {
 
-using api::FieldError;
+using store::MatchFilter;
+using store::PageRequest;
+using store::StatsBy;
 
 void reject_unknown(const QueryParams& query, std::initializer_list<std::string_view> known) {
   for (const auto& [name, value] : query) {
@@ -61,14 +63,24 @@ int days_in_month(int year, int month) {
 
 }  // namespace
 
+// from / to: an ISO date (the day's first / last millisecond) or UTC time; to ≥ from.
+static void decode_range(const QueryParams& query, std::string* from, std::string* to) {
+  if (auto it = query.find("from"); it != query.end()) {
+    *from = normalize_time(it->second, "from", false);
+  }
+  if (auto it = query.find("to"); it != query.end()) *to = normalize_time(it->second, "to", true);
+  if (!from->empty() && !to->empty() && *to < *from) {
+    throw FieldError("to", "is before from (" + *to + " < " + *from + ")");
+  }
+}
+
 static PageRequest decode_page_members(const QueryParams& query) {
   PageRequest page;
   if (auto it = query.find("page_size"); it != query.end()) {
     const std::string& s = it->second;
     int value = 0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (s.empty() || ec != std::errc() || end != s.data() + s.size() || value < 1 ||
-        value > 200) {
+    if (s.empty() || ec != std::errc() || end != s.data() + s.size() || value < 1 || value > 200) {
       throw FieldError("page_size", "must be 1–200, got \"" + s + "\"");
     }
     page.page_size = value;
@@ -83,9 +95,8 @@ PageRequest decode_page(const QueryParams& query) {
 }
 
 MatchFilter decode_match_filter(const QueryParams& query) {
-  reject_unknown(query,
-                 {"strategy", "opponent", "result", "status", "from", "to", "page_size",
-                  "page_token"});
+  reject_unknown(
+      query, {"strategy", "opponent", "result", "status", "from", "to", "page_size", "page_token"});
   MatchFilter f;
   f.page = decode_page_members(query);
   auto get = [&](const char* name) -> std::string {
@@ -95,50 +106,45 @@ MatchFilter decode_match_filter(const QueryParams& query) {
   f.strategy = get("strategy");
   f.opponent = get("opponent");
   f.result = get("result");
-  if (!f.result.empty() && !one_of(kMatchResults, f.result)) {
+  if (!f.result.empty() && !one_of(store::kMatchResults, f.result)) {
     throw FieldError("result", "must be won or lost, got \"" + f.result + "\"");
   }
   f.status = get("status");
-  if (!f.status.empty() && !one_of(kMatchStatuses, f.status)) {
+  if (!f.status.empty() && !one_of(store::kMatchStatuses, f.status)) {
     throw FieldError("status",
                      "must be running, finished, stopped or aborted, got \"" + f.status + "\"");
   }
-  if (query.count("from")) f.from = normalize_time(get("from"), "from", false);
-  if (query.count("to")) f.to = normalize_time(get("to"), "to", true);
-  if (!f.from.empty() && !f.to.empty() && f.to < f.from) {
-    throw FieldError("to", "is before from (" + f.to + " < " + f.from + ")");
-  }
+  decode_range(query, &f.from, &f.to);
   return f;
 }
 
 StatsBy decode_stats_by(const QueryParams& query) {
   reject_unknown(query, {"by"});
-  auto it = query.find("by");
-  if (it == query.end()) return StatsBy::kBoth;
-  if (it->second == "strategy") return StatsBy::kStrategy;
-  if (it->second == "opponent") return StatsBy::kOpponent;
-  throw FieldError("by", "must be strategy or opponent, got \"" + it->second + "\"");
+  return decode_stats_query(query).by;
 }
 
-std::string format_time(std::chrono::system_clock::time_point t) {
-  using namespace std::chrono;
-  const auto ms = time_point_cast<milliseconds>(t);
-  const auto day = floor<days>(ms);
-  const year_month_day ymd{day};
-  const hh_mm_ss hms{ms - day};
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%04d-%02u-%02uT%02d:%02d:%02d.%03dZ", static_cast<int>(ymd.year()),
-                static_cast<unsigned>(ymd.month()), static_cast<unsigned>(ymd.day()),
-                static_cast<int>(hms.hours().count()), static_cast<int>(hms.minutes().count()),
-                static_cast<int>(hms.seconds().count()),
-                static_cast<int>(hms.subseconds().count()));
-  return buf;
+store::StatsQuery decode_stats_query(const QueryParams& query) {
+  reject_unknown(query, {"by", "from", "to"});
+  store::StatsQuery q;
+  if (auto it = query.find("by"); it != query.end()) {
+    if (it->second == "strategy") {
+      q.by = StatsBy::kStrategy;
+    } else if (it->second == "opponent") {
+      q.by = StatsBy::kOpponent;
+    } else {
+      throw FieldError("by", "must be strategy or opponent, got \"" + it->second + "\"");
+    }
+  }
+  decode_range(query, &q.from, &q.to);
+  return q;
 }
 
 std::string normalize_time(std::string_view text, const std::string& field, bool end_of_day) {
   const auto bad = [&]() {
-    return FieldError(field, "must be an ISO 8601 date (2026-12-13) or UTC time "
-                             "(2026-12-13T05:44:53.123Z), got \"" + std::string(text) + "\"");
+    return FieldError(field,
+                      "must be an ISO 8601 date (2026-12-13) or UTC time "
+                      "(2026-12-13T05:44:53.123Z), got \"" +
+                          std::string(text) + "\"");
   };
   std::size_t pos = 0;
   int year = 0, month = 0, day = 0;
@@ -189,4 +195,4 @@ std::string normalize_time(std::string_view text, const std::string& field, bool
   return buf;
 }
 
-}  // namespace pingpong::store
+}  // namespace pingpong::api
