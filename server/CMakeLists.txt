@@ -32,8 +32,9 @@ add_library(pingpong_replay api/replay_api.cpp)
 target_link_libraries(pingpong_replay PUBLIC pingpong_api pingpong_store PRIVATE pingpong_options)
 add_subdirectory(cli)
 
+find_package(spdlog REQUIRED)
 add_executable(pingpong main.cpp)
-target_link_libraries(pingpong PRIVATE pingpong_api pingpong_strategies CLI11::CLI11)
+target_link_libraries(pingpong PRIVATE pingpong_api pingpong_strategies CLI11::CLI11 spdlog::spdlog)
 target_link_libraries(pingpong PRIVATE pingpong_store)  # --db of match and train
 target_link_libraries(pingpong PRIVATE pingpong_serve)  # serve (server/http/CMakeLists.txt)
 target_link_libraries(pingpong PRIVATE pingpong_service)  # match/train configs shared with serve

@@ -1,6 +1,8 @@
 // build/bin/pingpong: the command-line program. Wiring only: each sub-command reads its
 // input, calls the api/ layer, prints the answer.
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -519,6 +521,8 @@ int run_train(const TrainArgs& args) {
 }
 
 int main(int argc, char** argv) {
+  // Logs go to standard error in every command: standard output carries their answers.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("pingpong"));
   CLI::App app{"pingpong: strike planner and match server for a ping-pong robot (the paper's "
                "3-DOF robot, or with a wrist)"};
   app.require_subcommand(1);

@@ -66,7 +66,7 @@ bool valid_token(const std::string& token) {
 int run_serve(const ServeArgs& args) {
   // Logs on standard error (standard output carries the dashboard's URL); SPDLOG_LEVEL=debug
   // shows one line per request.
-  spdlog::set_default_logger(spdlog::stderr_color_mt("pingpong"));
+  if (!spdlog::get("pingpong")) spdlog::set_default_logger(spdlog::stderr_color_mt("pingpong"));
   spdlog::set_level(spdlog::level::info);
   spdlog::cfg::load_env_levels();
 

@@ -1,3 +1,4 @@
+find_package(spdlog REQUIRED)
 # server/service/: the server's settings, match and training services (issue 8).
 add_library(pingpong_service
   match_setup.cpp
@@ -7,6 +8,6 @@ add_library(pingpong_service
   match_service.cpp
   training_service.cpp
 )
-target_link_libraries(pingpong_service PUBLIC pingpong_api pingpong_export pingpong_strategies
+target_link_libraries(pingpong_service PUBLIC spdlog::spdlog pingpong_api pingpong_export pingpong_strategies
                                               pingpong_store
                                               pingpong_hub pingpong_options)

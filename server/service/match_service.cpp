@@ -4,6 +4,7 @@
 #include <chrono>
 #include <iostream>
 #include <optional>
+#include <spdlog/spdlog.h>
 
 #include "server/api/errors.hpp"
 #include "server/api/event_api.hpp"
@@ -91,7 +92,7 @@ class MatchService::Run : public match::MatchObserver {
       writer_ = store_.match_writer(id, &events_);
       match::play_match(config, *strategy, this);
     } catch (const std::exception& e) {
-      std::cerr << "match " << id << " failed: " << e.what() << "\n";
+      spdlog::error("match {} failed: {}", id, e.what());
       store_.mark_match(id, "aborted");
     }
     finish();
@@ -227,7 +228,7 @@ class MatchService::Run : public match::MatchObserver {
     try {
       store_.append_events(id, events_.take(rally));
     } catch (const std::exception& e) {
-      std::cerr << "match " << id << ": cannot store its events: " << e.what() << "\n";
+      spdlog::error("match {}: cannot store its events: {}", id, e.what());
     }
   }
 
@@ -245,12 +246,12 @@ class MatchService::Run : public match::MatchObserver {
     try {
       store_.flush();
     } catch (const std::exception& e) {
-      std::cerr << "match " << id << ": store: " << e.what() << "\n";
+      spdlog::error("match {}: store: {}", id, e.what());
     }
     try {
       final_match = without_detail(api::match_json(store_, id));
     } catch (const std::exception& e) {
-      std::cerr << "match " << id << ": cannot read the final row: " << e.what() << "\n";
+      spdlog::error("match {}: cannot read the final row: {}", id, e.what());
       final_match = started_match;
       final_match["status"] = "aborted";
     }

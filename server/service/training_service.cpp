@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <iostream>
 #include <memory>
+#include <spdlog/spdlog.h>
 
 #include "server/api/errors.hpp"
 #include "server/api/sensing_api.hpp"
@@ -62,13 +63,13 @@ api::json TrainingService::start(const api::json& body) {
       const match::DrillResult result = match::run_drill(*config, *strategy);
       store_.finish_training_session(id, result);
     } catch (const std::exception& e) {
-      std::cerr << "training session " << id << " failed: " << e.what() << "\n";
+      spdlog::error("training session {} failed: {}", id, e.what());
       store_.mark_training_session(id, "aborted");
     }
     try {
       store_.flush();
     } catch (const std::exception& e) {
-      std::cerr << "training session " << id << ": store: " << e.what() << "\n";
+      spdlog::error("training session {}: store: {}", id, e.what());
     }
   });
   work_cv_.notify_one();

@@ -6,6 +6,7 @@
 #include <string_view>
 #include <thread>
 #include <vector>
+#include <spdlog/spdlog.h>
 
 #include "server/store/store.hpp"
 
@@ -22,7 +23,7 @@ inline void join_workers_and_flush(std::vector<std::thread>& workers, store::Sto
   try {
     store.flush();
   } catch (const std::exception& e) {
-    std::cerr << service << ": store: " << e.what() << "\n";
+    spdlog::error("{}: store: {}", service, e.what());
   }
 }
 

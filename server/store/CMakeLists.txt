@@ -34,6 +34,7 @@ configure_file(migrations.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp" @O
 # The store knows nothing of the API (issue 18): it links the engine and nlohmann's JSON (for the
 # blobs it keeps), not pingpong_api.
 find_package(nlohmann_json REQUIRED)
+find_package(spdlog REQUIRED)
 add_library(pingpong_store
   store.cpp
   store_open.cpp
@@ -51,4 +52,4 @@ add_library(pingpong_store
 )
 add_library(pingpong::store ALIAS pingpong_store)
 target_link_libraries(pingpong_store PUBLIC pingpong_engine nlohmann_json::nlohmann_json
-                                     PRIVATE pingpong_options SQLiteCpp)
+                                     PRIVATE pingpong_options SQLiteCpp spdlog::spdlog)

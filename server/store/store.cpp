@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <spdlog/spdlog.h>
 
 #include "server/store/columns.hpp"
 #include "server/store/match_writer.hpp"
@@ -32,7 +33,7 @@ Store::~Store() {
   try {
     impl_->writer_.flush();
   } catch (const std::exception& e) {
-    std::cerr << "store: " << e.what() << "\n";
+    spdlog::error("store: {}", e.what());
   }
 }
 

@@ -1,6 +1,7 @@
 #include "server/store/writer_thread.hpp"
 
 #include <iostream>
+#include <spdlog/spdlog.h>
 
 #include "server/store/errors.hpp"
 
@@ -22,7 +23,7 @@ void WriterThread::run(SQLite::Database& db) {
     try {
       job(db);
     } catch (const std::exception& e) {
-      std::cerr << "store: " << where_ << ": a write failed: " << e.what() << "\n";
+      spdlog::error("store: {}: a write failed: {}", where_, e.what());
       lock.lock();
       if (error_.empty()) error_ = e.what();
       lock.unlock();

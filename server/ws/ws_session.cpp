@@ -19,6 +19,7 @@
 #include <boost/beast/http/field.hpp>
 #include <boost/beast/version.hpp>
 #include <boost/beast/websocket.hpp>
+#include <spdlog/spdlog.h>
 
 #include "server/api/errors.hpp"
 #include "server/api/json_util.hpp"
@@ -170,7 +171,7 @@ class Session : public hub::Subscriber, public std::enable_shared_from_this<Sess
     } catch (const api::ApiError& e) {
       reply(error_message(e.status(), e.title(), e.what(), e.field()));
     } catch (const std::exception& e) {
-      std::cerr << "ws: internal error: " << e.what() << "\n";
+      spdlog::error("ws: internal error: {}", e.what());
       reply(error_message(500, "Internal Server Error", "internal error", ""));
     }
   }
@@ -346,7 +347,7 @@ void run_session(beast::tcp_stream&& stream, http::request<http::string_body>&& 
     std::make_shared<Session>(std::move(socket), std::move(upgrade), ctx)->start();
   } catch (const std::exception& e) {
     ::close(native);
-    std::cerr << "ws: cannot start a session: " << e.what() << "\n";
+    spdlog::error("ws: cannot start a session: {}", e.what());
   }
 }
 
