@@ -111,6 +111,7 @@ DrillResult run_drill(const DrillConfig& config, const ShotChooser& strategy) {
           rec.hit = turn.executed && turn.result.hit;
           rec.returned = turn.returned;
           if (rec.hit && turn.result.landed) {
+            rec.landed = true;
             rec.landing = turn.result.landing;
             rec.error = turn.error_to_target;
             errors.push_back(rec.error);

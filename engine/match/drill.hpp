@@ -53,6 +53,7 @@ struct DrillRecord {
   bool returned = false;   // it landed on the opponent's half
   Vec2 target = Vec2::Zero();
   Vec2 racket_angles = Vec2::Zero();  // the played strike's face (ψ, θ) as planned [rad]
+  bool landed = false;     // the hit ball came down (a net ball may not): landing and error set
   Vec2 landing = Vec2::Zero();
   double error = 0.0;      // landing − target when it landed [m]
   double plan_evaluations = 0.0;

@@ -78,7 +78,7 @@ json encode_drill_result(const match::Drill& drill, const match::DrillResult& re
     b["frames"] = rec.frames;
     b["plans"] = rec.plans;
     b["estimate_error"] = encode_estimate_error(rec.estimate_error);
-    if (rec.hit) {
+    if (rec.landed) {
       b["landing"] = json::array({rec.landing.x(), rec.landing.y()});
       b["error"] = rec.error;
     }

@@ -348,7 +348,7 @@ std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id, 
                       "SELECT idx, ball, repetition, time, fed, aim_x, aim_y, aim_speed, "
                       "aim_spin, feasible, hit, returned, target_x, target_y, landing_x, "
                       "landing_y, error, reason, yaw, pitch, frames, plans, position_error, "
-                      "velocity_error, spin_error, evaluations FROM training_balls "
+                      "velocity_error, spin_error, evaluations, landed FROM training_balls "
                       "WHERE session_id = ? AND idx > ? ORDER BY idx LIMIT ?");
   b.bind(1, id);
   b.bind(2, after);
@@ -368,7 +368,10 @@ std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id, 
     r.hit = b.getColumn(10).getInt() != 0;
     r.returned = b.getColumn(11).getInt() != 0;
     r.target = {b.getColumn(12).getDouble(), b.getColumn(13).getDouble()};
-    if (r.hit) {  // a landing and an error only for a hit
+    // A landing and an error only for a ball that came down (`landed`; before schema 0006, NULL:
+    // every hit was taken for landed).
+    const bool landed = b.getColumn(26).isNull() ? r.hit : b.getColumn(26).getInt() != 0;
+    if (landed) {
       r.landing = Xy{b.getColumn(14).getDouble(), b.getColumn(15).getDouble()};
       r.error = b.getColumn(16).getDouble();
     }

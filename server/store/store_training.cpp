@@ -38,8 +38,8 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
                            "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
                            "returned, target_x, target_y, landing_x, landing_y, error, "
                            "evaluations, yaw, pitch, frames, plans, position_error, "
-                           "velocity_error, spin_error) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                           "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                           "velocity_error, spin_error, landed) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                           "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const auto& r : result.records) {
       b.reset();
       b.clearBindings();
@@ -68,6 +68,7 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
       b.bind(23, r.frames);
       b.bind(24, r.plans);
       bind_estimate_error(b, 25, r.estimate_error);
+      b.bind(28, r.landed ? 1 : 0);
       b.exec();
     }
     Json map = Json::array();

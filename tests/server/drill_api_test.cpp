@@ -57,17 +57,25 @@ TEST(DrillApi, ResultEncodingAddsUp) {
   rec.fed = true;
   rec.returned = true;
   rec.hit = true;
+  rec.landed = true;
   rec.landing = match::Vec2(0.1, 0.5);
   r.records.push_back(rec);
+  match::DrillRecord net = rec;  // hit into the net: it never came down
+  net.returned = false;
+  net.landed = false;
+  net.landing = match::Vec2::Zero();
+  r.records.push_back(net);
   r.fed = 1;
   r.returned = 1;
   r.return_rate = 1.0;
   r.landing_map[1][3] = 1;
   const json j = encode_drill_result(d, r);
   EXPECT_EQ(j.at("fed"), 1);
-  EXPECT_EQ(j.at("balls").size(), 1u);
+  EXPECT_EQ(j.at("balls").size(), 2u);
   EXPECT_EQ(j.at("landing_map").at("counts")[1][3], 1);
   EXPECT_TRUE(j.at("balls")[0].contains("landing"));
+  EXPECT_FALSE(j.at("balls")[1].contains("landing"));
+  EXPECT_FALSE(j.at("balls")[1].contains("error"));
 }
 
 }  // namespace

@@ -188,6 +188,48 @@ match::DrillConfig fast_drill(const match::Drill& drill) {
   return config;
 }
 
+// A hit that goes into the net and never comes down has no landing and no error, in the store
+// as in `pingpong train --json` (schema 0006: `landed`); one that came down keeps both.
+TEST_F(StoreTest, ABallHitIntoTheNetHasNoLanding) {
+  auto s = Store::open(db_path());
+  const json drill_json = {{"name", "net"},
+                           {"balls", json::array({{{"placement", {0.3, -0.9}}, {"speed", 5.5}, {"repeat", 2}}})}};
+  const match::Drill drill = api::decode_drill(drill_json);
+  const auto strategy = strategies::Registry::global().create("corner", nlohmann::json::object());
+  match::DrillResult result = match::run_drill(fast_drill(drill), *strategy);
+  ASSERT_EQ(result.records.size(), 2u);
+  match::DrillRecord& net = result.records[0];
+  net.hit = true;
+  net.landed = false;
+  net.landing = match::Vec2::Zero();
+  net.error = 0.0;
+  match::DrillRecord& down = result.records[1];
+  down.hit = true;
+  down.landed = true;
+  down.landing = match::Vec2(0.4, 0.9);
+  down.error = 0.05;
+  store::TrainingInfo info;
+  info.drill = drill_json;
+  info.drill_name = drill.name;
+  info.strategy = "corner";
+  const auto id = s->create_training_session(info);
+  s->finish_training_session(id, result);
+  s->flush();
+  const auto balls = s->training_balls(id);
+  ASSERT_EQ(balls.size(), 2u);
+  EXPECT_TRUE(balls[0].hit);
+  EXPECT_FALSE(balls[0].landing.has_value());
+  EXPECT_FALSE(balls[0].error.has_value());
+  ASSERT_TRUE(balls[1].landing.has_value());
+  EXPECT_EQ((*balls[1].landing)[0], 0.4);
+  EXPECT_EQ((*balls[1].landing)[1], 0.9);
+  EXPECT_EQ(balls[1].error, 0.05);
+  const json cli = api::encode_drill_result(drill, result);
+  EXPECT_FALSE(cli["balls"][0].contains("landing"));
+  EXPECT_FALSE(cli["balls"][0].contains("error"));
+  EXPECT_EQ(get_training_session_json(*s, id)["balls"], cli["balls"]);
+}
+
 TEST_F(StoreTest, TrainingSessionsRoundTripWithTheirBalls) {
   TestClock clock;
   auto s = Store::open(db_path(), clock.options());
