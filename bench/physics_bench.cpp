@@ -110,32 +110,29 @@ void BM_LinearFlightStateAt(benchmark::State& state) {
 }
 BENCHMARK(BM_LinearFlightStateAt);
 
-void BM_LinearFlightKinematicsAt(benchmark::State& state) {
+// State queries through `query` (kinematics_at, or the closed form alone) over 64 flights.
+void kinematics_loop(benchmark::State& state,
+                     void (LinearFlight::*query)(double, Vec3*, Vec3*) const) {
   const auto fl = flights<LinearFlight>(LinearFlightParams{});
   const auto times = flight_times();
   std::size_t i = 0;
   for (auto _ : state) {
     Vec3 p, v;
-    fl[i]->kinematics_at(times[i], &p, &v);
+    ((*fl[i]).*query)(times[i], &p, &v);
     benchmark::DoNotOptimize(p);
     benchmark::DoNotOptimize(v);
     i = (i + 1) & (kCount - 1);
   }
 }
+
+void BM_LinearFlightKinematicsAt(benchmark::State& state) {
+  kinematics_loop(state, &LinearFlight::kinematics_at);
+}
 BENCHMARK(BM_LinearFlightKinematicsAt);
 
 // The same by the closed form alone (exp, sincos): what kinematics_at did before issue 17.
 void BM_LinearFlightClosedFormKinematicsAt(benchmark::State& state) {
-  const auto fl = flights<LinearFlight>(LinearFlightParams{});
-  const auto times = flight_times();
-  std::size_t i = 0;
-  for (auto _ : state) {
-    Vec3 p, v;
-    fl[i]->closed_form_kinematics_at(times[i], &p, &v);
-    benchmark::DoNotOptimize(p);
-    benchmark::DoNotOptimize(v);
-    i = (i + 1) & (kCount - 1);
-  }
+  kinematics_loop(state, &LinearFlight::closed_form_kinematics_at);
 }
 BENCHMARK(BM_LinearFlightClosedFormKinematicsAt);
 
