@@ -31,8 +31,8 @@
 #include "server/cli/evaluate_report.hpp"
 #include "server/cli/inputs.hpp"
 #include "server/serve.hpp"
+#include "server/service/match_recorder.hpp"
 #include "server/service/match_setup.hpp"
-#include "server/store/match_writer.hpp"
 #include "server/store/observer_list.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
@@ -241,9 +241,10 @@ int run_match(const MatchArgs& args) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  // --db: the match's rows go to the store as it is played (each rally when it ends).
+  // --db: the match's rows go to the store as it is played (each rally when it ends), with its
+  // event stream, as the server records its own (service/match_recorder.hpp): it replays too.
   std::unique_ptr<store::Store> db;
-  std::unique_ptr<match::MatchObserver> writer;
+  std::unique_ptr<service::MatchRecorder> recorder;
   std::int64_t match_id = 0;
   if (!args.db.empty()) {
     db = open_db(args.db);
@@ -251,22 +252,26 @@ int run_match(const MatchArgs& args) {
     match_id = db->create_match(
         cli::match_info(config, args.strategy, args.strategy_params, robot, args.best_of,
                         args.preset));
-    writer = db->match_writer(match_id);
+    recorder = std::make_unique<service::MatchRecorder>(*db, match_id,
+                                                        service::match_payload(*db, match_id));
   }
   ProgressBar progress;
   const bool terminal = isatty(STDERR_FILENO) != 0;
   store::ObserverList observers;
   if (terminal) observers.add(&progress);
-  observers.add(writer.get());
+  observers.add(recorder.get());
   match::MatchSummary s;
   try {
     s = match::play_match(config, *strategy, observers.empty() ? nullptr : &observers);
   } catch (...) {
-    if (db) db->mark_match(match_id, "aborted");
+    if (db) {
+      db->mark_match(match_id, "aborted");
+      recorder->finish();
+    }
     throw;
   }
   if (terminal) std::fprintf(stderr, "\n");
-  if (db) db->flush();
+  if (recorder) recorder->finish();  // waits for the store
   if (args.json) {
     api::json out =
         api::encode_match_summary(s, args.seed, args.strategy, config.opponent.name);

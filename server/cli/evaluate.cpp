@@ -9,7 +9,7 @@
 
 #include "server/cli/inputs.hpp"
 #include "server/service/match_setup.hpp"
-#include "server/store/match_writer.hpp"
+#include "server/service/match_recorder.hpp"
 #include "server/store/observer_list.hpp"
 #include "strategies/registry.hpp"
 
@@ -137,20 +137,26 @@ EvaluateRun run_evaluate(const EvaluateSpec& spec, store::Store* db,
     PlacementErrors errors(&out.placement_errors);
     store::ObserverList observers;
     observers.add(&errors);
-    std::unique_ptr<match::MatchObserver> writer;
+    // --db: rows and event stream, as `pingpong match --db` (service/match_recorder.hpp).
+    std::unique_ptr<service::MatchRecorder> recorder;
     if (db != nullptr) {
       out.match_id = db->create_match(match_info(config, name, "",
                                                  spec.robots[static_cast<std::size_t>(c.robot)],
                                                  spec.best_of, spec.preset));
-      writer = db->match_writer(out.match_id);
-      observers.add(writer.get());
+      recorder = std::make_unique<service::MatchRecorder>(
+          *db, out.match_id, service::match_payload(*db, out.match_id));
+      observers.add(recorder.get());
     }
     try {
       out.summary = match::play_match(config, *strategy, &observers);
     } catch (...) {
-      if (db != nullptr) db->mark_match(out.match_id, "aborted");
+      if (db != nullptr) {
+        db->mark_match(out.match_id, "aborted");
+        recorder->finish();
+      }
       throw;
     }
+    if (recorder) recorder->finish();
   };
 
   auto worker = [&] {

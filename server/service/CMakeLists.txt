@@ -5,6 +5,7 @@ add_library(pingpong_service
   requests.cpp
   settings.cpp
   etag.cpp
+  match_recorder.cpp
   match_service.cpp
   training_service.cpp
 )

@@ -11,11 +11,11 @@
 #include "server/api/history_api.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/api/sensing_api.hpp"
+#include "server/service/match_recorder.hpp"
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/workers.hpp"
-#include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
 #include "server/hub/hub.hpp"
 
@@ -27,14 +27,10 @@ api::ApiError unavailable(std::string detail) {
   return {503, "Service Unavailable", std::move(detail)};
 }
 
-api::json without_detail(api::json match) {
-  if (match.is_object()) match.erase("games_detail");
-  return match;
-}
-
 }  // namespace
 
-// One match: its configuration, its observer (store writer + hub + pacer) and its controls.
+// One match: its configuration, its controls and its pacing around the recorder (the rows, the
+// envelopes, the stored stream and the hub: match_recorder.hpp).
 class MatchService::Run : public match::MatchObserver {
  public:
   Run(store::Store& store, hub::Hub* hub, const MatchServiceOptions& options)
@@ -89,7 +85,7 @@ class MatchService::Run : public match::MatchObserver {
   // ---- the match thread ----
   void play() {
     try {
-      writer_ = store_.match_writer(id, &events_);
+      recorder_ = std::make_unique<MatchRecorder>(store_, id, started_match, hub_);
       match::play_match(config, *strategy, this);
     } catch (const std::exception& e) {
       spdlog::error("match {} failed: {}", id, e.what());
@@ -100,21 +96,18 @@ class MatchService::Run : public match::MatchObserver {
   // A match stopped before it began: its row is marked stopped and match_over sent.
   void finish_unplayed() {
     store_.mark_match(id, "stopped");
+    try {
+      recorder_ = std::make_unique<MatchRecorder>(store_, id, started_match, hub_);
+    } catch (const std::exception& e) {
+      spdlog::error("match {}: {}", id, e.what());
+    }
     finish();
   }
 
-  // ---- MatchObserver ----
-  void on_match_started(const match::MatchConfig& c) override {
-    if (writer_) writer_->on_match_started(c);
-    const hub::Message text = envelope("match_started", started_match);
-    store_part(std::nullopt);
-    publish(text);
-  }
-  // The store's writer sees the control once it is filled: the rallies from this one on are
-  // attributed to the strategy and objectives set here (schema/NNNN_attribution.sql).
+  // ---- MatchObserver: the recorder's, with the pacing and the coach's changes ----
+  void on_match_started(const match::MatchConfig& c) override { recorder_->on_match_started(c); }
   void before_rally(int rally_index, match::RallyControl& control) override {
     if (rally_index > 0) pace(options_.rally_pause);
-    rally_in_play_ = rally_index;  // what is announced now is stored with this rally
     std::optional<std::vector<planner::Objective>> objectives;
     std::unique_ptr<strategies::Strategy> new_strategy;
     std::string name;
@@ -128,23 +121,18 @@ class MatchService::Run : public match::MatchObserver {
       params = pending_params_;
       next_rally_ = rally_index + 1;
     }
-    if (control.stop) {
-      if (writer_) writer_->before_rally(rally_index, control);
-      return;
+    if (!control.stop) {
+      if (objectives) {
+        recorder_->objectives_changed(rally_index, *objectives);
+        control.coach_objectives = std::move(objectives);
+      }
+      if (new_strategy) {
+        control.strategy = new_strategy.get();
+        kept_.push_back(std::move(new_strategy));
+        recorder_->strategy_changed(rally_index, name, params);
+      }
     }
-    if (objectives) {
-      emit("objectives_changed",
-           api::json{{"from_rally", rally_index}, {"objectives", api::encode_objectives(*objectives)}});
-      control.coach_objectives = std::move(objectives);
-    }
-    if (new_strategy) {
-      control.strategy = new_strategy.get();
-      kept_.push_back(std::move(new_strategy));
-      if (writer_) writer_->play_with(name, api::dump_json(params));
-      emit("strategy_changed",
-           api::json{{"from_rally", rally_index}, {"strategy", name}, {"params", params}});
-    }
-    if (writer_) writer_->before_rally(rally_index, control);
+    recorder_->before_rally(rally_index, control);
   }
   // Mid-rally: a stop waits for the stroke in play, not for the rest of the rally.
   bool stop_now() override {
@@ -152,86 +140,30 @@ class MatchService::Run : public match::MatchObserver {
     return stop_requested_;
   }
   void on_rally_started(int rally_index, match::Player server) override {
-    if (writer_) writer_->on_rally_started(rally_index, server);
-    emit("rally_started", api::encode_rally_started(rally_index, server, score_, games_));
+    recorder_->on_rally_started(rally_index, server);
   }
   void on_ball_incoming(const match::BallIncoming& ball) override {
-    if (writer_) writer_->on_ball_incoming(ball);
-    emit("ball_incoming", api::encode_ball_incoming(ball));
+    recorder_->on_ball_incoming(ball);
     pace(ball.serve && !ball.times.empty() ? ball.times.back() : ball.lead_time);
   }
   void on_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent& intent,
                          const match::StrikePlanInfo& info) override {
-    if (writer_) writer_->on_strike_planned(plan, intent, info);
-    emit("strike_planned", api::encode_strike_planned(plan, intent, info));
+    recorder_->on_strike_planned(plan, intent, info);
   }
   void on_strike_executed(const match::StrikeExecuted& strike) override {
-    if (writer_) writer_->on_strike_executed(strike);
-    emit("strike_executed", api::encode_strike_executed(strike));
+    recorder_->on_strike_executed(strike);
     if (strike.hit && !strike.times.empty()) pace(strike.times.back());
   }
   void on_ball_landed(const match::BallLanded& landing) override {
-    if (writer_) writer_->on_ball_landed(landing);
-    emit("ball_landed", api::encode_ball_landed(landing));
+    recorder_->on_ball_landed(landing);
   }
-  void on_point(const match::PointEvent& point) override {
-    // The point is announced only once its rally is committed (on_point returns then): a rally a
-    // watcher saw end is in the database even if the server is killed the next instant
-    // (serve_test's crash test). A failed write throws: the match ends there, aborted. The
-    // rally's envelopes, the point's included, are committed with it (the writer takes them).
-    score_ = point.score;
-    games_ = point.games;
-    const hub::Message text = envelope("point", api::encode_point(point));
-    if (writer_) writer_->on_point(point);
-    last_rally_ = point.rally_index;
-    publish(text);
-  }
-  void on_game_over(const match::GameOver& game) override {
-    if (writer_) writer_->on_game_over(game);
-    score_ = {0, 0};
-    games_ = game.games;
-    const hub::Message text = envelope("game_over", api::encode_game_over(game));
-    store_part(last_rally_);
-    publish(text);
-  }
+  void on_point(const match::PointEvent& point) override { recorder_->on_point(point); }
+  void on_game_over(const match::GameOver& game) override { recorder_->on_game_over(game); }
   void on_match_over(const match::MatchSummary& summary) override {
-    if (writer_) writer_->on_match_over(summary);
+    recorder_->on_match_over(summary);
   }
-
-  std::uint64_t events_sent() const { return seq_; }
 
  private:
-  // The event's envelope, encoded once, with the next seq; appended to the part of the stream
-  // in play (events_), which is stored as it is: the replay is what the watchers got.
-  hub::Message envelope(const std::string& type, api::json payload) {
-    const std::uint64_t seq = seq_++;
-    auto text = std::make_shared<const std::string>(
-        api::dump_json(api::event_message(type, id, seq, std::move(payload))));
-    events_.append(static_cast<std::int64_t>(seq), *text);
-    return text;
-  }
-  void publish(const hub::Message& text, bool last = false) {
-    if (!hub_) return;
-    if (last) {
-      hub_->publish_last(id, text);
-    } else {
-      hub_->publish(id, text);
-    }
-  }
-  void emit(const std::string& type, api::json payload) {
-    publish(envelope(type, std::move(payload)));
-  }
-  // Stores the part in play now, as `rally`'s (none: match_started / match_over). A failure
-  // costs the replay that part, not the match: it is logged and the match goes on.
-  void store_part(std::optional<int> rally) {
-    if (events_.empty()) return;
-    try {
-      store_.append_events(id, events_.take(rally));
-    } catch (const std::exception& e) {
-      spdlog::error("match {}: cannot store its events: {}", id, e.what());
-    }
-  }
-
   // Realtime pacing: sleeps on the match thread, cut short by a stop.
   void pace(double seconds) {
     if (!realtime || !(seconds > 0.0)) return;
@@ -241,24 +173,16 @@ class MatchService::Run : public match::MatchObserver {
   }
 
   void finish() {
-    store_part(rally_in_play_);  // a rally cut short (a stop mid-rally, a failure), as sent
-    api::json final_match;
-    try {
-      store_.flush();
-    } catch (const std::exception& e) {
-      spdlog::error("match {}: store: {}", id, e.what());
-    }
-    try {
-      final_match = without_detail(api::match_json(store_, id));
-    } catch (const std::exception& e) {
-      spdlog::error("match {}: cannot read the final row: {}", id, e.what());
-      final_match = started_match;
+    if (recorder_) {
+      recorder_->finish();
+      recorder_.reset();
+    } else if (hub_) {
+      // No recorder (the store could not be read): the watchers still learn the end.
+      api::json final_match = started_match;
       final_match["status"] = "aborted";
+      hub_->publish_last(id, std::make_shared<const std::string>(api::dump_json(
+                                 api::event_message("match_over", id, 0, std::move(final_match)))));
     }
-    const hub::Message text = envelope("match_over", std::move(final_match));
-    store_part(std::nullopt);
-    publish(text, true);
-    writer_.reset();
     std::lock_guard lock(mutex_);
     done_ = true;
     cv_.notify_all();
@@ -267,12 +191,7 @@ class MatchService::Run : public match::MatchObserver {
   store::Store& store_;
   hub::Hub* hub_;
   MatchServiceOptions options_;
-  std::unique_ptr<store::MatchWriter> writer_;
-  std::uint64_t seq_ = 0;
-  store::EventBuffer events_;           // the envelopes not yet stored
-  std::optional<int> rally_in_play_;    // the rally the envelopes in events_ belong to
-  std::optional<int> last_rally_;       // the last rally that ended (a game_over's)
-  std::pair<int, int> score_{0, 0}, games_{0, 0};
+  std::unique_ptr<MatchRecorder> recorder_;
   std::vector<std::unique_ptr<strategies::Strategy>> kept_;  // strategies set mid-match
 
   mutable std::mutex mutex_;
@@ -335,7 +254,7 @@ api::json MatchService::start(const api::json& body) {
                       " running or queued; try again later");
   }
   run->id = store_.create_match(info);
-  run->started_match = without_detail(api::match_json(store_, run->id));
+  run->started_match = match_payload(store_, run->id);
   runs_[run->id] = run;
   queue_.push_back(run);
   work_cv_.notify_one();

@@ -396,6 +396,16 @@ async function main() {
       check(await page.locator('#rally-body tr').count() === rallies, 'rally rows and count differ');
       const m = await api(server.base, 'GET', `/api/matches/${encodeURIComponent(state.matchId)}`);
       check(rallies === m.json.rallies, `the page shows ${rallies} rallies, the match has ${m.json.rallies}`);
+      // each rally with the strategy that played it (issue 18's attribution), as the API says
+      const apiRallies = (await api(server.base, 'GET', `/api/matches/${encodeURIComponent(state.matchId)}/rallies?page_size=200`)).json.rallies;
+      const rallyHeads = await page.locator('#rally-table thead th').allTextContents();
+      const strategyCol = rallyHeads.indexOf('Strategy') + 1;
+      check(strategyCol > 0, `no strategy column in the rally table: ${rallyHeads}`);
+      const strategyCells = await page.locator(`#rally-body td:nth-child(${strategyCol})`).allTextContents();
+      check(JSON.stringify(strategyCells) === JSON.stringify(apiRallies.map((r) => r.strategy)),
+        `the rally table's strategies ${strategyCells} are not the API's ${apiRallies.map((r) => r.strategy)}`);
+      const tip = await page.locator(`#rally-body td:nth-child(${strategyCol})`).first().getAttribute('title');
+      check(/^parameters: .+; coach objectives: .+$/.test(tip || ''), `the strategy cell's tooltip: ${tip}`);
       check(await page.locator('#error-histogram canvas').count() > 0, 'no error histogram');
       check(await page.locator('#rally-length-chart canvas').count() > 0, 'no rally-length chart');
       check(Number(await page.getAttribute('#rally-length-chart', 'data-bars')) > 0, 'the rally-length chart is empty');

@@ -215,6 +215,27 @@ TEST_F(Cli, EvaluateRecordsEveryMatchInTheStore) {
     EXPECT_EQ(m["opponent"], "beginner");
     EXPECT_TRUE(m["seed"] == 5 || m["seed"] == 6) << m["seed"];
     EXPECT_EQ(m["sensing"], "state");
+    // Its event stream too (as `match --db`, store_cli_test): match_started … match_over, the
+    // rallies' parts between, the seq without a gap.
+    pingpong::store::PageRequest page;
+    page.page_size = 200;
+    const auto events = store->list_events(id, page);
+    ASSERT_FALSE(events.records.empty()) << "match " << id << " has no stored events";
+    ASSERT_FALSE(events.next_page_token.has_value()) << "a beginner's best of 1 fits one page";
+    std::int64_t next = 0;
+    int rally_parts = 0;
+    for (const auto& record : events.records) {
+      EXPECT_EQ(record.first_seq, next) << "match " << id;
+      next = record.last_seq + 1;
+      if (record.rally) ++rally_parts;
+    }
+    EXPECT_GE(rally_parts, m["rallies"].get<int>());  // a game_over is its rally's part too
+    EXPECT_NE(events.records.front().envelopes.find("\"type\":\"match_started\""),
+              std::string::npos);
+    EXPECT_NE(events.records.back().envelopes.find("\"type\":\"match_over\""),
+              std::string::npos);
+    EXPECT_NE(events.records.back().envelopes.find("\"status\":\"finished\""),
+              std::string::npos);
   }
 }
 

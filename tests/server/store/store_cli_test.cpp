@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "server/api/event_api.hpp"
 #include "server/api/json_util.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/api/robot_api.hpp"
@@ -79,6 +80,93 @@ TEST_F(Cli, MatchAndTrainWithDbWriteRowsThatCanBeQueried) {
   EXPECT_EQ(stats["by_strategy"][0]["key"], "corner");
   EXPECT_EQ(stats["by_strategy"][0]["matches"], 1);
   EXPECT_EQ(integrity(db), "ok");
+}
+
+// Collects the points of a match played in this process.
+class PointCollector : public match::MatchObserver {
+ public:
+  void on_point(const match::PointEvent& p) override { points.push_back(api::encode_point(p)); }
+  std::vector<json> points;
+};
+
+// Every envelope of a match's stored stream, in seq order, pages of 200 (Store::list_events).
+json stored_stream(const store::Store& s, std::int64_t id) {
+  json out = json::array();
+  store::PageRequest page;
+  page.page_size = 200;
+  std::int64_t after = -1;
+  for (;;) {
+    const store::EventPage p = s.list_events(id, page);
+    for (const auto& record : p.records) {
+      for (auto& e : json::parse(record.envelopes)) {
+        if (e["seq"].get<std::int64_t>() <= after) continue;  // a part shared with the last page
+        if (e["seq"].get<std::int64_t>() > p.last_seq) break;
+        after = e["seq"].get<std::int64_t>();
+        e["stored_rally"] = record.rally ? json(*record.rally) : json(nullptr);
+        out.push_back(std::move(e));
+      }
+    }
+    if (!p.next_page_token) return out;
+    page.page_token = *p.next_page_token;
+  }
+}
+
+// `match --db` stores the match's event stream as the server stores its own (issue 18): a
+// replay of a command-line match in the dashboard shows it. Checked against the same seed played
+// in this process: every point, in order, with the same payload.
+TEST_F(Cli, MatchWithDbStoresTheEventStreamTheServerWouldReplay) {
+  const auto db = (dir_ / "events.db").string();
+  const auto m = run({"match", "--strategy", "corner", "--opponent", "beginner", "--best-of", "1",
+                      "--seed", "3", "--preset", "paper", "--json", "--db", db});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const json summary = json::parse(m.out);
+  const auto id = summary["match_id"].get<std::int64_t>();
+
+  auto s = store::Store::open(db);
+  const json stream = stored_stream(*s, id);
+  ASSERT_GE(stream.size(), 3u);
+  for (std::size_t k = 0; k < stream.size(); ++k) {
+    ASSERT_EQ(stream[k]["seq"], k) << "a gap in the stored stream";
+    EXPECT_EQ(stream[k]["match"], id);
+  }
+  EXPECT_EQ(stream.front()["type"], "match_started");
+  EXPECT_EQ(stream.front()["payload"]["id"], id);
+  EXPECT_EQ(stream.front()["payload"]["status"], "running");
+  EXPECT_EQ(stream.back()["type"], "match_over");
+  EXPECT_EQ(stream.back()["payload"]["status"], "finished");
+  EXPECT_EQ(stream.back()["payload"]["rallies"], summary["rallies"]);
+  EXPECT_EQ(stream.back()["payload"]["winner"], summary["winner"]);
+  EXPECT_TRUE(stream.front()["stored_rally"].is_null());
+  EXPECT_TRUE(stream.back()["stored_rally"].is_null());
+
+  // Each rally's envelopes are stored as that rally's part, from rally_started to its point.
+  std::vector<json> points;
+  int rally = -1;
+  for (const auto& e : stream) {
+    const std::string type = e["type"];
+    if (type == "rally_started") {
+      rally = e["payload"]["rally"].get<int>();
+    }
+    if (type != "match_started" && type != "match_over" && type != "game_over") {
+      EXPECT_EQ(e["stored_rally"], rally) << type << " seq " << e["seq"];
+    }
+    if (type == "point") points.push_back(e["payload"]);
+  }
+  ASSERT_EQ(points.size(), summary["rallies"].get<std::size_t>());
+
+  match::MatchConfig config;
+  config.opponent = api::decode_opponent(json("beginner"), "opponent");
+  config.rules.best_of = 1;
+  config.planner = match::match_planner_options(planner::Preset::kPaper);
+  config.seed = 3;
+  config.robot = robot::wrist_robot();  // the CLI's default robot
+  const auto strategy = strategies::Registry::global().create("corner", nlohmann::json::object());
+  PointCollector replay;
+  match::play_match(config, *strategy, &replay);
+  ASSERT_EQ(replay.points.size(), points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    EXPECT_EQ(points[k], replay.points[k]) << "point " << k;
+  }
 }
 
 // The robot is stored with the match (the default: the wrist) and the session (a description

@@ -37,7 +37,7 @@ export function createMatchView(root) {
     el('section', { class: 'card', 'aria-label': 'Rallies' }, el('h3', {}, 'Rallies'),
       el('div', { class: 'scroll' }, el('table', { class: 'data', id: 'rally-table' },
         el('thead', {}, el('tr', {}, ...['Rally', 'Game', 'Server', 'Winner', 'Reason', 'Score after',
-          'Robot strikes', 'On table', 'Mean error (mm)', ''].map((h) => el('th', { scope: 'col' }, h)))),
+          'Strategy', 'Robot strikes', 'On table', 'Mean error (mm)', ''].map((h) => el('th', { scope: 'col' }, h)))),
         rallyBody)),
       strikeHost));
 
@@ -105,6 +105,15 @@ export function createMatchView(root) {
           el('td', {}, s.miss ? `missed${typeof s.miss === 'string' ? ' (' + s.miss + ')' : ''}` : s.on_opponent_half ? 'on table' : s.hit ? 'out' : 'no hit'))))))); 
   }
 
+  // What a rally was played with (the strategy set mid-match is the rally's own, issue 18): its
+  // parameters and the coach's objectives, for the strategy cell's tooltip.
+  function playedWith(r) {
+    const params = r.params && typeof r.params === 'object' ? Object.entries(r.params).map(([k, v]) => `${k} = ${v}`).join(', ') : '';
+    const objectives = Array.isArray(r.objectives) && r.objectives.length
+      ? r.objectives.map((o) => `${o.goal} ${o.quantity} × ${o.weight}`).join(', ') : 'none';
+    return `parameters: ${params || '—'}; coach objectives: ${objectives}`;
+  }
+
   function renderRallies(rallies) {
     clear(rallyBody);
     for (const r of rallies) {
@@ -117,9 +126,10 @@ export function createMatchView(root) {
       rallyBody.append(el('tr', { dataset: { rally: r.index } },
         el('td', {}, String(r.index)), el('td', {}, String(r.game + 1)), el('td', {}, r.server), el('td', {}, r.winner),
         el('td', { class: 'wrap' }, r.reason + (r.detail ? ` (${r.detail})` : '')), el('td', {}, score(r.score)),
+        el('td', { class: 'strategy', title: playedWith(r) }, r.strategy || '—'),
         el('td', {}, String(strikes.length)), el('td', {}, String(onTable)), el('td', {}, mm(mean)), el('td', {}, btn)));
     }
-    if (!rallies.length) rallyBody.append(el('tr', {}, el('td', { colspan: 10, class: 'muted' }, 'No rallies recorded.')));
+    if (!rallies.length) rallyBody.append(el('tr', {}, el('td', { colspan: 11, class: 'muted' }, 'No rallies recorded.')));
     rallyBody.parentElement.dataset.rallies = String(rallies.length);
 
     const strikes = rallies.flatMap((r) => r.strikes || []);
