@@ -40,6 +40,9 @@ target_compile_definitions(replay_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:
 # contract_test: the OpenAPI and AsyncAPI documents cannot drift (issue 18): every route an
 # operation, every component schema complete, request bodies closed, enums from the code's tables.
 pingpong_test(contract_test SOURCES contract_test.cpp LIBS pingpong_http)
+# docs_agree_test: docs/api.md, the two documents and the dashboard's scripts agree (issue 18).
+pingpong_test(docs_agree_test SOURCES docs_agree_test.cpp LIBS pingpong_http)
+target_compile_definitions(docs_agree_test PRIVATE PINGPONG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # attribution_http_test: a mid-match set_strategy seen in the rallies and /api/stats, and stats'
 # from / to (issue 18).
