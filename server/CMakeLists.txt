@@ -11,6 +11,7 @@ add_library(pingpong_api
   api/robot_api.cpp
   api/sensing_api.cpp
   api/csv.cpp
+  api/ws_messages.cpp
 )
 add_library(pingpong::api ALIAS pingpong_api)
 target_link_libraries(pingpong_api PUBLIC pingpong_engine nlohmann_json::nlohmann_json)

@@ -6,9 +6,10 @@ add_library(pingpong_service
   settings.cpp
   etag.cpp
   match_recorder.cpp
+  ws_conversation.cpp
   match_service.cpp
   training_service.cpp
 )
 target_link_libraries(pingpong_service PUBLIC spdlog::spdlog pingpong_api pingpong_export pingpong_strategies
                                               pingpong_store
-                                              pingpong_hub pingpong_options)
+                                              pingpong_hub pingpong_auth pingpong_options)

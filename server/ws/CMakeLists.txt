@@ -3,10 +3,6 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(spdlog REQUIRED)
 
-# The client messages' decoder alone (pure: the unit test and fuzz_ws_message use it).
-add_library(pingpong_ws_protocol ws_protocol.cpp)
-target_link_libraries(pingpong_ws_protocol PUBLIC pingpong_api pingpong_options)
-
 add_library(pingpong_ws ws_session.cpp ws_listener.cpp)
-target_link_libraries(pingpong_ws PUBLIC spdlog::spdlog pingpong_hub pingpong_ws_protocol pingpong_service pingpong_auth
+target_link_libraries(pingpong_ws PUBLIC spdlog::spdlog pingpong_hub pingpong_service pingpong_auth
                                          Boost::boost Threads::Threads pingpong_options)

@@ -5,7 +5,6 @@
 #include <atomic>
 #include <chrono>
 #include <deque>
-#include <iostream>
 #include <memory>
 #include <string>
 #include <utility>
@@ -21,15 +20,10 @@
 #include <boost/beast/websocket.hpp>
 #include <spdlog/spdlog.h>
 
-#include "server/api/errors.hpp"
 #include "server/api/json_util.hpp"
 #include "server/app/context.hpp"
-#include "server/auth/bearer.hpp"
-#include "server/service/match_service.hpp"
-#include "server/api/history_api.hpp"
-#include "server/store/store.hpp"
 #include "server/hub/hub.hpp"
-#include "server/ws/ws_protocol.hpp"
+#include "server/service/ws_conversation.hpp"
 
 namespace pingpong::ws {
 
@@ -42,22 +36,11 @@ using api::json;
 
 namespace {
 
-// The upgrade request's Authorization carries the coach token (auth::check_bearer).
-bool coach_by_header(const http::request<http::string_body>& request, const std::string& token) {
+// The upgrade request's Authorization value, or "" (no header).
+std::string_view authorization(const http::request<http::string_body>& request) {
   const auto it = request.find(http::field::authorization);
-  if (it == request.end()) return false;
-  const std::string_view value(it->value().data(), it->value().size());
-  return auth::check_bearer(value, token) == auth::Bearer::kRight;
-}
-
-json error_message(int status, const std::string& title, const std::string& detail,
-                   const std::string& field) {
-  return json{{"type", "error"},
-              {"payload",
-               {{"status", status},
-                {"title", title},
-                {"detail", detail},
-                {"field", field.empty() ? json(nullptr) : json(field)}}}};
+  if (it == request.end()) return {};
+  return {it->value().data(), it->value().size()};
 }
 
 constexpr int kSendBufferBytes = 128 * 1024;  // Linux doubles it
@@ -66,9 +49,11 @@ class Session : public hub::Subscriber, public std::enable_shared_from_this<Sess
  public:
   Session(tcp::socket&& socket, http::request<http::string_body>&& upgrade, const AppContext& ctx)
       : ws_(std::move(socket)), upgrade_(std::move(upgrade)), ctx_(ctx),
+        conversation_(ctx, service::coach_by_authorization(authorization(upgrade_),
+                                                           ctx.coach_token)),
         close_timer_(ws_.get_executor()) {
     if (ctx_.hub) ctx_.hub->session_opened();
-    coach_ = coach_by_header(upgrade_, ctx_.coach_token);
+
   }
   ~Session() override {
     if (ctx_.hub) {
@@ -137,100 +122,11 @@ class Session : public hub::Subscriber, public std::enable_shared_from_this<Sess
     std::string text = beast::buffers_to_string(buffer_.data());
     buffer_.consume(buffer_.size());
     if (binary) {
-      reply(error_message(400, "Bad Request", "messages must be JSON text frames", ""));
+      reply(service::WsConversation::binary_frame_refused());
     } else {
-      handle(text);
+      for (const json& answer : conversation_.handle(text, shared_from_this())) reply(answer);
     }
     if (!dropped_.load()) do_read();
-  }
-
-  void handle(const std::string& text) {
-    try {
-      ClientFrame frame = read_client_frame(text);
-      // A coach command without the token is refused before its members are looked at.
-      if (is_coach_command(frame.type) && !coach_) {
-        throw api::ApiError(401, "Unauthorized",
-                            std::string(type_name(frame.type)) +
-                                " needs the coach token (in subscribe or the upgrade request)");
-      }
-      const ClientMessage message = decode_client_frame(std::move(frame));
-      switch (message.type) {
-        case MessageType::kSubscribe:
-          subscribe(message);
-          break;
-        case MessageType::kUnsubscribe:
-          unsubscribe(message.match);
-          break;
-        case MessageType::kSetObjectives:
-        case MessageType::kSetStrategy:
-          coach_command(message);
-          break;
-      }
-    } catch (const api::FieldError& e) {
-      reply(error_message(400, "Bad Request", e.reason(), e.field()));
-    } catch (const api::ApiError& e) {
-      reply(error_message(e.status(), e.title(), e.what(), e.field()));
-    } catch (const std::exception& e) {
-      spdlog::error("ws: internal error: {}", e.what());
-      reply(error_message(500, "Internal Server Error", "internal error", ""));
-    }
-  }
-
-  void subscribe(const ClientMessage& message) {
-    const MatchRef& ref = message.match;
-    if (message.token) {
-      if (!auth::same_token(*message.token, ctx_.coach_token)) {
-        throw api::ApiError(403, "Forbidden", "wrong coach token", "token");
-      }
-      coach_ = true;
-    }
-    if (!ref.all && ctx_.store) {  // ApiError 404 if none
-      api::store_call([&] { return ctx_.store->match_status(ref.id); });
-    }
-    // Exactly one match_over per subscription, even while the match ends: asked before the
-    // subscription, "running" means the hub will hand out its match_over unless it already has
-    // (the hub says so, under the lock it hands it out with); a match not running here (an
-    // earlier run's, or over) gets the stored Match. A match of this server that is over has
-    // handed out its last message before it stops counting as running.
-    const bool was_running = ctx_.matches && ctx_.matches->is_running(ref.id);
-    bool ended = false;
-    if (ctx_.hub) {
-      if (ref.all) {
-        ctx_.hub->subscribe_all(shared_from_this());
-      } else {
-        ended = ctx_.hub->subscribe(ref.id, shared_from_this());
-      }
-    }
-    reply(json{{"type", "subscribed"},
-               {"payload", {{"match", encode_match_ref(ref)}, {"coach", coach_}}}});
-    if (!ref.all && ctx_.store && (ended || !was_running)) {
-      json match = api::match_json(*ctx_.store, ref.id);
-      match.erase("games_detail");
-      reply(json{{"type", "match_over"}, {"match", ref.id}, {"payload", std::move(match)}});
-    }
-  }
-
-  void unsubscribe(const MatchRef& ref) {
-    if (ctx_.hub) {
-      if (ref.all) {
-        ctx_.hub->unsubscribe_all(this);
-      } else {
-        ctx_.hub->unsubscribe(ref.id, this);
-      }
-    }
-    reply(json{{"type", "unsubscribed"}, {"payload", {{"match", encode_match_ref(ref)}}}});
-  }
-
-  void coach_command(const ClientMessage& message) {
-    if (!ctx_.matches) throw api::ApiError(503, "Service Unavailable", "no match service");
-    const std::int64_t id = message.match.id;
-    const int from = message.type == MessageType::kSetObjectives
-                         ? ctx_.matches->set_objectives(id, message.payload)
-                         : ctx_.matches->set_strategy(id, message.payload);
-    reply(json{{"type", "ack"},
-               {"payload",
-                {{"request", std::string(type_name(message.type))}, {"match", id},
-                 {"from_rally", from}}}});
   }
 
   // A reply to this client (on the strand); counts against the bound like the events.
@@ -317,6 +213,7 @@ class Session : public hub::Subscriber, public std::enable_shared_from_this<Sess
   websocket::stream<beast::tcp_stream> ws_;
   http::request<http::string_body> upgrade_;
   const AppContext& ctx_;
+  service::WsConversation conversation_;  // who the client is and what it asked (on the strand)
   net::steady_timer close_timer_;
   beast::flat_buffer buffer_;
   std::deque<hub::Message> queue_;
@@ -326,7 +223,6 @@ class Session : public hub::Subscriber, public std::enable_shared_from_this<Sess
   bool accepted_ = false;
   bool writing_ = false;
   bool closing_ = false;
-  bool coach_ = false;
 };
 
 }  // namespace

@@ -7,7 +7,7 @@
 
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
-#include "server/ws/ws_protocol.hpp"
+#include "server/api/ws_messages.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 #include "tests/fuzz/fuzz_strategy.hpp"
 
@@ -31,21 +31,21 @@ void payload_errors(Fn&& fn) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace pingpong;
-  using ws::MessageType;
+  using api::ClientMessageType;
   fuzz::expect_only_field_errors([&] {
-    const ws::ClientMessage m = ws::decode_client_message(fuzz::as_text(data, size));
-    if (m.match.all ? m.type != MessageType::kSubscribe && m.type != MessageType::kUnsubscribe
+    const api::ClientMessage m = api::decode_client_message(fuzz::as_text(data, size));
+    if (m.match.all ? m.type != ClientMessageType::kSubscribe && m.type != ClientMessageType::kUnsubscribe
                     : m.match.id < 1) {
       std::abort();
     }
-    if (m.token && m.type != MessageType::kSubscribe) std::abort();
-    if (!ws::is_coach_command(m.type) && !m.payload.is_null()) std::abort();
-    if (m.type == MessageType::kSetObjectives) {
+    if (m.token && m.type != ClientMessageType::kSubscribe) std::abort();
+    if (!api::is_coach_command(m.type) && !m.payload.is_null()) std::abort();
+    if (m.type == ClientMessageType::kSetObjectives) {
       payload_errors([&] {
         const auto terms = service::decode_objective_list(m.payload, "payload.");
         if (terms.size() > planner::kMaxObjectives) std::abort();
       });
-    } else if (m.type == MessageType::kSetStrategy) {
+    } else if (m.type == ClientMessageType::kSetStrategy) {
       payload_errors([&] {
         const service::StrategyChange change = service::decode_strategy_change(m.payload);
         fuzz::make_request_strategy(change.strategy, change.params, "payload.");

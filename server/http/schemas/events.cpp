@@ -1,5 +1,5 @@
 // The WebSocket /ws messages (docs/api.md, "WebSocket /ws"): the client's (server/ws/
-// ws_protocol.cpp decodes them; their payloads server/service), the server's replies
+// ws_messages.cpp decodes them; their payloads server/service), the server's replies
 // (server/ws/ws_session.cpp) and the match events (server/api/event_api.cpp, the envelope with
 // "seq"). The AsyncAPI document (asyncapi.cpp) names one message for each.
 #include <stdexcept>

@@ -18,7 +18,7 @@
 #include "server/api/robot_api.hpp"
 #include "server/service/requests.hpp"
 #include "server/store/statuses.hpp"
-#include "server/ws/ws_protocol.hpp"
+#include "server/api/ws_messages.hpp"
 #include "strategies/registry.hpp"
 
 namespace pingpong::http {
@@ -108,13 +108,13 @@ const std::map<std::string, Table, std::less<>>& tables() {
        }},
       {"client_message",
        [] {
-         return names_of(ws::MessageType::kSubscribe, ws::MessageType::kSetStrategy,
-                         [](ws::MessageType t) { return ws::type_name(t); });
+         return names_of(api::ClientMessageType::kSubscribe, api::ClientMessageType::kSetStrategy,
+                         [](api::ClientMessageType t) { return api::type_name(t); });
        }},
       {"coach_command",
        [] {
-         return names_of(ws::MessageType::kSetObjectives, ws::MessageType::kSetStrategy,
-                         [](ws::MessageType t) { return ws::type_name(t); });
+         return names_of(api::ClientMessageType::kSetObjectives, api::ClientMessageType::kSetStrategy,
+                         [](api::ClientMessageType t) { return api::type_name(t); });
        }},
       {"event", [] { return strings_of(api::kEventTypes); }},
   };

@@ -19,7 +19,7 @@
 #include "server/api/json_util.hpp"
 #include "server/http/router.hpp"
 #include "server/http/schemas/schemas.hpp"
-#include "server/ws/ws_protocol.hpp"
+#include "server/api/ws_messages.hpp"
 #include "strategies/registry.hpp"
 
 namespace pingpong::testing {
@@ -265,8 +265,8 @@ TEST(Contract, TheAsyncApiDocumentHasEveryMessage) {
   EXPECT_EQ(doc["components"]["schemas"], http::openapi_document()["components"]["schemas"]);
   std::set<std::string> expected = {"subscribed", "unsubscribed", "ack", "error"};
   for (const auto t : api::kEventTypes) expected.insert(std::string(t));
-  for (int t = 0; t <= static_cast<int>(ws::MessageType::kSetStrategy); ++t) {
-    expected.insert(std::string(ws::type_name(static_cast<ws::MessageType>(t))));
+  for (int t = 0; t <= static_cast<int>(api::ClientMessageType::kSetStrategy); ++t) {
+    expected.insert(std::string(api::type_name(static_cast<api::ClientMessageType>(t))));
   }
   std::set<std::string> documented;
   const json& schemas = doc["components"]["schemas"];

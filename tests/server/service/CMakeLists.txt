@@ -7,3 +7,6 @@ target_compile_definitions(service_test PRIVATE
 # requests_test: the pure decoders of the match, training and set_strategy requests.
 pingpong_test(requests_test SOURCES requests_test.cpp LIBS pingpong_service)
 
+
+# ws_conversation_test: a WebSocket client's frames answered without a socket (the hub real).
+pingpong_test(ws_conversation_test SOURCES ws_conversation_test.cpp LIBS pingpong_service)

@@ -1,19 +1,17 @@
-#include "server/ws/ws_protocol.hpp"
+#include "server/api/ws_messages.hpp"
 
 #include <initializer_list>
 #include <utility>
 
-namespace pingpong::ws {
-
-using api::json;
+namespace pingpong::api {
 
 namespace {
 
-constexpr std::pair<MessageType, std::string_view> kTypes[] = {
-    {MessageType::kSubscribe, "subscribe"},
-    {MessageType::kUnsubscribe, "unsubscribe"},
-    {MessageType::kSetObjectives, "set_objectives"},
-    {MessageType::kSetStrategy, "set_strategy"},
+constexpr std::pair<ClientMessageType, std::string_view> kTypes[] = {
+    {ClientMessageType::kSubscribe, "subscribe"},
+    {ClientMessageType::kUnsubscribe, "unsubscribe"},
+    {ClientMessageType::kSetObjectives, "set_objectives"},
+    {ClientMessageType::kSetStrategy, "set_strategy"},
 };
 
 MatchRef read_match(const json& message, bool allow_all) {
@@ -38,15 +36,15 @@ void reject_unknown_members(const json& message, std::initializer_list<std::stri
 
 }  // namespace
 
-std::string_view type_name(MessageType type) {
+std::string_view type_name(ClientMessageType type) {
   for (const auto& [t, name] : kTypes) {
     if (t == type) return name;
   }
   return "?";
 }
 
-bool is_coach_command(MessageType type) {
-  return type == MessageType::kSetObjectives || type == MessageType::kSetStrategy;
+bool is_coach_command(ClientMessageType type) {
+  return type == ClientMessageType::kSetObjectives || type == ClientMessageType::kSetStrategy;
 }
 
 json encode_match_ref(const MatchRef& ref) { return ref.all ? json("all") : json(ref.id); }
@@ -75,7 +73,7 @@ ClientMessage decode_client_frame(ClientFrame frame) {
   out.type = frame.type;
   const json& message = frame.message;
   switch (frame.type) {
-    case MessageType::kSubscribe:
+    case ClientMessageType::kSubscribe:
       out.match = read_match(message, true);
       if (const auto it = message.find("token"); it != message.end()) {
         if (!it->is_string()) throw api::FieldError("token", "must be a string");
@@ -83,12 +81,12 @@ ClientMessage decode_client_frame(ClientFrame frame) {
       }
       reject_unknown_members(message, {"type", "match", "token"});
       break;
-    case MessageType::kUnsubscribe:
+    case ClientMessageType::kUnsubscribe:
       out.match = read_match(message, true);
       reject_unknown_members(message, {"type", "match"});
       break;
-    case MessageType::kSetObjectives:
-    case MessageType::kSetStrategy:
+    case ClientMessageType::kSetObjectives:
+    case ClientMessageType::kSetStrategy:
       out.match = read_match(message, false);
       if (!message.contains("payload")) throw api::FieldError("payload", "is required");
       reject_unknown_members(message, {"type", "match", "payload"});
@@ -102,4 +100,14 @@ ClientMessage decode_client_message(std::string_view text) {
   return decode_client_frame(read_client_frame(text));
 }
 
-}  // namespace pingpong::ws
+json encode_error_frame(int status, const std::string& title, const std::string& detail,
+                        const std::string& field) {
+  return json{{"type", "error"},
+              {"payload",
+               {{"status", status},
+                {"title", title},
+                {"detail", detail},
+                {"field", field.empty() ? json(nullptr) : json(field)}}}};
+}
+
+}  // namespace pingpong::api

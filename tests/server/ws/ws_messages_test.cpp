@@ -1,5 +1,5 @@
-// The WebSocket client messages' decoder (server/ws/ws_protocol.hpp): shapes only, no session.
-#include "server/ws/ws_protocol.hpp"
+// The WebSocket client messages' decoder (server/api/ws_messages.hpp): shapes only, no session.
+#include "server/api/ws_messages.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,17 +10,17 @@ namespace pingpong {
 namespace {
 
 using api::json;
-using ws::ClientMessage;
-using ws::MessageType;
+using api::ClientMessage;
+using api::ClientMessageType;
 
-ClientMessage decode(const json& message) { return ws::decode_client_message(message.dump()); }
+ClientMessage decode(const json& message) { return api::decode_client_message(message.dump()); }
 
 // The text is refused with a FieldError naming `field`, with the reason `reason` when given.
 void expect_text_error(std::string_view text, const std::string& field,
                        const std::string& reason = {}) {
   SCOPED_TRACE(std::string(text));
   try {
-    ws::decode_client_message(text);
+    api::decode_client_message(text);
     ADD_FAILURE() << "no error";
   } catch (const api::FieldError& e) {
     EXPECT_EQ(e.field(), field) << e.what();
@@ -38,7 +38,7 @@ void expect_error(const json& message, const std::string& field, const std::stri
 
 TEST(WsProtocolTest, SubscribeDecodes) {
   auto m = decode({{"type", "subscribe"}, {"match", 12}});
-  EXPECT_EQ(m.type, MessageType::kSubscribe);
+  EXPECT_EQ(m.type, ClientMessageType::kSubscribe);
   EXPECT_FALSE(m.match.all);
   EXPECT_EQ(m.match.id, 12);
   EXPECT_FALSE(m.token);
@@ -48,13 +48,13 @@ TEST(WsProtocolTest, SubscribeDecodes) {
   EXPECT_TRUE(m.match.all);
   ASSERT_TRUE(m.token);
   EXPECT_EQ(*m.token, "s3cret");
-  EXPECT_EQ(ws::encode_match_ref(m.match), "all");
-  EXPECT_EQ(ws::encode_match_ref({false, 7}), 7);
+  EXPECT_EQ(api::encode_match_ref(m.match), "all");
+  EXPECT_EQ(api::encode_match_ref({false, 7}), 7);
 }
 
 TEST(WsProtocolTest, UnsubscribeDecodesAndRefusesOtherMembers) {
   auto m = decode({{"type", "unsubscribe"}, {"match", "all"}});
-  EXPECT_EQ(m.type, MessageType::kUnsubscribe);
+  EXPECT_EQ(m.type, ClientMessageType::kUnsubscribe);
   EXPECT_TRUE(m.match.all);
   m = decode({{"type", "unsubscribe"}, {"match", 3}});
   EXPECT_EQ(m.match.id, 3);
@@ -70,24 +70,24 @@ TEST(WsProtocolTest, CoachCommandsDecodeWithTheirPayloadAsSent) {
   const json objectives{
       {"objectives", json::array({json{{"quantity", "spin"}, {"goal", "max"}, {"weight", 0.2}}})}};
   auto m = decode({{"type", "set_objectives"}, {"match", 4}, {"payload", objectives}});
-  EXPECT_EQ(m.type, MessageType::kSetObjectives);
+  EXPECT_EQ(m.type, ClientMessageType::kSetObjectives);
   EXPECT_EQ(m.match.id, 4);
   EXPECT_EQ(m.payload, objectives);
   m = decode({{"type", "set_strategy"}, {"match", 4}, {"payload", "not checked here"}});
-  EXPECT_EQ(m.type, MessageType::kSetStrategy);
+  EXPECT_EQ(m.type, ClientMessageType::kSetStrategy);
   EXPECT_EQ(m.payload, "not checked here") << "the payload is the match service's to decode";
-  EXPECT_TRUE(ws::is_coach_command(MessageType::kSetObjectives));
-  EXPECT_TRUE(ws::is_coach_command(MessageType::kSetStrategy));
-  EXPECT_FALSE(ws::is_coach_command(MessageType::kSubscribe));
-  EXPECT_FALSE(ws::is_coach_command(MessageType::kUnsubscribe));
-  EXPECT_EQ(ws::type_name(MessageType::kSetStrategy), "set_strategy");
+  EXPECT_TRUE(api::is_coach_command(ClientMessageType::kSetObjectives));
+  EXPECT_TRUE(api::is_coach_command(ClientMessageType::kSetStrategy));
+  EXPECT_FALSE(api::is_coach_command(ClientMessageType::kSubscribe));
+  EXPECT_FALSE(api::is_coach_command(ClientMessageType::kUnsubscribe));
+  EXPECT_EQ(api::type_name(ClientMessageType::kSetStrategy), "set_strategy");
 }
 
 TEST(WsProtocolTest, TheFrameStepGivesTheTypeBeforeTheMembersAreChecked) {
   // The session refuses a coach command without the token (401) before looking at its members.
-  const auto frame = ws::read_client_frame(R"({"type": "set_strategy", "match": "all"})");
-  EXPECT_EQ(frame.type, MessageType::kSetStrategy);
-  EXPECT_THROW(ws::decode_client_frame(frame), api::FieldError);
+  const auto frame = api::read_client_frame(R"({"type": "set_strategy", "match": "all"})");
+  EXPECT_EQ(frame.type, ClientMessageType::kSetStrategy);
+  EXPECT_THROW(api::decode_client_frame(frame), api::FieldError);
 }
 
 TEST(WsProtocolTest, BadTextOrEnvelope) {
