@@ -102,10 +102,16 @@ struct PsoNoObserver {
                   const Eigen::Matrix<double, N, 1>& /*best*/) const noexcept {}
 };
 
-// What pso_minimize accepts: a cost f(p) → double, and an observer (iteration, best_cost, best).
+// What pso_minimize accepts: a cost f(p) → double, or f(p, cutoff) → double, and an observer
+// (iteration, best_cost, best). The second form is given the particle's f(Pbest) (+∞ for the
+// initial swarm): below it, it must answer the exact cost; at or above it, any value ≥ cutoff
+// will do (it only decides that Pbest stays), so a cost can skip work that cannot matter. The
+// swarm moves exactly as with the exact cost.
 template <class F, int N>
 concept PsoCostFunction = requires(F& f, const Eigen::Matrix<double, N, 1>& p) {
   { f(p) } -> std::convertible_to<double>;
+} || requires(F& f, const Eigen::Matrix<double, N, 1>& p, double cutoff) {
+  { f(p, cutoff) } -> std::convertible_to<double>;
 };
 template <class F, int N>
 concept PsoObserverFunction = requires(F& f, int iteration, double cost,
@@ -167,6 +173,16 @@ void pso_validate(const Eigen::Matrix<double, N, 1>& lower,
   }
 }
 
+// cost(p, cutoff) when the cost takes a cutoff, else cost(p).
+template <class Cost, class Vector>
+double pso_cost(Cost& cost, const Vector& p, double cutoff) {
+  if constexpr (std::is_invocable_v<Cost&, const Vector&, double>) {
+    return cost(p, cutoff);
+  } else {
+    return cost(p);
+  }
+}
+
 // NaN → +inf, so that a NaN cost compares as the worst possible.
 inline double pso_sanitise(double cost) {
   return std::isnan(cost) ? std::numeric_limits<double>::infinity() : cost;
@@ -222,7 +238,8 @@ PsoResult<N> pso_minimize(Cost&& cost,
       particle.velocity[d] = rng.uniform(-f, f) * width[d];
     }
     particle.best = particle.position;
-    particle.best_cost = detail::pso_sanitise(cost(std::as_const(particle.position)));
+    particle.best_cost = detail::pso_sanitise(detail::pso_cost(
+        cost, std::as_const(particle.position), std::numeric_limits<double>::infinity()));
     ++result.evaluations;
   }
   int gbest = 0;  // index of the particle whose Pbest is Gbest
@@ -249,7 +266,8 @@ PsoResult<N> pso_minimize(Cost&& cost,
         particle.position[d] = x;
         particle.velocity[d] = v;
       }
-      const double c = detail::pso_sanitise(cost(std::as_const(particle.position)));
+      const double c = detail::pso_sanitise(
+          detail::pso_cost(cost, std::as_const(particle.position), particle.best_cost));
       ++result.evaluations;
       if (c < particle.best_cost) {
         particle.best = particle.position;

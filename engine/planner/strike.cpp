@@ -155,7 +155,10 @@ StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming
   for (const auto& o : objectives) {
     objectives_[objective_count_++] = o;
     if (o.quantity == Quantity::kMaxHeight) needs_max_height_ = true;
-    if (o.quantity == Quantity::kSensitivity) needs_sensitivity_ = true;
+    if (o.quantity == Quantity::kSensitivity) {
+      needs_sensitivity_ = true;
+      if (!(o.weight >= 0.0)) sensitivity_bounds_ = false;
+    }
   }
 
   // The window for T: the ball's first passage through the workspace, before it meets the table
@@ -214,7 +217,31 @@ double StrikeProblem::infeasible_cost(Infeasibility why, double violation) const
   return kInfeasibleBase * rank(why) + std::min(violation, 1e8);
 }
 
-bool StrikeProblem::landing_only(const StrikeVector& p, Vec2* landing) const {
+namespace {
+
+// The first z = 0 crossing of `flight` near `guess` [s]: a perturbation of 1e-6 moves the landing
+// time by about as much, so Newton on z from the unperturbed landing converges in a step or two
+// (to 1e-12 s; a bracketed search costs about seven evaluations and stops at 1e-10 s). It must
+// stay close and descending, else the bracketed search decides.
+std::optional<double> landing_time_near(const LinearFlight& flight, double guess,
+                                        double max_time) {
+  double t = guess;
+  Vec3 pos, vel;
+  for (int i = 0; i < 4 && guess > 0.0; ++i) {
+    flight.kinematics_at(t, &pos, &vel);
+    if (!(vel.z() < 0.0)) break;
+    const double dt = -pos.z() / vel.z();
+    t += dt;
+    if (!(std::abs(t - guess) <= 1e-3)) break;
+    if (std::abs(dt) <= 1e-12) return t;
+  }
+  return flight.first_crossing(physics::Plane::table(), 0.0, max_time);
+}
+
+}  // namespace
+
+bool StrikeProblem::landing_only(const StrikeVector& p, double t_first, double t_second,
+                                 Vec2* landing) const {
   BallState before;
   before.spin = incoming_.initial().spin;
   incoming_.kinematics_at(p[0], &before.position, &before.velocity);
@@ -222,14 +249,29 @@ bool StrikeProblem::landing_only(const StrikeVector& p, Vec2* landing) const {
       physics::apply_contact(before, normal(p), strike_velocity(p), model_.racket);
   if (!struck) return false;
   const LinearFlight out(model_.flight, *struck);
-  const auto land = out.first_crossing(physics::Plane::table(), 0.0, model_.max_flight_time);
+  const auto land = landing_time_near(out, t_first, model_.max_flight_time);
   if (!land) return false;
-  *landing = out.position_at(*land).head<2>();
+  Vec3 lp, lv;
+  out.kinematics_at(*land, &lp, &lv);
+  if (serve_) {
+    // The landing that counts is the second one, after the bounce on the robot's half.
+    BallState at_bounce;
+    at_bounce.position = Vec3(lp.x(), lp.y(), 0.0);
+    at_bounce.velocity = lv;
+    at_bounce.spin = struck->spin;
+    const auto up = physics::table_contact(at_bounce, model_.table_contact);
+    if (!up) return false;
+    const LinearFlight second(model_.flight, *up);
+    const auto land2 = landing_time_near(second, t_second, model_.max_flight_time - *land);
+    if (!land2) return false;
+    lp = second.position_at(*land2);
+  }
+  *landing = lp.head<2>();
   return true;
 }
 
 void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_sensitivity,
-                        StrikeOutcome* o) const {
+                        StrikeOutcome* o, double cutoff) const {
   const double T = p[0];
   const Vec3 racket = strike_velocity(p);
   auto fail = [o](Infeasibility why, double violation) {
@@ -337,26 +379,48 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
     const double ta = apex_time(flight, t_final);
     o->max_height = std::max(o->max_height, flight.position_at(ta).z());
   }
+  o->infeasibility = Infeasibility::kNone;
+  o->violation = 0.0;
+  o->error = (o->landing - target_).norm();
+  if (need_sensitivity && sensitivity_bounds_ && cutoff < std::numeric_limits<double>::infinity()) {
+    // The terms in their order without the sensitivity ones: each of those adds ≥ 0, and a sum
+    // of the same addends in the same order with more non-negative ones is never smaller (the
+    // rounding is monotone), so this bounds the cost below. At or above the cutoff, stop here.
+    double partial = 0.0;
+    for (std::size_t i = 0; i < objective_count_; ++i) {
+      const Objective& obj = objectives_[i];
+      if (obj.quantity == Quantity::kSensitivity) continue;
+      const double q = quantity_value(obj.quantity, *o);
+      partial += obj.goal == Goal::kMax ? obj.weight / std::max(q, kMinQuantity) : obj.weight * q;
+    }
+    if (o->error + partial >= cutoff) {
+      o->sensitivity = std::numeric_limits<double>::quiet_NaN();
+      o->terms = partial;
+      o->cost = o->error + partial;
+      return;
+    }
+  }
   if (need_sensitivity) {
-    // Forward differences of the landing in each strike parameter, scaled by its actuator σ.
+    // Forward differences of the landing that counts in each strike parameter, scaled by its
+    // actuator σ. The base is recomputed the same way as the perturbed landings (to 1e-12 s),
+    // so that the bracketed solve's 1e-10 s does not show in a difference over 1e-6.
+    Vec2 base;
+    if (!landing_only(p, *land, t_final, &base)) base = o->landing;
     double sum = 0.0;
     for (int k = 0; k < dims(); ++k) {
       StrikeVector q = p;
       const double h = 1e-6 * (k == 0 ? 1.0 : 10.0);
       q[k] += h;
       Vec2 lq;
-      if (!landing_only(q, &lq)) {
+      if (!landing_only(q, *land, t_final, &lq)) {
         q[k] = p[k] - h;
-        if (!landing_only(q, &lq)) continue;
+        if (!landing_only(q, *land, t_final, &lq)) continue;
       }
-      const Vec2 column = (lq - o->landing) / (q[k] - p[k]) * model_.sensitivity_sigma[k];
+      const Vec2 column = (lq - base) / (q[k] - p[k]) * model_.sensitivity_sigma[k];
       sum += column.squaredNorm();
     }
     o->sensitivity = std::sqrt(sum);
   }
-  o->infeasibility = Infeasibility::kNone;
-  o->violation = 0.0;
-  o->error = (o->landing - target_).norm();
   double terms = 0.0;
   for (std::size_t i = 0; i < objective_count_; ++i) {
     const Objective& obj = objectives_[i];
@@ -403,6 +467,20 @@ double StrikeProblem::cost(const StrikeVector& p) const {
   fly(p, needs_max_height_, needs_sensitivity_, &o);
   if (!o.feasible()) return infeasible_cost(o.infeasibility, o.violation);
   return o.cost;
+}
+
+double StrikeProblem::cost(const StrikeVector& p, double cutoff) const {
+  StrikeOutcome o;
+  fly(p, needs_max_height_, needs_sensitivity_, &o, cutoff);
+  if (!o.feasible()) return infeasible_cost(o.infeasibility, o.violation);
+  return o.cost;
+}
+
+StrikeOutcome StrikeProblem::outcome(const StrikeVector& p, double cutoff) const {
+  StrikeOutcome o;
+  fly(p, needs_max_height_, needs_sensitivity_, &o, cutoff);
+  if (!o.feasible()) o.cost = infeasible_cost(o.infeasibility, o.violation);
+  return o;
 }
 
 StrikeOutcome StrikeProblem::evaluate(const StrikeVector& p) const {

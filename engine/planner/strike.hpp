@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -152,12 +153,20 @@ class StrikeProblem {
 
   // The hot path: the cost of one strike, allocating nothing.
   double cost(const StrikeVector& p) const;
+  // The same when it is below `cutoff`; otherwise some value ≥ cutoff that is ≤ the cost (the
+  // cost without its sensitivity terms, whose finite differences are most of a match plan's
+  // price: a strike that cannot beat the cutoff is not worth them). What a search that only asks
+  // "is it better than this?" calls: it decides exactly as with cost(p).
+  double cost(const StrikeVector& p, double cutoff) const;
   // Everything about one strike (max height included); `cost` equals evaluate(p).cost or the
   // infeasible cost of the policy.
   StrikeOutcome evaluate(const StrikeVector& p) const;
   // The same without the apex unless an objective needs it (max_height is then the strike's
   // height): what the refinement's finite differences and the restarts' checks read.
   StrikeOutcome outcome(const StrikeVector& p) const;
+  // outcome(p) when its cost is below `cutoff`; otherwise a feasible outcome may hold the lower
+  // bound of cost(p, cutoff) as its cost and terms, with sensitivity NaN.
+  StrikeOutcome outcome(const StrikeVector& p, double cutoff) const;
   double infeasible_cost(Infeasibility why, double violation) const;
 
   const StrikeModel& model() const { return model_; }
@@ -171,10 +180,13 @@ class StrikeProblem {
 
  private:
   // `need_max_height`: compute the apex (only when an objective or the caller needs it).
+  // `cutoff`: as cost(p, cutoff) (+∞: always exact).
   void fly(const StrikeVector& p, bool need_max_height, bool need_sensitivity,
-           StrikeOutcome* out) const;
-  // The landing alone (no rules checked): for the sensitivity's finite differences.
-  bool landing_only(const StrikeVector& p, Vec2* landing) const;
+           StrikeOutcome* out, double cutoff = std::numeric_limits<double>::infinity()) const;
+  // The landing that counts alone (no rules checked; a serve's second): for the sensitivity's
+  // finite differences, its flights' landing times near `t_first` and `t_second` (the
+  // unperturbed strike's; t_second is a serve's second leg's).
+  bool landing_only(const StrikeVector& p, double t_first, double t_second, Vec2* landing) const;
 
   StrikeModel model_;
   physics::LinearFlight incoming_;
@@ -183,6 +195,8 @@ class StrikeProblem {
   std::size_t objective_count_ = 0;
   bool needs_max_height_ = false;
   bool needs_sensitivity_ = false;
+  // Every sensitivity term adds ≥ 0 (weights ≥ 0), so the cost without them bounds it below.
+  bool sensitivity_bounds_ = true;
   bool require_legal_landing_;
   bool serve_ = false;  // the robot's serve: the landing that counts is the second one
   InfeasiblePolicy policy_;

@@ -157,7 +157,7 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
     const double null_norm = d_null.norm();
     auto try_step = [&](const Vec& du) {
       const Vec trial = (lo + (u + du).cwiseProduct(width)).cwiseMax(lo).cwiseMin(hi);
-      const StrikeOutcome ot = problem.outcome(expand(trial));
+      const StrikeOutcome ot = problem.outcome(expand(trial), *best_cost);  // exact if better
       ++*evaluations;
       if (ot.feasible() && ot.cost < *best_cost) {
         *best = trial;
@@ -202,8 +202,11 @@ void search_n(const StrikeProblem& problem, const PlannerOptions& opt, bool has_
   thread_local PsoScratch<N> scratch;  // reused: the swarm allocates nothing after warm-up
   scratch.reserve(pso.swarm);
   const Vec lower = problem.lower().template head<N>(), upper = problem.upper().template head<N>();
-  const auto result = pso_minimize<N>([&](const Vec& p) { return problem.cost(expand(p)); },
-                                      lower, upper, pso, scratch);
+  // The cutoff form: a strike that cannot beat its particle's best skips the sensitivity's
+  // finite differences (StrikeProblem::cost); the swarm moves as with the exact cost.
+  const auto result = pso_minimize<N>(
+      [&](const Vec& p, double cutoff) { return problem.cost(expand(p), cutoff); }, lower, upper,
+      pso, scratch);
   *evaluations += result.evaluations;
   *strike = expand(result.best);
   double best_cost = result.best_cost;

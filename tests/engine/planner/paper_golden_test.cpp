@@ -13,7 +13,11 @@
 // 4 lower (by 1.9–32 mm) and 2 higher (5 and 17 mm). Every cost that moved by more than 0.1 mm
 // is a default-preset plan's;
 // the accuracy figures of bench/planner_bench did not drop (docs/benchmarks.md). The snapshot
-// was then made again from this code.
+// was then made again from this code. Later in issue 17 the sensitivity's finite differences
+// solved their landings to 1e-12 s from the unperturbed one (the base included) instead of the
+// bracketed solve's 1e-10 s: the 40 plans with a sensitivity term moved (the same feasibility
+// for all 40, 36 the same strike to 1e-5, 37 the same cost to 0.1 mm, 3 lower by 1.5–5.3 mm,
+// none higher), and the snapshot was made again.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test

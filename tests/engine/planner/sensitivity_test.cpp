@@ -1,13 +1,18 @@
 // The sensitivity objective (issue 5): a first-order landing spread under actuator error, and a
-// plan that minimises it really spreads less when its strike is perturbed.
+// plan that minimises it really spreads less when its strike is perturbed. And its shortcut
+// (issue 17): below a cutoff the cost is exact, at or above it a lower bound, and a swarm given
+// the cutoff moves exactly as with the exact cost.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "engine/physics/contact.hpp"
 #include "engine/physics/linear_flight.hpp"
 #include "engine/core/random.hpp"
 #include "bench/suite.hpp"
+#include "engine/planner/pso.hpp"
 #include "engine/planner/strike_planner.hpp"
 
 namespace pingpong::planner {
@@ -99,6 +104,77 @@ TEST(Sensitivity, MinimisingItLowersTheSpreadOnASuiteAndKeepsTheTarget) {
   ASSERT_GT(n, 15);
   EXPECT_LT(robust_sum / n, 0.97 * (plain_sum / n))
       << "mean spread " << plain_sum / n << " m without, " << robust_sum / n << " m with";
+}
+
+// The problems of a seeded suite, each with a landing-speed term before and a sensitivity term
+// after (the order of a match plan's terms: the request's, then the robot's robustness).
+std::vector<StrikeProblem> problems_with_sensitivity(const StrikeModel& model, int n) {
+  std::vector<StrikeProblem> out;
+  static const std::vector<Objective> terms = {{Quantity::kLandingSpeed, Goal::kMax, 0.2},
+                                               {Quantity::kSensitivity, Goal::kMin, 1.0}};
+  for (const auto& b : bench::make_reachable_suite(n)) {
+    if (!b.constructed) continue;
+    out.emplace_back(model, b.c.ball, b.c.target, terms, true, InfeasiblePolicy::kRanked);
+  }
+  return out;
+}
+
+TEST(SensitivityCutoff, IsExactBelowTheCutoffAndALowerBoundAtOrAbove) {
+  const StrikeModel model;
+  Rng rng(11);
+  int bounded = 0, exact_answers = 0;
+  for (const StrikeProblem& problem : problems_with_sensitivity(model, 20)) {
+    const StrikeVector lo = problem.lower(), hi = problem.upper();
+    for (int i = 0; i < 200; ++i) {
+      StrikeVector p = lo;
+      for (int k = 0; k < 4; ++k) p[k] = lo[k] + (hi[k] - lo[k]) * rng.uniform01();
+      const double exact = problem.cost(p);
+      for (double f : {0.5, 1.0, 1.0 + 1e-12, 2.0}) {
+        const double cutoff = exact * f;
+        const double c = problem.cost(p, cutoff);
+        if (exact < cutoff) {
+          EXPECT_EQ(c, exact) << "below the cutoff the cost is exact";
+          ++exact_answers;
+        } else {
+          EXPECT_GE(c, cutoff);
+          EXPECT_LE(c, exact);
+          if (c != exact) ++bounded;
+        }
+      }
+      EXPECT_EQ(problem.cost(p, std::numeric_limits<double>::infinity()), exact);
+    }
+  }
+  EXPECT_GT(exact_answers, 100);
+  EXPECT_GT(bounded, 100) << "the shortcut was never taken";
+}
+
+TEST(SensitivityCutoff, TheSwarmMovesAsWithTheExactCost) {
+  const StrikeModel model;
+  int compared = 0;
+  for (const StrikeProblem& problem : problems_with_sensitivity(model, 12)) {
+    PsoOptions pso;
+    pso.swarm = 20;
+    pso.iterations = 20;
+    pso.seed = 1234 + static_cast<std::uint64_t>(compared);
+    PsoScratch<4> scratch;
+    const Eigen::Vector4d lower = problem.lower().head<4>(), upper = problem.upper().head<4>();
+    auto expand = [](const Eigen::Vector4d& q) {
+      StrikeVector p = StrikeVector::Zero();
+      p.head<4>() = q;
+      return p;
+    };
+    const auto exact = pso_minimize<4>(
+        [&](const Eigen::Vector4d& q) { return problem.cost(expand(q)); }, lower, upper, pso,
+        scratch);
+    const auto cut = pso_minimize<4>(
+        [&](const Eigen::Vector4d& q, double cutoff) { return problem.cost(expand(q), cutoff); },
+        lower, upper, pso, scratch);
+    EXPECT_EQ(exact.best, cut.best);
+    EXPECT_EQ(exact.best_cost, cut.best_cost);
+    EXPECT_EQ(exact.evaluations, cut.evaluations);
+    ++compared;
+  }
+  EXPECT_GE(compared, 8);
 }
 
 TEST(Sensitivity, NameRoundTrips) {

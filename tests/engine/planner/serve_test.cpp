@@ -2,7 +2,10 @@
 // bounce on the robot's own half; an independent simulation of the planned serve agrees.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "engine/physics/contact.hpp"
+#include "engine/physics/linear_flight.hpp"
 #include "engine/physics/simulator.hpp"
 #include "engine/planner/strike_planner.hpp"
 
@@ -57,6 +60,42 @@ TEST(Serve, AStrikeThatFliesStraightOverIsNotAServe) {
   const StrikeOutcome o = as_serve.evaluate(direct.strike);
   EXPECT_FALSE(o.feasible());
   EXPECT_EQ(o.infeasibility, Infeasibility::kIllegalLanding);
+}
+
+// The sensitivity of a serve is the spread of the landing that counts, its second (issue 17
+// found it was the difference between a perturbed first landing and the second: a metre over
+// 1e-6, a term of about 1e3 that drowned the serve's error). Checked against central differences
+// of independent simulations with a step a hundred times larger.
+TEST(Serve, ItsSensitivityIsTheSpreadOfTheSecondLanding) {
+  const StrikeModel model;
+  PlanRequest req = toss(0.3, Vec2(0.32, 1.1));
+  req.objectives = {{Quantity::kSensitivity, Goal::kMin, 0.0}};  // computed, not optimised
+  const StrikePlan plan = plan_strike(model, req);
+  ASSERT_TRUE(plan.feasible) << plan.reason;
+  const physics::LinearFlight tossed(model.flight, req.ball);
+  auto second_landing = [&](const StrikeVector& p) {
+    const physics::BallState before = tossed.state_at(p[0]);
+    const auto after = physics::racket_contact(before, Vec3(p[1], p[2], p[3]), model.racket);
+    EXPECT_TRUE(after.has_value());
+    const auto traj = physics::simulate(*after, physics::SimulationParams{});
+    EXPECT_GE(traj.events.size(), 2u);
+    return Vec2(traj.events[1].state.position.head<2>());
+  };
+  double sum = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const double h = 1e-4 * (k == 0 ? 1.0 : 10.0);
+    StrikeVector a = plan.strike, b = plan.strike;
+    a[k] += h;
+    b[k] -= h;
+    const Vec2 column = (second_landing(a) - second_landing(b)) / (2 * h) *
+                        model.sensitivity_sigma[k];
+    sum += column.squaredNorm();
+  }
+  const double independent = std::sqrt(sum);
+  EXPECT_GT(independent, 0.0);
+  EXPECT_LT(independent, 0.5);
+  EXPECT_NEAR(plan.outcome.sensitivity / independent, 1.0, 0.02)
+      << plan.outcome.sensitivity << " vs " << independent;
 }
 
 }  // namespace
