@@ -271,7 +271,10 @@ int run_match(const MatchArgs& args) {
     throw;
   }
   if (terminal) std::fprintf(stderr, "\n");
-  if (recorder) recorder->finish();  // waits for the store
+  if (recorder) {
+    recorder->finish();  // waits for the store
+    if (const auto failed = recorder->store_error()) std::rethrow_exception(failed);
+  }
   if (args.json) {
     api::json out =
         api::encode_match_summary(s, args.seed, args.strategy, config.opponent.name);

@@ -232,7 +232,7 @@ std::optional<double> landing_time_near(const LinearFlight& flight, double guess
     if (!(vel.z() < 0.0)) break;
     const double dt = -pos.z() / vel.z();
     t += dt;
-    if (!(std::abs(t - guess) <= 1e-3)) break;
+    if (!(std::abs(t - guess) <= 1e-3) || !(t > 0.0) || !(t <= max_time)) break;
     if (std::abs(dt) <= 1e-12) return t;
   }
   return flight.first_crossing(physics::Plane::table(), 0.0, max_time);
@@ -386,6 +386,8 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
     // The terms in their order without the sensitivity ones: each of those adds ≥ 0, and a sum
     // of the same addends in the same order with more non-negative ones is never smaller (the
     // rounding is monotone), so this bounds the cost below. At or above the cutoff, stop here.
+    // The two loops are written alike on purpose: a compiler that contracts a * b + c into an
+    // fma (clang's default) contracts both the same way, and an fma is monotone in c too.
     double partial = 0.0;
     for (std::size_t i = 0; i < objective_count_; ++i) {
       const Objective& obj = objectives_[i];

@@ -156,7 +156,10 @@ EvaluateRun run_evaluate(const EvaluateSpec& spec, store::Store* db,
       }
       throw;
     }
-    if (recorder) recorder->finish();
+    if (recorder) {
+      recorder->finish();
+      if (const auto store_failed = recorder->store_error()) std::rethrow_exception(store_failed);
+    }
   };
 
   auto worker = [&] {

@@ -103,24 +103,29 @@ void MatchRecorder::on_match_over(const match::MatchSummary& summary) {
   writer_->on_match_over(summary);
 }
 
-void MatchRecorder::finish() {
-  store_part(rally_in_play_);  // a rally cut short (a stop mid-rally, a failure), as sent
-  api::json final_match;
+void MatchRecorder::finish() noexcept {
   try {
-    store_.flush();
+    store_part(rally_in_play_);  // a rally cut short (a stop mid-rally, a failure), as sent
+    api::json final_match;
+    try {
+      store_.flush();
+    } catch (const std::exception& e) {
+      spdlog::error("match {}: store: {}", id_, e.what());
+      store_error_ = std::current_exception();
+    }
+    try {
+      final_match = match_payload(store_, id_);
+    } catch (const std::exception& e) {
+      spdlog::error("match {}: cannot read the final row: {}", id_, e.what());
+      final_match = started_match_.is_object() ? started_match_ : api::json::object();
+      final_match["status"] = "aborted";
+    }
+    const hub::Message text = envelope("match_over", std::move(final_match));
+    store_part(std::nullopt);
+    publish(text, true);
   } catch (const std::exception& e) {
-    spdlog::error("match {}: store: {}", id_, e.what());
+    spdlog::error("match {}: cannot send its end: {}", id_, e.what());
   }
-  try {
-    final_match = match_payload(store_, id_);
-  } catch (const std::exception& e) {
-    spdlog::error("match {}: cannot read the final row: {}", id_, e.what());
-    final_match = started_match_;
-    final_match["status"] = "aborted";
-  }
-  const hub::Message text = envelope("match_over", std::move(final_match));
-  store_part(std::nullopt);
-  publish(text, true);
 }
 
 // The event's envelope, encoded once, with the next seq; appended to the part of the stream in

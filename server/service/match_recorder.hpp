@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -62,8 +63,12 @@ class MatchRecorder final : public match::MatchObserver {
   // The end, whatever it was (over, stopped, failed, never played): stores what is left of the
   // stream, waits for the store, reads the final row and sends match_over (the hub's last
   // message of the match). Call it once, after play_match returned or threw (and after the row
-  // was marked when it threw).
-  void finish();
+  // was marked when it threw). Never throws: what fails is logged, and a failure of the store's
+  // queued writes (the games, the match's end) is kept for store_error().
+  void finish() noexcept;
+  // The store's failure seen by finish() (nullptr: none): the command line rethrows it, so that
+  // a match whose rows could not be written is an error, as it was before the recorder.
+  std::exception_ptr store_error() const { return store_error_; }
 
  private:
   hub::Message envelope(const std::string& type, api::json payload);
@@ -82,6 +87,7 @@ class MatchRecorder final : public match::MatchObserver {
   std::optional<int> rally_in_play_;  // the rally the envelopes in events_ belong to
   std::optional<int> last_rally_;     // the last rally that ended (a game_over's)
   std::pair<int, int> score_{0, 0}, games_{0, 0};
+  std::exception_ptr store_error_;
 };
 
 // The Match as its row reads now, without games_detail (the payload of match_started and

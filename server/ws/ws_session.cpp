@@ -53,7 +53,6 @@ class Session : public hub::Subscriber, public std::enable_shared_from_this<Sess
                                                            ctx.coach_token)),
         close_timer_(ws_.get_executor()) {
     if (ctx_.hub) ctx_.hub->session_opened();
-
   }
   ~Session() override {
     if (ctx_.hub) {

@@ -169,6 +169,26 @@ TEST_F(Cli, MatchWithDbStoresTheEventStreamTheServerWouldReplay) {
   }
 }
 
+// A write the store queues (a game's row) that fails makes `match --db` fail, naming the store's
+// error, as it did before the recorder (which logs such failures for the server and keeps them
+// for the command line). The failure is made by a trigger in the file.
+TEST_F(Cli, MatchWithDbFailsWhenAQueuedWriteFails) {
+  const auto db = (dir_ / "failing.db").string();
+  {
+    auto s = store::Store::open(db);  // created and migrated
+  }
+  {
+    SQLite::Database raw(db, SQLite::OPEN_READWRITE);
+    raw.exec("CREATE TRIGGER no_games BEFORE INSERT ON games BEGIN "
+             "SELECT RAISE(ABORT, 'games refused by the test'); END");
+  }
+  const auto m = run({"match", "--strategy", "corner", "--opponent", "beginner", "--best-of", "1",
+                      "--seed", "3", "--preset", "paper", "--json", "--db", db});
+  EXPECT_NE(m.exit_code, 0) << m.out;
+  EXPECT_NE(m.err.find("games refused by the test"), std::string::npos) << m.err;
+  EXPECT_TRUE(m.out.empty()) << "no summary for a match whose rows were not written: " << m.out;
+}
+
 // The robot is stored with the match (the default: the wrist) and the session (a description
 // FILE), and every strike's planned racket angles within the wrist's limits.
 TEST_F(Cli, MatchAndTrainWithDbStoreTheRobotAndTheStrikesAngles) {
