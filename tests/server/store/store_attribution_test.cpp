@@ -205,24 +205,14 @@ TEST_F(AttributionTest, StatsFromAndToFilterByTheMatchesStart) {
 
 // A file at the version before the attribution migration (whatever its number after merges).
 TEST_F(AttributionTest, AnEarlierFilesRalliesGetTheirMatchsStrategy) {
-  const auto& all = store::migrations();
-  std::size_t attribution = all.size();
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (std::string(all[i].name).find("_attribution.sql") != std::string::npos) attribution = i;
-  }
-  ASSERT_LT(attribution, all.size()) << "no schema/NNNN_attribution.sql";
-  {
-    SQLite::Database db(db_path().string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-    for (std::size_t i = 0; i < attribution; ++i) db.exec(all[i].sql);
-    db.exec(
-        "INSERT INTO matches (id, status, strategy, params, opponent, best_of, seed, started_at) "
-        "VALUES (1, 'finished', 'corner', '{\"margin\":0.2}', 'beginner', 1, 3, "
-        "'2026-12-10T09:00:00.000Z')");
-    db.exec(
-        "INSERT INTO rallies (id, match_id, idx, game, server, winner, reason, score_robot, "
-        "score_opponent) VALUES (1, 1, 0, 0, 'opponent', 'robot', 'opponent_miss', 1, 0)");
-    db.exec("PRAGMA user_version = " + std::to_string(all[attribution].version - 1));
-  }
+  store::testing::make_file_before(
+      db_path(), "_attribution.sql",
+      "INSERT INTO matches (id, status, strategy, params, opponent, best_of, seed, started_at) "
+      "VALUES (1, 'finished', 'corner', '{\"margin\":0.2}', 'beginner', 1, 3, "
+      "'2026-12-10T09:00:00.000Z');"
+      "INSERT INTO rallies (id, match_id, idx, game, server, winner, reason, score_robot, "
+      "score_opponent) VALUES (1, 1, 0, 0, 'opponent', 'robot', 'opponent_miss', 1, 0)");
+  if (HasFatalFailure()) return;
   auto s = Store::open(db_path());
   EXPECT_EQ(user_version(db_path()), Store::schema_version());
   const json r = list_rallies_json(*s, 1, {})["rallies"][0];

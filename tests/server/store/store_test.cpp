@@ -234,31 +234,22 @@ TEST_F(StoreTest, ABallHitIntoTheNetHasNoLanding) {
 // did (a hit is a landing, with its error; a ball not hit has neither), and a ball stored after
 // the upgrade keeps what it says.
 TEST_F(StoreTest, BallsStoredBeforeTheLandedColumnReadAsBefore) {
-  const auto& all = store::migrations();
-  std::size_t landed = all.size();
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (std::string(all[i].name).find("_ball_landed.sql") != std::string::npos) landed = i;
-  }
-  ASSERT_LT(landed, all.size()) << "no schema/NNNN_ball_landed.sql";
-  {
-    SQLite::Database db(db_path().string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-    for (std::size_t i = 0; i < landed; ++i) db.exec(all[i].sql);
-    db.exec(
-        "INSERT INTO training_sessions (id, status, drill, drill_name, strategy, seed, "
-        "started_at, fed, returned) VALUES (1, 'finished', "
-        "'{\"name\":\"old\",\"balls\":[{\"placement\":[0.3,-0.9],\"speed\":5.5,\"repeat\":2}]}', "
-        "'old', 'corner', 3, '2026-12-10T09:00:00.000Z', 2, 1)");
-    const std::string columns =
-        "INSERT INTO training_balls (session_id, idx, ball, repetition, time, fed, aim_x, aim_y, "
-        "aim_speed, aim_spin, feasible, hit, returned, target_x, target_y, landing_x, landing_y, "
-        "error, evaluations) VALUES ";
-    db.exec(columns +
-            "(1, 0, 0, 0, 0.0, 1, 0.3, -0.9, 5.5, '[0,0,0]', 1, 1, 1, 0.4, 0.9, 0.41, 0.88, "
-            "0.0224, 1200)");
-    db.exec(columns +
-            "(1, 1, 0, 1, 2.0, 1, 0.3, -0.9, 5.5, '[0,0,0]', 0, 0, 0, 0.4, 0.9, 0, 0, 0, 1200)");
-    db.exec("PRAGMA user_version = " + std::to_string(all[landed].version - 1));
-  }
+  const std::string columns =
+      "INSERT INTO training_balls (session_id, idx, ball, repetition, time, fed, aim_x, aim_y, "
+      "aim_speed, aim_spin, feasible, hit, returned, target_x, target_y, landing_x, landing_y, "
+      "error, evaluations) VALUES ";
+  store::testing::make_file_before(
+      db_path(), "_ball_landed.sql",
+      "INSERT INTO training_sessions (id, status, drill, drill_name, strategy, seed, "
+      "started_at, fed, returned) VALUES (1, 'finished', "
+      "'{\"name\":\"old\",\"balls\":[{\"placement\":[0.3,-0.9],\"speed\":5.5,\"repeat\":2}]}', "
+      "'old', 'corner', 3, '2026-12-10T09:00:00.000Z', 2, 1);" +
+          columns +
+          "(1, 0, 0, 0, 0.0, 1, 0.3, -0.9, 5.5, '[0,0,0]', 1, 1, 1, 0.4, 0.9, 0.41, 0.88, "
+          "0.0224, 1200);" +
+          columns +
+          "(1, 1, 0, 1, 2.0, 1, 0.3, -0.9, 5.5, '[0,0,0]', 0, 0, 0, 0.4, 0.9, 0, 0, 0, 1200)");
+  if (HasFatalFailure()) return;
   auto s = Store::open(db_path());
   EXPECT_EQ(user_version(db_path()), Store::schema_version());
   EXPECT_EQ(count_rows(db_path(), "SELECT count(*) FROM training_balls WHERE landed IS NULL"), 2);

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
 
 namespace pingpong::store::testing {
@@ -57,6 +58,23 @@ inline std::string integrity(const fs::path& file) {
 inline long long count_rows(const fs::path& file, const std::string& sql) {
   SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
   return db.execAndGet(sql).getInt64();
+}
+
+// Makes `file` a database at the version just before the migration whose name ends with
+// `suffix` (e.g. "_attribution.sql"), then runs `rows` (the old rows the test upgrades). The
+// migration is found by name, whatever its number after merges; a missing one fails the test.
+inline void make_file_before(const fs::path& file, const std::string& suffix,
+                             const std::string& rows) {
+  const auto& all = migrations();
+  std::size_t at = all.size();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (std::string(all[i].name).find(suffix) != std::string::npos) at = i;
+  }
+  ASSERT_LT(at, all.size()) << "no schema/NNNN" << suffix;
+  SQLite::Database db(file.string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  for (std::size_t i = 0; i < at; ++i) db.exec(all[i].sql);
+  db.exec(rows);
+  db.exec("PRAGMA user_version = " + std::to_string(all[at].version - 1));
 }
 
 }  // namespace pingpong::store::testing
