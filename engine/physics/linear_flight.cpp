@@ -51,6 +51,18 @@ constexpr Factorials kFactorials = factorials();
 constexpr const double* kFactorial = kFactorials.value;
 constexpr const double* kInverseFactorial = kFactorials.inverse;
 
+// 1/k for k = 1 … n + 2.
+struct Inverses {
+  double value[LinearFlight::kSeriesDegree + 3];
+};
+constexpr Inverses inverses() {
+  Inverses v{};
+  for (int k = 1; k <= LinearFlight::kSeriesDegree + 2; ++k) v.value[k] = 1.0 / k;
+  return v;
+}
+constexpr Inverses kInverses = inverses();
+constexpr const double* kInverseInteger = kInverses.value;
+
 // The arithmetic is written out on real and imaginary parts (Horner's scheme for the series):
 // std::complex's operator* checks every product for NaNs, and this is the planner's innermost
 // loop (two root solves per cost evaluation call it dozens of times).
@@ -123,6 +135,7 @@ void LinearFlight::build_series() {
   // d_k: the k-th derivative of the position at t = 0. d_2 = M v0 + b, d_{k+1} = M d_k.
   Vec3 d = -params_.kv * v0 + km_spin.cross(v0) + Vec3(0.0, 0.0, -params_.g);
   const double a_norm = d.norm();
+  accel0_ = a_norm;
   for (int axis = 0; axis < 3; ++axis) {
     series_position_[axis][0] = initial_.position[axis];
     series_position_[axis][1] = v0[axis];
@@ -154,6 +167,51 @@ bool LinearFlight::series_covers(double t) const {
   static_assert(kSeriesDegree == 16, "series_covers computes s^16 and s^17");
   return s16 <= series_k_velocity_ && s16 * s <= series_k_position_ &&
          s <= 0.5 * (kSeriesDegree + 1);
+}
+
+bool LinearFlight::tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin,
+                              Vec3* dx, Vec3* dv) const {
+  constexpr int n = kSeriesDegree;
+  const Vec3 km_spin = params_.km * initial_.spin;
+  const Vec3 km_dspin = params_.km * dspin;
+  const double kv = params_.kv;
+  const Vec3 dd2 = -kv * dv0 + km_spin.cross(dv0) + km_dspin.cross(initial_.velocity);
+  // The terms past degree N: ‖δd_k‖ ≤ m^(k−2)|δd_2| + (k−2)·m^(k−3)·‖δM‖·A with m = ‖M‖. For
+  // s = m|t| ≤ (N+2)/3 successive terms shrink by s/(k+1)·(k−1)/(k−2) ≤ 1/2, so the tail is at
+  // most twice its first term (3 here). The sum stops at the first N where that tail is within
+  // kTangentTolerance of the change's scale (typically N ≈ 10 at a landing), at most n.
+  const double at = std::abs(t), s = norm_m_ * at;
+  const double dd2_norm = dd2.norm(), forcing = km_dspin.norm() * accel0_;
+  const double allowed_x =
+      kTangentTolerance * (dx0.norm() + at * dv0.norm() + 0.5 * at * at * dd2_norm);
+  const double allowed_v = kTangentTolerance * (dv0.norm() + at * dd2_norm) * at;
+  double p1 = norm_m_ * at * at * at / 6.0;  // m^(N−1)·|t|^(N+1)/(N+1)! at N = 2
+  double p2 = at * at * at / 6.0;            // m^(N−2)·|t|^(N+1)/(N+1)!
+  // e_k = δd_k·t^k/k! and a_k = d_k·t^k/k! (the series' k-th term at t):
+  //   e_{k+1} = t/(k+1)·(M e_k + δM a_k),  δx = δx0 + δv0·t + Σ e_k,  δv = δv0 + Σ e_k·k/t.
+  Vec3 e = (0.5 * t * t) * dd2;
+  Vec3 sum = dx0 + t * dv0 + e;
+  Vec3 vsum = 2.0 * e;  // Σ e_k·k, divided by t at the end
+  double tk = t * t;
+  for (int N = 2;; ++N) {
+    const double tail = 3.0 * (p1 * dd2_norm + (N - 1) * p2 * forcing);
+    if (3.0 * s <= N + 2 && tail <= allowed_x && (dv == nullptr || tail * (N + 1) <= allowed_v)) {
+      break;
+    }
+    if (N == n) return false;
+    const Vec3 a(series_position_[0][N] * tk, series_position_[1][N] * tk,
+                 series_position_[2][N] * tk);
+    // t/(N+1) as a product: a division here would sit on the loop's dependency chain.
+    e = (t * kInverseInteger[N + 1]) * (-kv * e + km_spin.cross(e) + km_dspin.cross(a));
+    sum += e;
+    vsum += double(N + 1) * e;
+    tk *= t;
+    p1 *= s * kInverseInteger[N + 2];
+    p2 *= s * kInverseInteger[N + 2];
+  }
+  *dx = sum;
+  if (dv != nullptr) *dv = t != 0.0 ? Vec3(dv0 + vsum / t) : dv0;
+  return true;
 }
 
 double LinearFlight::series_horizon() const {

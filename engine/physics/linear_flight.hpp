@@ -41,9 +41,23 @@ class LinearFlight {
   // |t| up to which kinematics_at evaluates the Taylor polynomial (+∞ when it is exact: no drag
   // and no spin, or no acceleration at all).
   double series_horizon() const;
+  // The flight's tangent: the first-order change of the position (and, when dv is not null, of
+  // the velocity) at t when the initial position moves by dx0, the initial velocity by dv0 and
+  // the spin by dspin: the derivative of the solution along that direction, not a finite
+  // difference. Summed on the Taylor series,
+  //   δx(t) = δx0 + δv0·t + Σ_{k=2..n} δd_k·t^k/k!,  δd_2 = M δv0 + δM v0,
+  //   δd_{k+1} = M δd_k + δM d_k,  δM u = km·δω × u,
+  // with the d_k of the flight's own series. Its dropped terms are bounded in closed form
+  // (‖δd_k‖ ≤ ‖M‖^(k−2)|δd_2| + (k−2)·‖M‖^(k−3)·‖δM‖·A): the sum stops at the first degree whose
+  // tail is within kTangentTolerance of the change's scale (|δx0| + |t|·|δv0| + t²/2·|δd_2|, and
+  // for the velocity |δv0| + |t|·|δd_2|), and answers false if degree n is not enough (far
+  // beyond any flight's landing).
+  bool tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin, Vec3* dx,
+                  Vec3* dv = nullptr) const;
   static constexpr int kSeriesDegree = 16;
   static constexpr double kSeriesPositionTolerance = 1e-12;  // [m]
   static constexpr double kSeriesVelocityTolerance = 1e-11;  // [m/s]
+  static constexpr double kTangentTolerance = 1e-10;          // relative
 
   // The first time in (t_begin, t_end] at which the ball crosses `plane` in its direction,
   // to 1e-9 s or better. Conservative advancement on a rigorous bound of the coordinate's
@@ -80,6 +94,7 @@ class LinearFlight {
   double series_velocity_[3][kSeriesDegree];
   bool series_exact_ = false;
   double series_k_velocity_ = 0.0, series_k_position_ = 0.0;  // thresholds on s^n, s^(n+1)
+  double accel0_ = 0.0;  // A = |M v0 + b|
 };
 
 }  // namespace pingpong::physics

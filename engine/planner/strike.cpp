@@ -238,6 +238,91 @@ std::optional<double> landing_time_near(const LinearFlight& flight, double guess
   return flight.first_crossing(physics::Plane::table(), 0.0, max_time);
 }
 
+// What fly() found on the way to the landing that counts, for the sensitivity's tangent.
+struct LandingPath {
+  const LinearFlight* out = nullptr;  // the struck ball's flight
+  double t_land = 0.0;                // its landing [s after the strike]
+  Vec3 landing_velocity;
+  // A serve's bounce on the robot's half and the second flight (null otherwise).
+  const LinearFlight* second = nullptr;
+  const physics::ContactParams* table_contact = nullptr;
+  BallState at_bounce, up;
+  double t_second = 0.0;
+  Vec3 second_velocity;
+};
+
+// The landing's change along the struck ball's change (dx0, dv0, dspin per unit of a strike
+// parameter whose difference step is h), by the flights' tangents: δt = −δz/v_z at each landing,
+// and a serve's bounce differenced with the step h. False where a tangent is not available.
+bool landing_tangent(const LandingPath& path, const BallState& delta, double h, Vec2* d_landing) {
+  const bool serve = path.second != nullptr;
+  Vec3 dx, dv;
+  if (!path.out->tangent_at(path.t_land, delta.position, delta.velocity, delta.spin, &dx,
+                            serve ? &dv : nullptr)) {
+    return false;
+  }
+  const Vec3& lv = path.landing_velocity;
+  const double dt = -dx.z() / lv.z();
+  if (!serve) {
+    *d_landing = dx.head<2>() + lv.head<2>() * dt;
+    return true;
+  }
+  BallState moved = path.at_bounce;
+  moved.position.head<2>() += h * (dx.head<2>() + lv.head<2>() * dt);
+  moved.velocity += h * (dv + path.out->acceleration(lv) * dt);
+  moved.spin += h * delta.spin;
+  const auto up = physics::table_contact(moved, *path.table_contact);
+  if (!up) return false;
+  const double inv = 1.0 / h;
+  Vec3 dx2;
+  if (!path.second->tangent_at(path.t_second, (up->position - path.up.position) * inv,
+                               (up->velocity - path.up.velocity) * inv,
+                               (up->spin - path.up.spin) * inv, &dx2)) {
+    return false;
+  }
+  const Vec3& lv2 = path.second_velocity;
+  *d_landing = dx2.head<2>() + lv2.head<2>() * (-dx2.z() / lv2.z());
+  return true;
+}
+
+// The sensitivity (MODEL §6) by the tangents: per strike parameter, the contact's change by a
+// forward difference (it has kinks: the rolling cap) and the landing's by landing_tangent, each
+// column scaled by the parameter's actuator σ. One contact and one or two series sums a
+// parameter instead of a flight and a landing solve. False when a tangent is not available.
+bool tangent_sensitivity(const StrikeProblem& problem, const StrikeVector& p,
+                         const BallState& before, const BallState& struck,
+                         const LandingPath& path, double* sensitivity) {
+  if (!(path.landing_velocity.z() < 0.0)) return false;
+  if (path.second != nullptr && !(path.second_velocity.z() < 0.0)) return false;
+  const StrikeModel& model = problem.model();
+  double sum = 0.0;
+  for (int k = 0; k < problem.dims(); ++k) {
+    const double h = 1e-6 * (k == 0 ? 1.0 : 10.0);
+    auto contact = [&](const StrikeVector& q) {
+      BallState b = before;
+      if (k == 0) problem.incoming().kinematics_at(q[0], &b.position, &b.velocity);
+      return physics::apply_contact(b, problem.normal(q), strike_velocity(q), model.racket);
+    };
+    StrikeVector q = p;
+    q[k] += h;
+    auto moved = contact(q);
+    if (!moved) {
+      q[k] = p[k] - h;
+      if (!(moved = contact(q))) continue;
+    }
+    const double step = q[k] - p[k];
+    BallState delta;
+    delta.position = (moved->position - struck.position) / step;
+    delta.velocity = (moved->velocity - struck.velocity) / step;
+    delta.spin = (moved->spin - struck.spin) / step;
+    Vec2 d;
+    if (!landing_tangent(path, delta, step, &d)) return false;
+    sum += (d * model.sensitivity_sigma[k]).squaredNorm();
+  }
+  *sensitivity = std::sqrt(sum);
+  return true;
+}
+
 }  // namespace
 
 bool StrikeProblem::landing_only(const StrikeVector& p, double t_first, double t_second,
@@ -328,6 +413,10 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   std::optional<LinearFlight> bounced;
   double first_leg = 0.0;
   double t_final = *land;
+  LandingPath path;
+  path.out = &out;
+  path.t_land = *land;
+  path.landing_velocity = lv;
   if (serve_) {
     if (!(table.on_table(lp.x(), lp.y()) && lp.y() < 0.0)) {
       const double dx = std::max(std::abs(lp.x()) - table.half_width(), 0.0);
@@ -347,6 +436,12 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
     if (!land2) return fail(Infeasibility::kNoLanding, 1e-3);
     t_final = *land2;
     bounced->kinematics_at(t_final, &lp, &lv);
+    path.second = &*bounced;
+    path.table_contact = &model_.table_contact;
+    path.at_bounce = at_bounce;
+    path.up = *up;
+    path.t_second = t_final;
+    path.second_velocity = lv;
   }
   const LinearFlight& flight = bounced ? *bounced : out;
   o->flight_time = first_leg + t_final;
@@ -402,10 +497,15 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
       return;
     }
   }
-  if (need_sensitivity) {
-    // Forward differences of the landing that counts in each strike parameter, scaled by its
-    // actuator σ. The base is recomputed the same way as the perturbed landings (to 1e-12 s),
-    // so that the bracketed solve's 1e-10 s does not show in a difference over 1e-6.
+  if (need_sensitivity &&
+      tangent_sensitivity(*this, p, o->before, o->after, path, &o->sensitivity)) {
+    // done, by the flights' tangents
+  } else if (need_sensitivity) {
+    // Where a tangent is not available (its series would need more than degree 16: extreme
+    // spin or a very long flight): forward differences of the landing that counts in each strike
+    // parameter, scaled by its actuator σ. The base is recomputed the same way as the perturbed
+    // landings (to 1e-12 s), so that the bracketed solve's 1e-10 s does not show in a difference
+    // over 1e-6.
     Vec2 base;
     if (!landing_only(p, *land, t_final, &base)) base = o->landing;
     double sum = 0.0;

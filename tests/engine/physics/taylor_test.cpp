@@ -149,5 +149,88 @@ TEST(LinearFlightTaylor, TypicalFlightsAreCoveredForTheirLanding) {
   }
 }
 
+
+// The flight's tangent (LinearFlight::tangent_at, the sensitivity's derivative since issue 17):
+// the derivative of the closed-form solution along a change of the initial position, velocity
+// and spin, against central differences of the closed form itself (step 1e-5: their error is
+// about 1e-10 of the derivative's scale) wherever the flight's own series is used, and refused
+// there only for heavily spun balls.
+TEST(LinearFlightTangent, IsTheDerivativeOfTheClosedFormAlongTheChange) {
+  SplitMix r{29};
+  const LinearFlightParams params;
+  double worst = 0.0;
+  int checked = 0, refused = 0;
+  for (int i = 0; i < 300; ++i) {
+    const BallState b = random_ball(r, i < 150 ? 150.0 : 400.0);
+    const LinearFlight flight(params, b);
+    const Vec3 dx0(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1));
+    const Vec3 dv0(r.uniform(-3, 3), r.uniform(-3, 3), r.uniform(-3, 3));
+    const Vec3 dw(r.uniform(-50, 50), r.uniform(-50, 50), r.uniform(-50, 50));
+    const double horizon = flight.series_horizon();
+    for (int j = 1; j <= 10; ++j) {
+      const double t = std::min(horizon, 1.5) * j / 10.0;
+      Vec3 dx, dv;
+      if (!flight.tangent_at(t, dx0, dv0, dw, &dx, &dv)) {
+        // Refused only for heavy spin (its series would need more than degree 16), never for
+        // the planner's typical balls.
+        EXPECT_GT(b.spin.norm(), 150.0 * std::sqrt(3.0)) << "ball " << i << " t " << t;
+        ++refused;
+        continue;
+      }
+      const double h = 1e-5;
+      auto moved = [&](double sign) {
+        BallState m = b;
+        m.position += sign * h * dx0;
+        m.velocity += sign * h * dv0;
+        m.spin += sign * h * dw;
+        Vec3 p, v;
+        LinearFlight(params, m).closed_form_kinematics_at(t, &p, &v);
+        return std::pair{p, v};
+      };
+      const auto [pa, va] = moved(1.0);
+      const auto [pb, vb] = moved(-1.0);
+      const Vec3 fd_x = (pa - pb) / (2 * h), fd_v = (va - vb) / (2 * h);
+      const double scale = 1.0 + fd_x.norm() + fd_v.norm();
+      const double error = std::max((dx - fd_x).norm(), (dv - fd_v).norm()) / scale;
+      worst = std::max(worst, error);
+      EXPECT_LT(error, 1e-8) << "ball " << i << " t " << t;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked + refused, 3000);
+  EXPECT_LT(refused, 300);
+  std::printf("tangent against central differences: %d checked, worst relative error %.2e; %d "
+              "refused\n", checked, worst, refused);
+}
+
+// Without any acceleration (M v0 + b = 0: a ball falling at its terminal velocity) the flight's
+// series is exact but its tangent's is not: the tangent's own bound decides (correct at 0.5 s,
+// refused where s = ‖M‖·t passes (n+1)/2).
+TEST(LinearFlightTangent, ItsOwnBoundDecidesWhereTheFlightsSeriesIsExact) {
+  LinearFlightParams params;
+  BallState terminal;
+  terminal.velocity = Vec3(0.0, 0.0, -params.g / params.kv);
+  const LinearFlight flight(params, terminal);
+  Vec3 dx;
+  ASSERT_TRUE(flight.tangent_at(0.5, Vec3::Zero(), Vec3(1.0, 0.0, 0.0), Vec3::Zero(), &dx));
+  // Along x the drag alone acts: δx(t) = (1 − e^(−Kv t))/Kv, to the tangent's tolerance of its
+  // scale (|δv0|·t + t²/2·|δd_2| = 0.59 m here).
+  EXPECT_NEAR(dx.x(), (1.0 - std::exp(-params.kv * 0.5)) / params.kv,
+              LinearFlight::kTangentTolerance * 0.59);
+  EXPECT_NEAR(dx.y(), 0.0, 1e-15);
+  EXPECT_FALSE(flight.tangent_at(13.0, Vec3::Zero(), Vec3(1.0, 0.0, 0.0), Vec3::Zero(), &dx));
+  // With no drag and no spin (M = 0) the tangent is a finite series too, and exact.
+  params.kv = 0.0;
+  params.km = 0.0;
+  BallState b;
+  b.velocity = Vec3(1.0, 2.0, 3.0);
+  const LinearFlight vacuum(params, b);
+  Vec3 dv;
+  ASSERT_TRUE(vacuum.tangent_at(0.5, Vec3(1.0, 0.0, 0.0), Vec3(0.0, 1.0, 0.0), Vec3::Zero(), &dx,
+                                &dv));
+  EXPECT_NEAR((dx - Vec3(1.0, 0.5, 0.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((dv - Vec3(0.0, 1.0, 0.0)).norm(), 0.0, 1e-15);
+}
+
 }  // namespace
 }  // namespace pingpong::physics

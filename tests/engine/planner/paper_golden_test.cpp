@@ -17,7 +17,10 @@
 // solved their landings to 1e-12 s from the unperturbed one (the base included) instead of the
 // bracketed solve's 1e-10 s: the 40 plans with a sensitivity term moved (the same feasibility
 // for all 40, 36 the same strike to 1e-5, 37 the same cost to 0.1 mm, 3 lower by 1.5–5.3 mm,
-// none higher), and the snapshot was made again.
+// none higher), and the snapshot was made again. Then the sensitivity's derivatives came from
+// the flights' tangents (LinearFlight::tangent_at) instead of landing differences: the same 40
+// moved (the same feasibility, 39 the same strike to 1e-5, all 40 the same cost to 0.01 mm),
+// and the snapshot was made again.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test

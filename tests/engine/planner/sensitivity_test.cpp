@@ -4,7 +4,9 @@
 // the cutoff moves exactly as with the exact cost.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -74,6 +76,53 @@ TEST(Sensitivity, IsTheFirstOrderSpreadOfTheLanding) {
   EXPECT_GT(predicted, 0.0);
   // First order against Monte Carlo: within 15% (the landing is smooth at this σ).
   EXPECT_NEAR(measured / predicted, 1.0, 0.15) << predicted << " vs " << measured;
+}
+
+// Since issue 17 the sensitivity's landing derivatives come from the flights' tangents
+// (LinearFlight::tangent_at), not from differences of landing solves: on random feasible strikes
+// of a seeded suite they agree with central differences of independent flights (steps 1e-4 s and
+// 1e-3 m/s: the landings' 1e-9 s solve then adds < 1e-5 of relative error).
+TEST(Sensitivity, EqualsCentralDifferencesOfIndependentFlightsOnASuite) {
+  const StrikeModel model;
+  const std::vector<Objective> terms = {{Quantity::kSensitivity, Goal::kMin, 0.0}};
+  Rng rng(41);
+  int checked = 0;
+  double worst = 0.0;
+  for (const auto& b : bench::make_reachable_suite(60)) {
+    if (!b.constructed) continue;
+    const StrikeProblem problem(model, b.c.ball, b.c.target, terms, false,
+                                InfeasiblePolicy::kInfinity);
+    PlanRequest req;
+    req.ball = b.c.ball;
+    for (int draw = 0; draw < 200; ++draw) {
+      StrikeVector p = StrikeVector::Zero();
+      for (int d = 0; d < problem.dims(); ++d) {
+        p[d] = rng.uniform(problem.lower()[d], problem.upper()[d]);
+      }
+      const StrikeOutcome o = problem.evaluate(p);
+      if (!o.feasible()) continue;
+      double sum = 0.0;
+      bool ok = true;
+      for (int k = 0; k < 4 && ok; ++k) {
+        const double h = k == 0 ? 1e-4 : 1e-3;
+        StrikeVector a = p, c = p;
+        a[k] += h;
+        c[k] -= h;
+        Vec2 la, lc;
+        ok = land(model, req, a, &la) && land(model, req, c, &lc);
+        sum += ((la - lc) / (2 * h) * model.sensitivity_sigma[k]).squaredNorm();
+      }
+      if (!ok) continue;
+      const double independent = std::sqrt(sum);
+      const double relative = std::abs(o.sensitivity - independent) / independent;
+      worst = std::max(worst, relative);
+      EXPECT_LT(relative, 1e-4) << o.sensitivity << " vs " << independent;
+      ++checked;
+      break;  // one strike a ball
+    }
+  }
+  EXPECT_GT(checked, 30);
+  std::printf("%d strikes: worst relative difference %.2e\n", checked, worst);
 }
 
 TEST(Sensitivity, MinimisingItLowersTheSpreadOnASuiteAndKeepsTheTarget) {
