@@ -139,15 +139,31 @@ void LinearFlight::build_series() {
   for (int axis = 0; axis < 3; ++axis) {
     series_position_[axis][0] = initial_.position[axis];
     series_position_[axis][1] = v0[axis];
+    series_velocity_[axis][0] = v0[axis];
   }
-  for (int k = 2; k <= n; ++k) {
-    for (int axis = 0; axis < 3; ++axis) series_position_[axis][k] = d[axis] * kInverseFactorial[k];
-    d = -params_.kv * d + km_spin.cross(d);
-  }
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int k = 0; k < n; ++k) {
-      series_velocity_[axis][k] = double(k + 1) * series_position_[axis][k + 1];
+  // Two chains, d_{k+2} = M² d_k from d_2 and d_3, so that each product waits on the one two
+  // coefficients back (the single chain d_{k+1} = M d_k was most of a flight's construction).
+  // The velocity's coefficient of t^(k−1) is k·d_k/k! = d_k/(k−1)!.
+  const double kv = params_.kv;
+  Eigen::Matrix3d m_matrix;
+  m_matrix << -kv, -km_spin.z(), km_spin.y(),  //
+      km_spin.z(), -kv, -km_spin.x(),          //
+      -km_spin.y(), km_spin.x(), -kv;
+  const Eigen::Matrix3d m2 = m_matrix * m_matrix;
+  Vec3 even = d, odd = m_matrix * d;  // d_2, d_3
+  for (int k = 2; k <= n; k += 2) {
+    for (int axis = 0; axis < 3; ++axis) {
+      series_position_[axis][k] = even[axis] * kInverseFactorial[k];
+      series_velocity_[axis][k - 1] = even[axis] * kInverseFactorial[k - 1];
     }
+    if (k + 1 <= n) {
+      for (int axis = 0; axis < 3; ++axis) {
+        series_position_[axis][k + 1] = odd[axis] * kInverseFactorial[k + 1];
+        series_velocity_[axis][k] = odd[axis] * kInverseFactorial[k];
+      }
+    }
+    even = m2 * even;
+    odd = m2 * odd;
   }
   // The remainder bounds (see the header) as thresholds on s = ‖M‖·|t|: the series is used
   // when s^n ≤ K_v, s^(n+1) ≤ K_p and s ≤ (n+1)/2 (checked per evaluation: no pow here).
@@ -247,19 +263,21 @@ inline PhiValues phi_values(double kv, double omega, double t) {
 
 namespace {
 
-// c[0] + c[1]·t + … + c[N−1]·t^(N−1) as E(t²) + t·O(t²): Horner in two independent chains, so
-// that the multiply-adds of one wait less on the other.
+// c[0] + c[1]·t + … + c[N−1]·t^(N−1) by Estrin's scheme: pairs c[2j] + c[2j+1]·t, then pairs
+// of those with t², t⁴, t⁸, so the longest chain is log₂ N multiply-adds instead of Horner's N/2
+// in two chains (the root finders evaluate one coordinate at a time and wait on each answer).
 template <int N>
 inline double polynomial(const double* c, double t) {
-  static_assert(N >= 2);
-  const double t2 = t * t;
-  constexpr int kLastEven = (N - 1) & ~1;
-  constexpr int kLastOdd = (N - 2) | 1;
-  double even = c[kLastEven];
-  for (int k = kLastEven - 2; k >= 0; k -= 2) even = even * t2 + c[k];
-  double odd = c[kLastOdd];
-  for (int k = kLastOdd - 2; k >= 1; k -= 2) odd = odd * t2 + c[k];
-  return even + t * odd;
+  static_assert(N == 16 || N == 17, "written out for the series' degrees 15 and 16");
+  const double t2 = t * t, t4 = t2 * t2, t8 = t4 * t4;
+  double q[8];
+  for (int j = 0; j < 8; ++j) q[j] = c[2 * j] + c[2 * j + 1] * t;
+  const double r0 = q[0] + q[1] * t2, r1 = q[2] + q[3] * t2;
+  const double r2 = q[4] + q[5] * t2, r3 = q[6] + q[7] * t2;
+  const double s0 = r0 + r1 * t4, s1 = r2 + r3 * t4;
+  const double p = s0 + s1 * t8;
+  if constexpr (N == 17) return p + c[16] * (t8 * t8);
+  return p;
 }
 
 }  // namespace

@@ -20,7 +20,12 @@
 // none higher), and the snapshot was made again. Then the sensitivity's derivatives came from
 // the flights' tangents (LinearFlight::tangent_at) instead of landing differences: the same 40
 // moved (the same feasibility, 39 the same strike to 1e-5, all 40 the same cost to 0.01 mm),
-// and the snapshot was made again.
+// and the snapshot was made again. Then the flight's Taylor coefficients came from two chains
+// (d_{k+2} = M² d_k) and its polynomial by Estrin's scheme: every value moved in its last bits,
+// so all 160 lines changed: the same feasibility for all 160, 135 the same strike to 1e-5, 149
+// the same cost to 0.1 mm; 4 lower (0.4–16.5 mm) and 7 higher (0.3–31.8 mm, the two largest
+// compensated default-preset plans), the accuracy of bench/planner_bench not lower
+// (docs/benchmarks.md); the snapshot was made again.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test
