@@ -36,6 +36,7 @@ configure_file(migrations.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp" @O
 find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 add_library(pingpong_store
+  database/sqlite.cpp
   store.cpp
   store_open.cpp
   writer_thread.cpp

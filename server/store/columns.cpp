@@ -15,36 +15,36 @@ std::string blob_text(const Json& value) {
   return value.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-std::optional<double> opt_real(const SQLite::Column& c) {
-  if (c.isNull()) return std::nullopt;
-  return c.getDouble();
+std::optional<double> opt_real(const database::Column& c) {
+  if (c.is_null()) return std::nullopt;
+  return c.as_double();
 }
 
-std::optional<std::string> opt_text(const SQLite::Column& c) {
-  if (c.isNull()) return std::nullopt;
-  return c.getString();
+std::optional<std::string> opt_text(const database::Column& c) {
+  if (c.is_null()) return std::nullopt;
+  return c.as_text();
 }
 
-std::optional<bool> opt_flag(const SQLite::Column& c) {
-  if (c.isNull()) return std::nullopt;
-  return c.getInt() != 0;
+std::optional<bool> opt_flag(const database::Column& c) {
+  if (c.is_null()) return std::nullopt;
+  return c.as_int() != 0;
 }
 
-std::optional<Xy> opt_xy(const SQLite::Column& x, const SQLite::Column& y) {
-  if (x.isNull() || y.isNull()) return std::nullopt;
-  return Xy{x.getDouble(), y.getDouble()};
+std::optional<Xy> opt_xy(const database::Column& x, const database::Column& y) {
+  if (x.is_null() || y.is_null()) return std::nullopt;
+  return Xy{x.as_double(), y.as_double()};
 }
 
-std::optional<EstimateErrorRecord> opt_estimate_error(const SQLite::Column& position,
-                                                      const SQLite::Column& velocity,
-                                                      const SQLite::Column& spin) {
-  if (position.isNull()) return std::nullopt;
+std::optional<EstimateErrorRecord> opt_estimate_error(const database::Column& position,
+                                                      const database::Column& velocity,
+                                                      const database::Column& spin) {
+  if (position.is_null()) return std::nullopt;
   return EstimateErrorRecord{opt_real(position), opt_real(velocity), opt_real(spin)};
 }
 
-std::optional<CameraRecord> camera_of(const SQLite::Column& c) {
-  if (c.isNull()) return std::nullopt;
-  const Json cam = parse_stored(c.getString());
+std::optional<CameraRecord> camera_of(const database::Column& c) {
+  if (c.is_null()) return std::nullopt;
+  const Json cam = parse_stored(c.as_text());
   return CameraRecord{cam.value("hz", 0.0), cam.value("sigma", 0.0), cam.value("latency", 0.0)};
 }
 
@@ -92,38 +92,38 @@ std::vector<ObjectiveRecord> objectives_of(const std::string& stored) {
   return out;
 }
 
-void bind_opt(SQLite::Statement& st, int index, const std::optional<double>& v) {
+void bind_opt(database::Statement& st, int index, const std::optional<double>& v) {
   if (v && std::isfinite(*v)) {
     st.bind(index, *v);
   } else {
-    st.bind(index);
+    st.bind_null(index);
   }
 }
 
-void bind_robot(SQLite::Statement& st, int index, const std::string& name,
+void bind_robot(database::Statement& st, int index, const std::string& name,
                 const Json& description) {
   st.bind(index, name);
   if (description.is_null()) {
-    st.bind(index + 1);
+    st.bind_null(index + 1);
   } else {
     st.bind(index + 1, blob_text(description));
   }
 }
 
-void bind_sensing(SQLite::Statement& st, int index, const std::string& sensing,
+void bind_sensing(database::Statement& st, int index, const std::string& sensing,
                   const Json& camera) {
   st.bind(index, sensing);
   if (camera.is_null()) {
-    st.bind(index + 1);
+    st.bind_null(index + 1);
   } else {
     st.bind(index + 1, blob_text(camera));
   }
 }
 
-void bind_estimate_error(SQLite::Statement& st, int index,
+void bind_estimate_error(database::Statement& st, int index,
                          const std::optional<match::EstimateError>& error) {
   if (!error) {
-    for (int i = 0; i < 3; ++i) st.bind(index + i);
+    for (int i = 0; i < 3; ++i) st.bind_null(index + i);
     return;
   }
   bind_opt(st, index, error->position);
@@ -131,7 +131,7 @@ void bind_estimate_error(SQLite::Statement& st, int index,
   bind_opt(st, index + 2, error->spin);
 }
 
-void bind_robot_losses(SQLite::Statement& st, int index, const match::RobotLosses& losses) {
+void bind_robot_losses(database::Statement& st, int index, const match::RobotLosses& losses) {
   st.bind(index, losses.infeasible);
   st.bind(index + 1, losses.missed);
   st.bind(index + 2, losses.out);
@@ -160,157 +160,157 @@ const char* const kSessionColumns =
     "robot_description, sensing, camera, median_position_error, median_velocity_error, "
     "median_spin_error";
 
-MatchRecord match_of(SQLite::Statement& m, SQLite::Statement& games) {
+MatchRecord match_of(database::Statement& m, database::Statement& games) {
   MatchRecord r;
-  r.id = m.getColumn(0).getInt64();
-  r.status = m.getColumn(1).getString();
-  r.strategy = m.getColumn(2).getString();
-  r.params = m.getColumn(3).getString();
-  r.opponent = m.getColumn(4).getString();
-  r.best_of = m.getColumn(5).getInt();
-  r.seed = static_cast<std::uint64_t>(m.getColumn(6).getInt64());
-  r.pace = m.getColumn(7).getString();
-  r.preset = m.getColumn(8).getString();
-  r.started_at = m.getColumn(9).getString();
-  r.finished_at = opt_text(m.getColumn(10));
-  r.winner = opt_text(m.getColumn(11));
-  r.score = {m.getColumn(12).getInt(), m.getColumn(13).getInt()};
-  r.rallies = m.getColumn(14).getInt();
-  r.robot_strikes = m.getColumn(15).getInt();
-  r.robot_returns_on_table = m.getColumn(16).getInt();
-  const int landed = m.getColumn(17).getInt();
-  r.mean_landing_error = opt_real(m.getColumn(19));  // the summary's, else the running mean
+  r.id = m.column(0).as_int64();
+  r.status = m.column(1).as_text();
+  r.strategy = m.column(2).as_text();
+  r.params = m.column(3).as_text();
+  r.opponent = m.column(4).as_text();
+  r.best_of = m.column(5).as_int();
+  r.seed = static_cast<std::uint64_t>(m.column(6).as_int64());
+  r.pace = m.column(7).as_text();
+  r.preset = m.column(8).as_text();
+  r.started_at = m.column(9).as_text();
+  r.finished_at = opt_text(m.column(10));
+  r.winner = opt_text(m.column(11));
+  r.score = {m.column(12).as_int(), m.column(13).as_int()};
+  r.rallies = m.column(14).as_int();
+  r.robot_strikes = m.column(15).as_int();
+  r.robot_returns_on_table = m.column(16).as_int();
+  const int landed = m.column(17).as_int();
+  r.mean_landing_error = opt_real(m.column(19));  // the summary's, else the running mean
   if (!r.mean_landing_error && landed > 0) {
-    r.mean_landing_error = m.getColumn(18).getDouble() / landed;
+    r.mean_landing_error = m.column(18).as_double() / landed;
   }
-  r.event_hash = opt_text(m.getColumn(20));
-  r.robot = m.getColumn(21).getString();
-  r.robot_description = opt_text(m.getColumn(22));
-  r.sensing = m.getColumn(23).getString();
-  r.camera = camera_of(m.getColumn(24));
-  if (!m.getColumn(25).isNull()) {
-    r.robot_losses = RobotLossesRecord{m.getColumn(25).getInt(), m.getColumn(26).getInt(),
-                                       m.getColumn(27).getInt(), m.getColumn(28).getInt()};
+  r.event_hash = opt_text(m.column(20));
+  r.robot = m.column(21).as_text();
+  r.robot_description = opt_text(m.column(22));
+  r.sensing = m.column(23).as_text();
+  r.camera = camera_of(m.column(24));
+  if (!m.column(25).is_null()) {
+    r.robot_losses = RobotLossesRecord{m.column(25).as_int(), m.column(26).as_int(),
+                                       m.column(27).as_int(), m.column(28).as_int()};
   }
-  r.median_estimate_error = opt_estimate_error(m.getColumn(29), m.getColumn(30), m.getColumn(31));
-  r.median_plans = opt_real(m.getColumn(32));
+  r.median_estimate_error = opt_estimate_error(m.column(29), m.column(30), m.column(31));
+  r.median_plans = opt_real(m.column(32));
   games.reset();
   games.bind(1, r.id);
-  while (games.executeStep()) {
-    r.games.emplace_back(games.getColumn(0).getInt(), games.getColumn(1).getInt());
+  while (games.step()) {
+    r.games.emplace_back(games.column(0).as_int(), games.column(1).as_int());
   }
   return r;
 }
 
-StrikeRecord strike_of(SQLite::Statement& s) {
+StrikeRecord strike_of(database::Statement& s) {
   StrikeRecord k;
-  k.index = s.getColumn(0).getInt();
-  k.serve = s.getColumn(1).getInt() != 0;
-  k.observed = ball_of(s.getColumn(2).getString());
-  k.truth = ball_of(s.getColumn(3).getString());
-  k.lead_time = s.getColumn(4).getDouble();
-  k.target = {s.getColumn(5).getDouble(), s.getColumn(6).getDouble()};
-  k.objectives = objectives_of(s.getColumn(7).getString());
-  k.feasible = s.getColumn(8).getInt() != 0;
-  k.reason = opt_text(s.getColumn(9));
-  k.time = s.getColumn(10).getDouble();
-  k.racket_velocity = {s.getColumn(11).getDouble(), s.getColumn(12).getDouble(),
-                       s.getColumn(13).getDouble()};
-  k.predicted_landing = opt_xy(s.getColumn(14), s.getColumn(15));
-  k.world_landing = opt_xy(s.getColumn(16), s.getColumn(17));
-  k.error = opt_real(s.getColumn(18));
-  k.predicted_error = opt_real(s.getColumn(19));
-  k.cost = opt_real(s.getColumn(20));
-  k.evaluations = s.getColumn(21).getInt64();
-  k.plan_time = s.getColumn(22).getDouble();
-  k.replanned = s.getColumn(23).getInt() != 0;
-  k.hit = opt_flag(s.getColumn(24));
-  k.miss = opt_text(s.getColumn(25));
-  k.on_opponent_half = opt_flag(s.getColumn(26));
-  k.racket_angles = {s.getColumn(27).getDouble(), s.getColumn(28).getDouble()};
-  k.frames = s.getColumn(29).getInt();
-  k.plans = s.getColumn(30).getInt();
-  k.estimate_error = opt_estimate_error(s.getColumn(31), s.getColumn(32), s.getColumn(33));
+  k.index = s.column(0).as_int();
+  k.serve = s.column(1).as_int() != 0;
+  k.observed = ball_of(s.column(2).as_text());
+  k.truth = ball_of(s.column(3).as_text());
+  k.lead_time = s.column(4).as_double();
+  k.target = {s.column(5).as_double(), s.column(6).as_double()};
+  k.objectives = objectives_of(s.column(7).as_text());
+  k.feasible = s.column(8).as_int() != 0;
+  k.reason = opt_text(s.column(9));
+  k.time = s.column(10).as_double();
+  k.racket_velocity = {s.column(11).as_double(), s.column(12).as_double(),
+                       s.column(13).as_double()};
+  k.predicted_landing = opt_xy(s.column(14), s.column(15));
+  k.world_landing = opt_xy(s.column(16), s.column(17));
+  k.error = opt_real(s.column(18));
+  k.predicted_error = opt_real(s.column(19));
+  k.cost = opt_real(s.column(20));
+  k.evaluations = s.column(21).as_int64();
+  k.plan_time = s.column(22).as_double();
+  k.replanned = s.column(23).as_int() != 0;
+  k.hit = opt_flag(s.column(24));
+  k.miss = opt_text(s.column(25));
+  k.on_opponent_half = opt_flag(s.column(26));
+  k.racket_angles = {s.column(27).as_double(), s.column(28).as_double()};
+  k.frames = s.column(29).as_int();
+  k.plans = s.column(30).as_int();
+  k.estimate_error = opt_estimate_error(s.column(31), s.column(32), s.column(33));
   return k;
 }
 
-TrainingSessionRecord session_of(SQLite::Statement& s) {
+TrainingSessionRecord session_of(database::Statement& s) {
   TrainingSessionRecord r;
-  r.id = s.getColumn(0).getInt64();
-  r.status = s.getColumn(1).getString();
-  r.drill = parse_stored(s.getColumn(2).getString());
-  r.strategy = s.getColumn(3).getString();
-  r.params = parse_stored(s.getColumn(4).getString());
-  r.seed = static_cast<std::uint64_t>(s.getColumn(5).getInt64());
-  r.started_at = s.getColumn(6).getString();
-  r.finished_at = opt_text(s.getColumn(7));
-  if (!s.getColumn(8).isNull()) r.fed = s.getColumn(8).getInt();
-  if (!s.getColumn(9).isNull()) r.returned = s.getColumn(9).getInt();
-  r.return_rate = opt_real(s.getColumn(10));
-  r.mean_error = opt_real(s.getColumn(11));
-  r.median_error = opt_real(s.getColumn(12));
-  r.p90_error = opt_real(s.getColumn(13));
-  if (!s.getColumn(14).isNull()) {
+  r.id = s.column(0).as_int64();
+  r.status = s.column(1).as_text();
+  r.drill = parse_stored(s.column(2).as_text());
+  r.strategy = s.column(3).as_text();
+  r.params = parse_stored(s.column(4).as_text());
+  r.seed = static_cast<std::uint64_t>(s.column(5).as_int64());
+  r.started_at = s.column(6).as_text();
+  r.finished_at = opt_text(s.column(7));
+  if (!s.column(8).is_null()) r.fed = s.column(8).as_int();
+  if (!s.column(9).is_null()) r.returned = s.column(9).as_int();
+  r.return_rate = opt_real(s.column(10));
+  r.mean_error = opt_real(s.column(11));
+  r.median_error = opt_real(s.column(12));
+  r.p90_error = opt_real(s.column(13));
+  if (!s.column(14).is_null()) {
     std::vector<std::vector<int>> map;
-    for (const Json& row : parse_stored(s.getColumn(14).getString())) {
+    for (const Json& row : parse_stored(s.column(14).as_text())) {
       map.push_back(row.get<std::vector<int>>());
     }
     r.landing_map = std::move(map);
   }
-  r.preset = s.getColumn(15).getString();
-  r.robot = s.getColumn(16).getString();
-  r.robot_description = opt_text(s.getColumn(17));
-  r.sensing = s.getColumn(18).getString();
-  r.camera = camera_of(s.getColumn(19));
-  r.median_estimate_error = opt_estimate_error(s.getColumn(20), s.getColumn(21), s.getColumn(22));
+  r.preset = s.column(15).as_text();
+  r.robot = s.column(16).as_text();
+  r.robot_description = opt_text(s.column(17));
+  r.sensing = s.column(18).as_text();
+  r.camera = camera_of(s.column(19));
+  r.median_estimate_error = opt_estimate_error(s.column(20), s.column(21), s.column(22));
   return r;
 }
 
-void require_match(SQLite::Database& db, std::int64_t id) {
-  SQLite::Statement q(db, "SELECT 1 FROM matches WHERE id = ?");
+void require_match(database::Connection& db, std::int64_t id) {
+  database::Statement q(db, "SELECT 1 FROM matches WHERE id = ?");
   q.bind(1, id);
-  if (!q.executeStep()) throw NotFound("no match " + std::to_string(id));
+  if (!q.step()) throw NotFound("no match " + std::to_string(id));
 }
 
-void require_session(SQLite::Database& db, std::int64_t id) {
-  SQLite::Statement q(db, "SELECT 1 FROM training_sessions WHERE id = ?");
+void require_session(database::Connection& db, std::int64_t id) {
+  database::Statement q(db, "SELECT 1 FROM training_sessions WHERE id = ?");
   q.bind(1, id);
-  if (!q.executeStep()) throw NotFound("no training session " + std::to_string(id));
+  if (!q.step()) throw NotFound("no training session " + std::to_string(id));
 }
 
-std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id, std::int64_t after,
-                                    int limit) {
+std::vector<RallyRecord> rallies_of(database::Connection& db, std::int64_t match_id,
+                                    std::int64_t after, int limit) {
   // A rally stored before the attribution migration without a strategy would be the match's (the
   // migration fills them; COALESCE keeps a read of a hand-made row sound).
-  SQLite::Statement r(db,
-                      "SELECT r.id, r.idx, r.game, r.server, r.winner, r.reason, r.detail, "
-                      "r.score_robot, r.score_opponent, coalesce(r.strategy, m.strategy), "
-                      "coalesce(r.params, m.params), r.objectives FROM rallies r "
-                      "JOIN matches m ON m.id = r.match_id WHERE r.match_id = ? AND r.idx > ? "
-                      "ORDER BY r.idx LIMIT ?");
+  database::Statement r(db,
+                        "SELECT r.id, r.idx, r.game, r.server, r.winner, r.reason, r.detail, "
+                        "r.score_robot, r.score_opponent, coalesce(r.strategy, m.strategy), "
+                        "coalesce(r.params, m.params), r.objectives FROM rallies r "
+                        "JOIN matches m ON m.id = r.match_id WHERE r.match_id = ? AND r.idx > ? "
+                        "ORDER BY r.idx LIMIT ?");
   r.bind(1, match_id);
   r.bind(2, after);
   r.bind(3, limit);
-  SQLite::Statement s(db, std::string("SELECT ") + kStrikeColumns +
-                              " FROM strikes WHERE rally_id = ? ORDER BY idx");
+  database::Statement s(db, std::string("SELECT ") + kStrikeColumns +
+                                " FROM strikes WHERE rally_id = ? ORDER BY idx");
   std::vector<RallyRecord> rallies;
-  while (r.executeStep()) {
+  while (r.step()) {
     RallyRecord rally;
-    rally.index = r.getColumn(1).getInt();
-    rally.game = r.getColumn(2).getInt();
-    rally.server = r.getColumn(3).getString();
-    rally.winner = r.getColumn(4).getString();
-    rally.reason = r.getColumn(5).getString();
-    rally.detail = r.getColumn(6).getString();
-    rally.score = {r.getColumn(7).getInt(), r.getColumn(8).getInt()};
-    rally.played_with.strategy = r.getColumn(9).getString();
-    rally.played_with.params = r.getColumn(10).getString();
-    if (!r.getColumn(11).isNull()) {
-      rally.played_with.objectives = objectives_of(r.getColumn(11).getString());
+    rally.index = r.column(1).as_int();
+    rally.game = r.column(2).as_int();
+    rally.server = r.column(3).as_text();
+    rally.winner = r.column(4).as_text();
+    rally.reason = r.column(5).as_text();
+    rally.detail = r.column(6).as_text();
+    rally.score = {r.column(7).as_int(), r.column(8).as_int()};
+    rally.played_with.strategy = r.column(9).as_text();
+    rally.played_with.params = r.column(10).as_text();
+    if (!r.column(11).is_null()) {
+      rally.played_with.objectives = objectives_of(r.column(11).as_text());
     }
     s.reset();
-    s.bind(1, r.getColumn(0).getInt64());
-    while (s.executeStep()) {
+    s.bind(1, r.column(0).as_int64());
+    while (s.step()) {
       StrikeRecord k = strike_of(s);
       k.rally = rally.index;
       k.game = rally.game;
@@ -321,66 +321,66 @@ std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id,
   return rallies;
 }
 
-std::vector<StrikeRecord> strikes_of(SQLite::Database& db, std::int64_t match_id,
+std::vector<StrikeRecord> strikes_of(database::Connection& db, std::int64_t match_id,
                                      std::pair<std::int64_t, std::int64_t> after, int limit) {
-  SQLite::Statement q(db, std::string("SELECT ") + kStrikeColumns +
-                              ", rally_idx, rally_game FROM (SELECT s.*, r.idx AS rally_idx, "
-                              "r.game AS rally_game FROM strikes s JOIN rallies r "
-                              "ON r.id = s.rally_id WHERE r.match_id = ?) "
-                              "WHERE (rally_idx, idx) > (?, ?) ORDER BY rally_idx, idx LIMIT ?");
+  database::Statement q(db, std::string("SELECT ") + kStrikeColumns +
+                                ", rally_idx, rally_game FROM (SELECT s.*, r.idx AS rally_idx, "
+                                "r.game AS rally_game FROM strikes s JOIN rallies r "
+                                "ON r.id = s.rally_id WHERE r.match_id = ?) "
+                                "WHERE (rally_idx, idx) > (?, ?) ORDER BY rally_idx, idx LIMIT ?");
   q.bind(1, match_id);
   q.bind(2, after.first);
   q.bind(3, after.second);
   q.bind(4, limit);
   std::vector<StrikeRecord> out;
-  while (q.executeStep()) {
+  while (q.step()) {
     StrikeRecord k = strike_of(q);
-    k.rally = q.getColumn(34).getInt();
-    k.game = q.getColumn(35).getInt();
+    k.rally = q.column(34).as_int();
+    k.game = q.column(35).as_int();
     out.push_back(std::move(k));
   }
   return out;
 }
 
-std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id, std::int64_t after,
-                                         int limit) {
-  SQLite::Statement b(db,
-                      "SELECT idx, ball, repetition, time, fed, aim_x, aim_y, aim_speed, "
-                      "aim_spin, feasible, hit, returned, target_x, target_y, landing_x, "
-                      "landing_y, error, reason, yaw, pitch, frames, plans, position_error, "
-                      "velocity_error, spin_error, evaluations, landed FROM training_balls "
-                      "WHERE session_id = ? AND idx > ? ORDER BY idx LIMIT ?");
+std::vector<TrainingBallRecord> balls_of(database::Connection& db, std::int64_t id,
+                                         std::int64_t after, int limit) {
+  database::Statement b(db,
+                        "SELECT idx, ball, repetition, time, fed, aim_x, aim_y, aim_speed, "
+                        "aim_spin, feasible, hit, returned, target_x, target_y, landing_x, "
+                        "landing_y, error, reason, yaw, pitch, frames, plans, position_error, "
+                        "velocity_error, spin_error, evaluations, landed FROM training_balls "
+                        "WHERE session_id = ? AND idx > ? ORDER BY idx LIMIT ?");
   b.bind(1, id);
   b.bind(2, after);
   b.bind(3, limit);
   std::vector<TrainingBallRecord> out;
-  while (b.executeStep()) {
+  while (b.step()) {
     TrainingBallRecord r;
-    r.index = b.getColumn(0).getInt();
-    r.ball = b.getColumn(1).getInt();
-    r.repetition = b.getColumn(2).getInt();
-    r.time = b.getColumn(3).getDouble();
-    r.fed = b.getColumn(4).getInt() != 0;
-    r.aim_bounce_point = {b.getColumn(5).getDouble(), b.getColumn(6).getDouble()};
-    r.aim_speed = b.getColumn(7).getDouble();
-    r.aim_spin = xyz_of(parse_stored(b.getColumn(8).getString()));
-    r.feasible = b.getColumn(9).getInt() != 0;
-    r.hit = b.getColumn(10).getInt() != 0;
-    r.returned = b.getColumn(11).getInt() != 0;
-    r.target = {b.getColumn(12).getDouble(), b.getColumn(13).getDouble()};
+    r.index = b.column(0).as_int();
+    r.ball = b.column(1).as_int();
+    r.repetition = b.column(2).as_int();
+    r.time = b.column(3).as_double();
+    r.fed = b.column(4).as_int() != 0;
+    r.aim_bounce_point = {b.column(5).as_double(), b.column(6).as_double()};
+    r.aim_speed = b.column(7).as_double();
+    r.aim_spin = xyz_of(parse_stored(b.column(8).as_text()));
+    r.feasible = b.column(9).as_int() != 0;
+    r.hit = b.column(10).as_int() != 0;
+    r.returned = b.column(11).as_int() != 0;
+    r.target = {b.column(12).as_double(), b.column(13).as_double()};
     // A landing and an error only for a ball that came down (`landed`; before schema 0006, NULL:
     // every hit was taken for landed).
-    const bool landed = b.getColumn(26).isNull() ? r.hit : b.getColumn(26).getInt() != 0;
+    const bool landed = b.column(26).is_null() ? r.hit : b.column(26).as_int() != 0;
     if (landed) {
-      r.landing = Xy{b.getColumn(14).getDouble(), b.getColumn(15).getDouble()};
-      r.error = b.getColumn(16).getDouble();
+      r.landing = Xy{b.column(14).as_double(), b.column(15).as_double()};
+      r.error = b.column(16).as_double();
     }
-    r.reason = b.getColumn(17).getString();
-    r.racket_angles = {b.getColumn(18).getDouble(), b.getColumn(19).getDouble()};
-    r.frames = b.getColumn(20).getInt();
-    r.plans = b.getColumn(21).getInt();
-    r.estimate_error = opt_estimate_error(b.getColumn(22), b.getColumn(23), b.getColumn(24));
-    r.evaluations = b.getColumn(25).getDouble();
+    r.reason = b.column(17).as_text();
+    r.racket_angles = {b.column(18).as_double(), b.column(19).as_double()};
+    r.frames = b.column(20).as_int();
+    r.plans = b.column(21).as_int();
+    r.estimate_error = opt_estimate_error(b.column(22), b.column(23), b.column(24));
+    r.evaluations = b.column(25).as_double();
     out.push_back(std::move(r));
   }
   return out;

@@ -3,7 +3,7 @@
 // the store's own storage format, written and read here. Internal to server/store.
 #pragma once
 
-#include <SQLiteCpp/SQLiteCpp.h>
+#include "server/store/database/connection.hpp"
 
 #include <optional>
 #include <string>
@@ -21,15 +21,15 @@ Json parse_stored(const std::string& text);
 // A blob's text: compact, shortest round-trip doubles, non-finite as null, bad UTF-8 replaced.
 std::string blob_text(const Json& value);
 
-std::optional<double> opt_real(const SQLite::Column& c);
-std::optional<std::string> opt_text(const SQLite::Column& c);
-std::optional<bool> opt_flag(const SQLite::Column& c);
-std::optional<Xy> opt_xy(const SQLite::Column& x, const SQLite::Column& y);
+std::optional<double> opt_real(const database::Column& c);
+std::optional<std::string> opt_text(const database::Column& c);
+std::optional<bool> opt_flag(const database::Column& c);
+std::optional<Xy> opt_xy(const database::Column& x, const database::Column& y);
 // nullopt when the first column (position) is NULL.
-std::optional<EstimateErrorRecord> opt_estimate_error(const SQLite::Column& position,
-                                                      const SQLite::Column& velocity,
-                                                      const SQLite::Column& spin);
-std::optional<CameraRecord> camera_of(const SQLite::Column& c);
+std::optional<EstimateErrorRecord> opt_estimate_error(const database::Column& position,
+                                                      const database::Column& velocity,
+                                                      const database::Column& spin);
+std::optional<CameraRecord> camera_of(const database::Column& c);
 
 std::string ball_text(const std::optional<BallRecord>& ball);  // "null" for none
 std::optional<BallRecord> ball_of(const std::string& stored);
@@ -39,16 +39,18 @@ std::string xyz_text(const Xyz& v);
 Xyz xyz_of(const Json& v);
 
 // Binds v at `index`, NULL for nullopt or a non-finite value.
-void bind_opt(SQLite::Statement& st, int index, const std::optional<double>& v);
+void bind_opt(database::Statement& st, int index, const std::optional<double>& v);
 // The name at `index`, the description's text (NULL for null) at `index + 1`.
-void bind_robot(SQLite::Statement& st, int index, const std::string& name, const Json& description);
+void bind_robot(database::Statement& st, int index, const std::string& name,
+                const Json& description);
 // The sensing at `index`, the camera's text (NULL for null) at `index + 1`.
-void bind_sensing(SQLite::Statement& st, int index, const std::string& sensing, const Json& camera);
+void bind_sensing(database::Statement& st, int index, const std::string& sensing,
+                  const Json& camera);
 // The three errors (position, velocity, spin) at `index`…`index + 2`; NULLs for nullopt.
-void bind_estimate_error(SQLite::Statement& st, int index,
+void bind_estimate_error(database::Statement& st, int index,
                          const std::optional<match::EstimateError>& error);
 // The four losses (infeasible, missed, out, net) at `index`…`index + 3`.
-void bind_robot_losses(SQLite::Statement& st, int index, const match::RobotLosses& losses);
+void bind_robot_losses(database::Statement& st, int index, const match::RobotLosses& losses);
 
 // ---- rows ----
 
@@ -58,23 +60,23 @@ extern const char* const kSessionColumns;  // SELECT list of session_of
 
 // The current row of a SELECT kMatchColumns, with its games (`games`: SELECT score_robot,
 // score_opponent FROM games WHERE match_id = ? ORDER BY idx).
-MatchRecord match_of(SQLite::Statement& m, SQLite::Statement& games);
+MatchRecord match_of(database::Statement& m, database::Statement& games);
 // The current row of a SELECT kStrikeColumns (rally and game left 0).
-StrikeRecord strike_of(SQLite::Statement& s);
-TrainingSessionRecord session_of(SQLite::Statement& s);
+StrikeRecord strike_of(database::Statement& s);
+TrainingSessionRecord session_of(database::Statement& s);
 
 // NotFound unless the row exists.
-void require_match(SQLite::Database& db, std::int64_t id);
-void require_session(SQLite::Database& db, std::int64_t id);
+void require_match(database::Connection& db, std::int64_t id);
+void require_session(database::Connection& db, std::int64_t id);
 
 // Rallies of a match with index > after, oldest first, at most `limit` (all for limit < 0).
-std::vector<RallyRecord> rallies_of(SQLite::Database& db, std::int64_t match_id, std::int64_t after,
-                                    int limit);
+std::vector<RallyRecord> rallies_of(database::Connection& db, std::int64_t match_id,
+                                    std::int64_t after, int limit);
 // Strikes of a match after (rally, index) = `after` (all for rally < 0), at most `limit`.
-std::vector<StrikeRecord> strikes_of(SQLite::Database& db, std::int64_t match_id,
+std::vector<StrikeRecord> strikes_of(database::Connection& db, std::int64_t match_id,
                                      std::pair<std::int64_t, std::int64_t> after, int limit);
 // Balls of a session with index > after, at most `limit` (all for < 0).
-std::vector<TrainingBallRecord> balls_of(SQLite::Database& db, std::int64_t id, std::int64_t after,
-                                         int limit);
+std::vector<TrainingBallRecord> balls_of(database::Connection& db, std::int64_t id,
+                                         std::int64_t after, int limit);
 
 }  // namespace pingpong::store

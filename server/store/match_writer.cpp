@@ -19,35 +19,36 @@ std::optional<double> finite(double v) {
   return v;
 }
 
-void bind_opt_xy(SQLite::Statement& st, int index, const std::optional<Xy>& v) {
+void bind_opt_xy(database::Statement& st, int index, const std::optional<Xy>& v) {
   bind_opt(st, index, v ? std::optional<double>((*v)[0]) : std::nullopt);
   bind_opt(st, index + 1, v ? std::optional<double>((*v)[1]) : std::nullopt);
 }
 
-void bind_text(SQLite::Statement& st, int index, const std::optional<std::string>& v) {
+void bind_text(database::Statement& st, int index, const std::optional<std::string>& v) {
   if (v) {
     st.bind(index, *v);
   } else {
-    st.bind(index);
+    st.bind_null(index);
   }
 }
 
-void bind_flag(SQLite::Statement& st, int index, const std::optional<bool>& v) {
+void bind_flag(database::Statement& st, int index, const std::optional<bool>& v) {
   if (v) {
     st.bind(index, *v ? 1 : 0);
   } else {
-    st.bind(index);
+    st.bind_null(index);
   }
 }
 
-void write_rally(Store::Impl& store, SQLite::Database& db, std::int64_t match_id,
+void write_rally(Store::Impl& store, database::Connection& db, std::int64_t match_id,
                  const PendingRally& p) {
   const RallyRecord& r = p.rally;
-  SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  database::Transaction tx(db);
   auto& ins = store.writer_.stmt(
       db,
       "INSERT INTO rallies (match_id, idx, game, server, winner, reason, detail, score_robot, "
-      "score_opponent, strategy, params, objectives) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "score_opponent, strategy, params, objectives) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
+      "RETURNING id");
   ins.bind(1, match_id);
   ins.bind(2, r.index);
   ins.bind(3, r.game);
@@ -62,8 +63,9 @@ void write_rally(Store::Impl& store, SQLite::Database& db, std::int64_t match_id
   bind_text(ins, 12,
             r.played_with.objectives ? std::optional(objectives_text(*r.played_with.objectives))
                                      : std::nullopt);
-  ins.exec();
-  const std::int64_t rally_id = db.getLastInsertRowid();
+  if (!ins.step()) throw StoreError("rallies: the insert returned no id");
+  const std::int64_t rally_id = ins.column(0).as_int64();
+  ins.reset();
   auto& s = store.writer_.stmt(
       db,
       "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, target_x, target_y, "
@@ -75,7 +77,7 @@ void write_rally(Store::Impl& store, SQLite::Database& db, std::int64_t match_id
   for (const PendingStrike& pk : p.strikes) {
     const StrikeRecord& k = pk.record;
     s.reset();
-    s.clearBindings();
+    s.clear_bindings();
     s.bind(1, rally_id);
     s.bind(2, k.index);
     s.bind(3, k.serve ? 1 : 0);
@@ -112,7 +114,7 @@ void write_rally(Store::Impl& store, SQLite::Database& db, std::int64_t match_id
       bind_opt(s, 35, k.estimate_error->velocity);
       bind_opt(s, 36, k.estimate_error->spin);
     } else {
-      for (int i = 34; i <= 36; ++i) s.bind(i);
+      for (int i = 34; i <= 36; ++i) s.bind_null(i);
     }
     s.exec();
   }
@@ -136,9 +138,9 @@ void write_rally(Store::Impl& store, SQLite::Database& db, std::int64_t match_id
   tx.commit();
 }
 
-void write_game(Store::Impl& store, SQLite::Database& db, std::int64_t match_id,
+void write_game(Store::Impl& store, database::Connection& db, std::int64_t match_id,
                 const match::GameOver& g) {
-  SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  database::Transaction tx(db);
   auto& ins = store.writer_.stmt(db,
                                  "INSERT INTO games (match_id, idx, score_robot, score_opponent) "
                                  "VALUES (?, ?, ?, ?)");
@@ -161,7 +163,7 @@ std::string hash_text(std::uint64_t hash) {
   return out;
 }
 
-void write_match_over(Store::Impl& store, SQLite::Database& db, std::int64_t match_id,
+void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t match_id,
                       const match::MatchSummary& s, const std::string& finished_at) {
   auto& up = store.writer_.stmt(
       db,
@@ -174,7 +176,7 @@ void write_match_over(Store::Impl& store, SQLite::Database& db, std::int64_t mat
   up.bind(1, s.stopped ? "stopped" : "finished");
   up.bind(2, finished_at);
   if (s.stopped) {
-    up.bind(3);
+    up.bind_null(3);
   } else {
     up.bind(3, std::string(match::to_string(s.winner)));
   }
@@ -184,12 +186,12 @@ void write_match_over(Store::Impl& store, SQLite::Database& db, std::int64_t mat
   // The summary's mean is 0 when nothing landed: null says so.
   auto& landed = store.writer_.stmt(db, "SELECT landed FROM matches WHERE id = ?");
   landed.bind(1, match_id);
-  const bool any_landed = landed.executeStep() && landed.getColumn(0).getInt() > 0;
+  const bool any_landed = landed.step() && landed.column(0).as_int() > 0;
   landed.reset();
   if (any_landed) {
     up.bind(7, s.mean_landing_error);
   } else {
-    up.bind(7);
+    up.bind_null(7);
   }
   up.bind(8, s.robot_points);
   up.bind(9, s.opponent_points);
@@ -341,7 +343,7 @@ void MatchWriter::on_point(const match::PointEvent& p) {
   // (the server announces the point) happens after the commit.
   try {
     store->writer_.call(
-        [store, id, &rally](SQLite::Database& db) { write_rally(*store, db, id, rally); });
+        [store, id, &rally](database::Connection& db) { write_rally(*store, db, id, rally); });
   } catch (const std::exception& e) {
     throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
                      std::to_string(rally.rally.index) + ": a write failed: " + e.what());
@@ -352,14 +354,14 @@ void MatchWriter::on_game_over(const match::GameOver& g) {
   ++game_;
   auto* store = store_;
   const auto id = match_id_;
-  store->writer_.post([store, id, g](SQLite::Database& db) { write_game(*store, db, id, g); });
+  store->writer_.post([store, id, g](database::Connection& db) { write_game(*store, db, id, g); });
 }
 
 void MatchWriter::on_match_over(const match::MatchSummary& summary) {
   auto* store = store_;
   const auto id = match_id_;
   const std::string at = store->now();
-  store->writer_.post([store, id, summary, at](SQLite::Database& db) {
+  store->writer_.post([store, id, summary, at](database::Connection& db) {
     write_match_over(*store, db, id, summary, at);
   });
 }

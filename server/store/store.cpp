@@ -1,9 +1,9 @@
 // Store: opening, health, the queue, and the matches' writes (create, the match writer, status).
 #include "server/store/store.hpp"
 
+#include <spdlog/spdlog.h>
 #include <cstdio>
 #include <iostream>
-#include <spdlog/spdlog.h>
 
 #include "server/store/columns.hpp"
 #include "server/store/match_writer.hpp"
@@ -52,7 +52,7 @@ int Store::aborted_at_open() const { return impl_->aborted_at_open_; }
 bool Store::healthy() const {
   try {
     auto db = impl_->reader();
-    return db->execAndGet("SELECT count(*) FROM sqlite_schema").getInt() >= 0;
+    return database::query_int(*db, "SELECT count(*) FROM sqlite_schema") >= 0;
   } catch (const std::exception&) {
     return false;
   }
@@ -62,17 +62,18 @@ void Store::flush() { impl_->writer_.flush(); }
 
 std::int64_t Store::create_match(const MatchInfo& info) {
   const std::string at = impl_->now();
-  return impl_->writer_.call([this, &info, &at](SQLite::Database& db) {
-    auto& st = impl_->writer_.stmt(db,
-                                   "INSERT INTO matches (status, strategy, params, opponent, "
-                                   "opponent_profile, best_of, seed, pace, preset, started_at, "
-                                   "robot, robot_description, sensing, camera) "
-                                   "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  return impl_->writer_.call([this, &info, &at](database::Connection& db) {
+    auto& st = impl_->writer_.stmt(
+        db,
+        "INSERT INTO matches (status, strategy, params, opponent, "
+        "opponent_profile, best_of, seed, pace, preset, started_at, "
+        "robot, robot_description, sensing, camera) "
+        "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
     st.bind(1, info.strategy);
     st.bind(2, blob_text(info.params));
     st.bind(3, info.opponent);
     if (info.opponent_profile.is_null()) {
-      st.bind(4);
+      st.bind_null(4);
     } else {
       st.bind(4, blob_text(info.opponent_profile));
     }
@@ -83,8 +84,10 @@ std::int64_t Store::create_match(const MatchInfo& info) {
     st.bind(9, at);
     bind_robot(st, 10, info.robot, info.robot_description);
     bind_sensing(st, 12, info.sensing, info.camera);
-    st.exec();
-    return db.getLastInsertRowid();
+    if (!st.step()) throw StoreError("the insert returned no id");
+    const std::int64_t id = st.column(0).as_int64();
+    st.reset();
+    return id;
   });
 }
 
@@ -92,11 +95,11 @@ std::unique_ptr<MatchWriter> Store::match_writer(std::int64_t match_id, EventBuf
   Attribution initial;
   {
     auto db = impl_->reader();
-    SQLite::Statement q(*db, "SELECT strategy, params FROM matches WHERE id = ?");
+    database::Statement q(*db, "SELECT strategy, params FROM matches WHERE id = ?");
     q.bind(1, match_id);
-    if (q.executeStep()) {
-      initial.strategy = q.getColumn(0).getString();
-      initial.params = q.getColumn(1).getString();
+    if (q.step()) {
+      initial.strategy = q.column(0).as_text();
+      initial.params = q.column(1).as_text();
     }
   }
   return std::make_unique<MatchWriter>(impl_.get(), match_id, std::move(initial), events);
@@ -111,18 +114,18 @@ void Store::mark_match(std::int64_t id, std::string_view status) {
 
 std::string Store::match_status(std::int64_t id) const {
   auto db = impl_->reader();
-  SQLite::Statement q(*db, "SELECT status FROM matches WHERE id = ?");
+  database::Statement q(*db, "SELECT status FROM matches WHERE id = ?");
   q.bind(1, id);
-  if (!q.executeStep()) throw NotFound("no match " + std::to_string(id));
-  return q.getColumn(0).getString();
+  if (!q.step()) throw NotFound("no match " + std::to_string(id));
+  return q.column(0).as_text();
 }
 
 int Store::count_matches(std::string_view status) const {
   auto db = impl_->reader();
-  SQLite::Statement q(*db, "SELECT count(*) FROM matches WHERE status = ?");
+  database::Statement q(*db, "SELECT count(*) FROM matches WHERE status = ?");
   q.bind(1, std::string(status));
-  q.executeStep();
-  return q.getColumn(0).getInt();
+  q.step();
+  return q.column(0).as_int();
 }
 
 }  // namespace pingpong::store

@@ -8,6 +8,11 @@
 // queue of jobs, prepared statements cached on it); every read opens its own read-only
 // connection, so reads run beside the writer. A Store is thread-safe.
 //
+// Its SQL goes through the database seam (database/connection.hpp: connections, prepared
+// statements, columns, transactions; `?` placeholders, `INSERT … RETURNING id`), implemented for
+// SQLite by database/sqlite.cpp over SQLiteCpp; opening, the lock and the migrations' version
+// (PRAGMA user_version) are SQLite's own, in store_open.cpp (issue 20: a second backend).
+//
 // The store takes and answers plain rows (rows.hpp) and knows nothing of the API (issue 18):
 // server/api/history_api.hpp encodes them as docs/api.md's JSON and maps the store's errors
 // (errors.hpp: NotFound, BadQuery naming the field) to 404 / 400; server/api/history_query.hpp

@@ -41,25 +41,26 @@ EventRecord EventBuffer::take(std::optional<int> rally) {
 
 // ---- writes ----
 
-void Store::Impl::insert_events(SQLite::Database& db, std::int64_t match_id,
+void Store::Impl::insert_events(database::Connection& db, std::int64_t match_id,
                                 const EventRecord& part) {
-  auto& st = writer_.stmt(db,
-                  "INSERT INTO match_events (match_id, first_seq, last_seq, rally, envelopes) "
-                  "VALUES (?, ?, ?, ?, ?)");
+  auto& st =
+      writer_.stmt(db,
+                   "INSERT INTO match_events (match_id, first_seq, last_seq, rally, envelopes) "
+                   "VALUES (?, ?, ?, ?, ?)");
   st.bind(1, match_id);
   st.bind(2, part.first_seq);
   st.bind(3, part.last_seq);
   if (part.rally) {
     st.bind(4, *part.rally);
   } else {
-    st.bind(4);
+    st.bind_null(4);
   }
   st.bind(5, part.envelopes);
   st.exec();
 }
 
 void Store::append_events(std::int64_t match_id, EventRecord part) {
-  impl_->writer_.call([this, match_id, &part](SQLite::Database& db) {
+  impl_->writer_.call([this, match_id, &part](database::Connection& db) {
     impl_->insert_events(db, match_id, part);
   });
 }
@@ -72,27 +73,27 @@ EventPage Store::list_events(std::int64_t match_id, const PageRequest& page,
   EventPage out;
   out.after_seq = page.page_token.empty() ? -1 : decode_index_token('e', page.page_token);
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   require_match(*db, match_id);
-  SQLite::Statement q(*db, std::string("SELECT first_seq, last_seq, rally, envelopes FROM "
-                                       "match_events WHERE match_id = ? AND last_seq > ?") +
-                               (rally ? " AND rally = ?" : "") + " ORDER BY first_seq");
+  database::Statement q(*db, std::string("SELECT first_seq, last_seq, rally, envelopes FROM "
+                                         "match_events WHERE match_id = ? AND last_seq > ?") +
+                                 (rally ? " AND rally = ?" : "") + " ORDER BY first_seq");
   q.bind(1, match_id);
   q.bind(2, out.after_seq);
   if (rally) q.bind(3, *rally);
   std::int64_t taken = 0;  // envelopes of the page so far
-  while (q.executeStep()) {
-    const std::int64_t first = std::max(q.getColumn(0).getInt64(), out.after_seq + 1);
-    const std::int64_t last = q.getColumn(1).getInt64();
+  while (q.step()) {
+    const std::int64_t first = std::max(q.column(0).as_int64(), out.after_seq + 1);
+    const std::int64_t last = q.column(1).as_int64();
     if (taken == page.page_size) {  // a part beyond the page: there is a next one
       out.next_page_token = index_token('e', out.last_seq);
       break;
     }
     EventRecord part;
-    if (!q.getColumn(2).isNull()) part.rally = q.getColumn(2).getInt();
-    part.first_seq = q.getColumn(0).getInt64();
+    if (!q.column(2).is_null()) part.rally = q.column(2).as_int();
+    part.first_seq = q.column(0).as_int64();
     part.last_seq = last;
-    part.envelopes = q.getColumn(3).getString();
+    part.envelopes = q.column(3).as_text();
     out.records.push_back(std::move(part));
     const std::int64_t room = page.page_size - taken;
     if (last - first + 1 > room) {  // the page ends inside this part

@@ -7,7 +7,7 @@
 
 #include "server/store/store.hpp"
 
-#include <SQLiteCpp/SQLiteCpp.h>
+#include "server/store/database/connection.hpp"
 
 #include <memory>
 #include <string>
@@ -37,14 +37,14 @@ class Store::Impl {
   }
 
   // A read-only connection of its own (WAL: reads run beside the writer).
-  std::unique_ptr<SQLite::Database> reader() const;
+  std::unique_ptr<database::Connection> reader() const;
 
   // Sets the status of row `id` of `table` (matches or training_sessions), finished_at now, or
   // cleared for "running". The caller has checked the status.
   void post_status(const char* table, std::int64_t id, std::string status);
 
   // A part of a match's event stream (store_events.cpp), in the caller's transaction if any.
-  void insert_events(SQLite::Database& db, std::int64_t match_id, const EventRecord& part);
+  void insert_events(database::Connection& db, std::int64_t match_id, const EventRecord& part);
 
   std::filesystem::path file_;
   StoreOptions options_;
@@ -59,7 +59,7 @@ class Store::Impl {
 
  public:
   // Declared after it: the writer (and its cached statements) go before the connection.
-  std::unique_ptr<SQLite::Database> db_;  // the writer connection: the writer thread's only
+  std::unique_ptr<database::Connection> db_;  // the writer connection: the writer thread's only
   WriterThread writer_;
 };
 

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "server/store/database/sqlite.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store_impl.hpp"
 
@@ -55,31 +56,32 @@ void Store::Impl::open() {
   const auto where = file_.string();
   acquire_file_lock();
   try {
-    db_ = std::make_unique<SQLite::Database>(
-        where, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE | SQLite::OPEN_FULLMUTEX,
-        static_cast<int>(options_.busy_timeout.count()));
-  } catch (const SQLite::Exception& e) {
+    db_ = database::open_sqlite(where, database::SqliteMode::kReadWrite, options_.busy_timeout);
+  } catch (const database::Error& e) {
     throw StoreError(where + ": cannot open: " + e.what());
   }
   try {
     // The first read of the header tells a database from any other file.
-    const int version = db_->execAndGet("PRAGMA user_version").getInt();
+    const int version = static_cast<int>(database::query_int(*db_, "PRAGMA user_version"));
     check_not_newer(version);
-    const std::string mode = db_->execAndGet("PRAGMA journal_mode = WAL").getString();
+    const std::string mode = [this] {
+      database::Statement journal(*db_, "PRAGMA journal_mode = WAL");
+      return journal.step() ? journal.column(0).as_text() : std::string();
+    }();
     if (mode != "wal") throw StoreError(where + ": cannot use WAL (journal_mode " + mode + ")");
     db_->exec("PRAGMA synchronous = NORMAL");  // WAL: durable against a killed process
     db_->exec("PRAGMA foreign_keys = ON");
     migrate();
-    SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
-    SQLite::Statement m(*db_,
-                        "UPDATE matches SET status = 'aborted', finished_at = ? "
-                        "WHERE status = 'running'");
+    database::Transaction tx(*db_);
+    database::Statement m(*db_,
+                          "UPDATE matches SET status = 'aborted', finished_at = ? "
+                          "WHERE status = 'running'");
     const std::string t = now();
     m.bind(1, t);
     aborted_at_open_ = m.exec();
-    SQLite::Statement s(*db_,
-                        "UPDATE training_sessions SET status = 'aborted', finished_at = ? "
-                        "WHERE status = 'running'");
+    database::Statement s(*db_,
+                          "UPDATE training_sessions SET status = 'aborted', finished_at = ? "
+                          "WHERE status = 'running'");
     s.bind(1, t);
     aborted_at_open_ += s.exec();
     tx.commit();
@@ -107,14 +109,14 @@ void Store::Impl::check_not_newer(int version) const {
 // processes opening the same old file do not both apply it.
 void Store::Impl::migrate() {
   for (const Migration& m : migrations()) {
-    SQLite::Transaction tx(*db_, SQLite::TransactionBehavior::IMMEDIATE);
-    const int version = db_->execAndGet("PRAGMA user_version").getInt();
+    database::Transaction tx(*db_);
+    const int version = static_cast<int>(database::query_int(*db_, "PRAGMA user_version"));
     check_not_newer(version);
     if (version >= m.version) continue;  // the transaction rolls back: nothing was done
     try {
       db_->exec(m.sql);
       db_->exec("PRAGMA user_version = " + std::to_string(m.version));
-    } catch (const SQLite::Exception& e) {
+    } catch (const database::Error& e) {
       throw StoreError(file_.string() + ": migration " + m.name + " failed: " + e.what() +
                        " (rolled back; the file stays at schema version " +
                        std::to_string(version) + ")");
@@ -123,12 +125,11 @@ void Store::Impl::migrate() {
   }
 }
 
-std::unique_ptr<SQLite::Database> Store::Impl::reader() const {
+std::unique_ptr<database::Connection> Store::Impl::reader() const {
   try {
-    return std::make_unique<SQLite::Database>(file_.string(),
-                                              SQLite::OPEN_READONLY | SQLite::OPEN_FULLMUTEX,
-                                              static_cast<int>(options_.busy_timeout.count()));
-  } catch (const SQLite::Exception& e) {
+    return database::open_sqlite(file_.string(), database::SqliteMode::kReadOnly,
+                                 options_.busy_timeout);
+  } catch (const database::Error& e) {
     throw StoreError(file_.string() + ": cannot open for reading: " + e.what());
   }
 }
@@ -137,11 +138,11 @@ void Store::Impl::post_status(const char* table, std::int64_t id, std::string st
   std::string sql =
       std::string("UPDATE ") + table + " SET status = ?, finished_at = ? WHERE id = ?";
   writer_.post([this, sql = std::move(sql), id, status = std::move(status),
-                at = now()](SQLite::Database& db) {
+                at = now()](database::Connection& db) {
     auto& st = writer_.stmt(db, sql);
     st.bind(1, status);
     if (status == "running") {
-      st.bind(2);
+      st.bind_null(2);
     } else {
       st.bind(2, at);
     }

@@ -27,7 +27,7 @@ MatchPage Store::list_matches(const MatchFilter& f) const {
   }
   sql += " ORDER BY started_at DESC, id DESC LIMIT ?";
   auto db = impl_->reader();
-  SQLite::Statement q(*db, sql);
+  database::Statement q(*db, sql);
   int i = 1;
   for (const auto& a : args) q.bind(i++, a);
   if (paged) {
@@ -36,9 +36,9 @@ MatchPage Store::list_matches(const MatchFilter& f) const {
     q.bind(i++, after_id);
   }
   q.bind(i, f.page.page_size + 1);
-  SQLite::Statement games(*db, kGamesOfMatch);
+  database::Statement games(*db, kGamesOfMatch);
   MatchPage out;
-  while (q.executeStep()) {
+  while (q.step()) {
     if (static_cast<int>(out.matches.size()) == f.page.page_size) {
       const MatchRecord& last = out.matches.back();
       out.next_page_token = time_token('m', last.started_at, last.id);
@@ -51,11 +51,11 @@ MatchPage Store::list_matches(const MatchFilter& f) const {
 
 namespace {
 
-MatchRecord read_match(SQLite::Database& db, std::int64_t id) {
-  SQLite::Statement q(db, std::string("SELECT ") + kMatchColumns + " FROM matches WHERE id = ?");
+MatchRecord read_match(database::Connection& db, std::int64_t id) {
+  database::Statement q(db, std::string("SELECT ") + kMatchColumns + " FROM matches WHERE id = ?");
   q.bind(1, id);
-  if (!q.executeStep()) throw NotFound("no match " + std::to_string(id));
-  SQLite::Statement games(db, kGamesOfMatch);
+  if (!q.step()) throw NotFound("no match " + std::to_string(id));
+  database::Statement games(db, kGamesOfMatch);
   return match_of(q, games);
 }
 
@@ -63,13 +63,15 @@ MatchRecord read_match(SQLite::Database& db, std::int64_t id) {
 
 MatchRecord Store::get_match(std::int64_t id) const {
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);  // one consistent read of the match and its games
+  // One consistent read of the match and its games.
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   return read_match(*db, id);
 }
 
 MatchDetail Store::get_match_detail(std::int64_t id) const {
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);  // one consistent read of the match and its rows
+  // One consistent read of the match and its rows.
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   MatchDetail out;
   out.match = read_match(*db, id);
   out.rallies = rallies_of(*db, id, -1, -1);
@@ -81,7 +83,7 @@ RallyPage Store::list_rallies(std::int64_t match_id, const PageRequest& page) co
   const std::int64_t after =
       page.page_token.empty() ? -1 : decode_index_token('r', page.page_token);
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   require_match(*db, match_id);
   RallyPage out;
   out.rallies = rallies_of(*db, match_id, after, page.page_size + 1);
@@ -95,7 +97,7 @@ StrikePage Store::list_strikes(std::int64_t match_id, const PageRequest& page) c
   const auto after = page.page_token.empty() ? std::pair<std::int64_t, std::int64_t>{-1, -1}
                                              : decode_pair_token('k', page.page_token);
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   require_match(*db, match_id);
   StrikePage out;
   out.strikes = strikes_of(*db, match_id, after, page.page_size + 1);
@@ -107,7 +109,7 @@ StrikePage Store::list_strikes(std::int64_t match_id, const PageRequest& page) c
 
 std::vector<StrikeRecord> Store::strikes(std::int64_t match_id) const {
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   require_match(*db, match_id);
   return strikes_of(*db, match_id, {-1, -1}, -1);
 }
@@ -117,12 +119,12 @@ std::vector<MatchRecord> Store::matches(const MatchFilter& filter) const {
   const std::string sql = std::string("SELECT ") + kMatchColumns + " FROM matches WHERE 1" +
                           match_filter_sql(filter, &args) + " ORDER BY started_at DESC, id DESC";
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
-  SQLite::Statement q(*db, sql);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
+  database::Statement q(*db, sql);
   for (std::size_t i = 0; i < args.size(); ++i) q.bind(static_cast<int>(i) + 1, args[i]);
-  SQLite::Statement games(*db, kGamesOfMatch);
+  database::Statement games(*db, kGamesOfMatch);
   std::vector<MatchRecord> out;
-  while (q.executeStep()) out.push_back(match_of(q, games));
+  while (q.step()) out.push_back(match_of(q, games));
   return out;
 }
 

@@ -7,7 +7,7 @@ namespace pingpong::store {
 
 void Store::put_strategy_config(const std::string& strategy, const Json& params) {
   const std::string at = impl_->now();
-  impl_->writer_.call([this, &strategy, &params, &at](SQLite::Database& db) {
+  impl_->writer_.call([this, &strategy, &params, &at](database::Connection& db) {
     auto& st = impl_->writer_.stmt(
         db, "INSERT INTO strategy_configs (strategy, params, created_at) VALUES (?, ?, ?)");
     st.bind(1, strategy);
@@ -19,29 +19,28 @@ void Store::put_strategy_config(const std::string& strategy, const Json& params)
 
 std::optional<Json> Store::strategy_config(const std::string& strategy) const {
   auto db = impl_->reader();
-  SQLite::Statement q(*db,
-                      "SELECT params FROM strategy_configs WHERE strategy = ? "
-                      "ORDER BY id DESC LIMIT 1");
+  database::Statement q(*db,
+                        "SELECT params FROM strategy_configs WHERE strategy = ? "
+                        "ORDER BY id DESC LIMIT 1");
   q.bind(1, strategy);
-  if (!q.executeStep()) return std::nullopt;
-  return parse_stored(q.getColumn(0).getString());
+  if (!q.step()) return std::nullopt;
+  return parse_stored(q.column(0).as_text());
 }
 
 std::map<std::string, Json> Store::strategy_configs() const {
   auto db = impl_->reader();
-  SQLite::Statement q(*db,
-                      "SELECT c.strategy, c.params FROM strategy_configs c "
-                      "WHERE c.id = (SELECT max(id) FROM strategy_configs d "
-                      "WHERE d.strategy = c.strategy)");
+  database::Statement q(*db,
+                        "SELECT c.strategy, c.params FROM strategy_configs c "
+                        "WHERE c.id = (SELECT max(id) FROM strategy_configs d "
+                        "WHERE d.strategy = c.strategy)");
   std::map<std::string, Json> out;
-  while (q.executeStep())
-    out[q.getColumn(0).getString()] = parse_stored(q.getColumn(1).getString());
+  while (q.step()) out[q.column(0).as_text()] = parse_stored(q.column(1).as_text());
   return out;
 }
 
 ObjectivesRecord Store::put_objectives(const std::vector<ObjectiveRecord>& objectives) {
   const std::string at = impl_->now();
-  impl_->writer_.call([this, &objectives, &at](SQLite::Database& db) {
+  impl_->writer_.call([this, &objectives, &at](database::Connection& db) {
     auto& st =
         impl_->writer_.stmt(db, "INSERT INTO objectives (objectives, updated_at) VALUES (?, ?)");
     st.bind(1, objectives_text(objectives));
@@ -53,10 +52,10 @@ ObjectivesRecord Store::put_objectives(const std::vector<ObjectiveRecord>& objec
 
 ObjectivesRecord Store::objectives() const {
   auto db = impl_->reader();
-  SQLite::Statement q(*db,
-                      "SELECT objectives, updated_at FROM objectives ORDER BY id DESC LIMIT 1");
-  if (!q.executeStep()) return {};
-  return {objectives_of(q.getColumn(0).getString()), q.getColumn(1).getString()};
+  database::Statement q(*db,
+                        "SELECT objectives, updated_at FROM objectives ORDER BY id DESC LIMIT 1");
+  if (!q.step()) return {};
+  return {objectives_of(q.column(0).as_text()), q.column(1).as_text()};
 }
 
 }  // namespace pingpong::store

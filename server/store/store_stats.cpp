@@ -40,7 +40,7 @@ std::string range_sql(const StatsQuery& q, std::vector<std::string>* args) {
   return sql;
 }
 
-void bind_all(SQLite::Statement& st, const std::vector<std::string>& args) {
+void bind_all(database::Statement& st, const std::vector<std::string>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) st.bind(static_cast<int>(i) + 1, args[i]);
 }
 
@@ -50,27 +50,27 @@ int heat_cell(double v, double lo, double hi, int n) {
 
 // `match_key`: the matches' column their results count under; `rally_key`: the expression the
 // rallies and strikes count under (r. or m. columns).
-std::vector<StatsRecord> group(SQLite::Database& db, const StatsQuery& query,
+std::vector<StatsRecord> group(database::Connection& db, const StatsQuery& query,
                                const std::string& match_key, const std::string& rally_key,
                                bool strikes_from_matches) {
   std::map<std::string, Acc> acc;
   std::vector<std::string> args;
   const std::string range = range_sql(query, &args);
-  SQLite::Statement m(db, "SELECT " + match_key +
-                              ", count(*), sum(m.status = 'finished'), "
-                              "sum(m.status = 'finished' AND m.winner = 'robot'), "
-                              "sum(m.robot_strikes), sum(m.robot_returns_on_table) "
-                              "FROM matches m WHERE 1" +
-                              range + " GROUP BY " + match_key);
+  database::Statement m(db, "SELECT " + match_key +
+                                ", count(*), sum(m.status = 'finished'), "
+                                "sum(m.status = 'finished' AND m.winner = 'robot'), "
+                                "sum(m.robot_strikes), sum(m.robot_returns_on_table) "
+                                "FROM matches m WHERE 1" +
+                                range + " GROUP BY " + match_key);
   bind_all(m, args);
-  while (m.executeStep()) {
-    StatsRecord& a = acc[m.getColumn(0).getString()].record;
-    a.matches = m.getColumn(1).getInt();
-    a.finished = m.getColumn(2).getInt();
-    a.wins = m.getColumn(3).getInt();
+  while (m.step()) {
+    StatsRecord& a = acc[m.column(0).as_text()].record;
+    a.matches = m.column(1).as_int();
+    a.finished = m.column(2).as_int();
+    a.wins = m.column(3).as_int();
     if (strikes_from_matches) {
-      a.robot_strikes = m.getColumn(4).getInt();
-      a.returns_on_table = m.getColumn(5).getInt();
+      a.robot_strikes = m.column(4).as_int();
+      a.returns_on_table = m.column(5).as_int();
     }
   }
   const std::string joined =
@@ -79,37 +79,37 @@ std::vector<StatsRecord> group(SQLite::Database& db, const StatsQuery& query,
       range;
   if (!strikes_from_matches) {
     // The executed returns (not serves) the rally's strategy played, as the summary counts them.
-    SQLite::Statement k(db, "SELECT " + rally_key +
-                                ", sum(s.executed), sum(s.executed AND s.on_opponent_half = 1)" +
-                                joined + " AND s.serve = 0 GROUP BY " + rally_key);
+    database::Statement k(db, "SELECT " + rally_key +
+                                  ", sum(s.executed), sum(s.executed AND s.on_opponent_half = 1)" +
+                                  joined + " AND s.serve = 0 GROUP BY " + rally_key);
     bind_all(k, args);
-    while (k.executeStep()) {
-      StatsRecord& a = acc[k.getColumn(0).getString()].record;
-      a.robot_strikes = k.getColumn(1).getInt();
-      a.returns_on_table = k.getColumn(2).getInt();
+    while (k.step()) {
+      StatsRecord& a = acc[k.column(0).as_text()].record;
+      a.robot_strikes = k.column(1).as_int();
+      a.returns_on_table = k.column(2).as_int();
     }
   }
-  SQLite::Statement e(db, "SELECT " + rally_key +
-                              ", s.error, s.world_x, s.world_y, s.on_opponent_half" + joined +
-                              " AND s.world_x IS NOT NULL");
+  database::Statement e(db, "SELECT " + rally_key +
+                                ", s.error, s.world_x, s.world_y, s.on_opponent_half" + joined +
+                                " AND s.world_x IS NOT NULL");
   bind_all(e, args);
-  while (e.executeStep()) {
-    Acc& a = acc[e.getColumn(0).getString()];
-    a.errors.push_back(e.getColumn(1).getDouble());
-    if (e.getColumn(4).getInt() == 0) continue;
+  while (e.step()) {
+    Acc& a = acc[e.column(0).as_text()];
+    a.errors.push_back(e.column(1).as_double());
+    if (e.column(4).as_int() == 0) continue;
     const int col =
-        heat_cell(e.getColumn(2).getDouble(), HeatGrid::kX0, HeatGrid::kX1, HeatGrid::kColumns);
+        heat_cell(e.column(2).as_double(), HeatGrid::kX0, HeatGrid::kX1, HeatGrid::kColumns);
     const int row =
-        heat_cell(e.getColumn(3).getDouble(), HeatGrid::kY0, HeatGrid::kY1, HeatGrid::kRows);
+        heat_cell(e.column(3).as_double(), HeatGrid::kY0, HeatGrid::kY1, HeatGrid::kRows);
     ++a.record.heat[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)];
   }
-  SQLite::Statement h(db, "SELECT key, n, count(*) FROM (SELECT " + rally_key +
-                              " AS key, count(s.id) AS n FROM rallies r LEFT JOIN strikes s "
-                              "ON s.rally_id = r.id JOIN matches m ON r.match_id = m.id WHERE 1" +
-                              range + " GROUP BY r.id) GROUP BY key, n");
+  database::Statement h(db, "SELECT key, n, count(*) FROM (SELECT " + rally_key +
+                                " AS key, count(s.id) AS n FROM rallies r LEFT JOIN strikes s "
+                                "ON s.rally_id = r.id JOIN matches m ON r.match_id = m.id WHERE 1" +
+                                range + " GROUP BY r.id) GROUP BY key, n");
   bind_all(h, args);
-  while (h.executeStep()) {
-    acc[h.getColumn(0).getString()].histogram[h.getColumn(1).getInt()] += h.getColumn(2).getInt();
+  while (h.step()) {
+    acc[h.column(0).as_text()].histogram[h.column(1).as_int()] += h.column(2).as_int();
   }
   std::vector<StatsRecord> out;
   for (auto& [name, a] : acc) {
@@ -131,7 +131,7 @@ std::vector<StatsRecord> group(SQLite::Database& db, const StatsQuery& query,
 
 StatsRecords Store::stats(const StatsQuery& query) const {
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   StatsRecords out;
   if (query.by != StatsBy::kOpponent) {
     out.by_strategy = group(*db, query, "m.strategy", "coalesce(r.strategy, m.strategy)", false);

@@ -7,12 +7,12 @@ namespace pingpong::store {
 
 std::int64_t Store::create_training_session(const TrainingInfo& info) {
   const std::string at = impl_->now();
-  return impl_->writer_.call([this, &info, &at](SQLite::Database& db) {
-    auto& st =
-        impl_->writer_.stmt(db,
-                            "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
-                            "params, seed, preset, started_at, robot, robot_description, "
-                            "sensing, camera) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  return impl_->writer_.call([this, &info, &at](database::Connection& db) {
+    auto& st = impl_->writer_.stmt(
+        db,
+        "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
+        "params, seed, preset, started_at, robot, robot_description, "
+        "sensing, camera) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
     st.bind(1, blob_text(info.drill));
     st.bind(2, info.drill_name);
     st.bind(3, info.strategy);
@@ -22,16 +22,18 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
     st.bind(7, at);
     bind_robot(st, 8, info.robot, info.robot_description);
     bind_sensing(st, 10, info.sensing, info.camera);
-    st.exec();
-    return db.getLastInsertRowid();
+    if (!st.step()) throw StoreError("the insert returned no id");
+    const std::int64_t id = st.column(0).as_int64();
+    st.reset();
+    return id;
   });
 }
 
 void Store::finish_training_session(std::int64_t id, const match::DrillResult& result) {
   const std::string at = impl_->now();
   auto* impl = impl_.get();
-  impl->writer_.post([impl, id, result, at](SQLite::Database& db) {
-    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+  impl->writer_.post([impl, id, result, at](database::Connection& db) {
+    database::Transaction tx(db);
     auto& b =
         impl->writer_.stmt(db,
                            "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
@@ -42,7 +44,7 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
                            "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const auto& r : result.records) {
       b.reset();
-      b.clearBindings();
+      b.clear_bindings();
       b.bind(1, id);
       b.bind(2, r.index);
       b.bind(3, r.ball);
@@ -119,7 +121,7 @@ TrainingSessionPage Store::list_training_sessions(const PageRequest& page) const
   }
   sql += " ORDER BY started_at DESC, id DESC LIMIT ?";
   auto db = impl_->reader();
-  SQLite::Statement q(*db, sql);
+  database::Statement q(*db, sql);
   int i = 1;
   if (paged) {
     q.bind(i++, after_time);
@@ -128,7 +130,7 @@ TrainingSessionPage Store::list_training_sessions(const PageRequest& page) const
   }
   q.bind(i, page.page_size + 1);
   TrainingSessionPage out;
-  while (q.executeStep()) {
+  while (q.step()) {
     if (static_cast<int>(out.sessions.size()) == page.page_size) {
       const TrainingSessionRecord& last = out.sessions.back();
       out.next_page_token = time_token('t', last.started_at, last.id);
@@ -141,10 +143,10 @@ TrainingSessionPage Store::list_training_sessions(const PageRequest& page) const
 
 TrainingSessionRecord Store::get_training_session(std::int64_t id) const {
   auto db = impl_->reader();
-  SQLite::Statement q(
+  database::Statement q(
       *db, std::string("SELECT ") + kSessionColumns + " FROM training_sessions WHERE id = ?");
   q.bind(1, id);
-  if (!q.executeStep()) throw NotFound("no training session " + std::to_string(id));
+  if (!q.step()) throw NotFound("no training session " + std::to_string(id));
   return session_of(q);
 }
 
@@ -154,7 +156,7 @@ TrainingBallPage Store::list_training_balls(std::int64_t session_id,
   const std::int64_t after =
       page.page_token.empty() ? -1 : decode_index_token('b', page.page_token);
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   require_session(*db, session_id);
   TrainingBallPage out;
   out.balls = balls_of(*db, session_id, after, page.page_size + 1);
@@ -166,7 +168,7 @@ TrainingBallPage Store::list_training_balls(std::int64_t session_id,
 
 std::vector<TrainingBallRecord> Store::training_balls(std::int64_t session_id) const {
   auto db = impl_->reader();
-  SQLite::Transaction snapshot(*db);
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   require_session(*db, session_id);
   return balls_of(*db, session_id, -1, -1);
 }

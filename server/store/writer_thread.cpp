@@ -1,17 +1,17 @@
 #include "server/store/writer_thread.hpp"
 
-#include <iostream>
 #include <spdlog/spdlog.h>
+#include <iostream>
 
 #include "server/store/errors.hpp"
 
 namespace pingpong::store {
 
-void WriterThread::start(SQLite::Database& db) {
+void WriterThread::start(database::Connection& db) {
   thread_ = std::thread([this, &db] { run(db); });
 }
 
-void WriterThread::run(SQLite::Database& db) {
+void WriterThread::run(database::Connection& db) {
   std::unique_lock lock(mutex_);
   for (;;) {
     wake_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
@@ -61,11 +61,11 @@ void WriterThread::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-SQLite::Statement& WriterThread::stmt(SQLite::Database& db, const std::string& sql) {
+database::Statement& WriterThread::stmt(database::Connection& db, const std::string& sql) {
   auto& slot = statements_[sql];
-  if (!slot) slot = std::make_unique<SQLite::Statement>(db, sql);
+  if (!slot) slot = std::make_unique<database::Statement>(db, sql);
   slot->reset();
-  slot->clearBindings();
+  slot->clear_bindings();
   return *slot;
 }
 

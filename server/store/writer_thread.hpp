@@ -2,7 +2,7 @@
 // connection's prepared statements cached. Internal to server/store.
 #pragma once
 
-#include <SQLiteCpp/SQLiteCpp.h>
+#include "server/store/database/connection.hpp"
 
 #include <condition_variable>
 #include <deque>
@@ -16,7 +16,7 @@
 
 namespace pingpong::store {
 
-using Job = std::function<void(SQLite::Database&)>;
+using Job = std::function<void(database::Connection&)>;
 
 class WriterThread {
  public:
@@ -27,16 +27,16 @@ class WriterThread {
   WriterThread& operator=(const WriterThread&) = delete;
 
   // Starts the thread on `db` (which must outlive stop()).
-  void start(SQLite::Database& db);
+  void start(database::Connection& db);
   // Queues a job. A job that throws is printed on standard error and reported by flush().
   void post(Job job);
   // Runs `f` on the writer thread and waits for its result (exceptions are rethrown here).
   template <class F>
-  auto call(F f) -> decltype(f(std::declval<SQLite::Database&>())) {
-    using R = decltype(f(std::declval<SQLite::Database&>()));
-    auto task = std::make_shared<std::packaged_task<R(SQLite::Database&)>>(std::move(f));
+  auto call(F f) -> decltype(f(std::declval<database::Connection&>())) {
+    using R = decltype(f(std::declval<database::Connection&>()));
+    auto task = std::make_shared<std::packaged_task<R(database::Connection&)>>(std::move(f));
     auto result = task->get_future();
-    post([task](SQLite::Database& db) { (*task)(db); });
+    post([task](database::Connection& db) { (*task)(db); });
     return result.get();
   }
   // Waits until every queued job has run; StoreError if one failed since the last flush.
@@ -46,13 +46,13 @@ class WriterThread {
 
   // A prepared statement of the writer connection (on the writer thread only), cached; reset
   // and unbound.
-  SQLite::Statement& stmt(SQLite::Database& db, const std::string& sql);
+  database::Statement& stmt(database::Connection& db, const std::string& sql);
 
  private:
-  void run(SQLite::Database& db);
+  void run(database::Connection& db);
 
   std::string where_;
-  std::unordered_map<std::string, std::unique_ptr<SQLite::Statement>> statements_;
+  std::unordered_map<std::string, std::unique_ptr<database::Statement>> statements_;
   std::mutex mutex_;
   std::condition_variable wake_, idle_;
   std::deque<Job> jobs_;
