@@ -39,3 +39,11 @@ pingpong_test(eyes_store_test SOURCES eyes_store_test.cpp
 # events_store_test: a match's event stream (issue 18, Replay; schema/0004_events.sql): a rally's
 # envelopes committed in its transaction (both or neither), the other parts, pages by seq.
 pingpong_test(events_store_test SOURCES events_store_test.cpp LIBS pingpong_store SQLiteCpp)
+
+# postgres_database_test: the PostgreSQL backend of the store's database seam (issue 20) against
+# a throw-away server it starts itself (tests/support/postgres_server.hpp; skipped, saying why,
+# without postgresql-15). Built with the backend (libpqxx-dev).
+get_property(_pingpong_have_postgres GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES)
+if(_pingpong_have_postgres)
+  pingpong_test(postgres_database_test SOURCES postgres_database_test.cpp LIBS pingpong_store)
+endif()

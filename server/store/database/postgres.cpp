@@ -1,0 +1,221 @@
+#include "server/store/database/postgres.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+#include <pqxx/pqxx>
+#include <string_view>
+#include <system_error>
+#include <unordered_map>
+#include <vector>
+
+namespace pingpong::store::database {
+namespace {
+
+// Runs `f`, turning libpqxx's exceptions into the seam's Error (the server's message).
+template <class F>
+auto translated(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const pqxx::failure& e) {
+    throw Error(e.what());
+  } catch (const pqxx::usage_error& e) {
+    throw Error(e.what());
+  } catch (const pqxx::conversion_error& e) {
+    throw Error(e.what());
+  }
+}
+
+// A double as the shortest text that reads back as the same value; PostgreSQL's spellings of
+// the non-finite ones.
+std::string double_text(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+class PgConnection;
+
+class PgStatement final : public StatementImpl {
+ public:
+  PgStatement(PgConnection& connection, std::string name, int parameters)
+      : connection_(connection),
+        name_(std::move(name)),
+        params_(static_cast<std::size_t>(parameters)) {}
+  void bind_int64(int index, std::int64_t value) override { slot(index) = std::to_string(value); }
+  void bind_double(int index, double value) override { slot(index) = double_text(value); }
+  void bind_text(int index, const std::string& value) override { slot(index) = value; }
+  void bind_null(int index) override { slot(index) = std::nullopt; }
+  bool step() override {
+    if (!ran_) run();
+    return ++row_ < static_cast<long>(result_.size());
+  }
+  int exec() override {
+    run();
+    row_ = static_cast<long>(result_.size());
+    return static_cast<int>(result_.affected_rows());
+  }
+  void reset() override {
+    ran_ = false;
+    result_ = pqxx::result();
+    row_ = -1;
+  }
+  void clear_bindings() override {
+    for (auto& p : params_) p = std::nullopt;
+  }
+  bool is_null(int column) const override { return field(column).is_null(); }
+  std::int64_t int64_at(int column) const override {
+    const auto f = field(column);
+    if (f.is_null()) return 0;
+    const std::string_view text(f.c_str(), f.size());
+    std::int64_t v = 0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (r.ec != std::errc() || r.ptr != text.data() + text.size()) {
+      // A numeric or boolean column: read it as a number (an aggregate's NUMERIC, 't' / 'f').
+      if (text == "t") return 1;
+      if (text == "f") return 0;
+      return static_cast<std::int64_t>(std::llround(std::strtod(f.c_str(), nullptr)));
+    }
+    return v;
+  }
+  double double_at(int column) const override {
+    const auto f = field(column);
+    return f.is_null() ? 0.0 : std::strtod(f.c_str(), nullptr);
+  }
+  std::string text_at(int column) const override {
+    const auto f = field(column);
+    return f.is_null() ? std::string() : std::string(f.c_str(), f.size());
+  }
+
+ private:
+  std::optional<std::string>& slot(int index) {
+    if (index < 1 || index > static_cast<int>(params_.size())) {
+      throw Error("bind index " + std::to_string(index) + " out of range (the statement has " +
+                  std::to_string(params_.size()) + " parameters)");
+    }
+    return params_[static_cast<std::size_t>(index - 1)];
+  }
+  pqxx::field field(int column) const {
+    if (row_ < 0 || row_ >= static_cast<long>(result_.size())) throw Error("no current row");
+    if (column < 0 || column >= static_cast<int>(result_.columns())) {
+      throw Error("column " + std::to_string(column) + " out of range");
+    }
+    return result_[static_cast<pqxx::result::size_type>(row_)]
+                  [static_cast<pqxx::row::size_type>(column)];
+  }
+  void run();
+
+  PgConnection& connection_;
+  std::string name_;
+  std::vector<std::optional<std::string>> params_;
+  pqxx::result result_;
+  long row_ = -1;
+  bool ran_ = false;
+};
+
+class PgConnection final : public Connection {
+ public:
+  explicit PgConnection(const std::string& url)
+      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })),
+        work_(std::make_unique<pqxx::nontransaction>(*connection_)) {}
+  ~PgConnection() override {
+    work_.reset();
+    connection_.reset();
+  }
+  std::unique_ptr<StatementImpl> prepare(const std::string& sql) override {
+    auto it = prepared_.find(sql);
+    if (it == prepared_.end()) {
+      int count = 0;
+      const std::string text = numbered_placeholders(sql, &count);
+      const std::string name = "s" + std::to_string(prepared_.size() + 1);
+      translated([&] { connection_->prepare(name, text); });
+      it = prepared_.emplace(sql, Prepared{name, count}).first;
+    }
+    return std::make_unique<PgStatement>(*this, it->second.name, it->second.parameters);
+  }
+  void exec(const std::string& sql) override {
+    translated([&] { work_->exec(sql); });
+  }
+  void begin() override { exec("BEGIN"); }
+  void begin_snapshot() override { exec("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY"); }
+  void commit() override { exec("COMMIT"); }
+  void rollback() override { exec("ROLLBACK"); }
+
+  pqxx::result run(const std::string& name, const std::vector<std::optional<std::string>>& params) {
+    std::vector<const char*> values;
+    values.reserve(params.size());
+    for (const auto& p : params) values.push_back(p ? p->c_str() : nullptr);
+    return translated(
+        [&] { return work_->exec_prepared(name, pqxx::prepare::make_dynamic_params(values)); });
+  }
+
+ private:
+  struct Prepared {
+    std::string name;
+    int parameters = 0;
+  };
+  std::unique_ptr<pqxx::connection> connection_;
+  std::unique_ptr<pqxx::nontransaction> work_;  // autocommit; BEGIN … COMMIT sent as SQL
+  std::unordered_map<std::string, Prepared> prepared_;
+};
+
+void PgStatement::run() {
+  result_ = connection_.run(name_, params_);
+  ran_ = true;
+  row_ = -1;
+}
+
+// "postgresql://user:secret@host/db" → "postgresql://user@host/db" (for messages).
+std::string without_password(const std::string& url) {
+  const auto scheme = url.find("://");
+  if (scheme == std::string::npos) return url;
+  const auto at = url.find('@', scheme + 3);
+  const auto colon = url.find(':', scheme + 3);
+  if (at == std::string::npos || colon == std::string::npos || colon > at) return url;
+  return url.substr(0, colon) + url.substr(at);
+}
+
+}  // namespace
+
+std::string numbered_placeholders(const std::string& sql, int* count) {
+  std::string out;
+  out.reserve(sql.size() + 16);
+  int n = 0;
+  char quote = 0;
+  for (const char c : sql) {
+    if (quote != 0) {
+      if (c == quote) quote = 0;  // a doubled quote closes and reopens: the same state after
+      out += c;
+    } else if (c == '\'' || c == '"') {
+      quote = c;
+      out += c;
+    } else if (c == '?') {
+      out += '$' + std::to_string(++n);
+    } else {
+      out += c;
+    }
+  }
+  if (count != nullptr) *count = n;
+  return out;
+}
+
+bool is_postgres_url(const std::string& text) {
+  return text.rfind("postgresql://", 0) == 0 || text.rfind("postgres://", 0) == 0;
+}
+
+std::unique_ptr<Connection> open_postgres(const std::string& url) {
+  if (without_password(url) != url) {
+    throw Error("the database URL must not hold a password (" + without_password(url) +
+                "): use PGPASSWORD or ~/.pgpass");
+  }
+  try {
+    return std::make_unique<PgConnection>(url);
+  } catch (const Error& e) {
+    throw Error(url + ": cannot connect: " + e.what());
+  }
+}
+
+}  // namespace pingpong::store::database

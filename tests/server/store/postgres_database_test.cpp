@@ -1,0 +1,129 @@
+// The PostgreSQL backend of the store's database seam (issue 20; server/store/database/): the
+// placeholders' numbering, the password kept out of URLs, and, against a throw-away PostgreSQL
+// (tests/support/postgres_server.hpp), what the store relies on from a backend: typed binds and
+// NULLs round trip, INSERT … RETURNING id, a cached statement run again, a transaction rolled back
+// by its scope, a snapshot, and errors that name the server's reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "server/store/database/postgres.hpp"
+#include "tests/support/postgres_server.hpp"
+
+namespace pingpong::store::database {
+namespace {
+
+TEST(PostgresPlaceholders, AreNumberedOutsideLiteralsAndQuotedNames) {
+  int n = 0;
+  EXPECT_EQ(
+      numbered_placeholders("SELECT ?, '?', \"a?\", ? FROM t WHERE x = 'it''s ?' AND y = ?", &n),
+      "SELECT $1, '?', \"a?\", $2 FROM t WHERE x = 'it''s ?' AND y = $3");
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(numbered_placeholders("VALUES ('running', ?)", &n), "VALUES ('running', $1)");
+  EXPECT_EQ(n, 1);
+}
+
+TEST(PostgresUrl, IsRecognisedAndAPasswordInItIsRefused) {
+  EXPECT_TRUE(is_postgres_url("postgresql://u@h/db"));
+  EXPECT_TRUE(is_postgres_url("postgres://h/db"));
+  EXPECT_FALSE(is_postgres_url("history.db"));
+  EXPECT_FALSE(is_postgres_url("/var/lib/postgresql://x"));
+  try {
+    open_postgres("postgresql://coach:hunter2@127.0.0.1:1/db");
+    FAIL() << "a password in the URL was accepted";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find("hunter2"), std::string::npos) << what;
+    EXPECT_NE(what.find("PGPASSWORD"), std::string::npos) << what;
+  }
+}
+
+class PostgresDatabase : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
+  static void TearDownTestSuite() { server_.reset(); }
+  void SetUp() override {
+    if (!server_->available()) GTEST_SKIP() << server_->why_not();
+    db_ = open_postgres(server_->url());
+    db_->exec("DROP TABLE IF EXISTS t");
+    db_->exec("CREATE TABLE t (id BIGSERIAL PRIMARY KEY, n BIGINT, x DOUBLE PRECISION, s TEXT)");
+  }
+  static std::unique_ptr<pingpong::testing::PostgresServer> server_;
+  std::unique_ptr<Connection> db_;
+};
+std::unique_ptr<pingpong::testing::PostgresServer> PostgresDatabase::server_;
+
+TEST_F(PostgresDatabase, TypedValuesAndNullsRoundTripAndInsertsReturnTheirId) {
+  Statement ins(*db_, "INSERT INTO t (n, x, s) VALUES (?, ?, ?) RETURNING id");
+  ins.bind(1, std::int64_t{-9007199254740993});
+  ins.bind(2, 0.1 + 0.2);
+  ins.bind(3, std::string("it's ünïcode ?"));
+  ASSERT_TRUE(ins.step());
+  const std::int64_t first = ins.column(0).as_int64();
+  // The same statement again (the writer's cache does this): reset, new bindings.
+  ins.reset();
+  ins.clear_bindings();
+  ins.bind(1, 7);
+  ins.bind(2, std::numeric_limits<double>::infinity());
+  ins.bind_null(3);
+  ASSERT_TRUE(ins.step());
+  EXPECT_EQ(ins.column(0).as_int64(), first + 1);
+
+  Statement q(*db_, "SELECT n, x, s FROM t WHERE id >= ? ORDER BY id");
+  q.bind(1, first);
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.column(0).as_int64(), -9007199254740993);
+  EXPECT_EQ(q.column(1).as_double(), 0.1 + 0.2);  // bit for bit: shortest round-trip text
+  EXPECT_EQ(q.column(2).as_text(), "it's ünïcode ?");
+  EXPECT_FALSE(q.column(2).is_null());
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.column(0).as_int(), 7);
+  EXPECT_EQ(q.column(1).as_double(), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(q.column(2).is_null());
+  EXPECT_EQ(q.column(2).as_text(), "");  // NULL reads as SQLite's: empty, 0
+  EXPECT_FALSE(q.step());
+  EXPECT_EQ(query_int(*db_, "SELECT count(*) FROM t"), 2);
+}
+
+TEST_F(PostgresDatabase, ATransactionLeftUncommittedRollsBackAndACommittedOneStays) {
+  {
+    Transaction tx(*db_);
+    Statement(*db_, "INSERT INTO t (n) VALUES (1)").exec();
+  }
+  EXPECT_EQ(query_int(*db_, "SELECT count(*) FROM t"), 0);
+  {
+    Transaction tx(*db_);
+    Statement ins(*db_, "INSERT INTO t (n) VALUES (?)");
+    ins.bind(1, 2);
+    EXPECT_EQ(ins.exec(), 1);
+    tx.commit();
+  }
+  EXPECT_EQ(query_int(*db_, "SELECT count(*) FROM t"), 1);
+  // A snapshot reads, and refuses to write.
+  Transaction snapshot(*db_, Transaction::kSnapshot);
+  EXPECT_EQ(query_int(*db_, "SELECT sum(n) FROM t"), 2);
+  EXPECT_THROW(Statement(*db_, "INSERT INTO t (n) VALUES (3)").exec(), Error);
+}
+
+TEST_F(PostgresDatabase, ErrorsNameTheServersReason) {
+  try {
+    Statement(*db_, "SELECT nope FROM t").step();
+    FAIL() << "a bad column was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nope"), std::string::npos) << e.what();
+  }
+  Statement ins(*db_, "INSERT INTO t (n) VALUES (?)");
+  EXPECT_THROW(ins.bind(2, 1), Error);  // one parameter only
+  try {
+    open_postgres(server_->url("no_such_database"));
+    FAIL() << "a missing database was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_database"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace pingpong::store::database
