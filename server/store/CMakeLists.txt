@@ -1,34 +1,45 @@
-# server/store: the SQLite store (issue 7). The migrations in schema/NNNN_name.sql are compiled
+# server/store: the SQLite store (issue 7). The migrations in schema/NNNN_name.sql (and their
+# PostgreSQL versions in schema/postgresql/, issue 20) are compiled
 # into the library (migrations.cpp, generated at configure time), so the program needs no files
 # beside it at run time.
 find_package(SQLiteCpp REQUIRED)
 
-file(GLOB PINGPONG_MIGRATIONS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/schema/[0-9][0-9][0-9][0-9]_*.sql")
-# Editing a migration re-runs the configure step (the SQL is read into migrations.cpp there).
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PINGPONG_MIGRATIONS})
-list(SORT PINGPONG_MIGRATIONS)
-set(PINGPONG_MIGRATION_ENTRIES "")
-set(expected 1)
-foreach(file IN LISTS PINGPONG_MIGRATIONS)
-  get_filename_component(name "${file}" NAME)
-  string(SUBSTRING "${name}" 0 4 number)
-  math(EXPR number "${number}")  # drops the leading zeros
-  if(NOT number EQUAL expected)
-    message(FATAL_ERROR "schema/: migration ${name} is number ${number}, expected ${expected} "
-                        "(migrations are numbered 0001, 0002, … without gaps)")
+# pingpong_migration_entries(OUT GLOB WHERE): the C++ initialisers of the migrations GLOB finds,
+# checked to be numbered 0001, 0002, … without gaps.
+function(pingpong_migration_entries out pattern where)
+  file(GLOB files CONFIGURE_DEPENDS "${pattern}")
+  # Editing a migration re-runs the configure step (the SQL is read into migrations.cpp there).
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${files})
+  list(SORT files)
+  set(entries "")
+  set(expected 1)
+  foreach(file IN LISTS files)
+    get_filename_component(name "${file}" NAME)
+    string(SUBSTRING "${name}" 0 4 number)
+    math(EXPR number "${number}")  # drops the leading zeros
+    if(NOT number EQUAL expected)
+      message(FATAL_ERROR "${where}: migration ${name} is number ${number}, expected ${expected} "
+                          "(migrations are numbered 0001, 0002, … without gaps)")
+    endif()
+    file(READ "${file}" sql)
+    string(FIND "${sql}" ")pingpong_sql\"" clash)
+    if(NOT clash EQUAL -1)
+      message(FATAL_ERROR "${where}${name} contains the raw-string delimiter )pingpong_sql\"")
+    endif()
+    string(APPEND entries
+           "    {${number}, \"${name}\", R\"pingpong_sql(${sql})pingpong_sql\"},\n")
+    math(EXPR expected "${expected} + 1")
+  endforeach()
+  if(files STREQUAL "")
+    message(FATAL_ERROR "${where} holds no migrations")
   endif()
-  file(READ "${file}" sql)
-  string(FIND "${sql}" ")pingpong_sql\"" clash)
-  if(NOT clash EQUAL -1)
-    message(FATAL_ERROR "schema/${name} contains the raw-string delimiter )pingpong_sql\"")
-  endif()
-  string(APPEND PINGPONG_MIGRATION_ENTRIES
-         "    {${number}, \"${name}\", R\"pingpong_sql(${sql})pingpong_sql\"},\n")
-  math(EXPR expected "${expected} + 1")
-endforeach()
-if(PINGPONG_MIGRATIONS STREQUAL "")
-  message(FATAL_ERROR "schema/ holds no migrations")
-endif()
+  set(${out} "${entries}" PARENT_SCOPE)
+endfunction()
+pingpong_migration_entries(PINGPONG_MIGRATION_ENTRIES
+                           "${PROJECT_SOURCE_DIR}/schema/[0-9][0-9][0-9][0-9]_*.sql" "schema/")
+pingpong_migration_entries(PINGPONG_POSTGRES_MIGRATION_ENTRIES
+                           "${PROJECT_SOURCE_DIR}/schema/postgresql/[0-9][0-9][0-9][0-9]_*.sql"
+                           "schema/postgresql/")
 configure_file(migrations.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp" @ONLY)
 
 # The store knows nothing of the API (issue 18): it links the engine and nlohmann's JSON (for the

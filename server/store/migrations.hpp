@@ -12,5 +12,7 @@ struct Migration {
 };
 
 const std::vector<Migration>& migrations();
+// The same migrations in PostgreSQL's dialect (schema/postgresql/NNNN_name.sql, the same names).
+const std::vector<Migration>& postgres_migrations();
 
 }  // namespace pingpong::store

@@ -46,4 +46,8 @@ pingpong_test(events_store_test SOURCES events_store_test.cpp LIBS pingpong_stor
 get_property(_pingpong_have_postgres GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES)
 if(_pingpong_have_postgres)
   pingpong_test(postgres_database_test SOURCES postgres_database_test.cpp LIBS pingpong_store)
+  # postgres_schema_test: schema/postgresql/ has schema/'s migrations, they apply on a throw-away
+  # server, and the tables come out column for column as SQLite's.
+  pingpong_test(postgres_schema_test SOURCES postgres_schema_test.cpp
+                LIBS pingpong_store SQLiteCpp)
 endif()

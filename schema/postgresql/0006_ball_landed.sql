@@ -1,0 +1,11 @@
+-- PostgreSQL's 0006_ball_landed.sql (issue 20): schema/0006_ball_landed.sql in PostgreSQL's types,
+-- with the same tables, columns, column order, keys and checks (BIGINT for INTEGER, DOUBLE
+-- PRECISION for REAL, an identity column for INTEGER PRIMARY KEY). postgres_schema_test checks that
+-- the two stay alike.
+--
+-- 0006: whether a training ball's return came down (issue 18). A hit can go into the net and
+-- never land; until now such a ball was stored with landing (0, 0) and error 0, read back as a
+-- landing. `landed` is 1 when landing_x/landing_y/error hold the return's landing, 0 when the
+-- ball was not hit or never came down (those columns are then 0 and meaningless). Rows stored
+-- before this migration have NULL: for them a hit is read as landed, as it was.
+ALTER TABLE training_balls ADD COLUMN landed BIGINT CHECK (landed IN (0, 1));
