@@ -96,9 +96,11 @@ int run_serve(const ServeArgs& args) {
 
   std::unique_ptr<store::Store> store;
   try {
-    const fs::path db(args.db);
-    if (db.has_parent_path()) fs::create_directories(db.parent_path());
-    store = store::Store::open(db);
+    if (!store::Store::is_url(args.db)) {
+      const fs::path db(args.db);
+      if (db.has_parent_path()) fs::create_directories(db.parent_path());
+    }
+    store = store::Store::open_target(args.db);
   } catch (const std::exception& e) {
     std::cerr << "error: db: " << e.what() << "\n";
     return 1;

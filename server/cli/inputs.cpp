@@ -99,7 +99,7 @@ store::MatchInfo match_info(const match::MatchConfig& config, const std::string&
 
 std::unique_ptr<store::Store> open_db(const std::string& path) {
   try {
-    return store::Store::open(path);
+    return store::Store::open_target(path);
   } catch (const store::StoreError& e) {
     std::cerr << "error: db: " << e.what() << "\n";
     return nullptr;

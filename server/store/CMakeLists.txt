@@ -66,18 +66,14 @@ add_library(pingpong::store ALIAS pingpong_store)
 target_link_libraries(pingpong_store PUBLIC pingpong_engine nlohmann_json::nlohmann_json
                                      PRIVATE pingpong_options SQLiteCpp spdlog::spdlog)
 
-# The PostgreSQL backend of the database seam (issue 20), built when Debian's libpqxx-dev is
-# installed; PINGPONG_HAVE_POSTGRES tells the code and the tests.
-find_package(PkgConfig QUIET)
-if(PkgConfig_FOUND)
-  pkg_check_modules(PQXX QUIET IMPORTED_TARGET libpqxx)
-endif()
-if(PQXX_FOUND)
+# The PostgreSQL backend of the database seam (issue 20), with -DPINGPONG_POSTGRES=ON (Debian's
+# libpqxx-dev); PINGPONG_HAVE_POSTGRES tells the code and the tests.
+if(PINGPONG_POSTGRES)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
   target_sources(pingpong_store PRIVATE database/postgres.cpp)
   target_link_libraries(pingpong_store PRIVATE PkgConfig::PQXX)
   target_compile_definitions(pingpong_store PUBLIC PINGPONG_HAVE_POSTGRES=1)
   set_property(GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES ON)
   message(STATUS "libpqxx ${PQXX_VERSION}: the store's PostgreSQL backend is built")
-else()
-  message(STATUS "libpqxx not found (install libpqxx-dev): the store is SQLite only")
 endif()

@@ -278,6 +278,16 @@ void require_session(database::Connection& db, std::int64_t id) {
   if (!q.step()) throw NotFound("no training session " + std::to_string(id));
 }
 
+namespace {
+
+// A LIMIT: `limit` rows, all of them for limit < 0 (PostgreSQL refuses a negative LIMIT and
+// SQLite a NULL one; both take the largest integer).
+void bind_limit(database::Statement& st, int index, int limit) {
+  st.bind(index, limit < 0 ? std::numeric_limits<std::int64_t>::max() : std::int64_t{limit});
+}
+
+}  // namespace
+
 std::vector<RallyRecord> rallies_of(database::Connection& db, std::int64_t match_id,
                                     std::int64_t after, int limit) {
   // A rally stored before the attribution migration without a strategy would be the match's (the
@@ -290,7 +300,7 @@ std::vector<RallyRecord> rallies_of(database::Connection& db, std::int64_t match
                         "ORDER BY r.idx LIMIT ?");
   r.bind(1, match_id);
   r.bind(2, after);
-  r.bind(3, limit);
+  bind_limit(r, 3, limit);
   database::Statement s(db, std::string("SELECT ") + kStrikeColumns +
                                 " FROM strikes WHERE rally_id = ? ORDER BY idx");
   std::vector<RallyRecord> rallies;
@@ -326,12 +336,12 @@ std::vector<StrikeRecord> strikes_of(database::Connection& db, std::int64_t matc
   database::Statement q(db, std::string("SELECT ") + kStrikeColumns +
                                 ", rally_idx, rally_game FROM (SELECT s.*, r.idx AS rally_idx, "
                                 "r.game AS rally_game FROM strikes s JOIN rallies r "
-                                "ON r.id = s.rally_id WHERE r.match_id = ?) "
+                                "ON r.id = s.rally_id WHERE r.match_id = ?) AS k "
                                 "WHERE (rally_idx, idx) > (?, ?) ORDER BY rally_idx, idx LIMIT ?");
   q.bind(1, match_id);
   q.bind(2, after.first);
   q.bind(3, after.second);
-  q.bind(4, limit);
+  bind_limit(q, 4, limit);
   std::vector<StrikeRecord> out;
   while (q.step()) {
     StrikeRecord k = strike_of(q);
@@ -352,7 +362,7 @@ std::vector<TrainingBallRecord> balls_of(database::Connection& db, std::int64_t 
                         "WHERE session_id = ? AND idx > ? ORDER BY idx LIMIT ?");
   b.bind(1, id);
   b.bind(2, after);
-  b.bind(3, limit);
+  bind_limit(b, 3, limit);
   std::vector<TrainingBallRecord> out;
   while (b.step()) {
     TrainingBallRecord r;

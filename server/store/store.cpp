@@ -43,6 +43,18 @@ std::unique_ptr<Store> Store::open(const std::filesystem::path& file, StoreOptio
   return std::unique_ptr<Store>(new Store(std::move(impl)));
 }
 
+std::unique_ptr<Store> Store::open_target(const std::string& target, StoreOptions options) {
+  if (!is_url(target)) return open(std::filesystem::path(target), std::move(options));
+  auto impl = std::make_unique<Impl>(target, std::move(options));
+  impl->postgres_ = true;
+  impl->open();
+  return std::unique_ptr<Store>(new Store(std::move(impl)));
+}
+
+bool Store::is_url(const std::string& target) {
+  return target.rfind("postgresql://", 0) == 0 || target.rfind("postgres://", 0) == 0;
+}
+
 int Store::schema_version() { return migrations().back().version; }
 
 const std::filesystem::path& Store::path() const { return impl_->file_; }
@@ -52,7 +64,8 @@ int Store::aborted_at_open() const { return impl_->aborted_at_open_; }
 bool Store::healthy() const {
   try {
     auto db = impl_->reader();
-    return database::query_int(*db, "SELECT count(*) FROM sqlite_schema") >= 0;
+    return database::query_int(
+               *db, impl_->postgres_ ? "SELECT 1" : "SELECT count(*) FROM sqlite_schema") >= 0;
   } catch (const std::exception&) {
     return false;
   }

@@ -121,6 +121,14 @@ class Store {
   // not a database, a database newer than this program ("…: schema version 9 is newer than this
   // program's 1"), a failed migration (rolled back; the file keeps its earlier version).
   static std::unique_ptr<Store> open(const std::filesystem::path& file, StoreOptions options = {});
+  // `target` a file's path (as above) or a postgresql:// URL (issue 20, database/postgres.hpp:
+  // the password from PGPASSWORD or ~/.pgpass): migrated with schema/postgresql/, the version
+  // in the table pingpong_schema_version. Not yet: several servers on one database (no lease,
+  // so open() does not sweep running rows there). StoreError when this program was built
+  // without PostgreSQL (libpqxx-dev).
+  static std::unique_ptr<Store> open_target(const std::string& target, StoreOptions options = {});
+  // True for a postgresql:// (or postgres://) URL.
+  static bool is_url(const std::string& target);
   // The schema version this program writes (the number of the last migration in schema/).
   static int schema_version();
 
@@ -128,6 +136,7 @@ class Store {
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
+  // The file, or the URL (without a password) of a PostgreSQL store.
   const std::filesystem::path& path() const;
   // How many matches and training sessions open() marked aborted.
   int aborted_at_open() const;

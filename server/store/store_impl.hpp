@@ -46,7 +46,8 @@ class Store::Impl {
   // A part of a match's event stream (store_events.cpp), in the caller's transaction if any.
   void insert_events(database::Connection& db, std::int64_t match_id, const EventRecord& part);
 
-  std::filesystem::path file_;
+  std::filesystem::path file_;  // or a PostgreSQL URL
+  bool postgres_ = false;       // file_ is a postgresql:// URL (database/postgres.hpp)
   StoreOptions options_;
   int aborted_at_open_ = 0;
 
@@ -54,6 +55,7 @@ class Store::Impl {
   void acquire_file_lock();
   void check_not_newer(int version) const;
   void migrate();
+  void open_postgres();  // open() for a URL: the connection and the migrations
 
   int lock_fd_ = -1;  // the flock on <file>.lock
 

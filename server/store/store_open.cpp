@@ -8,10 +8,30 @@
 #include <cstring>
 
 #include "server/store/database/sqlite.hpp"
+#ifdef PINGPONG_HAVE_POSTGRES
+#include "server/store/database/postgres.hpp"
+#endif
 #include "server/store/migrations.hpp"
 #include "server/store/store_impl.hpp"
 
 namespace pingpong::store {
+namespace {
+
+std::unique_ptr<database::Connection> connect_postgres(const std::string& url) {
+#ifdef PINGPONG_HAVE_POSTGRES
+  try {
+    return database::open_postgres(url);
+  } catch (const database::Error& e) {
+    throw StoreError(e.what());
+  }
+#else
+  throw StoreError(url +
+                   ": this pingpong was built without PostgreSQL (install libpqxx-dev and "
+                   "build again)");
+#endif
+}
+
+}  // namespace
 
 Store::Impl::~Impl() {
   writer_.stop();
@@ -53,6 +73,11 @@ void Store::Impl::acquire_file_lock() {
 
 // Opens the writer connection, migrates, marks crashed rows aborted, starts the writer.
 void Store::Impl::open() {
+  if (postgres_) {
+    open_postgres();
+    writer_.start(*db_);
+    return;
+  }
   const auto where = file_.string();
   acquire_file_lock();
   try {
@@ -126,11 +151,52 @@ void Store::Impl::migrate() {
 }
 
 std::unique_ptr<database::Connection> Store::Impl::reader() const {
+  if (postgres_) return connect_postgres(file_.string());
   try {
     return database::open_sqlite(file_.string(), database::SqliteMode::kReadOnly,
                                  options_.busy_timeout);
   } catch (const database::Error& e) {
     throw StoreError(file_.string() + ": cannot open for reading: " + e.what());
+  }
+}
+
+// A PostgreSQL database: no file lock and no sweep of running rows at open (several servers may
+// share it: issue 20's leases decide that). Each migration in a transaction holding the version
+// table's lock, so two servers opening an old database do not both apply it.
+void Store::Impl::open_postgres() {
+  const std::string where = file_.string();
+  db_ = connect_postgres(where);
+  try {
+    db_->exec("CREATE TABLE IF NOT EXISTS pingpong_schema_version (version INTEGER NOT NULL)");
+    {
+      database::Transaction tx(*db_);
+      db_->exec("LOCK TABLE pingpong_schema_version IN EXCLUSIVE MODE");
+      if (database::query_int(*db_, "SELECT count(*) FROM pingpong_schema_version") == 0) {
+        db_->exec("INSERT INTO pingpong_schema_version (version) VALUES (0)");
+      }
+      tx.commit();
+    }
+    for (const Migration& m : postgres_migrations()) {
+      database::Transaction tx(*db_);
+      db_->exec("LOCK TABLE pingpong_schema_version IN EXCLUSIVE MODE");
+      const int version = static_cast<int>(
+          database::query_int(*db_, "SELECT version FROM pingpong_schema_version"));
+      check_not_newer(version);
+      if (version >= m.version) continue;
+      try {
+        db_->exec(m.sql);
+        db_->exec("UPDATE pingpong_schema_version SET version = " + std::to_string(m.version));
+      } catch (const database::Error& e) {
+        throw StoreError(where + ": migration postgresql/" + m.name + " failed: " + e.what() +
+                         " (rolled back; the database stays at schema version " +
+                         std::to_string(version) + ")");
+      }
+      tx.commit();
+    }
+  } catch (const StoreError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw StoreError(where + ": " + e.what());
   }
 }
 

@@ -15,7 +15,7 @@ constexpr const char* kGamesOfMatch =
 
 MatchPage Store::list_matches(const MatchFilter& f) const {
   check_page_size(f.page.page_size);
-  std::string sql = std::string("SELECT ") + kMatchColumns + " FROM matches WHERE 1";
+  std::string sql = std::string("SELECT ") + kMatchColumns + " FROM matches WHERE TRUE";
   std::vector<std::string> args;
   sql += match_filter_sql(f, &args);
   std::string after_time;
@@ -116,7 +116,7 @@ std::vector<StrikeRecord> Store::strikes(std::int64_t match_id) const {
 
 std::vector<MatchRecord> Store::matches(const MatchFilter& filter) const {
   std::vector<std::string> args;
-  const std::string sql = std::string("SELECT ") + kMatchColumns + " FROM matches WHERE 1" +
+  const std::string sql = std::string("SELECT ") + kMatchColumns + " FROM matches WHERE TRUE" +
                           match_filter_sql(filter, &args) + " ORDER BY started_at DESC, id DESC";
   auto db = impl_->reader();
   database::Transaction snapshot(*db, database::Transaction::kSnapshot);

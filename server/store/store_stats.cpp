@@ -56,12 +56,14 @@ std::vector<StatsRecord> group(database::Connection& db, const StatsQuery& query
   std::map<std::string, Acc> acc;
   std::vector<std::string> args;
   const std::string range = range_sql(query, &args);
-  database::Statement m(db, "SELECT " + match_key +
-                                ", count(*), sum(m.status = 'finished'), "
-                                "sum(m.status = 'finished' AND m.winner = 'robot'), "
-                                "sum(m.robot_strikes), sum(m.robot_returns_on_table) "
-                                "FROM matches m WHERE 1" +
-                                range + " GROUP BY " + match_key);
+  database::Statement m(db,
+                        "SELECT " + match_key +
+                            ", count(*), sum(CASE WHEN m.status = 'finished' THEN 1 ELSE 0 END), "
+                            "sum(CASE WHEN m.status = 'finished' AND m.winner = 'robot' "
+                            "THEN 1 ELSE 0 END), "
+                            "sum(m.robot_strikes), sum(m.robot_returns_on_table) "
+                            "FROM matches m WHERE TRUE" +
+                            range + " GROUP BY " + match_key);
   bind_all(m, args);
   while (m.step()) {
     StatsRecord& a = acc[m.column(0).as_text()].record;
@@ -75,12 +77,14 @@ std::vector<StatsRecord> group(database::Connection& db, const StatsQuery& query
   }
   const std::string joined =
       " FROM strikes s JOIN rallies r ON s.rally_id = r.id "
-      "JOIN matches m ON r.match_id = m.id WHERE 1" +
+      "JOIN matches m ON r.match_id = m.id WHERE TRUE" +
       range;
   if (!strikes_from_matches) {
     // The executed returns (not serves) the rally's strategy played, as the summary counts them.
     database::Statement k(db, "SELECT " + rally_key +
-                                  ", sum(s.executed), sum(s.executed AND s.on_opponent_half = 1)" +
+                                  ", sum(s.executed), "
+                                  "sum(CASE WHEN s.executed <> 0 AND s.on_opponent_half = 1 "
+                                  "THEN 1 ELSE 0 END)" +
                                   joined + " AND s.serve = 0 GROUP BY " + rally_key);
     bind_all(k, args);
     while (k.step()) {
@@ -103,10 +107,11 @@ std::vector<StatsRecord> group(database::Connection& db, const StatsQuery& query
         heat_cell(e.column(3).as_double(), HeatGrid::kY0, HeatGrid::kY1, HeatGrid::kRows);
     ++a.record.heat[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)];
   }
-  database::Statement h(db, "SELECT key, n, count(*) FROM (SELECT " + rally_key +
-                                " AS key, count(s.id) AS n FROM rallies r LEFT JOIN strikes s "
-                                "ON s.rally_id = r.id JOIN matches m ON r.match_id = m.id WHERE 1" +
-                                range + " GROUP BY r.id) GROUP BY key, n");
+  database::Statement h(
+      db, "SELECT key, n, count(*) FROM (SELECT " + rally_key +
+              " AS key, count(s.id) AS n FROM rallies r LEFT JOIN strikes s "
+              "ON s.rally_id = r.id JOIN matches m ON r.match_id = m.id WHERE TRUE" +
+              range + " GROUP BY r.id, " + rally_key + ") AS per_rally GROUP BY key, n");
   bind_all(h, args);
   while (h.step()) {
     acc[h.column(0).as_text()].histogram[h.column(1).as_int()] += h.column(2).as_int();

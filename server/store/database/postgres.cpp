@@ -202,9 +202,6 @@ std::string numbered_placeholders(const std::string& sql, int* count) {
   return out;
 }
 
-bool is_postgres_url(const std::string& text) {
-  return text.rfind("postgresql://", 0) == 0 || text.rfind("postgres://", 0) == 0;
-}
 
 std::unique_ptr<Connection> open_postgres(const std::string& url) {
   if (without_password(url) != url) {

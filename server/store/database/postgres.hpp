@@ -21,7 +21,4 @@ std::unique_ptr<Connection> open_postgres(const std::string& url);
 // receives how many.
 std::string numbered_placeholders(const std::string& sql, int* count);
 
-// True for a postgresql:// or postgres:// URL (what --db takes for PostgreSQL).
-bool is_postgres_url(const std::string& text);
-
 }  // namespace pingpong::store::database

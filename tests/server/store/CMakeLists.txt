@@ -50,4 +50,8 @@ if(_pingpong_have_postgres)
   # server, and the tables come out column for column as SQLite's.
   pingpong_test(postgres_schema_test SOURCES postgres_schema_test.cpp
                 LIBS pingpong_store SQLiteCpp)
+  # postgres_store_test: the same history written into SQLite and into PostgreSQL answers every
+  # query alike.
+  pingpong_test(postgres_store_test SOURCES postgres_store_test.cpp
+                LIBS pingpong_store pingpong_export pingpong_strategies)
 endif()

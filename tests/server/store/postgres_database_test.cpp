@@ -11,6 +11,7 @@
 #include <string>
 
 #include "server/store/database/postgres.hpp"
+#include "server/store/store.hpp"
 #include "tests/support/postgres_server.hpp"
 
 namespace pingpong::store::database {
@@ -27,10 +28,10 @@ TEST(PostgresPlaceholders, AreNumberedOutsideLiteralsAndQuotedNames) {
 }
 
 TEST(PostgresUrl, IsRecognisedAndAPasswordInItIsRefused) {
-  EXPECT_TRUE(is_postgres_url("postgresql://u@h/db"));
-  EXPECT_TRUE(is_postgres_url("postgres://h/db"));
-  EXPECT_FALSE(is_postgres_url("history.db"));
-  EXPECT_FALSE(is_postgres_url("/var/lib/postgresql://x"));
+  EXPECT_TRUE(Store::is_url("postgresql://u@h/db"));
+  EXPECT_TRUE(Store::is_url("postgres://h/db"));
+  EXPECT_FALSE(Store::is_url("history.db"));
+  EXPECT_FALSE(Store::is_url("/var/lib/postgresql://x"));
   try {
     open_postgres("postgresql://coach:hunter2@127.0.0.1:1/db");
     FAIL() << "a password in the URL was accepted";

@@ -124,6 +124,23 @@ TEST_F(StoreTest, RefusesAFileThatIsNotADatabaseAndAMissingFolder) {
   EXPECT_THROW(Store::open(dir_ / "no" / "such" / "folder" / "x.db"), StoreError);
 }
 
+// --db takes a postgresql:// URL (issue 20); a program built without the PostgreSQL backend
+// (-DPINGPONG_POSTGRES=OFF, the default until scripts/setup.sh installs libpqxx) says so.
+TEST_F(StoreTest, AUrlOpensThePostgresBackendOrSaysItIsNotBuiltIn) {
+  EXPECT_TRUE(Store::is_url("postgresql://coach@db.example/pingpong"));
+  EXPECT_FALSE(Store::is_url(db_path().string()));
+#ifdef PINGPONG_HAVE_POSTGRES
+  GTEST_SKIP() << "built with PostgreSQL: postgres_store_test opens one";
+#else
+  try {
+    Store::open_target("postgresql://coach@127.0.0.1:1/pingpong");
+    FAIL() << "a URL opened without the backend";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("without PostgreSQL"), std::string::npos) << e.what();
+  }
+#endif
+}
+
 TEST_F(StoreTest, OneWriterAtATimeSoALiveMatchIsNeverMarkedAborted) {
   auto first = Store::open(db_path());
   store::MatchInfo info;

@@ -1,0 +1,123 @@
+// The store on PostgreSQL (issue 20): the same history as on SQLite. One real match (seeded, so
+// both play it alike), a stopped one, a strategy configuration and the coach's objectives are
+// written into a SQLite file and into a throw-away PostgreSQL (tests/support/postgres_server.hpp)
+// with the same clock, and the store's answers are compared as the REST API encodes them: the
+// match with its rallies and strikes, the match list with its filters and pages, the rally and
+// strike pages, the statistics, the settings. (Training sessions and the event stream: not yet.)
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "engine/match/drill.hpp"
+#include "engine/match/match.hpp"
+#include "server/store/match_writer.hpp"
+#include "server/store/store.hpp"
+#include "strategies/registry.hpp"
+#include "tests/server/store/store_json_view.hpp"
+#include "tests/support/postgres_server.hpp"
+
+namespace pingpong::store {
+namespace {
+
+using namespace pingpong::store::testing;
+
+StoreOptions fixed_clock() {
+  StoreOptions o;
+  o.clock = [] { return std::chrono::system_clock::time_point(std::chrono::seconds(1797000000)); };
+  return o;
+}
+
+// What the test writes, into either store.
+void write_history(Store& s) {
+  s.put_strategy_config("corner", json{{"aggression", 0.7}});
+  s.put_objectives({{"landing_speed", "max", 0.5}});
+  match::MatchConfig config;
+  config.rules.best_of = 1;
+  config.opponent = match::beginner();
+  config.planner = match::match_planner_options(planner::Preset::kPaper);
+  config.seed = 11;
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  MatchInfo info;
+  info.strategy = "random";
+  info.opponent = config.opponent.name;
+  info.best_of = 1;
+  info.seed = 11;
+  info.preset = "paper";
+  const auto id = s.create_match(info);
+  auto writer = s.match_writer(id);
+  match::play_match(config, *strategy, writer.get());
+  // A second match, left running and then stopped (a status filter has two kinds to tell).
+  info.seed = 12;
+  const auto second = s.create_match(info);
+  s.mark_match(second, "stopped");
+  s.flush();
+}
+
+class PostgresStore : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
+  static void TearDownTestSuite() { server_.reset(); }
+  void SetUp() override {
+    if (!server_->available()) GTEST_SKIP() << server_->why_not();
+    static int n = 0;
+    const std::string name = "store_test_" + std::to_string(++n);
+    server_->create_database(name);
+    url_ = server_->url(name);
+    dir_ = std::filesystem::temp_directory_path() /
+           ("pingpong_pg_store_test_" + std::to_string(::getpid()) + "_" + std::to_string(n));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_, ignored);
+  }
+  static std::unique_ptr<pingpong::testing::PostgresServer> server_;
+  std::string url_;
+  std::filesystem::path dir_;
+};
+std::unique_ptr<pingpong::testing::PostgresServer> PostgresStore::server_;
+
+TEST_F(PostgresStore, MigratesOnceAndReopens) {
+  auto s = Store::open_target(url_, fixed_clock());
+  EXPECT_TRUE(s->healthy());
+  EXPECT_EQ(s->count_matches("running"), 0);
+  s.reset();
+  auto again = Store::open_target(url_, fixed_clock());  // already at the version: nothing to do
+  EXPECT_TRUE(again->healthy());
+}
+
+TEST_F(PostgresStore, AnswersEveryQueryAsTheSqliteStoreDoes) {
+  auto lite = Store::open((dir_ / "store.db"), fixed_clock());
+  auto pg = Store::open_target(url_, fixed_clock());
+  write_history(*lite);
+  write_history(*pg);
+
+  const json m = get_match_json(*lite, 1, true);
+  ASSERT_EQ(m["status"], "finished");
+  ASSERT_GT(m["rallies"].get<int>(), 0);
+  EXPECT_EQ(get_match_json(*pg, 1, true), m);
+  EXPECT_EQ(get_match_json(*pg, 2), get_match_json(*lite, 2));
+  for (const std::string status : {"", "finished", "stopped", "running"}) {
+    MatchFilter f;
+    f.status = status;
+    EXPECT_EQ(list_matches_json(*pg, f), list_matches_json(*lite, f)) << "status " << status;
+  }
+  MatchFilter page;
+  page.page.page_size = 1;
+  const json first = list_matches_json(*lite, page);
+  EXPECT_EQ(list_matches_json(*pg, page), first);
+  page.page.page_token = first["next_page_token"].get<std::string>();
+  EXPECT_EQ(list_matches_json(*pg, page), list_matches_json(*lite, page));
+  EXPECT_EQ(list_rallies_json(*pg, 1, {2, ""}), list_rallies_json(*lite, 1, {2, ""}));
+  EXPECT_EQ(api::encode_strike_page(pg->list_strikes(1, {3, ""})),
+            api::encode_strike_page(lite->list_strikes(1, {3, ""})));
+  EXPECT_EQ(stats_json(*pg), stats_json(*lite));
+  EXPECT_EQ(objectives_json(*pg), objectives_json(*lite));
+  EXPECT_EQ(pg->strategy_configs(), lite->strategy_configs());
+}
+
+}  // namespace
+}  // namespace pingpong::store
