@@ -53,5 +53,5 @@ if(_pingpong_have_postgres)
   # postgres_store_test: the same history written into SQLite and into PostgreSQL answers every
   # query alike.
   pingpong_test(postgres_store_test SOURCES postgres_store_test.cpp
-                LIBS pingpong_store pingpong_export pingpong_strategies)
+                LIBS pingpong_store pingpong_export pingpong_replay pingpong_strategies)
 endif()

@@ -3,7 +3,8 @@
 // written into a SQLite file and into a throw-away PostgreSQL (tests/support/postgres_server.hpp)
 // with the same clock, and the store's answers are compared as the REST API encodes them: the
 // match with its rallies and strikes, the match list with its filters and pages, the rally and
-// strike pages, the statistics, the settings. (Training sessions and the event stream: not yet.)
+// strike pages, the statistics, the settings, the event stream (paged, and by rally), a training
+// session with its balls.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -13,6 +14,8 @@
 
 #include "engine/match/drill.hpp"
 #include "engine/match/match.hpp"
+#include "server/api/drill_api.hpp"
+#include "server/api/replay_api.hpp"
 #include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
@@ -47,12 +50,64 @@ void write_history(Store& s) {
   info.seed = 11;
   info.preset = "paper";
   const auto id = s.create_match(info);
-  auto writer = s.match_writer(id);
-  match::play_match(config, *strategy, writer.get());
+  // The match's rows, and a stream of envelopes stored per rally as the server's recorder does.
+  EventBuffer events;
+  auto writer = s.match_writer(id, &events);
+  struct Stream : match::MatchObserver {
+    MatchWriter* w;
+    EventBuffer* events;
+    std::int64_t seq = 0;
+    void on_rally_started(int rally, match::Player server) override {
+      w->on_rally_started(rally, server);
+      add("rally_started");
+    }
+    void on_point(const match::PointEvent& point) override {
+      add("point");
+      w->on_point(point);
+    }
+    void on_match_over(const match::MatchSummary& summary) override { w->on_match_over(summary); }
+    void on_match_started(const match::MatchConfig& c) override { w->on_match_started(c); }
+    void before_rally(int rally, match::RallyControl& control) override {
+      w->before_rally(rally, control);
+    }
+    void on_ball_incoming(const match::BallIncoming& ball) override { w->on_ball_incoming(ball); }
+    void on_strike_planned(const planner::StrikePlan& plan, const match::ShotIntent& intent,
+                           const match::StrikePlanInfo& info) override {
+      w->on_strike_planned(plan, intent, info);
+    }
+    void on_strike_executed(const match::StrikeExecuted& e) override { w->on_strike_executed(e); }
+    void on_ball_landed(const match::BallLanded& l) override { w->on_ball_landed(l); }
+    void on_game_over(const match::GameOver& g) override { w->on_game_over(g); }
+    void add(const std::string& type) {
+      events->append(seq, "{\"type\":\"" + type + "\",\"seq\":" + std::to_string(seq) + "}");
+      ++seq;
+    }
+  } stream;
+  stream.w = writer.get();
+  stream.events = &events;
+  match::play_match(config, *strategy, &stream);
   // A second match, left running and then stopped (a status filter has two kinds to tell).
   info.seed = 12;
   const auto second = s.create_match(info);
   s.mark_match(second, "stopped");
+  // A training session with its balls.
+  const json drill_json = {
+      {"name", "two"},
+      {"balls", json::array({{{"placement", {0.3, -0.9}}, {"speed", 5.5}, {"repeat", 2}},
+                             {{"placement", {-0.3, -0.8}}, {"speed", 5.0}, {"repeat", 1}}})}};
+  match::DrillConfig drill;
+  drill.drill = api::decode_drill(drill_json);
+  drill.robot.planner = match::match_planner_options(planner::Preset::kPaper);
+  drill.seed = 4;
+  const auto corner = strategies::Registry::global().create("corner", nlohmann::json::object());
+  TrainingInfo t;
+  t.drill = drill_json;
+  t.drill_name = "two";
+  t.strategy = "corner";
+  t.seed = 4;
+  t.preset = "paper";
+  const auto session = s.create_training_session(t);
+  s.finish_training_session(session, match::run_drill(drill, *corner));
   s.flush();
 }
 
@@ -117,6 +172,17 @@ TEST_F(PostgresStore, AnswersEveryQueryAsTheSqliteStoreDoes) {
   EXPECT_EQ(stats_json(*pg), stats_json(*lite));
   EXPECT_EQ(objectives_json(*pg), objectives_json(*lite));
   EXPECT_EQ(pg->strategy_configs(), lite->strategy_configs());
+  const json events = api::encode_event_page(lite->list_events(1, {200, ""}));
+  ASSERT_GT(events["events"].size(), 2u);
+  EXPECT_EQ(api::encode_event_page(pg->list_events(1, {200, ""})), events);
+  EXPECT_EQ(api::encode_event_page(pg->list_events(1, {3, ""}, 1)),
+            api::encode_event_page(lite->list_events(1, {3, ""}, 1)));
+  const json session = get_training_session_json(*lite, 1);
+  ASSERT_EQ(session["status"], "finished");
+  EXPECT_EQ(get_training_session_json(*pg, 1), session);
+  EXPECT_EQ(list_training_sessions_json(*pg, {}), list_training_sessions_json(*lite, {}));
+  EXPECT_EQ(api::encode_training_ball_page(pg->list_training_balls(1, {2, ""})),
+            api::encode_training_ball_page(lite->list_training_balls(1, {2, ""})));
 }
 
 }  // namespace
