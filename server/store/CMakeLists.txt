@@ -50,6 +50,7 @@ add_library(pingpong_store
   database/sqlite.cpp
   store.cpp
   store_open.cpp
+  store_leases.cpp
   writer_thread.cpp
   match_writer.cpp
   store_queries.cpp

@@ -80,8 +80,8 @@ std::int64_t Store::create_match(const MatchInfo& info) {
         db,
         "INSERT INTO matches (status, strategy, params, opponent, "
         "opponent_profile, best_of, seed, pace, preset, started_at, "
-        "robot, robot_description, sensing, camera) "
-        "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
+        "robot, robot_description, sensing, camera, server_id) "
+        "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
     st.bind(1, info.strategy);
     st.bind(2, blob_text(info.params));
     st.bind(3, info.opponent);
@@ -97,6 +97,11 @@ std::int64_t Store::create_match(const MatchInfo& info) {
     st.bind(9, at);
     bind_robot(st, 10, info.robot, info.robot_description);
     bind_sensing(st, 12, info.sensing, info.camera);
+    if (impl_->server_id_.empty()) {
+      st.bind_null(14);
+    } else {
+      st.bind(14, impl_->server_id_);
+    }
     if (!st.step()) throw StoreError("the insert returned no id");
     const std::int64_t id = st.column(0).as_int64();
     st.reset();

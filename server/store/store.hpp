@@ -112,6 +112,10 @@ struct StoreOptions {
   // The wall clock for started_at / finished_at / updated_at (tests inject one).
   std::function<std::chrono::system_clock::time_point()> clock;
   std::chrono::milliseconds busy_timeout{5000};
+  // PostgreSQL (issue 20): a server whose heartbeat is older than this is gone, and its running
+  // matches and sessions are marked aborted by the others; each server renews its own every
+  // third of it.
+  std::chrono::milliseconds lease{15000};
 };
 
 class Store {
@@ -140,6 +144,12 @@ class Store {
   const std::filesystem::path& path() const;
   // How many matches and training sessions open() marked aborted.
   int aborted_at_open() const;
+  // PostgreSQL: this server's id in the servers table (schema/0007_leases.sql); "" for SQLite.
+  const std::string& server_id() const;
+  // PostgreSQL: marks aborted the running matches and sessions whose server's lease has expired
+  // (or that name none), forgets expired servers; how many rows it marked. open() does it, and
+  // the heartbeat after each renewal. 0 for SQLite (one writer: open() marks every running row).
+  int sweep_expired_leases();
   // A read works (GET /api/health "database": "ok").
   bool healthy() const;
   // Waits until every queued write is committed. Throws StoreError if a queued write failed

@@ -9,9 +9,12 @@
 
 #include "server/store/database/connection.hpp"
 
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 
 #include "server/store/event_rows.hpp"
 #include "server/store/writer_thread.hpp"
@@ -39,6 +42,18 @@ class Store::Impl {
   // A read-only connection of its own (WAL: reads run beside the writer).
   std::unique_ptr<database::Connection> reader() const;
 
+  // The time `ago` before now, in the store's format (lease cutoffs).
+  std::string time_before(std::chrono::milliseconds ago) const {
+    const auto t = options_.clock ? options_.clock() : std::chrono::system_clock::now();
+    return format_time(t - ago);
+  }
+
+  // PostgreSQL's leases (store_leases.cpp): this server's row, its renewal, the sweep.
+  void register_server();
+  int sweep_expired(database::Connection& db);
+  void start_heartbeat();
+  void stop_heartbeat();
+
   // Sets the status of row `id` of `table` (matches or training_sessions), finished_at now, or
   // cleared for "running". The caller has checked the status.
   void post_status(const char* table, std::int64_t id, std::string status);
@@ -48,6 +63,7 @@ class Store::Impl {
 
   std::filesystem::path file_;  // or a PostgreSQL URL
   bool postgres_ = false;       // file_ is a postgresql:// URL (database/postgres.hpp)
+  std::string server_id_;       // PostgreSQL: this server's row in `servers`
   StoreOptions options_;
   int aborted_at_open_ = 0;
 
@@ -58,6 +74,10 @@ class Store::Impl {
   void open_postgres();  // open() for a URL: the connection and the migrations
 
   int lock_fd_ = -1;  // the flock on <file>.lock
+  std::thread heartbeat_;
+  std::mutex heartbeat_mutex_;
+  std::condition_variable heartbeat_wake_;
+  bool heartbeat_stop_ = false;
 
  public:
   // Declared after it: the writer (and its cached statements) go before the connection.

@@ -34,6 +34,18 @@ std::unique_ptr<database::Connection> connect_postgres(const std::string& url) {
 }  // namespace
 
 Store::Impl::~Impl() {
+  stop_heartbeat();
+  if (postgres_ && !server_id_.empty()) {
+    // A clean stop: this server's row goes (its running rows are already stopped or aborted).
+    try {
+      writer_.call([this](database::Connection& db) {
+        database::Statement st(db, "DELETE FROM servers WHERE id = ?");
+        st.bind(1, server_id_);
+        st.exec();
+      });
+    } catch (const std::exception&) {  // the lease expires on its own
+    }
+  }
   writer_.stop();
   if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the lock
 }
@@ -75,7 +87,14 @@ void Store::Impl::acquire_file_lock() {
 void Store::Impl::open() {
   if (postgres_) {
     open_postgres();
+    try {
+      register_server();
+      aborted_at_open_ = sweep_expired(*db_);
+    } catch (const database::Error& e) {
+      throw StoreError(file_.string() + ": " + e.what());
+    }
     writer_.start(*db_);
+    start_heartbeat();
     return;
   }
   const auto where = file_.string();

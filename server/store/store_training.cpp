@@ -12,7 +12,8 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
         db,
         "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
         "params, seed, preset, started_at, robot, robot_description, "
-        "sensing, camera) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
+        "sensing, camera, server_id) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
+        "RETURNING id");
     st.bind(1, blob_text(info.drill));
     st.bind(2, info.drill_name);
     st.bind(3, info.strategy);
@@ -22,6 +23,11 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
     st.bind(7, at);
     bind_robot(st, 8, info.robot, info.robot_description);
     bind_sensing(st, 10, info.sensing, info.camera);
+    if (impl_->server_id_.empty()) {
+      st.bind_null(12);
+    } else {
+      st.bind(12, impl_->server_id_);
+    }
     if (!st.step()) throw StoreError("the insert returned no id");
     const std::int64_t id = st.column(0).as_int64();
     st.reset();

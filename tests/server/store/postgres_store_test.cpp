@@ -185,5 +185,39 @@ TEST_F(PostgresStore, AnswersEveryQueryAsTheSqliteStoreDoes) {
             api::encode_training_ball_page(lite->list_training_balls(1, {2, ""})));
 }
 
+// Several servers on one database (schema/0007_leases.sql): a running match of a server whose
+// heartbeat is within the lease stays running when another server opens; once the lease has
+// expired (here: the other server's clock is two leases later), the next server to open, or to
+// sweep, marks it aborted, and the expired server is forgotten. Clocks are injected, so nothing
+// sleeps.
+TEST_F(PostgresStore, ARunningMatchIsAbortedOnlyAfterItsServersLeaseExpires) {
+  using std::chrono::milliseconds;
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  auto at = [](std::chrono::system_clock::time_point t) {
+    StoreOptions o;
+    o.clock = [t] { return t; };
+    o.lease = milliseconds(60000);
+    return o;
+  };
+  auto a = Store::open_target(url_, at(t0));
+  ASSERT_FALSE(a->server_id().empty());
+  MatchInfo info;
+  info.strategy = "random";
+  info.opponent = "beginner";
+  const auto id = a->create_match(info);
+  // Another server, half a lease later: A is alive.
+  auto b = Store::open_target(url_, at(t0 + milliseconds(30000)));
+  EXPECT_NE(b->server_id(), a->server_id());
+  EXPECT_EQ(b->aborted_at_open(), 0);
+  EXPECT_EQ(b->match_status(id), "running");
+  EXPECT_EQ(b->sweep_expired_leases(), 0);
+  // Two leases later A's heartbeat (still t0: its clock stands still) has expired.
+  auto c = Store::open_target(url_, at(t0 + milliseconds(120000)));
+  EXPECT_EQ(c->aborted_at_open(), 1);
+  EXPECT_EQ(c->match_status(id), "aborted");
+  EXPECT_EQ(a->match_status(id), "aborted");  // every server reads the same history
+  EXPECT_EQ(c->sweep_expired_leases(), 0);    // nothing left to mark
+}
+
 }  // namespace
 }  // namespace pingpong::store

@@ -1,0 +1,104 @@
+// PostgreSQL's leases (issue 20, schema/0007_leases.sql): several servers share one database;
+// each has a row in `servers` whose heartbeat it renews every third of the lease, and each
+// running match and session names its server. A row whose server's lease has expired (it was
+// killed, or lost the database) is marked aborted by whichever server sweeps next: at its open
+// and after each of its renewals.
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+#include <spdlog/spdlog.h>
+
+#include "server/store/store_impl.hpp"
+
+namespace pingpong::store {
+
+void Store::Impl::register_server() {
+  std::random_device device;
+  char id[17];
+  std::snprintf(id, sizeof id, "%08x%08x", device(), device());
+  server_id_ = id;
+  database::Statement st(*db_, "INSERT INTO servers (id, started_at, heartbeat) VALUES (?, ?, ?)");
+  const std::string t = now();
+  st.bind(1, server_id_);
+  st.bind(2, t);
+  st.bind(3, t);
+  st.exec();
+}
+
+// The expired leases' rows, in one transaction: a running row is orphaned when no live server
+// (heartbeat within the lease) is its server; then the expired servers are forgotten.
+int Store::Impl::sweep_expired(database::Connection& db) {
+  const std::string cutoff = time_before(options_.lease);
+  const std::string t = now();
+  database::Transaction tx(db);
+  int marked = 0;
+  for (const char* table : {"matches", "training_sessions"}) {
+    database::Statement st(db, std::string("UPDATE ") + table +
+                                   " SET status = 'aborted', finished_at = ? "
+                                   "WHERE status = 'running' AND (server_id IS NULL OR server_id "
+                                   "NOT IN (SELECT id FROM servers WHERE heartbeat >= ?))");
+    st.bind(1, t);
+    st.bind(2, cutoff);
+    marked += st.exec();
+  }
+  database::Statement gone(db, "DELETE FROM servers WHERE heartbeat < ?");
+  gone.bind(1, cutoff);
+  gone.exec();
+  tx.commit();
+  return marked;
+}
+
+void Store::Impl::start_heartbeat() {
+  heartbeat_ = std::thread([this] {
+    const auto every = std::max(options_.lease / 3, std::chrono::milliseconds(1));
+    std::unique_lock lock(heartbeat_mutex_);
+    while (!heartbeat_wake_.wait_for(lock, every, [this] { return heartbeat_stop_; })) {
+      lock.unlock();
+      try {
+        writer_.call([this](database::Connection& db) {
+          auto& st = writer_.stmt(db, "UPDATE servers SET heartbeat = ? WHERE id = ?");
+          st.bind(1, now());
+          st.bind(2, server_id_);
+          if (st.exec() == 0) {
+            // Swept as expired by another server (this one stalled past its lease): back in.
+            database::Statement again(
+                db, "INSERT INTO servers (id, started_at, heartbeat) VALUES (?, ?, ?)");
+            const std::string t = now();
+            again.bind(1, server_id_);
+            again.bind(2, t);
+            again.bind(3, t);
+            again.exec();
+          }
+          if (const int n = sweep_expired(db); n > 0) {
+            spdlog::warn(
+                "store: {} match(es) or session(s) of a server whose lease expired "
+                "marked aborted",
+                n);
+          }
+        });
+      } catch (const std::exception& e) {
+        spdlog::error("store: {}: the heartbeat failed: {}", file_.string(), e.what());
+      }
+      lock.lock();
+    }
+  });
+}
+
+void Store::Impl::stop_heartbeat() {
+  {
+    std::lock_guard lock(heartbeat_mutex_);
+    heartbeat_stop_ = true;
+  }
+  heartbeat_wake_.notify_all();
+  if (heartbeat_.joinable()) heartbeat_.join();
+}
+
+const std::string& Store::server_id() const { return impl_->server_id_; }
+
+int Store::sweep_expired_leases() {
+  if (!impl_->postgres_) return 0;
+  return impl_->writer_.call([this](database::Connection& db) { return impl_->sweep_expired(db); });
+}
+
+}  // namespace pingpong::store
