@@ -193,9 +193,11 @@ bool LinearFlight::tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const 
   const double kv = params_.kv;
   const Vec3 dd2 = -kv * dv0 + km_spin.cross(dv0) + km_dspin.cross(initial_.velocity);
   // The terms past degree N: ‖δd_k‖ ≤ m^(k−2)|δd_2| + (k−2)·m^(k−3)·‖δM‖·A with m = ‖M‖. For
-  // s = m|t| ≤ (N+2)/3 successive terms shrink by s/(k+1)·(k−1)/(k−2) ≤ 1/2, so the tail is at
-  // most twice its first term (3 here). The sum stops at the first N where that tail is within
-  // kTangentTolerance of the change's scale (typically N ≈ 10 at a landing), at most n.
+  // N ≥ 3 and s = m|t| ≤ (N+2)/3, successive bounds of the position's terms shrink by at most
+  // s/(k+1)·(k−1)/(k−2) ≤ 1/3·3/2 = 1/2 and the velocity's (one more factor (k+1)/k ≤ 5/4) by
+  // 5/8, so either tail is below 8/3 of its first term (3 here). The sum stops at the first such
+  // N where that tail is within kTangentTolerance of the change's scale (typically N ≈ 10 at a
+  // landing), at most n.
   const double at = std::abs(t), s = norm_m_ * at;
   const double dd2_norm = dd2.norm(), forcing = km_dspin.norm() * accel0_;
   const double allowed_x =
@@ -211,7 +213,8 @@ bool LinearFlight::tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const 
   double tk = t * t;
   for (int N = 2;; ++N) {
     const double tail = 3.0 * (p1 * dd2_norm + (N - 1) * p2 * forcing);
-    if (3.0 * s <= N + 2 && tail <= allowed_x && (dv == nullptr || tail * (N + 1) <= allowed_v)) {
+    if (N >= 3 && 3.0 * s <= N + 2 && tail <= allowed_x &&
+        (dv == nullptr || tail * (N + 1) <= allowed_v)) {
       break;
     }
     if (N == n) return false;

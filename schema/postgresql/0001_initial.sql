@@ -83,9 +83,9 @@ CREATE TABLE strikes (
   predicted_x      DOUBLE PRECISION,                                  -- the planner's landing
   predicted_y      DOUBLE PRECISION,
   predicted_error  DOUBLE PRECISION,
-  world_x          DOUBLE PRECISION,                                  -- where it landed in the world
+  world_x          DOUBLE PRECISION,  -- where it landed in the world
   world_y          DOUBLE PRECISION,
-  error            DOUBLE PRECISION,                                  -- |world landing − target| [m]
+  error            DOUBLE PRECISION,  -- |world landing − target| [m]
   cost             DOUBLE PRECISION,
   evaluations      BIGINT NOT NULL,
   plan_time        DOUBLE PRECISION    NOT NULL,                      -- [s]

@@ -15,8 +15,10 @@ ALTER TABLE matches ADD COLUMN robot_description TEXT;            -- Robot JSON,
 ALTER TABLE training_sessions ADD COLUMN robot TEXT NOT NULL DEFAULT 'paper';
 ALTER TABLE training_sessions ADD COLUMN robot_description TEXT;  -- Robot JSON, or NULL
 
-ALTER TABLE strikes ADD COLUMN yaw   DOUBLE PRECISION NOT NULL DEFAULT 0;     -- ψ of the planned strike [rad]
-ALTER TABLE strikes ADD COLUMN pitch DOUBLE PRECISION NOT NULL DEFAULT 0;     -- θ [rad]
+-- ψ and θ of the planned strike [rad]
+ALTER TABLE strikes ADD COLUMN yaw   DOUBLE PRECISION NOT NULL DEFAULT 0;
+ALTER TABLE strikes ADD COLUMN pitch DOUBLE PRECISION NOT NULL DEFAULT 0;
 
-ALTER TABLE training_balls ADD COLUMN yaw   DOUBLE PRECISION NOT NULL DEFAULT 0;  -- ψ of the played strike
+-- ψ and θ of the played strike [rad]
+ALTER TABLE training_balls ADD COLUMN yaw   DOUBLE PRECISION NOT NULL DEFAULT 0;
 ALTER TABLE training_balls ADD COLUMN pitch DOUBLE PRECISION NOT NULL DEFAULT 0;  -- θ [rad]

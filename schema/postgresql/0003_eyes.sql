@@ -21,7 +21,7 @@ ALTER TABLE matches ADD COLUMN losses_net        BIGINT;
 ALTER TABLE matches ADD COLUMN median_position_error DOUBLE PRECISION;       -- at the strike [m]
 ALTER TABLE matches ADD COLUMN median_velocity_error DOUBLE PRECISION;       -- [m/s]
 ALTER TABLE matches ADD COLUMN median_spin_error     DOUBLE PRECISION;       -- [rad/s]
-ALTER TABLE matches ADD COLUMN median_plans          DOUBLE PRECISION;       -- plans per rally strike
+ALTER TABLE matches ADD COLUMN median_plans          DOUBLE PRECISION;  -- plans per rally strike
 
 ALTER TABLE training_sessions ADD COLUMN sensing TEXT NOT NULL DEFAULT 'state'
   CHECK (sensing IN ('camera', 'state'));
@@ -32,7 +32,7 @@ ALTER TABLE training_sessions ADD COLUMN median_spin_error     DOUBLE PRECISION;
 
 ALTER TABLE strikes ADD COLUMN frames BIGINT NOT NULL DEFAULT 0;  -- camera frames behind it
 ALTER TABLE strikes ADD COLUMN plans  BIGINT NOT NULL DEFAULT 1;  -- plans made for it
-ALTER TABLE strikes ADD COLUMN position_error DOUBLE PRECISION;                -- estimate at the strike [m]
+ALTER TABLE strikes ADD COLUMN position_error DOUBLE PRECISION;  -- estimate at the strike [m]
 ALTER TABLE strikes ADD COLUMN velocity_error DOUBLE PRECISION;                -- [m/s]
 ALTER TABLE strikes ADD COLUMN spin_error     DOUBLE PRECISION;                -- [rad/s]
 

@@ -72,8 +72,9 @@ target_link_libraries(pingpong_store PUBLIC pingpong_engine nlohmann_json::nlohm
 if(PINGPONG_POSTGRES)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
+  pkg_check_modules(PQ REQUIRED IMPORTED_TARGET libpq)  # PQconninfoParse: the URL's password
   target_sources(pingpong_store PRIVATE database/postgres.cpp)
-  target_link_libraries(pingpong_store PRIVATE PkgConfig::PQXX)
+  target_link_libraries(pingpong_store PRIVATE PkgConfig::PQXX PkgConfig::PQ)
   target_compile_definitions(pingpong_store PUBLIC PINGPONG_HAVE_POSTGRES=1)
   set_property(GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES ON)
   message(STATUS "libpqxx ${PQXX_VERSION}: the store's PostgreSQL backend is built")

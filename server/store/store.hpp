@@ -10,8 +10,10 @@
 //
 // Its SQL goes through the database seam (database/connection.hpp: connections, prepared
 // statements, columns, transactions; `?` placeholders, `INSERT … RETURNING id`), implemented for
-// SQLite by database/sqlite.cpp over SQLiteCpp; opening, the lock and the migrations' version
-// (PRAGMA user_version) are SQLite's own, in store_open.cpp (issue 20: a second backend).
+// SQLite over SQLiteCpp (database/sqlite.cpp) and, built with -DPINGPONG_POSTGRES=ON, for
+// PostgreSQL over libpqxx (database/postgres.cpp, issue 20). Opening is the backend's own
+// (store_open.cpp): a SQLite file's lock and PRAGMA user_version, a PostgreSQL database's
+// version table and the servers' leases (store_leases.cpp).
 //
 // The store takes and answers plain rows (rows.hpp) and knows nothing of the API (issue 18):
 // server/api/history_api.hpp encodes them as docs/api.md's JSON and maps the store's errors

@@ -39,7 +39,8 @@ class Store::Impl {
     return format_time(options_.clock ? options_.clock() : std::chrono::system_clock::now());
   }
 
-  // A read-only connection of its own (WAL: reads run beside the writer).
+  // A connection of its own for a read (SQLite: read-only, WAL, so reads run beside the writer;
+  // PostgreSQL: a new connection, reads in a snapshot).
   std::unique_ptr<database::Connection> reader() const;
 
   // The time `ago` before now, in the store's format (lease cutoffs).

@@ -17,6 +17,9 @@
 namespace pingpong::store {
 namespace {
 
+// pg_advisory_xact_lock's key for pingpong's migrations (any constant; released at COMMIT).
+constexpr const char* kMigrationLock = "SELECT pg_advisory_xact_lock(2026122020)";
+
 std::unique_ptr<database::Connection> connect_postgres(const std::string& url) {
 #ifdef PINGPONG_HAVE_POSTGRES
   try {
@@ -179,17 +182,18 @@ std::unique_ptr<database::Connection> Store::Impl::reader() const {
   }
 }
 
-// A PostgreSQL database: no file lock and no sweep of running rows at open (several servers may
-// share it: issue 20's leases decide that). Each migration in a transaction holding the version
-// table's lock, so two servers opening an old database do not both apply it.
+// A PostgreSQL database: no file lock (several servers may share it; the leases of
+// store_leases.cpp decide what a crash left running). Each migration in its own transaction.
 void Store::Impl::open_postgres() {
   const std::string where = file_.string();
   db_ = connect_postgres(where);
   try {
-    db_->exec("CREATE TABLE IF NOT EXISTS pingpong_schema_version (version INTEGER NOT NULL)");
+    // Every step under one advisory lock, taken in its transaction: two servers starting on a
+    // new database create the version table once and apply each migration once.
     {
       database::Transaction tx(*db_);
-      db_->exec("LOCK TABLE pingpong_schema_version IN EXCLUSIVE MODE");
+      db_->exec(kMigrationLock);
+      db_->exec("CREATE TABLE IF NOT EXISTS pingpong_schema_version (version INTEGER NOT NULL)");
       if (database::query_int(*db_, "SELECT count(*) FROM pingpong_schema_version") == 0) {
         db_->exec("INSERT INTO pingpong_schema_version (version) VALUES (0)");
       }
@@ -197,7 +201,7 @@ void Store::Impl::open_postgres() {
     }
     for (const Migration& m : postgres_migrations()) {
       database::Transaction tx(*db_);
-      db_->exec("LOCK TABLE pingpong_schema_version IN EXCLUSIVE MODE");
+      db_->exec(kMigrationLock);
       const int version = static_cast<int>(
           database::query_int(*db_, "SELECT version FROM pingpong_schema_version"));
       check_not_newer(version);

@@ -27,6 +27,9 @@ MatchPage Store::list_matches(const MatchFilter& f) const {
   }
   sql += " ORDER BY started_at DESC, id DESC LIMIT ?";
   auto db = impl_->reader();
+  // One snapshot for the list and each match's games (SQLite's open SELECT gave one; a
+  // PostgreSQL statement in autocommit would not).
+  database::Transaction snapshot(*db, database::Transaction::kSnapshot);
   database::Statement q(*db, sql);
   int i = 1;
   for (const auto& a : args) q.bind(i++, a);

@@ -1,20 +1,22 @@
-// A throw-away PostgreSQL for tests (issue 20): initdb into a temporary folder, a free port on
-// loopback, pg_ctl start, removed (stopped and deleted) by the destructor. The server runs as
-// the calling user, or as `nobody` when the tests run as root (initdb refuses root), with trust
-// authentication on 127.0.0.1 only and the superuser `pingpong`. Finds Debian's server under
-// /usr/lib/postgresql/<version>/bin (postgresql-15); available() is false without one, and a test
-// then skips, saying why.
+// A throw-away PostgreSQL for tests (issue 20): initdb into a temporary folder, pg_ctl start,
+// stopped and deleted by the destructor. It listens on a Unix socket in that folder only (no
+// TCP: the folder is its owner's alone, so trust authentication reaches no one else), as the
+// calling user, or as `nobody` when the tests run as root (initdb refuses root), superuser
+// `pingpong`. A folder left by a test process that died (its owner.pid not running) is stopped
+// and deleted by the next fixture. Finds Debian's server under /usr/lib/postgresql/<version>/bin
+// (postgresql-15); available() is false without one, and a test then skips, saying why.
 #pragma once
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <pwd.h>
-#include <sys/socket.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -28,9 +30,38 @@ class PostgresServer {
       why_ = "no PostgreSQL server (initdb under /usr/lib/postgresql/*/bin): install postgresql-15";
       return;
     }
+    remove_abandoned();
     char tmpl[] = "/tmp/pingpong_pg.XXXXXX";
     if (::mkdtemp(tmpl) == nullptr) throw std::runtime_error("mkdtemp failed");
     root_ = tmpl;
+    std::ofstream(root_ / "owner.pid") << ::getpid() << "\n";
+    try {
+      start();
+    } catch (...) {
+      stop_and_remove();
+      throw;
+    }
+  }
+  ~PostgresServer() { stop_and_remove(); }
+  PostgresServer(const PostgresServer&) = delete;
+  PostgresServer& operator=(const PostgresServer&) = delete;
+
+  bool available() const { return started_; }
+  const std::string& why_not() const { return why_; }
+  // A URL for database `name` (created by create_database, or "postgres"), through the socket.
+  std::string url(const std::string& name = "postgres") const {
+    return "postgresql://pingpong@/" + name + "?host=" + root_.string() +
+           "&port=" + std::to_string(kPort);
+  }
+  void create_database(const std::string& name) const {
+    run(bin_ + "/createdb -h " + root_.string() + " -p " + std::to_string(kPort) + " -U pingpong " +
+        name);
+  }
+
+ private:
+  static constexpr int kPort = 5432;  // only names the socket file: no TCP
+
+  void start() {
     const std::string data = (root_ / "data").string();
     run_as_ = ::geteuid() == 0 ? "nobody" : "";
     if (!run_as_.empty()) {
@@ -41,38 +72,45 @@ class PostgresServer {
         throw std::runtime_error("cannot hand " + root_.string() + " to " + run_as_);
       }
     }
-    port_ = free_port();
     run(bin_ + "/initdb -D " + data + " -U pingpong --auth=trust --encoding=UTF8 --no-sync -N");
+    started_ = true;  // from here on the destructor stops it, whatever happens
     run(bin_ + "/pg_ctl -D " + data + " -l " + (root_ / "log").string() + " -w -t 60 -o \"-p " +
-        std::to_string(port_) + " -k " + root_.string() +
-        " -c listen_addresses=127.0.0.1 -c fsync=off\" start");
-    started_ = true;
+        std::to_string(kPort) + " -k " + root_.string() +
+        " -c listen_addresses='' -c fsync=off\" start");
   }
-  ~PostgresServer() {
+  void stop_and_remove() {
     if (started_) {
       std::system(
           (as_user(bin_ + "/pg_ctl -D " + (root_ / "data").string() + " -m immediate -w stop") +
            " >/dev/null 2>&1")
               .c_str());
+      started_ = false;
     }
     std::error_code ignored;
     if (!root_.empty()) std::filesystem::remove_all(root_, ignored);
   }
-  PostgresServer(const PostgresServer&) = delete;
-  PostgresServer& operator=(const PostgresServer&) = delete;
-
-  bool available() const { return started_; }
-  const std::string& why_not() const { return why_; }
-  int port() const { return port_; }
-  // A URL for database `name` (created by create_database, or "postgres").
-  std::string url(const std::string& name = "postgres") const {
-    return "postgresql://pingpong@127.0.0.1:" + std::to_string(port_) + "/" + name;
+  // Stops and deletes the servers of test processes that died without their destructor.
+  void remove_abandoned() const {
+    std::error_code ec;
+    for (const auto& dir : std::filesystem::directory_iterator("/tmp", ec)) {
+      if (dir.path().filename().string().rfind("pingpong_pg.", 0) != 0) continue;
+      long owner = 0;
+      std::ifstream(dir.path() / "owner.pid") >> owner;
+      if (owner <= 0 || ::kill(static_cast<pid_t>(owner), 0) == 0 || errno != ESRCH) continue;
+      struct stat st {};
+      std::string user;
+      if (::stat(dir.path().c_str(), &st) == 0 && st.st_uid != ::geteuid()) {
+        const passwd* pw = ::getpwuid(st.st_uid);
+        if (pw == nullptr) continue;
+        user = std::string("runuser -u ") + pw->pw_name + " -- ";
+      }
+      std::system((user + bin_ + "/pg_ctl -D " + (dir.path() / "data").string() +
+                   " -m immediate -w stop >/dev/null 2>&1")
+                      .c_str());
+      std::filesystem::remove_all(dir.path(), ec);
+    }
   }
-  void create_database(const std::string& name) const {
-    run(bin_ + "/createdb -h 127.0.0.1 -p " + std::to_string(port_) + " -U pingpong " + name);
-  }
 
- private:
   static std::string find_bindir() {
     std::error_code ec;
     for (const auto& dir : std::filesystem::directory_iterator("/usr/lib/postgresql", ec)) {
@@ -82,21 +120,6 @@ class PostgresServer {
       }
     }
     return "";
-  }
-  static int free_port() {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = 0;
-    socklen_t len = sizeof a;
-    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-        ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-      if (fd >= 0) ::close(fd);
-      throw std::runtime_error("no free port on loopback");
-    }
-    ::close(fd);
-    return ntohs(a.sin_port);
   }
   std::string as_user(const std::string& command) const {
     return run_as_.empty() ? command : "runuser -u " + run_as_ + " -- " + command;
@@ -110,7 +133,6 @@ class PostgresServer {
 
   std::string bin_, why_, run_as_;
   std::filesystem::path root_;
-  int port_ = 0;
   bool started_ = false;
 };
 

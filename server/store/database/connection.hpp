@@ -1,5 +1,5 @@
 // The store's database seam (issue 20): a connection, its prepared statements, their columns and
-// a transaction, with one implementation per database (sqlite.hpp today). The store's
+// a transaction, with one implementation per database (sqlite.hpp, and postgres.hpp when built with it). The store's
 // SQL is written once against these: `?` placeholders numbered from 1, standard SQL that both
 // SQLite and PostgreSQL accept; what differs (opening, migrating, locking) stays with the
 // backend. Internal to server/store.

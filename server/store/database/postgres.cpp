@@ -1,5 +1,7 @@
 #include "server/store/database/postgres.hpp"
 
+#include <libpq-fe.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -24,6 +26,12 @@ auto translated(F&& f) -> decltype(f()) {
     throw Error(e.what());
   } catch (const pqxx::conversion_error& e) {
     throw Error(e.what());
+  } catch (const pqxx::argument_error& e) {
+    throw Error(e.what());
+  } catch (const pqxx::range_error& e) {
+    throw Error(e.what());
+  } catch (const pqxx::internal_error& e) {
+    throw Error(e.what());
   }
 }
 
@@ -46,7 +54,14 @@ class PgStatement final : public StatementImpl {
         name_(std::move(name)),
         params_(static_cast<std::size_t>(parameters)) {}
   void bind_int64(int index, std::int64_t value) override { slot(index) = std::to_string(value); }
-  void bind_double(int index, double value) override { slot(index) = double_text(value); }
+  void bind_double(int index, double value) override {
+    // NaN as NULL, as SQLite stores it.
+    if (std::isnan(value)) {
+      slot(index) = std::nullopt;
+    } else {
+      slot(index) = double_text(value);
+    }
+  }
   void bind_text(int index, const std::string& value) override { slot(index) = value; }
   void bind_null(int index) override { slot(index) = std::nullopt; }
   bool step() override {
@@ -77,7 +92,8 @@ class PgStatement final : public StatementImpl {
       // A numeric or boolean column: read it as a number (an aggregate's NUMERIC, 't' / 'f').
       if (text == "t") return 1;
       if (text == "f") return 0;
-      return static_cast<std::int64_t>(std::llround(std::strtod(f.c_str(), nullptr)));
+      // Truncated toward zero, as SQLite reads a REAL as an integer.
+      return static_cast<std::int64_t>(std::strtod(f.c_str(), nullptr));
     }
     return v;
   }
@@ -168,14 +184,21 @@ void PgStatement::run() {
   row_ = -1;
 }
 
-// "postgresql://user:secret@host/db" → "postgresql://user@host/db" (for messages).
-std::string without_password(const std::string& url) {
-  const auto scheme = url.find("://");
-  if (scheme == std::string::npos) return url;
-  const auto at = url.find('@', scheme + 3);
-  const auto colon = url.find(':', scheme + 3);
-  if (at == std::string::npos || colon == std::string::npos || colon > at) return url;
-  return url.substr(0, colon) + url.substr(at);
+// Whether libpq would read a password out of `url` (user:password@, or ?password=), by libpq's
+// own parser; false also for a URL it cannot parse (the connection then says why).
+bool holds_password(const std::string& url) {
+  char* error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(url.c_str(), &error);
+  if (error != nullptr) PQfreemem(error);
+  if (options == nullptr) return false;
+  bool found = false;
+  for (const PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+    if (std::string_view(o->keyword) == "password" && o->val != nullptr && o->val[0] != '\0') {
+      found = true;
+    }
+  }
+  PQconninfoFree(options);
+  return found;
 }
 
 }  // namespace
@@ -202,11 +225,10 @@ std::string numbered_placeholders(const std::string& sql, int* count) {
   return out;
 }
 
-
 std::unique_ptr<Connection> open_postgres(const std::string& url) {
-  if (without_password(url) != url) {
-    throw Error("the database URL must not hold a password (" + without_password(url) +
-                "): use PGPASSWORD or ~/.pgpass");
+  if (holds_password(url)) {
+    // Not even the rest of the URL in the message: it goes to logs.
+    throw Error("the database URL must not hold a password: use PGPASSWORD or ~/.pgpass");
   }
   try {
     return std::make_unique<PgConnection>(url);

@@ -32,13 +32,24 @@ TEST(PostgresUrl, IsRecognisedAndAPasswordInItIsRefused) {
   EXPECT_TRUE(Store::is_url("postgres://h/db"));
   EXPECT_FALSE(Store::is_url("history.db"));
   EXPECT_FALSE(Store::is_url("/var/lib/postgresql://x"));
+  for (const std::string url : {"postgresql://coach:hunter2@127.0.0.1:1/db",
+                                "postgresql://coach@127.0.0.1:1/db?password=hunter2",
+                                "postgres://127.0.0.1:1/db?sslmode=disable&password=hunter2"}) {
+    try {
+      open_postgres(url);
+      FAIL() << "a password in the URL was accepted: " << url;
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.find("hunter2"), std::string::npos) << what;
+      EXPECT_NE(what.find("PGPASSWORD"), std::string::npos) << what;
+    }
+  }
+  // An @ in the query is not a password: refused for the connection, not for holding one.
   try {
-    open_postgres("postgresql://coach:hunter2@127.0.0.1:1/db");
-    FAIL() << "a password in the URL was accepted";
+    open_postgres("postgresql://127.0.0.1:1/db?application_name=a@b");
+    FAIL() << "connected to port 1";
   } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.find("hunter2"), std::string::npos) << what;
-    EXPECT_NE(what.find("PGPASSWORD"), std::string::npos) << what;
+    EXPECT_EQ(std::string(e.what()).find("PGPASSWORD"), std::string::npos) << e.what();
   }
 }
 
@@ -47,6 +58,7 @@ class PostgresDatabase : public ::testing::Test {
   static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
   static void TearDownTestSuite() { server_.reset(); }
   void SetUp() override {
+    ASSERT_NE(server_, nullptr) << "the throw-away PostgreSQL could not be set up";
     if (!server_->available()) GTEST_SKIP() << server_->why_not();
     db_ = open_postgres(server_->url());
     db_->exec("DROP TABLE IF EXISTS t");

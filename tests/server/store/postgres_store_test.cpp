@@ -116,6 +116,7 @@ class PostgresStore : public ::testing::Test {
   static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
   static void TearDownTestSuite() { server_.reset(); }
   void SetUp() override {
+    ASSERT_NE(server_, nullptr) << "the throw-away PostgreSQL could not be set up";
     if (!server_->available()) GTEST_SKIP() << server_->why_not();
     static int n = 0;
     const std::string name = "store_test_" + std::to_string(++n);
