@@ -14,10 +14,9 @@ option(PINGPONG_WERROR "Treat compiler warnings as errors" OFF)
 option(PINGPONG_BUILD_TESTS "Build the unit tests" ON)
 option(PINGPONG_BUILD_BENCH "Build the benchmarks" ON)
 option(PINGPONG_BENCH_PEER "Build the pagmo2 peer comparison (needs libpagmo-dev)" ON)
-# The store's PostgreSQL backend (issue 20; needs Debian's libpqxx-dev, and postgresql-15 for its
-# tests). Off until scripts/setup.sh installs both, so that the default build stays what the
-# README's commands set up.
-option(PINGPONG_POSTGRES "Build the store's PostgreSQL backend (needs libpqxx-dev)" OFF)
+# The store's PostgreSQL backend (issue 20; Debian's libpqxx-dev, and postgresql-15 for its tests:
+# scripts/setup.sh installs both). OFF builds a server that refuses a postgresql:// --db.
+option(PINGPONG_POSTGRES "Build the store's PostgreSQL backend (needs libpqxx-dev)" ON)
 option(PINGPONG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PINGPONG_FUZZ "Build the libFuzzer targets (clang; everything instrumented, with ASan and UBSan)" OFF)
 

@@ -7,7 +7,9 @@
 #   runtime  only what the built server needs to run (docker/Dockerfile's last stage);
 #            tests/docker checks this list against the libraries the binary links
 #   run      what building and serving need (scripts/run.sh): compiler, CMake, the libraries
-#   dev      run + GoogleTest and Google Benchmark (scripts/build.sh: the whole dev build)
+#            (libpqxx-dev: the store's PostgreSQL backend, used only with --db postgresql://…)
+#   dev      run + GoogleTest, Google Benchmark and PostgreSQL 15 (scripts/build.sh: the whole
+#            dev build and its tests)
 #   fuzz     run + clang and its libFuzzer/sanitizer runtime (scripts/fuzz.sh)
 #   test     dev + fuzz + the browser tests' tool chain: Debian's Chromium, a Node.js and npm
 #            (the machine's own when it has one, else Debian's), playwright-core by `npm ci`
@@ -16,14 +18,17 @@
 set -euo pipefail
 mode="${1:-${PINGPONG_SETUP:-run}}"
 
-RUNTIME_PACKAGES=(libsqlite3-0 libspdlog1.10 libfmt9 sqlite3 curl ca-certificates)
+RUNTIME_PACKAGES=(libsqlite3-0 libspdlog1.10 libfmt9 libpqxx-6.4 sqlite3 curl ca-certificates)
 RUN_PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libboost-dev libboost-system-dev
   libsqlite3-dev sqlite3 libsqlitecpp-dev libspdlog-dev
+  libpqxx-dev
 )
-DEV_PACKAGES=(libgtest-dev libgmock-dev libbenchmark-dev)
+# postgresql-15: the server the PostgreSQL store tests start for themselves (initdb in a temporary
+# folder); none is configured or started for the machine.
+DEV_PACKAGES=(libgtest-dev libgmock-dev libbenchmark-dev postgresql-15)
 # clang 14 is Debian 12's; libclang-rt-14-dev holds libFuzzer and clang's ASan/UBSan runtimes.
 FUZZ_PACKAGES=(clang libclang-rt-14-dev)
 E2E_PACKAGES=(chromium)

@@ -129,16 +129,19 @@ TEST_F(StoreTest, RefusesAFileThatIsNotADatabaseAndAMissingFolder) {
 TEST_F(StoreTest, AUrlOpensThePostgresBackendOrSaysItIsNotBuiltIn) {
   EXPECT_TRUE(Store::is_url("postgresql://coach@db.example/pingpong"));
   EXPECT_FALSE(Store::is_url(db_path().string()));
-#ifdef PINGPONG_HAVE_POSTGRES
-  GTEST_SKIP() << "built with PostgreSQL: postgres_store_test opens one";
-#else
+  // Nothing listens on port 1: a build with the backend says it cannot connect (postgres_store_test
+  // opens a real one), a build without it says so; neither hangs or opens a file of that name.
   try {
     Store::open_target("postgresql://coach@127.0.0.1:1/pingpong");
-    FAIL() << "a URL opened without the backend";
+    FAIL() << "a URL to nowhere opened";
   } catch (const StoreError& e) {
+#ifdef PINGPONG_HAVE_POSTGRES
+    EXPECT_NE(std::string(e.what()).find("cannot connect"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("127.0.0.1"), std::string::npos) << e.what();
+#else
     EXPECT_NE(std::string(e.what()).find("without PostgreSQL"), std::string::npos) << e.what();
-  }
 #endif
+  }
 }
 
 TEST_F(StoreTest, OneWriterAtATimeSoALiveMatchIsNeverMarkedAborted) {
