@@ -560,8 +560,8 @@ int main(int argc, char** argv) {
   match->add_option("--best-of", match_args.best_of, "games: 1, 3, 5 or 7 (default 5)");
   match->add_option("--seed", match_args.seed, "the match's seed: the same seed, the same match");
   match->add_option("--db", match_args.db,
-                    "SQLite store FILE: the match's rallies and strikes are recorded as it "
-                    "is played (created and migrated when needed)");
+                    "the store, a SQLite FILE or a postgresql:// URL: the match's rallies and "
+                    "strikes are recorded as it is played (created and migrated when needed)");
   match->add_flag("--json", match_args.json, "print the summary as JSON");
   match->add_option("--preset", match_args.preset,
                     "planner preset: paper or default (compensation on in both)");
@@ -578,8 +578,8 @@ int main(int argc, char** argv) {
                     "the strategy's parameters as a JSON object");
   train->add_option("--seed", train_args.seed, "the session's seed");
   train->add_option("--db", train_args.db,
-                    "SQLite store FILE: the session and its balls are recorded (created and "
-                    "migrated when needed)");
+                    "the store, a SQLite FILE or a postgresql:// URL: the session and its balls "
+                    "are recorded (created and migrated when needed)");
   train->add_flag("--json", train_args.json, "print the results as JSON");
   train->add_option("--preset", train_args.preset, "planner preset: paper or default");
   train->add_option("--robot", train_args.robot,
@@ -614,8 +614,8 @@ int main(int argc, char** argv) {
       ->type_name("INT");
   evaluate->add_flag("--json", evaluate_args.json, "print the report as JSON");
   evaluate->add_option("--db", evaluate_args.db,
-                       "SQLite store FILE: every match is recorded as `pingpong match --db` "
-                       "records it");
+                       "the store, a SQLite FILE or a postgresql:// URL: every match is "
+                       "recorded as `pingpong match --db` records it");
 
   pingpong::ServeArgs serve_args;
   auto* serve = app.add_subcommand(
@@ -623,7 +623,10 @@ int main(int argc, char** argv) {
                "SIGTERM; prints the dashboard's URL (with the coach token)");
   serve->add_option("--host", serve_args.host, "address to bind (default 127.0.0.1: loopback)");
   serve->add_option("--port", serve_args.port, "TCP port (default 8080; 0: any free port)");
-  serve->add_option("--db", serve_args.db, "SQLite store FILE (default data/pingpong.db)");
+  serve->add_option("--db", serve_args.db,
+                    "the store: a SQLite FILE (default data/pingpong.db) or a postgresql://user@"
+                    "host/db URL, shared with other servers (the password from PGPASSWORD or "
+                    "~/.pgpass, never in the URL)");
   serve->add_option("--web", serve_args.web,
                     "the dashboard's folder (default web/; \"\": no static files)");
   serve->add_option("--threads", serve_args.threads, "I/O threads (default: one per core)")

@@ -24,6 +24,7 @@
 #include "server/http/listener.hpp"
 #include "server/http/rate_limit.hpp"
 #include "server/service/match_service.hpp"
+#include "server/service/peer_feed.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
 #include "server/store/store.hpp"
@@ -100,7 +101,9 @@ int run_serve(const ServeArgs& args) {
       const fs::path db(args.db);
       if (db.has_parent_path()) fs::create_directories(db.parent_path());
     }
-    store = store::Store::open_target(args.db);
+    store::StoreOptions options;
+    options.lease = std::chrono::milliseconds(static_cast<long>(args.db_lease_seconds * 1000.0));
+    store = store::Store::open_target(args.db, std::move(options));
   } catch (const std::exception& e) {
     std::cerr << "error: db: " << e.what() << "\n";
     return 1;
@@ -141,6 +144,14 @@ int run_serve(const ServeArgs& args) {
   ctx.matches = matches.get();
   ctx.training = training.get();
   ctx.hub = &hub;
+  // The other servers of a shared PostgreSQL: their matches' events, settings and commands.
+  service::PeerFeed peers(*store, &hub, settings.get(), matches.get());
+  try {
+    peers.start();
+  } catch (const std::exception& e) {
+    std::cerr << "error: db: " << e.what() << "\n";
+    return 1;
+  }
 
   net::io_context ioc(threads);
   std::unique_ptr<net::thread_pool> compute;
@@ -194,6 +205,7 @@ int run_serve(const ServeArgs& args) {
   const int signal = signalled.get_future().get();
   spdlog::info("signal {}: shutting down", signal);
   listener->stop();
+  peers.stop();
   matches->stop_all_and_wait();
   training->stop_all_and_wait();
   if (compute) compute->join();  // the plans being computed are answered first

@@ -27,6 +27,9 @@ struct ServeArgs {
   int rate_burst = 40;
   std::vector<std::string> cors_origins;  // --cors-origin; empty: CORS off
   int plan_queue = 64;  // with --plan-threads: requests queued or running at most; more get 503
+  // A PostgreSQL store (issue 20): a server silent this long is gone, and the others abort its
+  // running matches (store::StoreOptions::lease).
+  double db_lease_seconds = 15.0;
 };
 
 // The options above that the first version of `serve` did not have, on `serve` (CLI11).

@@ -28,6 +28,11 @@ void add_serve_limit_options(CLI::App& serve, ServeArgs& args) {
                   "with --plan-threads: at most this many plan and simulate requests queued or "
                   "running on the pool (default 64; more get 503 with Retry-After)")
       ->check(CLI::Range(1, 100000));
+  serve
+      .add_option("--db-lease", args.db_lease_seconds,
+                  "with a postgresql:// --db: a server whose heartbeat is older than this many "
+                  "seconds is gone, and another marks its running matches aborted (default 15)")
+      ->check(CLI::Range(0.3, 3600.0));
   serve.add_option("--cors-origin", args.cors_origins,
                    "allow this origin (scheme://host[:port]) to call the API from a browser "
                    "(CORS); repeatable; default: none (CORS off)");

@@ -6,6 +6,7 @@ add_library(pingpong_service
   settings.cpp
   etag.cpp
   match_recorder.cpp
+  peer_feed.cpp
   ws_conversation.cpp
   match_service.cpp
   training_service.cpp

@@ -139,11 +139,26 @@ hub::Message MatchRecorder::envelope(const std::string& type, api::json payload)
 }
 
 void MatchRecorder::publish(const hub::Message& text, bool last) {
+  announce(*text, last);
   if (!hub_) return;
   if (last) {
     hub_->publish_last(id_, text);
   } else {
     hub_->publish(id_, text);
+  }
+}
+
+// The other servers on the database (peer_feed.hpp) hear of each envelope as it is sent: the
+// envelope itself when it fits a notice, else only its seq (they read it once it is stored).
+// A notice follows the writes queued before it, so a point's comes after its rally's commit.
+void MatchRecorder::announce(const std::string& text, bool last) {
+  if (!store_.shared()) return;
+  std::string body = std::to_string(id_) + " " + std::to_string(seq_ - 1) + (last ? " 1 " : " 0 ");
+  if (body.size() + text.size() <= store::Store::kMaxNoticeBody) body += text;
+  try {
+    store_.send_notice("event", body);
+  } catch (const std::exception& e) {
+    spdlog::warn("match {}: cannot tell the other servers: {}", id_, e.what());
   }
 }
 

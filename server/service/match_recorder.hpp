@@ -3,7 +3,8 @@
 // that writes the match's rows (store::Store::match_writer), turns every event into its envelope
 // {"type", "match", "seq" (0, 1, … no gaps), "payload"} (server/api/event_api.hpp) once, stores
 // those very envelopes as the match's event stream (a rally's in the rally's transaction, the
-// rest as parts of their own), and publishes them to a Hub when it has one. So a match played on
+// rest as parts of their own), and publishes them to a Hub when it has one and, on a shared
+// PostgreSQL, to the other servers (a notice per envelope; peer_feed.hpp). So a match played on
 // the command line replays in the dashboard exactly like one the server played.
 //
 // What it does not do: pace, stop or take coach commands (the service's Run does, around it).
@@ -73,6 +74,7 @@ class MatchRecorder final : public match::MatchObserver {
  private:
   hub::Message envelope(const std::string& type, api::json payload);
   void publish(const hub::Message& text, bool last = false);
+  void announce(const std::string& text, bool last);
   void emit(const std::string& type, api::json payload);
   void store_part(std::optional<int> rally);
 

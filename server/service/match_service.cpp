@@ -310,6 +310,17 @@ int MatchService::set_strategy(std::int64_t id, const api::json& payload) {
   return run->set_strategy(std::move(s), change.strategy, std::move(full));
 }
 
+void MatchService::check_objectives(const api::json& payload) const {
+  decode_objective_list(payload, "payload.");
+}
+
+void MatchService::check_strategy(const api::json& payload) const {
+  const StrategyChange change = decode_strategy_change(payload);
+  const api::json params =
+      change.params ? *change.params : settings_.strategy_config(change.strategy);
+  make_strategy(change.strategy, nlohmann::json::parse(params.dump()), "payload.");
+}
+
 bool MatchService::is_running(std::int64_t id) const {
   std::shared_ptr<Run> run;
   {

@@ -61,6 +61,10 @@ class MatchService {
   // "payload.<field>"; ApiError 404 unknown match, 409 not running.
   int set_objectives(std::int64_t id, const api::json& payload);
   int set_strategy(std::int64_t id, const api::json& payload);
+  // The payloads' checks alone (FieldError as above), for a match of another server
+  // (peer_feed.hpp's forward_command).
+  void check_objectives(const api::json& payload) const;
+  void check_strategy(const api::json& payload) const;
 
   // Whether the match is being played (or queued) by this service now.
   bool is_running(std::int64_t id) const;

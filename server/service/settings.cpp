@@ -73,21 +73,41 @@ std::vector<planner::Objective> decode_objective_list(const api::json& body,
 
 Settings::Settings(store::Store* store) : store_(store) {
   objectives_ = api::json{{"objectives", api::json::array()}, {"updated_at", nullptr}};
+  reload();
+}
+
+void Settings::reload() {
   if (!store_) return;
+  std::map<std::string, api::json> configs;
   for (const auto& [name, params] : store_->strategy_configs()) {
     if (!strategies::Registry::global().contains(name)) continue;
     try {
-      configs_[name] = validated_params(name, params, "params.");
+      configs[name] = validated_params(name, params, "params.");
     } catch (const api::FieldError&) {
       // A stored configuration the current schema refuses: the defaults apply.
     }
   }
   api::json stored = api::encode_objectives(store_->objectives());
+  std::vector<planner::Objective> terms;
+  api::json objectives = api::json{{"objectives", api::json::array()}, {"updated_at", nullptr}};
   try {
-    terms_ = decode_objective_list(api::json{{"objectives", stored.at("objectives")}});
-    objectives_ = std::move(stored);
+    terms = decode_objective_list(api::json{{"objectives", stored.at("objectives")}});
+    objectives = std::move(stored);
   } catch (const std::exception&) {
-    terms_.clear();  // unreadable stored objectives: none
+    terms.clear();  // unreadable stored objectives: none
+  }
+  std::lock_guard lock(mutex_);
+  configs_ = std::move(configs);
+  objectives_ = std::move(objectives);
+  terms_ = std::move(terms);
+}
+
+// The other servers on a shared database reload (peer_feed.hpp).
+void Settings::tell_others() const {
+  try {
+    store_->send_notice("settings", "");
+  } catch (const std::exception&) {
+    // Only on SQLite's side of a misuse: a notice without a body always fits.
   }
 }
 
@@ -141,7 +161,10 @@ api::json Settings::put_strategy_config(const std::string& name, const api::json
   const api::json& params = r.require("params");
   r.finish();
   api::json config = validated_params(name, params, "");
-  if (store_) store_->put_strategy_config(name, config);
+  if (store_) {
+    store_->put_strategy_config(name, config);
+    tell_others();
+  }
   configs_[name] = std::move(config);
   return strategy_locked(name);
 }
@@ -158,6 +181,7 @@ api::json Settings::put_objectives(const api::json& body, const Precondition& ch
   const api::json list = api::encode_objectives(terms);
   if (store_) {
     objectives_ = api::encode_objectives(store_->put_objectives(store::objective_records(terms)));
+    tell_others();
   } else {
     objectives_ = api::json{{"objectives", list}, {"updated_at", iso_now()}};
   }

@@ -1,5 +1,6 @@
 // The server's current settings (issue 8): each strategy's configuration and the coach's
-// objective terms, loaded from the store at construction and saved to it on every change.
+// objective terms, loaded from the store at construction and saved to it on every change (on a
+// shared PostgreSQL the other servers are told, and reload).
 // Thread-safe.
 #pragma once
 
@@ -48,10 +49,14 @@ class Settings {
   api::json put_objectives(const api::json& body, const Precondition& check = {});
   // The coach's objective terms, decoded (what a new match appends to every intent).
   std::vector<planner::Objective> objective_terms() const;
+  // Reads the configurations and objectives from the store again (another server on a shared
+  // database changed them; peer_feed.hpp). Nothing without a store.
+  void reload();
 
  private:
   api::json strategy_locked(const std::string& name) const;  // mutex_ held
   api::json config_locked(const std::string& name) const;    // mutex_ held
+  void tell_others() const;
 
   store::Store* store_;
   mutable std::mutex mutex_;

@@ -9,6 +9,7 @@
 #include "server/auth/bearer.hpp"
 #include "server/hub/hub.hpp"
 #include "server/service/match_service.hpp"
+#include "server/service/peer_feed.hpp"
 #include "server/store/store.hpp"
 
 namespace pingpong::service {
@@ -37,15 +38,19 @@ void subscribe(const AppContext& ctx, bool& coach, const ClientMessage& message,
     }
     coach = true;
   }
+  std::string status;
   if (!ref.all && ctx.store) {  // ApiError 404 if none
-    api::store_call([&] { return ctx.store->match_status(ref.id); });
+    status = api::store_call([&] { return ctx.store->match_status(ref.id); });
   }
   // Exactly one match_over per subscription, even while the match ends: asked before the
   // subscription, "running" means the hub will hand out its match_over unless it already has
   // (the hub says so, under the lock it hands it out with); a match not running here (an
   // earlier run's, or over) gets the stored Match. A match of this server that is over has
   // handed out its last message before it stops counting as running.
-  const bool was_running = ctx.matches && ctx.matches->is_running(ref.id);
+  // On a shared database a match running on another server counts as running: its envelopes,
+  // match_over included, reach the hub through the PeerFeed (peer_feed.hpp).
+  const bool was_running = (ctx.matches && ctx.matches->is_running(ref.id)) ||
+                           (ctx.store && ctx.store->shared() && status == "running");
   bool ended = false;
   if (ctx.hub) {
     if (ref.all) {
@@ -60,6 +65,9 @@ void subscribe(const AppContext& ctx, bool& coach, const ClientMessage& message,
     json match = api::match_json(*ctx.store, ref.id);
     match.erase("games_detail");
     out.push_back(json{{"type", "match_over"}, {"match", ref.id}, {"payload", std::move(match)}});
+    // Its one match_over is this one: nothing more of the match from the hub (another server's
+    // feed could still be handing out its end).
+    if (ctx.hub) ctx.hub->unsubscribe(ref.id, self.get());
   }
 }
 
@@ -77,7 +85,28 @@ json unsubscribe(const AppContext& ctx, const MatchRef& ref, hub::Subscriber* se
 json coach_command(const AppContext& ctx, const ClientMessage& message) {
   if (!ctx.matches) throw api::ApiError(503, "Service Unavailable", "no match service");
   const std::int64_t id = message.match.id;
-  const int from = message.type == ClientMessageType::kSetObjectives
+  const bool objectives = message.type == ClientMessageType::kSetObjectives;
+  // A match running on another server of the shared database: checked here, applied there.
+  if (!ctx.matches->is_running(id) && ctx.store && ctx.store->shared() &&
+      api::store_call([&] { return ctx.store->match_status(id); }) == "running") {
+    if (objectives) {
+      ctx.matches->check_objectives(message.payload);
+    } else {
+      ctx.matches->check_strategy(message.payload);
+    }
+    try {
+      forward_command(*ctx.store, id, std::string(api::type_name(message.type)), message.payload);
+    } catch (const std::invalid_argument& e) {
+      throw api::ApiError(413, "Content Too Large", e.what(), "payload");
+    }
+    return json{{"type", "ack"},
+                {"payload",
+                 {{"request", std::string(api::type_name(message.type))},
+                  {"match", id},
+                  {"from_rally", nullptr},
+                  {"forwarded", true}}}};
+  }
+  const int from = objectives
                        ? ctx.matches->set_objectives(id, message.payload)
                        : ctx.matches->set_strategy(id, message.payload);
   return json{{"type", "ack"},

@@ -51,6 +51,7 @@ add_library(pingpong_store
   store.cpp
   store_open.cpp
   store_leases.cpp
+  store_notices.cpp
   writer_thread.cpp
   match_writer.cpp
   store_queries.cpp

@@ -36,6 +36,7 @@
 #include "engine/match/match.hpp"
 #include "server/store/errors.hpp"
 #include "server/store/event_rows.hpp"
+#include "server/store/notices.hpp"
 #include "server/store/rows.hpp"
 
 namespace pingpong::store {
@@ -129,9 +130,9 @@ class Store {
   static std::unique_ptr<Store> open(const std::filesystem::path& file, StoreOptions options = {});
   // `target` a file's path (as above) or a postgresql:// URL (issue 20, database/postgres.hpp:
   // the password from PGPASSWORD or ~/.pgpass): migrated with schema/postgresql/, the version
-  // in the table pingpong_schema_version. Not yet: several servers on one database (no lease,
-  // so open() does not sweep running rows there). StoreError when this program was built
-  // without PostgreSQL (libpqxx-dev).
+  // in the table pingpong_schema_version. Several servers may share it: each holds a lease
+  // (store_leases.cpp) and open() marks aborted only the running rows of servers whose lease has
+  // expired. StoreError when this program was built without PostgreSQL (libpqxx-dev).
   static std::unique_ptr<Store> open_target(const std::string& target, StoreOptions options = {});
   // True for a postgresql:// (or postgres://) URL.
   static bool is_url(const std::string& target);
@@ -152,6 +153,21 @@ class Store {
   // (or that name none), forgets expired servers; how many rows it marked. open() does it, and
   // the heartbeat after each renewal. 0 for SQLite (one writer: open() marks every running row).
   int sweep_expired_leases();
+  // ---- several servers on one database (issue 20; notices.hpp, store_notices.cpp) ----
+  // True when other servers may share the database (PostgreSQL).
+  bool shared() const;
+  // Tells every other server on the database (their notice_feed()s) `topic` (one word) and
+  // `body`, after every write queued before it: asynchronous, on the writer thread. Nothing for
+  // SQLite. std::invalid_argument for a topic with a space or a body over kMaxNoticeBody bytes.
+  void send_notice(const std::string& topic, const std::string& body);
+  static constexpr std::size_t kMaxNoticeBody = 7000;  // PostgreSQL's NOTIFY takes < 8000
+  // The other servers' notices, on a connection of its own; nullptr for SQLite. StoreError.
+  std::unique_ptr<NoticeFeed> notice_feed() const;
+  // `callback` gets the matches a sweep marked aborted because their server's lease expired,
+  // on the heartbeat's thread after the sweep's commit (it may call the store); at once, with
+  // those open() marked. One callback; an empty one stops the calls.
+  void on_leases_expired(std::function<void(const std::vector<std::int64_t>&)> callback);
+
   // A read works (GET /api/health "database": "ok").
   bool healthy() const;
   // Waits until every queued write is committed. Throws StoreError if a queued write failed
@@ -228,6 +244,9 @@ class Store {
   // events, and the game_over it ended a game with). store::NotFound for no such match.
   EventPage list_events(std::int64_t match_id, const PageRequest& page,
                         std::optional<int> rally = std::nullopt) const;
+  // The parts holding the envelopes with seq > after_seq, page_size (1–200) of them, as
+  // list_events' pages (a server catching up with another's match). NotFound.
+  EventPage list_events_after(std::int64_t match_id, std::int64_t after_seq, int page_size) const;
 
   // ---- strikes and balls (the exports) ----
   // A match's robot strikes, oldest first (by rally, then strike); page_size / page_token as

@@ -107,4 +107,12 @@ EventPage Store::list_events(std::int64_t match_id, const PageRequest& page,
   return out;
 }
 
+EventPage Store::list_events_after(std::int64_t match_id, std::int64_t after_seq,
+                                   int page_size) const {
+  PageRequest page;
+  page.page_size = page_size;
+  if (after_seq >= 0) page.page_token = index_token('e', after_seq);
+  return list_events(match_id, page);
+}
+
 }  // namespace pingpong::store

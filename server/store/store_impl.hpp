@@ -10,11 +10,14 @@
 #include "server/store/database/connection.hpp"
 
 #include <condition_variable>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <string_view>
 #include <thread>
+#include <vector>
 
 #include "server/store/event_rows.hpp"
 #include "server/store/writer_thread.hpp"
@@ -51,7 +54,10 @@ class Store::Impl {
 
   // PostgreSQL's leases (store_leases.cpp): this server's row, its renewal, the sweep.
   void register_server();
-  int sweep_expired(database::Connection& db);
+  // The rows marked, and the matches among them in `matches` (when given).
+  int sweep_expired(database::Connection& db, std::vector<std::int64_t>* matches = nullptr);
+  // Hands `matches` to on_leases_expired's callback (or keeps them for it, at open).
+  void report_expired(std::vector<std::int64_t> matches);
   void start_heartbeat();
   void stop_heartbeat();
 
@@ -67,6 +73,11 @@ class Store::Impl {
   std::string server_id_;       // PostgreSQL: this server's row in `servers`
   StoreOptions options_;
   int aborted_at_open_ = 0;
+
+  // Store::on_leases_expired's callback, and the matches open() marked before there was one.
+  std::mutex expired_mutex_;
+  std::function<void(const std::vector<std::int64_t>&)> on_expired_;
+  std::vector<std::int64_t> expired_at_open_;
 
  private:
   void acquire_file_lock();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <random>
+#include <string_view>
 
 #include <spdlog/spdlog.h>
 
@@ -28,19 +29,26 @@ void Store::Impl::register_server() {
 
 // The expired leases' rows, in one transaction: a running row is orphaned when no live server
 // (heartbeat within the lease) is its server; then the expired servers are forgotten.
-int Store::Impl::sweep_expired(database::Connection& db) {
+int Store::Impl::sweep_expired(database::Connection& db, std::vector<std::int64_t>* matches) {
   const std::string cutoff = time_before(options_.lease);
   const std::string t = now();
   database::Transaction tx(db);
   int marked = 0;
   for (const char* table : {"matches", "training_sessions"}) {
+    // RETURNING: the rows this server marked (two sweeping at once mark each row once).
     database::Statement st(db, std::string("UPDATE ") + table +
                                    " SET status = 'aborted', finished_at = ? "
                                    "WHERE status = 'running' AND (server_id IS NULL OR server_id "
-                                   "NOT IN (SELECT id FROM servers WHERE heartbeat >= ?))");
+                                   "NOT IN (SELECT id FROM servers WHERE heartbeat >= ?)) "
+                                   "RETURNING id");
     st.bind(1, t);
     st.bind(2, cutoff);
-    marked += st.exec();
+    while (st.step()) {
+      ++marked;
+      if (matches != nullptr && std::string_view(table) == "matches") {
+        matches->push_back(st.column(0).as_int64());
+      }
+    }
   }
   database::Statement gone(db, "DELETE FROM servers WHERE heartbeat < ?");
   gone.bind(1, cutoff);
@@ -55,8 +63,9 @@ void Store::Impl::start_heartbeat() {
     std::unique_lock lock(heartbeat_mutex_);
     while (!heartbeat_wake_.wait_for(lock, every, [this] { return heartbeat_stop_; })) {
       lock.unlock();
+      std::vector<std::int64_t> expired;
       try {
-        writer_.call([this](database::Connection& db) {
+        writer_.call([this, &expired](database::Connection& db) {
           auto& st = writer_.stmt(db, "UPDATE servers SET heartbeat = ? WHERE id = ?");
           st.bind(1, now());
           st.bind(2, server_id_);
@@ -70,19 +79,38 @@ void Store::Impl::start_heartbeat() {
             again.bind(3, t);
             again.exec();
           }
-          if (const int n = sweep_expired(db); n > 0) {
+          if (const int n = sweep_expired(db, &expired); n > 0) {
             spdlog::warn(
                 "store: {} match(es) or session(s) of a server whose lease expired "
                 "marked aborted",
                 n);
           }
         });
+        report_expired(std::move(expired));
       } catch (const std::exception& e) {
         spdlog::error("store: {}: the heartbeat failed: {}", file_.string(), e.what());
       }
       lock.lock();
     }
   });
+}
+
+void Store::Impl::report_expired(std::vector<std::int64_t> matches) {
+  if (matches.empty()) return;
+  std::function<void(const std::vector<std::int64_t>&)> callback;
+  {
+    std::lock_guard lock(expired_mutex_);
+    if (!on_expired_) {
+      expired_at_open_.insert(expired_at_open_.end(), matches.begin(), matches.end());
+      return;
+    }
+    callback = on_expired_;
+  }
+  try {
+    callback(matches);
+  } catch (const std::exception& e) {
+    spdlog::error("store: after a lease expired: {}", e.what());
+  }
 }
 
 void Store::Impl::stop_heartbeat() {
@@ -98,7 +126,11 @@ const std::string& Store::server_id() const { return impl_->server_id_; }
 
 int Store::sweep_expired_leases() {
   if (!impl_->postgres_) return 0;
-  return impl_->writer_.call([this](database::Connection& db) { return impl_->sweep_expired(db); });
+  std::vector<std::int64_t> matches;
+  const int n = impl_->writer_.call(
+      [&](database::Connection& db) { return impl_->sweep_expired(db, &matches); });
+  impl_->report_expired(std::move(matches));
+  return n;
 }
 
 }  // namespace pingpong::store

@@ -92,7 +92,7 @@ void Store::Impl::open() {
     open_postgres();
     try {
       register_server();
-      aborted_at_open_ = sweep_expired(*db_);
+      aborted_at_open_ = sweep_expired(*db_, &expired_at_open_);
     } catch (const database::Error& e) {
       throw StoreError(file_.string() + ": " + e.what());
     }

@@ -2,6 +2,7 @@
 
 #include <libpq-fe.h>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -201,6 +202,49 @@ bool holds_password(const std::string& url) {
   return found;
 }
 
+// The notifications of one channel, queued by libpqxx's receiver as they are read.
+class PgListener final : public Listener {
+ public:
+  PgListener(const std::string& url, const std::string& channel)
+      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })),
+        receiver_(std::make_unique<Receiver>(*connection_, channel, arrived_)) {
+    // LISTEN is sent when the receiver registers on an idle connection; a first read makes sure.
+    translated([&] { connection_->get_notifs(); });
+  }
+  ~PgListener() override {
+    receiver_.reset();
+    connection_.reset();
+  }
+  std::vector<std::string> wait(std::chrono::milliseconds timeout) override {
+    translated([&] {
+      if (connection_->get_notifs() == 0 && timeout.count() > 0) {
+        const long ms = static_cast<long>(timeout.count());
+        connection_->await_notification(ms / 1000, (ms % 1000) * 1000);
+      }
+      if (!connection_->is_open()) throw Error("the connection to the database was lost");
+    });
+    std::vector<std::string> out;
+    out.swap(arrived_);
+    return out;
+  }
+
+ private:
+  class Receiver final : public pqxx::notification_receiver {
+   public:
+    Receiver(pqxx::connection_base& c, const std::string& channel, std::vector<std::string>& to)
+        : pqxx::notification_receiver(c, channel), to_(to) {}
+    void operator()(const std::string& payload, int /*backend_pid*/) override {
+      to_.push_back(payload);
+    }
+
+   private:
+    std::vector<std::string>& to_;
+  };
+  std::vector<std::string> arrived_;
+  std::unique_ptr<pqxx::connection> connection_;
+  std::unique_ptr<Receiver> receiver_;
+};
+
 }  // namespace
 
 std::string numbered_placeholders(const std::string& sql, int* count) {
@@ -234,6 +278,22 @@ std::unique_ptr<Connection> open_postgres(const std::string& url) {
     return std::make_unique<PgConnection>(url);
   } catch (const Error& e) {
     throw Error(url + ": cannot connect: " + e.what());
+  }
+}
+
+std::unique_ptr<Listener> listen_postgres(const std::string& url, const std::string& channel) {
+  if (holds_password(url)) {
+    throw Error("the database URL must not hold a password: use PGPASSWORD or ~/.pgpass");
+  }
+  for (const char c : channel) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) {
+      throw Error("a channel is letters, digits and _: \"" + channel + "\"");
+    }
+  }
+  try {
+    return std::make_unique<PgListener>(url, channel);
+  } catch (const Error& e) {
+    throw Error(url + ": cannot listen: " + e.what());
   }
 }
 

@@ -5,8 +5,10 @@
 // REPEATABLE READ, READ ONLY. Internal to server/store.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "server/store/database/connection.hpp"
 
@@ -16,6 +18,21 @@ namespace pingpong::store::database {
 // ~/.pgpass, never in the URL: one there is refused). Error naming what failed, without the URL's
 // secrets.
 std::unique_ptr<Connection> open_postgres(const std::string& url);
+
+// A connection of its own that LISTENs on one channel (PostgreSQL's LISTEN/NOTIFY): the
+// notifications sent on it by any session, in the order they were committed.
+class Listener {
+ public:
+  virtual ~Listener() = default;
+  // The payloads that have arrived, oldest first, after waiting up to `timeout` for the first
+  // (empty when none came). Error when the connection is lost (open a new Listener: what was
+  // sent meanwhile is not delivered).
+  virtual std::vector<std::string> wait(std::chrono::milliseconds timeout) = 0;
+};
+
+// LISTEN on `channel` (an SQL identifier: letters, digits, _) of the database at `url` (as
+// open_postgres). Error naming what failed.
+std::unique_ptr<Listener> listen_postgres(const std::string& url, const std::string& channel);
 
 // `sql` with each `?` outside a '…' literal or a "…" identifier replaced by $1, $2, …; `count`
 // receives how many.

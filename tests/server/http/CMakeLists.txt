@@ -48,3 +48,13 @@ target_compile_definitions(docs_agree_test PRIVATE PINGPONG_SOURCE_DIR="${PROJEC
 # from / to (issue 18).
 pingpong_test(attribution_http_test SOURCES attribution_http_test.cpp LIBS pingpong_http)
 target_compile_definitions(attribution_http_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+
+# two_servers_test: two `pingpong serve` children on one throw-away PostgreSQL (issue 20): the
+# same stream and history on both, a coach's command across them, a strategy configuration
+# shared, and the lease that aborts a killed server's match. Built with the backend.
+get_property(_pingpong_have_postgres GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES)
+if(_pingpong_have_postgres)
+  pingpong_test(two_servers_test SOURCES two_servers_test.cpp LIBS pingpong_http)
+  target_compile_definitions(two_servers_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>")
+  add_dependencies(two_servers_test pingpong)
+endif()

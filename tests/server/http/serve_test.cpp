@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/server/http/http_client.hpp"
+#include "tests/server/http/ws_watcher.hpp"
 #include "tests/support/cli_fixture.hpp"
 
 namespace pingpong::testing {
@@ -108,43 +109,6 @@ class ServeTest : public CliFixture {
 
   pid_t pid_ = -1;
   fs::path out_, err_;
-};
-
-// A WebSocket client whose reads give up after 30 s (a hung server fails the test instead of
-// hanging it: an asynchronous read run for a bounded time, since SO_RCVTIMEO does not end Asio's
-// blocking reads).
-class Watcher {
- public:
-  explicit Watcher(unsigned short port) : ws_(ioc_) {
-    ws_.next_layer().connect({boost::asio::ip::make_address("127.0.0.1"), port});
-    ws_.handshake("127.0.0.1", "/ws");
-    ws_.text(true);
-  }
-  void send(const json& message) { ws_.write(boost::asio::buffer(message.dump())); }
-  std::optional<json> read() {
-    boost::beast::flat_buffer buffer;
-    boost::beast::error_code result;
-    bool done = false;
-    ws_.async_read(buffer, [&](boost::beast::error_code ec, std::size_t) {
-      result = ec;
-      done = true;
-    });
-    ioc_.restart();
-    ioc_.run_for(std::chrono::seconds(30));
-    if (!done) {
-      boost::beast::error_code ignored;
-      ws_.next_layer().cancel(ignored);
-      ioc_.restart();
-      ioc_.run();
-      return std::nullopt;
-    }
-    if (result) return std::nullopt;
-    return json::parse(boost::beast::buffers_to_string(buffer.data()));
-  }
-
- private:
-  boost::asio::io_context ioc_;
-  boost::beast::websocket::stream<boost::asio::ip::tcp::socket> ws_;
 };
 
 TEST_F(ServeTest, StartsAnswersAndStopsCleanlyOnSigterm) {

@@ -1,21 +1,28 @@
-# tests for server/store (issue 7), on temporary file databases.
+# tests for server/store (issue 7). Those written against store_backends.hpp's BackendTest
+# (issue 20) run each test twice: on a temporary SQLite file, and in a build with the PostgreSQL
+# backend on a fresh database of a throw-away PostgreSQL the test process starts itself
+# (tests/support/postgres_server.hpp; postgresql-15, a failure without it). Their raw checks go
+# through the store's own database seam, so they need no library beyond pingpong_store; SQLiteCpp
+# only where a SQLite-only test or check reads the file directly.
 find_package(SQLiteCpp REQUIRED)
 
-# store_test: migrations, refused newer files, one writer at a time, round trips of the settings
-# and training sessions, a real short match through the match writer.
+# store_test, on both backends: migrations from empty and from every earlier version, a refused
+# newer database, round trips of the settings and training sessions, a real short match through
+# the match writer. SQLite only: a file that is not a database, one writer at a time, a file's
+# name is not a URL, a file's integrity and WAL mode (SQLiteCpp).
 pingpong_test(store_test SOURCES store_test.cpp
               LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
 
-# store_queries_test: the queries over synthetic matches with their filters, paging and
-# aggregates, and the query strings' decoding.
+# store_queries_test, on both backends: the queries over synthetic matches with their filters,
+# paging and aggregates, the running ones aborted at reopen; and the query strings' decoding.
 pingpong_test(store_queries_test SOURCES store_queries_test.cpp
-              LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
+              LIBS pingpong_store pingpong_export pingpong_strategies)
 
-# store_attribution_test: what played each rally (schema/NNNN_attribution.sql): two strategies
-# and two sets of objectives in one match, the rallies and the statistics, stats from / to, and
-# the upgrade of a version-3 file.
+# store_attribution_test, on both backends: what played each rally
+# (schema/NNNN_attribution.sql): two strategies and two sets of objectives in one match, the
+# rallies and the statistics, stats from / to, and the upgrade of a database from before it.
 pingpong_test(store_attribution_test SOURCES store_attribution_test.cpp
-              LIBS pingpong_store pingpong_export SQLiteCpp)
+              LIBS pingpong_store pingpong_export)
 
 # store_cli_test: `pingpong match --db` and `pingpong train --db` (child processes), and a writer
 # process killed with SIGKILL in the middle of a match.
@@ -25,20 +32,22 @@ target_compile_definitions(store_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pi
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(store_cli_test pingpong)
 
-# robot_store_test: the robot of matches and training sessions, the strikes' racket angles, and
-# the upgrade of a version-1 file (schema/0002_wrist.sql).
+# robot_store_test, on both backends: the robot of matches and training sessions, the strikes'
+# racket angles, and the upgrade of a version-1 database (schema/0002_wrist.sql).
 pingpong_test(robot_store_test SOURCES robot_store_test.cpp
-              LIBS pingpong_store pingpong_export SQLiteCpp)
+              LIBS pingpong_store pingpong_export)
 
-# eyes_store_test: the sensing and camera of matches and training sessions, the strikes' and
-# balls' frames, plans and estimate errors, a match's robot losses and median errors, and the
-# upgrade of a version-2 file (schema/0003_eyes.sql).
+# eyes_store_test, on both backends: the sensing and camera of matches and training sessions,
+# the strikes' and balls' frames, plans and estimate errors, a match's robot losses and median
+# errors, the schema's check of a sensing, and the upgrade of a version-2 database
+# (schema/0003_eyes.sql).
 pingpong_test(eyes_store_test SOURCES eyes_store_test.cpp
-              LIBS pingpong_store pingpong_export SQLiteCpp)
+              LIBS pingpong_store pingpong_export)
 
-# events_store_test: a match's event stream (issue 18, Replay; schema/0004_events.sql): a rally's
-# envelopes committed in its transaction (both or neither), the other parts, pages by seq.
-pingpong_test(events_store_test SOURCES events_store_test.cpp LIBS pingpong_store SQLiteCpp)
+# events_store_test, on both backends: a match's event stream (issue 18, Replay;
+# schema/0004_events.sql): a rally's envelopes committed in its transaction (both or neither), the
+# other parts, pages by seq; and the buffer that joins them (no database).
+pingpong_test(events_store_test SOURCES events_store_test.cpp LIBS pingpong_store)
 
 # postgres_database_test: the PostgreSQL backend of the store's database seam (issue 20) against
 # a throw-away server it starts itself (tests/support/postgres_server.hpp; skipped, saying why,

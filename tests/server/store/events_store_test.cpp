@@ -1,6 +1,6 @@
 // The event stream of a match in the store (issue 18, Replay; schema/0004_events.sql): a rally's
 // envelopes are committed with the rally, in its transaction (both or neither), the other parts
-// by append_events, and list_events pages them by seq.
+// by append_events, and list_events pages them by seq. On both backends (store_backends.hpp).
 #include <stdexcept>
 #include <string>
 
@@ -9,21 +9,19 @@
 #include "server/api/errors.hpp"
 #include "server/api/json_util.hpp"
 #include "server/store/store.hpp"
-#include "tests/server/store/store_test_util.hpp"
+#include "tests/server/store/store_backends.hpp"
 
 namespace pingpong {
 namespace {
 
 using store::EventBuffer;
 using store::Store;
-using store::testing::count_rows;
 
 std::string envelope(std::int64_t seq, const std::string& type) {
-  return R"({"match":1,"payload":{},"seq":)" + std::to_string(seq) + R"(,"type":")" + type +
-         "\"}";
+  return R"({"match":1,"payload":{},"seq":)" + std::to_string(seq) + R"(,"type":")" + type + "\"}";
 }
 
-class EventsStoreTest : public store::testing::TempDirTest {
+class EventsStoreTest : public store::testing::BackendTest {
  protected:
   std::int64_t new_match(Store& s) {
     store::MatchInfo info;
@@ -39,10 +37,10 @@ class EventsStoreTest : public store::testing::TempDirTest {
     p.score = {rally + 1, 0};
     return p;
   }
-  long long rows(const std::string& sql) { return count_rows(db_path(), sql); }
+  long long rows(const std::string& sql) const { return count(sql); }
 };
 
-TEST_F(EventsStoreTest, TheBufferJoinsTheEnvelopesAsSentAndRefusesAGapInSeq) {
+TEST(EventBufferTest, TheBufferJoinsTheEnvelopesAsSentAndRefusesAGapInSeq) {
   EventBuffer b;
   EXPECT_TRUE(b.empty());
   EXPECT_THROW(b.take(std::nullopt), std::logic_error);
@@ -64,8 +62,8 @@ TEST_F(EventsStoreTest, TheBufferJoinsTheEnvelopesAsSentAndRefusesAGapInSeq) {
 
 // When on_point returns, the rally and its envelopes are both visible to another connection
 // (no flush); and when the events cannot be written the rally is not written either.
-TEST_F(EventsStoreTest, ARallysEventsAreCommittedInTheRallysTransaction) {
-  auto s = Store::open(db_path());
+TEST_P(EventsStoreTest, ARallysEventsAreCommittedInTheRallysTransaction) {
+  auto s = open();
   const auto id = new_match(*s);
   EventBuffer events;
   auto w = s->match_writer(id, &events);
@@ -78,7 +76,8 @@ TEST_F(EventsStoreTest, ARallysEventsAreCommittedInTheRallysTransaction) {
   EXPECT_TRUE(events.empty()) << "the writer takes the rally's envelopes";
   const std::string mine = " WHERE match_id = " + std::to_string(id);
   EXPECT_EQ(rows("SELECT COUNT(*) FROM rallies" + mine), 1);
-  EXPECT_EQ(rows("SELECT COUNT(*) FROM match_events" + mine + " AND rally = 0 AND first_seq = 1 "
+  EXPECT_EQ(rows("SELECT COUNT(*) FROM match_events" + mine +
+                 " AND rally = 0 AND first_seq = 1 "
                  "AND last_seq = 2"),
             1);
 
@@ -96,8 +95,8 @@ TEST_F(EventsStoreTest, ARallysEventsAreCommittedInTheRallysTransaction) {
   EXPECT_NO_THROW(s->flush());
 }
 
-TEST_F(EventsStoreTest, PagesCountEnvelopesAcrossPartsAndFilterByRally) {
-  auto s = Store::open(db_path());
+TEST_P(EventsStoreTest, PagesCountEnvelopesAcrossPartsAndFilterByRally) {
+  auto s = open();
   const auto id = new_match(*s);
   // match_started (0), rally 0 (1–4), rally 1 (5–9) with a game_over (10), match_over (11).
   const auto add = [&](std::optional<int> rally, std::int64_t first, std::int64_t last) {
@@ -140,6 +139,8 @@ TEST_F(EventsStoreTest, PagesCountEnvelopesAcrossPartsAndFilterByRally) {
   EXPECT_THROW(s->list_events(id, {0, ""}), store::BadQuery);
   EXPECT_THROW(s->list_events(id, {50, "zz"}), store::BadPageToken);
 }
+
+PINGPONG_ON_EVERY_BACKEND(EventsStoreTest);
 
 }  // namespace
 }  // namespace pingpong

@@ -1,9 +1,8 @@
 // The robot's eyes in the store (schema/0003_eyes.sql, issue 16): a match's and a training
 // session's sensing and camera, a strike's and a training ball's frames, plans and estimate
 // error, a match's robot losses and median errors read back as written; a file at version 2
-// holding a match and a session keeps them through the upgrade, state-sensed.
-#include <SQLiteCpp/SQLiteCpp.h>
-
+// holding a match and a session keeps them through the upgrade, state-sensed. On both backends
+// (store_backends.hpp).
 #include <string>
 
 #include <gtest/gtest.h>
@@ -12,8 +11,8 @@
 #include "server/api/sensing_api.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
+#include "tests/server/store/store_backends.hpp"
 #include "tests/server/store/store_json_view.hpp"
-#include "tests/server/store/store_test_util.hpp"
 
 namespace {
 
@@ -21,9 +20,7 @@ using namespace pingpong;
 using api::json;
 using namespace store::testing;  // the *_json views
 using store::Store;
-using store::testing::user_version;
-
-using EyesStoreTest = store::testing::TempDirTest;
+class EyesStoreTest : public store::testing::BackendTest {};
 
 // Not round numbers: a REAL column keeps every bit.
 const match::EstimateError kError{0.0021 / 3.0, 0.083 / 7.0, 12.5 / 3.0};
@@ -88,8 +85,8 @@ void write_rally(Store& s, std::int64_t id, int frames, int plans,
   w->on_match_over(summary);
 }
 
-TEST_F(EyesStoreTest, AMatchKeepsItsSensingAndEachStrikeWhatTheRobotKnew) {
-  auto s = Store::open(db_path());
+TEST_P(EyesStoreTest, AMatchKeepsItsSensingAndEachStrikeWhatTheRobotKnew) {
+  auto s = open();
   store::MatchInfo info;
   info.strategy = "corner";
   info.opponent = "intermediate";
@@ -98,7 +95,8 @@ TEST_F(EyesStoreTest, AMatchKeepsItsSensingAndEachStrikeWhatTheRobotKnew) {
   info.sensing = "camera";
   info.camera = api::camera_or_null(sensing);
   const auto id = s->create_match(info);
-  EXPECT_EQ(get_match_json(*s, id)["robot_losses"], json(nullptr)) << "null until the match is over";
+  EXPECT_EQ(get_match_json(*s, id)["robot_losses"], json(nullptr))
+      << "null until the match is over";
   EXPECT_EQ(get_match_json(*s, id)["median_estimate_error"], json(nullptr));
   write_rally(*s, id, 37, 4, kError);
   s->flush();
@@ -129,8 +127,8 @@ TEST_F(EyesStoreTest, AMatchKeepsItsSensingAndEachStrikeWhatTheRobotKnew) {
   EXPECT_EQ(list_rallies_json(*s, id, {})["rallies"][0]["strikes"], strikes);
 }
 
-TEST_F(EyesStoreTest, AStrikeWithoutACommittedPlanHasNoError) {
-  auto s = Store::open(db_path());
+TEST_P(EyesStoreTest, AStrikeWithoutACommittedPlanHasNoError) {
+  auto s = open();
   store::MatchInfo info;
   info.strategy = "corner";
   info.opponent = "beginner";
@@ -147,8 +145,8 @@ TEST_F(EyesStoreTest, AStrikeWithoutACommittedPlanHasNoError) {
   EXPECT_EQ(strike["estimate_error"], json(nullptr));
 }
 
-TEST_F(EyesStoreTest, ATrainingSessionKeepsItsSensingAndEachBallWhatTheRobotKnew) {
-  auto s = Store::open(db_path());
+TEST_P(EyesStoreTest, ATrainingSessionKeepsItsSensingAndEachBallWhatTheRobotKnew) {
+  auto s = open();
   store::TrainingInfo info;
   info.drill = {{"name", "one"}};
   info.drill_name = "one";
@@ -186,39 +184,37 @@ TEST_F(EyesStoreTest, ATrainingSessionKeepsItsSensingAndEachBallWhatTheRobotKnew
   EXPECT_EQ(list_training_sessions_json(*s, {})["training_sessions"][0]["sensing"], "camera");
 }
 
-// A file written by the program before migration 0003 (at version 2): its match, strike, session
-// and ball read back after the upgrade as state-sensed, without camera, frames or errors.
-TEST_F(EyesStoreTest, AVersionTwoFileUpgradesAsStateSensed) {
+// A database written by the program before migration 0003 (at version 2): its match, strike,
+// session and ball read back after the upgrade as state-sensed, without camera, frames or errors.
+// The old rows take the first ids of their tables (1, as the store's own inserts would give
+// them): a PostgreSQL identity does not move past an id written into it, and the match created
+// after the upgrade must not collide with the old one.
+TEST_P(EyesStoreTest, AVersionTwoFileUpgradesAsStateSensed) {
   ASSERT_GE(store::migrations().size(), 3u);
-  {
-    SQLite::Database db(db_path().string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-    db.exec(store::migrations()[0].sql);
-    db.exec(store::migrations()[1].sql);
-    db.exec(
-        "INSERT INTO matches (id, status, strategy, opponent, best_of, seed, started_at, robot, "
-        "mean_landing_error, event_hash) VALUES (1, 'finished', 'corner', 'beginner', 1, 3, "
-        "'2026-12-10T09:00:00.000Z', 'wrist', 0.1, '0123456789abcdef')");
-    db.exec(
-        "INSERT INTO rallies (id, match_id, idx, game, server, winner, reason, score_robot, "
-        "score_opponent) VALUES (1, 1, 0, 0, 'opponent', 'robot', 'opponent_miss', 1, 0)");
-    db.exec(
-        "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, target_x, "
-        "target_y, objectives, feasible, t, vx, vy, vz, evaluations, plan_time, replanned, "
-        "executed, yaw, pitch) VALUES (1, 0, 0, 'null', 'null', 0.5, 0.3, 0.8, '[]', 1, 0.25, "
-        "0.5, 2.5, 1.0, 100, 0.001, 1, 1, 0.1, -0.05)");
-    db.exec(
-        "INSERT INTO training_sessions (id, status, drill, drill_name, strategy, seed, "
-        "started_at, fed, returned) VALUES (1, 'finished', '{}', 'd', 'corner', 1, "
-        "'2026-12-10T09:00:00.000Z', 1, 1)");
-    db.exec(
-        "INSERT INTO training_balls (session_id, idx, ball, repetition, time, fed, aim_x, aim_y, "
-        "aim_speed, aim_spin, feasible, hit, returned, target_x, target_y, landing_x, landing_y, "
-        "error, evaluations) VALUES (1, 0, 0, 0, 0.0, 1, 0.3, -0.9, 5.0, '[0, 0, 0]', 1, 1, 1, "
-        "0.3, 0.8, 0.31, 0.82, 0.02, 500)");
-    db.exec("PRAGMA user_version = 2");
-  }
-  auto s = Store::open(db_path());
-  EXPECT_EQ(user_version(db_path()), Store::schema_version());
+  make_before(
+      "_eyes.sql",
+      "INSERT INTO matches (status, strategy, opponent, best_of, seed, started_at, robot, "
+      "mean_landing_error, event_hash) VALUES ('finished', 'corner', 'beginner', 1, 3, "
+      "'2026-12-10T09:00:00.000Z', 'wrist', 0.1, '0123456789abcdef');"
+      "INSERT INTO rallies (match_id, idx, game, server, winner, reason, score_robot, "
+      "score_opponent) VALUES (1, 0, 0, 'opponent', 'robot', 'opponent_miss', 1, 0);"
+      "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, target_x, "
+      "target_y, objectives, feasible, t, vx, vy, vz, evaluations, plan_time, replanned, "
+      "executed, yaw, pitch) VALUES (1, 0, 0, 'null', 'null', 0.5, 0.3, 0.8, '[]', 1, 0.25, "
+      "0.5, 2.5, 1.0, 100, 0.001, 1, 1, 0.1, -0.05);"
+      "INSERT INTO training_sessions (status, drill, drill_name, strategy, seed, "
+      "started_at, fed, returned) VALUES ('finished', '{}', 'd', 'corner', 1, "
+      "'2026-12-10T09:00:00.000Z', 1, 1);"
+      "INSERT INTO training_balls (session_id, idx, ball, repetition, time, fed, aim_x, aim_y, "
+      "aim_speed, aim_spin, feasible, hit, returned, target_x, target_y, landing_x, landing_y, "
+      "error, evaluations) VALUES (1, 0, 0, 0, 0.0, 1, 0.3, -0.9, 5.0, '[0, 0, 0]', 1, 1, 1, "
+      "0.3, 0.8, 0.31, 0.82, 0.02, 500)");
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(version(), 2);
+  ASSERT_EQ(count("SELECT id FROM matches"), 1);
+  ASSERT_EQ(count("SELECT id FROM training_sessions"), 1);
+  auto s = open();
+  EXPECT_EQ(version(), Store::schema_version());
   const json m = get_match_json(*s, 1, true);
   EXPECT_EQ(m["sensing"], "state");
   EXPECT_EQ(m["camera"], json(nullptr));
@@ -250,12 +246,14 @@ TEST_F(EyesStoreTest, AVersionTwoFileUpgradesAsStateSensed) {
 }
 
 // The schema refuses a sensing that is not one (a row written by hand, or a bug).
-TEST_F(EyesStoreTest, TheSchemaRefusesAnUnknownSensing) {
-  { auto s = Store::open(db_path()); }
-  SQLite::Database db(db_path().string(), SQLite::OPEN_READWRITE);
-  EXPECT_THROW(db.exec("INSERT INTO matches (strategy, opponent, best_of, seed, started_at, "
-                       "sensing) VALUES ('corner', 'beginner', 1, 1, 'x', 'eyes')"),
-               SQLite::Exception);
+TEST_P(EyesStoreTest, TheSchemaRefusesAnUnknownSensing) {
+  { auto s = open(); }
+  auto db = connect();
+  EXPECT_THROW(db->exec("INSERT INTO matches (strategy, opponent, best_of, seed, started_at, "
+                        "sensing) VALUES ('corner', 'beginner', 1, 1, 'x', 'eyes')"),
+               store::database::Error);
 }
+
+PINGPONG_ON_EVERY_BACKEND(EyesStoreTest);
 
 }  // namespace

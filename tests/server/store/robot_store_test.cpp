@@ -1,9 +1,8 @@
 // The robot in the store (schema/0002_wrist.sql, issue 15): a match's and a training session's
 // robot (name and full description) and each strike's racket angles read back as written; rows
 // without a description (from before the migration) read as the named robot's; a file at
-// version 1 holding a match keeps it through the upgrade, played by the paper's robot.
-#include <SQLiteCpp/SQLiteCpp.h>
-
+// version 1 holding a match keeps it through the upgrade, played by the paper's robot. On both
+// backends (store_backends.hpp).
 #include <string>
 
 #include <gtest/gtest.h>
@@ -12,8 +11,8 @@
 #include "server/api/robot_api.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
+#include "tests/server/store/store_backends.hpp"
 #include "tests/server/store/store_json_view.hpp"
-#include "tests/server/store/store_test_util.hpp"
 
 namespace {
 
@@ -21,9 +20,7 @@ using namespace pingpong;
 using api::json;
 using namespace store::testing;  // the *_json views
 using store::Store;
-using store::testing::user_version;
-
-using RobotStoreTest = store::testing::TempDirTest;
+class RobotStoreTest : public store::testing::BackendTest {};
 
 // One rally of one strike planned with the face at `angles`, executed, through the match writer.
 void write_one_rally(Store& s, std::int64_t id, const planner::Vec2& angles) {
@@ -56,8 +53,8 @@ void write_one_rally(Store& s, std::int64_t id, const planner::Vec2& angles) {
   w->on_point(p);
 }
 
-TEST_F(RobotStoreTest, AMatchKeepsItsRobotAndEachStrikeItsAngles) {
-  auto s = Store::open(db_path());
+TEST_P(RobotStoreTest, AMatchKeepsItsRobotAndEachStrikeItsAngles) {
+  auto s = open();
   api::RobotChoice robot = api::decode_robot(json::parse(
       R"({"base": "wrist", "name": "stiff wrist", "wrist": {"yaw": {"max_rate": 3.5}}})"));
   store::MatchInfo info;
@@ -85,8 +82,8 @@ TEST_F(RobotStoreTest, AMatchKeepsItsRobotAndEachStrikeItsAngles) {
             json::array({angles.x(), angles.y()}));
 }
 
-TEST_F(RobotStoreTest, ARowWithoutADescriptionAnswersTheNamedRobots) {
-  auto s = Store::open(db_path());
+TEST_P(RobotStoreTest, ARowWithoutADescriptionAnswersTheNamedRobots) {
+  auto s = open();
   store::MatchInfo info;
   info.strategy = "random";
   info.opponent = "beginner";
@@ -100,8 +97,8 @@ TEST_F(RobotStoreTest, ARowWithoutADescriptionAnswersTheNamedRobots) {
   EXPECT_EQ(get_match_json(*s, other)["robot"], json({{"name", "prototype"}}));
 }
 
-TEST_F(RobotStoreTest, ATrainingSessionKeepsItsRobot) {
-  auto s = Store::open(db_path());
+TEST_P(RobotStoreTest, ATrainingSessionKeepsItsRobot) {
+  auto s = open();
   store::TrainingInfo info;
   info.drill = {{"name", "one"}};
   info.drill_name = "one";
@@ -134,31 +131,26 @@ TEST_F(RobotStoreTest, ATrainingSessionKeepsItsRobot) {
   EXPECT_FALSE(get_training_session_json(*s, old)["robot"].contains("wrist"));
 }
 
-// A file written by the program before migration 0002: its match and strike read back after the
-// upgrade as the paper robot's, the strike's angles 0.
-TEST_F(RobotStoreTest, AVersionOneFileUpgradesToThePaperRobot) {
+// A database written by the program before migration 0002 (at version 1): its match and strike
+// read back after the upgrade as the paper robot's, the strike's angles 0.
+TEST_P(RobotStoreTest, AVersionOneFileUpgradesToThePaperRobot) {
   ASSERT_GE(store::migrations().size(), 2u);
-  {
-    SQLite::Database db(db_path().string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-    db.exec(store::migrations()[0].sql);
-    db.exec(
-        "INSERT INTO matches (id, status, strategy, opponent, best_of, seed, started_at) "
-        "VALUES (1, 'finished', 'corner', 'beginner', 1, 3, '2026-12-01T09:00:00.000Z')");
-    db.exec(
-        "INSERT INTO rallies (id, match_id, idx, game, server, winner, reason, score_robot, "
-        "score_opponent) VALUES (1, 1, 0, 0, 'robot', 'robot', 'opponent_miss', 1, 0)");
-    db.exec(
-        "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, target_x, "
-        "target_y, objectives, feasible, t, vx, vy, vz, evaluations, plan_time, replanned, "
-        "executed) VALUES (1, 0, 0, 'null', 'null', 0.5, 0.3, 0.8, '[]', 1, 0.25, 0.5, 2.5, 1.0, "
-        "100, 0.001, 0, 0)");
-    db.exec(
-        "INSERT INTO training_sessions (drill, drill_name, strategy, seed, started_at) "
-        "VALUES ('{}', 'd', 'corner', 1, '2026-12-01T09:00:00.000Z')");
-    db.exec("PRAGMA user_version = 1");
-  }
-  auto s = Store::open(db_path());
-  EXPECT_EQ(user_version(db_path()), Store::schema_version());
+  make_before(
+      "_wrist.sql",
+      "INSERT INTO matches (id, status, strategy, opponent, best_of, seed, started_at) "
+      "VALUES (1, 'finished', 'corner', 'beginner', 1, 3, '2026-12-01T09:00:00.000Z');"
+      "INSERT INTO rallies (id, match_id, idx, game, server, winner, reason, score_robot, "
+      "score_opponent) VALUES (1, 1, 0, 0, 'robot', 'robot', 'opponent_miss', 1, 0);"
+      "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, target_x, "
+      "target_y, objectives, feasible, t, vx, vy, vz, evaluations, plan_time, replanned, "
+      "executed) VALUES (1, 0, 0, 'null', 'null', 0.5, 0.3, 0.8, '[]', 1, 0.25, 0.5, 2.5, 1.0, "
+      "100, 0.001, 0, 0);"
+      "INSERT INTO training_sessions (drill, drill_name, strategy, seed, started_at) "
+      "VALUES ('{}', 'd', 'corner', 1, '2026-12-01T09:00:00.000Z')");
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(version(), 1);
+  auto s = open();
+  EXPECT_EQ(version(), Store::schema_version());
   const json m = get_match_json(*s, 1, true);
   EXPECT_EQ(m["robot"], api::encode_robot(api::named_robot("paper")));
   EXPECT_EQ(m["rallies_detail"][0]["strikes"][0]["racket_angles"], json::array({0.0, 0.0}));
@@ -167,5 +159,7 @@ TEST_F(RobotStoreTest, AVersionOneFileUpgradesToThePaperRobot) {
   ASSERT_EQ(sessions["training_sessions"].size(), 1u);
   EXPECT_EQ(sessions["training_sessions"][0]["robot"]["name"], "paper");
 }
+
+PINGPONG_ON_EVERY_BACKEND(RobotStoreTest);
 
 }  // namespace

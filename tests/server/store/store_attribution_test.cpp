@@ -3,9 +3,7 @@
 // objectives change mid-way through the match writer: the rallies say what played them, and the
 // statistics count the rallies and strikes under the strategy that played them (the matches and
 // wins under the starting one); /api/stats' from / to; an earlier file's rallies get their
-// match's strategy and params and null objectives.
-#include <SQLiteCpp/SQLiteCpp.h>
-
+// match's strategy and params and null objectives. On both backends (store_backends.hpp).
 #include <chrono>
 #include <string>
 
@@ -16,8 +14,9 @@
 #include "server/store/match_writer.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
+#include "tests/server/store/store_backends.hpp"
 #include "tests/server/store/store_json_view.hpp"
-#include "tests/server/store/store_test_util.hpp"
+#include "tests/server/store/store_test_clock.hpp"
 
 namespace {
 
@@ -26,7 +25,7 @@ using api::json;
 using store::Store;
 using namespace store::testing;  // the *_json views, TestClock
 
-using AttributionTest = store::testing::TempDirTest;
+class AttributionTest : public store::testing::BackendTest {};
 
 // One rally through the writer: `strikes` executed returns (not serves), each landing on the
 // opponent's half; the robot wins it.
@@ -108,8 +107,8 @@ const json* stats_of(const json& list, const std::string& key) {
   return nullptr;
 }
 
-TEST_F(AttributionTest, EachRallyRecordsTheStrategyParamsAndObjectivesThatPlayedIt) {
-  auto s = Store::open(db_path());
+TEST_P(AttributionTest, EachRallyRecordsTheStrategyParamsAndObjectivesThatPlayedIt) {
+  auto s = open();
   const std::int64_t id = write_two_strategy_match(*s);
   const json rallies = list_rallies_json(*s, id, {})["rallies"];
   ASSERT_EQ(rallies.size(), 3u);
@@ -128,8 +127,8 @@ TEST_F(AttributionTest, EachRallyRecordsTheStrategyParamsAndObjectivesThatPlayed
   EXPECT_EQ(m["rallies_detail"], rallies);
 }
 
-TEST_F(AttributionTest, StatsCountRalliesAndStrikesUnderTheStrategyThatPlayedThem) {
-  auto s = Store::open(db_path());
+TEST_P(AttributionTest, StatsCountRalliesAndStrikesUnderTheStrategyThatPlayedThem) {
+  auto s = open();
   write_two_strategy_match(*s);
   const json stats = stats_json(*s);
   const json* corner = stats_of(stats["by_strategy"], "corner");
@@ -164,9 +163,9 @@ TEST_F(AttributionTest, StatsCountRalliesAndStrikesUnderTheStrategyThatPlayedThe
   EXPECT_EQ((*beginner)["robot_strikes"], 6);
 }
 
-TEST_F(AttributionTest, StatsFromAndToFilterByTheMatchesStart) {
+TEST_P(AttributionTest, StatsFromAndToFilterByTheMatchesStart) {
   TestClock clock;  // 2026-12-01T09:00Z
-  auto s = Store::open(db_path(), clock.options());
+  auto s = open(clock.options());
   s->create_match(corner_match());
   clock.now += std::chrono::hours(24 * 3);  // 2026-12-04T09:00Z
   store::MatchInfo later = corner_match();
@@ -203,23 +202,25 @@ TEST_F(AttributionTest, StatsFromAndToFilterByTheMatchesStart) {
   EXPECT_EQ(field_of({{"by", "strategy"}, {"from", "2026-12-01T00:00Z"}}), "<no error>");
 }
 
-// A file at the version before the attribution migration (whatever its number after merges).
-TEST_F(AttributionTest, AnEarlierFilesRalliesGetTheirMatchsStrategy) {
-  store::testing::make_file_before(
-      db_path(), "_attribution.sql",
+// A database at the version before the attribution migration (whatever its number after merges).
+TEST_P(AttributionTest, AnEarlierFilesRalliesGetTheirMatchsStrategy) {
+  make_before(
+      "_attribution.sql",
       "INSERT INTO matches (id, status, strategy, params, opponent, best_of, seed, started_at) "
       "VALUES (1, 'finished', 'corner', '{\"margin\":0.2}', 'beginner', 1, 3, "
       "'2026-12-10T09:00:00.000Z');"
       "INSERT INTO rallies (id, match_id, idx, game, server, winner, reason, score_robot, "
       "score_opponent) VALUES (1, 1, 0, 0, 'opponent', 'robot', 'opponent_miss', 1, 0)");
   if (HasFatalFailure()) return;
-  auto s = Store::open(db_path());
-  EXPECT_EQ(user_version(db_path()), Store::schema_version());
+  auto s = open();
+  EXPECT_EQ(version(), Store::schema_version());
   const json r = list_rallies_json(*s, 1, {})["rallies"][0];
   EXPECT_EQ(r["strategy"], "corner");
   EXPECT_EQ(r["params"], json({{"margin", 0.2}}));
   EXPECT_EQ(r["objectives"], json(nullptr));
-  EXPECT_EQ(count_rows(db_path(), "SELECT count(*) FROM rallies WHERE strategy = 'corner'"), 1);
+  EXPECT_EQ(count("SELECT count(*) FROM rallies WHERE strategy = 'corner'"), 1);
 }
+
+PINGPONG_ON_EVERY_BACKEND(AttributionTest);
 
 }  // namespace

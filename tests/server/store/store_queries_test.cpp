@@ -1,6 +1,7 @@
 // The store's queries over synthetic matches (the test knows every row it writes): every list
 // with its filters and pages, one match with its games, rallies and strikes, the aggregates
-// against numbers computed here, the crash sweep; and the query strings' decoding.
+// against numbers computed here, the crash sweep, on both backends (store_backends.hpp); and the
+// query strings' decoding.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,13 +20,14 @@
 #include "engine/match/match.hpp"
 #include "server/api/drill_api.hpp"
 #include "server/api/errors.hpp"
-#include "server/api/match_api.hpp"
 #include "server/api/history_query.hpp"
+#include "server/api/match_api.hpp"
 #include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
+#include "tests/server/store/store_backends.hpp"
 #include "tests/server/store/store_json_view.hpp"
-#include "tests/server/store/store_test_util.hpp"
+#include "tests/server/store/store_test_clock.hpp"
 
 namespace {
 
@@ -33,13 +35,8 @@ using namespace pingpong;
 using api::json;
 using store::Store;
 using store::StoreError;
-using store::testing::count_rows;
-using store::testing::integrity;
-using store::testing::user_version;
 using store::testing::TestClock;
 using namespace store::testing;  // the *_json views
-
-using StoreTest = store::testing::TempDirTest;
 
 struct SynthStrike {
   bool feasible = false, executed = false, landed = false, on_half = false;
@@ -95,8 +92,8 @@ SynthMatch write_synthetic(Store& s, std::mt19937_64& rng, const std::string& st
       if (!st.feasible) plan.reason = "out of reach";
       const double vx = u(rng), vy = 2.0 + u(rng);
       st.angles = planner::Vec2(0.5 * u(rng) - 0.25, 0.1 * k);
-      plan.strike = planner::make_strike(0.3, physics::Vec3(vx, vy, 1.0), st.angles.x(),
-                                         st.angles.y());
+      plan.strike =
+          planner::make_strike(0.3, physics::Vec3(vx, vy, 1.0), st.angles.x(), st.angles.y());
       plan.outcome.landing = planner::Vec2(u(rng) - 0.5, 0.3 + u(rng));
       plan.outcome.cost = u(rng);
       match::ShotIntent intent;
@@ -162,11 +159,12 @@ SynthMatch write_synthetic(Store& s, std::mt19937_64& rng, const std::string& st
   return m;
 }
 
-class SyntheticStoreTest : public StoreTest {
+class SyntheticStoreTest : public store::testing::BackendTest {
  protected:
   void SetUp() override {
-    StoreTest::SetUp();
-    store_ = Store::open(db_path(), clock_.options());
+    BackendTest::SetUp();
+    if (HasFatalFailure()) return;
+    store_ = open(clock_.options());
     std::mt19937_64 rng(20261213);
     const char* strategies[] = {"random", "corner", "spin-heavy"};
     const char* opponents[] = {"beginner", "intermediate", "advanced"};
@@ -223,7 +221,7 @@ class SyntheticStoreTest : public StoreTest {
   std::vector<SynthMatch> matches_;
 };
 
-TEST_F(SyntheticStoreTest, ListsEveryMatchNewestFirstOverEveryPageSize) {
+TEST_P(SyntheticStoreTest, ListsEveryMatchNewestFirstOverEveryPageSize) {
   const auto all = expected([](const SynthMatch&) { return true; });
   ASSERT_EQ(all.size(), matches_.size());
   for (int size : {1, 2, 3, 5, 22, 23, 24, 200}) {
@@ -231,7 +229,7 @@ TEST_F(SyntheticStoreTest, ListsEveryMatchNewestFirstOverEveryPageSize) {
   }
 }
 
-TEST_F(SyntheticStoreTest, FiltersByStrategyOpponentResultStatusAndDates) {
+TEST_P(SyntheticStoreTest, FiltersByStrategyOpponentResultStatusAndDates) {
   for (const std::string s : {"random", "corner", "spin-heavy"}) {
     store::MatchFilter f;
     f.strategy = s;
@@ -279,15 +277,15 @@ TEST_F(SyntheticStoreTest, FiltersByStrategyOpponentResultStatusAndDates) {
   EXPECT_GT(in_range.size(), 2u);
   EXPECT_EQ(page_all(f, 2), in_range);
   // A time range, to the millisecond: from one match's start to another's, both included.
-  const auto g = api::decode_match_filter(
-      {{"from", matches_[3].started_at}, {"to", matches_[9].started_at}});
+  const auto g =
+      api::decode_match_filter({{"from", matches_[3].started_at}, {"to", matches_[9].started_at}});
   EXPECT_EQ(page_all(g, 3), expected([&](const SynthMatch& m) {
               return m.started_at >= matches_[3].started_at &&
                      m.started_at <= matches_[9].started_at;
             }));
 }
 
-TEST_F(SyntheticStoreTest, OneMatchWithItsGamesRalliesAndStrikes) {
+TEST_P(SyntheticStoreTest, OneMatchWithItsGamesRalliesAndStrikes) {
   for (const auto& m : matches_) {
     const json got = get_match_json(*store_, m.id, true);
     EXPECT_EQ(got["id"], m.id);
@@ -360,7 +358,7 @@ TEST_F(SyntheticStoreTest, OneMatchWithItsGamesRalliesAndStrikes) {
   }
 }
 
-TEST_F(SyntheticStoreTest, RalliesPageOldestFirst) {
+TEST_P(SyntheticStoreTest, RalliesPageOldestFirst) {
   for (const auto& m : matches_) {
     for (int size : {1, 2, 50}) {
       store::PageRequest page;
@@ -385,7 +383,7 @@ TEST_F(SyntheticStoreTest, RalliesPageOldestFirst) {
   }
 }
 
-TEST_F(SyntheticStoreTest, BadPagesAreFieldErrors) {
+TEST_P(SyntheticStoreTest, BadPagesAreFieldErrors) {
   const auto field_of = [](auto f) {
     try {
       f();
@@ -420,7 +418,7 @@ TEST_F(SyntheticStoreTest, BadPagesAreFieldErrors) {
 }
 
 // The aggregates, against numbers computed here from the rows the test wrote.
-TEST_F(SyntheticStoreTest, StatsPerStrategyAndPerOpponent) {
+TEST_P(SyntheticStoreTest, StatsPerStrategyAndPerOpponent) {
   const json stats = stats_json(*store_);
   for (const char* by : {"strategy", "opponent"}) {
     const json& list = stats[std::string("by_") + by];
@@ -449,7 +447,8 @@ TEST_F(SyntheticStoreTest, StatsPerStrategyAndPerOpponent) {
           for (const auto& st : r.strikes) {
             if (st.landed) errors.push_back(st.error);
             if (st.on_half) {
-              const int col = std::min(5, static_cast<int>((st.landing.x() + 0.7625) / (1.525 / 6)));
+              const int col =
+                  std::min(5, static_cast<int>((st.landing.x() + 0.7625) / (1.525 / 6)));
               const int row = std::min(3, static_cast<int>(st.landing.y() / (1.37 / 4)));
               ++heat[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)];
             }
@@ -479,7 +478,8 @@ TEST_F(SyntheticStoreTest, StatsPerStrategyAndPerOpponent) {
       const double median = n % 2 ? errors[n / 2] : (errors[n / 2 - 1] + errors[n / 2]) / 2;
       EXPECT_DOUBLE_EQ(s["median_landing_error"].get<double>(), median) << key;
       json hist = json::array();
-      for (const auto& [len, count] : histogram) hist.push_back({{"strikes", len}, {"rallies", count}});
+      for (const auto& [len, count] : histogram)
+        hist.push_back({{"strikes", len}, {"rallies", count}});
       EXPECT_EQ(s["rally_length_histogram"], hist) << key;
       EXPECT_EQ(s["landing_heatmap"]["columns"], 6);
       EXPECT_EQ(s["landing_heatmap"]["rows"], 4);
@@ -491,13 +491,13 @@ TEST_F(SyntheticStoreTest, StatsPerStrategyAndPerOpponent) {
   EXPECT_EQ(only["by_opponent"], stats["by_opponent"]);
 }
 
-TEST_F(SyntheticStoreTest, RunningMatchesAreAbortedAtReopen) {
+TEST_P(SyntheticStoreTest, RunningMatchesAreAbortedAtReopen) {
   int running = 0;
   for (const auto& m : matches_) running += m.status == "running" ? 1 : 0;
   ASSERT_GT(running, 0);
   EXPECT_EQ(store_->count_matches("running"), running);
   store_.reset();
-  store_ = Store::open(db_path(), clock_.options());
+  store_ = open(clock_.options());
   EXPECT_EQ(store_->aborted_at_open(), running);
   EXPECT_EQ(store_->count_matches("running"), 0);
   for (const auto& m : matches_) {
@@ -508,6 +508,8 @@ TEST_F(SyntheticStoreTest, RunningMatchesAreAbortedAtReopen) {
     }
   }
 }
+
+PINGPONG_ON_EVERY_BACKEND(SyntheticStoreTest);
 
 // ---- the other row types ----
 

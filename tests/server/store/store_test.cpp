@@ -1,7 +1,10 @@
-// server/store on temporary file databases: migrations (from empty and from every earlier
-// version), a refused newer file, one writer at a time, the settings' and training sessions'
-// round trips, and a real short match written through the match writer. The queries over
-// synthetic matches are store_queries_test.cpp's.
+// server/store on both backends (store_backends.hpp: a temporary SQLite file, a throw-away
+// PostgreSQL's database): migrations (from empty and from every earlier version), a refused
+// newer database, the settings' and training sessions' round trips, and a real short match
+// written through the match writer. SQLite's own (SqliteStoreTest, on temporary files): a file
+// that is not a database, one writer at a time, a URL is not a file; and, inside the tests of
+// both, a SQLite file's integrity and WAL mode. The queries over synthetic matches are
+// store_queries_test.cpp's.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +27,7 @@
 #include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
+#include "tests/server/store/store_backends.hpp"
 #include "tests/server/store/store_json_view.hpp"
 #include "tests/server/store/store_test_util.hpp"
 
@@ -33,77 +37,105 @@ using namespace pingpong;
 using api::json;
 using store::Store;
 using store::StoreError;
-using store::testing::count_rows;
 using store::testing::integrity;
-using store::testing::user_version;
 using store::testing::TestClock;
 using namespace store::testing;  // the *_json views
 
-using StoreTest = store::testing::TempDirTest;
+class StoreTest : public store::testing::BackendTest {
+ protected:
+  // The database's tables, from its dialect's catalogue.
+  std::set<std::string> tables() const {
+    auto db = connect();
+    store::database::Statement q(
+        *db, postgres() ? "SELECT table_name FROM information_schema.tables "
+                          "WHERE table_schema = 'public' AND table_type = 'BASE TABLE'"
+                        : "SELECT name FROM sqlite_schema WHERE type = 'table'");
+    std::set<std::string> out;
+    while (q.step()) out.insert(q.column(0).as_text());
+    return out;
+  }
+  // Empties the database (no Store may have it open): a SQLite file is deleted, PostgreSQL's
+  // schema dropped with everything in it and made again.
+  void make_empty() const {
+    if (postgres()) {
+      exec("DROP SCHEMA public CASCADE; CREATE SCHEMA public");
+      return;
+    }
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(target() + suffix);
+  }
+};
 
-std::set<std::string> tables(const std::filesystem::path& file) {
-  SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
-  SQLite::Statement q(db, "SELECT name FROM sqlite_schema WHERE type = 'table'");
-  std::set<std::string> out;
-  while (q.executeStep()) out.insert(q.getColumn(0).getString());
-  return out;
-}
+// SQLite's own: a file's lock, a file that is not a database, a file's name that is not a URL.
+using SqliteStoreTest = store::testing::TempDirTest;
 
 // ---- migrations ----
 
-TEST_F(StoreTest, MigratesAnEmptyFileToTheProgramsVersion) {
+TEST_P(StoreTest, MigratesAnEmptyFileToTheProgramsVersion) {
   ASSERT_EQ(Store::schema_version(), static_cast<int>(store::migrations().size()));
+  ASSERT_EQ(store::postgres_migrations().size(), store::migrations().size());
   for (std::size_t i = 0; i < store::migrations().size(); ++i) {
     EXPECT_EQ(store::migrations()[i].version, static_cast<int>(i) + 1);
   }
-  { auto s = Store::open(db_path()); }
-  EXPECT_EQ(user_version(db_path()), Store::schema_version());
-  const auto t = tables(db_path());
+  { auto s = open(); }
+  EXPECT_EQ(version(), Store::schema_version());
+  const auto t = tables();
   for (const char* name : {"matches", "games", "rallies", "strikes", "strategy_configs",
                            "objectives", "training_sessions", "training_balls"}) {
     EXPECT_TRUE(t.count(name)) << name;
   }
-  EXPECT_EQ(integrity(db_path()), "ok");
-  SQLite::Database db(db_path().string(), SQLite::OPEN_READONLY);
-  EXPECT_EQ(db.execAndGet("PRAGMA journal_mode").getString(), "wal");
-}
-
-// Every earlier version: a file at version v (0 = an existing, empty database) is upgraded by
-// applying the migrations after v, and keeps its rows.
-TEST_F(StoreTest, UpgradesAFileFromEveryEarlierVersion) {
-  for (int v = 0; v < Store::schema_version(); ++v) {
-    const auto file = db_path("v" + std::to_string(v) + ".db");
-    {
-      SQLite::Database db(file.string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-      db.exec("CREATE TABLE keep_me (x INTEGER)");
-      db.exec("INSERT INTO keep_me VALUES (42)");
-      for (int i = 0; i < v; ++i) db.exec(store::migrations()[static_cast<std::size_t>(i)].sql);
-      db.exec("PRAGMA user_version = " + std::to_string(v));
-    }
-    ASSERT_EQ(user_version(file), v);
-    { auto s = Store::open(file); }
-    EXPECT_EQ(user_version(file), Store::schema_version()) << "from version " << v;
-    EXPECT_EQ(count_rows(file, "SELECT x FROM keep_me"), 42);
-    EXPECT_TRUE(tables(file).count("strikes"));
-    EXPECT_EQ(integrity(file), "ok");
+  if (!postgres()) {
+    EXPECT_EQ(integrity(target()), "ok");
+    SQLite::Database db(target(), SQLite::OPEN_READONLY);
+    EXPECT_EQ(db.execAndGet("PRAGMA journal_mode").getString(), "wal");
   }
 }
 
-TEST_F(StoreTest, ReopeningAnUpToDateFileChangesNothing) {
-  { auto s = Store::open(db_path()); put_objectives_json(*s, json::array()); }
-  { auto s = Store::open(db_path()); EXPECT_EQ(s->aborted_at_open(), 0); }
-  EXPECT_EQ(user_version(db_path()), Store::schema_version());
-  EXPECT_EQ(count_rows(db_path(), "SELECT count(*) FROM objectives"), 1);
+// Every earlier version: a database at version v (0 = an existing, empty database) is upgraded
+// by applying the migrations after v (its dialect's), and keeps its rows.
+TEST_P(StoreTest, UpgradesAFileFromEveryEarlierVersion) {
+  const auto& all = postgres() ? store::postgres_migrations() : store::migrations();
+  ASSERT_EQ(static_cast<int>(all.size()), Store::schema_version());
+  for (int v = 0; v < Store::schema_version(); ++v) {
+    make_empty();
+    {
+      auto db = connect();
+      db->exec("CREATE TABLE keep_me (x INTEGER)");
+      db->exec("INSERT INTO keep_me VALUES (42)");
+      for (int i = 0; i < v; ++i) db->exec(all[static_cast<std::size_t>(i)].sql);
+      set_version(*db, v);
+    }
+    ASSERT_EQ(version(), v);
+    { auto s = open(); }
+    EXPECT_EQ(version(), Store::schema_version()) << "from version " << v;
+    EXPECT_EQ(count("SELECT x FROM keep_me"), 42);
+    EXPECT_TRUE(tables().count("strikes"));
+    if (!postgres()) {
+      EXPECT_EQ(integrity(target()), "ok");
+    }
+  }
 }
 
-TEST_F(StoreTest, RefusesANewerDatabaseNamingBothVersions) {
+TEST_P(StoreTest, ReopeningAnUpToDateFileChangesNothing) {
+  {
+    auto s = open();
+    put_objectives_json(*s, json::array());
+  }
+  {
+    auto s = open();
+    EXPECT_EQ(s->aborted_at_open(), 0);
+  }
+  EXPECT_EQ(version(), Store::schema_version());
+  EXPECT_EQ(count("SELECT count(*) FROM objectives"), 1);
+}
+
+TEST_P(StoreTest, RefusesANewerDatabaseNamingBothVersions) {
   const int newer = Store::schema_version() + 7;
   {
-    SQLite::Database db(db_path().string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-    db.exec("PRAGMA user_version = " + std::to_string(newer));
+    auto db = connect();
+    set_version(*db, newer);
   }
   try {
-    Store::open(db_path());
+    open();
     FAIL() << "a newer database was opened";
   } catch (const StoreError& e) {
     const std::string what = e.what();
@@ -111,13 +143,13 @@ TEST_F(StoreTest, RefusesANewerDatabaseNamingBothVersions) {
     EXPECT_NE(what.find("this program's " + std::to_string(Store::schema_version())),
               std::string::npos)
         << what;
-    EXPECT_NE(what.find(db_path().string()), std::string::npos) << what;
+    EXPECT_NE(what.find(target()), std::string::npos) << what;
   }
-  EXPECT_EQ(user_version(db_path()), newer);  // untouched
-  EXPECT_FALSE(tables(db_path()).count("matches"));
+  EXPECT_EQ(version(), newer);  // untouched
+  EXPECT_FALSE(tables().count("matches"));
 }
 
-TEST_F(StoreTest, RefusesAFileThatIsNotADatabaseAndAMissingFolder) {
+TEST_F(SqliteStoreTest, RefusesAFileThatIsNotADatabaseAndAMissingFolder) {
   const auto junk = db_path("junk.db");
   std::ofstream(junk) << "this is not an SQLite database, it is a text file of some length....";
   EXPECT_THROW(Store::open(junk), StoreError);
@@ -126,7 +158,7 @@ TEST_F(StoreTest, RefusesAFileThatIsNotADatabaseAndAMissingFolder) {
 
 // --db takes a postgresql:// URL (issue 20); a program built without the PostgreSQL backend
 // (-DPINGPONG_POSTGRES=OFF, the default until scripts/setup.sh installs libpqxx) says so.
-TEST_F(StoreTest, AUrlOpensThePostgresBackendOrSaysItIsNotBuiltIn) {
+TEST_F(SqliteStoreTest, AUrlOpensThePostgresBackendOrSaysItIsNotBuiltIn) {
   EXPECT_TRUE(Store::is_url("postgresql://coach@db.example/pingpong"));
   EXPECT_FALSE(Store::is_url(db_path().string()));
   // Nothing listens on port 1: a build with the backend says it cannot connect (postgres_store_test
@@ -144,7 +176,7 @@ TEST_F(StoreTest, AUrlOpensThePostgresBackendOrSaysItIsNotBuiltIn) {
   }
 }
 
-TEST_F(StoreTest, OneWriterAtATimeSoALiveMatchIsNeverMarkedAborted) {
+TEST_F(SqliteStoreTest, OneWriterAtATimeSoALiveMatchIsNeverMarkedAborted) {
   auto first = Store::open(db_path());
   store::MatchInfo info;
   info.strategy = "random";
@@ -170,9 +202,9 @@ TEST_F(StoreTest, OneWriterAtATimeSoALiveMatchIsNeverMarkedAborted) {
 }
 
 // ---- synthetic matches: the test knows every row it writes ----
-TEST_F(StoreTest, StrategyConfigsAreVersionedAndTheLatestWins) {
+TEST_P(StoreTest, StrategyConfigsAreVersionedAndTheLatestWins) {
   TestClock clock;
-  auto s = Store::open(db_path(), clock.options());
+  auto s = open(clock.options());
   EXPECT_FALSE(s->strategy_config("corner").has_value());
   s->put_strategy_config("corner", {{"margin", 0.1}});
   s->put_strategy_config("random", {{"spread", 0.3}});
@@ -182,12 +214,12 @@ TEST_F(StoreTest, StrategyConfigsAreVersionedAndTheLatestWins) {
   ASSERT_EQ(all.size(), 2u);
   EXPECT_EQ(all.at("corner"), json({{"margin", 0.2}}));
   EXPECT_EQ(all.at("random"), json({{"spread", 0.3}}));
-  EXPECT_EQ(count_rows(db_path(), "SELECT count(*) FROM strategy_configs"), 3);
+  EXPECT_EQ(count("SELECT count(*) FROM strategy_configs"), 3);
 }
 
-TEST_F(StoreTest, ObjectivesAreVersionedWithTheirTime) {
+TEST_P(StoreTest, ObjectivesAreVersionedWithTheirTime) {
   TestClock clock;
-  auto s = Store::open(db_path(), clock.options());
+  auto s = open(clock.options());
   EXPECT_EQ(objectives_json(*s), json({{"objectives", json::array()}, {"updated_at", nullptr}}));
   const json first = json::array({{{"quantity", "spin"}, {"goal", "max"}, {"weight", 0.25}}});
   const json second = json::array({{{"quantity", "max_height"}, {"goal", "min"}, {"weight", 1.0}},
@@ -210,10 +242,11 @@ match::DrillConfig fast_drill(const match::Drill& drill) {
 
 // A hit that goes into the net and never comes down has no landing and no error, in the store
 // as in `pingpong train --json` (schema 0006: `landed`); one that came down keeps both.
-TEST_F(StoreTest, ABallHitIntoTheNetHasNoLanding) {
-  auto s = Store::open(db_path());
-  const json drill_json = {{"name", "net"},
-                           {"balls", json::array({{{"placement", {0.3, -0.9}}, {"speed", 5.5}, {"repeat", 2}}})}};
+TEST_P(StoreTest, ABallHitIntoTheNetHasNoLanding) {
+  auto s = open();
+  const json drill_json = {
+      {"name", "net"},
+      {"balls", json::array({{{"placement", {0.3, -0.9}}, {"speed", 5.5}, {"repeat", 2}}})}};
   const match::Drill drill = api::decode_drill(drill_json);
   const auto strategy = strategies::Registry::global().create("corner", nlohmann::json::object());
   match::DrillResult result = match::run_drill(fast_drill(drill), *strategy);
@@ -253,13 +286,13 @@ TEST_F(StoreTest, ABallHitIntoTheNetHasNoLanding) {
 // A file from before schema/NNNN_ball_landed.sql: its balls have landed NULL and read as they
 // did (a hit is a landing, with its error; a ball not hit has neither), and a ball stored after
 // the upgrade keeps what it says.
-TEST_F(StoreTest, BallsStoredBeforeTheLandedColumnReadAsBefore) {
+TEST_P(StoreTest, BallsStoredBeforeTheLandedColumnReadAsBefore) {
   const std::string columns =
       "INSERT INTO training_balls (session_id, idx, ball, repetition, time, fed, aim_x, aim_y, "
       "aim_speed, aim_spin, feasible, hit, returned, target_x, target_y, landing_x, landing_y, "
       "error, evaluations) VALUES ";
-  store::testing::make_file_before(
-      db_path(), "_ball_landed.sql",
+  make_before(
+      "_ball_landed.sql",
       "INSERT INTO training_sessions (id, status, drill, drill_name, strategy, seed, "
       "started_at, fed, returned) VALUES (1, 'finished', "
       "'{\"name\":\"old\",\"balls\":[{\"placement\":[0.3,-0.9],\"speed\":5.5,\"repeat\":2}]}', "
@@ -270,9 +303,9 @@ TEST_F(StoreTest, BallsStoredBeforeTheLandedColumnReadAsBefore) {
           columns +
           "(1, 1, 0, 1, 2.0, 1, 0.3, -0.9, 5.5, '[0,0,0]', 0, 0, 0, 0.4, 0.9, 0, 0, 0, 1200)");
   if (HasFatalFailure()) return;
-  auto s = Store::open(db_path());
-  EXPECT_EQ(user_version(db_path()), Store::schema_version());
-  EXPECT_EQ(count_rows(db_path(), "SELECT count(*) FROM training_balls WHERE landed IS NULL"), 2);
+  auto s = open();
+  EXPECT_EQ(version(), Store::schema_version());
+  EXPECT_EQ(count("SELECT count(*) FROM training_balls WHERE landed IS NULL"), 2);
   const auto balls = s->training_balls(1);
   ASSERT_EQ(balls.size(), 2u);
   EXPECT_TRUE(balls[0].hit);
@@ -289,13 +322,15 @@ TEST_F(StoreTest, BallsStoredBeforeTheLandedColumnReadAsBefore) {
   EXPECT_FALSE(session["balls"][1].contains("landing"));
 }
 
-TEST_F(StoreTest, TrainingSessionsRoundTripWithTheirBalls) {
+TEST_P(StoreTest, TrainingSessionsRoundTripWithTheirBalls) {
   TestClock clock;
-  auto s = Store::open(db_path(), clock.options());
+  auto s = open(clock.options());
   const json drill_json = {
       {"name", "two"},
-      {"balls", json::array({{{"placement", {0.3, -0.9}}, {"speed", 5.5}, {"repeat", 3}},
-                             {{"placement", {-0.3, -0.8}}, {"speed", 5.0}, {"spin", "backspin"}, {"repeat", 2}}})}};
+      {"balls",
+       json::array(
+           {{{"placement", {0.3, -0.9}}, {"speed", 5.5}, {"repeat", 3}},
+            {{"placement", {-0.3, -0.8}}, {"speed", 5.0}, {"spin", "backspin"}, {"repeat", 2}}})}};
   const match::Drill drill = api::decode_drill(drill_json);
   const auto strategy = strategies::Registry::global().create("corner", nlohmann::json::object());
   const match::DrillResult result = match::run_drill(fast_drill(drill), *strategy);
@@ -355,15 +390,15 @@ TEST_F(StoreTest, TrainingSessionsRoundTripWithTheirBalls) {
   EXPECT_THROW(get_training_session_json(*s, id2 + 100), api::ApiError);
 }
 
-TEST_F(StoreTest, RunningTrainingSessionsAreAbortedAtReopen) {
+TEST_P(StoreTest, RunningTrainingSessionsAreAbortedAtReopen) {
   {
-    auto s = Store::open(db_path());
+    auto s = open();
     store::TrainingInfo info;
     info.drill_name = "d";
     info.strategy = "random";
     s->create_training_session(info);
   }
-  auto s = Store::open(db_path());
+  auto s = open();
   EXPECT_EQ(s->aborted_at_open(), 1);
   EXPECT_EQ(list_training_sessions_json(*s, {})["training_sessions"][0]["status"], "aborted");
 }
@@ -424,8 +459,8 @@ class Both : public match::MatchObserver {
 // on_point returns once the rally is committed (the server announces the point after it), and a
 // rally that cannot be written is an error there, naming the match and the rally, not a line on
 // standard error while the match goes on. Here the match row does not exist (a foreign key).
-TEST_F(StoreTest, ARallyIsCommittedWhenOnPointReturnsAndAFailedOneThrows) {
-  auto s = Store::open(db_path());
+TEST_P(StoreTest, ARallyIsCommittedWhenOnPointReturnsAndAFailedOneThrows) {
+  auto s = open();
   store::MatchInfo info;
   info.strategy = "corner";
   info.opponent = "beginner";
@@ -439,11 +474,11 @@ TEST_F(StoreTest, ARallyIsCommittedWhenOnPointReturnsAndAFailedOneThrows) {
   w->on_point(p);
   {
     // No flush: another connection sees the rally at once.
-    SQLite::Database check(db_path().string(), SQLite::OPEN_READONLY);
-    SQLite::Statement q(check, "SELECT COUNT(*) FROM rallies WHERE match_id = ?");
+    auto check = connect();
+    store::database::Statement q(*check, "SELECT COUNT(*) FROM rallies WHERE match_id = ?");
     q.bind(1, static_cast<std::int64_t>(id));
-    ASSERT_TRUE(q.executeStep());
-    EXPECT_EQ(q.getColumn(0).getInt(), 1);
+    ASSERT_TRUE(q.step());
+    EXPECT_EQ(q.column(0).as_int(), 1);
   }
   auto orphan = s->match_writer(id + 1000);
   orphan->on_rally_started(4, match::Player::kOpponent);
@@ -453,13 +488,14 @@ TEST_F(StoreTest, ARallyIsCommittedWhenOnPointReturnsAndAFailedOneThrows) {
   } catch (const StoreError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("match " + std::to_string(id + 1000) + " rally 4: a write failed"),
-              std::string::npos) << what;
+              std::string::npos)
+        << what;
   }
   EXPECT_NO_THROW(s->flush());  // the failure was the caller's to handle, not a queued error
 }
 
-TEST_F(StoreTest, ARealMatchWrittenThroughTheMatchWriterReadsBack) {
-  auto s = Store::open(db_path());
+TEST_P(StoreTest, ARealMatchWrittenThroughTheMatchWriterReadsBack) {
+  auto s = open();
   match::MatchConfig config;
   config.rules.best_of = 1;
   config.opponent = match::beginner();
@@ -505,7 +541,8 @@ TEST_F(StoreTest, ARealMatchWrittenThroughTheMatchWriterReadsBack) {
         error_sum += st["error"].get<double>();
         ++landed;
       }
-      if (!st["serve"].get<bool>() && !st["hit"].is_null() && st["feasible"].get<bool>()) ++executed;
+      if (!st["serve"].get<bool>() && !st["hit"].is_null() && st["feasible"].get<bool>())
+        ++executed;
       ++strikes;
     }
   }
@@ -515,7 +552,11 @@ TEST_F(StoreTest, ARealMatchWrittenThroughTheMatchWriterReadsBack) {
   EXPECT_NEAR(error_sum / landed, summary.mean_landing_error, 1e-12);
   // The rally list pages through the same rallies.
   EXPECT_EQ(list_rallies_json(*s, id, {})["rallies"], m["rallies_detail"]);
-  EXPECT_EQ(integrity(db_path()), "ok");
+  if (!postgres()) {
+    EXPECT_EQ(integrity(target()), "ok");
+  }
 }
+
+PINGPONG_ON_EVERY_BACKEND(StoreTest);
 
 }  // namespace

@@ -1,5 +1,6 @@
-// Shared by the store's tests: a per-test temporary folder, a clock the test sets, and raw
-// SQLite access to a file.
+// Shared by the store's tests of SQLite files (store_cli_test, store_test's SQLite-only ones): a
+// per-test temporary folder, a clock the test sets (store_test_clock.hpp), and raw SQLite access
+// to a file. The tests that run on both backends use store_backends.hpp instead.
 #pragma once
 
 #include <SQLiteCpp/SQLiteCpp.h>
@@ -11,8 +12,8 @@
 
 #include <gtest/gtest.h>
 
-#include "server/store/migrations.hpp"
 #include "server/store/store.hpp"
+#include "tests/server/store/store_test_clock.hpp"
 
 namespace pingpong::store::testing {
 
@@ -34,22 +35,6 @@ class TempDirTest : public ::testing::Test {
   fs::path dir_;
 };
 
-// A clock the test sets: every time the store asks, it answers `now`.
-struct TestClock {
-  std::chrono::system_clock::time_point now =
-      std::chrono::sys_days{std::chrono::year{2026} / 12 / 1} + std::chrono::hours{9};
-  StoreOptions options() {
-    StoreOptions o;
-    o.clock = [this] { return now; };
-    return o;
-  }
-};
-
-inline int user_version(const fs::path& file) {
-  SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
-  return db.execAndGet("PRAGMA user_version").getInt();
-}
-
 inline std::string integrity(const fs::path& file) {
   SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
   return db.execAndGet("PRAGMA integrity_check").getString();
@@ -58,23 +43,6 @@ inline std::string integrity(const fs::path& file) {
 inline long long count_rows(const fs::path& file, const std::string& sql) {
   SQLite::Database db(file.string(), SQLite::OPEN_READONLY);
   return db.execAndGet(sql).getInt64();
-}
-
-// Makes `file` a database at the version just before the migration whose name ends with
-// `suffix` (e.g. "_attribution.sql"), then runs `rows` (the old rows the test upgrades). The
-// migration is found by name, whatever its number after merges; a missing one fails the test.
-inline void make_file_before(const fs::path& file, const std::string& suffix,
-                             const std::string& rows) {
-  const auto& all = migrations();
-  std::size_t at = all.size();
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (std::string(all[i].name).find(suffix) != std::string::npos) at = i;
-  }
-  ASSERT_LT(at, all.size()) << "no schema/NNNN" << suffix;
-  SQLite::Database db(file.string(), SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-  for (std::size_t i = 0; i < at; ++i) db.exec(all[i].sql);
-  db.exec(rows);
-  db.exec("PRAGMA user_version = " + std::to_string(all[at].version - 1));
 }
 
 }  // namespace pingpong::store::testing

@@ -1,0 +1,76 @@
+// The other servers on one PostgreSQL (issue 20): what they tell this one through the store's
+// notices (store/notices.hpp), relayed here by a thread of its own.
+//   "event"     a match's envelope (match_recorder.cpp): handed to the hub in seq order, with no
+//               gap and no repeat; an envelope too large for a notice, or one missed while the
+//               feed reconnected, is read from the stored stream once it is there (a rally's at
+//               its point). So a watcher on any server gets any match's events.
+//   "settings"  a strategy's configuration or the objectives changed: Settings reloads.
+//   "command"   a coach's set_objectives / set_strategy for a match running here (sent by
+//               forward_command on the server the coach is connected to): applied from the next
+//               rally, as if sent here.
+// And when a server's lease expires (store_leases.cpp), the sweeping server ends its matches'
+// streams: a match_over (the Match, aborted) stored after their last envelope and sent to all.
+// Nothing for SQLite (one server).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/api/json_util.hpp"
+
+namespace pingpong::store {
+class Store;
+}
+namespace pingpong::hub {
+class Hub;
+}
+
+namespace pingpong::service {
+
+class Settings;
+class MatchService;
+
+class PeerFeed {
+ public:
+  // Everything given must outlive the feed; hub, settings and matches may be nullptr.
+  PeerFeed(store::Store& store, hub::Hub* hub, Settings* settings, MatchService* matches);
+  ~PeerFeed();  // stop()
+  PeerFeed(const PeerFeed&) = delete;
+  PeerFeed& operator=(const PeerFeed&) = delete;
+
+  // Starts the thread (nothing when the store is not shared). StoreError when the first feed
+  // cannot connect; later losses are retried every second, and logged.
+  void start();
+  void stop();
+
+ private:
+  void run();
+  void on_event(const std::string& body);
+  void on_command(const std::string& body);
+  void end_expired(const std::vector<std::int64_t>& matches);
+  // Hands out match `id`'s stored envelopes from next_[id] on (mutex_ held).
+  void catch_up(std::int64_t id);
+  void deliver(std::int64_t id, std::int64_t seq, std::string text, bool last);  // mutex_ held
+
+  store::Store& store_;
+  hub::Hub* hub_;
+  Settings* settings_;
+  MatchService* matches_;
+  std::mutex mutex_;
+  std::map<std::int64_t, std::int64_t> next_;  // a match's next seq to hand out
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// A coach's command (set_objectives / set_strategy, already validated) for match `id`, which
+// runs on another server: sent to it. The objectives_changed / strategy_changed of its stream
+// tell from which rally it applies.
+void forward_command(store::Store& store, std::int64_t id, const std::string& type,
+                     const api::json& payload);
+
+}  // namespace pingpong::service

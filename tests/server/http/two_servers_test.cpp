@@ -1,0 +1,279 @@
+// Two `pingpong serve` children on one throw-away PostgreSQL (issue 20; tests/support/
+// postgres_server.hpp): a match started on A is watched on A and on B with the same stream
+// (every envelope, in seq order), and both answer the same history over REST; a coach connected
+// to B changes the objectives of A's running match, and A applies them from its next rally; a
+// strategy configuration saved on B is what A reads; after `kill -9` of A, B marks A's running
+// match aborted once A's lease has expired, and B's watcher gets its match_over.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <regex>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/server/http/http_client.hpp"
+#include "tests/server/http/ws_watcher.hpp"
+#include "tests/support/cli_fixture.hpp"
+#include "tests/support/postgres_server.hpp"
+
+namespace pingpong::testing {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kToken = "two-servers-token";
+
+// One `pingpong serve` child, its output in files of `dir`.
+class ServeChild {
+ public:
+  ServeChild(const fs::path& dir, const std::string& name, std::vector<std::string> args)
+      : out_(dir / (name + ".out")), err_(dir / (name + ".err")) {
+    std::vector<std::string> storage = {PINGPONG_BIN, "serve"};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int fd_out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      const int fd_err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      const int fd_in = open("/dev/null", O_RDONLY);
+      if (fd_out < 0 || fd_err < 0 || fd_in < 0 || dup2(fd_in, 0) < 0 || dup2(fd_out, 1) < 0 ||
+          dup2(fd_err, 2) < 0) {
+        _exit(126);
+      }
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+  }
+  ~ServeChild() { kill9(); }
+  ServeChild(const ServeChild&) = delete;
+  ServeChild& operator=(const ServeChild&) = delete;
+
+  // The port from the dashboard line (0 if none came within 30 s).
+  unsigned short port() {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string out = read_file(out_);
+      std::smatch m;
+      if (std::regex_search(out, m, std::regex(R"(dashboard: http://127\.0\.0\.1:(\d+)/)"))) {
+        return static_cast<unsigned short>(std::stoi(m[1].str()));
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ADD_FAILURE() << "no dashboard line; standard error: " << read_file(err_);
+    return 0;
+  }
+  void kill9() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+  std::string log() const { return read_file(err_); }
+
+ private:
+  fs::path out_, err_;
+  pid_t pid_ = -1;
+};
+
+class TwoServers : public CliFixture {
+ protected:
+  static void SetUpTestSuite() { pg_ = std::make_unique<PostgresServer>(); }
+  static void TearDownTestSuite() { pg_.reset(); }
+  void SetUp() override {
+    CliFixture::SetUp();
+    ASSERT_NE(pg_, nullptr);
+    ASSERT_TRUE(pg_->available()) << pg_->why_not();
+    static int n = 0;
+    const std::string name = "two_" + std::to_string(++n);
+    pg_->create_database(name);
+    url_ = pg_->url(name);
+  }
+  std::unique_ptr<ServeChild> serve(const std::string& name, const std::string& lease = "2") {
+    return std::make_unique<ServeChild>(
+        dir_, name,
+        std::vector<std::string>{"--port", "0", "--db", url_, "--web", "", "--threads", "2",
+                                 "--coach-token", kToken, "--db-lease", lease});
+  }
+  static std::vector<std::pair<std::string, std::string>> coach() {
+    return {{"Authorization", std::string("Bearer ") + kToken}};
+  }
+  // The watcher's messages of match `id` until its match_over (or 60 s of silence).
+  static std::vector<json> until_over(Watcher& w, std::int64_t id) {
+    std::vector<json> got;
+    while (auto m = w.read()) {
+      if (!m->contains("match") || (*m)["match"] != id) continue;
+      got.push_back(*m);
+      if ((*m)["type"] == "match_over") break;
+    }
+    return got;
+  }
+  static void subscribe(Watcher& w, const json& match) {
+    w.send({{"type", "subscribe"}, {"match", match}, {"token", kToken}});
+    const auto m = w.read();
+    ASSERT_TRUE(m.has_value());
+    ASSERT_EQ((*m)["type"], "subscribed") << m->dump();
+  }
+
+  static std::unique_ptr<PostgresServer> pg_;
+  std::string url_;
+};
+std::unique_ptr<PostgresServer> TwoServers::pg_;
+
+TEST_F(TwoServers, AMatchOnAIsWatchedOnBWithTheSameStreamAndTheSameHistory) {
+  auto a = serve("a");
+  auto b = serve("b");
+  const unsigned short pa = a->port(), pb = b->port();
+  ASSERT_NE(pa, 0);
+  ASSERT_NE(pb, 0);
+  Watcher on_a(pa), on_b(pb);
+  subscribe(on_a, "all");
+  subscribe(on_b, "all");
+  // A strategy configuration saved on B is the one A plays with.
+  const auto put = http_request(pb, bhttp::verb::put, "/api/strategies/corner/config",
+                                R"({"params": {"margin": 0.3}})", coach());
+  ASSERT_EQ(put.result_int(), 200u) << put.body();
+  json on_a_config;
+  for (int i = 0; i < 100; ++i) {  // B's notice reaches A within moments
+    on_a_config = json::parse(http_request(pa, bhttp::verb::get, "/api/strategies/corner").body());
+    if (on_a_config["config"]["margin"] == 0.3) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(on_a_config["config"]["margin"], 0.3) << on_a_config.dump();
+
+  const auto created = http_request(
+      pa, bhttp::verb::post, "/api/matches",
+      R"({"strategy": "corner", "opponent": "beginner", "best_of": 1, "seed": 5, "preset": "paper"})",
+      coach());
+  ASSERT_EQ(created.result_int(), 201u) << created.body();
+  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  const std::vector<json> seen_a = until_over(on_a, id);
+  const std::vector<json> seen_b = until_over(on_b, id);
+  ASSERT_GT(seen_a.size(), 5u) << a->log();
+  ASSERT_EQ(seen_a.back()["type"], "match_over");
+  EXPECT_EQ(seen_a.back()["payload"]["status"], "finished");
+  EXPECT_EQ(seen_a.front()["seq"], 0);
+  // B got every envelope A's own watcher got, in the same order, as the same JSON.
+  ASSERT_EQ(seen_b.size(), seen_a.size()) << b->log();
+  for (std::size_t i = 0; i < seen_a.size(); ++i) {
+    EXPECT_EQ(seen_b[i], seen_a[i]) << "envelope " << i;
+    EXPECT_EQ(seen_b[i]["seq"], static_cast<std::int64_t>(i));
+  }
+  // REST on either server answers the same history.
+  for (const std::string& path :
+       std::vector<std::string>{"/api/matches/" + std::to_string(id), "/api/matches", "/api/stats",
+                                "/api/matches/" + std::to_string(id) + "/events?page_size=200",
+                                "/api/matches/" + std::to_string(id) + "/rallies"}) {
+    const auto ra = http_request(pa, bhttp::verb::get, path);
+    const auto rb = http_request(pb, bhttp::verb::get, path);
+    ASSERT_EQ(ra.result_int(), 200u) << path << ": " << ra.body();
+    EXPECT_EQ(json::parse(rb.body()), json::parse(ra.body())) << path;
+  }
+  // The stored stream is the one both watchers got.
+  const auto events =
+      json::parse(http_request(pb, bhttp::verb::get,
+                               "/api/matches/" + std::to_string(id) + "/events?page_size=200")
+                      .body());
+  ASSERT_EQ(events["events"].size(), seen_a.size());
+  for (std::size_t i = 0; i < seen_a.size(); ++i) EXPECT_EQ(events["events"][i], seen_a[i]);
+}
+
+TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
+  auto a = serve("a");
+  auto b = serve("b");
+  const unsigned short pa = a->port(), pb = b->port();
+  ASSERT_NE(pa, 0);
+  ASSERT_NE(pb, 0);
+  const auto created = http_request(
+      pa, bhttp::verb::post, "/api/matches",
+      R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 3, "pace": "realtime"})",
+      coach());
+  ASSERT_EQ(created.result_int(), 201u) << created.body();
+  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  Watcher on_b(pb);
+  subscribe(on_b, id);
+  // A coach on B: the command is checked on B (a bad one is B's 400) and applied on A.
+  on_b.send({{"type", "set_objectives"},
+             {"match", id},
+             {"payload", {{"objectives", json::array({{{"quantity", "nope"}}})}}}});
+  auto bad = on_b.read();
+  while (bad && (*bad)["type"] != "error") bad = on_b.read();
+  ASSERT_TRUE(bad.has_value());
+  EXPECT_EQ((*bad)["payload"]["status"], 400) << bad->dump();
+  const json objectives =
+      json::array({{{"quantity", "landing_speed"}, {"goal", "max"}, {"weight", 0.25}}});
+  on_b.send({{"type", "set_objectives"}, {"match", id}, {"payload", {{"objectives", objectives}}}});
+  std::optional<json> ack, changed;
+  std::int64_t last_seq = -1;
+  bool ordered = true;
+  while (!changed) {
+    auto m = on_b.read();
+    ASSERT_TRUE(m.has_value()) << "B's watcher went silent; A: " << a->log() << "\nB: " << b->log();
+    if ((*m)["type"] == "ack") ack = m;
+    if (m->contains("seq")) {
+      if ((*m)["seq"].get<std::int64_t>() <= last_seq) ordered = false;
+      last_seq = (*m)["seq"].get<std::int64_t>();
+    }
+    if ((*m)["type"] == "objectives_changed") changed = m;
+    if ((*m)["type"] == "match_over") break;
+  }
+  ASSERT_TRUE(ack.has_value());
+  EXPECT_EQ((*ack)["payload"]["forwarded"], true) << ack->dump();
+  ASSERT_TRUE(changed.has_value()) << "A did not apply B's objectives";
+  EXPECT_EQ((*changed)["payload"]["objectives"][0]["quantity"], "landing_speed");
+  EXPECT_TRUE(ordered);
+  // A dies; B marks its match aborted once A's 2 s lease has expired, and tells its watcher.
+  a->kill9();
+  const auto killed = std::chrono::steady_clock::now();
+  std::optional<json> over;
+  while (auto m = on_b.read()) {
+    if (m->contains("seq")) {
+      if ((*m)["seq"].get<std::int64_t>() <= last_seq) ordered = false;
+      last_seq = (*m)["seq"].get<std::int64_t>();
+    }
+    if ((*m)["type"] == "match_over") {
+      over = m;
+      break;
+    }
+  }
+  ASSERT_TRUE(over.has_value()) << b->log();
+  EXPECT_TRUE(ordered);
+  EXPECT_EQ((*over)["payload"]["status"], "aborted");
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_LT(waited, 20.0);
+  const auto row =
+      json::parse(http_request(pb, bhttp::verb::get, "/api/matches/" + std::to_string(id)).body());
+  EXPECT_EQ(row["status"], "aborted");
+  // The stored stream ends with that match_over too.
+  const auto events =
+      json::parse(http_request(pb, bhttp::verb::get,
+                               "/api/matches/" + std::to_string(id) + "/events?page_size=200")
+                      .body());
+  std::string page_token = events.value("next_page_token", json()).is_string()
+                               ? events["next_page_token"].get<std::string>()
+                               : "";
+  json last = events["events"].back();
+  while (!page_token.empty()) {
+    const auto more = json::parse(http_request(pb, bhttp::verb::get,
+                                               "/api/matches/" + std::to_string(id) +
+                                                   "/events?page_size=200&page_token=" + page_token)
+                                      .body());
+    if (!more["events"].empty()) last = more["events"].back();
+    page_token =
+        more["next_page_token"].is_string() ? more["next_page_token"].get<std::string>() : "";
+  }
+  EXPECT_EQ(last, *over);
+}
+
+}  // namespace
+}  // namespace pingpong::testing
