@@ -30,6 +30,7 @@
 #include "server/cli/evaluate.hpp"
 #include "server/cli/evaluate_report.hpp"
 #include "server/cli/inputs.hpp"
+#include "server/cli/migrate_db.hpp"
 #include "server/serve.hpp"
 #include "server/service/match_recorder.hpp"
 #include "server/service/match_setup.hpp"
@@ -640,6 +641,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   pingpong::add_serve_limit_options(*serve, serve_args);
 
+  std::string migrate_from, migrate_to;
+  auto* migrate = app.add_subcommand(
+      "migrate-db", "Copy a whole history into another, empty store, ids kept (e.g. a SQLite "
+                    "file into PostgreSQL: migrate-db data/pingpong.db postgresql://coach@db/pp)");
+  migrate->add_option("FROM", migrate_from, "the store to copy: a SQLite FILE or a URL")
+      ->required();
+  migrate->add_option("TO", migrate_to, "the empty store to fill: a SQLite FILE or a URL")
+      ->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -652,6 +662,9 @@ int main(int argc, char** argv) {
     if (*match) return run_match(match_args);
     if (*train) return run_train(train_args);
     if (*evaluate) return run_evaluate(evaluate_args);
+    if (*migrate) {
+      return pingpong::cli::run_migrate_db(migrate_from, migrate_to, std::cout, std::cerr);
+    }
   } catch (const std::exception& e) {
     std::cerr << "error: internal: " << e.what() << "\n";
     return 1;

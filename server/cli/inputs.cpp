@@ -99,7 +99,10 @@ store::MatchInfo match_info(const match::MatchConfig& config, const std::string&
 
 std::unique_ptr<store::Store> open_db(const std::string& path) {
   try {
-    return store::Store::open_target(path);
+    // Another server's expired lease is the servers' to sweep (they end the streams too).
+    store::StoreOptions options;
+    options.sweep = false;
+    return store::Store::open_target(path, std::move(options));
   } catch (const store::StoreError& e) {
     std::cerr << "error: db: " << e.what() << "\n";
     return nullptr;

@@ -23,16 +23,6 @@ constexpr std::chrono::milliseconds kWait{250};  // how long a wait blocks (stop
 constexpr std::chrono::seconds kReconnect{1};    // between attempts after a lost feed
 constexpr int kPage = 200;                       // envelopes read per page when catching up
 
-// The last seq of match `id`'s stored stream (-1: none).
-std::int64_t stored_last_seq(const store::Store& store, std::int64_t id) {
-  std::int64_t last = -1;
-  for (;;) {
-    const store::EventPage page = store.list_events_after(id, last, kPage);
-    if (page.last_seq > last) last = page.last_seq;
-    if (!page.next_page_token) return last;
-  }
-}
-
 }  // namespace
 
 PeerFeed::PeerFeed(store::Store& store, hub::Hub* hub, Settings* settings, MatchService* matches)
@@ -44,48 +34,75 @@ void PeerFeed::start() {
   if (!store_.shared() || thread_.joinable()) return;
   // The first feed before anything is announced as started: no notice after start() is missed.
   std::shared_ptr<store::NoticeFeed> first(store_.notice_feed());
-  store_.on_leases_expired([this](const std::vector<std::int64_t>& ids) { end_expired(ids); });
-  thread_ = std::thread([this, first] {
-    std::shared_ptr<store::NoticeFeed> feed = first;
-    while (!stop_) {
-      if (!feed) {
-        try {
-          feed = store_.notice_feed();
-          spdlog::info("peers: listening again");
-          std::lock_guard lock(mutex_);
-          // What was sent while no one listened: from the stored streams.
-          for (auto& [id, next] : next_) catch_up(id);
-        } catch (const std::exception& e) {
-          spdlog::warn("peers: cannot listen: {}", e.what());
-          for (int i = 0; i < 4 && !stop_; ++i) std::this_thread::sleep_for(kReconnect / 4);
-        }
-        continue;
-      }
-      try {
-        for (const store::Notice& n : feed->wait(kWait)) {
-          if (n.topic == "event") {
-            on_event(n.body);
-          } else if (n.topic == "settings") {
-            if (settings_) settings_->reload();
-          } else if (n.topic == "command") {
-            on_command(n.body);
-          }
-        }
-      } catch (const store::StoreError& e) {
-        spdlog::warn("peers: {}", e.what());
-        feed.reset();
-      } catch (const std::exception& e) {
-        spdlog::error("peers: {}", e.what());
-      }
-    }
+  store_.on_leases_expired([this](const std::vector<std::int64_t>& ids) {
+    std::lock_guard lock(expired_mutex_);  // quick: the relay thread ends them
+    expired_.insert(expired_.end(), ids.begin(), ids.end());
   });
+  thread_ = std::thread([this, first] { relay(first); });
 }
 
 void PeerFeed::stop() {
   if (!thread_.joinable()) return;
-  store_.on_leases_expired({});
+  store_.on_leases_expired({});  // returns once no callback is in flight
   stop_ = true;
   thread_.join();
+}
+
+void PeerFeed::relay(std::shared_ptr<store::NoticeFeed> feed) {
+  while (!stop_) {
+    std::vector<std::int64_t> expired;
+    {
+      std::lock_guard lock(expired_mutex_);
+      expired.swap(expired_);
+    }
+    for (const std::int64_t id : expired) end_expired(id);
+    if (!feed) {
+      try {
+        feed = store_.notice_feed();
+        spdlog::info("peers: listening again");
+      } catch (const std::exception& e) {
+        spdlog::warn("peers: cannot listen: {}", e.what());
+        for (int i = 0; i < 4 && !stop_; ++i) std::this_thread::sleep_for(kReconnect / 4);
+        continue;
+      }
+      // What was sent while no one listened: from the stored streams (ids copied: a match that
+      // ended meanwhile leaves next_ as it is handed out).
+      std::vector<std::int64_t> followed;
+      for (const auto& [id, next] : next_) followed.push_back(id);
+      for (const std::int64_t id : followed) {
+        try {
+          catch_up(id);
+        } catch (const std::exception& e) {
+          spdlog::warn("match {}: cannot catch up: {}", id, e.what());
+        }
+      }
+    }
+    std::vector<store::Notice> notices;
+    try {
+      notices = feed->wait(kWait);
+    } catch (const std::exception& e) {
+      spdlog::warn("peers: {}", e.what());
+      feed.reset();
+      continue;
+    }
+    for (const store::Notice& n : notices) {
+      try {  // one notice that fails costs that notice, not the others
+        on_notice(n);
+      } catch (const std::exception& e) {
+        spdlog::warn("peers: a {} notice not handled: {}", n.topic, e.what());
+      }
+    }
+  }
+}
+
+void PeerFeed::on_notice(const store::Notice& n) {
+  if (n.topic == "event") {
+    on_event(n.body);
+  } else if (n.topic == "settings") {
+    if (settings_) settings_->reload();
+  } else if (n.topic == "command") {
+    on_command(n.body);
+  }
 }
 
 // "<match> <seq> <last 0|1> [<envelope>]".
@@ -97,12 +114,25 @@ void PeerFeed::on_event(const std::string& body) {
     spdlog::warn("peers: an event notice that does not read: \"{}\"", body.substr(0, 80));
     return;
   }
+  if (ended(id)) return;  // its match_over was handed out: nothing after it
   std::string text;
   if (in.get() == ' ') std::getline(in, text, '\0');
-  std::lock_guard lock(mutex_);
   auto it = next_.find(id);
   if (it == next_.end()) it = next_.emplace(id, seq).first;  // first heard of: from here on
-  if (seq < it->second) return;                              // handed out already
+  if (seq < it->second) {
+    if (last == 0) return;  // handed out already
+    // A match_over numbered below what was handed out (its sender heard less of the rally in
+    // play): sent all the same, numbered next, so that every watcher gets one in order.
+    if (text.empty()) {
+      catch_up(id);
+      if (ended(id)) return;
+      text = api::dump_json(api::event_message("match_over", id, 0, match_payload(store_, id)));
+    }
+    api::json e = api::json::parse(text);
+    e["seq"] = it->second;
+    deliver(id, it->second, api::dump_json(e), true);
+    return;
+  }
   if (seq == it->second && !text.empty()) {
     deliver(id, seq, std::move(text), last != 0);
   } else {
@@ -129,60 +159,60 @@ void PeerFeed::catch_up(std::int64_t id) {
 
 void PeerFeed::deliver(std::int64_t id, std::int64_t seq, std::string text, bool last) {
   const hub::Message message = std::make_shared<const std::string>(std::move(text));
-  if (last) {
-    next_.erase(id);
-    if (hub_) hub_->publish_last(id, message);
-  } else {
+  if (!last) {
     next_[id] = seq + 1;
     if (hub_) hub_->publish(id, message);
+    return;
   }
+  next_.erase(id);
+  ended_.insert(id);
+  ended_order_.push_back(id);
+  if (ended_order_.size() > kEndedKept) {
+    ended_.erase(ended_order_.front());
+    ended_order_.pop_front();
+  }
+  if (hub_) hub_->publish_last(id, message);
 }
 
 // {"match", "type", "payload"}.
 void PeerFeed::on_command(const std::string& body) {
   if (!matches_) return;
-  try {
-    const api::json command = api::json::parse(body);
-    const std::int64_t id = command.at("match").get<std::int64_t>();
-    if (!matches_->is_running(id)) return;  // another server's, or over
-    const std::string type = command.at("type").get<std::string>();
-    const int from = type == "set_objectives" ? matches_->set_objectives(id, command.at("payload"))
-                                              : matches_->set_strategy(id, command.at("payload"));
-    spdlog::info("match {}: {} from another server, from rally {}", id, type, from);
-  } catch (const std::exception& e) {
-    spdlog::warn("peers: a command not applied: {}", e.what());
-  }
+  const api::json command = api::json::parse(body);
+  const std::int64_t id = command.at("match").get<std::int64_t>();
+  if (!matches_->is_running(id)) return;  // another server's, or over
+  const std::string type = command.at("type").get<std::string>();
+  const int from = type == "set_objectives" ? matches_->set_objectives(id, command.at("payload"))
+                                            : matches_->set_strategy(id, command.at("payload"));
+  spdlog::info("match {}: {} from another server, from rally {}", id, type, from);
 }
 
-// The matches of a server whose lease expired: their streams end with a match_over (the Match
-// as the sweep left it, aborted), stored after the last envelope stored or heard of, handed to
-// this server's watchers and told to the others.
-void PeerFeed::end_expired(const std::vector<std::int64_t>& matches) {
-  for (const std::int64_t id : matches) {
-    try {
-      std::int64_t last = stored_last_seq(store_, id);
-      {
-        std::lock_guard lock(mutex_);
-        if (auto it = next_.find(id); it != next_.end()) last = std::max(last, it->second - 1);
-      }
-      const std::int64_t seq = last + 1;
-      std::string text = api::dump_json(api::event_message(
-          "match_over", id, static_cast<std::uint64_t>(seq), match_payload(store_, id)));
-      store::EventRecord part;
-      part.first_seq = seq;
-      part.last_seq = seq;
-      part.envelopes = "[" + text + "]";
-      store_.append_events(id, part);
-      std::string body = std::to_string(id) + " " + std::to_string(seq) + " 1 ";
-      if (body.size() + text.size() <= store::Store::kMaxNoticeBody) body += text;
-      store_.send_notice("event", body);
-      std::lock_guard lock(mutex_);
-      next_[id] = seq;
-      deliver(id, seq, std::move(text), true);
-      spdlog::warn("match {}: its server's lease expired: aborted, its stream ended", id);
-    } catch (const std::exception& e) {
-      spdlog::error("match {}: cannot end its stream after its server's lease: {}", id, e.what());
+// A match of a server whose lease expired: its stream ends with a match_over (the Match as the
+// sweep left it, aborted) after everything stored (handed out first) or heard of; stored, handed
+// to this server's watchers and told to the others.
+void PeerFeed::end_expired(std::int64_t id) {
+  try {
+    if (ended(id)) return;
+    if (next_.count(id) == 0) {
+      next_[id] = store_.last_event_seq(id) + 1;  // not followed here: nothing to replay
+    } else {
+      catch_up(id);           // what is stored and not yet handed out goes first
+      if (ended(id)) return;  // its own match_over was stored after all
     }
+    const std::int64_t seq = std::max(store_.last_event_seq(id), next_[id] - 1) + 1;
+    std::string text = api::dump_json(api::event_message(
+        "match_over", id, static_cast<std::uint64_t>(seq), match_payload(store_, id)));
+    store::EventRecord part;
+    part.first_seq = seq;
+    part.last_seq = seq;
+    part.envelopes = "[" + text + "]";
+    store_.append_events(id, part);
+    std::string body = std::to_string(id) + " " + std::to_string(seq) + " 1 ";
+    if (body.size() + text.size() <= store::Store::kMaxNoticeBody) body += text;
+    store_.send_notice("event", body);
+    deliver(id, seq, std::move(text), true);
+    spdlog::warn("match {}: its server's lease expired: aborted, its stream ended", id);
+  } catch (const std::exception& e) {
+    spdlog::error("match {}: cannot end its stream after its server's lease: {}", id, e.what());
   }
 }
 

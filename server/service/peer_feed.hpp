@@ -15,20 +15,20 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "server/api/json_util.hpp"
+#include "server/store/notices.hpp"
 
-namespace pingpong::store {
-class Store;
-}
-namespace pingpong::hub {
-class Hub;
-}
+namespace pingpong::store { class Store; }
+namespace pingpong::hub { class Hub; }
 
 namespace pingpong::service {
 
@@ -49,20 +49,28 @@ class PeerFeed {
   void stop();
 
  private:
-  void run();
+  void relay(std::shared_ptr<store::NoticeFeed> feed);  // the thread
+  void on_notice(const store::Notice& n);
   void on_event(const std::string& body);
   void on_command(const std::string& body);
-  void end_expired(const std::vector<std::int64_t>& matches);
-  // Hands out match `id`'s stored envelopes from next_[id] on (mutex_ held).
+  void end_expired(std::int64_t id);
+  // Hands out match `id`'s stored envelopes from next_[id] on.
   void catch_up(std::int64_t id);
-  void deliver(std::int64_t id, std::int64_t seq, std::string text, bool last);  // mutex_ held
+  void deliver(std::int64_t id, std::int64_t seq, std::string text, bool last);
+  bool ended(std::int64_t id) const { return ended_.count(id) > 0; }
 
   store::Store& store_;
   hub::Hub* hub_;
   Settings* settings_;
   MatchService* matches_;
-  std::mutex mutex_;
-  std::map<std::int64_t, std::int64_t> next_;  // a match's next seq to hand out
+  // The relay thread's alone (everything below is handled on it).
+  std::map<std::int64_t, std::int64_t> next_;  // a followed match's next seq to hand out
+  std::set<std::int64_t> ended_;               // matches whose match_over was handed out
+  std::deque<std::int64_t> ended_order_;       // the same, oldest first (bounds ended_)
+  static constexpr std::size_t kEndedKept = 4096;
+  // The matches a lease sweep aborted, queued by the store's callback for the thread.
+  std::mutex expired_mutex_;
+  std::vector<std::int64_t> expired_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

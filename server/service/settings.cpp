@@ -78,6 +78,9 @@ Settings::Settings(store::Store* store) : store_(store) {
 
 void Settings::reload() {
   if (!store_) return;
+  // Read under the lock, as put_* write under it: a change here cannot be overwritten by an
+  // older read (this server skips its own notices, so nothing would reload it again).
+  std::lock_guard lock(mutex_);
   std::map<std::string, api::json> configs;
   for (const auto& [name, params] : store_->strategy_configs()) {
     if (!strategies::Registry::global().contains(name)) continue;
@@ -96,7 +99,6 @@ void Settings::reload() {
   } catch (const std::exception&) {
     terms.clear();  // unreadable stored objectives: none
   }
-  std::lock_guard lock(mutex_);
   configs_ = std::move(configs);
   objectives_ = std::move(objectives);
   terms_ = std::move(terms);

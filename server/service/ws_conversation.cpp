@@ -52,10 +52,12 @@ void subscribe(const AppContext& ctx, bool& coach, const ClientMessage& message,
   const bool was_running = (ctx.matches && ctx.matches->is_running(ref.id)) ||
                            (ctx.store && ctx.store->shared() && status == "running");
   bool ended = false;
+  // A match that is not running is not subscribed: its one match_over is the stored one below
+  // (without a store there is no telling: subscribed).
   if (ctx.hub) {
     if (ref.all) {
       ctx.hub->subscribe_all(self);
-    } else {
+    } else if (was_running || !ctx.store) {
       ended = ctx.hub->subscribe(ref.id, self);
     }
   }
@@ -65,9 +67,6 @@ void subscribe(const AppContext& ctx, bool& coach, const ClientMessage& message,
     json match = api::match_json(*ctx.store, ref.id);
     match.erase("games_detail");
     out.push_back(json{{"type", "match_over"}, {"match", ref.id}, {"payload", std::move(match)}});
-    // Its one match_over is this one: nothing more of the match from the hub (another server's
-    // feed could still be handing out its end).
-    if (ctx.hub) ctx.hub->unsubscribe(ref.id, self.get());
   }
 }
 

@@ -52,6 +52,7 @@ add_library(pingpong_store
   store_open.cpp
   store_leases.cpp
   store_notices.cpp
+  store_copy.cpp
   writer_thread.cpp
   match_writer.cpp
   store_queries.cpp

@@ -30,6 +30,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "engine/match/drill.hpp"
@@ -119,6 +120,10 @@ struct StoreOptions {
   // matches and sessions are marked aborted by the others; each server renews its own every
   // third of it.
   std::chrono::milliseconds lease{15000};
+  // PostgreSQL: whether this store sweeps the expired leases of other servers (at open and with
+  // each heartbeat). `pingpong serve` does, with a PeerFeed that ends those matches' streams;
+  // the command line's short-lived stores leave it to the servers.
+  bool sweep = true;
 };
 
 class Store {
@@ -164,9 +169,17 @@ class Store {
   // The other servers' notices, on a connection of its own; nullptr for SQLite. StoreError.
   std::unique_ptr<NoticeFeed> notice_feed() const;
   // `callback` gets the matches a sweep marked aborted because their server's lease expired,
-  // on the heartbeat's thread after the sweep's commit (it may call the store); at once, with
-  // those open() marked. One callback; an empty one stops the calls.
+  // on the heartbeat's thread after the sweep's commit, under a lock of the store (it must be
+  // quick: queue them); at once, with those open() marked. One callback; setting an empty one
+  // returns once no call is in flight, and stops the calls.
   void on_leases_expired(std::function<void(const std::vector<std::int64_t>&)> callback);
+
+  // Copies this store's whole history (matches with their games, rallies, strikes and event
+  // streams, the settings' versions, training sessions with their balls) into `target`, which
+  // must hold none, keeping every id: `pingpong migrate-db FROM TO` (store_copy.cpp). One
+  // snapshot of this store, one transaction on the target (nothing is copied when it fails).
+  // Answers each table's rows copied. StoreError.
+  std::vector<std::pair<std::string, std::int64_t>> copy_history_into(Store& target) const;
 
   // A read works (GET /api/health "database": "ok").
   bool healthy() const;
@@ -247,6 +260,8 @@ class Store {
   // The parts holding the envelopes with seq > after_seq, page_size (1–200) of them, as
   // list_events' pages (a server catching up with another's match). NotFound.
   EventPage list_events_after(std::int64_t match_id, std::int64_t after_seq, int page_size) const;
+  // The largest seq of a match's stored stream (-1: none stored).
+  std::int64_t last_event_seq(std::int64_t match_id) const;
 
   // ---- strikes and balls (the exports) ----
   // A match's robot strikes, oldest first (by rally, then strike); page_size / page_token as

@@ -115,4 +115,11 @@ EventPage Store::list_events_after(std::int64_t match_id, std::int64_t after_seq
   return list_events(match_id, page);
 }
 
+std::int64_t Store::last_event_seq(std::int64_t match_id) const {
+  auto db = impl_->reader();
+  database::Statement q(*db, "SELECT MAX(last_seq) FROM match_events WHERE match_id = ?");
+  q.bind(1, match_id);
+  return q.step() && !q.column(0).is_null() ? q.column(0).as_int64() : -1;
+}
+
 }  // namespace pingpong::store

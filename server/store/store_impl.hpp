@@ -43,8 +43,15 @@ class Store::Impl {
   }
 
   // A connection of its own for a read (SQLite: read-only, WAL, so reads run beside the writer;
-  // PostgreSQL: a new connection, reads in a snapshot).
-  std::unique_ptr<database::Connection> reader() const;
+  // PostgreSQL: an idle one from a small pool, or a new one; reads in a snapshot). The Reader
+  // gives it back when destroyed.
+  struct GiveBack {
+    const Impl* pool;  // nullptr: close it
+    void operator()(database::Connection* c) const;
+  };
+  using Reader = std::unique_ptr<database::Connection, GiveBack>;
+  Reader reader() const;
+  static constexpr std::size_t kIdleReaders = 8;
 
   // The time `ago` before now, in the store's format (lease cutoffs).
   std::string time_before(std::chrono::milliseconds ago) const {
@@ -52,8 +59,14 @@ class Store::Impl {
     return format_time(t - ago);
   }
 
+  std::string time_after(std::chrono::milliseconds later) const {
+    const auto t = options_.clock ? options_.clock() : std::chrono::system_clock::now();
+    return format_time(t + later);
+  }
+
   // PostgreSQL's leases (store_leases.cpp): this server's row, its renewal, the sweep.
   void register_server();
+  void insert_server(database::Connection& db);
   // The rows marked, and the matches among them in `matches` (when given).
   int sweep_expired(database::Connection& db, std::vector<std::int64_t>* matches = nullptr);
   // Hands `matches` to on_leases_expired's callback (or keeps them for it, at open).
@@ -78,6 +91,7 @@ class Store::Impl {
   std::mutex expired_mutex_;
   std::function<void(const std::vector<std::int64_t>&)> on_expired_;
   std::vector<std::int64_t> expired_at_open_;
+  static constexpr std::size_t kExpiredKept = 4096;
 
  private:
   void acquire_file_lock();
@@ -86,6 +100,8 @@ class Store::Impl {
   void open_postgres();  // open() for a URL: the connection and the migrations
 
   int lock_fd_ = -1;  // the flock on <file>.lock
+  mutable std::mutex readers_mutex_;
+  mutable std::vector<std::unique_ptr<database::Connection>> idle_readers_;
   std::thread heartbeat_;
   std::mutex heartbeat_mutex_;
   std::condition_variable heartbeat_wake_;

@@ -19,19 +19,29 @@ void Store::Impl::register_server() {
   char id[17];
   std::snprintf(id, sizeof id, "%08x%08x", device(), device());
   server_id_ = id;
-  database::Statement st(*db_, "INSERT INTO servers (id, started_at, heartbeat) VALUES (?, ?, ?)");
+  insert_server(*db_);
+}
+
+void Store::Impl::insert_server(database::Connection& db) {
+  database::Statement st(
+      db, "INSERT INTO servers (id, started_at, heartbeat, expires_at) VALUES (?, ?, ?, ?)");
   const std::string t = now();
   st.bind(1, server_id_);
   st.bind(2, t);
   st.bind(3, t);
+  st.bind(4, time_after(options_.lease));
   st.exec();
 }
 
 // The expired leases' rows, in one transaction: a running row is orphaned when no live server
-// (heartbeat within the lease) is its server; then the expired servers are forgotten.
+// (its expires_at not passed; a row from before 0008 without one: its heartbeat within this
+// server's lease) is its server; then the expired servers are forgotten.
 int Store::Impl::sweep_expired(database::Connection& db, std::vector<std::int64_t>* matches) {
   const std::string cutoff = time_before(options_.lease);
   const std::string t = now();
+  constexpr const char* kAlive =
+      "SELECT id FROM servers WHERE (expires_at IS NOT NULL AND expires_at >= ?) OR "
+      "(expires_at IS NULL AND heartbeat >= ?)";
   database::Transaction tx(db);
   int marked = 0;
   for (const char* table : {"matches", "training_sessions"}) {
@@ -39,10 +49,10 @@ int Store::Impl::sweep_expired(database::Connection& db, std::vector<std::int64_
     database::Statement st(db, std::string("UPDATE ") + table +
                                    " SET status = 'aborted', finished_at = ? "
                                    "WHERE status = 'running' AND (server_id IS NULL OR server_id "
-                                   "NOT IN (SELECT id FROM servers WHERE heartbeat >= ?)) "
-                                   "RETURNING id");
+                                   "NOT IN (" + kAlive + ")) RETURNING id");
     st.bind(1, t);
-    st.bind(2, cutoff);
+    st.bind(2, t);
+    st.bind(3, cutoff);
     while (st.step()) {
       ++marked;
       if (matches != nullptr && std::string_view(table) == "matches") {
@@ -50,8 +60,9 @@ int Store::Impl::sweep_expired(database::Connection& db, std::vector<std::int64_
       }
     }
   }
-  database::Statement gone(db, "DELETE FROM servers WHERE heartbeat < ?");
-  gone.bind(1, cutoff);
+  database::Statement gone(db, std::string("DELETE FROM servers WHERE id NOT IN (") + kAlive + ")");
+  gone.bind(1, t);
+  gone.bind(2, cutoff);
   gone.exec();
   tx.commit();
   return marked;
@@ -66,19 +77,18 @@ void Store::Impl::start_heartbeat() {
       std::vector<std::int64_t> expired;
       try {
         writer_.call([this, &expired](database::Connection& db) {
-          auto& st = writer_.stmt(db, "UPDATE servers SET heartbeat = ? WHERE id = ?");
+          auto& st =
+              writer_.stmt(db, "UPDATE servers SET heartbeat = ?, expires_at = ? WHERE id = ?");
           st.bind(1, now());
-          st.bind(2, server_id_);
+          st.bind(2, time_after(options_.lease));
+          st.bind(3, server_id_);
           if (st.exec() == 0) {
             // Swept as expired by another server (this one stalled past its lease): back in.
-            database::Statement again(
-                db, "INSERT INTO servers (id, started_at, heartbeat) VALUES (?, ?, ?)");
-            const std::string t = now();
-            again.bind(1, server_id_);
-            again.bind(2, t);
-            again.bind(3, t);
-            again.exec();
+            // Its matches were marked aborted meanwhile (not fenced: docs/operations.md).
+            spdlog::error("store: this server's lease had expired; registering again");
+            insert_server(db);
           }
+          if (!options_.sweep) return;
           if (const int n = sweep_expired(db, &expired); n > 0) {
             spdlog::warn(
                 "store: {} match(es) or session(s) of a server whose lease expired "
@@ -95,19 +105,20 @@ void Store::Impl::start_heartbeat() {
   });
 }
 
+// Under the lock, so that on_leases_expired({}) returns only once no call is in flight (the
+// callback must be quick: it queues).
 void Store::Impl::report_expired(std::vector<std::int64_t> matches) {
   if (matches.empty()) return;
-  std::function<void(const std::vector<std::int64_t>&)> callback;
-  {
-    std::lock_guard lock(expired_mutex_);
-    if (!on_expired_) {
-      expired_at_open_.insert(expired_at_open_.end(), matches.begin(), matches.end());
-      return;
+  std::lock_guard lock(expired_mutex_);
+  if (!on_expired_) {
+    // Kept for a callback to come (serve registers one just after open), a bounded number.
+    for (const auto id : matches) {
+      if (expired_at_open_.size() < kExpiredKept) expired_at_open_.push_back(id);
     }
-    callback = on_expired_;
+    return;
   }
   try {
-    callback(matches);
+    on_expired_(matches);
   } catch (const std::exception& e) {
     spdlog::error("store: after a lease expired: {}", e.what());
   }
@@ -125,7 +136,7 @@ void Store::Impl::stop_heartbeat() {
 const std::string& Store::server_id() const { return impl_->server_id_; }
 
 int Store::sweep_expired_leases() {
-  if (!impl_->postgres_) return 0;
+  if (!impl_->postgres_ || !impl_->options_.sweep) return 0;
   std::vector<std::int64_t> matches;
   const int n = impl_->writer_.call(
       [&](database::Connection& db) { return impl_->sweep_expired(db, &matches); });

@@ -92,7 +92,7 @@ void Store::Impl::open() {
     open_postgres();
     try {
       register_server();
-      aborted_at_open_ = sweep_expired(*db_, &expired_at_open_);
+      if (options_.sweep) aborted_at_open_ = sweep_expired(*db_, &expired_at_open_);
     } catch (const database::Error& e) {
       throw StoreError(file_.string() + ": " + e.what());
     }
@@ -172,14 +172,37 @@ void Store::Impl::migrate() {
   }
 }
 
-std::unique_ptr<database::Connection> Store::Impl::reader() const {
-  if (postgres_) return connect_postgres(file_.string());
+// SQLite: a new read-only connection (an open is cheap). PostgreSQL: one from the pool of idle
+// ones (a new connection is a new server process), given back when the reader is destroyed
+// unless it broke; at most kIdleReaders are kept.
+Store::Impl::Reader Store::Impl::reader() const {
+  if (postgres_) {
+    std::unique_ptr<database::Connection> c;
+    {
+      std::lock_guard lock(readers_mutex_);
+      if (!idle_readers_.empty()) {
+        c = std::move(idle_readers_.back());
+        idle_readers_.pop_back();
+      }
+    }
+    if (!c) c = connect_postgres(file_.string());
+    return Reader(c.release(), GiveBack{this});
+  }
   try {
-    return database::open_sqlite(file_.string(), database::SqliteMode::kReadOnly,
-                                 options_.busy_timeout);
+    return Reader(database::open_sqlite(file_.string(), database::SqliteMode::kReadOnly,
+                                        options_.busy_timeout)
+                      .release(),
+                  GiveBack{nullptr});
   } catch (const database::Error& e) {
     throw StoreError(file_.string() + ": cannot open for reading: " + e.what());
   }
+}
+
+void Store::Impl::GiveBack::operator()(database::Connection* c) const {
+  std::unique_ptr<database::Connection> owned(c);
+  if (pool == nullptr || owned->broken()) return;
+  std::lock_guard lock(pool->readers_mutex_);
+  if (pool->idle_readers_.size() < kIdleReaders) pool->idle_readers_.push_back(std::move(owned));
 }
 
 // A PostgreSQL database: no file lock (several servers may share it; the leases of

@@ -89,6 +89,9 @@ class Connection {
   virtual void begin_snapshot() = 0;
   virtual void commit() = 0;
   virtual void rollback() = 0;
+  // Whether the connection is known to be unusable (PostgreSQL's lost connection); a pool drops
+  // it then.
+  virtual bool broken() const { return false; }
 };
 
 inline Statement::Statement(Connection& connection, const std::string& sql)

@@ -160,6 +160,7 @@ class PgConnection final : public Connection {
   void begin_snapshot() override { exec("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY"); }
   void commit() override { exec("COMMIT"); }
   void rollback() override { exec("ROLLBACK"); }
+  bool broken() const override { return !connection_->is_open(); }
 
   pqxx::result run(const std::string& name, const std::vector<std::optional<std::string>>& params) {
     std::vector<const char*> values;
@@ -208,8 +209,10 @@ class PgListener final : public Listener {
   PgListener(const std::string& url, const std::string& channel)
       : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })),
         receiver_(std::make_unique<Receiver>(*connection_, channel, arrived_)) {
-    // LISTEN is sent when the receiver registers on an idle connection; a first read makes sure.
+    // LISTEN is sent when the receiver registers on an idle connection (libpqxx swallows a
+    // broken connection there: checked); a first read makes sure.
     translated([&] { connection_->get_notifs(); });
+    if (!connection_->is_open()) throw Error("the connection was lost while starting to listen");
   }
   ~PgListener() override {
     receiver_.reset();
@@ -222,6 +225,16 @@ class PgListener final : public Listener {
         connection_->await_notification(ms / 1000, (ms % 1000) * 1000);
       }
       if (!connection_->is_open()) throw Error("the connection to the database was lost");
+      // A silent connection may be a dead one (no error ever comes on a half-open TCP
+      // connection): a query now and then finds out.
+      const auto now = std::chrono::steady_clock::now();
+      if (!arrived_.empty()) {
+        heard_ = now;
+      } else if (now - heard_ > kProbeAfter) {
+        pqxx::nontransaction probe(*connection_);
+        probe.exec("SELECT 1");
+        heard_ = now;
+      }
     });
     std::vector<std::string> out;
     out.swap(arrived_);
@@ -240,7 +253,9 @@ class PgListener final : public Listener {
    private:
     std::vector<std::string>& to_;
   };
+  static constexpr std::chrono::seconds kProbeAfter{10};
   std::vector<std::string> arrived_;
+  std::chrono::steady_clock::time_point heard_ = std::chrono::steady_clock::now();
   std::unique_ptr<pqxx::connection> connection_;
   std::unique_ptr<Receiver> receiver_;
 };

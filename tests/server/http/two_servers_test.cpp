@@ -162,6 +162,9 @@ TEST_F(TwoServers, AMatchOnAIsWatchedOnBWithTheSameStreamAndTheSameHistory) {
   ASSERT_EQ(seen_a.back()["type"], "match_over");
   EXPECT_EQ(seen_a.back()["payload"]["status"], "finished");
   EXPECT_EQ(seen_a.front()["seq"], 0);
+  // Nothing after the match_over on either.
+  EXPECT_FALSE(on_a.read(std::chrono::milliseconds(500)).has_value());
+  EXPECT_FALSE(on_b.read(std::chrono::milliseconds(500)).has_value());
   // B got every envelope A's own watcher got, in the same order, as the same JSON.
   ASSERT_EQ(seen_b.size(), seen_a.size()) << b->log();
   for (std::size_t i = 0; i < seen_a.size(); ++i) {
@@ -219,8 +222,8 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
     auto m = on_b.read();
     ASSERT_TRUE(m.has_value()) << "B's watcher went silent; A: " << a->log() << "\nB: " << b->log();
     if ((*m)["type"] == "ack") ack = m;
-    if (m->contains("seq")) {
-      if ((*m)["seq"].get<std::int64_t>() <= last_seq) ordered = false;
+    if (m->contains("seq")) {  // from the first one B hands out, every seq in turn
+      if (last_seq >= 0 && (*m)["seq"].get<std::int64_t>() != last_seq + 1) ordered = false;
       last_seq = (*m)["seq"].get<std::int64_t>();
     }
     if ((*m)["type"] == "objectives_changed") changed = m;
@@ -237,7 +240,7 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
   std::optional<json> over;
   while (auto m = on_b.read()) {
     if (m->contains("seq")) {
-      if ((*m)["seq"].get<std::int64_t>() <= last_seq) ordered = false;
+      if ((*m)["seq"].get<std::int64_t>() != last_seq + 1) ordered = false;
       last_seq = (*m)["seq"].get<std::int64_t>();
     }
     if ((*m)["type"] == "match_over") {
@@ -250,7 +253,11 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
   EXPECT_EQ((*over)["payload"]["status"], "aborted");
   const double waited =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  // Not before A's lease ran out: its last heartbeat was at most a third of the 2 s lease ago.
+  EXPECT_GT(waited, 1.0);
   EXPECT_LT(waited, 20.0);
+  // One match_over, and nothing after it.
+  EXPECT_FALSE(on_b.read(std::chrono::milliseconds(1500)).has_value());
   const auto row =
       json::parse(http_request(pb, bhttp::verb::get, "/api/matches/" + std::to_string(id)).body());
   EXPECT_EQ(row["status"], "aborted");

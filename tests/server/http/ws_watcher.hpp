@@ -26,7 +26,8 @@ class Watcher {
     ws_.text(true);
   }
   void send(const nlohmann::json& message) { ws_.write(boost::asio::buffer(message.dump())); }
-  std::optional<nlohmann::json> read() {
+  // The next message (nullopt: none within `limit`, or the connection closed).
+  std::optional<nlohmann::json> read(std::chrono::milliseconds limit = std::chrono::seconds(30)) {
     boost::beast::flat_buffer buffer;
     boost::beast::error_code result;
     bool done = false;
@@ -35,7 +36,7 @@ class Watcher {
       done = true;
     });
     ioc_.restart();
-    ioc_.run_for(std::chrono::seconds(30));
+    ioc_.run_for(limit);
     if (!done) {
       boost::beast::error_code ignored;
       ws_.next_layer().cancel(ignored);

@@ -27,7 +27,7 @@ pingpong_test(store_attribution_test SOURCES store_attribution_test.cpp
 # store_cli_test: `pingpong match --db` and `pingpong train --db` (child processes), and a writer
 # process killed with SIGKILL in the middle of a match.
 pingpong_test(store_cli_test SOURCES store_cli_test.cpp
-              LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
+              LIBS pingpong_store pingpong_replay pingpong_export pingpong_strategies SQLiteCpp)
 target_compile_definitions(store_cli_test PRIVATE PINGPONG_BIN="$<TARGET_FILE:pingpong>"
                                                   PINGPONG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(store_cli_test pingpong)

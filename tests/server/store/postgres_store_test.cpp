@@ -145,11 +145,39 @@ TEST_F(PostgresStore, MigratesOnceAndReopens) {
   EXPECT_TRUE(again->healthy());
 }
 
+void expect_same_answers(Store& lite, Store& pg);
+
 TEST_F(PostgresStore, AnswersEveryQueryAsTheSqliteStoreDoes) {
   auto lite = Store::open((dir_ / "store.db"), fixed_clock());
   auto pg = Store::open_target(url_, fixed_clock());
   write_history(*lite);
   write_history(*pg);
+  expect_same_answers(*lite, *pg);
+}
+
+// `pingpong migrate-db` (Store::copy_history_into): a SQLite history moved into PostgreSQL
+// answers every query as the file does, ids kept, the identity sequences continue after them;
+// a second copy into the now full database is refused and changes nothing.
+TEST_F(PostgresStore, AHistoryMovedFromSqliteAnswersAlike) {
+  auto lite = Store::open((dir_ / "store.db"), fixed_clock());
+  write_history(*lite);
+  auto pg = Store::open_target(url_, fixed_clock());
+  const auto copied = lite->copy_history_into(*pg);
+  ASSERT_FALSE(copied.empty());
+  EXPECT_EQ(copied.front().first, "matches");
+  EXPECT_EQ(copied.front().second, 2);
+  expect_same_answers(*lite, *pg);
+  MatchInfo info;
+  info.strategy = "random";
+  info.opponent = "beginner";
+  EXPECT_EQ(pg->create_match(info), 3);
+  EXPECT_THROW(lite->copy_history_into(*pg), StoreError);
+  EXPECT_EQ(pg->count_matches("running"), 1);
+}
+
+void expect_same_answers(Store& lite_store, Store& pg_store) {
+  Store* lite = &lite_store;
+  Store* pg = &pg_store;
 
   const json m = get_match_json(*lite, 1, true);
   ASSERT_EQ(m["status"], "finished");
@@ -218,6 +246,46 @@ TEST_F(PostgresStore, ARunningMatchIsAbortedOnlyAfterItsServersLeaseExpires) {
   EXPECT_EQ(c->match_status(id), "aborted");
   EXPECT_EQ(a->match_status(id), "aborted");  // every server reads the same history
   EXPECT_EQ(c->sweep_expired_leases(), 0);    // nothing left to mark
+}
+
+// Each server's own lease (schema/0008_lease_expiry.sql): a server with a short lease does not
+// abort the match of one with a long lease that is still within it; a store that does not sweep
+// (the command line's) aborts nothing, even long after.
+TEST_F(PostgresStore, EachServerIsJudgedByItsOwnLeaseAndOnlySweepersSweep) {
+  using std::chrono::milliseconds;
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease, bool sweep) {
+    StoreOptions o;
+    o.clock = [t] { return t; };
+    o.lease = lease;
+    o.sweep = sweep;
+    return o;
+  };
+  auto a = Store::open_target(url_, at(t0, milliseconds(60000), true));
+  MatchInfo info;
+  info.strategy = "random";
+  info.opponent = "beginner";
+  const auto id = a->create_match(info);
+  // 30 s later a server with a 1 s lease: A's own 60 s lease still holds.
+  auto b = Store::open_target(url_, at(t0 + milliseconds(30000), milliseconds(1000), true));
+  EXPECT_EQ(b->aborted_at_open(), 0);
+  EXPECT_EQ(b->sweep_expired_leases(), 0);
+  EXPECT_EQ(b->match_status(id), "running");
+  // Long after A's lease, a store that does not sweep leaves the match alone.
+  auto cli = Store::open_target(url_, at(t0 + milliseconds(600000), milliseconds(1000), false));
+  EXPECT_EQ(cli->aborted_at_open(), 0);
+  EXPECT_EQ(cli->sweep_expired_leases(), 0);
+  EXPECT_EQ(cli->match_status(id), "running");
+  // A sweeper then does, and reports the match to its callback (once).
+  auto c = Store::open_target(url_, at(t0 + milliseconds(61000), milliseconds(1000), true));
+  EXPECT_EQ(c->aborted_at_open(), 1);
+  std::vector<std::int64_t> reported;
+  c->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+    reported.insert(reported.end(), ids.begin(), ids.end());
+  });
+  EXPECT_EQ(reported, std::vector<std::int64_t>{id});
+  c->on_leases_expired({});
+  EXPECT_EQ(a->match_status(id), "aborted");
 }
 
 }  // namespace

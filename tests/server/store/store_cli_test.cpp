@@ -15,6 +15,7 @@
 #include "server/api/event_api.hpp"
 #include "server/api/json_util.hpp"
 #include "server/api/opponent_api.hpp"
+#include "server/api/replay_api.hpp"
 #include "server/api/robot_api.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
@@ -371,6 +372,55 @@ TEST_F(Cli, TrainDrillFromStandardInputWithDbThroughAPipe) {
   const json session = get_training_session_json(*s, result["session_id"].get<std::int64_t>());
   EXPECT_EQ(session["status"], "finished");
   EXPECT_EQ(session["drill"], json::parse(drill));
+}
+
+// `pingpong migrate-db FROM TO`: a whole history into an empty store, ids kept, every query
+// answering alike (here SQLite into SQLite; postgres_store_test moves one into PostgreSQL); a
+// missing FROM, a TO that already holds a history, and a missing argument are refused, naming
+// which, and write nothing.
+TEST_F(Cli, MigrateDbCopiesAWholeHistoryIntoAnEmptyStore) {
+  const auto from = (dir_ / "from.db").string();
+  const auto to = (dir_ / "to.db").string();
+  ASSERT_EQ(run({"match", "--strategy", "corner", "--opponent", "beginner", "--best-of", "1",
+                 "--seed", "3", "--preset", "paper", "--db", from})
+                .exit_code,
+            0);
+  ASSERT_EQ(run({"train", "--drill", PINGPONG_EXAMPLES_DIR "/drill_forehand_backhand.json",
+                 "--strategy", "random", "--seed", "5", "--preset", "paper", "--db", from})
+                .exit_code,
+            0);
+  const auto moved = run({"migrate-db", from, to});
+  ASSERT_EQ(moved.exit_code, 0) << moved.err;
+  EXPECT_NE(moved.out.find("strikes "), std::string::npos) << moved.out;
+  EXPECT_NE(moved.out.find("copied "), std::string::npos) << moved.out;
+  {
+    auto a = store::Store::open(from);
+    auto b = store::Store::open(to);
+    EXPECT_EQ(get_match_json(*b, 1, true), get_match_json(*a, 1, true));
+    EXPECT_EQ(list_matches_json(*b, {}), list_matches_json(*a, {}));
+    EXPECT_EQ(stats_json(*b), stats_json(*a));
+    EXPECT_EQ(get_training_session_json(*b, 1), get_training_session_json(*a, 1));
+    EXPECT_EQ(api::encode_event_page(b->list_events(1, {200, ""})),
+              api::encode_event_page(a->list_events(1, {200, ""})));
+    EXPECT_EQ(count_rows(to, "SELECT count(*) FROM strikes"),
+              count_rows(from, "SELECT count(*) FROM strikes"));
+    // The next match gets the next id.
+    store::MatchInfo info;
+    info.strategy = "random";
+    info.opponent = "beginner";
+    EXPECT_EQ(b->create_match(info), 2);
+  }
+  const auto again = run({"migrate-db", from, to});
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("already holds a history"), std::string::npos) << again.err;
+  const auto missing = run({"migrate-db", (dir_ / "none.db").string(), (dir_ / "x.db").string()});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("FROM: no such file"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir_ / "none.db"));
+  EXPECT_FALSE(fs::exists(dir_ / "x.db"));
+  const auto one = run({"migrate-db", from});
+  EXPECT_NE(one.exit_code, 0);
+  EXPECT_NE(one.err.find("TO"), std::string::npos) << one.err;
 }
 
 }  // namespace
