@@ -152,7 +152,8 @@ TEST_F(TwoServers, AMatchOnAIsWatchedOnBWithTheSameStreamAndTheSameHistory) {
 
   const auto created = http_request(
       pa, bhttp::verb::post, "/api/matches",
-      R"({"strategy": "corner", "opponent": "beginner", "best_of": 1, "seed": 5, "preset": "paper"})",
+      R"({"strategy": "corner", "opponent": "beginner", "best_of": 1, "seed": 5,)"
+      R"( "preset": "paper"})",
       coach());
   ASSERT_EQ(created.result_int(), 201u) << created.body();
   const auto id = json::parse(created.body())["id"].get<std::int64_t>();
@@ -198,7 +199,8 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
   ASSERT_NE(pb, 0);
   const auto created = http_request(
       pa, bhttp::verb::post, "/api/matches",
-      R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 3, "pace": "realtime"})",
+      R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 3,)"
+      R"( "pace": "realtime"})",
       coach());
   ASSERT_EQ(created.result_int(), 201u) << created.body();
   const auto id = json::parse(created.body())["id"].get<std::int64_t>();
