@@ -10,3 +10,11 @@ pingpong_test(requests_test SOURCES requests_test.cpp LIBS pingpong_service)
 
 # ws_conversation_test: a WebSocket client's frames answered without a socket (the hub real).
 pingpong_test(ws_conversation_test SOURCES ws_conversation_test.cpp LIBS pingpong_service)
+
+# peer_feed_test: another server's notices reach this server's hub in seq order, without gap or
+# repeat, and an expired server's match is ended (issue 20); a throw-away PostgreSQL. Built with
+# the backend.
+get_property(_pingpong_have_postgres GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES)
+if(_pingpong_have_postgres)
+  pingpong_test(peer_feed_test SOURCES peer_feed_test.cpp LIBS pingpong_service)
+endif()

@@ -1,0 +1,201 @@
+// The PeerFeed (issue 20) against a throw-away PostgreSQL (tests/support/postgres_server.hpp):
+// server A's notices, crafted here, reach server B's hub in seq order with no gap and no repeat
+// (a notice without its envelope, a gap, a repeat, something after the match_over), a
+// match_over numbered below what was handed out is still sent, numbered next, and the match of
+// a server whose lease expired is ended for B's watchers, its match_over stored.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/api/event_api.hpp"
+#include "server/api/json_util.hpp"
+#include "server/hub/hub.hpp"
+#include "server/service/peer_feed.hpp"
+#include "server/store/store.hpp"
+#include "tests/support/postgres_server.hpp"
+
+namespace pingpong::service {
+namespace {
+
+using api::json;
+
+class Inbox : public hub::Subscriber {
+ public:
+  void deliver(std::int64_t, const hub::Message& m) override {
+    std::lock_guard lock(mutex_);
+    got_.push_back(json::parse(*m));
+  }
+  // The messages once there are `n` (or after 10 s, whatever came).
+  std::vector<json> wait_for(std::size_t n) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (std::chrono::steady_clock::now() < deadline) {
+      {
+        std::lock_guard lock(mutex_);
+        if (got_.size() >= n) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::lock_guard lock(mutex_);
+    return got_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<json> got_;
+};
+
+std::string envelope(const std::string& type, std::int64_t match, std::uint64_t seq) {
+  return api::dump_json(api::event_message(type, match, seq, json::object()));
+}
+
+store::EventRecord part(std::vector<std::string> envelopes, std::int64_t first) {
+  store::EventRecord r;
+  r.first_seq = first;
+  r.last_seq = first + static_cast<std::int64_t>(envelopes.size()) - 1;
+  r.envelopes = "[";
+  for (std::size_t i = 0; i < envelopes.size(); ++i) {
+    r.envelopes += (i ? "," : "") + envelopes[i];
+  }
+  r.envelopes += "]";
+  return r;
+}
+
+// "<match> <seq> <last> [<envelope>]", as match_recorder.cpp sends it.
+std::string notice(std::int64_t match, std::int64_t seq, bool last, const std::string& text) {
+  return std::to_string(match) + " " + std::to_string(seq) + (last ? " 1 " : " 0 ") + text;
+}
+
+class PeerFeedTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { pg_ = std::make_unique<pingpong::testing::PostgresServer>(); }
+  static void TearDownTestSuite() { pg_.reset(); }
+  void SetUp() override {
+    ASSERT_NE(pg_, nullptr);
+    ASSERT_TRUE(pg_->available()) << pg_->why_not();
+    static int n = 0;
+    const std::string name = "feed_" + std::to_string(++n);
+    pg_->create_database(name);
+    url_ = pg_->url(name);
+  }
+  static store::MatchInfo info() {
+    store::MatchInfo i;
+    i.strategy = "random";
+    i.opponent = "beginner";
+    return i;
+  }
+  static std::vector<std::int64_t> seqs(const std::vector<json>& got) {
+    std::vector<std::int64_t> out;
+    for (const auto& m : got) out.push_back(m.at("seq").get<std::int64_t>());
+    return out;
+  }
+
+  static std::unique_ptr<pingpong::testing::PostgresServer> pg_;
+  std::string url_;
+};
+std::unique_ptr<pingpong::testing::PostgresServer> PeerFeedTest::pg_;
+
+TEST_F(PeerFeedTest, HandsOutAnotherServersEnvelopesInOrderWithoutGapOrRepeat) {
+  auto a = store::Store::open_target(url_);
+  auto b = store::Store::open_target(url_);
+  hub::Hub hub;
+  auto inbox = std::make_shared<Inbox>();
+  hub.subscribe_all(inbox);
+  PeerFeed feed(*b, &hub, nullptr, nullptr);
+  feed.start();
+  const auto id = a->create_match(info());
+  const std::string e0 = envelope("match_started", id, 0);
+  const std::string e1 = envelope("rally_started", id, 1);
+  const std::string e2 = envelope("ball_incoming", id, 2);
+  const std::string e3 = envelope("point", id, 3);
+  a->send_notice("event", notice(id, 0, false, e0));
+  a->send_notice("event", notice(id, 0, false, e0));  // a repeat: dropped
+  a->append_events(id, part({e1}, 1));                // stored, announced without itself
+  a->send_notice("event", notice(id, 1, false, ""));
+  EXPECT_EQ(seqs(inbox->wait_for(2)), (std::vector<std::int64_t>{0, 1}));
+  a->send_notice("event", notice(id, 3, false, e3));  // a gap: 2 is nowhere yet
+  a->flush();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(inbox->wait_for(0).size(), 2u) << "3 handed out before 2";
+  a->append_events(id, part({e2, e3}, 2));  // the rally's commit: both stored
+  a->send_notice("event", notice(id, 3, false, e3));
+  EXPECT_EQ(seqs(inbox->wait_for(4)), (std::vector<std::int64_t>{0, 1, 2, 3}));
+  a->send_notice("event", notice(id, 4, true, envelope("match_over", id, 4)));
+  a->send_notice("event", notice(id, 5, false, envelope("point", id, 5)));  // after the end
+  a->flush();
+  const auto got = inbox->wait_for(5);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(seqs(inbox->wait_for(0)), (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+  ASSERT_EQ(got.size(), 5u);
+  EXPECT_EQ(got[2], json::parse(e2));  // the stored envelope as it was sent
+  EXPECT_EQ(got[4]["type"], "match_over");
+  // A's own notices never come back to A.
+  hub::Hub hub_a;
+  auto inbox_a = std::make_shared<Inbox>();
+  hub_a.subscribe_all(inbox_a);
+  PeerFeed feed_a(*a, &hub_a, nullptr, nullptr);
+  feed_a.start();
+  const auto other = a->create_match(info());
+  a->send_notice("event", notice(other, 0, false, envelope("match_started", other, 0)));
+  a->flush();
+  EXPECT_EQ(seqs(inbox->wait_for(6)).back(), 0);  // B got it
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(inbox_a->wait_for(0).empty());
+}
+
+TEST_F(PeerFeedTest, AMatchOverNumberedBelowWhatWasHandedOutIsStillSentNumberedNext) {
+  auto a = store::Store::open_target(url_);
+  auto b = store::Store::open_target(url_);
+  hub::Hub hub;
+  auto inbox = std::make_shared<Inbox>();
+  hub.subscribe_all(inbox);
+  PeerFeed feed(*b, &hub, nullptr, nullptr);
+  feed.start();
+  const auto id = a->create_match(info());
+  for (std::uint64_t s = 0; s < 3; ++s) {
+    a->send_notice(
+        "event", notice(id, static_cast<std::int64_t>(s), false, envelope("rally_started", id, s)));
+  }
+  // A sweeper that heard only up to seq 0 ends the match at seq 1.
+  a->send_notice("event", notice(id, 1, true, envelope("match_over", id, 1)));
+  const auto got = inbox->wait_for(4);
+  ASSERT_EQ(got.size(), 4u);
+  EXPECT_EQ(seqs(got), (std::vector<std::int64_t>{0, 1, 2, 3}));
+  EXPECT_EQ(got[3]["type"], "match_over");
+}
+
+TEST_F(PeerFeedTest, TheMatchOfAServerWhoseLeaseExpiredIsEndedAndTheEndStored) {
+  using std::chrono::milliseconds;
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  store::StoreOptions dead;
+  dead.clock = [t0] { return t0; };  // A's heartbeats stand still at t0
+  dead.lease = milliseconds(1000);
+  auto a = store::Store::open_target(url_, dead);
+  const auto id = a->create_match(info());
+  a->append_events(id, part({envelope("match_started", id, 0)}, 0));
+  store::StoreOptions later;
+  later.clock = [t0] { return t0 + std::chrono::seconds(60); };
+  auto b = store::Store::open_target(url_, later);  // sweeps at open: A's lease is long gone
+  ASSERT_EQ(b->aborted_at_open(), 1);
+  hub::Hub hub;
+  auto inbox = std::make_shared<Inbox>();
+  hub.subscribe_all(inbox);
+  PeerFeed feed(*b, &hub, nullptr, nullptr);
+  feed.start();
+  const auto got = inbox->wait_for(1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0]["type"], "match_over");
+  EXPECT_EQ(got[0]["seq"], 1);
+  EXPECT_EQ(got[0]["payload"]["status"], "aborted");
+  EXPECT_EQ(b->last_event_seq(id), 1);
+  const auto stored = b->list_events_after(id, 0, 10);
+  ASSERT_EQ(stored.records.size(), 1u);
+  EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], got[0]);
+}
+
+}  // namespace
+}  // namespace pingpong::service
