@@ -70,6 +70,21 @@ std::string notice(std::int64_t match, std::int64_t seq, bool last, const std::s
   return std::to_string(match) + " " + std::to_string(seq) + (last ? " 1 " : " 0 ") + text;
 }
 
+// Server B: its store, a hub with one subscriber to every match, its feed (started).
+struct Watching {
+  explicit Watching(const std::string& url, store::StoreOptions options = {})
+      : store(store::Store::open_target(url, std::move(options))),
+        inbox(std::make_shared<Inbox>()),
+        feed(*store, &hub, nullptr, nullptr) {
+    hub.subscribe_all(inbox);
+    feed.start();
+  }
+  std::unique_ptr<store::Store> store;
+  hub::Hub hub;
+  std::shared_ptr<Inbox> inbox;
+  PeerFeed feed;
+};
+
 class PeerFeedTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { pg_ = std::make_unique<pingpong::testing::PostgresServer>(); }
@@ -101,12 +116,8 @@ std::unique_ptr<pingpong::testing::PostgresServer> PeerFeedTest::pg_;
 
 TEST_F(PeerFeedTest, HandsOutAnotherServersEnvelopesInOrderWithoutGapOrRepeat) {
   auto a = store::Store::open_target(url_);
-  auto b = store::Store::open_target(url_);
-  hub::Hub hub;
-  auto inbox = std::make_shared<Inbox>();
-  hub.subscribe_all(inbox);
-  PeerFeed feed(*b, &hub, nullptr, nullptr);
-  feed.start();
+  Watching b(url_);
+  auto& inbox = b.inbox;
   const auto id = a->create_match(info());
   const std::string e0 = envelope("match_started", id, 0);
   const std::string e1 = envelope("rally_started", id, 1);
@@ -149,12 +160,8 @@ TEST_F(PeerFeedTest, HandsOutAnotherServersEnvelopesInOrderWithoutGapOrRepeat) {
 
 TEST_F(PeerFeedTest, AMatchOverNumberedBelowWhatWasHandedOutIsStillSentNumberedNext) {
   auto a = store::Store::open_target(url_);
-  auto b = store::Store::open_target(url_);
-  hub::Hub hub;
-  auto inbox = std::make_shared<Inbox>();
-  hub.subscribe_all(inbox);
-  PeerFeed feed(*b, &hub, nullptr, nullptr);
-  feed.start();
+  Watching b(url_);
+  auto& inbox = b.inbox;
   const auto id = a->create_match(info());
   for (std::uint64_t s = 0; s < 3; ++s) {
     a->send_notice(
@@ -179,14 +186,10 @@ TEST_F(PeerFeedTest, TheMatchOfAServerWhoseLeaseExpiredIsEndedAndTheEndStored) {
   a->append_events(id, part({envelope("match_started", id, 0)}, 0));
   store::StoreOptions later;
   later.clock = [t0] { return t0 + std::chrono::seconds(60); };
-  auto b = store::Store::open_target(url_, later);  // sweeps at open: A's lease is long gone
+  Watching watching(url_, later);  // sweeps at open: A's lease is long gone
+  store::Store* b = watching.store.get();
   ASSERT_EQ(b->aborted_at_open(), 1);
-  hub::Hub hub;
-  auto inbox = std::make_shared<Inbox>();
-  hub.subscribe_all(inbox);
-  PeerFeed feed(*b, &hub, nullptr, nullptr);
-  feed.start();
-  const auto got = inbox->wait_for(1);
+  const auto got = watching.inbox->wait_for(1);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0]["type"], "match_over");
   EXPECT_EQ(got[0]["seq"], 1);
