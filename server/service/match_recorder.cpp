@@ -4,6 +4,7 @@
 
 #include "server/api/event_api.hpp"
 #include "server/api/history_api.hpp"
+#include "server/service/peer_feed.hpp"
 #include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
 
@@ -153,10 +154,10 @@ void MatchRecorder::publish(const hub::Message& text, bool last) {
 // A notice follows the writes queued before it, so a point's comes after its rally's commit.
 void MatchRecorder::announce(const std::string& text, bool last) {
   if (!store_.shared()) return;
-  std::string body = std::to_string(id_) + " " + std::to_string(seq_ - 1) + (last ? " 1 " : " 0 ");
-  if (body.size() + text.size() <= store::Store::kMaxNoticeBody) body += text;
   try {
-    store_.send_notice("event", body);
+    // publish() follows its envelope(): seq_ - 1 is this envelope's seq.
+    store_.send_notice("event",
+                       event_notice(id_, static_cast<std::int64_t>(seq_ - 1), last, text));
   } catch (const std::exception& e) {
     spdlog::warn("match {}: cannot tell the other servers: {}", id_, e.what());
   }

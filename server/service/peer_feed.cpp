@@ -206,14 +206,19 @@ void PeerFeed::end_expired(std::int64_t id) {
     part.last_seq = seq;
     part.envelopes = "[" + text + "]";
     store_.append_events(id, part);
-    std::string body = std::to_string(id) + " " + std::to_string(seq) + " 1 ";
-    if (body.size() + text.size() <= store::Store::kMaxNoticeBody) body += text;
-    store_.send_notice("event", body);
+    store_.send_notice("event", event_notice(id, seq, true, text));
     deliver(id, seq, std::move(text), true);
     spdlog::warn("match {}: its server's lease expired: aborted, its stream ended", id);
   } catch (const std::exception& e) {
     spdlog::error("match {}: cannot end its stream after its server's lease: {}", id, e.what());
   }
+}
+
+std::string event_notice(std::int64_t match, std::int64_t seq, bool last,
+                         const std::string& envelope) {
+  std::string body = std::to_string(match) + " " + std::to_string(seq) + (last ? " 1 " : " 0 ");
+  if (body.size() + envelope.size() <= store::Store::kMaxNoticeBody) body += envelope;
+  return body;
 }
 
 void forward_command(store::Store& store, std::int64_t id, const std::string& type,

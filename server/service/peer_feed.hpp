@@ -75,6 +75,11 @@ class PeerFeed {
   std::thread thread_;
 };
 
+// An "event" notice's body: "<match> <seq> <last 0|1> <envelope>", the envelope left out when
+// it would not fit a notice (the other servers then read it from the stored stream).
+std::string event_notice(std::int64_t match, std::int64_t seq, bool last,
+                         const std::string& envelope);
+
 // A coach's command (set_objectives / set_strategy, already validated) for match `id`, which
 // runs on another server: sent to it. The objectives_changed / strategy_changed of its stream
 // tell from which rally it applies.

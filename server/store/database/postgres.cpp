@@ -203,6 +203,13 @@ bool holds_password(const std::string& url) {
   return found;
 }
 
+void refuse_password(const std::string& url) {
+  if (holds_password(url)) {
+    // Not even the rest of the URL in the message: it goes to logs.
+    throw Error("the database URL must not hold a password: use PGPASSWORD or ~/.pgpass");
+  }
+}
+
 // The notifications of one channel, queued by libpqxx's receiver as they are read.
 class PgListener final : public Listener {
  public:
@@ -285,10 +292,7 @@ std::string numbered_placeholders(const std::string& sql, int* count) {
 }
 
 std::unique_ptr<Connection> open_postgres(const std::string& url) {
-  if (holds_password(url)) {
-    // Not even the rest of the URL in the message: it goes to logs.
-    throw Error("the database URL must not hold a password: use PGPASSWORD or ~/.pgpass");
-  }
+  refuse_password(url);
   try {
     return std::make_unique<PgConnection>(url);
   } catch (const Error& e) {
@@ -297,9 +301,7 @@ std::unique_ptr<Connection> open_postgres(const std::string& url) {
 }
 
 std::unique_ptr<Listener> listen_postgres(const std::string& url, const std::string& channel) {
-  if (holds_password(url)) {
-    throw Error("the database URL must not hold a password: use PGPASSWORD or ~/.pgpass");
-  }
+  refuse_password(url);
   for (const char c : channel) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) {
       throw Error("a channel is letters, digits and _: \"" + channel + "\"");

@@ -65,11 +65,6 @@ store::EventRecord part(std::vector<std::string> envelopes, std::int64_t first) 
   return r;
 }
 
-// "<match> <seq> <last> [<envelope>]", as match_recorder.cpp sends it.
-std::string notice(std::int64_t match, std::int64_t seq, bool last, const std::string& text) {
-  return std::to_string(match) + " " + std::to_string(seq) + (last ? " 1 " : " 0 ") + text;
-}
-
 // Server B: its store, a hub with one subscriber to every match, its feed (started).
 struct Watching {
   explicit Watching(const std::string& url, store::StoreOptions options = {})
@@ -123,20 +118,20 @@ TEST_F(PeerFeedTest, HandsOutAnotherServersEnvelopesInOrderWithoutGapOrRepeat) {
   const std::string e1 = envelope("rally_started", id, 1);
   const std::string e2 = envelope("ball_incoming", id, 2);
   const std::string e3 = envelope("point", id, 3);
-  a->send_notice("event", notice(id, 0, false, e0));
-  a->send_notice("event", notice(id, 0, false, e0));  // a repeat: dropped
-  a->append_events(id, part({e1}, 1));                // stored, announced without itself
-  a->send_notice("event", notice(id, 1, false, ""));
+  a->send_notice("event", event_notice(id, 0, false, e0));
+  a->send_notice("event", event_notice(id, 0, false, e0));  // a repeat: dropped
+  a->append_events(id, part({e1}, 1));                      // stored, announced without itself
+  a->send_notice("event", event_notice(id, 1, false, ""));
   EXPECT_EQ(seqs(inbox->wait_for(2)), (std::vector<std::int64_t>{0, 1}));
-  a->send_notice("event", notice(id, 3, false, e3));  // a gap: 2 is nowhere yet
+  a->send_notice("event", event_notice(id, 3, false, e3));  // a gap: 2 is nowhere yet
   a->flush();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(inbox->wait_for(0).size(), 2u) << "3 handed out before 2";
   a->append_events(id, part({e2, e3}, 2));  // the rally's commit: both stored
-  a->send_notice("event", notice(id, 3, false, e3));
+  a->send_notice("event", event_notice(id, 3, false, e3));
   EXPECT_EQ(seqs(inbox->wait_for(4)), (std::vector<std::int64_t>{0, 1, 2, 3}));
-  a->send_notice("event", notice(id, 4, true, envelope("match_over", id, 4)));
-  a->send_notice("event", notice(id, 5, false, envelope("point", id, 5)));  // after the end
+  a->send_notice("event", event_notice(id, 4, true, envelope("match_over", id, 4)));
+  a->send_notice("event", event_notice(id, 5, false, envelope("point", id, 5)));  // after the end
   a->flush();
   const auto got = inbox->wait_for(5);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -151,7 +146,7 @@ TEST_F(PeerFeedTest, HandsOutAnotherServersEnvelopesInOrderWithoutGapOrRepeat) {
   PeerFeed feed_a(*a, &hub_a, nullptr, nullptr);
   feed_a.start();
   const auto other = a->create_match(info());
-  a->send_notice("event", notice(other, 0, false, envelope("match_started", other, 0)));
+  a->send_notice("event", event_notice(other, 0, false, envelope("match_started", other, 0)));
   a->flush();
   EXPECT_EQ(seqs(inbox->wait_for(6)).back(), 0);  // B got it
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -164,11 +159,11 @@ TEST_F(PeerFeedTest, AMatchOverNumberedBelowWhatWasHandedOutIsStillSentNumberedN
   auto& inbox = b.inbox;
   const auto id = a->create_match(info());
   for (std::uint64_t s = 0; s < 3; ++s) {
-    a->send_notice(
-        "event", notice(id, static_cast<std::int64_t>(s), false, envelope("rally_started", id, s)));
+    a->send_notice("event", event_notice(id, static_cast<std::int64_t>(s), false,
+                                         envelope("rally_started", id, s)));
   }
   // A sweeper that heard only up to seq 0 ends the match at seq 1.
-  a->send_notice("event", notice(id, 1, true, envelope("match_over", id, 1)));
+  a->send_notice("event", event_notice(id, 1, true, envelope("match_over", id, 1)));
   const auto got = inbox->wait_for(4);
   ASSERT_EQ(got.size(), 4u);
   EXPECT_EQ(seqs(got), (std::vector<std::int64_t>{0, 1, 2, 3}));
