@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/server/http/http_client.hpp"
+#include "tests/server/http/serve_child.hpp"
 #include "tests/server/http/ws_watcher.hpp"
 #include "tests/support/cli_fixture.hpp"
 #include "tests/support/postgres_server.hpp"
@@ -36,23 +37,7 @@ class ServeChild {
  public:
   ServeChild(const fs::path& dir, const std::string& name, std::vector<std::string> args)
       : out_(dir / (name + ".out")), err_(dir / (name + ".err")) {
-    std::vector<std::string> storage = {PINGPONG_BIN, "serve"};
-    storage.insert(storage.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : storage) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int fd_out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-      const int fd_err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-      const int fd_in = open("/dev/null", O_RDONLY);
-      if (fd_out < 0 || fd_err < 0 || fd_in < 0 || dup2(fd_in, 0) < 0 || dup2(fd_out, 1) < 0 ||
-          dup2(fd_err, 2) < 0) {
-        _exit(126);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
+    pid_ = spawn_serve(PINGPONG_BIN, args, out_, err_);
   }
   ~ServeChild() { kill9(); }
   ServeChild(const ServeChild&) = delete;
