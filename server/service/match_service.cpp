@@ -1,23 +1,23 @@
 #include "server/service/match_service.hpp"
 
+#include <spdlog/spdlog.h>
 #include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <optional>
-#include <spdlog/spdlog.h>
 
 #include "server/api/errors.hpp"
 #include "server/api/event_api.hpp"
 #include "server/api/history_api.hpp"
 #include "server/api/opponent_api.hpp"
 #include "server/api/sensing_api.hpp"
+#include "server/hub/hub.hpp"
 #include "server/service/match_recorder.hpp"
 #include "server/service/match_setup.hpp"
 #include "server/service/requests.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/workers.hpp"
 #include "server/store/store.hpp"
-#include "server/hub/hub.hpp"
 
 namespace pingpong::service {
 
@@ -87,6 +87,9 @@ class MatchService::Run : public match::MatchObserver {
     try {
       recorder_ = std::make_unique<MatchRecorder>(store_, id, started_match, hub_);
       match::play_match(config, *strategy, this);
+    } catch (const store::MatchFenced& e) {
+      // Another server aborted it (this one stalled past its lease): its row stays as it left it.
+      spdlog::error("match {} ended: {}", id, e.what());
     } catch (const std::exception& e) {
       spdlog::error("match {} failed: {}", id, e.what());
       store_.mark_match(id, "aborted");
@@ -225,8 +228,8 @@ api::json MatchService::start(const api::json& body) {
   auto run = std::make_shared<Run>(store_, hub_, options_);
   run->strategy = make_strategy(request.strategy, nlohmann::json::parse(params.dump()));
   run->config = make_match_config(request.opponent, request.best_of, request.preset,
-                                  request.seed ? *request.seed : draw_seed(),
-                                  request.robot.model, request.sensing);
+                                  request.seed ? *request.seed : draw_seed(), request.robot.model,
+                                  request.sensing);
   run->config.coach_objectives = settings_.objective_terms();
   run->config.clock = steady_seconds;
   run->realtime = request.pace == "realtime";

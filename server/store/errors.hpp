@@ -15,6 +15,13 @@ class StoreError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// PostgreSQL: a write for a match this server no longer owns: its lease expired (it stalled) and
+// another server marked the match aborted. The match ends here; nothing more is written for it.
+class MatchFenced : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
 // No such row ("no match 7", "no training session 3").
 class NotFound : public std::runtime_error {
  public:

@@ -44,6 +44,17 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
                  const PendingRally& p) {
   const RallyRecord& r = p.rally;
   database::Transaction tx(db);
+  if (store.writer_.replaying_in_doubt()) {
+    // Its connection was lost during its commit: the natural key (match, rally) tells whether
+    // it was written; never twice.
+    auto& had =
+        store.writer_.stmt(db, "SELECT count(*) FROM rallies WHERE match_id = ? AND idx = ?");
+    had.bind(1, match_id);
+    had.bind(2, r.index);
+    const bool written = had.step() && had.column(0).as_int64() > 0;
+    had.reset();
+    if (written) return;
+  }
   auto& ins = store.writer_.stmt(
       db,
       "INSERT INTO rallies (match_id, idx, game, server, winner, reason, detail, score_robot, "
@@ -118,12 +129,17 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
     }
     s.exec();
   }
+  // On PostgreSQL the fence (store_leases.cpp): the match must still be running and this
+  // server's, or another server aborted it when this one's lease expired.
+  const bool fence = !store.server_id_.empty();
   auto& up = store.writer_.stmt(
       db,
-      "UPDATE matches SET rallies = rallies + 1, robot_strikes = robot_strikes + ?, "
-      "robot_returns_on_table = robot_returns_on_table + ?, landed = landed + ?, "
-      "landing_error_sum = landing_error_sum + ?, score_robot = ?, score_opponent = ?, "
-      "robot_points = robot_points + ?, opponent_points = opponent_points + ? WHERE id = ?");
+      std::string("UPDATE matches SET rallies = rallies + 1, robot_strikes = robot_strikes + ?, "
+                  "robot_returns_on_table = robot_returns_on_table + ?, landed = landed + ?, "
+                  "landing_error_sum = landing_error_sum + ?, score_robot = ?, score_opponent = "
+                  "?, robot_points = robot_points + ?, opponent_points = opponent_points + ? "
+                  "WHERE id = ?") +
+          (fence ? " AND status = 'running' AND server_id = ?" : ""));
   up.bind(1, p.executed);
   up.bind(2, p.returns_on_table);
   up.bind(3, p.landed);
@@ -133,14 +149,29 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
   up.bind(7, p.robot_points);
   up.bind(8, p.opponent_points);
   up.bind(9, match_id);
-  up.exec();
+  if (fence) up.bind(10, store.server_id_);
+  if (up.exec() == 0 && fence) {
+    store.fence(match_id);  // the transaction rolls back: not this rally either
+    throw MatchFenced("match " + std::to_string(match_id) +
+                      " is no longer this server's: its lease expired and another server marked "
+                      "the match aborted; it ends here and nothing more is written for it");
+  }
   if (p.events) store.insert_events(db, match_id, *p.events);
   tx.commit();
 }
 
 void write_game(Store::Impl& store, database::Connection& db, std::int64_t match_id,
                 const match::GameOver& g) {
+  if (store.fenced(match_id)) return;
   database::Transaction tx(db);
+  if (store.writer_.replaying_in_doubt()) {  // written already? Its key is (match, game)
+    auto& had = store.writer_.stmt(db, "SELECT count(*) FROM games WHERE match_id = ? AND idx = ?");
+    had.bind(1, match_id);
+    had.bind(2, g.game_index);
+    const bool written = had.step() && had.column(0).as_int64() > 0;
+    had.reset();
+    if (written) return;
+  }
   auto& ins = store.writer_.stmt(db,
                                  "INSERT INTO games (match_id, idx, score_robot, score_opponent) "
                                  "VALUES (?, ?, ?, ?)");
@@ -165,6 +196,7 @@ std::string hash_text(std::uint64_t hash) {
 
 void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t match_id,
                       const match::MatchSummary& s, const std::string& finished_at) {
+  if (store.fenced(match_id)) return;
   auto& up = store.writer_.stmt(
       db,
       "UPDATE matches SET status = ?, finished_at = ?, winner = ?, rallies = ?, "
@@ -341,9 +373,14 @@ void MatchWriter::on_point(const match::PointEvent& p) {
   if (events_ && !events_->empty()) rally.events = events_->take(rally.rally.index);
   // Synchronous: when on_point returns, the rally is committed, so whatever the caller does next
   // (the server announces the point) happens after the commit.
+  // Replayed after a lost connection: before COMMIT nothing was written, and during it the
+  // natural key tells (write_rally).
   try {
     store->writer_.call(
-        [store, id, &rally](database::Connection& db) { write_rally(*store, db, id, rally); });
+        [store, id, &rally](database::Connection& db) { write_rally(*store, db, id, rally); },
+        Replay::kAlways);
+  } catch (const MatchFenced&) {
+    throw;
   } catch (const std::exception& e) {
     throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
                      std::to_string(rally.rally.index) + ": a write failed: " + e.what());
@@ -354,16 +391,19 @@ void MatchWriter::on_game_over(const match::GameOver& g) {
   ++game_;
   auto* store = store_;
   const auto id = match_id_;
-  store->writer_.post([store, id, g](database::Connection& db) { write_game(*store, db, id, g); });
+  store->writer_.post([store, id, g](database::Connection& db) { write_game(*store, db, id, g); },
+                      Replay::kDeferred);
 }
 
 void MatchWriter::on_match_over(const match::MatchSummary& summary) {
   auto* store = store_;
   const auto id = match_id_;
   const std::string at = store->now();
-  store->writer_.post([store, id, summary, at](database::Connection& db) {
-    write_match_over(*store, db, id, summary, at);
-  });
+  store->writer_.post(  // absolute: written again after a lost connection, kept through an outage
+      [store, id, summary, at](database::Connection& db) {
+        write_match_over(*store, db, id, summary, at);
+      },
+      Replay::kDeferred);
 }
 
 }  // namespace pingpong::store

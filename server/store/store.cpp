@@ -62,6 +62,10 @@ const std::filesystem::path& Store::path() const { return impl_->file_; }
 int Store::aborted_at_open() const { return impl_->aborted_at_open_; }
 
 bool Store::healthy() const {
+  if (impl_->postgres_ && !impl_->writer_.connected()) {
+    impl_->writer_.probe();  // reconnects on the writer thread; a later call tells
+    return false;
+  }
   try {
     auto db = impl_->reader();
     return database::query_int(

@@ -124,6 +124,10 @@ struct StoreOptions {
   // each heartbeat). `pingpong serve` does, with a PeerFeed that ends those matches' streams;
   // the command line's short-lived stores leave it to the servers.
   bool sweep = true;
+  // PostgreSQL: how long a write waits for a lost connection to come back (the database
+  // restarting) before it fails; after that writes fail at once until it is back, except the
+  // status updates (match over, aborted, …), kept and written then (writer_thread.hpp).
+  std::chrono::milliseconds outage_wait{10000};
 };
 
 class Store {
@@ -181,7 +185,8 @@ class Store {
   // Answers each table's rows copied. StoreError.
   std::vector<std::pair<std::string, std::int64_t>> copy_history_into(Store& target) const;
 
-  // A read works (GET /api/health "database": "ok").
+  // A read works and, on PostgreSQL, the writer is connected (GET /api/health "database":
+  // "ok"); a writer whose connection was lost is told to reconnect (not waited for).
   bool healthy() const;
   // Waits until every queued write is committed. Throws StoreError if a queued write failed
   // since the last flush (the failure is also printed on standard error when it happens).

@@ -59,10 +59,24 @@ void Store::Impl::insert_events(database::Connection& db, std::int64_t match_id,
   st.exec();
 }
 
+// Replayed after a lost connection (the part's key is (match, first_seq): written once); nothing
+// for a fenced match (store_leases.cpp), whose stream another server ended.
 void Store::append_events(std::int64_t match_id, EventRecord part) {
-  impl_->writer_.call([this, match_id, &part](database::Connection& db) {
-    impl_->insert_events(db, match_id, part);
-  });
+  impl_->writer_.call(
+      [this, match_id, &part](database::Connection& db) {
+        if (impl_->fenced(match_id)) return;
+        if (impl_->writer_.replaying_in_doubt()) {
+          auto& had = impl_->writer_.stmt(
+              db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
+          had.bind(1, match_id);
+          had.bind(2, part.first_seq);
+          const bool written = had.step() && had.column(0).as_int64() > 0;
+          had.reset();
+          if (written) return;
+        }
+        impl_->insert_events(db, match_id, part);
+      },
+      Replay::kAlways);
 }
 
 // ---- reads ----

@@ -11,9 +11,11 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -74,6 +76,11 @@ class Store::Impl {
   void start_heartbeat();
   void stop_heartbeat();
 
+  // PostgreSQL's fence (store_leases.cpp): a match whose rally found it no longer running as
+  // this server's (MatchFenced). Nothing more is written for it. On the writer thread only.
+  void fence(std::int64_t match_id);
+  bool fenced(std::int64_t match_id) const { return fenced_.count(match_id) > 0; }
+
   // Sets the status of row `id` of `table` (matches or training_sessions), finished_at now, or
   // cleared for "running". The caller has checked the status.
   void post_status(const char* table, std::int64_t id, std::string status);
@@ -99,6 +106,9 @@ class Store::Impl {
   void migrate();
   void open_postgres();  // open() for a URL: the connection and the migrations
 
+  std::set<std::int64_t> fenced_;          // the writer thread's
+  std::deque<std::int64_t> fenced_order_;  // the same, oldest first (bounds fenced_)
+  static constexpr std::size_t kFencedKept = 4096;
   int lock_fd_ = -1;  // the flock on <file>.lock
   mutable std::mutex readers_mutex_;
   mutable std::vector<std::unique_ptr<database::Connection>> idle_readers_;

@@ -49,7 +49,8 @@ int Store::Impl::sweep_expired(database::Connection& db, std::vector<std::int64_
     database::Statement st(db, std::string("UPDATE ") + table +
                                    " SET status = 'aborted', finished_at = ? "
                                    "WHERE status = 'running' AND (server_id IS NULL OR server_id "
-                                   "NOT IN (" + kAlive + ")) RETURNING id");
+                                   "NOT IN (" +
+                                   kAlive + ")) RETURNING id");
     st.bind(1, t);
     st.bind(2, t);
     st.bind(3, cutoff);
@@ -72,33 +73,45 @@ void Store::Impl::start_heartbeat() {
   heartbeat_ = std::thread([this] {
     const auto every = std::max(options_.lease / 3, std::chrono::milliseconds(1));
     std::unique_lock lock(heartbeat_mutex_);
+    bool failing = false;
     while (!heartbeat_wake_.wait_for(lock, every, [this] { return heartbeat_stop_; })) {
       lock.unlock();
       std::vector<std::int64_t> expired;
       try {
-        writer_.call([this, &expired](database::Connection& db) {
-          auto& st =
-              writer_.stmt(db, "UPDATE servers SET heartbeat = ?, expires_at = ? WHERE id = ?");
-          st.bind(1, now());
-          st.bind(2, time_after(options_.lease));
-          st.bind(3, server_id_);
-          if (st.exec() == 0) {
-            // Swept as expired by another server (this one stalled past its lease): back in.
-            // Its matches were marked aborted meanwhile (not fenced: docs/operations.md).
-            spdlog::error("store: this server's lease had expired; registering again");
-            insert_server(db);
-          }
-          if (!options_.sweep) return;
-          if (const int n = sweep_expired(db, &expired); n > 0) {
-            spdlog::warn(
-                "store: {} match(es) or session(s) of a server whose lease expired "
-                "marked aborted",
-                n);
-          }
-        });
+        writer_.call(
+            [this, &expired](database::Connection& db) {
+              expired.clear();  // a replay after a lost connection starts again
+              auto& st =
+                  writer_.stmt(db, "UPDATE servers SET heartbeat = ?, expires_at = ? WHERE id = ?");
+              st.bind(1, now());
+              st.bind(2, time_after(options_.lease));
+              st.bind(3, server_id_);
+              if (st.exec() == 0) {
+                // Swept as expired by another server (this one stalled past its lease): back in.
+                // Its matches were marked aborted meanwhile: their next rally is fenced
+                // (match_writer.cpp), and they end here.
+                spdlog::error(
+                    "store: this server's lease had expired; registering again (its "
+                    "running matches were aborted by another server and end here)");
+                insert_server(db);
+              }
+              if (!options_.sweep) return;
+              if (const int n = sweep_expired(db, &expired); n > 0) {
+                spdlog::warn(
+                    "store: {} match(es) or session(s) of a server whose lease expired "
+                    "marked aborted",
+                    n);
+              }
+            },
+            Replay::kAlways);  // absolute updates, a sweep that marks each row once
         report_expired(std::move(expired));
+        if (failing) spdlog::info("store: the heartbeat is renewed again");
+        failing = false;
       } catch (const std::exception& e) {
-        spdlog::error("store: {}: the heartbeat failed: {}", file_.string(), e.what());
+        // Once per outage, not every third of a lease.
+        if (!failing)
+          spdlog::error("store: {}: the heartbeat failed: {}", file_.string(), e.what());
+        failing = true;
       }
       lock.lock();
     }
@@ -133,13 +146,26 @@ void Store::Impl::stop_heartbeat() {
   if (heartbeat_.joinable()) heartbeat_.join();
 }
 
+void Store::Impl::fence(std::int64_t match_id) {
+  if (!fenced_.insert(match_id).second) return;
+  fenced_order_.push_back(match_id);
+  if (fenced_order_.size() > kFencedKept) {
+    fenced_.erase(fenced_order_.front());
+    fenced_order_.pop_front();
+  }
+}
+
 const std::string& Store::server_id() const { return impl_->server_id_; }
 
 int Store::sweep_expired_leases() {
   if (!impl_->postgres_ || !impl_->options_.sweep) return 0;
   std::vector<std::int64_t> matches;
   const int n = impl_->writer_.call(
-      [&](database::Connection& db) { return impl_->sweep_expired(db, &matches); });
+      [&](database::Connection& db) {
+        matches.clear();  // a replay after a lost connection starts again
+        return impl_->sweep_expired(db, &matches);
+      },
+      Replay::kAlways);
   impl_->report_expired(std::move(matches));
   return n;
 }

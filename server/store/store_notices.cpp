@@ -68,7 +68,8 @@ void Store::send_notice(const std::string& topic, const std::string& body) {
         st.bind(2, payload);
         st.step();
         st.reset();
-      });
+      },
+      Replay::kAlways);  // a repeat is dropped by its receivers (peer_feed.cpp: by seq)
 }
 
 std::unique_ptr<NoticeFeed> Store::notice_feed() const {

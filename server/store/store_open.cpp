@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string_view>
 
 #include "server/store/database/sqlite.hpp"
 #ifdef PINGPONG_HAVE_POSTGRES
@@ -41,11 +42,13 @@ Store::Impl::~Impl() {
   if (postgres_ && !server_id_.empty()) {
     // A clean stop: this server's row goes (its running rows are already stopped or aborted).
     try {
-      writer_.call([this](database::Connection& db) {
-        database::Statement st(db, "DELETE FROM servers WHERE id = ?");
-        st.bind(1, server_id_);
-        st.exec();
-      });
+      writer_.call(
+          [this](database::Connection& db) {
+            database::Statement st(db, "DELETE FROM servers WHERE id = ?");
+            st.bind(1, server_id_);
+            st.exec();
+          },
+          Replay::kAlways);
     } catch (const std::exception&) {  // the lease expires on its own
     }
   }
@@ -96,7 +99,8 @@ void Store::Impl::open() {
     } catch (const database::Error& e) {
       throw StoreError(file_.string() + ": " + e.what());
     }
-    writer_.start(*db_);
+    writer_.start(
+        db_, [this] { return connect_postgres(file_.string()); }, options_.outage_wait);
     start_heartbeat();
     return;
   }
@@ -137,7 +141,7 @@ void Store::Impl::open() {
   } catch (const std::exception& e) {
     throw StoreError(where + ": " + e.what());
   }
-  writer_.start(*db_);
+  writer_.start(db_);
 }
 
 void Store::Impl::check_not_newer(int version) const {
@@ -178,12 +182,15 @@ void Store::Impl::migrate() {
 Store::Impl::Reader Store::Impl::reader() const {
   if (postgres_) {
     std::unique_ptr<database::Connection> c;
-    {
-      std::lock_guard lock(readers_mutex_);
-      if (!idle_readers_.empty()) {
+    for (;;) {  // an idle one the server closed meanwhile (a restart) is dropped
+      {
+        std::lock_guard lock(readers_mutex_);
+        if (idle_readers_.empty()) break;
         c = std::move(idle_readers_.back());
         idle_readers_.pop_back();
       }
+      if (c->alive()) break;
+      c.reset();
     }
     if (!c) c = connect_postgres(file_.string());
     return Reader(c.release(), GiveBack{this});
@@ -249,18 +256,22 @@ void Store::Impl::open_postgres() {
 void Store::Impl::post_status(const char* table, std::int64_t id, std::string status) {
   std::string sql =
       std::string("UPDATE ") + table + " SET status = ?, finished_at = ? WHERE id = ?";
-  writer_.post([this, sql = std::move(sql), id, status = std::move(status),
-                at = now()](database::Connection& db) {
-    auto& st = writer_.stmt(db, sql);
-    st.bind(1, status);
-    if (status == "running") {
-      st.bind_null(2);
-    } else {
-      st.bind(2, at);
-    }
-    st.bind(3, id);
-    st.exec();
-  });
+  // Absolute: written again after a lost connection, and kept through an outage.
+  writer_.post(
+      [this, sql = std::move(sql), table, id, status = std::move(status),
+       at = now()](database::Connection& db) {
+        if (std::string_view(table) == "matches" && fenced(id)) return;  // not ours any more
+        auto& st = writer_.stmt(db, sql);
+        st.bind(1, status);
+        if (status == "running") {
+          st.bind_null(2);
+        } else {
+          st.bind(2, at);
+        }
+        st.bind(3, id);
+        st.exec();
+      },
+      Replay::kDeferred);
 }
 
 }  // namespace pingpong::store

@@ -36,7 +36,7 @@ class PostgresServer {
     root_ = tmpl;
     std::ofstream(root_ / "owner.pid") << ::getpid() << "\n";
     try {
-      start();
+      initialise();
     } catch (...) {
       stop_and_remove();
       throw;
@@ -53,6 +53,11 @@ class PostgresServer {
     return "postgresql://pingpong@/" + name + "?host=" + root_.string() +
            "&port=" + std::to_string(kPort);
   }
+  // Stops the server as an operator's restart does (`pg_ctl stop -m fast`: its sessions are
+  // ended, their open transactions rolled back), and start() brings it back on the same data
+  // and socket: a test of what the clients do meanwhile.
+  void stop() { run(bin_ + "/pg_ctl -D " + (root_ / "data").string() + " -m fast -w -t 60 stop"); }
+  void start() { launch(); }
   void create_database(const std::string& name) const {
     run(bin_ + "/createdb -h " + root_.string() + " -p " + std::to_string(kPort) + " -U pingpong " +
         name);
@@ -61,7 +66,7 @@ class PostgresServer {
  private:
   static constexpr int kPort = 5432;  // only names the socket file: no TCP
 
-  void start() {
+  void initialise() {
     const std::string data = (root_ / "data").string();
     run_as_ = ::geteuid() == 0 ? "nobody" : "";
     if (!run_as_.empty()) {
@@ -74,8 +79,11 @@ class PostgresServer {
     }
     run(bin_ + "/initdb -D " + data + " -U pingpong --auth=trust --encoding=UTF8 --no-sync -N");
     started_ = true;  // from here on the destructor stops it, whatever happens
-    run(bin_ + "/pg_ctl -D " + data + " -l " + (root_ / "log").string() + " -w -t 60 -o \"-p " +
-        std::to_string(kPort) + " -k " + root_.string() +
+    launch();
+  }
+  void launch() const {
+    run(bin_ + "/pg_ctl -D " + (root_ / "data").string() + " -l " + (root_ / "log").string() +
+        " -w -t 60 -o \"-p " + std::to_string(kPort) + " -k " + root_.string() +
         " -c listen_addresses='' -c fsync=off\" start");
   }
   void stop_and_remove() {

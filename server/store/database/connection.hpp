@@ -1,8 +1,8 @@
 // The store's database seam (issue 20): a connection, its prepared statements, their columns and
-// a transaction, with one implementation per database (sqlite.hpp, and postgres.hpp when built with it). The store's
-// SQL is written once against these: `?` placeholders numbered from 1, standard SQL that both
-// SQLite and PostgreSQL accept; what differs (opening, migrating, locking) stays with the
-// backend. Internal to server/store.
+// a transaction, with one implementation per database (sqlite.hpp, and postgres.hpp when built with
+// it). The store's SQL is written once against these: `?` placeholders numbered from 1, standard
+// SQL that both SQLite and PostgreSQL accept; what differs (opening, migrating, locking) stays with
+// the backend. Internal to server/store.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +16,20 @@ namespace pingpong::store::database {
 class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// The connection itself was lost (PostgreSQL: the server restarted, the network broke): the
+// connection is unusable and a new one is needed. `in_doubt`: it broke while a write may have
+// been committed (during COMMIT, or a statement outside BEGIN … COMMIT), so whether it happened
+// is unknown; otherwise nothing of the failed transaction was committed (the server rolls back a
+// transaction whose connection is gone).
+class ConnectionLost : public Error {
+ public:
+  ConnectionLost(const std::string& what, bool in_doubt) : Error(what), in_doubt_(in_doubt) {}
+  bool in_doubt() const { return in_doubt_; }
+
+ private:
+  bool in_doubt_;
 };
 
 // A backend's prepared statement. Bind indexes and column indexes as SQLite's: binds from 1,
@@ -92,6 +106,10 @@ class Connection {
   // Whether the connection is known to be unusable (PostgreSQL's lost connection); a pool drops
   // it then.
   virtual bool broken() const { return false; }
+  // Whether it still works as far as can be told without a query: PostgreSQL reads what the
+  // server sent an idle connection (a restarting server closes it), without waiting. False when
+  // broken(). Before a transaction, so that a lost connection is replaced before anything is sent.
+  virtual bool alive() { return !broken(); }
 };
 
 inline Statement::Statement(Connection& connection, const std::string& sql)

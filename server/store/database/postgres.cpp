@@ -133,11 +133,22 @@ class PgStatement final : public StatementImpl {
   bool ran_ = false;
 };
 
+// libpqxx 6 may reconnect a broken connection by itself at its next use, which would run the
+// rest of a transaction outside it: never (the writer replaces a lost connection itself).
+void no_reactivation(pqxx::connection& c) {
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  c.inhibit_reactivation(true);
+#pragma GCC diagnostic pop
+}
+
 class PgConnection final : public Connection {
  public:
   explicit PgConnection(const std::string& url)
-      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })),
-        work_(std::make_unique<pqxx::nontransaction>(*connection_)) {}
+      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })) {
+    no_reactivation(*connection_);
+    work_ = std::make_unique<pqxx::nontransaction>(*connection_);
+  }
   ~PgConnection() override {
     work_.reset();
     connection_.reset();
@@ -148,25 +159,37 @@ class PgConnection final : public Connection {
       int count = 0;
       const std::string text = numbered_placeholders(sql, &count);
       const std::string name = "s" + std::to_string(prepared_.size() + 1);
-      translated([&] { connection_->prepare(name, text); });
+      guarded([&] { connection_->prepare(name, text); });
       it = prepared_.emplace(sql, Prepared{name, count}).first;
     }
     return std::make_unique<PgStatement>(*this, it->second.name, it->second.parameters);
   }
   void exec(const std::string& sql) override {
-    translated([&] { work_->exec(sql); });
+    guarded([&] { work_->exec(sql); });
   }
-  void begin() override { exec("BEGIN"); }
-  void begin_snapshot() override { exec("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY"); }
-  void commit() override { exec("COMMIT"); }
-  void rollback() override { exec("ROLLBACK"); }
+  void begin() override { open_transaction("BEGIN"); }
+  void begin_snapshot() override {
+    open_transaction("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY");
+  }
+  void commit() override { close_transaction("COMMIT"); }
+  void rollback() override { close_transaction("ROLLBACK"); }
   bool broken() const override { return !connection_->is_open(); }
+  // What the server sent the idle connection: a server that stops or restarts ends it (an error
+  // message, then the end of the stream: two reads, neither waits).
+  bool alive() override {
+    try {
+      for (int i = 0; i < 2 && connection_->is_open(); ++i) connection_->get_notifs();
+    } catch (const std::exception&) {
+      return false;
+    }
+    return connection_->is_open();
+  }
 
   pqxx::result run(const std::string& name, const std::vector<std::optional<std::string>>& params) {
     std::vector<const char*> values;
     values.reserve(params.size());
     for (const auto& p : params) values.push_back(p ? p->c_str() : nullptr);
-    return translated(
+    return guarded(
         [&] { return work_->exec_prepared(name, pqxx::prepare::make_dynamic_params(values)); });
   }
 
@@ -175,9 +198,51 @@ class PgConnection final : public Connection {
     std::string name;
     int parameters = 0;
   };
+  void open_transaction(const char* sql) {
+    in_transaction_ = true;  // a loss during BEGIN committed nothing either
+    exec(sql);
+  }
+  void close_transaction(const char* sql) {
+    committing_ = std::string_view(sql) == "COMMIT";
+    try {
+      exec(sql);
+    } catch (...) {
+      committing_ = false;
+      in_transaction_ = false;
+      throw;
+    }
+    committing_ = false;
+    in_transaction_ = false;
+  }
+  // translated(), and a lost connection as ConnectionLost: in doubt during COMMIT or outside a
+  // transaction (an autocommit statement may have been applied), else not (the server rolls
+  // back an open transaction whose connection is gone).
+  template <class F>
+  auto guarded(F&& f) -> decltype(f()) {
+    try {
+      return translated([&] {
+        try {
+          return f();
+        } catch (const pqxx::broken_connection& e) {
+          throw lost(e.what());
+        }
+      });
+    } catch (const ConnectionLost&) {
+      throw;
+    } catch (const Error& e) {
+      if (connection_->is_open()) throw;
+      throw lost(e.what());
+    }
+  }
+  ConnectionLost lost(const std::string& what) const {
+    return ConnectionLost("the connection to the database was lost: " + what,
+                          committing_ || !in_transaction_);
+  }
   std::unique_ptr<pqxx::connection> connection_;
   std::unique_ptr<pqxx::nontransaction> work_;  // autocommit; BEGIN … COMMIT sent as SQL
   std::unordered_map<std::string, Prepared> prepared_;
+  bool in_transaction_ = false;
+  bool committing_ = false;
 };
 
 void PgStatement::run() {
@@ -214,8 +279,9 @@ void refuse_password(const std::string& url) {
 class PgListener final : public Listener {
  public:
   PgListener(const std::string& url, const std::string& channel)
-      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })),
-        receiver_(std::make_unique<Receiver>(*connection_, channel, arrived_)) {
+      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })) {
+    no_reactivation(*connection_);  // a lost connection is a new Listener's (the feed's)
+    receiver_ = std::make_unique<Receiver>(*connection_, channel, arrived_);
     // LISTEN is sent when the receiver registers on an idle connection (libpqxx swallows a
     // broken connection there: checked); a first read makes sure.
     translated([&] { connection_->get_notifs(); });

@@ -49,6 +49,12 @@ pingpong_test(eyes_store_test SOURCES eyes_store_test.cpp
 # other parts, pages by seq; and the buffer that joins them (no database).
 pingpong_test(events_store_test SOURCES events_store_test.cpp LIBS pingpong_store)
 
+# store_writer_test: the writer thread when its connection is lost (writer_thread.hpp), on a fake
+# database that breaks where the test says: replayed when nothing was committed, reported (or
+# looked up by its key) when the commit is in doubt, waited for within outage_wait, kept when
+# deferred. No database server.
+pingpong_test(store_writer_test SOURCES store_writer_test.cpp LIBS pingpong_store)
+
 # postgres_database_test: the PostgreSQL backend of the store's database seam (issue 20) against
 # a throw-away server it starts itself (tests/support/postgres_server.hpp; skipped, saying why,
 # without postgresql-15). Built with the backend (libpqxx-dev).
@@ -63,4 +69,8 @@ if(_pingpong_have_postgres)
   # query alike.
   pingpong_test(postgres_store_test SOURCES postgres_store_test.cpp
                 LIBS pingpong_store pingpong_export pingpong_replay pingpong_strategies)
+  # postgres_restart_test: the throw-away server stopped and started again under a store: the
+  # writes of the outage fail saying why (or wait for it), the next ones succeed on a new
+  # connection, nothing is written twice.
+  pingpong_test(postgres_restart_test SOURCES postgres_restart_test.cpp LIBS pingpong_store)
 endif()

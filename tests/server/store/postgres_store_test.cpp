@@ -288,5 +288,70 @@ TEST_F(PostgresStore, EachServerIsJudgedByItsOwnLeaseAndOnlySweepersSweep) {
   EXPECT_EQ(a->match_status(id), "aborted");
 }
 
+// Fencing (issue 20): server A stalled past its lease (its clock stands still, so its heartbeats
+// renew nothing) and B swept its match aborted. A's next rally for that match is
+// refused (MatchFenced, naming why) and writes nothing, and so do the match's later writes (its
+// stream, a game, its end, a status): the row stays as B left it. A's new matches are written.
+TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNothingMore) {
+  using std::chrono::milliseconds;
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease) {
+    StoreOptions o;
+    o.clock = [t] { return t; };
+    o.lease = lease;
+    return o;
+  };
+  auto a = Store::open_target(url_, at(t0, milliseconds(1000)));
+  MatchInfo info;
+  info.strategy = "random";
+  info.opponent = "beginner";
+  const auto id = a->create_match(info);
+  auto w = a->match_writer(id);
+  auto point = [](int r) {
+    match::PointEvent p;
+    p.rally_index = r;
+    p.winner = match::Player::kRobot;
+    p.reason_text = "net";
+    p.score = {r + 1, 0};
+    return p;
+  };
+  w->on_rally_started(0, match::Player::kRobot);
+  w->on_point(point(0));
+
+  auto b = Store::open_target(url_, at(t0 + milliseconds(60000), milliseconds(60000)));
+  ASSERT_EQ(b->aborted_at_open(), 1);
+  const json swept = get_match_json(*b, id);
+  ASSERT_EQ(swept["status"], "aborted");
+
+  w->on_rally_started(1, match::Player::kRobot);
+  try {
+    w->on_point(point(1));
+    ADD_FAILURE() << "a rally written into a match another server aborted";
+  } catch (const MatchFenced& e) {
+    EXPECT_NE(std::string(e.what()).find("no longer this server's"), std::string::npos) << e.what();
+  }
+  EventRecord late{std::nullopt, 5, 5, R"([{"type":"match_over","seq":5}])"};
+  a->append_events(id, late);
+  match::GameOver game;
+  game.game_index = 0;
+  game.score = {11, 0};
+  w->on_game_over(game);
+  match::MatchSummary summary;
+  summary.rallies = 2;
+  w->on_match_over(summary);
+  a->mark_match(id, "aborted");
+  EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(get_match_json(*b, id), swept) << "the row as the sweep left it";
+  EXPECT_EQ(get_match_json(*b, id, true)["rallies_detail"].size(), 1u);
+  EXPECT_EQ(b->last_event_seq(id), -1) << "nothing of A's stored after the sweep";
+
+  // A's own later match is A's: written as usual.
+  const auto next = a->create_match(info);
+  auto w2 = a->match_writer(next);
+  w2->on_rally_started(0, match::Player::kRobot);
+  EXPECT_NO_THROW(w2->on_point(point(0)));
+  EXPECT_EQ(get_match_json(*b, next)["rallies"], 1);
+}
+
 }  // namespace
 }  // namespace pingpong::store

@@ -1,0 +1,166 @@
+// A store on PostgreSQL while the server restarts (issue 20): the throw-away server
+// (tests/support/postgres_server.hpp) is stopped as an operator's restart does (pg_ctl stop -m
+// fast) and started again on the same data and socket, under a store writing a match. The
+// writes made while it is down fail saying why (or, within outage_wait, wait for it), the status
+// updates are kept and written once it is back, the next rallies succeed on a new connection,
+// the read pool drops the connections the restart closed, /health's answer follows, and no
+// rally, part of the stream or total is written twice.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <future>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "server/store/database/connection.hpp"
+#include "server/store/database/postgres.hpp"
+#include "server/store/match_writer.hpp"
+#include "server/store/store.hpp"
+#include "tests/support/postgres_server.hpp"
+
+namespace pingpong::store {
+namespace {
+
+using std::chrono::milliseconds;
+
+class PostgresRestart : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
+  static void TearDownTestSuite() { server_.reset(); }
+  void SetUp() override {
+    ASSERT_NE(server_, nullptr) << "the throw-away PostgreSQL could not be set up";
+    ASSERT_TRUE(server_->available()) << server_->why_not();
+    static int n = 0;
+    const std::string name = "restart_" + std::to_string(++n);
+    server_->create_database(name);
+    url_ = server_->url(name);
+  }
+  void TearDown() override {
+    // Whatever the test did, the next one finds the server up.
+    if (!server_->available()) return;
+    try {
+      database::open_postgres(server_->url());
+    } catch (const std::exception&) {
+      server_->start();
+    }
+  }
+  std::int64_t count(const std::string& sql) const {
+    return database::query_int(*database::open_postgres(url_), sql);
+  }
+  static MatchInfo info() {
+    MatchInfo i;
+    i.strategy = "random";
+    i.opponent = "beginner";
+    return i;
+  }
+  // Rally `r` of the writer's match, its two envelopes in the stream from `seq` on.
+  static void rally(MatchWriter& w, EventBuffer& events, int r, std::int64_t& seq) {
+    w.on_rally_started(r, match::Player::kRobot);
+    for (const char* type : {"rally_started", "point"}) {
+      events.append(seq,
+                    "{\"type\":\"" + std::string(type) + "\",\"seq\":" + std::to_string(seq) + "}");
+      ++seq;
+    }
+    match::PointEvent p;
+    p.rally_index = r;
+    p.winner = match::Player::kRobot;
+    p.reason_text = "net";
+    p.score = {r + 1, 0};
+    w.on_point(p);
+  }
+  // Polls `f` until it is true or 10 s have passed.
+  template <class F>
+  static bool eventually(F f) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (f()) return true;
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+    return false;
+  }
+
+  static std::unique_ptr<pingpong::testing::PostgresServer> server_;
+  std::string url_;
+};
+std::unique_ptr<pingpong::testing::PostgresServer> PostgresRestart::server_;
+
+TEST_F(PostgresRestart, WritesFailSayingWhyWhileItIsDownAndSucceedOnceOnANewConnectionAfter) {
+  StoreOptions o;
+  o.outage_wait = milliseconds(300);  // the outage below outlasts it: writes fail
+  auto s = Store::open_target(url_, o);
+  const auto id = s->create_match(info());
+  const auto other = s->create_match(info());
+  EventBuffer events;
+  auto w = s->match_writer(id, &events);
+  std::int64_t seq = 0;
+  rally(*w, events, 0, seq);
+  ASSERT_EQ(s->match_status(id), "running");  // a read: the pool holds an idle connection
+  ASSERT_TRUE(s->healthy());
+
+  server_->stop();
+  try {
+    rally(*w, events, 1, seq);
+    ADD_FAILURE() << "a rally written while the database was down";
+  } catch (const StoreError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("rally 1"), std::string::npos) << what;
+    EXPECT_NE(what.find("the database is unavailable"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(s->healthy());
+  s->mark_match(other, "stopped");  // kept for the database
+  try {
+    s->flush();
+    ADD_FAILURE() << "flush did not report the kept write";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("1 write(s) wait for the database"), std::string::npos)
+        << e.what();
+  }
+
+  server_->start();
+  // The read pool's connection was closed by the restart: dropped, a new one answers.
+  EXPECT_EQ(s->match_status(id), "running");
+  EXPECT_TRUE(eventually([&] { return s->healthy(); })) << "/health still says error";
+  rally(*w, events, 2, seq);
+  EXPECT_NO_THROW(s->flush());
+  EXPECT_EQ(s->match_status(other), "stopped") << "the kept status update was written";
+
+  const std::string mine = " WHERE match_id = " + std::to_string(id);
+  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine), 2);
+  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine + " AND idx IN (0, 2)"), 2);
+  EXPECT_EQ(count("SELECT rallies FROM matches WHERE id = " + std::to_string(id)), 2);
+  EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine), 2);
+  EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine + " AND rally = 1"), 0);
+}
+
+TEST_F(PostgresRestart, AWriteMadeWhileItRestartsWaitsForItAndIsWrittenOnce) {
+  StoreOptions o;
+  o.outage_wait = milliseconds(60000);
+  auto s = Store::open_target(url_, o);
+  const auto id = s->create_match(info());
+  EventBuffer events;
+  auto w = s->match_writer(id, &events);
+  std::int64_t seq = 0;
+  rally(*w, events, 0, seq);
+
+  server_->stop();
+  auto written = std::async(std::launch::async, [&] { rally(*w, events, 1, seq); });
+  EXPECT_EQ(written.wait_for(milliseconds(300)), std::future_status::timeout)
+      << "the rally did not wait for the database";
+  server_->start();
+  EXPECT_NO_THROW(written.get());
+  rally(*w, events, 2, seq);
+  s->mark_match(id, "stopped");
+  EXPECT_NO_THROW(s->flush());
+
+  const std::string mine = " WHERE match_id = " + std::to_string(id);
+  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine), 3);
+  EXPECT_EQ(count("SELECT count(DISTINCT idx) FROM rallies" + mine), 3);
+  EXPECT_EQ(count("SELECT rallies FROM matches WHERE id = " + std::to_string(id)), 3);
+  EXPECT_EQ(count("SELECT score_robot FROM matches WHERE id = " + std::to_string(id)), 3);
+  EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine), 3);
+  EXPECT_EQ(s->match_status(id), "stopped");
+}
+
+}  // namespace
+}  // namespace pingpong::store
