@@ -23,12 +23,12 @@
 #include "server/http/cors.hpp"
 #include "server/http/listener.hpp"
 #include "server/http/rate_limit.hpp"
+#include "server/hub/hub.hpp"
 #include "server/service/match_service.hpp"
 #include "server/service/peer_feed.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
 #include "server/store/store.hpp"
-#include "server/hub/hub.hpp"
 
 namespace pingpong {
 
@@ -91,9 +91,9 @@ int run_serve(const ServeArgs& args) {
     std::cerr << "error: host: not an IP address: \"" << args.host << "\"\n";
     return 2;
   }
-  const int threads =
-      args.threads > 0 ? args.threads
-                       : std::max(2, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = args.threads > 0
+                          ? args.threads
+                          : std::max(2, static_cast<int>(std::thread::hardware_concurrency()));
 
   std::unique_ptr<store::Store> store;
   try {
@@ -152,14 +152,14 @@ int run_serve(const ServeArgs& args) {
     std::cerr << "error: db: " << e.what() << "\n";
     return 1;
   }
+  if (store->shared()) ctx.peers = &peers;
 
   net::io_context ioc(threads);
   std::unique_ptr<net::thread_pool> compute;
   std::unique_ptr<http::ComputeQueue> compute_queue;
   if (args.plan_threads > 0) {
     compute = std::make_unique<net::thread_pool>(static_cast<std::size_t>(args.plan_threads));
-    compute_queue =
-        std::make_unique<http::ComputeQueue>(static_cast<std::size_t>(args.plan_queue));
+    compute_queue = std::make_unique<http::ComputeQueue>(static_cast<std::size_t>(args.plan_queue));
     ctx.compute_queue = compute_queue.get();
   }
   std::shared_ptr<http::Listener> listener;
@@ -184,21 +184,22 @@ int run_serve(const ServeArgs& args) {
   for (int i = 0; i < threads; ++i) pool.emplace_back([&ioc] { ioc.run(); });
 
   const auto endpoint = listener->local_endpoint();
-  const std::string shown_host =
-      endpoint.address().is_v6() ? "[" + endpoint.address().to_string() + "]"
-                                 : endpoint.address().to_string();
+  const std::string shown_host = endpoint.address().is_v6()
+                                     ? "[" + endpoint.address().to_string() + "]"
+                                     : endpoint.address().to_string();
   spdlog::info("pingpong {} serving on {}:{} ({} I/O threads, {} plan threads, db {}, web {})",
                ctx.version, shown_host, endpoint.port(), threads, args.plan_threads, args.db,
                ctx.web_root.empty() ? std::string("none") : ctx.web_root.string());
   std::string cors = ctx.cors_origins.empty() ? "off" : "for";
   for (const auto& o : ctx.cors_origins) cors += " " + o;
-  spdlog::info("without the coach token: plans up to {} evaluations, simulations up to {} s, {}; "
-               "CORS {}",
-               ctx.anonymous.max_evaluations, ctx.anonymous.max_sim_seconds,
-               rate_limiter ? fmt::format("{} requests/s per address (burst {})", args.rate_limit,
-                                          args.rate_burst)
-                            : std::string("no rate limit"),
-               cors);
+  spdlog::info(
+      "without the coach token: plans up to {} evaluations, simulations up to {} s, {}; "
+      "CORS {}",
+      ctx.anonymous.max_evaluations, ctx.anonymous.max_sim_seconds,
+      rate_limiter
+          ? fmt::format("{} requests/s per address (burst {})", args.rate_limit, args.rate_burst)
+          : std::string("no rate limit"),
+      cors);
   std::cout << "dashboard: http://" << shown_host << ":" << endpoint.port()
             << "/?token=" << ctx.coach_token << std::endl;
 

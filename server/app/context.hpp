@@ -10,26 +10,31 @@
 #include <vector>
 
 namespace pingpong {
-namespace store { class Store; }
+namespace store {
+class Store;
+}
 namespace service {
 class Settings;
 class MatchService;
 class TrainingService;
+class PeerFeed;
 }  // namespace service
-namespace hub { class Hub; }
+namespace hub {
+class Hub;
+}
 namespace http {
 class RateLimiter;
 class ComputeQueue;
 }  // namespace http
 
 struct ServerLimits {
-  std::size_t body_bytes = 1 << 20;           // request body limit: larger gets 413
-  std::size_t header_bytes = 16 * 1024;       // request header limit: larger gets 431
-  std::chrono::seconds read_timeout{15};      // a request must arrive whole within this
-  std::chrono::seconds idle_timeout{60};      // a keep-alive connection idle this long is closed
-  std::size_t ws_message_bytes = 64 * 1024;   // a WebSocket message larger is refused (close 1009)
-  std::size_t ws_queue_messages = 1024;       // a WebSocket client further behind is dropped
-  std::size_t ws_queue_bytes = 8 << 20;       // … or with this many bytes unsent
+  std::size_t body_bytes = 1 << 20;          // request body limit: larger gets 413
+  std::size_t header_bytes = 16 * 1024;      // request header limit: larger gets 431
+  std::chrono::seconds read_timeout{15};     // a request must arrive whole within this
+  std::chrono::seconds idle_timeout{60};     // a keep-alive connection idle this long is closed
+  std::size_t ws_message_bytes = 64 * 1024;  // a WebSocket message larger is refused (close 1009)
+  std::size_t ws_queue_messages = 1024;      // a WebSocket client further behind is dropped
+  std::size_t ws_queue_bytes = 8 << 20;      // … or with this many bytes unsent
 };
 
 // What POST /api/plan and /api/simulate may ask without the coach token (server/api/budget.hpp);
@@ -45,8 +50,10 @@ struct AppContext {
   service::MatchService* matches = nullptr;
   service::TrainingService* training = nullptr;
   hub::Hub* hub = nullptr;
-  std::string coach_token;          // writes need "Authorization: Bearer <coach_token>"
-  std::filesystem::path web_root;   // the dashboard's static files (empty: none served)
+  // The other servers of a shared PostgreSQL (peer_feed.hpp); nullptr: none (SQLite, tests).
+  service::PeerFeed* peers = nullptr;
+  std::string coach_token;         // writes need "Authorization: Bearer <coach_token>"
+  std::filesystem::path web_root;  // the dashboard's static files (empty: none served)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   ServerLimits limits;
   AnonymousLimits anonymous;

@@ -48,14 +48,21 @@ void PeerFeed::stop() {
   thread_.join();
 }
 
+void PeerFeed::follow(std::int64_t id) {
+  std::lock_guard lock(expired_mutex_);
+  to_follow_.push_back(id);
+}
+
 void PeerFeed::relay(std::shared_ptr<store::NoticeFeed> feed) {
   while (!stop_) {
-    std::vector<std::int64_t> expired;
+    std::vector<std::int64_t> expired, to_follow;
     {
       std::lock_guard lock(expired_mutex_);
       expired.swap(expired_);
+      to_follow.swap(to_follow_);
     }
     for (const std::int64_t id : expired) end_expired(id);
+    for (const std::int64_t id : to_follow) start_following(id);
     if (!feed) {
       try {
         feed = store_.notice_feed();
@@ -133,11 +140,13 @@ void PeerFeed::on_event(const std::string& body) {
     deliver(id, it->second, api::dump_json(e), true);
     return;
   }
-  if (seq == it->second && !text.empty()) {
-    deliver(id, seq, std::move(text), last != 0);
-  } else {
+  if (seq != it->second || text.empty()) {
     catch_up(id);  // a gap, or an envelope too large for a notice: the stored stream has it
+    it = next_.find(id);
+    if (it == next_.end()) return;  // ended by what was stored
   }
+  // The gap closed by what was stored: this one is next.
+  if (seq == it->second && !text.empty()) deliver(id, seq, std::move(text), last != 0);
 }
 
 void PeerFeed::catch_up(std::int64_t id) {
@@ -211,6 +220,18 @@ void PeerFeed::end_expired(std::int64_t id) {
     spdlog::warn("match {}: its server's lease expired: aborted, its stream ended", id);
   } catch (const std::exception& e) {
     spdlog::error("match {}: cannot end its stream after its server's lease: {}", id, e.what());
+  }
+}
+
+// From the last stored envelope: the feed had handed out nothing of this match (it would follow
+// it, or have ended it), so that one repeats nothing the hub had.
+void PeerFeed::start_following(std::int64_t id) {
+  try {
+    if (ended(id) || next_.count(id) > 0) return;
+    next_[id] = std::max<std::int64_t>(store_.last_event_seq(id), 0);
+    catch_up(id);
+  } catch (const std::exception& e) {
+    spdlog::warn("match {}: cannot follow it: {}", id, e.what());
   }
 }
 

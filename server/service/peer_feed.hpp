@@ -27,8 +27,12 @@
 #include "server/api/json_util.hpp"
 #include "server/store/notices.hpp"
 
-namespace pingpong::store { class Store; }
-namespace pingpong::hub { class Hub; }
+namespace pingpong::store {
+class Store;
+}
+namespace pingpong::hub {
+class Hub;
+}
 
 namespace pingpong::service {
 
@@ -47,6 +51,12 @@ class PeerFeed {
   // cannot connect; later losses are retried every second, and logged.
   void start();
   void stop();
+  // A watcher here subscribed to match `id`, running on another server (ws_conversation.cpp):
+  // unless the feed follows it already, it does from now on, starting with the last envelope
+  // of its stored stream (handed out at once), so that nothing after it is missed, even while
+  // the feed reconnects (caught up from the stored stream, in seq order, no gap, no repeat).
+  // Any thread; done on the feed's.
+  void follow(std::int64_t id);
 
  private:
   void relay(std::shared_ptr<store::NoticeFeed> feed);  // the thread
@@ -54,6 +64,7 @@ class PeerFeed {
   void on_event(const std::string& body);
   void on_command(const std::string& body);
   void end_expired(std::int64_t id);
+  void start_following(std::int64_t id);
   // Hands out match `id`'s stored envelopes from next_[id] on.
   void catch_up(std::int64_t id);
   void deliver(std::int64_t id, std::int64_t seq, std::string text, bool last);
@@ -68,9 +79,11 @@ class PeerFeed {
   std::set<std::int64_t> ended_;               // matches whose match_over was handed out
   std::deque<std::int64_t> ended_order_;       // the same, oldest first (bounds ended_)
   static constexpr std::size_t kEndedKept = 4096;
-  // The matches a lease sweep aborted, queued by the store's callback for the thread.
+  // The matches a lease sweep aborted, queued by the store's callback for the thread, and those
+  // follow() was asked for.
   std::mutex expired_mutex_;
   std::vector<std::int64_t> expired_;
+  std::vector<std::int64_t> to_follow_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

@@ -61,6 +61,11 @@ void subscribe(const AppContext& ctx, bool& coach, const ClientMessage& message,
       ended = ctx.hub->subscribe(ref.id, self);
     }
   }
+  // Another server's match: the feed follows it from its stored stream on, whatever it heard.
+  if (!ref.all && !ended && was_running && ctx.peers &&
+      !(ctx.matches && ctx.matches->is_running(ref.id))) {
+    ctx.peers->follow(ref.id);
+  }
   out.push_back(json{{"type", "subscribed"},
                      {"payload", {{"match", api::encode_match_ref(ref)}, {"coach", coach}}}});
   if (!ref.all && ctx.store && (ended || !was_running)) {
@@ -105,9 +110,8 @@ json coach_command(const AppContext& ctx, const ClientMessage& message) {
                   {"from_rally", nullptr},
                   {"forwarded", true}}}};
   }
-  const int from = objectives
-                       ? ctx.matches->set_objectives(id, message.payload)
-                       : ctx.matches->set_strategy(id, message.payload);
+  const int from = objectives ? ctx.matches->set_objectives(id, message.payload)
+                              : ctx.matches->set_strategy(id, message.payload);
   return json{{"type", "ack"},
               {"payload",
                {{"request", std::string(api::type_name(message.type))},

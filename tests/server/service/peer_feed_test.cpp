@@ -170,6 +170,52 @@ TEST_F(PeerFeedTest, AMatchOverNumberedBelowWhatWasHandedOutIsStillSentNumberedN
   EXPECT_EQ(got[3]["type"], "match_over");
 }
 
+// A watcher on B subscribes to A's match after notices B's feed did not hear (sent while it
+// reconnected: here stored and never announced). follow() hands out the last stored envelope at
+// once and, from there, everything later in seq order: what was stored unannounced is caught up
+// when the next notice shows the gap, with no repeat; a second follow() changes nothing; a match
+// that ended unheard gets its stored match_over at once.
+TEST_F(PeerFeedTest, AMatchFollowedOnSubscribeIsCaughtUpFromTheStoredStream) {
+  auto a = store::Store::open_target(url_);
+  auto b = store::Store::open_target(url_);
+  hub::Hub hub;
+  auto watcher = std::make_shared<Inbox>();
+  PeerFeed feed(*b, &hub, nullptr, nullptr);
+  feed.start();
+  const auto id = a->create_match(info());
+  const std::string e0 = envelope("match_started", id, 0);
+  const std::string e1 = envelope("rally_started", id, 1);
+  const std::string e2 = envelope("point", id, 2);
+  a->append_events(id, part({e0}, 0));  // announced while B's feed was away: never heard
+  a->append_events(id, part({e1, e2}, 1));
+  ASSERT_FALSE(hub.subscribe(id, watcher));
+  feed.follow(id);
+  const auto first = watcher->wait_for(1);
+  ASSERT_EQ(seqs(first), (std::vector<std::int64_t>{2}));
+  EXPECT_EQ(first[0], json::parse(e2));
+  feed.follow(id);  // followed already: nothing again
+  // Rally 1 (3, 4) stored unheard, then a live notice of 5: 3 and 4 from the stored stream first.
+  a->append_events(id, part({envelope("rally_started", id, 3), envelope("point", id, 4)}, 3));
+  a->send_notice("event", event_notice(id, 5, false, envelope("rally_started", id, 5)));
+  EXPECT_EQ(seqs(watcher->wait_for(4)), (std::vector<std::int64_t>{2, 3, 4, 5}));
+
+  // A match that ended while B heard nothing: its match_over at once, and the hub knows it ended.
+  const auto over = a->create_match(info());
+  a->append_events(over,
+                   part({envelope("match_started", over, 0), envelope("match_over", over, 1)}, 0));
+  auto late = std::make_shared<Inbox>();
+  ASSERT_FALSE(hub.subscribe(over, late));
+  feed.follow(over);
+  const auto got = late->wait_for(1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0]["type"], "match_over");
+  auto later = std::make_shared<Inbox>();
+  EXPECT_TRUE(hub.subscribe(over, later)) << "the hub did not record the end";
+  // The first match's next envelope comes next: no repeat of what the watcher had.
+  a->send_notice("event", event_notice(id, 6, false, envelope("ball_incoming", id, 6)));
+  EXPECT_EQ(seqs(watcher->wait_for(5)), (std::vector<std::int64_t>{2, 3, 4, 5, 6}));
+}
+
 TEST_F(PeerFeedTest, TheMatchOfAServerWhoseLeaseExpiredIsEndedAndTheEndStored) {
   using std::chrono::milliseconds;
   const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
