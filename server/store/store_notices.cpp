@@ -1,7 +1,8 @@
 // The servers' notices (notices.hpp) on PostgreSQL: NOTIFY on the channel "pingpong" with the
 // payload "<server> <topic> <body>", sent on the writer connection after the writes queued
-// before it (a notice about a rally follows its commit), and a Listener (database/postgres.hpp)
-// per feed. SQLite has one server: nothing is sent and there is no feed.
+// before it (a notice about a rally follows its commit), those queued one after another in one
+// statement (WriterThread::post_batched), and a Listener (database/postgres.hpp) per feed. SQLite
+// has one server: nothing is sent and there is no feed.
 #include <stdexcept>
 
 #include "server/store/store_impl.hpp"
@@ -61,15 +62,24 @@ void Store::send_notice(const std::string& topic, const std::string& body) {
                                 " bytes, got " + std::to_string(body.size()));
   }
   if (!impl_->postgres_) return;
-  impl_->writer_.post(
-      [this, payload = impl_->server_id_ + " " + topic + " " + body](database::Connection& db) {
-        auto& st = impl_->writer_.stmt(db, "SELECT pg_notify(?, ?)");
-        st.bind(1, std::string(kChannel));
-        st.bind(2, payload);
+  // Batched: the notices queued one after another go in one statement (one round trip, one
+  // transaction: delivered together, in order, at its end). A repeat (a replay after a lost
+  // connection) is dropped by its receivers (peer_feed.cpp: by seq).
+  static const char kNotices = 0;
+  impl_->writer_.post_batched(
+      &kNotices, impl_->server_id_ + " " + topic + " " + body,
+      [this](database::Connection& db, const std::vector<std::string>& payloads) {
+        std::string sql = "SELECT pg_notify(?, ?)";
+        for (std::size_t i = 1; i < payloads.size(); ++i) sql += ", pg_notify(?, ?)";
+        auto& st = impl_->writer_.stmt(db, sql);
+        int at = 1;
+        for (const std::string& p : payloads) {
+          st.bind(at++, std::string(kChannel));
+          st.bind(at++, p);
+        }
         st.step();
         st.reset();
-      },
-      Replay::kAlways);  // a repeat is dropped by its receivers (peer_feed.cpp: by seq)
+      });
 }
 
 std::unique_ptr<NoticeFeed> Store::notice_feed() const {

@@ -239,6 +239,25 @@ void WriterThread::post(Job job, Replay replay) {
   enqueue(std::move(q));
 }
 
+void WriterThread::post_batched(const void* kind, std::string item, BatchJob run) {
+  {
+    std::lock_guard lock(mutex_);
+    if (!jobs_.empty() && jobs_.back().batch_kind == kind &&
+        jobs_.back().batch->size() < kBatchMax) {
+      jobs_.back().batch->push_back(std::move(item));
+      return;  // that job is queued, not started: the thread is not woken again for it
+    }
+    Queued q;
+    q.replay = Replay::kAlways;
+    q.batch = std::make_shared<std::vector<std::string>>();
+    q.batch->push_back(std::move(item));
+    q.batch_kind = kind;
+    q.job = [items = q.batch, run = std::move(run)](database::Connection& db) { run(db, *items); };
+    jobs_.push_back(std::move(q));
+  }
+  wake_.notify_one();
+}
+
 void WriterThread::probe() {
   if (connected_ || !connect_ || probe_queued_.exchange(true)) return;
   Queued q;

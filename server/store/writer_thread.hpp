@@ -27,6 +27,7 @@
 #include <thread>
 #include <type_traits>
 #include <unordered_map>
+#include <vector>
 
 namespace pingpong::store {
 
@@ -62,6 +63,13 @@ class WriterThread {
              std::chrono::milliseconds outage_wait = std::chrono::seconds(10));
   // Queues a job. A job that throws is printed on standard error and reported by flush().
   void post(Job job, Replay replay = Replay::kIfNotCommitted);
+  // A job that takes many items at once (PostgreSQL's notices: one statement for several).
+  using BatchJob = std::function<void(database::Connection&, const std::vector<std::string>&)>;
+  // Queues `item` for `run`: added to the last queued job when that is a batch of the same
+  // `kind` not yet started and under kBatchMax items (it runs after every job queued before the
+  // item, and before any queued after), else a new batch. Replayed as kAlways.
+  void post_batched(const void* kind, std::string item, BatchJob run);
+  static constexpr std::size_t kBatchMax = 16;
   // Runs `f` on the writer thread and waits for its result (exceptions are rethrown here, and
   // not printed: the caller reports them).
   template <class F>
@@ -109,6 +117,9 @@ class WriterThread {
     Replay replay = Replay::kIfNotCommitted;
     bool in_doubt = false;  // a replay after a loss during its commit
     bool probe = false;     // probe()'s, which writes nothing
+    // post_batched()'s: its items (added to while it waits in the queue) and their kind.
+    std::shared_ptr<std::vector<std::string>> batch;
+    const void* batch_kind = nullptr;
     // call()'s: handed the failure (not printed); a posted job's goes to the log and flush().
     std::function<void(std::exception_ptr)> failed;
   };

@@ -3,9 +3,11 @@
 // it), inside a transaction before COMMIT, during COMMIT after the rows were committed, or for
 // as long as the server is down. What each job's Replay allows is checked row by row: replayed
 // when nothing was committed, never replayed into a duplicate when in doubt (reported instead,
-// or the job looks for its natural key), waited for within outage_wait, kept when deferred.
+// or the job looks for its natural key), waited for within outage_wait, kept when deferred; and
+// the batches of post_batched.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <future>
@@ -270,6 +272,40 @@ TEST_F(StoreWriterTest, AJobThatKeepsLosingItsConnectionFails) {
   EXPECT_EQ(server_.count("x"), 0);
   server_.lose_in_transaction = 0;
   EXPECT_NO_THROW(writer_.call([](database::Connection& db) { insert("y")(db); }));
+}
+
+// post_batched (PostgreSQL's notices): items queued one after another while the writer is busy
+// go to one job; a job queued between them starts a new batch, so each item still runs after
+// every job queued before it and before any queued after.
+TEST_F(StoreWriterTest, ItemsQueuedTogetherGoInOneBatchInTheirOrderAmongTheOtherJobs) {
+  start();
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::vector<std::string> seen;  // the writer thread's, read after flush
+  writer_.post([released](database::Connection&) { released.wait(); });  // holds the queue
+  static const char kKind = 0;
+  const auto batch = [&seen](database::Connection&, const std::vector<std::string>& items) {
+    std::string joined;
+    for (const auto& i : items) joined += (joined.empty() ? "" : "+") + i;
+    seen.push_back(joined);
+  };
+  writer_.post_batched(&kKind, "a", batch);
+  writer_.post_batched(&kKind, "b", batch);
+  writer_.post([&seen](database::Connection&) { seen.push_back("job"); });
+  writer_.post_batched(&kKind, "c", batch);
+  for (int i = 0; i < static_cast<int>(WriterThread::kBatchMax) + 1; ++i) {
+    writer_.post_batched(&kKind, "d", batch);
+  }
+  release.set_value();
+  writer_.flush();
+  ASSERT_EQ(seen.size(), 4u);
+  EXPECT_EQ(seen[0], "a+b");
+  EXPECT_EQ(seen[1], "job");
+  EXPECT_EQ(seen[2].substr(0, 4), "c+d+");
+  EXPECT_EQ(std::count(seen[2].begin(), seen[2].end(), '+') + 1,
+            static_cast<long>(WriterThread::kBatchMax))
+      << "a batch holds at most kBatchMax";
+  EXPECT_EQ(seen[3], "d+d");
 }
 
 }  // namespace
