@@ -54,6 +54,7 @@ void PeerFeed::follow(std::int64_t id) {
 }
 
 void PeerFeed::relay(std::shared_ptr<store::NoticeFeed> feed) {
+  bool failing = false;  // logged once per outage, as the store's writer does
   while (!stop_) {
     std::vector<std::int64_t> expired, to_follow;
     {
@@ -67,8 +68,10 @@ void PeerFeed::relay(std::shared_ptr<store::NoticeFeed> feed) {
       try {
         feed = store_.notice_feed();
         spdlog::info("peers: listening again");
+        failing = false;
       } catch (const std::exception& e) {
-        spdlog::warn("peers: cannot listen: {}", e.what());
+        if (!failing) spdlog::warn("peers: cannot listen: {} (retried every second)", e.what());
+        failing = true;
         for (int i = 0; i < 4 && !stop_; ++i) std::this_thread::sleep_for(kReconnect / 4);
         continue;
       }

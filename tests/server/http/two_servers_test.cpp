@@ -3,7 +3,9 @@
 // (every envelope, in seq order), and both answer the same history over REST; a coach connected
 // to B changes the objectives of A's running match, and A applies them from its next rally; a
 // strategy configuration saved on B is what A reads; after `kill -9` of A, B marks A's running
-// match aborted once A's lease has expired, and B's watcher gets its match_over.
+// match aborted once A's lease has expired, and B's watcher gets its match_over; and when A only
+// stalls past its lease (SIGSTOP, then SIGCONT once B has aborted its match), A's match is
+// fenced: it ends on A, and nothing more of it is written.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -64,6 +66,9 @@ class ServeChild {
     pid_ = -1;
   }
   std::string log() const { return read_file(err_); }
+  void signal(int sig) const {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
 
  private:
   fs::path out_, err_;
@@ -135,11 +140,11 @@ TEST_F(TwoServers, AMatchOnAIsWatchedOnBWithTheSameStreamAndTheSameHistory) {
   }
   EXPECT_EQ(on_a_config["config"]["margin"], 0.3) << on_a_config.dump();
 
-  const auto created = http_request(
-      pa, bhttp::verb::post, "/api/matches",
-      R"({"strategy": "corner", "opponent": "beginner", "best_of": 1, "seed": 5,)"
-      R"( "preset": "paper"})",
-      coach());
+  const auto created =
+      http_request(pa, bhttp::verb::post, "/api/matches",
+                   R"({"strategy": "corner", "opponent": "beginner", "best_of": 1, "seed": 5,)"
+                   R"( "preset": "paper"})",
+                   coach());
   ASSERT_EQ(created.result_int(), 201u) << created.body();
   const auto id = json::parse(created.body())["id"].get<std::int64_t>();
   const std::vector<json> seen_a = until_over(on_a, id);
@@ -182,11 +187,11 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
   const unsigned short pa = a->port(), pb = b->port();
   ASSERT_NE(pa, 0);
   ASSERT_NE(pb, 0);
-  const auto created = http_request(
-      pa, bhttp::verb::post, "/api/matches",
-      R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 3,)"
-      R"( "pace": "realtime"})",
-      coach());
+  const auto created =
+      http_request(pa, bhttp::verb::post, "/api/matches",
+                   R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 3,)"
+                   R"( "pace": "realtime"})",
+                   coach());
   ASSERT_EQ(created.result_int(), 201u) << created.body();
   const auto id = json::parse(created.body())["id"].get<std::int64_t>();
   Watcher on_b(pb);
@@ -267,6 +272,73 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
         more["next_page_token"].is_string() ? more["next_page_token"].get<std::string>() : "";
   }
   EXPECT_EQ(last, *over);
+}
+
+// A stalls (SIGSTOP) past its 2 s lease; B sweeps its realtime match aborted and ends the stream.
+// A, continued, finds the match no longer its own at its next rally (fenced): the match ends on
+// A with one log line, A's watcher gets a match_over with the stored (aborted) match, and the
+// history stays as B left it: no rally and no envelope stored after B's match_over.
+TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
+  auto a = serve("a");
+  auto b = serve("b");
+  const unsigned short pa = a->port(), pb = b->port();
+  ASSERT_NE(pa, 0);
+  ASSERT_NE(pb, 0);
+  const auto created =
+      http_request(pa, bhttp::verb::post, "/api/matches",
+                   R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 4,)"
+                   R"( "pace": "realtime"})",
+                   coach());
+  ASSERT_EQ(created.result_int(), 201u) << created.body();
+  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  const std::string match_path = "/api/matches/" + std::to_string(id);
+  Watcher on_a(pa), on_b(pb);
+  subscribe(on_a, id);
+  subscribe(on_b, id);
+  for (auto m = on_b.read(); m && (*m)["type"] != "point"; m = on_b.read()) {
+  }  // a rally stored first
+  a->signal(SIGSTOP);
+  std::optional<json> over;
+  while (auto m = on_b.read()) {
+    if ((*m)["type"] == "match_over") {
+      over = m;
+      break;
+    }
+  }
+  ASSERT_TRUE(over.has_value()) << b->log();
+  EXPECT_EQ((*over)["payload"]["status"], "aborted");
+  const json swept = json::parse(http_request(pb, bhttp::verb::get, match_path).body());
+  a->signal(SIGCONT);
+  // A's watcher gets one match_over, the aborted match (B's, relayed by A's feed, or A's own).
+  std::optional<json> a_over;
+  while (auto m = on_a.read(std::chrono::seconds(60))) {
+    if ((*m)["type"] == "match_over") {
+      a_over = m;
+      break;
+    }
+  }
+  ASSERT_TRUE(a_over.has_value()) << a->log();
+  EXPECT_EQ((*a_over)["payload"]["status"], "aborted");
+  // A's next rally is fenced: the match ends there (the line comes at that rally's point).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (a->log().find("is no longer this server's") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_NE(a->log().find("is no longer this server's"), std::string::npos) << a->log();
+  EXPECT_NE(a->log().find("this server's lease had expired"), std::string::npos) << a->log();
+  EXPECT_FALSE(on_a.read(std::chrono::milliseconds(500)).has_value()) << "after its match_over";
+  const auto health = json::parse(http_request(pa, bhttp::verb::get, "/api/health").body());
+  EXPECT_EQ(health["matches_running"], 0) << health.dump();
+  // The history as B's sweep left it, on either server.
+  for (const unsigned short port : {pa, pb}) {
+    EXPECT_EQ(json::parse(http_request(port, bhttp::verb::get, match_path).body()), swept);
+  }
+  const auto events =
+      json::parse(http_request(pb, bhttp::verb::get, match_path + "/events?page_size=200").body());
+  ASSERT_FALSE(events["events"].empty());
+  EXPECT_FALSE(events["next_page_token"].is_string()) << "more than a page: longer than expected";
+  EXPECT_EQ(events["events"].back(), *over) << "stored after B's match_over";
 }
 
 }  // namespace
