@@ -341,5 +341,89 @@ TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
   EXPECT_EQ(events["events"].back(), *over) << "stored after B's match_over";
 }
 
+// The database restarts (pg_ctl stop -m fast, start) under two servers while A plays a realtime
+// match watched on A and on B: A's /api/health says the database is in error while it is down
+// and ok once A has reconnected; the match goes on (its rally waited for the database); and, once
+// stopped, the stored stream, A's watcher and B's watcher (whose feed reconnected and caught up)
+// hold the same envelopes in seq order with no gap or repeat, and the rallies are stored once
+// each, numbered in turn.
+TEST_F(TwoServers, BothServersCarryOnThroughARestartOfTheDatabase) {
+  auto a = serve("a", "15");  // a lease longer than the restart: B must not sweep A meanwhile
+  auto b = serve("b", "15");
+  const unsigned short pa = a->port(), pb = b->port();
+  ASSERT_NE(pa, 0);
+  ASSERT_NE(pb, 0);
+  const auto created =
+      http_request(pa, bhttp::verb::post, "/api/matches",
+                   R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 6,)"
+                   R"( "pace": "realtime"})",
+                   coach());
+  ASSERT_EQ(created.result_int(), 201u) << created.body();
+  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  const std::string match_path = "/api/matches/" + std::to_string(id);
+  Watcher on_a(pa), on_b(pb);
+  subscribe(on_a, id);
+  subscribe(on_b, id);
+  std::vector<json> seen_a;
+  const auto read_points = [&](int points) {
+    while (points > 0) {
+      auto m = on_a.read();
+      ASSERT_TRUE(m.has_value()) << a->log();
+      seen_a.push_back(*m);
+      ASSERT_NE((*m)["type"], "match_over") << a->log();
+      if ((*m)["type"] == "point") --points;
+    }
+  };
+  read_points(1);
+  const auto database = [&] {
+    const auto r = http_request(pa, bhttp::verb::get, "/api/health");
+    return json::parse(r.body()).value("database", std::string());
+  };
+  pg_->stop();
+  EXPECT_EQ(database(), "error");
+  pg_->start();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (database() != "ok" && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(database(), "ok") << a->log();
+  read_points(2);  // the match goes on
+  const auto stop = http_request(pa, bhttp::verb::post, match_path + "/stop", "", coach());
+  ASSERT_EQ(stop.result_int(), 200u) << stop.body();
+  for (const json& m : until_over(on_a, id)) seen_a.push_back(m);
+  const std::vector<json> seen_b = until_over(on_b, id);
+  ASSERT_EQ(seen_a.back()["type"], "match_over");
+  EXPECT_EQ(seen_a.back()["payload"]["status"], "stopped") << a->log();
+  // The stored stream, whole, in seq order; each watcher's from where it started.
+  std::vector<json> stored;
+  std::string token;
+  do {
+    const auto page = json::parse(http_request(pb, bhttp::verb::get,
+                                               match_path + "/events?page_size=200" +
+                                                   (token.empty() ? "" : "&page_token=" + token))
+                                      .body());
+    for (const json& e : page["events"]) stored.push_back(e);
+    token = page["next_page_token"].is_string() ? page["next_page_token"].get<std::string>() : "";
+  } while (!token.empty());
+  for (std::size_t i = 0; i < stored.size(); ++i) {
+    ASSERT_EQ(stored[i]["seq"], static_cast<std::int64_t>(i)) << "a gap or a repeat stored";
+  }
+  const std::vector<const std::vector<json>*> watchers = {&seen_a, &seen_b};
+  for (const std::vector<json>* seen : watchers) {
+    ASSERT_FALSE(seen->empty());
+    const std::size_t first = (*seen)[0]["seq"].template get<std::size_t>();
+    ASSERT_EQ(first + seen->size(), stored.size()) << (seen == &seen_a ? a->log() : b->log());
+    for (std::size_t i = 0; i < seen->size(); ++i) EXPECT_EQ((*seen)[i], stored[first + i]);
+  }
+  const auto rallies =
+      json::parse(http_request(pb, bhttp::verb::get, match_path + "/rallies?page_size=200").body());
+  int points = 0;
+  for (const json& e : stored) points += e["type"] == "point" ? 1 : 0;
+  ASSERT_EQ(rallies["rallies"].size(), static_cast<std::size_t>(points));
+  for (std::size_t i = 0; i < rallies["rallies"].size(); ++i) {
+    EXPECT_EQ(rallies["rallies"][i]["index"], static_cast<int>(i));
+  }
+}
+
 }  // namespace
 }  // namespace pingpong::testing
