@@ -96,6 +96,9 @@ void Store::Impl::start_heartbeat() {
                 insert_server(db);
               }
               if (!options_.sweep) return;
+              // Back from an outage of its own: the others lost the database too and may not
+              // have renewed yet, so their leases are judged once a lease has passed.
+              if (writer_.reconnected_within(options_.lease)) return;
               if (const int n = sweep_expired(db, &expired); n > 0) {
                 spdlog::warn(
                     "store: {} match(es) or session(s) of a server whose lease expired "

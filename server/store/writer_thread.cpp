@@ -213,6 +213,8 @@ void WriterThread::recovered() {
   connected_ = true;
   if (!down_) return;
   down_ = false;
+  reconnected_ = true;
+  reconnected_at_ = Clock::now();
   const double seconds = std::chrono::duration<double>(Clock::now() - down_since_).count();
   if (failed_in_outage_ > 0) {
     spdlog::warn(

@@ -107,6 +107,10 @@ class WriterThread {
   bool replaying_in_doubt() const { return in_doubt_; }
   // Whether the writer's connection is up (false from a loss until a job reconnects).
   bool connected() const { return connected_; }
+  // In a job: whether the connection came back from an outage less than `ago` ago.
+  bool reconnected_within(std::chrono::milliseconds ago) const {
+    return reconnected_ && std::chrono::steady_clock::now() - reconnected_at_ < ago;
+  }
   // When not connected: queues a reconnection (a job that writes nothing), without waiting.
   void probe();
   static constexpr std::size_t kDeferredKept = 4096;
@@ -157,6 +161,8 @@ class WriterThread {
   std::chrono::milliseconds backoff_{0};
   std::string down_why_;
   int failed_in_outage_ = 0;
+  bool reconnected_ = false;  // after an outage, at reconnected_at_
+  std::chrono::steady_clock::time_point reconnected_at_;
   bool in_doubt_ = false;
   std::atomic<bool> connected_{true};
   std::atomic<bool> probe_queued_{false};

@@ -4,9 +4,11 @@
 // writes made while it is down fail saying why (or, within outage_wait, wait for it), the status
 // updates are kept and written once it is back, the next rallies succeed on a new connection,
 // the read pool drops the connections the restart closed, /health's answer follows, and no
-// rally, part of the stream or total is written twice.
+// rally, part of the stream or total is written twice; and after an outage longer than the
+// lease, a server gives the others a lease to renew before it sweeps.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <future>
 #include <memory>
@@ -160,6 +162,37 @@ TEST_F(PostgresRestart, AWriteMadeWhileItRestartsWaitsForItAndIsWrittenOnce) {
   EXPECT_EQ(count("SELECT score_robot FROM matches WHERE id = " + std::to_string(id)), 3);
   EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine), 3);
   EXPECT_EQ(s->match_status(id), "stopped");
+}
+
+// An outage longer than the lease: every server lost the database and none could renew. Once it
+// is back, the first to reconnect must give the others a lease to renew before it judges theirs.
+// A stands for a server that has not renewed yet: from the outage on, its clock runs a minute
+// behind, so its renewals leave it expired. For most of a lease after the database is back, B's
+// heartbeats (every 0.5 s) leave A's match running; after that B sweeps it, as it should.
+TEST_F(PostgresRestart, AfterAnOutageAServerGivesTheOthersALeaseToRenewBeforeItSweeps) {
+  std::atomic<int> behind{0};  // seconds
+  StoreOptions oa;
+  oa.lease = milliseconds(1500);
+  oa.clock = [&behind] {
+    return std::chrono::system_clock::now() - std::chrono::seconds(behind.load());
+  };
+  StoreOptions ob;
+  ob.lease = milliseconds(1500);
+  auto a = Store::open_target(url_, oa);
+  auto b = Store::open_target(url_, ob);
+  const auto id = a->create_match(info());
+  server_->stop();
+  behind = 60;
+  std::this_thread::sleep_for(milliseconds(2000));  // the outage itself: past the leases
+  server_->start();
+  b->create_match(info());  // B is connected again (by a waiting heartbeat, or by this write)
+  const auto back = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < back + milliseconds(1000)) {
+    ASSERT_EQ(b->match_status(id), "running") << "swept before A could renew";
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  EXPECT_TRUE(eventually([&] { return b->match_status(id) == "aborted"; }))
+      << "B never judged A's lease after the outage";
 }
 
 }  // namespace
