@@ -15,6 +15,7 @@
 #include "server/http/problem.hpp"
 #include "server/http/rate_limit.hpp"
 #include "server/http/static_files.hpp"
+#include "server/store/errors.hpp"
 #include "strategies/registry.hpp"
 
 namespace pingpong::http {
@@ -82,8 +83,9 @@ Response not_modified_response(const Request& req, const std::string& etag) {
 std::optional<Response> check_token(const Request& req, Token token) {
   switch (token) {
     case Token::kNone:
-      return unauthorized(req, "this request changes data: it needs \"Authorization: Bearer "
-                               "<coach token>\"");
+      return unauthorized(req,
+                          "this request changes data: it needs \"Authorization: Bearer "
+                          "<coach token>\"");
     case Token::kMalformed:
       return unauthorized(req, "the Authorization header must be \"Bearer <coach token>\"");
     case Token::kWrong:
@@ -204,8 +206,17 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
                                {"limit", as_number(e.limit())},
                                {"requested", as_number(e.requested())}});
     } catch (const api::ApiError& e) {
-      if (e.status() >= 500) spdlog::error("{} {}: {}", as_view(req.method_string()), path, e.what());
+      if (e.status() >= 500)
+        spdlog::error("{} {}: {}", as_view(req.method_string()), path, e.what());
       return problem(e.status(), e.what(), e.field(), req.version(), req.keep_alive(), e.title());
+    } catch (const store::StoreError& e) {
+      // The database failed or cannot be reached (PostgreSQL restarting): neither the client's
+      // fault nor a bug. The reason (which names the database) is logged, not sent.
+      spdlog::error("{} {}: store: {}", as_view(req.method_string()), path, e.what());
+      Response res = problem(503, "the database is unavailable (logged by the server); retry", {},
+                             req.version(), req.keep_alive());
+      res.set(bhttp::field::retry_after, "1");
+      return res;
     } catch (const std::exception& e) {
       spdlog::error("{} {}: internal error: {}", as_view(req.method_string()), path, e.what());
       return problem(500, "internal error (logged by the server)", {}, req.version(),
@@ -238,8 +249,8 @@ Response dispatch(const Request& req, const AppContext& ctx, const ClientInfo& c
     }
   }
   if (path == "/ws") {
-    Response res = problem(426, "/ws is the WebSocket: send an upgrade request", {},
-                           req.version(), req.keep_alive());
+    Response res = problem(426, "/ws is the WebSocket: send an upgrade request", {}, req.version(),
+                           req.keep_alive());
     res.set(bhttp::field::upgrade, "websocket");
     return res;
   }
@@ -317,8 +328,7 @@ std::string allowed_methods(std::string_view path) {
   return allow;
 }
 
-std::optional<Response> admit(const Request& req, const AppContext& ctx,
-                              const ClientInfo& client) {
+std::optional<Response> admit(const Request& req, const AppContext& ctx, const ClientInfo& client) {
   if (ctx.rate_limiter == nullptr || client.admitted) return std::nullopt;
   try {
     const auto [path, query] = split_target(req);

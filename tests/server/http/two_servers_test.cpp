@@ -343,10 +343,10 @@ TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
 
 // The database restarts (pg_ctl stop -m fast, start) under two servers while A plays a realtime
 // match watched on A and on B: A's /api/health says the database is in error while it is down
-// and ok once A has reconnected; the match goes on (its rally waited for the database); and, once
-// stopped, the stored stream, A's watcher and B's watcher (whose feed reconnected and caught up)
-// hold the same envelopes in seq order with no gap or repeat, and the rallies are stored once
-// each, numbered in turn.
+// (and a read answers 503) and ok once A has reconnected; the match goes on (its rally waited for
+// the database); and, once stopped, the stored stream, A's watcher and B's watcher (whose feed
+// reconnected and caught up) hold the same envelopes in seq order with no gap or repeat, and the
+// rallies are stored once each, numbered in turn.
 TEST_F(TwoServers, BothServersCarryOnThroughARestartOfTheDatabase) {
   auto a = serve("a", "15");  // a lease longer than the restart: B must not sweep A meanwhile
   auto b = serve("b", "15");
@@ -381,6 +381,11 @@ TEST_F(TwoServers, BothServersCarryOnThroughARestartOfTheDatabase) {
   };
   pg_->stop();
   EXPECT_EQ(database(), "error");
+  const auto list = http_request(pa, bhttp::verb::get, "/api/matches");  // a read meanwhile
+  EXPECT_EQ(list.result_int(), 503u) << list.body();
+  EXPECT_EQ(list[bhttp::field::retry_after], "1");
+  EXPECT_NE(list.body().find("the database is unavailable"), std::string::npos) << list.body();
+  EXPECT_EQ(list.body().find("postgresql://"), std::string::npos) << "the URL sent to a client";
   pg_->start();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (database() != "ok" && std::chrono::steady_clock::now() < deadline) {
