@@ -1,4 +1,6 @@
 // The store's training sessions and their balls.
+#include <spdlog/spdlog.h>
+
 #include "server/store/columns.hpp"
 #include "server/store/page_tokens.hpp"
 #include "server/store/store_impl.hpp"
@@ -38,73 +40,95 @@ std::int64_t Store::create_training_session(const TrainingInfo& info) {
 void Store::finish_training_session(std::int64_t id, const match::DrillResult& result) {
   const std::string at = impl_->now();
   auto* impl = impl_.get();
-  impl->writer_.post([impl, id, result, at](database::Connection& db) {
-    database::Transaction tx(db);
-    auto& b =
-        impl->writer_.stmt(db,
-                           "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
-                           "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
-                           "returned, target_x, target_y, landing_x, landing_y, error, "
-                           "evaluations, yaw, pitch, frames, plans, position_error, "
-                           "velocity_error, spin_error, landed) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                           "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    for (const auto& r : result.records) {
-      b.reset();
-      b.clear_bindings();
-      b.bind(1, id);
-      b.bind(2, r.index);
-      b.bind(3, r.ball);
-      b.bind(4, r.repetition);
-      b.bind(5, r.time);
-      b.bind(6, r.fed ? 1 : 0);
-      b.bind(7, r.aim.bounce_point.x());
-      b.bind(8, r.aim.bounce_point.y());
-      b.bind(9, r.aim.speed);
-      b.bind(10, xyz_text({r.aim.spin.x(), r.aim.spin.y(), r.aim.spin.z()}));
-      b.bind(11, r.feasible ? 1 : 0);
-      b.bind(12, r.reason);
-      b.bind(13, r.hit ? 1 : 0);
-      b.bind(14, r.returned ? 1 : 0);
-      b.bind(15, r.target.x());
-      b.bind(16, r.target.y());
-      b.bind(17, r.landing.x());
-      b.bind(18, r.landing.y());
-      b.bind(19, r.error);
-      b.bind(20, r.plan_evaluations);
-      b.bind(21, r.racket_angles.x());
-      b.bind(22, r.racket_angles.y());
-      b.bind(23, r.frames);
-      b.bind(24, r.plans);
-      bind_estimate_error(b, 25, r.estimate_error);
-      b.bind(28, r.landed ? 1 : 0);
-      b.exec();
-    }
-    Json map = Json::array();
-    for (const auto& row : result.landing_map) {
-      Json cells = Json::array();
-      for (int n : row) cells.push_back(n);
-      map.push_back(std::move(cells));
-    }
-    auto& up =
-        impl->writer_.stmt(db,
-                           "UPDATE training_sessions SET status = 'finished', finished_at = ?, "
-                           "fed = ?, returned = ?, return_rate = ?, mean_error = ?, "
-                           "median_error = ?, p90_error = ?, landing_map = ?, "
-                           "median_position_error = ?, median_velocity_error = ?, "
-                           "median_spin_error = ? WHERE id = ?");
-    up.bind(1, at);
-    up.bind(2, result.fed);
-    up.bind(3, result.returned);
-    up.bind(4, result.return_rate);
-    up.bind(5, result.mean_error);
-    up.bind(6, result.median_error);
-    up.bind(7, result.p90_error);
-    up.bind(8, blob_text(map));
-    bind_estimate_error(up, 9, result.median_estimate_error);
-    up.bind(12, id);
-    up.exec();
-    tx.commit();
-  });
+  // Kept through an outage and written once the database is back; after a connection lost
+  // during its commit, written only if the session is not finished already.
+  impl->writer_.post(
+      [impl, id, result, at](database::Connection& db) {
+        database::Transaction tx(db);
+        if (impl->writer_.replaying_in_doubt()) {
+          auto& had = impl->writer_.stmt(
+              db, "SELECT count(*) FROM training_sessions WHERE id = ? AND status = 'finished'");
+          had.bind(1, id);
+          const bool written = had.step() && had.column(0).as_int64() > 0;
+          had.reset();
+          if (written) return;
+        }
+        auto& b = impl->writer_.stmt(
+            db,
+            "INSERT INTO training_balls (session_id, idx, ball, repetition, time, "
+            "fed, aim_x, aim_y, aim_speed, aim_spin, feasible, reason, hit, "
+            "returned, target_x, target_y, landing_x, landing_y, error, "
+            "evaluations, yaw, pitch, frames, plans, position_error, "
+            "velocity_error, spin_error, landed) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, "
+            "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+        for (const auto& r : result.records) {
+          b.reset();
+          b.clear_bindings();
+          b.bind(1, id);
+          b.bind(2, r.index);
+          b.bind(3, r.ball);
+          b.bind(4, r.repetition);
+          b.bind(5, r.time);
+          b.bind(6, r.fed ? 1 : 0);
+          b.bind(7, r.aim.bounce_point.x());
+          b.bind(8, r.aim.bounce_point.y());
+          b.bind(9, r.aim.speed);
+          b.bind(10, xyz_text({r.aim.spin.x(), r.aim.spin.y(), r.aim.spin.z()}));
+          b.bind(11, r.feasible ? 1 : 0);
+          b.bind(12, r.reason);
+          b.bind(13, r.hit ? 1 : 0);
+          b.bind(14, r.returned ? 1 : 0);
+          b.bind(15, r.target.x());
+          b.bind(16, r.target.y());
+          b.bind(17, r.landing.x());
+          b.bind(18, r.landing.y());
+          b.bind(19, r.error);
+          b.bind(20, r.plan_evaluations);
+          b.bind(21, r.racket_angles.x());
+          b.bind(22, r.racket_angles.y());
+          b.bind(23, r.frames);
+          b.bind(24, r.plans);
+          bind_estimate_error(b, 25, r.estimate_error);
+          b.bind(28, r.landed ? 1 : 0);
+          b.exec();
+        }
+        Json map = Json::array();
+        for (const auto& row : result.landing_map) {
+          Json cells = Json::array();
+          for (int n : row) cells.push_back(n);
+          map.push_back(std::move(cells));
+        }
+        // PostgreSQL's fence (store_leases.cpp): still running, and this server's.
+        const bool fence = !impl->server_id_.empty();
+        auto& up = impl->writer_.stmt(
+            db, std::string("UPDATE training_sessions SET status = 'finished', finished_at = ?, "
+                            "fed = ?, returned = ?, return_rate = ?, mean_error = ?, "
+                            "median_error = ?, p90_error = ?, landing_map = ?, "
+                            "median_position_error = ?, median_velocity_error = ?, "
+                            "median_spin_error = ? WHERE id = ?") +
+                    (fence ? " AND status = 'running' AND server_id = ?" : ""));
+        up.bind(1, at);
+        up.bind(2, result.fed);
+        up.bind(3, result.returned);
+        up.bind(4, result.return_rate);
+        up.bind(5, result.mean_error);
+        up.bind(6, result.median_error);
+        up.bind(7, result.p90_error);
+        up.bind(8, blob_text(map));
+        bind_estimate_error(up, 9, result.median_estimate_error);
+        up.bind(12, id);
+        if (fence) up.bind(13, impl->server_id_);
+        if (up.exec() == 0 && fence) {
+          // Rolled back, balls and all: another server aborted it when this one's lease expired.
+          spdlog::error(
+              "training session {} is no longer this server's (its lease expired and "
+              "another server marked it aborted): its results are not written",
+              id);
+          return;
+        }
+        tx.commit();
+      },
+      Replay::kDeferred);
 }
 
 void Store::mark_training_session(std::int64_t id, std::string_view status) {

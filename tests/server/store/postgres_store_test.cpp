@@ -291,7 +291,8 @@ TEST_F(PostgresStore, EachServerIsJudgedByItsOwnLeaseAndOnlySweepersSweep) {
 // Fencing (issue 20): server A stalled past its lease (its clock stands still, so its heartbeats
 // renew nothing) and B swept its match aborted. A's next rally for that match is
 // refused (MatchFenced, naming why) and writes nothing, and so do the match's later writes (its
-// stream, a game, its end, a status): the row stays as B left it. A's new matches are written.
+// stream, a game, its end, a status): the row stays as B left it; a training session's results
+// likewise. A's new matches are written.
 TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNothingMore) {
   using std::chrono::milliseconds;
   const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
@@ -317,9 +318,13 @@ TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNot
   };
   w->on_rally_started(0, match::Player::kRobot);
   w->on_point(point(0));
+  TrainingInfo t;
+  t.drill_name = "one";
+  t.strategy = "corner";
+  const auto session = a->create_training_session(t);
 
   auto b = Store::open_target(url_, at(t0 + milliseconds(60000), milliseconds(60000)));
-  ASSERT_EQ(b->aborted_at_open(), 1);
+  ASSERT_EQ(b->aborted_at_open(), 2);  // the match and the session
   const json swept = get_match_json(*b, id);
   ASSERT_EQ(swept["status"], "aborted");
 
@@ -340,7 +345,11 @@ TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNot
   summary.rallies = 2;
   w->on_match_over(summary);
   a->mark_match(id, "aborted");
+  match::DrillResult drilled;
+  drilled.fed = 3;
+  a->finish_training_session(session, drilled);  // the session is fenced the same way
   EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(get_training_session_json(*b, session)["status"], "aborted");
   EXPECT_EQ(get_match_json(*b, id), swept) << "the row as the sweep left it";
   EXPECT_EQ(get_match_json(*b, id, true)["rallies_detail"].size(), 1u);
   EXPECT_EQ(b->last_event_seq(id), -1) << "nothing of A's stored after the sweep";
