@@ -189,7 +189,9 @@ class Store {
   // "ok"); a writer whose connection was lost is told to reconnect (not waited for).
   bool healthy() const;
   // Waits until every queued write is committed. Throws StoreError if a queued write failed
-  // since the last flush (the failure is also printed on standard error when it happens).
+  // since the last flush (the failure is also printed on standard error when it happens, or,
+  // during a database outage, counted in the line that says it is back), or when writes are
+  // kept for a database that is not back yet (PostgreSQL: writer_thread.hpp, kDeferred).
   void flush();
 
   // ---- matches ----
