@@ -96,6 +96,16 @@ planner::StrikePlan plan_and_record(const RobotTurnConfig& config,
 }
 using physics::Vec3;
 
+// The plan a turn ends with when it strikes nothing: one the planner found feasible but whose
+// motion could not be planned is told as infeasible, with the reason.
+planner::StrikePlan without_motion_infeasible(planner::StrikePlan plan) {
+  if (plan.feasible && !plan.motion) {
+    plan.feasible = false;
+    plan.reason = "the robot cannot plan the strike's motion within its limits";
+  }
+  return plan;
+}
+
 // The strategy's intent with the coach's terms appended (at most kMaxObjectives in all).
 ShotIntent choose_intent(const RobotTurnConfig& config, const RallyContext& context,
                          const BallState& incoming, const ShotChooser& strategy, Rng& rng) {
@@ -192,11 +202,16 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
   robot::RacketState at_bounce;
   at_bounce.position = model.robot.ready;
   planner::StrikePlan first;
+  // A plan the robot can make: feasible and with its motion. A strike the planner finds
+  // feasible but whose motion cannot be planned (at the world's meeting point after
+  // compensation, or through the follow-through and back to the ready pose) is not one: as in
+  // the camera mode, it is neither adopted nor struck.
+  auto usable = [](const planner::StrikePlan& p) { return p.feasible && p.motion.has_value(); };
   if (has_prediction) {
     request.ball = predicted_bounce;
     request.robot = planner::RobotStart{at_bounce, predicted_time};
     first = plan_and_record(config, request, 0.0, predicted_time, 0, turn);
-    if (first.feasible && first.motion) {
+    if (usable(first)) {
       first.motion->state_at(bounce_time, &at_bounce.position, &at_bounce.velocity, nullptr);
       // The wrist's move is short (≤ 0.1 s for 30°) and starts at once, so by the bounce it is
       // almost always at rest at the first strike's angles, which the replan assumes.
@@ -212,21 +227,22 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
   }
   request.robot = planner::RobotStart{at_bounce, 0.0};
   planner::StrikePlan replan = plan_and_record(config, request, bounce_time, bounce_time, 0, turn);
-  const bool replan_feasible = replan.feasible;
-  if (first.feasible) turn->history.front().adopted = true;  // the racket moves on it
+  const bool first_usable = usable(first);
+  const bool replan_feasible = usable(replan);
+  if (first_usable) turn->history.front().adopted = true;  // the racket moves on it
   if (replan_feasible) {
     turn->history.back().adopted = true;
-    turn->replanned = first.feasible;
+    turn->replanned = first_usable;
     turn->plan = std::move(replan);
     turn->feasible = true;
     turn->strike = strike_of(turn->plan, 0.0);
-  } else if (first.feasible) {
+  } else if (first_usable) {
     // Carry on with the first strike: its time was counted from the predicted bounce.
     turn->plan = std::move(first);
     turn->feasible = true;
     turn->strike = strike_of(turn->plan, predicted_time - bounce_time);
   } else {
-    turn->plan = std::move(replan);
+    turn->plan = without_motion_infeasible(std::move(replan));
   }
   if (turn->feasible) {
     // The state it struck from: the observation at the bounce, or the prediction it planned on.
@@ -449,7 +465,7 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     turn->observed_bounce_time = current->checked.origin;
   }
   if (!current) {
-    if (tried) turn->plan = std::move(last_tried);
+    if (tried) turn->plan = without_motion_infeasible(std::move(last_tried));
     else turn->plan.reason = turn->chose ? "no plan" : "no estimate of a bounce on the robot's half";
     return;
   }

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "engine/match/opponent.hpp"
 #include "engine/match/robot_turn.hpp"
@@ -207,6 +209,46 @@ TEST(RobotTurn, StateSensingObservesTwiceAndReplansFromTheMovingRacket) {
   EXPECT_LT(turn.error->velocity, 1e-3);  // noiseless
   EXPECT_TRUE(turn.result.hit);
   EXPECT_TRUE(turn.returned);
+}
+
+// The state mode strikes only on a plan the robot can make: feasible and with its motion, as the
+// camera mode. The paper's robot with compensation sometimes gets a strike the planner finds
+// feasible whose motion cannot be planned at the world's meeting point; before this check the
+// turn struck it anyway (a swing the robot cannot make).
+TEST(RobotTurn, StateSensingStrikesOnlyOnAMotionTheRobotCanMake) {
+  int strikes = 0, refused = 0;
+  for (std::uint64_t seed = 1; seed <= 120; ++seed) {
+    RobotTurnConfig config = turn_config(Sensing::kState, robot::paper_robot());
+    config.planner = planner::preset_options(planner::Preset::kPaper);
+    config.planner.compensate = true;
+    config.planner.robustness = 1.0;
+    const double k = static_cast<double>(seed % 10);
+    const ShotAim aim{Vec2(-0.3 + 0.06 * k, -0.7 - 0.03 * static_cast<double>(seed % 5)),
+                      5.0 + 0.2 * static_cast<double>(seed % 6),
+                      Vec3(seed % 2 ? 30.0 : -20.0, 0.0, seed % 3 ? 0.0 : 25.0)};
+    const Ball ball = incoming_ball(aim);
+    // Targets over the whole half, as the random strategy's: most out of the paper robot's reach.
+    const Vec2 target(-0.7 + 0.1 * static_cast<double>(seed % 15),
+                      0.15 + 0.1 * static_cast<double>(seed % 12));
+    const RobotTurn turn = play(config, ball, seed, target);
+    for (const PlanStep& step : turn.history) {
+      if (step.adopted) {
+        EXPECT_TRUE(step.feasible) << "seed " << seed;
+      }
+    }
+    if (!turn.feasible) {
+      EXPECT_FALSE(turn.plan.feasible) << "seed " << seed << ": a feasible plan not struck";
+      EXPECT_FALSE(turn.plan.reason.empty()) << "seed " << seed;
+      if (turn.plan.reason.find("motion") != std::string::npos) ++refused;
+      continue;
+    }
+    ++strikes;
+    ASSERT_TRUE(turn.plan.motion.has_value()) << "seed " << seed;
+    EXPECT_TRUE(robot::check_motion(config.model.robot, *turn.plan.motion, 1e-6).feasible)
+        << "seed " << seed;
+  }
+  EXPECT_GT(strikes, 10);
+  std::printf("state strikes %d, refused for their motion %d\n", strikes, refused);
 }
 
 TEST(RobotTurn, BadCameraSettingsAreRefusedNamingTheField) {
