@@ -20,6 +20,7 @@ add_library(pingpong_engine
   world/world.cpp
   world/camera.cpp
   perception/ball_filter.cpp
+  perception/sigma_points.cpp
 )
 add_library(pingpong::engine ALIAS pingpong_engine)
 target_link_libraries(pingpong_engine PUBLIC pingpong_options Eigen3::Eigen)

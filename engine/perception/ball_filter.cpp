@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "engine/perception/sigma_points.hpp"
 #include "engine/physics/contact.hpp"
 
 namespace pingpong::perception {
@@ -171,11 +172,9 @@ void unscented_flight(const FilterParams& params, Vec9& x, Mat9& p, double dt) {
     points[static_cast<std::size_t>(2 * j)] = x + 3.0 * root.col(j);
     points[static_cast<std::size_t>(2 * j + 1)] = x - 3.0 * root.col(j);
   }
+  fly_sigma_points(params.flight, points, steps, h);  // as rk4() would fly each, as a batch
   Vec9 mean = Vec9::Zero();
-  for (Vec9& point : points) {
-    for (int k = 0; k < steps; ++k) rk4(params.flight, point, nullptr, h);
-    mean += point / 18.0;
-  }
+  for (const Vec9& point : points) mean += point / 18.0;
   Mat9 cov = Mat9::Zero();
   for (const Vec9& point : points) cov += (point - mean) * (point - mean).transpose() / 18.0;
   x = mean;
@@ -183,22 +182,46 @@ void unscented_flight(const FilterParams& params, Vec9& x, Mat9& p, double dt) {
   symmetrise(p);
 }
 
-// The time in [0, h] at which the mean `x`, stepped from z > 0, meets z = 0 (bisection to
-// 1e-9 s); 0 when it is at or below the table already.
+// The time in [0, h] at which the mean `x`, stepped from z > 0, meets z = 0; 0 when it is at or
+// below the table already. The height after one RK4 step of τ is smooth in τ, so regula falsi
+// (the Illinois variant: a side kept twice halves the other's height) finds it in 4–6 steps
+// where bisection to 1e-9 s took 23: the moment its height is within 1e-12 m of the table, or
+// else the end at or below the table of a bracket of 1e-9 s.
 double contact_in_step(const FilterParams& params, const Vec9& x, double h) {
-  double lo = 0.0, hi = x[2] > 0.0 ? h : 0.0;
-  while (hi - lo > 1e-9) {
-    const double mid = 0.5 * (lo + hi);
+  if (!(x[2] > 0.0)) return 0.0;
+  auto height_after = [&](double tau) {
     Vec9 m = x;
-    rk4(params.flight, m, nullptr, mid);
-    (m[2] > 0.0 ? lo : hi) = mid;
+    rk4(params.flight, m, nullptr, tau);
+    return m[2];
+  };
+  double lo = 0.0, hi = h, z_lo = x[2], z_hi = height_after(h);
+  if (!(z_hi <= 0.0)) return hi;  // not below the table by the step's end: nothing to find
+  int kept = 0;                   // +1: the last step moved hi; −1: it moved lo
+  for (int it = 0; it < 100 && hi - lo > 1e-9; ++it) {
+    double tau = (lo * z_hi - hi * z_lo) / (z_hi - z_lo);  // where the chord meets z = 0
+    if (!(tau > lo && tau < hi)) tau = 0.5 * (lo + hi);
+    const double z = height_after(tau);
+    if (z <= 0.0) {
+      hi = tau;
+      z_hi = z;
+      if (kept == 1) z_lo *= 0.5;
+      kept = 1;
+    } else {
+      lo = tau;
+      z_lo = z;
+      if (kept == -1) z_hi *= 0.5;
+      kept = -1;
+    }
+    if (std::abs(z) <= 1e-12) return tau;  // at the table to a picometre
   }
   return hi;
 }
 
 // The mean's first bounce on the table in (t, t_end], if any, by stepping it as the extended
-// filter does; the time only (the unscented filter carries its points there itself).
-std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, double t_end) {
+// filter does: its time, and into *at_contact (when given) the mean then, z set to 0 (the
+// unscented filter carries its points there itself).
+std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, double t_end,
+                                  Vec9* at_contact = nullptr) {
   const double span = t_end - t;
   if (!(span > 0.0)) return std::nullopt;
   const auto steps = std::max(1, static_cast<int>(std::ceil(span / params.step - 1e-9)));
@@ -210,7 +233,13 @@ std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, 
       const double hi = contact_in_step(params, x, h);
       Vec9 at = x;
       rk4(params.flight, at, nullptr, hi);
-      if (params.table.on_table(at[0], at[1])) return t + static_cast<double>(k) * h + hi;
+      if (params.table.on_table(at[0], at[1])) {
+        if (at_contact != nullptr) {
+          *at_contact = at;
+          (*at_contact)[2] = 0.0;
+        }
+        return t + static_cast<double>(k) * h + hi;
+      }
     }
     x = next;
   }
@@ -379,12 +408,10 @@ namespace {
 void fly_mean(const FilterParams& params, Vec9& x, double t_from, double t_to,
               std::optional<double>* bounce_time, bool stop_at_bounce) {
   double t = t_from;
-  if (const std::optional<double> hit = mean_bounce(params, x, t, t_to)) {
-    const double span = *hit - t;
-    const auto steps = std::max(1, static_cast<int>(std::ceil(span / params.step - 1e-9)));
-    for (int k = 0; k < steps; ++k) rk4(params.flight, x, nullptr, span / steps);
-    x[2] = 0.0;
-    x = bounce_of(x, params.table_contact);
+  Vec9 at_contact;
+  if (const std::optional<double> hit = mean_bounce(params, x, t, t_to, &at_contact)) {
+    // The mean where the search found it meeting the table (not flown there a second time).
+    x = bounce_of(at_contact, params.table_contact);
     if (bounce_time != nullptr) *bounce_time = *hit;
     t = *hit;
     if (stop_at_bounce) return;
