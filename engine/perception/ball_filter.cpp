@@ -45,8 +45,32 @@ Mat9 jacobian(const physics::WorldFlightParams& f, const Vec9& x) {
   return a;
 }
 
+// One RK4 step of the mean alone (rk4 without Φ): the same arithmetic on its position and
+// velocity, in the same order, as the full step below, and its spin left as it is (ω̇ = 0 makes
+// the full step add zero to it), so the same result at a third less work.
+void rk4_mean(const physics::WorldFlightParams& f, Vec9& x, double h) {
+  const Vec3 w = x.segment<3>(6);
+  auto accel = [&](const Vec3& v) -> Vec3 {
+    return -f.kd * v.norm() * v + f.km * w.cross(v) + Vec3(0.0, 0.0, -f.g);
+  };
+  const Vec3 v = x.segment<3>(3);
+  const Vec3 a1 = accel(v);
+  const Vec3 v2 = v + 0.5 * h * a1;
+  const Vec3 a2 = accel(v2);
+  const Vec3 v3 = v + 0.5 * h * a2;
+  const Vec3 a3 = accel(v3);
+  const Vec3 v4 = v + h * a3;
+  const Vec3 a4 = accel(v4);
+  x.segment<3>(0) += (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4);
+  x.segment<3>(3) += (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+}
+
 // One RK4 step of the state and of its transition matrix Φ (Φ̇ = A(x)Φ, Φ(0) = I).
 void rk4(const physics::WorldFlightParams& f, Vec9& x, Mat9* phi, double h) {
+  if (phi == nullptr) {
+    rk4_mean(f, x, h);
+    return;
+  }
   const Vec9 k1 = dynamics(f, x);
   const Vec9 x2 = x + 0.5 * h * k1;
   const Vec9 k2 = dynamics(f, x2);
