@@ -15,9 +15,13 @@ using physics::WorldFlight;
 
 WorldPrediction predict_world(const StrikeModel& model, const BallState& incoming,
                               const StrikeVector& p, const Vec2& target) {
+  return predict_world(model, WorldFlight(model.world, incoming), p, target);
+}
+
+WorldPrediction predict_world(const StrikeModel& model, const WorldFlight& incoming,
+                              const StrikeVector& p, const Vec2& target) {
   WorldPrediction w;
-  const WorldFlight in(model.world, incoming);
-  w.before = in.state_at(std::max(p[0], 0.0));
+  w.before = incoming.state_at(std::max(p[0], 0.0));
   const Vec3 normal =
       model.robot.has_wrist ? robot::racket_normal(p[4], p[5]) : Vec3::UnitY();
   const auto struck = physics::apply_contact(w.before, normal, strike_velocity(p), model.racket);
@@ -61,7 +65,9 @@ Compensation compensate_n(const StrikeProblem& problem, const StrikeVector& star
   Compensation c;
   c.strike = start;
   const StrikeModel& model = problem.model();
-  const BallState& incoming = problem.incoming().initial();
+  // The incoming ball's world path, integrated once (lazily, as far as the latest meeting asked
+  // for) and read by every trial strike.
+  const WorldFlight incoming(model.world, problem.incoming().initial());
   const Vec2& target = problem.target();
   c.world = predict_world(model, incoming, start, target);
   c.uncorrected = c.world;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "engine/physics/types.hpp"
+#include "engine/physics/world_flight.hpp"
 #include "engine/planner/strike.hpp"
 
 namespace pingpong::planner {
@@ -21,6 +22,10 @@ struct WorldPrediction {
 };
 
 WorldPrediction predict_world(const StrikeModel& model, const BallState& incoming,
+                              const StrikeVector& strike, const Vec2& target);
+// The same with the incoming ball's world flight given: a caller that tries many strikes on one
+// ball (compensate) integrates its path once and reads every meeting from it.
+WorldPrediction predict_world(const StrikeModel& model, const physics::WorldFlight& incoming,
                               const StrikeVector& strike, const Vec2& target);
 
 struct Compensation {
