@@ -125,6 +125,9 @@ void PeerFeed::on_event(const std::string& body) {
     return;
   }
   if (ended(id)) return;  // its match_over was handed out: nothing after it
+  // A match this server plays (another server's sweep ended it after this one stalled): its own
+  // recorder ends it here, fenced, with the one match_over its watchers get.
+  if (matches_ && matches_->is_running(id)) return;
   std::string text;
   if (in.get() == ' ') std::getline(in, text, '\0');
   auto it = next_.find(id);

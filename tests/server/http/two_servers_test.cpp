@@ -276,7 +276,8 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
 
 // A stalls (SIGSTOP) past its 2 s lease; B sweeps its realtime match aborted and ends the stream.
 // A, continued, finds the match no longer its own at its next rally (fenced): the match ends on
-// A with one log line, A's watcher gets a match_over with the stored (aborted) match, and the
+// A with one log line, A's watchers (of the match, of all) get one match_over with the stored
+// (aborted) match, and the
 // history stays as B left it: no rally and no envelope stored after B's match_over.
 TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
   auto a = serve("a");
@@ -292,9 +293,10 @@ TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
   ASSERT_EQ(created.result_int(), 201u) << created.body();
   const auto id = json::parse(created.body())["id"].get<std::int64_t>();
   const std::string match_path = "/api/matches/" + std::to_string(id);
-  Watcher on_a(pa), on_b(pb);
+  Watcher on_a(pa), on_b(pb), all_on_a(pa);
   subscribe(on_a, id);
   subscribe(on_b, id);
+  subscribe(all_on_a, "all");
   for (auto m = on_b.read(); m && (*m)["type"] != "point"; m = on_b.read()) {
   }  // a rally stored first
   a->signal(SIGSTOP);
@@ -328,6 +330,12 @@ TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
   EXPECT_NE(a->log().find("is no longer this server's"), std::string::npos) << a->log();
   EXPECT_NE(a->log().find("this server's lease had expired"), std::string::npos) << a->log();
   EXPECT_FALSE(on_a.read(std::chrono::milliseconds(500)).has_value()) << "after its match_over";
+  // A watcher of every match on A gets one match_over of it too (not B's and then A's own).
+  int overs = 0;
+  while (auto m = all_on_a.read(std::chrono::milliseconds(500))) {
+    if ((*m)["type"] == "match_over" && (*m)["match"] == id) ++overs;
+  }
+  EXPECT_EQ(overs, 1);
   const auto health = json::parse(http_request(pa, bhttp::verb::get, "/api/health").body());
   EXPECT_EQ(health["matches_running"], 0) << health.dump();
   // The history as B's sweep left it, on either server.
