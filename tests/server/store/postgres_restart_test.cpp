@@ -4,8 +4,9 @@
 // writes made while it is down fail saying why (or, within outage_wait, wait for it), the status
 // updates are kept and written once it is back, the next rallies succeed on a new connection,
 // the read pool drops the connections the restart closed, /health's answer follows, and no
-// rally, part of the stream or total is written twice; and after an outage longer than the
-// lease, a server gives the others a lease to renew before it sweeps.
+// rally, part of the stream or total is written twice; a connection lost during COMMIT never
+// makes a write twice; and after an outage longer than the lease, a server gives the others a
+// lease to renew before it sweeps.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -162,6 +163,49 @@ TEST_F(PostgresRestart, AWriteMadeWhileItRestartsWaitsForItAndIsWrittenOnce) {
   EXPECT_EQ(count("SELECT score_robot FROM matches WHERE id = " + std::to_string(id)), 3);
   EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine), 3);
   EXPECT_EQ(s->match_status(id), "stopped");
+}
+
+// The connection lost during COMMIT, for real: a deferred trigger ends its own session when
+// the transaction commits, once (a sequence, which no rollback undoes, says when). The rally's
+// outcome is then unknown to the writer; replayed, it looks for its key (match, rally) and is
+// written exactly once, and on_point succeeds. A new match (no key to look for) lost the same
+// way is reported, naming why, and not replayed.
+TEST_F(PostgresRestart, AWriteWhoseConnectionIsLostDuringItsCommitIsNeverWrittenTwice) {
+  auto s = Store::open_target(url_);
+  const auto id = s->create_match(info());
+  EventBuffer events;
+  auto w = s->match_writer(id, &events);
+  std::int64_t seq = 0;
+  auto db = database::open_postgres(url_);
+  db->exec(
+      "CREATE SEQUENCE lose_once; "
+      "CREATE FUNCTION lose_at_commit() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "IF nextval('lose_once') = 1 THEN PERFORM pg_terminate_backend(pg_backend_pid()); END IF; "
+      "RETURN NULL; END $$; "
+      "CREATE CONSTRAINT TRIGGER lose_rally AFTER INSERT ON rallies DEFERRABLE INITIALLY "
+      "DEFERRED FOR EACH ROW EXECUTE FUNCTION lose_at_commit()");
+  EXPECT_NO_THROW(rally(*w, events, 0, seq));
+  const std::string mine = " WHERE match_id = " + std::to_string(id);
+  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine), 1);
+  EXPECT_EQ(count("SELECT rallies FROM matches WHERE id = " + std::to_string(id)), 1);
+  EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine), 1);
+  EXPECT_EQ(count("SELECT last_value FROM lose_once"), 2) << "the trigger did not fire twice";
+
+  db->exec(
+      "DROP TRIGGER lose_rally ON rallies; ALTER SEQUENCE lose_once RESTART; "
+      "CREATE CONSTRAINT TRIGGER lose_match AFTER INSERT ON matches DEFERRABLE INITIALLY "
+      "DEFERRED FOR EACH ROW EXECUTE FUNCTION lose_at_commit()");
+  const auto before = count("SELECT count(*) FROM matches");
+  try {
+    s->create_match(info());
+    ADD_FAILURE() << "a new match whose commit was lost reported as made";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("whether it was written is unknown"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_LE(count("SELECT count(*) FROM matches"), before + 1) << "replayed";
+  EXPECT_NO_THROW(s->create_match(info()));  // the writer carries on
+  EXPECT_NO_THROW(s->flush());
 }
 
 // An outage longer than the lease: every server lost the database and none could renew. Once it
