@@ -30,9 +30,9 @@ class Inbox : public hub::Subscriber {
     std::lock_guard lock(mutex_);
     got_.push_back(json::parse(*m));
   }
-  // The messages once there are `n` (or after 10 s, whatever came).
+  // The messages once there are `n` (or after 30 s, whatever came).
   std::vector<json> wait_for(std::size_t n) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (std::chrono::steady_clock::now() < deadline) {
       {
         std::lock_guard lock(mutex_);

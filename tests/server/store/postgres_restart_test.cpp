@@ -72,10 +72,10 @@ class PostgresRestart : public ::testing::Test {
     p.score = {r + 1, 0};
     w.on_point(p);
   }
-  // Polls `f` until it is true or 10 s have passed.
+  // Polls `f` until it is true or `within` has passed.
   template <class F>
-  static bool eventually(F f) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  static bool eventually(F f, std::chrono::seconds within = std::chrono::seconds(10)) {
+    const auto deadline = std::chrono::steady_clock::now() + within;
     while (std::chrono::steady_clock::now() < deadline) {
       if (f()) return true;
       std::this_thread::sleep_for(milliseconds(20));
@@ -212,30 +212,37 @@ TEST_F(PostgresRestart, AWriteWhoseConnectionIsLostDuringItsCommitIsNeverWritten
 // is back, the first to reconnect must give the others a lease to renew before it judges theirs.
 // A stands for a server that has not renewed yet: from the outage on, its clock runs a minute
 // behind, so its renewals leave it expired. For most of a lease after the database is back, B's
-// heartbeats (every 0.5 s) leave A's match running; after that B sweeps it, as it should.
+// heartbeats leave A's match running; after that B sweeps it, as it should. The window is
+// measured from just before the database starts (B cannot reconnect earlier), 2.5 s of a 4 s
+// lease, so that a slow restart or a slow create_match (behind the heartbeat's reconnection)
+// leaves a margin of 1.5 s. Without the guard B sweeps in the heartbeat that reconnects, before
+// create_match returns, so the first check fails (when the restart took under 2.5 s).
 TEST_F(PostgresRestart, AfterAnOutageAServerGivesTheOthersALeaseToRenewBeforeItSweeps) {
   std::atomic<int> behind{0};  // seconds
   StoreOptions oa;
-  oa.lease = milliseconds(1500);
+  oa.lease = milliseconds(4000);
+  oa.outage_wait = milliseconds(60000);
   oa.clock = [&behind] {
     return std::chrono::system_clock::now() - std::chrono::seconds(behind.load());
   };
   StoreOptions ob;
-  ob.lease = milliseconds(1500);
+  ob.lease = milliseconds(4000);
+  ob.outage_wait = milliseconds(60000);
   auto a = Store::open_target(url_, oa);
   auto b = Store::open_target(url_, ob);
   const auto id = a->create_match(info());
   server_->stop();
   behind = 60;
-  std::this_thread::sleep_for(milliseconds(2000));  // the outage itself: past the leases
+  std::this_thread::sleep_for(milliseconds(4500));  // the outage itself: past the leases
+  const auto starting = std::chrono::steady_clock::now();
   server_->start();
   b->create_match(info());  // B is connected again (by a waiting heartbeat, or by this write)
-  const auto back = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() < back + milliseconds(1000)) {
+  while (std::chrono::steady_clock::now() < starting + milliseconds(2500)) {
     ASSERT_EQ(b->match_status(id), "running") << "swept before A could renew";
     std::this_thread::sleep_for(milliseconds(50));
   }
-  EXPECT_TRUE(eventually([&] { return b->match_status(id) == "aborted"; }))
+  EXPECT_TRUE(
+      eventually([&] { return b->match_status(id) == "aborted"; }, std::chrono::seconds(60)))
       << "B never judged A's lease after the outage";
 }
 

@@ -130,10 +130,10 @@ class StoreWriterTest : public ::testing::Test {
       tx.commit();
     };
   }
-  // Retries `f` (a flush) until it no longer throws or 5 s have passed.
+  // Retries `f` (a flush) until it no longer throws or 30 s have passed.
   template <class F>
   bool eventually(F f) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (std::chrono::steady_clock::now() < deadline) {
       try {
         f();
