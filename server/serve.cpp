@@ -103,6 +103,8 @@ int run_serve(const ServeArgs& args) {
     }
     store::StoreOptions options;
     options.lease = std::chrono::milliseconds(static_cast<long>(args.db_lease_seconds * 1000.0));
+    options.outage_wait =
+        std::chrono::milliseconds(static_cast<long>(args.db_outage_wait_seconds * 1000.0));
     store = store::Store::open_target(args.db, std::move(options));
   } catch (const std::exception& e) {
     std::cerr << "error: db: " << e.what() << "\n";

@@ -30,6 +30,9 @@ struct ServeArgs {
   // A PostgreSQL store (issue 20): a server silent this long is gone, and the others abort its
   // running matches (store::StoreOptions::lease).
   double db_lease_seconds = 15.0;
+  // A PostgreSQL store: how long a write waits for a lost database before it fails
+  // (store::StoreOptions::outage_wait).
+  double db_outage_wait_seconds = 10.0;
 };
 
 // The options above that the first version of `serve` did not have, on `serve` (CLI11).

@@ -33,6 +33,11 @@ void add_serve_limit_options(CLI::App& serve, ServeArgs& args) {
                   "with a postgresql:// --db: a server whose heartbeat is older than this many "
                   "seconds is gone, and another marks its running matches aborted (default 15)")
       ->check(CLI::Range(0.3, 3600.0));
+  serve
+      .add_option("--db-outage-wait", args.db_outage_wait_seconds,
+                  "with a postgresql:// --db: a write waits this many seconds for a lost "
+                  "database to come back before it fails (default 10; 0: fails at once)")
+      ->check(CLI::Range(0.0, 3600.0));
   serve.add_option("--cors-origin", args.cors_origins,
                    "allow this origin (scheme://host[:port]) to call the API from a browser "
                    "(CORS); repeatable; default: none (CORS off)");

@@ -242,7 +242,8 @@ TEST_F(ServeTest, BoundsWhatStrangersMayAskAndTakesItsOptions) {
   }
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--rate-limit", "-1"}, {"--rate-burst", "0"},
-        {"--anonymous-max-evaluations", "0"}, {"--anonymous-max-sim-seconds", "61"}}) {
+        {"--anonymous-max-evaluations", "0"}, {"--anonymous-max-sim-seconds", "61"},
+        {"--db-outage-wait", "-1"}, {"--db-outage-wait", "soon"}, {"--db-outage-wait", "3601"}}) {
     std::vector<std::string> argv = {"serve", "--db", (dir_ / "t.db").string()};
     argv.insert(argv.end(), args.begin(), args.end());
     const Result bad = run(argv);

@@ -92,7 +92,10 @@ class TwoServers : public CliFixture {
     return std::make_unique<ServeChild>(
         dir_, name,
         std::vector<std::string>{"--port", "0", "--db", url_, "--web", "", "--threads", "2",
-                                 "--coach-token", kToken, "--db-lease", lease});
+                                 "--coach-token", kToken, "--db-lease", lease,
+                                 // A restart of the database on a slow machine may take longer
+                                 // than the default 10 s: writes wait for it.
+                                 "--db-outage-wait", "60"});
   }
   static std::vector<std::pair<std::string, std::string>> coach() {
     return {{"Authorization", std::string("Bearer ") + kToken}};
@@ -395,7 +398,7 @@ TEST_F(TwoServers, BothServersCarryOnThroughARestartOfTheDatabase) {
   EXPECT_NE(list.body().find("the database is unavailable"), std::string::npos) << list.body();
   EXPECT_EQ(list.body().find("postgresql://"), std::string::npos) << "the URL sent to a client";
   pg_->start();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
   while (database() != "ok" && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
