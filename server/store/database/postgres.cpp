@@ -145,7 +145,8 @@ void no_reactivation(pqxx::connection& c) {
 class PgConnection final : public Connection {
  public:
   explicit PgConnection(const std::string& url)
-      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })) {
+      : connection_(translated(
+            [&] { return std::make_unique<pqxx::connection>(with_connection_defaults(url)); })) {
     no_reactivation(*connection_);
     work_ = std::make_unique<pqxx::nontransaction>(*connection_);
   }
@@ -279,7 +280,8 @@ void refuse_password(const std::string& url) {
 class PgListener final : public Listener {
  public:
   PgListener(const std::string& url, const std::string& channel)
-      : connection_(translated([&] { return std::make_unique<pqxx::connection>(url); })) {
+      : connection_(translated(
+            [&] { return std::make_unique<pqxx::connection>(with_connection_defaults(url)); })) {
     no_reactivation(*connection_);  // a lost connection is a new Listener's (the feed's)
     receiver_ = std::make_unique<Receiver>(*connection_, channel, arrived_);
     // LISTEN is sent when the receiver registers on an idle connection (libpqxx swallows a
@@ -354,6 +356,36 @@ std::string numbered_placeholders(const std::string& sql, int* count) {
     }
   }
   if (count != nullptr) *count = n;
+  return out;
+}
+
+std::string with_connection_defaults(const std::string& url) {
+  char* error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(url.c_str(), &error);
+  if (error != nullptr) PQfreemem(error);
+  if (options == nullptr) return url;  // the connection says why it cannot be parsed
+  std::unordered_map<std::string, bool> set;
+  for (const PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+    if (o->val != nullptr) set[o->keyword] = true;
+  }
+  PQconninfoFree(options);
+  // libpq's own variable for the connect timeout counts as setting it.
+  if (std::getenv("PGCONNECT_TIMEOUT") != nullptr) set["connect_timeout"] = true;
+  const bool uri = url.rfind("postgresql://", 0) == 0 || url.rfind("postgres://", 0) == 0;
+  std::string out = url;
+  bool query = uri && url.find('?') != std::string::npos;
+  for (const auto& [key, value] : kConnectionDefaults) {
+    if (set.count(key) != 0) continue;
+    if (uri) {
+      out += query ? '&' : '?';
+      query = true;
+    } else {
+      out += ' ';
+    }
+    out += key;
+    out += '=';
+    out += value;
+  }
   return out;
 }
 

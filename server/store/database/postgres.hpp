@@ -8,6 +8,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "server/store/database/connection.hpp"
@@ -33,6 +34,18 @@ class Listener {
 // LISTEN on `channel` (an SQL identifier: letters, digits, _) of the database at `url` (as
 // open_postgres). Error naming what failed.
 std::unique_ptr<Listener> listen_postgres(const std::string& url, const std::string& channel);
+
+// What a connection uses unless its URL sets it (libpq's names): a connection attempt gives up
+// after 5 s, and a network that stops answering is found dead within about 11 s when idle
+// (keepalives) and 10 s with data unacknowledged (tcp_user_timeout), not after the system's
+// minutes. PGCONNECT_TIMEOUT in the environment counts as setting connect_timeout.
+inline constexpr std::pair<const char*, const char*> kConnectionDefaults[] = {
+    {"connect_timeout", "5"},     {"keepalives", "1"},       {"keepalives_idle", "5"},
+    {"keepalives_interval", "2"}, {"keepalives_count", "3"}, {"tcp_user_timeout", "10000"}};
+// `url` (a postgresql:// URL, or libpq's key=value form) with kConnectionDefaults added for the
+// parameters it does not set (to its query string, `?` or `&`); unchanged when libpq cannot
+// parse it.
+std::string with_connection_defaults(const std::string& url);
 
 // `sql` with each `?` outside a '…' literal or a "…" identifier replaced by $1, $2, …; `count`
 // receives how many.

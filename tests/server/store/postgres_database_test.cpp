@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "server/store/database/postgres.hpp"
 #include "server/store/store.hpp"
@@ -51,6 +52,54 @@ TEST(PostgresUrl, IsRecognisedAndAPasswordInItIsRefused) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()).find("PGPASSWORD"), std::string::npos) << e.what();
   }
+}
+
+// A connection gives up connecting after 5 s and finds a dead network within seconds, unless the
+// URL says otherwise: the defaults go to the URL's query (its own `?…` kept), one a parameter
+// the URL does not set.
+TEST(PostgresUrl, GetsConnectAndKeepaliveTimeoutsUnlessItSetsThem) {
+  // The parameter's values in the URL's query (or the key=value words), in order.
+  const auto values = [](const std::string& url, const std::string& key) {
+    const bool uri = url.rfind("postgresql://", 0) == 0;
+    const std::size_t q = url.find('?');
+    std::string rest = uri ? (q == std::string::npos ? "" : url.substr(q + 1)) : url;
+    std::vector<std::string> found;
+    std::size_t at = 0;
+    while (at <= rest.size()) {
+      std::size_t end = rest.find(uri ? '&' : ' ', at);
+      if (end == std::string::npos) end = rest.size();
+      const std::string item = rest.substr(at, end - at);
+      if (item.rfind(key + "=", 0) == 0) found.push_back(item.substr(key.size() + 1));
+      at = end + 1;
+    }
+    return found;
+  };
+  const auto value = [&](const std::string& url, const std::string& key) {
+    const auto v = values(url, key);
+    return v.size() == 1 ? v[0] : "found " + std::to_string(v.size()) + " times";
+  };
+  const std::string plain = with_connection_defaults("postgresql://coach@db.example:5432/pp");
+  EXPECT_EQ(plain.rfind("postgresql://coach@db.example:5432/pp?", 0), 0u) << plain;
+  for (const auto& [key, want] : kConnectionDefaults) {
+    EXPECT_EQ(value(plain, key), want) << key << " in " << plain;
+  }
+  EXPECT_EQ(value(plain, "connect_timeout"), "5");
+  EXPECT_EQ(value(plain, "keepalives"), "1");
+  EXPECT_EQ(value(plain, "tcp_user_timeout"), "10000");
+
+  const std::string own = with_connection_defaults(
+      "postgresql:///pp?host=/run/postgresql&keepalives_idle=30&connect_timeout=2");
+  EXPECT_EQ(value(own, "host"), "/run/postgresql") << own;
+  EXPECT_EQ(value(own, "keepalives_idle"), "30") << own;
+  EXPECT_EQ(value(own, "connect_timeout"), "2") << own;
+  EXPECT_EQ(value(own, "keepalives_count"), "3") << own;
+  EXPECT_EQ(value(own, "tcp_user_timeout"), "10000") << own;
+
+  const std::string words = with_connection_defaults("host=/tmp dbname=pp tcp_user_timeout=500");
+  EXPECT_EQ(value(words, "dbname"), "pp") << words;
+  EXPECT_EQ(value(words, "tcp_user_timeout"), "500") << words;
+  EXPECT_EQ(value(words, "keepalives_interval"), "2") << words;
+  EXPECT_EQ(with_connection_defaults("postgresql://[bad"), "postgresql://[bad");
 }
 
 class PostgresDatabase : public ::testing::Test {
