@@ -82,7 +82,7 @@ void WriterThread::report(Queued& q, std::exception_ptr error) {
 }
 
 std::exception_ptr WriterThread::execute(Queued& q) {
-  for (int losses = 0;;) {
+  for (;;) {
     if (connect_ && !ready_and_caught_up()) {
       if (q.replay == Replay::kDeferred) {
         std::lock_guard lock(mutex_);
@@ -101,11 +101,7 @@ std::exception_ptr WriterThread::execute(Queued& q) {
       case Outcome::kFailed:
         return error;
       case Outcome::kLost:
-        if (++losses >= kLossesPerJob) {
-          return std::make_exception_ptr(StoreError(where_ + ": the connection was lost " +
-                                                    std::to_string(losses) +
-                                                    " times under one write: " + what_of(error)));
-        }
+        if (++q.losses >= kLossesPerJob) return too_many_losses(q, error);
         break;  // again, on a new connection
     }
   }
@@ -168,8 +164,16 @@ bool WriterThread::ready() {
   }
 }
 
+std::exception_ptr WriterThread::too_many_losses(const Queued& q, const std::exception_ptr& error) {
+  return std::make_exception_ptr(StoreError(where_ + ": the connection was lost " +
+                                            std::to_string(q.losses) +
+                                            " times under one write: " + what_of(error)));
+}
+
+// Ends: each round that does not return lost the connection under the first kept job, which is
+// dropped (reported) at its kLossesPerJob-th loss, and no job is kept meanwhile.
 bool WriterThread::ready_and_caught_up() {
-  for (int round = 0; round < kLossesPerJob; ++round) {
+  for (;;) {
     if (!ready()) return false;
     bool lost = false;
     for (;;) {
@@ -183,16 +187,20 @@ bool WriterThread::ready_and_caught_up() {
       std::exception_ptr error;
       const Outcome o = attempt(d, error);
       if (o == Outcome::kLost) {
-        std::lock_guard lock(mutex_);
-        deferred_.push_front(std::move(d));
+        if (++d.losses >= kLossesPerJob) {
+          // Kept at the front, it would hold up every write after it.
+          report(d, too_many_losses(d, error));
+        } else {
+          std::lock_guard lock(mutex_);
+          deferred_.push_front(std::move(d));
+        }
         lost = true;
-        break;
+        break;  // on a new connection
       }
       if (o == Outcome::kFailed) report(d, std::move(error));
     }
     if (!lost) return true;
   }
-  return false;
 }
 
 void WriterThread::lose(const std::string& why) {

@@ -45,7 +45,8 @@ enum class Replay {
   // repeats, an insert that first looks for its natural key when replaying_in_doubt()).
   kAlways,
   // kAlways, and nobody waits for it (posted): when the outage outlasts outage_wait it is kept
-  // (up to kDeferredKept) and written, in order, once the database is back, before any later job.
+  // (up to kDeferredKept) and written, in order, once the database is back, before any later job;
+  // one whose connection is lost under it 3 times in all (as any job) is dropped and reported.
   kDeferred,
 };
 
@@ -120,6 +121,7 @@ class WriterThread {
     Job job;
     Replay replay = Replay::kIfNotCommitted;
     bool in_doubt = false;  // a replay after a loss during its commit
+    int losses = 0;         // how often its connection was lost under it (3 fail it)
     bool probe = false;     // probe()'s, which writes nothing
     // post_batched()'s: its items (added to while it waits in the queue) and their kind.
     std::shared_ptr<std::vector<std::string>> batch;
@@ -136,6 +138,7 @@ class WriterThread {
   std::exception_ptr execute(Queued& q);
   Outcome attempt(Queued& q, std::exception_ptr& error);
   void report(Queued& q, std::exception_ptr error);
+  std::exception_ptr too_many_losses(const Queued& q, const std::exception_ptr& error);
   bool ready();                // a live connection, reconnecting within the outage's budget
   bool ready_and_caught_up();  // ready(), and the deferred jobs written
   void lose(const std::string& why);

@@ -59,6 +59,7 @@ class FakeConnection final : public database::Connection {
       lost("lost inside the transaction", false);
     }
     const std::string row = sql.substr(sql.find(' ') + 1);
+    if (in_transaction_ && row == "lose") lost("lost inside the transaction, always", false);
     if (in_transaction_) {
       pending_.push_back(row);
     } else {
@@ -263,6 +264,36 @@ TEST_F(StoreWriterTest, PastOutageWaitWritesFailAtOnceAndDeferredOnesAreKeptUnti
   EXPECT_EQ(server_.count("f1") + server_.count("f2"), 0);
   std::lock_guard lock(server_.mutex);
   EXPECT_EQ(server_.rows, (std::vector<std::string>{"d1", "d2"}));
+}
+
+// A kept (deferred) job that loses the connection whenever it runs is dropped, reported, after
+// kLossesPerJob losses as any other job, rather than kept at the front of the kept jobs for
+// ever: the ones after it are written, and so are new ones.
+TEST_F(StoreWriterTest, AKeptJobThatKeepsLosingItsConnectionIsDroppedAndTheOthersAreWritten) {
+  start(milliseconds(100));
+  server_.down = true;
+  server_.restart();
+  writer_.post(insert("lose"), Replay::kDeferred);  // the fake loses the connection at its row
+  writer_.post(insert("d1"), Replay::kDeferred);
+  EXPECT_THROW(writer_.flush(), StoreError);  // 2 write(s) wait for the database
+  server_.down = false;
+  std::string reported;
+  EXPECT_TRUE(eventually([&] {
+    writer_.probe();
+    try {
+      writer_.flush();
+    } catch (const StoreError& e) {
+      reported += std::string(e.what()) + "\n";
+      throw;
+    }
+  })) << reported;
+  EXPECT_NE(reported.find("the connection was lost 3 times under one write"), std::string::npos)
+      << reported;
+  EXPECT_EQ(server_.count("d1"), 1);
+  EXPECT_EQ(server_.count("lose"), 0);
+  EXPECT_NO_THROW(writer_.call([](database::Connection& db) { insert("after")(db); }));
+  EXPECT_EQ(server_.count("after"), 1);
+  EXPECT_NO_THROW(writer_.flush());
 }
 
 TEST_F(StoreWriterTest, AJobThatKeepsLosingItsConnectionFails) {
