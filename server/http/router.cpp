@@ -209,14 +209,20 @@ Response api_route(const Request& req, const AppContext& ctx, std::string_view p
       if (e.status() >= 500)
         spdlog::error("{} {}: {}", as_view(req.method_string()), path, e.what());
       return problem(e.status(), e.what(), e.field(), req.version(), req.keep_alive(), e.title());
-    } catch (const store::StoreError& e) {
-      // The database failed or cannot be reached (PostgreSQL restarting): neither the client's
-      // fault nor a bug. The reason (which names the database) is logged, not sent.
+    } catch (const store::StoreUnavailable& e) {
+      // The database cannot be reached for now (PostgreSQL restarting): neither the client's
+      // fault nor a bug, and a retry may succeed. The reason (which names the database) is
+      // logged, not sent.
       spdlog::error("{} {}: store: {}", as_view(req.method_string()), path, e.what());
       Response res = problem(503, "the database is unavailable (logged by the server); retry", {},
                              req.version(), req.keep_alive());
       res.set(bhttp::field::retry_after, "1");
       return res;
+    } catch (const store::StoreError& e) {
+      // A failure a retry would repeat (a failed statement, a file that cannot be opened).
+      spdlog::error("{} {}: store: {}", as_view(req.method_string()), path, e.what());
+      return problem(500, "the database failed (logged by the server)", {}, req.version(),
+                     req.keep_alive());
     } catch (const std::exception& e) {
       spdlog::error("{} {}: internal error: {}", as_view(req.method_string()), path, e.what());
       return problem(500, "internal error (logged by the server)", {}, req.version(),

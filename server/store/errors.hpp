@@ -15,6 +15,15 @@ class StoreError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The database cannot be reached for now, and a retry may succeed: PostgreSQL's connection was
+// lost (a write's, even during its COMMIT), a new one cannot be made, or an outage has outlasted
+// outage_wait. The REST layer answers it 503 with Retry-After; any other StoreError (a failed
+// statement, a file that cannot be opened, an insert without its id) is the server's 500.
+class StoreUnavailable : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
 // PostgreSQL: a write for a match this server no longer owns: its lease expired (it stalled) and
 // another server marked the match aborted. The match ends here; nothing more is written for it.
 class MatchFenced : public StoreError {

@@ -26,7 +26,7 @@ std::unique_ptr<database::Connection> connect_postgres(const std::string& url) {
   try {
     return database::open_postgres(url);
   } catch (const database::Error& e) {
-    throw StoreError(e.what());
+    throw StoreUnavailable(e.what());  // the server down, the network broken, a bad URL
   }
 #else
   throw StoreError(url +

@@ -92,7 +92,7 @@ std::exception_ptr WriterThread::execute(Queued& q) {
         }
       }
       return std::make_exception_ptr(
-          StoreError(where_ + ": the database is unavailable (" + down_why_ + ")"));
+          StoreUnavailable(where_ + ": the database is unavailable (" + down_why_ + ")"));
     }
     std::exception_ptr error;
     switch (attempt(q, error)) {
@@ -121,11 +121,11 @@ WriterThread::Outcome WriterThread::attempt(Queued& q, std::exception_ptr& error
     lose(e.what());
     if (e.in_doubt()) {
       if (q.replay == Replay::kIfNotCommitted) {
-        error = std::make_exception_ptr(
-            StoreError(where_ +
-                       ": the connection was lost during the write's commit, so whether it was "
-                       "written is unknown; it is not replayed (" +
-                       e.what() + ")"));
+        error = std::make_exception_ptr(StoreUnavailable(
+            where_ +
+            ": the connection was lost during the write's commit, so whether it was "
+            "written is unknown; it is not replayed (" +
+            e.what() + ")"));
         return Outcome::kFailed;
       }
       q.in_doubt = true;
@@ -165,9 +165,9 @@ bool WriterThread::ready() {
 }
 
 std::exception_ptr WriterThread::too_many_losses(const Queued& q, const std::exception_ptr& error) {
-  return std::make_exception_ptr(StoreError(where_ + ": the connection was lost " +
-                                            std::to_string(q.losses) +
-                                            " times under one write: " + what_of(error)));
+  return std::make_exception_ptr(StoreUnavailable(where_ + ": the connection was lost " +
+                                                  std::to_string(q.losses) +
+                                                  " times under one write: " + what_of(error)));
 }
 
 // Ends: each round that does not return lost the connection under the first kept job, which is
@@ -287,8 +287,8 @@ void WriterThread::flush() {
     throw StoreError(where_ + ": a write failed: " + e);
   }
   if (!deferred_.empty()) {
-    throw StoreError(where_ + ": " + std::to_string(deferred_.size()) +
-                     " write(s) wait for the database to come back");
+    throw StoreUnavailable(where_ + ": " + std::to_string(deferred_.size()) +
+                           " write(s) wait for the database to come back");
   }
 }
 

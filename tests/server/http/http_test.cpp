@@ -58,6 +58,21 @@ TEST_F(HttpTest, HealthAnswersOk) {
   EXPECT_TRUE(is_problem(get("/api/health?verbose=1"), 400, "verbose"));
 }
 
+// A store failure a retry would repeat is the server's 500, not a 503 "retry": here the SQLite
+// file is removed, so a read cannot open it. (A database that cannot be reached for now,
+// StoreUnavailable, is a 503 with Retry-After: two_servers_test's restart case.)
+TEST_F(HttpTest, AStoreFailureThatARetryWouldRepeatIs500NotUnavailable) {
+  for (const char* f : {"test.db", "test.db-wal", "test.db-shm"}) fs::remove(dir_ / f);
+  const auto res = get("/api/matches");
+  EXPECT_TRUE(is_problem(res, 500, "")) << res.body();
+  EXPECT_EQ(res[bhttp::field::content_type], "application/problem+json");
+  EXPECT_EQ(res.count(bhttp::field::retry_after), 0u);
+  const json p = body_of(res);
+  EXPECT_EQ(p["status"], 500);
+  EXPECT_EQ(p["detail"], "the database failed (logged by the server)");
+  EXPECT_EQ(res.body().find("test.db"), std::string::npos) << "the file's name sent to a client";
+}
+
 std::set<std::string> router_endpoints() {
   std::set<std::string> out;
   for (const auto& r : http::routes()) {
