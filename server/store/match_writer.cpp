@@ -180,10 +180,18 @@ void write_game(Store::Impl& store, database::Connection& db, std::int64_t match
   ins.bind(3, g.score.first);
   ins.bind(4, g.score.second);
   ins.exec();
-  auto& up =
-      store.writer_.stmt(db, "UPDATE matches SET score_robot = 0, score_opponent = 0 WHERE id = ?");
+  // Fenced in this transaction, as a rally is: a game of a match another server aborted since
+  // (this one stalled past its lease after the deciding rally) is rolled back.
+  const bool fence = !store.server_id_.empty();
+  auto& up = store.writer_.stmt(
+      db, std::string("UPDATE matches SET score_robot = 0, score_opponent = 0 WHERE id = ?") +
+              (fence ? " AND status = 'running' AND server_id = ?" : ""));
   up.bind(1, match_id);
-  up.exec();
+  if (fence) up.bind(2, store.server_id_);
+  if (up.exec() == 0 && fence) {
+    store.fence(match_id);  // nothing more of it is written
+    return;                 // tx rolls back: not the game either
+  }
   tx.commit();
 }
 
@@ -197,15 +205,19 @@ std::string hash_text(std::uint64_t hash) {
 void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t match_id,
                       const match::MatchSummary& s, const std::string& finished_at) {
   if (store.fenced(match_id)) return;
+  // Fenced in the UPDATE itself: only a match still running and this server's ends here, not one
+  // another server aborted while this one stalled after its last rally.
+  const bool fence = !store.server_id_.empty();
   auto& up = store.writer_.stmt(
-      db,
-      "UPDATE matches SET status = ?, finished_at = ?, winner = ?, rallies = ?, "
-      "robot_strikes = ?, robot_returns_on_table = ?, mean_landing_error = ?, "
-      "robot_points = ?, opponent_points = ?, event_hash = ?, "
-      "losses_infeasible = ?, losses_missed = ?, losses_out = ?, losses_net = ?, "
-      "median_position_error = ?, median_velocity_error = ?, "
-      "median_spin_error = ?, median_plans = ? WHERE id = ?");
-  up.bind(1, s.stopped ? "stopped" : "finished");
+      db, std::string("UPDATE matches SET status = ?, finished_at = ?, winner = ?, rallies = ?, "
+                      "robot_strikes = ?, robot_returns_on_table = ?, mean_landing_error = ?, "
+                      "robot_points = ?, opponent_points = ?, event_hash = ?, "
+                      "losses_infeasible = ?, losses_missed = ?, losses_out = ?, losses_net = ?, "
+                      "median_position_error = ?, median_velocity_error = ?, "
+                      "median_spin_error = ?, median_plans = ? WHERE id = ?") +
+              (fence ? " AND status = 'running' AND server_id = ?" : ""));
+  const char* status = s.stopped ? "stopped" : "finished";
+  up.bind(1, status);
   up.bind(2, finished_at);
   if (s.stopped) {
     up.bind_null(3);
@@ -232,7 +244,16 @@ void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t
   bind_estimate_error(up, 15, s.median_estimate_error);
   up.bind(18, s.median_plans);
   up.bind(19, match_id);
-  up.exec();
+  if (fence) up.bind(20, store.server_id_);
+  if (up.exec() > 0 || !fence) return;
+  // Not running any more: this write's own earlier commit (a replay after a connection lost
+  // during it) left the status it writes; anything else is another server's abort.
+  auto& now = store.writer_.stmt(db, "SELECT status FROM matches WHERE id = ?");
+  now.bind(1, match_id);
+  const bool ours =
+      store.writer_.replaying_in_doubt() && now.step() && now.column(0).as_text() == status;
+  now.reset();
+  if (!ours) store.fence(match_id);  // nothing more of it (its stream's end) is written
 }
 
 }  // namespace

@@ -362,5 +362,54 @@ TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNot
   EXPECT_EQ(get_match_json(*b, next)["rallies"], 1);
 }
 
+// The fence in SQL for a game and a match's end: A commits its deciding rally, then stalls past
+// its lease, and B sweeps the match (aborted) before A's game and end are written. No rally of A
+// was refused, so nothing told A in memory; the game's transaction and the end's UPDATE check
+// that the match is still running and A's, and write nothing: the row and the stream stay as B
+// left them, and A's match_over part that follows is not stored either.
+TEST_F(PostgresStore, AGameAndAnEndWrittenAfterAnotherServerSweptTheMatchAreRefused) {
+  using std::chrono::milliseconds;
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease) {
+    StoreOptions o;
+    o.clock = [t] { return t; };
+    o.lease = lease;
+    return o;
+  };
+  auto a = Store::open_target(url_, at(t0, milliseconds(1000)));
+  MatchInfo info;
+  info.strategy = "random";
+  info.opponent = "beginner";
+  const auto id = a->create_match(info);
+  auto w = a->match_writer(id);
+  w->on_rally_started(0, match::Player::kRobot);
+  match::PointEvent p;
+  p.rally_index = 0;
+  p.winner = match::Player::kRobot;
+  p.reason_text = "net";
+  p.score = {11, 0};
+  w->on_point(p);  // the deciding rally, committed before the stall
+
+  auto b = Store::open_target(url_, at(t0 + milliseconds(60000), milliseconds(60000)));
+  ASSERT_EQ(b->aborted_at_open(), 1);
+  const json swept = get_match_json(*b, id);
+  ASSERT_EQ(swept["status"], "aborted");
+
+  match::GameOver game;
+  game.game_index = 0;
+  game.score = {11, 0};
+  w->on_game_over(game);
+  match::MatchSummary summary;
+  summary.rallies = 1;
+  summary.winner = match::Player::kRobot;
+  w->on_match_over(summary);
+  a->append_events(id, EventRecord{std::nullopt, 0, 0, R"([{"type":"match_over","seq":0}])"});
+  EXPECT_NO_THROW(a->flush());
+  const json after = get_match_json(*b, id);
+  EXPECT_EQ(after["status"], "aborted");
+  EXPECT_EQ(after, swept) << "A's game or end written over B's abort";
+  EXPECT_EQ(b->last_event_seq(id), -1) << "A's match_over part stored after the sweep";
+}
+
 }  // namespace
 }  // namespace pingpong::store
