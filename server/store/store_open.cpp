@@ -254,12 +254,17 @@ void Store::Impl::open_postgres() {
 }
 
 void Store::Impl::post_status(const char* table, std::int64_t id, std::string status) {
-  std::string sql =
-      std::string("UPDATE ") + table + " SET status = ?, finished_at = ? WHERE id = ?";
+  // A match's end on PostgreSQL is fenced in the UPDATE (store_leases.cpp): only while it is still
+  // running and this server's, not over another server's abort.
+  const bool guard =
+      !server_id_.empty() && std::string_view(table) == "matches" && status != "running";
+  std::string sql = std::string("UPDATE ") + table +
+                    " SET status = ?, finished_at = ? WHERE id = ?" +
+                    (guard ? " AND status = 'running' AND server_id = ?" : "");
   // Absolute: written again after a lost connection, and kept through an outage.
   writer_.post(
-      [this, sql = std::move(sql), table, id, status = std::move(status),
-       at = now()](database::Connection& db) {
+      [this, sql = std::move(sql), table, id, status = std::move(status), at = now(),
+       guard](database::Connection& db) {
         if (std::string_view(table) == "matches" && fenced(id)) return;  // not ours any more
         auto& st = writer_.stmt(db, sql);
         st.bind(1, status);
@@ -269,7 +274,10 @@ void Store::Impl::post_status(const char* table, std::int64_t id, std::string st
           st.bind(2, at);
         }
         st.bind(3, id);
-        st.exec();
+        if (guard) st.bind(4, server_id_);
+        // 0 rows: another server's abort, or this write's own commit before a lost connection
+        // (then nothing more is written for the match either).
+        if (st.exec() == 0 && guard) fence(id);
       },
       Replay::kDeferred);
 }

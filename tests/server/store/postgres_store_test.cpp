@@ -411,5 +411,31 @@ TEST_F(PostgresStore, AGameAndAnEndWrittenAfterAnotherServerSweptTheMatchAreRefu
   EXPECT_EQ(b->last_event_seq(id), -1) << "A's match_over part stored after the sweep";
 }
 
+// mark_match the same: a match another server swept is not marked stopped over the abort.
+TEST_F(PostgresStore, AStatusWrittenAfterAnotherServerSweptTheMatchIsRefused) {
+  using std::chrono::milliseconds;
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease) {
+    StoreOptions o;
+    o.clock = [t] { return t; };
+    o.lease = lease;
+    return o;
+  };
+  auto a = Store::open_target(url_, at(t0, milliseconds(1000)));
+  MatchInfo info;
+  info.strategy = "random";
+  info.opponent = "beginner";
+  const auto id = a->create_match(info);
+  auto b = Store::open_target(url_, at(t0 + milliseconds(60000), milliseconds(60000)));
+  ASSERT_EQ(b->aborted_at_open(), 1);
+  a->mark_match(id, "stopped");
+  EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(b->match_status(id), "aborted");
+  const auto mine = a->create_match(info);  // A's own are marked as usual
+  a->mark_match(mine, "stopped");
+  EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(b->match_status(mine), "stopped");
+}
+
 }  // namespace
 }  // namespace pingpong::store
