@@ -22,6 +22,15 @@
 #include "server/store/store.hpp"
 #include "tests/support/postgres_server.hpp"
 
+// libpqxx 6.4 (Debian 12's) leaks a libpq result when the connection is lost while a prepared
+// statement runs: connection_base::exec_prepared gets the PGresult from libpq, then asks for the
+// client encoding to wrap it, which throws "Could not obtain client encoding: not connected"
+// before the result is owned. This test loses connections on purpose, so LeakSanitizer's report
+// of that result (allocated by PQmakeEmptyPGresult) is the library's, not the store's, and is
+// suppressed here, in this test binary only. LeakSanitizer asks for this hook at exit; in a
+// build without it the function is simply unused.
+extern "C" const char* __lsan_default_suppressions() { return "leak:PQmakeEmptyPGresult\n"; }
+
 namespace pingpong::store {
 namespace {
 
