@@ -21,13 +21,19 @@ Mat3 cross_matrix(const Vec3& a) {
   return m;
 }
 
-// dx/dt of the world's model: ṗ = v, v̇ = −kd|v|v + km ω × v − g ẑ, ω̇ = 0.
+// The world's acceleration v̇ = −kd|v|v + km ω × v − g ẑ, one expression for every step below
+// (so that the mean's step and the full one agree bit for bit).
+Vec3 acceleration(const physics::WorldFlightParams& f, const Vec3& v, const Vec3& w) {
+  return -f.kd * v.norm() * v + f.km * w.cross(v) + Vec3(0.0, 0.0, -f.g);
+}
+
+// dx/dt of the world's model: ṗ = v, v̇ = acceleration, ω̇ = 0.
 Vec9 dynamics(const physics::WorldFlightParams& f, const Vec9& x) {
   const Vec3 v = x.segment<3>(3);
   const Vec3 w = x.segment<3>(6);
   Vec9 d = Vec9::Zero();
   d.segment<3>(0) = v;
-  d.segment<3>(3) = -f.kd * v.norm() * v + f.km * w.cross(v) + Vec3(0.0, 0.0, -f.g);
+  d.segment<3>(3) = acceleration(f, v, w);
   return d;
 }
 
@@ -50,9 +56,7 @@ Mat9 jacobian(const physics::WorldFlightParams& f, const Vec9& x) {
 // the full step add zero to it), so the same result at a third less work.
 void rk4_mean(const physics::WorldFlightParams& f, Vec9& x, double h) {
   const Vec3 w = x.segment<3>(6);
-  auto accel = [&](const Vec3& v) -> Vec3 {
-    return -f.kd * v.norm() * v + f.km * w.cross(v) + Vec3(0.0, 0.0, -f.g);
-  };
+  auto accel = [&](const Vec3& v) { return acceleration(f, v, w); };
   const Vec3 v = x.segment<3>(3);
   const Vec3 a1 = accel(v);
   const Vec3 v2 = v + 0.5 * h * a1;
