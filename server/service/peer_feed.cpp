@@ -220,7 +220,7 @@ void PeerFeed::end_expired(std::int64_t id) {
     part.first_seq = seq;
     part.last_seq = seq;
     part.envelopes = "[" + text + "]";
-    store_.append_events(id, part);
+    store_.append_events(id, part, store::Store::Appender::kSweeper);
     store_.send_notice("event", event_notice(id, seq, true, text));
     deliver(id, seq, std::move(text), true);
     spdlog::warn("match {}: its server's lease expired: aborted, its stream ended", id);

@@ -131,7 +131,6 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
   }
   // On PostgreSQL the fence (store_leases.cpp): the match must still be running and this
   // server's, or another server aborted it when this one's lease expired.
-  const bool fence = !store.server_id_.empty();
   auto& up = store.writer_.stmt(
       db,
       std::string("UPDATE matches SET rallies = rallies + 1, robot_strikes = robot_strikes + ?, "
@@ -139,7 +138,7 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
                   "landing_error_sum = landing_error_sum + ?, score_robot = ?, score_opponent = "
                   "?, robot_points = robot_points + ?, opponent_points = opponent_points + ? "
                   "WHERE id = ?") +
-          (fence ? " AND status = 'running' AND server_id = ?" : ""));
+          store.fence_where());
   up.bind(1, p.executed);
   up.bind(2, p.returns_on_table);
   up.bind(3, p.landed);
@@ -149,8 +148,7 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
   up.bind(7, p.robot_points);
   up.bind(8, p.opponent_points);
   up.bind(9, match_id);
-  if (fence) up.bind(10, store.server_id_);
-  if (up.exec() == 0 && fence) {
+  if (!store.exec_fenced(up, 10)) {
     store.fence(match_id);  // the transaction rolls back: not this rally either
     throw MatchFenced("match " + std::to_string(match_id) +
                       " is no longer this server's: its lease expired and another server marked "
@@ -182,13 +180,11 @@ void write_game(Store::Impl& store, database::Connection& db, std::int64_t match
   ins.exec();
   // Fenced in this transaction, as a rally is: a game of a match another server aborted since
   // (this one stalled past its lease after the deciding rally) is rolled back.
-  const bool fence = !store.server_id_.empty();
   auto& up = store.writer_.stmt(
       db, std::string("UPDATE matches SET score_robot = 0, score_opponent = 0 WHERE id = ?") +
-              (fence ? " AND status = 'running' AND server_id = ?" : ""));
+              store.fence_where());
   up.bind(1, match_id);
-  if (fence) up.bind(2, store.server_id_);
-  if (up.exec() == 0 && fence) {
+  if (!store.exec_fenced(up, 2)) {
     store.fence(match_id);  // nothing more of it is written
     return;                 // tx rolls back: not the game either
   }
@@ -207,7 +203,6 @@ void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t
   if (store.fenced(match_id)) return;
   // Fenced in the UPDATE itself: only a match still running and this server's ends here, not one
   // another server aborted while this one stalled after its last rally.
-  const bool fence = !store.server_id_.empty();
   auto& up = store.writer_.stmt(
       db, std::string("UPDATE matches SET status = ?, finished_at = ?, winner = ?, rallies = ?, "
                       "robot_strikes = ?, robot_returns_on_table = ?, mean_landing_error = ?, "
@@ -215,7 +210,7 @@ void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t
                       "losses_infeasible = ?, losses_missed = ?, losses_out = ?, losses_net = ?, "
                       "median_position_error = ?, median_velocity_error = ?, "
                       "median_spin_error = ?, median_plans = ? WHERE id = ?") +
-              (fence ? " AND status = 'running' AND server_id = ?" : ""));
+              store.fence_where());
   const char* status = s.stopped ? "stopped" : "finished";
   up.bind(1, status);
   up.bind(2, finished_at);
@@ -244,8 +239,7 @@ void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t
   bind_estimate_error(up, 15, s.median_estimate_error);
   up.bind(18, s.median_plans);
   up.bind(19, match_id);
-  if (fence) up.bind(20, store.server_id_);
-  if (up.exec() > 0 || !fence) return;
+  if (store.exec_fenced(up, 20)) return;
   // Not running any more: this write's own earlier commit (a replay after a connection lost
   // during it) left the status it writes; anything else is another server's abort.
   auto& now = store.writer_.stmt(db, "SELECT status FROM matches WHERE id = ?");

@@ -256,9 +256,14 @@ class Store {
   TrainingSessionRecord get_training_session(std::int64_t id) const;
 
   // ---- the event stream of a match (store_events.cpp, event_rows.hpp) ----
+  // Who appends a part: the server that plays the match, or one whose sweep aborted it and ends
+  // its stream (PeerFeed: the match_over). On PostgreSQL a player's part is written only into a
+  // match of this server's that no sweep aborted (its own end included), checked in the part's
+  // transaction; a sweeper's only into a match a sweep aborted. Otherwise nothing is written.
+  enum class Appender { kPlayer, kSweeper };
   // Stores a part of the stream (match_started, a game_over, match_over, a rally cut short).
   // Synchronous: it is committed when this returns. Throws as the writes do.
-  void append_events(std::int64_t match_id, EventRecord part);
+  void append_events(std::int64_t match_id, EventRecord part, Appender by = Appender::kPlayer);
   // The parts holding the page's envelopes, oldest first: page_size envelopes (1–200) after the
   // page_token's seq (a token of this list only); with `rally`, only that rally's parts (its
   // events, and the game_over it ended a game with). store::NotFound for no such match.

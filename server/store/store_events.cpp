@@ -59,12 +59,16 @@ void Store::Impl::insert_events(database::Connection& db, std::int64_t match_id,
   st.exec();
 }
 
-// Replayed after a lost connection (the part's key is (match, first_seq): written once); nothing
-// for a fenced match (store_leases.cpp), whose stream another server ended.
-void Store::append_events(std::int64_t match_id, EventRecord part) {
+// Replayed after a lost connection (the part's key is (match, first_seq): written once). On
+// PostgreSQL fenced in its transaction (store_leases.cpp): a player's part only while no sweep
+// ended the match (FOR SHARE: a sweep waits for this commit, then sees the part), so nothing of a
+// stalled server's lands after another server's abort, even before any of its fenced writes.
+void Store::append_events(std::int64_t match_id, EventRecord part, Appender by) {
   impl_->writer_.call(
-      [this, match_id, &part](database::Connection& db) {
-        if (impl_->fenced(match_id)) return;
+      [this, match_id, &part, by](database::Connection& db) {
+        const bool player = by == Appender::kPlayer;
+        if (player && impl_->fenced(match_id)) return;
+        database::Transaction tx(db);
         if (impl_->writer_.replaying_in_doubt()) {
           auto& had = impl_->writer_.stmt(
               db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
@@ -74,7 +78,22 @@ void Store::append_events(std::int64_t match_id, EventRecord part) {
           had.reset();
           if (written) return;
         }
+        if (impl_->fencing()) {
+          auto& open = impl_->writer_.stmt(
+              db, player ? "SELECT id FROM matches WHERE id = ? AND server_id = ? AND "
+                           "aborted_by IS NULL FOR SHARE"
+                         : "SELECT id FROM matches WHERE id = ? AND aborted_by IS NOT NULL");
+          open.bind(1, match_id);
+          if (player) open.bind(2, impl_->server_id_);
+          const bool ours = open.step();
+          open.reset();
+          if (!ours) {
+            if (player) impl_->fence(match_id);  // nothing more of it is written
+            return;                              // tx rolls back
+          }
+        }
         impl_->insert_events(db, match_id, part);
+        tx.commit();
       },
       Replay::kAlways);
 }

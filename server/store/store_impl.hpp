@@ -9,6 +9,7 @@
 
 #include "server/store/database/connection.hpp"
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -69,8 +70,12 @@ class Store::Impl {
   // PostgreSQL's leases (store_leases.cpp): this server's row, its renewal, the sweep.
   void register_server();
   void insert_server(database::Connection& db);
-  // The rows marked, and the matches among them in `matches` (when given).
-  int sweep_expired(database::Connection& db, std::vector<std::int64_t>* matches = nullptr);
+  // The rows marked, and the matches among them in `matches` (when given); each marked with
+  // `sweep` (aborted_by, schema/0009_swept.sql), one of new_sweep()'s.
+  int sweep_expired(database::Connection& db, const std::string& sweep,
+                    std::vector<std::int64_t>* matches = nullptr);
+  // "<server id>/<n>": a new sweep's mark, taken before its job (a replay keeps it).
+  std::string new_sweep() { return server_id_ + "/" + std::to_string(++sweeps_); }
   // Hands `matches` to on_leases_expired's callback (or keeps them for it, at open).
   void report_expired(std::vector<std::int64_t> matches);
   void start_heartbeat();
@@ -80,6 +85,19 @@ class Store::Impl {
   // this server's (MatchFenced). Nothing more is written for it. On the writer thread only.
   void fence(std::int64_t match_id);
   bool fenced(std::int64_t match_id) const { return fenced_.count(match_id) > 0; }
+  // The fence in SQL: a write of a match or session checks in its own UPDATE that the row is
+  // still running and this server's. fence_where() is the tail of its WHERE ("" without leases,
+  // SQLite, or when not `on`); exec_fenced() runs it, this server's id bound at `index` when
+  // fencing, and answers false when the fence refused it (no row left to update).
+  bool fencing() const { return !server_id_.empty(); }
+  const char* fence_where(bool on = true) const {
+    return on && fencing() ? " AND status = 'running' AND server_id = ?" : "";
+  }
+  bool exec_fenced(database::Statement& st, int index, bool on = true) const {
+    const bool fence = on && fencing();
+    if (fence) st.bind(index, server_id_);
+    return st.exec() > 0 || !fence;
+  }
 
   // Sets the status of row `id` of `table` (matches or training_sessions), finished_at now, or
   // cleared for "running". The caller has checked the status.
@@ -93,6 +111,7 @@ class Store::Impl {
   std::string server_id_;       // PostgreSQL: this server's row in `servers`
   StoreOptions options_;
   int aborted_at_open_ = 0;
+  std::atomic<std::int64_t> sweeps_{0};  // new_sweep()'s count
 
   // Store::on_leases_expired's callback, and the matches open() marked before there was one.
   std::mutex expired_mutex_;

@@ -36,7 +36,8 @@ void Store::Impl::insert_server(database::Connection& db) {
 // The expired leases' rows, in one transaction: a running row is orphaned when no live server
 // (its expires_at not passed; a row from before 0008 without one: its heartbeat within this
 // server's lease) is its server; then the expired servers are forgotten.
-int Store::Impl::sweep_expired(database::Connection& db, std::vector<std::int64_t>* matches) {
+int Store::Impl::sweep_expired(database::Connection& db, const std::string& sweep,
+                               std::vector<std::int64_t>* matches) {
   const std::string cutoff = time_before(options_.lease);
   const std::string t = now();
   constexpr const char* kAlive =
@@ -44,22 +45,24 @@ int Store::Impl::sweep_expired(database::Connection& db, std::vector<std::int64_
       "(expires_at IS NULL AND heartbeat >= ?)";
   database::Transaction tx(db);
   int marked = 0;
+  auto take = [&](database::Statement& st, std::string_view table) {  // ids, one a row
+    while (st.step()) {
+      ++marked;
+      if (matches != nullptr && table == "matches") matches->push_back(st.column(0).as_int64());
+    }
+  };
   for (const char* table : {"matches", "training_sessions"}) {
     // RETURNING: the rows this server marked (two sweeping at once mark each row once).
     database::Statement st(db, std::string("UPDATE ") + table +
-                                   " SET status = 'aborted', finished_at = ? "
+                                   " SET status = 'aborted', finished_at = ?, aborted_by = ? "
                                    "WHERE status = 'running' AND (server_id IS NULL OR server_id "
                                    "NOT IN (" +
                                    kAlive + ")) RETURNING id");
     st.bind(1, t);
-    st.bind(2, t);
-    st.bind(3, cutoff);
-    while (st.step()) {
-      ++marked;
-      if (matches != nullptr && std::string_view(table) == "matches") {
-        matches->push_back(st.column(0).as_int64());
-      }
-    }
+    st.bind(2, sweep);
+    st.bind(3, t);
+    st.bind(4, cutoff);
+    take(st, table);
   }
   database::Statement gone(db, std::string("DELETE FROM servers WHERE id NOT IN (") + kAlive + ")");
   gone.bind(1, t);
@@ -77,9 +80,10 @@ void Store::Impl::start_heartbeat() {
     while (!heartbeat_wake_.wait_for(lock, every, [this] { return heartbeat_stop_; })) {
       lock.unlock();
       std::vector<std::int64_t> expired;
+      const std::string sweep = new_sweep();
       try {
         writer_.call(
-            [this, &expired](database::Connection& db) {
+            [this, &expired, &sweep](database::Connection& db) {
               expired.clear();  // a replay after a lost connection starts again
               auto& st =
                   writer_.stmt(db, "UPDATE servers SET heartbeat = ?, expires_at = ? WHERE id = ?");
@@ -99,7 +103,7 @@ void Store::Impl::start_heartbeat() {
               // Back from an outage of its own: the others lost the database too and may not
               // have renewed yet, so their leases are judged once a lease has passed.
               if (writer_.reconnected_within(options_.lease)) return;
-              if (const int n = sweep_expired(db, &expired); n > 0) {
+              if (const int n = sweep_expired(db, sweep, &expired); n > 0) {
                 spdlog::warn(
                     "store: {} match(es) or session(s) of a server whose lease expired "
                     "marked aborted",
@@ -163,10 +167,11 @@ const std::string& Store::server_id() const { return impl_->server_id_; }
 int Store::sweep_expired_leases() {
   if (!impl_->postgres_ || !impl_->options_.sweep) return 0;
   std::vector<std::int64_t> matches;
+  const std::string sweep = impl_->new_sweep();
   const int n = impl_->writer_.call(
       [&](database::Connection& db) {
         matches.clear();  // a replay after a lost connection starts again
-        return impl_->sweep_expired(db, &matches);
+        return impl_->sweep_expired(db, sweep, &matches);
       },
       Replay::kAlways);
   impl_->report_expired(std::move(matches));

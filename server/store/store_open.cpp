@@ -95,7 +95,7 @@ void Store::Impl::open() {
     open_postgres();
     try {
       register_server();
-      if (options_.sweep) aborted_at_open_ = sweep_expired(*db_, &expired_at_open_);
+      if (options_.sweep) aborted_at_open_ = sweep_expired(*db_, new_sweep(), &expired_at_open_);
     } catch (const database::Error& e) {
       throw StoreError(file_.string() + ": " + e.what());
     }
@@ -256,11 +256,9 @@ void Store::Impl::open_postgres() {
 void Store::Impl::post_status(const char* table, std::int64_t id, std::string status) {
   // A match's end on PostgreSQL is fenced in the UPDATE (store_leases.cpp): only while it is still
   // running and this server's, not over another server's abort.
-  const bool guard =
-      !server_id_.empty() && std::string_view(table) == "matches" && status != "running";
+  const bool guard = std::string_view(table) == "matches" && status != "running";
   std::string sql = std::string("UPDATE ") + table +
-                    " SET status = ?, finished_at = ? WHERE id = ?" +
-                    (guard ? " AND status = 'running' AND server_id = ?" : "");
+                    " SET status = ?, finished_at = ? WHERE id = ?" + fence_where(guard);
   // Absolute: written again after a lost connection, and kept through an outage.
   writer_.post(
       [this, sql = std::move(sql), table, id, status = std::move(status), at = now(),
@@ -274,10 +272,9 @@ void Store::Impl::post_status(const char* table, std::int64_t id, std::string st
           st.bind(2, at);
         }
         st.bind(3, id);
-        if (guard) st.bind(4, server_id_);
-        // 0 rows: another server's abort, or this write's own commit before a lost connection
+        // Refused: another server's abort, or this write's own commit before a lost connection
         // (then nothing more is written for the match either).
-        if (st.exec() == 0 && guard) fence(id);
+        if (!exec_fenced(st, 4, guard)) fence(id);
       },
       Replay::kDeferred);
 }

@@ -99,14 +99,13 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
           map.push_back(std::move(cells));
         }
         // PostgreSQL's fence (store_leases.cpp): still running, and this server's.
-        const bool fence = !impl->server_id_.empty();
         auto& up = impl->writer_.stmt(
             db, std::string("UPDATE training_sessions SET status = 'finished', finished_at = ?, "
                             "fed = ?, returned = ?, return_rate = ?, mean_error = ?, "
                             "median_error = ?, p90_error = ?, landing_map = ?, "
                             "median_position_error = ?, median_velocity_error = ?, "
                             "median_spin_error = ? WHERE id = ?") +
-                    (fence ? " AND status = 'running' AND server_id = ?" : ""));
+                    impl->fence_where());
         up.bind(1, at);
         up.bind(2, result.fed);
         up.bind(3, result.returned);
@@ -117,8 +116,7 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
         up.bind(8, blob_text(map));
         bind_estimate_error(up, 9, result.median_estimate_error);
         up.bind(12, id);
-        if (fence) up.bind(13, impl->server_id_);
-        if (up.exec() == 0 && fence) {
+        if (!impl->exec_fenced(up, 13)) {
           // Rolled back, balls and all: another server aborted it when this one's lease expired.
           spdlog::error(
               "training session {} is no longer this server's (its lease expired and "

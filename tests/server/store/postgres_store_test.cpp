@@ -130,6 +130,21 @@ class PostgresStore : public ::testing::Test {
     std::error_code ignored;
     if (!dir_.empty()) std::filesystem::remove_all(dir_, ignored);
   }
+  // The leases' tests: a store whose clock stands still at `t` (its heartbeats renew nothing).
+  static StoreOptions at(std::chrono::system_clock::time_point t, std::chrono::milliseconds lease) {
+    StoreOptions o;
+    o.clock = [t] { return t; };
+    o.lease = lease;
+    return o;
+  }
+  static MatchInfo a_match() {
+    MatchInfo info;
+    info.strategy = "random";
+    info.opponent = "beginner";
+    return info;
+  }
+  static constexpr std::chrono::system_clock::time_point kT0{std::chrono::seconds(1797000000)};
+
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
   std::string url_;
   std::filesystem::path dir_;
@@ -435,6 +450,37 @@ TEST_F(PostgresStore, AStatusWrittenAfterAnotherServerSweptTheMatchIsRefused) {
   a->mark_match(mine, "stopped");
   EXPECT_NO_THROW(a->flush());
   EXPECT_EQ(b->match_status(mine), "stopped");
+}
+
+// A part of the stream appended before any fenced write of its match: B swept A's match, then
+// A appends its match_started part. The append's own transaction finds the match aborted by a
+// sweep and writes nothing, so nothing of A's follows B's abort; B's end of the stream (its
+// PeerFeed's, a sweeper's) is written. A's own match takes its parts, the one after A's own end
+// included, and no sweeper's.
+TEST_F(PostgresStore, AStreamPartAppendedAfterAnotherServerSweptTheMatchIsRefused) {
+  using std::chrono::milliseconds;
+  auto a = Store::open_target(url_, at(kT0, milliseconds(1000)));
+  const auto id = a->create_match(a_match());
+  auto b = Store::open_target(url_, at(kT0 + milliseconds(60000), milliseconds(60000)));
+  ASSERT_EQ(b->aborted_at_open(), 1);
+  auto part = [](std::int64_t seq, const std::string& type) {
+    return EventRecord{std::nullopt, seq, seq,
+                       "[{\"type\":\"" + type + "\",\"seq\":" + std::to_string(seq) + "}]"};
+  };
+  a->append_events(id, part(0, "match_started"));
+  EXPECT_EQ(b->last_event_seq(id), -1) << "A's part stored after B's sweep";
+  b->append_events(id, part(0, "match_over"), Store::Appender::kSweeper);
+  EXPECT_EQ(b->last_event_seq(id), 0);
+  a->append_events(id, part(1, "match_over"));
+  EXPECT_EQ(b->last_event_seq(id), 0) << "A's part stored after the sweeper's end";
+
+  const auto mine = a->create_match(a_match());
+  a->append_events(mine, part(0, "match_started"));
+  a->mark_match(mine, "stopped");
+  a->append_events(mine, part(1, "match_over"));  // after the writes queued before it
+  EXPECT_EQ(b->last_event_seq(mine), 1) << "A's own match's parts not stored";
+  b->append_events(mine, part(2, "match_over"), Store::Appender::kSweeper);
+  EXPECT_EQ(b->last_event_seq(mine), 1) << "a sweeper's part in a match no sweep ended";
 }
 
 }  // namespace

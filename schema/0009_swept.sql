@@ -1,0 +1,7 @@
+-- 0009: which sweep aborted a row (issue 20). A server that sweeps the running rows of servers
+-- whose lease expired (store_leases.cpp) marks each one aborted with its own id and the number
+-- of that sweep ("<server id>/<n>"), NULL for every other row. So a stream part is written only
+-- into a match no sweep ended (the server's own end included), and a sweep whose COMMIT was lost
+-- finds the rows it did mark. SQLite (one writing process, no sweeps) leaves it NULL.
+ALTER TABLE matches ADD COLUMN aborted_by TEXT;
+ALTER TABLE training_sessions ADD COLUMN aborted_by TEXT;
