@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "server/store/errors.hpp"
+
 namespace pingpong::store::database {
 
 // A database's failure (what the backend said, unchanged).
@@ -22,10 +24,13 @@ class Error : public std::runtime_error {
 // connection is unusable and a new one is needed. `in_doubt`: it broke while a write may have
 // been committed (during COMMIT, or a statement outside BEGIN … COMMIT), so whether it happened
 // is unknown; otherwise nothing of the failed transaction was committed (the server rolls back a
-// transaction whose connection is gone).
-class ConnectionLost : public Error {
+// transaction whose connection is gone). A StoreUnavailable, not an Error: a read whose
+// connection breaks mid-query may succeed when tried again (REST: 503 with Retry-After), and the
+// broken connection is dropped from the pool (broken()); the writer replaces it and replays.
+class ConnectionLost : public StoreUnavailable {
  public:
-  ConnectionLost(const std::string& what, bool in_doubt) : Error(what), in_doubt_(in_doubt) {}
+  ConnectionLost(const std::string& what, bool in_doubt)
+      : StoreUnavailable(what), in_doubt_(in_doubt) {}
   bool in_doubt() const { return in_doubt_; }
 
  private:

@@ -174,10 +174,11 @@ class PgConnection final : public Connection {
   }
   void commit() override { close_transaction("COMMIT"); }
   void rollback() override { close_transaction("ROLLBACK"); }
-  bool broken() const override { return !connection_->is_open(); }
+  bool broken() const override { return lost_ || !connection_->is_open(); }
   // What the server sent the idle connection: a server that stops or restarts ends it (an error
   // message, then the end of the stream: two reads, neither waits).
   bool alive() override {
+    if (lost_) return false;
     try {
       for (int i = 0; i < 2 && connection_->is_open(); ++i) connection_->get_notifs();
     } catch (const std::exception&) {
@@ -235,7 +236,8 @@ class PgConnection final : public Connection {
       throw lost(e.what());
     }
   }
-  ConnectionLost lost(const std::string& what) const {
+  ConnectionLost lost(const std::string& what) {
+    lost_ = true;  // whatever libpq says of it now: never used again
     return ConnectionLost("the connection to the database was lost: " + what,
                           committing_ || !in_transaction_);
   }
@@ -244,6 +246,7 @@ class PgConnection final : public Connection {
   std::unordered_map<std::string, Prepared> prepared_;
   bool in_transaction_ = false;
   bool committing_ = false;
+  bool lost_ = false;
 };
 
 void PgStatement::run() {

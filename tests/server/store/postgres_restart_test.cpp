@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "server/store/database/connection.hpp"
 #include "server/store/database/postgres.hpp"
@@ -44,9 +45,9 @@ class PostgresRestart : public ::testing::Test {
     ASSERT_NE(server_, nullptr) << "the throw-away PostgreSQL could not be set up";
     ASSERT_TRUE(server_->available()) << server_->why_not();
     static int n = 0;
-    const std::string name = "restart_" + std::to_string(++n);
-    server_->create_database(name);
-    url_ = server_->url(name);
+    name_ = "restart_" + std::to_string(++n);
+    server_->create_database(name_);
+    url_ = server_->url(name_);
   }
   void TearDown() override {
     // Whatever the test did, the next one finds the server up.
@@ -92,7 +93,21 @@ class PostgresRestart : public ::testing::Test {
     return false;
   }
 
+  // Ends the sessions running a statement on this test's database that wait for `event`
+  // (pg_stat_activity's wait_event: "relation" for a lock, "SyncRep"), once one does; how many.
+  std::int64_t end_sessions_waiting_for(const std::string& event) const {
+    std::int64_t ended = 0;
+    eventually([&] {
+      ended =
+          count("SELECT count(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE datname = '" +
+                name_ + "' AND wait_event = '" + event + "' AND pid <> pg_backend_pid()");
+      return ended > 0;
+    });
+    return ended;
+  }
+
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
+  std::string name_;
   std::string url_;
 };
 std::unique_ptr<pingpong::testing::PostgresServer> PostgresRestart::server_;
@@ -253,6 +268,31 @@ TEST_F(PostgresRestart, AfterAnOutageAServerGivesTheOthersALeaseToRenewBeforeItS
   EXPECT_TRUE(
       eventually([&] { return b->match_status(id) == "aborted"; }, std::chrono::seconds(60)))
       << "B never judged A's lease after the outage";
+}
+
+// A read whose pooled connection breaks mid-query: the read waits for a lock another session
+// holds, and its session is ended meanwhile. The read fails as StoreUnavailable (REST: 503 with
+// Retry-After, a retry may succeed; not the 500 of a failed statement), and the broken
+// connection is not used again: the next read answers.
+TEST_F(PostgresRestart, AReadWhoseConnectionBreaksMidQueryIsUnavailableAndTheNextReadAnswers) {
+  auto s = Store::open_target(url_);
+  const auto id = s->create_match(info());
+  ASSERT_EQ(s->match_status(id), "running");  // the pool holds an idle connection now
+  auto lock = database::open_postgres(url_);
+  lock->exec("BEGIN; LOCK TABLE matches IN ACCESS EXCLUSIVE MODE");
+  auto read = std::async(std::launch::async, [&] { return s->match_status(id); });
+  EXPECT_EQ(end_sessions_waiting_for("relation"), 1);
+  lock->exec("ROLLBACK");
+  try {
+    read.get();
+    ADD_FAILURE() << "a read on a connection ended mid-query answered";
+  } catch (const StoreUnavailable& e) {
+    EXPECT_NE(std::string(e.what()).find("lost"), std::string::npos) << e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not StoreUnavailable (a 500, not a 503): " << e.what();
+  }
+  EXPECT_EQ(s->match_status(id), "running");
+  EXPECT_EQ(s->match_status(id), "running");
 }
 
 }  // namespace
