@@ -64,6 +64,18 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
     st.bind(4, cutoff);
     take(st, table);
   }
+  if (writer_.replaying_in_doubt()) {
+    // Its COMMIT was lost, and may have been made: then the rows marked then are not marked
+    // again, and are found by the mark instead (their matches' streams still to be ended).
+    marked = 0;
+    if (matches != nullptr) matches->clear();
+    for (const char* table : {"matches", "training_sessions"}) {
+      database::Statement st(
+          db, std::string("SELECT id FROM ") + table + " WHERE aborted_by = ? ORDER BY id");
+      st.bind(1, sweep);
+      take(st, table);
+    }
+  }
   database::Statement gone(db, std::string("DELETE FROM servers WHERE id NOT IN (") + kAlive + ")");
   gone.bind(1, t);
   gone.bind(2, cutoff);

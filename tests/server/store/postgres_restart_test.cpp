@@ -295,5 +295,52 @@ TEST_F(PostgresRestart, AReadWhoseConnectionBreaksMidQueryIsUnavailableAndTheNex
   EXPECT_EQ(s->match_status(id), "running");
 }
 
+// A sweep whose COMMIT was made but whose answer was lost: replayed (in doubt), it marks nothing
+// more, and must still report the matches it aborted, or no server ends their streams (their
+// watchers' match_over). Its commit waits for a synchronous standby that does not exist (its
+// transaction alone asks for one, in a trigger on the abort), and its session is ended while it
+// waits: committed, and the connection lost during COMMIT.
+TEST_F(PostgresRestart, ASweepWhoseCommitIsInDoubtStillReportsTheMatchesItAborted) {
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  auto admin = database::open_postgres(url_);
+  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the others'
+  StoreOptions oa;
+  oa.clock = [t0] { return t0; };  // A's renewals stand still: expired after a second
+  oa.lease = milliseconds(1000);
+  auto a = Store::open_target(url_, oa);
+  const auto id = a->create_match(info());
+  std::atomic<int> later{0};  // seconds
+  StoreOptions ob;
+  ob.clock = [t0, &later] { return t0 + std::chrono::seconds(later.load()); };
+  ob.lease = milliseconds(60000);  // no heartbeat of B's during the test
+  auto b = Store::open_target(url_, ob);
+  ASSERT_EQ(b->aborted_at_open(), 0);
+  std::vector<std::int64_t> reported;
+  b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+    reported.insert(reported.end(), ids.begin(), ids.end());
+  });
+  admin->exec(
+      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
+      "CREATE TRIGGER sweep_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
+      "'aborted' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
+  admin->exec("ALTER SYSTEM SET synchronous_standby_names = 'nobody'");
+  admin->exec("SELECT pg_reload_conf()");
+  struct Reset {  // whatever happens, the server commits without a standby again
+    database::Connection& db;
+    ~Reset() {
+      db.exec("ALTER SYSTEM RESET synchronous_standby_names");
+      db.exec("SELECT pg_reload_conf()");
+    }
+  } reset{*admin};
+  later = 60;
+  auto swept = std::async(std::launch::async, [&] { return b->sweep_expired_leases(); });
+  EXPECT_EQ(end_sessions_waiting_for("SyncRep"), 1);
+  EXPECT_EQ(swept.get(), 1);
+  EXPECT_EQ(reported, std::vector<std::int64_t>{id}) << "the aborted match not reported";
+  b->on_leases_expired({});
+  EXPECT_EQ(b->match_status(id), "aborted");
+}
+
 }  // namespace
 }  // namespace pingpong::store
