@@ -94,10 +94,14 @@ Compensation compensate_n(const StrikeProblem& problem, const StrikeVector& star
     return true;
   };
   for (int it = 0; it < iterations && c.world.error > 1e-5; ++it) {
-    // The linear model's landing Jacobian at the current strike.
+    // The linear model's landing Jacobian at the current strike: by the flights' tangents (one
+    // evaluation), else by central differences.
     Eigen::Matrix<double, 2, N> J;
+    const StrikeOutcome here = problem.linearized(c.strike);
+    ++c.linear_evaluations;
+    if (here.has_jacobian) J = here.jacobian.template leftCols<N>();
     bool ok = true;
-    for (int k = 0; k < N && ok; ++k) {
+    for (int k = 0; k < N && !here.has_jacobian && ok; ++k) {
       StrikeVector a = c.strike, b = c.strike;
       const double h = 1e-6 * std::max(1.0, hi[k] - lo[k]);
       a[k] = std::min(a[k] + h, hi[k]);

@@ -285,17 +285,18 @@ bool landing_tangent(const LandingPath& path, const BallState& delta, double h, 
   return true;
 }
 
-// The sensitivity (MODEL §6) by the tangents: per strike parameter, the contact's change by a
-// forward difference (it has kinks: the rolling cap) and the landing's by landing_tangent, each
-// column scaled by the parameter's actuator σ. One contact and one or two series sums a
-// parameter instead of a flight and a landing solve. False when a tangent is not available.
-bool tangent_sensitivity(const StrikeProblem& problem, const StrikeVector& p,
-                         const BallState& before, const BallState& struck,
-                         const LandingPath& path, double* sensitivity) {
+// The landing's Jacobian in the strike's searched parameters by the tangents: per parameter,
+// the contact's change by a forward difference (it has kinks: the rolling cap) and the landing's
+// by landing_tangent. One contact and one or two series sums a parameter instead of a flight and
+// a landing solve. A parameter whose contact fails on both sides gets a zero column. False when a
+// tangent is not available.
+bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p,
+                      const BallState& before, const BallState& struck, const LandingPath& path,
+                      LandingJacobian* jacobian) {
   if (!(path.landing_velocity.z() < 0.0)) return false;
   if (path.second != nullptr && !(path.second_velocity.z() < 0.0)) return false;
   const StrikeModel& model = problem.model();
-  double sum = 0.0;
+  jacobian->setZero();
   for (int k = 0; k < problem.dims(); ++k) {
     const double h = 1e-6 * (k == 0 ? 1.0 : 10.0);
     auto contact = [&](const StrikeVector& q) {
@@ -317,10 +318,19 @@ bool tangent_sensitivity(const StrikeProblem& problem, const StrikeVector& p,
     delta.spin = (moved->spin - struck.spin) / step;
     Vec2 d;
     if (!landing_tangent(path, delta, step, &d)) return false;
-    sum += (d * model.sensitivity_sigma[k]).squaredNorm();
+    jacobian->col(k) = d;
   }
-  *sensitivity = std::sqrt(sum);
   return true;
+}
+
+// The sensitivity (MODEL §6) from the landing's Jacobian: each column scaled by the parameter's
+// actuator σ.
+double jacobian_sensitivity(const StrikeProblem& problem, const LandingJacobian& jacobian) {
+  double sum = 0.0;
+  for (int k = 0; k < problem.dims(); ++k) {
+    sum += (jacobian.col(k) * problem.model().sensitivity_sigma[k]).squaredNorm();
+  }
+  return std::sqrt(sum);
 }
 
 }  // namespace
@@ -356,7 +366,7 @@ bool StrikeProblem::landing_only(const StrikeVector& p, double t_first, double t
 }
 
 void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_sensitivity,
-                        StrikeOutcome* o, double cutoff) const {
+                        StrikeOutcome* o, double cutoff, bool need_jacobian) const {
   const double T = p[0];
   const Vec3 racket = strike_velocity(p);
   auto fail = [o](Infeasibility why, double violation) {
@@ -497,9 +507,10 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
       return;
     }
   }
-  if (need_sensitivity &&
-      tangent_sensitivity(*this, p, o->before, o->after, path, &o->sensitivity)) {
-    // done, by the flights' tangents
+  if (need_sensitivity && tangent_jacobian(*this, p, o->before, o->after, path, &o->jacobian)) {
+    // By the flights' tangents (the landing's Jacobian comes with them).
+    o->has_jacobian = true;
+    o->sensitivity = jacobian_sensitivity(*this, o->jacobian);
   } else if (need_sensitivity) {
     // Where a tangent is not available (its series would need more than degree 16: extreme
     // spin or a very long flight): forward differences of the landing that counts in each strike
@@ -531,6 +542,9 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   }
   o->terms = terms;
   o->cost = o->error + terms;
+  if (need_jacobian && !need_sensitivity && o->cost < cutoff) {
+    o->has_jacobian = tangent_jacobian(*this, p, o->before, o->after, path, &o->jacobian);
+  }
 }
 
 double quantity_value(Quantity q, const StrikeOutcome& o) {
@@ -581,6 +595,13 @@ double StrikeProblem::cost(const StrikeVector& p, double cutoff) const {
 StrikeOutcome StrikeProblem::outcome(const StrikeVector& p, double cutoff) const {
   StrikeOutcome o;
   fly(p, needs_max_height_, needs_sensitivity_, &o, cutoff);
+  if (!o.feasible()) o.cost = infeasible_cost(o.infeasibility, o.violation);
+  return o;
+}
+
+StrikeOutcome StrikeProblem::linearized(const StrikeVector& p, double cutoff) const {
+  StrikeOutcome o;
+  fly(p, needs_max_height_, needs_sensitivity_, &o, cutoff, true);
   if (!o.feasible()) o.cost = infeasible_cost(o.infeasibility, o.violation);
   return o;
 }

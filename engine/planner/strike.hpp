@@ -104,6 +104,10 @@ enum class Infeasibility {
 };
 std::string_view to_string(Infeasibility why);
 
+// d landing / d p: the landing's first-order change per strike component (columns beyond the
+// searched ones are zero) [m per unit of the component].
+using LandingJacobian = Eigen::Matrix<double, 2, 6>;
+
 // The full story of one strike.
 struct StrikeOutcome {
   Infeasibility infeasibility = Infeasibility::kNone;
@@ -122,6 +126,10 @@ struct StrikeOutcome {
   double error = 0.0;          // landing distance from the target [m]
   double terms = 0.0;          // the objective terms' sum
   double cost = 0.0;           // error + terms for a feasible strike
+  // The landing's Jacobian by the flights' tangents, when has_jacobian (linearized(), or as a
+  // by-product of the sensitivity's tangents).
+  bool has_jacobian = false;
+  LandingJacobian jacobian = LandingJacobian::Zero();
   bool feasible() const { return infeasibility == Infeasibility::kNone; }
 };
 
@@ -167,6 +175,11 @@ class StrikeProblem {
   // outcome(p) when its cost is below `cutoff`; otherwise a feasible outcome may hold the lower
   // bound of cost(p, cutoff) as its cost and terms, with sensitivity NaN.
   StrikeOutcome outcome(const StrikeVector& p, double cutoff) const;
+  // outcome(p, cutoff) with the landing's Jacobian (has_jacobian) wherever the outcome is
+  // feasible, exact (not cut off) and its tangents are available: what a Gauss–Newton step
+  // reads instead of 2N finite-difference evaluations.
+  StrikeOutcome linearized(const StrikeVector& p,
+                           double cutoff = std::numeric_limits<double>::infinity()) const;
   double infeasible_cost(Infeasibility why, double violation) const;
 
   const StrikeModel& model() const { return model_; }
@@ -181,8 +194,10 @@ class StrikeProblem {
  private:
   // `need_max_height`: compute the apex (only when an objective or the caller needs it).
   // `cutoff`: as cost(p, cutoff) (+∞: always exact).
+  // `need_jacobian`: the landing's Jacobian too (StrikeOutcome::has_jacobian).
   void fly(const StrikeVector& p, bool need_max_height, bool need_sensitivity,
-           StrikeOutcome* out, double cutoff = std::numeric_limits<double>::infinity()) const;
+           StrikeOutcome* out, double cutoff = std::numeric_limits<double>::infinity(),
+           bool need_jacobian = false) const;
   // The landing that counts alone (no rules checked; a serve's second): for the sensitivity's
   // finite differences, its flights' landing times near `t_first` and `t_second` (the
   // unperturbed strike's; t_second is a serve's second leg's).

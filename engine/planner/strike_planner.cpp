@@ -87,7 +87,8 @@ std::string reason_for(Infeasibility why) {
 // 4 unknowns), plus descent of the objective terms in the null space of the landing Jacobian,
 // all in box-scaled coordinates u = (p − lower)/(upper − lower):
 //   Δu = −J⁺r − L·P·g/|P·g|,   J⁺ = Jᵀ(JJᵀ)⁻¹, P = I − J⁺J, g = ∇(terms),
-// with J and g by central differences. Without the null-space part the refinement would settle
+// with J by the flights' tangents and g by forward differences (both by central differences
+// where a tangent is not available). Without the null-space part the refinement would settle
 // on the exact landing nearest its start and ignore the objectives. A component that the step
 // would push out of the box is fixed at its bound and the step solved again in the others (an
 // active set: the optimum often lies on a bound). Step lengths L and GN scalings are tried
@@ -109,15 +110,30 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
   const Vec lo = problem.lower().template head<N>(), hi = problem.upper().template head<N>();
   const Vec width = (hi - lo).cwiseMax(1e-12);
   constexpr double kStep = 1e-6;  // finite-difference step, relative to the box (≥ 1e-6 absolute)
-  StrikeOutcome at = problem.outcome(expand(*best));
+  StrikeOutcome at = problem.linearized(expand(*best));
   ++*evaluations;
   if (!at.feasible()) return;
   for (int it = 0; it < iterations; ++it) {
     const Vec2 r = at.landing - problem.target();
     if (r.norm() < 1e-9 && !has_terms) break;
     Eigen::Matrix<double, 2, N> J;  // d landing / d u
-    Vec g;                          // d terms / d u
-    for (int k = 0; k < N; ++k) {
+    Vec g = Vec::Zero();            // d terms / d u
+    if (at.has_jacobian) {
+      // The landing's Jacobian by the flights' tangents, and the terms' gradient by forward
+      // differences (backward at the upper bound): N evaluations instead of 2N.
+      for (int k = 0; k < N; ++k) {
+        J.col(k) = at.jacobian.col(k) * width[k];
+        if (!has_terms) continue;
+        Vec a = *best;
+        const double h = std::max(kStep, kStep * width[k]);
+        a[k] = a[k] + h <= hi[k] ? a[k] + h : std::max(a[k] - h, lo[k]);
+        const double du = (a[k] - (*best)[k]) / width[k];
+        const StrikeOutcome oa = problem.outcome(expand(a));
+        ++*evaluations;
+        if (oa.feasible() && du != 0.0) g[k] = (oa.terms - at.terms) / du;
+      }
+    }
+    for (int k = 0; k < N && !at.has_jacobian; ++k) {
       Vec a = *best, b = *best;
       const double h = std::max(kStep, kStep * width[k]);
       a[k] = std::min(a[k] + h, hi[k]);
@@ -157,7 +173,8 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
     const double null_norm = d_null.norm();
     auto try_step = [&](const Vec& du) {
       const Vec trial = (lo + (u + du).cwiseProduct(width)).cwiseMax(lo).cwiseMin(hi);
-      const StrikeOutcome ot = problem.outcome(expand(trial), *best_cost);  // exact if better
+      // Exact (and with its Jacobian) if better.
+      const StrikeOutcome ot = problem.linearized(expand(trial), *best_cost);
       ++*evaluations;
       if (ot.feasible() && ot.cost < *best_cost) {
         *best = trial;

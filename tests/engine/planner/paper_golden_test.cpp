@@ -25,7 +25,15 @@
 // so all 160 lines changed: the same feasibility for all 160, 135 the same strike to 1e-5, 149
 // the same cost to 0.1 mm; 4 lower (0.4–16.5 mm) and 7 higher (0.3–31.8 mm, the two largest
 // compensated default-preset plans), the accuracy of bench/planner_bench not lower
-// (docs/benchmarks.md); the snapshot was made again.
+// (docs/benchmarks.md); the snapshot was made again. Then the default preset's refinement and
+// the compensation read the landing's Jacobian from the flights' tangents
+// (StrikeProblem::linearized) instead of central differences, and the refinement differences
+// the terms forwards: the paper preset's uncompensated plans are unchanged; of all 160, the
+// same feasibility, 141 the same strike to 1e-5, 149 the same cost to 0.1 mm, 3 lower
+// (1.9–31.8 mm) and 8 higher (1.5–18.5 mm; 7 of the 11 are compensated plans, whose cost is the
+// linear model's for a strike corrected for the world), with 6 % fewer evaluations, and the
+// accuracy of bench/planner_bench and bench/world_bench not lower (docs/benchmarks.md); the
+// snapshot was made again.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test
