@@ -102,11 +102,11 @@ void MatchRecorder::on_game_over(const match::GameOver& game) {
 
 void MatchRecorder::on_match_over(const match::MatchSummary& summary) {
   writer_->on_match_over(summary);
+  summary_ = summary;
 }
 
 void MatchRecorder::finish() noexcept {
   try {
-    store_part(rally_in_play_);  // a rally cut short (a stop mid-rally, a failure), as sent
     api::json final_match;
     try {
       store_.flush();
@@ -114,19 +114,51 @@ void MatchRecorder::finish() noexcept {
       spdlog::error("match {}: store: {}", id_, e.what());
       store_error_ = std::current_exception();
     }
-    try {
-      final_match = match_payload(store_, id_);
-    } catch (const std::exception& e) {
-      spdlog::error("match {}: cannot read the final row: {}", id_, e.what());
-      final_match = started_match_.is_object() ? started_match_ : api::json::object();
-      final_match["status"] = "aborted";
+    // The database is away and the match's end is kept for it: the rest of the stream is kept
+    // after it, in order, and the match_over says what will be written, not a made-up abort.
+    const bool kept = store_.writes_kept();
+    store_part(rally_in_play_, kept);  // a rally cut short (a stop mid-rally, a failure), as sent
+    if (kept) {
+      final_match = end_as_written();
+    } else {
+      try {
+        final_match = match_payload(store_, id_);
+      } catch (const std::exception& e) {
+        spdlog::error("match {}: cannot read the final row: {}", id_, e.what());
+        final_match = started_match_.is_object() ? started_match_ : api::json::object();
+        final_match["status"] = "aborted";
+      }
     }
     const hub::Message text = envelope("match_over", std::move(final_match));
-    store_part(std::nullopt);
-    publish(text, true);
+    // Kept: its notice goes with the part, once it is stored (the others catch up from it).
+    const bool notify = kept && store_.shared();
+    store_part(std::nullopt, kept,
+               notify ? event_notice(id_, static_cast<std::int64_t>(seq_ - 1), true, *text) : "");
+    publish(text, true, !kept);
   } catch (const std::exception& e) {
     spdlog::error("match {}: cannot send its end: {}", id_, e.what());
   }
+}
+
+// The Match as its end will be written (match_writer.cpp): the summary's outcome and totals
+// over the row as it was created; without a summary (the match failed, and was marked so, or
+// another server aborted it), aborted.
+api::json MatchRecorder::end_as_written() const {
+  api::json m = started_match_.is_object() ? started_match_ : api::json::object();
+  if (!summary_) {
+    m["status"] = "aborted";
+    return m;
+  }
+  const match::MatchSummary& s = *summary_;
+  m["status"] = s.stopped ? "stopped" : "finished";
+  m["winner"] = s.stopped ? api::json() : api::json(std::string(match::to_string(s.winner)));
+  api::json games = api::json::array();
+  for (const auto& [robot, opponent] : s.games) games.push_back({robot, opponent});
+  m["games"] = std::move(games);
+  m["rallies"] = s.rallies;
+  m["robot_strikes"] = s.robot_strikes;
+  m["robot_returns_on_table"] = s.robot_returns_on_table;
+  return m;
 }
 
 // The event's envelope, encoded once, with the next seq; appended to the part of the stream in
@@ -139,8 +171,8 @@ hub::Message MatchRecorder::envelope(const std::string& type, api::json payload)
   return text;
 }
 
-void MatchRecorder::publish(const hub::Message& text, bool last) {
-  announce(*text, last);
+void MatchRecorder::publish(const hub::Message& text, bool last, bool announced) {
+  if (announced) announce(*text, last);
   if (!hub_) return;
   if (last) {
     hub_->publish_last(id_, text);
@@ -169,10 +201,21 @@ void MatchRecorder::emit(const std::string& type, api::json payload) {
 
 // Stores the part in play now, as `rally`'s (none: match_started / match_over). A failure costs
 // the replay that part, not the match: it is logged and the match goes on.
-void MatchRecorder::store_part(std::optional<int> rally) {
+void MatchRecorder::store_part(std::optional<int> rally, bool kept, const std::string& notice) {
   if (events_.empty()) return;
   try {
-    store_.append_events(id_, events_.take(rally));
+    store::EventRecord part = events_.take(rally);
+    if (!kept) {
+      try {
+        store_.append_events(id_, part);
+        return;
+      } catch (const store::StoreUnavailable&) {
+        // The database went away with the match's last writes (a game_over after the deciding
+        // rally): kept after them, as they are.
+        if (!store_.writes_kept()) throw;
+      }
+    }
+    store_.keep_events(id_, std::move(part), notice.empty() ? "" : "event", notice);
   } catch (const std::exception& e) {
     spdlog::error("match {}: cannot store its events: {}", id_, e.what());
   }

@@ -63,9 +63,12 @@ class MatchRecorder final : public match::MatchObserver {
 
   // The end, whatever it was (over, stopped, failed, never played): stores what is left of the
   // stream, waits for the store, reads the final row and sends match_over (the hub's last
-  // message of the match). Call it once, after play_match returned or threw (and after the row
-  // was marked when it threw). Never throws: what fails is logged, and a failure of the store's
-  // queued writes (the games, the match's end) is kept for store_error().
+  // message of the match). While the match's end is kept for a database that is not back, the
+  // match_over carries the end as it will be written (end_as_written) and the rest of the
+  // stream is kept after it, its notice to the other servers with its last part. Call it once,
+  // after play_match returned or threw (and after the row was marked when it threw). Never throws:
+  // what fails is logged, and a failure of the store's queued writes (the games, the match's end)
+  // is kept for store_error().
   void finish() noexcept;
   // The store's failure seen by finish() (nullptr: none): the command line rethrows it, so that
   // a match whose rows could not be written is an error, as it was before the recorder.
@@ -73,10 +76,14 @@ class MatchRecorder final : public match::MatchObserver {
 
  private:
   hub::Message envelope(const std::string& type, api::json payload);
-  void publish(const hub::Message& text, bool last = false);
+  // `announced`: told to the other servers (false: its part carries the notice, kept).
+  void publish(const hub::Message& text, bool last = false, bool announced = true);
   void announce(const std::string& text, bool last);
   void emit(const std::string& type, api::json payload);
-  void store_part(std::optional<int> rally);
+  // `kept`: after the match's end, kept for a database that is not back (keep_events), with
+  // `notice` (an event notice's body; "": none).
+  void store_part(std::optional<int> rally, bool kept = false, const std::string& notice = {});
+  api::json end_as_written() const;
 
   store::Store& store_;
   std::int64_t id_;
@@ -89,6 +96,7 @@ class MatchRecorder final : public match::MatchObserver {
   std::optional<int> rally_in_play_;  // the rally the envelopes in events_ belong to
   std::optional<int> last_rally_;     // the last rally that ended (a game_over's)
   std::pair<int, int> score_{0, 0}, games_{0, 0};
+  std::optional<match::MatchSummary> summary_;  // on_match_over's
   std::exception_ptr store_error_;
 };
 

@@ -77,6 +77,8 @@ bool Store::healthy() const {
 
 void Store::flush() { impl_->writer_.flush(); }
 
+bool Store::writes_kept() const { return impl_->writer_.kept() > 0; }
+
 std::int64_t Store::create_match(const MatchInfo& info) {
   const std::string at = impl_->now();
   return impl_->writer_.call([this, &info, &at](database::Connection& db) {

@@ -193,6 +193,9 @@ class Store {
   // during a database outage, counted in the line that says it is back), or when writes are
   // kept for a database that is not back yet (PostgreSQL: writer_thread.hpp, kDeferred).
   void flush();
+  // Whether writes are kept for a database that is not back yet (PostgreSQL: an outage past
+  // outage_wait; a match's end among them): after flush(), their order is the one to follow.
+  bool writes_kept() const;
 
   // ---- matches ----
   // A new match row, status "running", started_at now. Synchronous: returns the new id.
@@ -264,6 +267,12 @@ class Store {
   // Stores a part of the stream (match_started, a game_over, match_over, a rally cut short).
   // Synchronous: it is committed when this returns. Throws as the writes do.
   void append_events(std::int64_t match_id, EventRecord part, Appender by = Appender::kPlayer);
+  // A player's part as append_events stores it, asynchronously, and kept through an outage like
+  // the status updates: the end of a match's stream while its end waits for the database
+  // (writes_kept()), written after it, in order. With a `topic`, the notice (send_notice's) goes
+  // in the part's transaction: the other servers hear of it once it is stored, and only then.
+  void keep_events(std::int64_t match_id, EventRecord part, const std::string& topic = {},
+                   const std::string& body = {});
   // The parts holding the page's envelopes, oldest first: page_size envelopes (1–200) after the
   // page_token's seq (a token of this list only); with `rally`, only that rally's parts (its
   // events, and the game_over it ended a game with). store::NotFound for no such match.

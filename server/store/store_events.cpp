@@ -63,39 +63,58 @@ void Store::Impl::insert_events(database::Connection& db, std::int64_t match_id,
 // PostgreSQL fenced in its transaction (store_leases.cpp): a player's part only while no sweep
 // ended the match (FOR SHARE: a sweep waits for this commit, then sees the part), so nothing of a
 // stalled server's lands after another server's abort, even before any of its fenced writes.
+void Store::Impl::write_part(database::Connection& db, std::int64_t match_id,
+                             const EventRecord& part, Store::Appender by,
+                             const std::string& notice) {
+  const bool player = by == Appender::kPlayer;
+  if (player && fenced(match_id)) return;
+  database::Transaction tx(db);
+  if (writer_.replaying_in_doubt()) {
+    auto& had =
+        writer_.stmt(db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
+    had.bind(1, match_id);
+    had.bind(2, part.first_seq);
+    const bool written = had.step() && had.column(0).as_int64() > 0;
+    had.reset();
+    if (written) return;  // its notice went with it
+  }
+  if (fencing()) {
+    auto& open = writer_.stmt(db, player ? "SELECT id FROM matches WHERE id = ? AND server_id = ? "
+                                           "AND aborted_by IS NULL FOR SHARE"
+                                         : "SELECT id FROM matches WHERE id = ? AND aborted_by "
+                                           "IS NOT NULL");
+    open.bind(1, match_id);
+    if (player) open.bind(2, server_id_);
+    const bool ours = open.step();
+    open.reset();
+    if (!ours) {
+      if (player) fence(match_id);  // nothing more of it is written
+      return;                       // tx rolls back
+    }
+  }
+  insert_events(db, match_id, part);
+  if (!notice.empty()) notify(db, {notice});
+  tx.commit();
+}
+
 void Store::append_events(std::int64_t match_id, EventRecord part, Appender by) {
   impl_->writer_.call(
       [this, match_id, &part, by](database::Connection& db) {
-        const bool player = by == Appender::kPlayer;
-        if (player && impl_->fenced(match_id)) return;
-        database::Transaction tx(db);
-        if (impl_->writer_.replaying_in_doubt()) {
-          auto& had = impl_->writer_.stmt(
-              db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
-          had.bind(1, match_id);
-          had.bind(2, part.first_seq);
-          const bool written = had.step() && had.column(0).as_int64() > 0;
-          had.reset();
-          if (written) return;
-        }
-        if (impl_->fencing()) {
-          auto& open = impl_->writer_.stmt(
-              db, player ? "SELECT id FROM matches WHERE id = ? AND server_id = ? AND "
-                           "aborted_by IS NULL FOR SHARE"
-                         : "SELECT id FROM matches WHERE id = ? AND aborted_by IS NOT NULL");
-          open.bind(1, match_id);
-          if (player) open.bind(2, impl_->server_id_);
-          const bool ours = open.step();
-          open.reset();
-          if (!ours) {
-            if (player) impl_->fence(match_id);  // nothing more of it is written
-            return;                              // tx rolls back
-          }
-        }
-        impl_->insert_events(db, match_id, part);
-        tx.commit();
+        impl_->write_part(db, match_id, part, by, {});
       },
       Replay::kAlways);
+}
+
+void Store::keep_events(std::int64_t match_id, EventRecord part, const std::string& topic,
+                        const std::string& body) {
+  const std::string notice =
+      topic.empty() || !impl_->postgres_ ? std::string() : impl_->notice_text(topic, body);
+  auto* impl = impl_.get();
+  impl->writer_.post(
+      [impl, match_id, part = std::move(part), notice](database::Connection& db) {
+        impl->write_part(db, match_id, part, Appender::kPlayer, notice);
+      },
+      Replay::kDeferred);
 }
 
 // ---- reads ----

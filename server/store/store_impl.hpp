@@ -105,6 +105,15 @@ class Store::Impl {
 
   // A part of a match's event stream (store_events.cpp), in the caller's transaction if any.
   void insert_events(database::Connection& db, std::int64_t match_id, const EventRecord& part);
+  // A part in its own transaction, fenced and looked up by its key (append_events), with
+  // `notice` (notice_text()'s; "": none) sent in that transaction when the part is written.
+  void write_part(database::Connection& db, std::int64_t match_id, const EventRecord& part,
+                  Store::Appender by, const std::string& notice);
+  // PostgreSQL's notices (store_notices.cpp): a payload of this server's id, `topic` and `body`
+  // (std::invalid_argument for a topic with a space or a body over kMaxNoticeBody bytes), and
+  // the NOTIFY of several in one statement (delivered at the transaction's end).
+  std::string notice_text(const std::string& topic, const std::string& body) const;
+  void notify(database::Connection& db, const std::vector<std::string>& payloads);
 
   std::filesystem::path file_;  // or a PostgreSQL URL
   bool postgres_ = false;       // file_ is a postgresql:// URL (database/postgres.hpp)

@@ -53,7 +53,7 @@ class PostgresFeed final : public NoticeFeed {
 
 bool Store::shared() const { return impl_->postgres_; }
 
-void Store::send_notice(const std::string& topic, const std::string& body) {
+std::string Store::Impl::notice_text(const std::string& topic, const std::string& body) const {
   if (topic.empty() || topic.find(' ') != std::string::npos) {
     throw std::invalid_argument("a notice's topic is one word: \"" + topic + "\"");
   }
@@ -61,24 +61,33 @@ void Store::send_notice(const std::string& topic, const std::string& body) {
     throw std::invalid_argument("a notice's body is at most " + std::to_string(kMaxNoticeBody) +
                                 " bytes, got " + std::to_string(body.size()));
   }
+  return server_id_ + " " + topic + " " + body;
+}
+
+void Store::Impl::notify(database::Connection& db, const std::vector<std::string>& payloads) {
+  std::string sql = "SELECT pg_notify(?, ?)";
+  for (std::size_t i = 1; i < payloads.size(); ++i) sql += ", pg_notify(?, ?)";
+  auto& st = writer_.stmt(db, sql);
+  int at = 1;
+  for (const std::string& p : payloads) {
+    st.bind(at++, std::string(kChannel));
+    st.bind(at++, p);
+  }
+  st.step();
+  st.reset();
+}
+
+void Store::send_notice(const std::string& topic, const std::string& body) {
+  std::string text = impl_->notice_text(topic, body);
   if (!impl_->postgres_) return;
   // Batched: the notices queued one after another go in one statement (one round trip, one
   // transaction: delivered together, in order, at its end). A repeat (a replay after a lost
   // connection) is dropped by its receivers (peer_feed.cpp: by seq).
   static const char kNotices = 0;
   impl_->writer_.post_batched(
-      &kNotices, impl_->server_id_ + " " + topic + " " + body,
+      &kNotices, std::move(text),
       [this](database::Connection& db, const std::vector<std::string>& payloads) {
-        std::string sql = "SELECT pg_notify(?, ?)";
-        for (std::size_t i = 1; i < payloads.size(); ++i) sql += ", pg_notify(?, ?)";
-        auto& st = impl_->writer_.stmt(db, sql);
-        int at = 1;
-        for (const std::string& p : payloads) {
-          st.bind(at++, std::string(kChannel));
-          st.bind(at++, p);
-        }
-        st.step();
-        st.reset();
+        impl_->notify(db, payloads);
       });
 }
 

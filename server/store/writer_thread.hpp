@@ -115,6 +115,11 @@ class WriterThread {
   // When not connected: queues a reconnection (a job that writes nothing), without waiting.
   void probe();
   static constexpr std::size_t kDeferredKept = 4096;
+  // How many kDeferred jobs are kept for a database that is not back yet.
+  std::size_t kept() {
+    std::lock_guard lock(mutex_);
+    return deferred_.size();
+  }
 
  private:
   struct Queued {

@@ -15,6 +15,7 @@
 #include "server/api/event_api.hpp"
 #include "server/api/json_util.hpp"
 #include "server/hub/hub.hpp"
+#include "server/service/match_recorder.hpp"
 #include "server/service/peer_feed.hpp"
 #include "server/store/store.hpp"
 #include "tests/support/postgres_server.hpp"
@@ -239,6 +240,76 @@ TEST_F(PeerFeedTest, TheMatchOfAServerWhoseLeaseExpiredIsEndedAndTheEndStored) {
   const auto stored = b->list_events_after(id, 0, 10);
   ASSERT_EQ(stored.records.size(), 1u);
   EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], got[0]);
+}
+
+// A match that ends during an outage longer than outage_wait: its deciding rally is committed,
+// then the database stops, and its game, end and the rest of its stream wait for it. A's
+// watchers get the match_over as it will be stored (finished, the robot's), not a made-up abort;
+// once the database is back the end, the stream's last parts and the notice are written in that
+// order, so the row and the stored stream say the same, and B's watchers get that match_over.
+TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) {
+  using std::chrono::milliseconds;
+  store::StoreOptions o;
+  o.lease = milliseconds(3000);  // A's kept writes go with its first heartbeat once it is back
+  o.outage_wait = milliseconds(300);
+  auto a = store::Store::open_target(url_, o);
+  Watching b(url_, o);
+  hub::Hub hub_a;
+  auto mine = std::make_shared<Inbox>();
+  hub_a.subscribe_all(mine);
+  const auto id = a->create_match(info());
+  struct Outage {  // whatever happens, the next test finds the database up
+    pingpong::testing::PostgresServer& pg;
+    bool down = false;
+    void stop() {
+      pg.stop();
+      down = true;
+    }
+    void end() {
+      if (down) pg.start();
+      down = false;
+    }
+    ~Outage() { end(); }
+  } down{*pg_};
+  {
+    MatchRecorder recorder(*a, id, match_payload(*a, id), &hub_a);
+    recorder.on_match_started(match::MatchConfig{});
+    recorder.on_rally_started(0, match::Player::kRobot);
+    match::PointEvent point;
+    point.winner = match::Player::kRobot;
+    point.reason_text = "net";
+    point.score = {1, 0};
+    point.games = {1, 0};
+    recorder.on_point(point);  // the deciding rally (best of one, to one), committed
+    ASSERT_EQ(seqs(b.inbox->wait_for(3)), (std::vector<std::int64_t>{0, 1, 2}));
+    down.stop();
+    match::GameOver game;
+    game.score = {1, 0};
+    game.games = {1, 0};
+    recorder.on_game_over(game);
+    match::MatchSummary summary;
+    summary.winner = match::Player::kRobot;
+    summary.games = {{1, 0}};
+    summary.rallies = 1;
+    recorder.on_match_over(summary);
+    recorder.finish();
+  }
+  const auto here = mine->wait_for(5);
+  ASSERT_EQ(seqs(here), (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+  const json over = here.back();
+  EXPECT_EQ(over["type"], "match_over");
+  EXPECT_EQ(over["payload"]["status"], "finished") << "announced, not what will be stored";
+  EXPECT_EQ(over["payload"]["winner"], "robot");
+  down.end();
+  const auto there = b.inbox->wait_for(5);
+  ASSERT_EQ(seqs(there), (std::vector<std::int64_t>{0, 1, 2, 3, 4})) << "B's watchers: no end";
+  EXPECT_EQ(there.back(), over);
+  EXPECT_EQ(there[3], here[3]);  // the game_over, from the stored stream
+  EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(b.store->match_status(id), "finished");
+  const auto stored = b.store->list_events_after(id, 3, 10);
+  ASSERT_EQ(stored.records.size(), 1u);
+  EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], over);
 }
 
 }  // namespace
