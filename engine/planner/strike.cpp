@@ -297,12 +297,14 @@ bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p,
   if (path.second != nullptr && !(path.second_velocity.z() < 0.0)) return false;
   const StrikeModel& model = problem.model();
   jacobian->setZero();
+  const Vec3 normal = problem.normal(p);  // moves with the face's angles (k = 4, 5) alone
   for (int k = 0; k < problem.dims(); ++k) {
     const double h = 1e-6 * (k == 0 ? 1.0 : 10.0);
     auto contact = [&](const StrikeVector& q) {
       BallState b = before;
       if (k == 0) problem.incoming().kinematics_at(q[0], &b.position, &b.velocity);
-      return physics::apply_contact(b, problem.normal(q), strike_velocity(q), model.racket);
+      return physics::apply_contact(b, k >= 4 ? problem.normal(q) : normal, strike_velocity(q),
+                                    model.racket);
     };
     StrikeVector q = p;
     q[k] += h;

@@ -445,7 +445,17 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
       const auto mp = robot::plan_motion(model.robot, request.robot->racket,
                                          request.robot->lead_time, p[0], meeting_point,
                                          strike_velocity(p), strike_angles(p));
-      if (mp.feasibility.feasible) plan.motion = mp.motion;
+      if (mp.feasibility.feasible) {
+        plan.motion = mp.motion;
+      } else {
+        // Rule 5 held on the linear model, but the robot cannot make this strike: the world's
+        // meeting point (after compensation) is another, or the follow-through and the way back
+        // to the ready pose exceed a limit. A strike without a motion is not a plan.
+        plan.feasible = false;
+        plan.outcome.infeasibility = Infeasibility::kRobotLimit;
+        plan.outcome.robot = mp.feasibility;
+        plan.reason = robot_reason(mp.feasibility);
+      }
     }
   }
   return plan;

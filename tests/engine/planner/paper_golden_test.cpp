@@ -33,7 +33,9 @@
 // (1.9–31.8 mm) and 8 higher (1.5–18.5 mm; 7 of the 11 are compensated plans, whose cost is the
 // linear model's for a strike corrected for the world), with 6 % fewer evaluations, and the
 // accuracy of bench/planner_bench and bench/world_bench not lower (docs/benchmarks.md); the
-// snapshot was made again.
+// snapshot was made again. Then a plan whose motion cannot be planned became infeasible: one
+// line (request 155, compensated, with a racket state) went from feasible with no motion to
+// infeasible, the same strike; the other 159 are unchanged.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test

@@ -351,6 +351,41 @@ TEST(RobotPlanSuite, EveryFeasiblePlanPassesTheRobotCheckAndItsSamplesRespectThe
   EXPECT_EQ(with_motion, feasible_with);
 }
 
+// Compensation corrects the strike for the world, so the racket must meet the ball at the
+// world's meeting point, not the linear model's, and a plan may pass rule 5 on the linear model
+// yet have no motion the robot can make. Such a plan is infeasible, with the robot's reason:
+// a plan that says feasible always carries its motion (before, /api/plan answered feasible
+// with no motion and the match engine had to catch it).
+TEST(RobotPlanSuite, ACompensatedPlanThatSaysFeasibleAlwaysHasAMotion) {
+  const StrikeModel model;
+  int feasible = 0, refused_for_the_motion = 0;
+  const auto suite = bench::make_suite(80);
+  for (std::size_t i = 0; i < suite.size(); ++i) {
+    SCOPED_TRACE("suite ball " + std::to_string(i));
+    PlanRequest request = request_for(suite[i].ball, suite[i].target, {}, at_ready(model), 1 + i);
+    request.options.compensate = true;
+    request.options.robustness = 1.0;  // as a match plans
+    const StrikePlan plan = plan_strike(model, request);
+    if (plan.feasible) {
+      ++feasible;
+      EXPECT_TRUE(plan.motion.has_value());
+      continue;
+    }
+    EXPECT_FALSE(plan.motion.has_value());
+    EXPECT_FALSE(plan.reason.empty());
+    // Refused after the search found a strike the linear model accepts: the motion's verdict.
+    if (plan.compensation && plan.outcome.infeasibility == Infeasibility::kRobotLimit) {
+      ++refused_for_the_motion;
+      EXPECT_FALSE(plan.outcome.robot.feasible);
+      EXPECT_NE(plan.reason.find("the robot cannot make the strike"), std::string::npos)
+          << plan.reason;
+    }
+  }
+  std::printf("[ suite    ] %zu balls: %d feasible with a motion, %d refused for the motion\n",
+              suite.size(), feasible, refused_for_the_motion);
+  EXPECT_GT(feasible, 20);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Rule 5 refuses
 
