@@ -110,6 +110,58 @@ class TwoServers : public CliFixture {
     }
     return got;
   }
+  // A and B, both listening; with serve_two_playing, A's realtime match.
+  struct Servers {
+    std::unique_ptr<ServeChild> a, b;
+    unsigned short pa = 0, pb = 0;
+    std::int64_t id = -1;
+  };
+  void serve_two(Servers& s, const std::string& lease = "2") {
+    s.a = serve("a", lease);
+    s.b = serve("b", lease);
+    s.pa = s.a->port();
+    s.pb = s.b->port();
+    ASSERT_NE(s.pa, 0);
+    ASSERT_NE(s.pb, 0);
+  }
+  // serve_two, then a realtime best-of-7 match (random, against the beginner) started on A.
+  void serve_two_playing(Servers& s, int seed, const std::string& lease = "2") {
+    ASSERT_NO_FATAL_FAILURE(serve_two(s, lease));
+    s.id = start_match(s.pa, R"({"strategy": "random", "opponent": "beginner", "best_of": 7, )"
+                             R"("pace": "realtime", "seed": )" +
+                                 std::to_string(seed) + "}");
+    ASSERT_GE(s.id, 0);
+  }
+  // A match the coach starts on the server at `port` (`fields`: the request's body): its id, or
+  // -1 (a failure added) when it is not created.
+  static std::int64_t start_match(unsigned short port, const std::string& fields) {
+    const auto created = http_request(port, bhttp::verb::post, "/api/matches", fields, coach());
+    EXPECT_EQ(created.result_int(), 201u) << created.body();
+    if (created.result_int() != 201u) return -1;
+    return json::parse(created.body())["id"].get<std::int64_t>();
+  }
+  // The watcher's first message of `type` (none after `limit` of silence).
+  static std::optional<json> first_of(Watcher& w, const std::string& type,
+                                      std::chrono::milliseconds limit = std::chrono::seconds(30)) {
+    while (auto m = w.read(limit)) {
+      if ((*m)["type"] == type) return m;
+    }
+    return std::nullopt;
+  }
+  // A match's whole stored stream, every page of it, from the server at `port`.
+  static std::vector<json> stored_stream(unsigned short port, const std::string& match_path) {
+    std::vector<json> stored;
+    std::string token;
+    do {
+      const auto page = json::parse(http_request(port, bhttp::verb::get,
+                                                 match_path + "/events?page_size=200" +
+                                                     (token.empty() ? "" : "&page_token=" + token))
+                                        .body());
+      for (const json& e : page["events"]) stored.push_back(e);
+      token = page["next_page_token"].is_string() ? page["next_page_token"].get<std::string>() : "";
+    } while (!token.empty());
+    return stored;
+  }
   static void subscribe(Watcher& w, const json& match) {
     w.send({{"type", "subscribe"}, {"match", match}, {"token", kToken}});
     const auto m = w.read();
@@ -123,11 +175,10 @@ class TwoServers : public CliFixture {
 std::unique_ptr<PostgresServer> TwoServers::pg_;
 
 TEST_F(TwoServers, AMatchOnAIsWatchedOnBWithTheSameStreamAndTheSameHistory) {
-  auto a = serve("a");
-  auto b = serve("b");
-  const unsigned short pa = a->port(), pb = b->port();
-  ASSERT_NE(pa, 0);
-  ASSERT_NE(pb, 0);
+  Servers servers;
+  ASSERT_NO_FATAL_FAILURE(serve_two(servers));
+  auto &a = servers.a, &b = servers.b;
+  const unsigned short pa = servers.pa, pb = servers.pb;
   Watcher on_a(pa), on_b(pb);
   subscribe(on_a, "all");
   subscribe(on_b, "all");
@@ -143,13 +194,10 @@ TEST_F(TwoServers, AMatchOnAIsWatchedOnBWithTheSameStreamAndTheSameHistory) {
   }
   EXPECT_EQ(on_a_config["config"]["margin"], 0.3) << on_a_config.dump();
 
-  const auto created =
-      http_request(pa, bhttp::verb::post, "/api/matches",
-                   R"({"strategy": "corner", "opponent": "beginner", "best_of": 1, "seed": 5,)"
-                   R"( "preset": "paper"})",
-                   coach());
-  ASSERT_EQ(created.result_int(), 201u) << created.body();
-  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  const auto id =
+      start_match(pa, R"({"strategy": "corner", "opponent": "beginner", "best_of": 1, "seed": 5,)"
+                      R"( "preset": "paper"})");
+  ASSERT_GE(id, 0);
   const std::vector<json> seen_a = until_over(on_a, id);
   const std::vector<json> seen_b = until_over(on_b, id);
   ASSERT_GT(seen_a.size(), 5u) << a->log();
@@ -185,18 +233,11 @@ TEST_F(TwoServers, AMatchOnAIsWatchedOnBWithTheSameStreamAndTheSameHistory) {
 }
 
 TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
-  auto a = serve("a");
-  auto b = serve("b");
-  const unsigned short pa = a->port(), pb = b->port();
-  ASSERT_NE(pa, 0);
-  ASSERT_NE(pb, 0);
-  const auto created =
-      http_request(pa, bhttp::verb::post, "/api/matches",
-                   R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 3,)"
-                   R"( "pace": "realtime"})",
-                   coach());
-  ASSERT_EQ(created.result_int(), 201u) << created.body();
-  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  Servers servers;
+  ASSERT_NO_FATAL_FAILURE(serve_two_playing(servers, 3));
+  auto &a = servers.a, &b = servers.b;
+  const unsigned short pb = servers.pb;
+  const std::int64_t id = servers.id;
   Watcher on_b(pb);
   subscribe(on_b, id);
   // A coach on B: the command is checked on B (a bad one is B's 400) and applied on A.
@@ -257,24 +298,9 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
       json::parse(http_request(pb, bhttp::verb::get, "/api/matches/" + std::to_string(id)).body());
   EXPECT_EQ(row["status"], "aborted");
   // The stored stream ends with that match_over too.
-  const auto events =
-      json::parse(http_request(pb, bhttp::verb::get,
-                               "/api/matches/" + std::to_string(id) + "/events?page_size=200")
-                      .body());
-  std::string page_token = events.value("next_page_token", json()).is_string()
-                               ? events["next_page_token"].get<std::string>()
-                               : "";
-  json last = events["events"].back();
-  while (!page_token.empty()) {
-    const auto more = json::parse(http_request(pb, bhttp::verb::get,
-                                               "/api/matches/" + std::to_string(id) +
-                                                   "/events?page_size=200&page_token=" + page_token)
-                                      .body());
-    if (!more["events"].empty()) last = more["events"].back();
-    page_token =
-        more["next_page_token"].is_string() ? more["next_page_token"].get<std::string>() : "";
-  }
-  EXPECT_EQ(last, *over);
+  const std::vector<json> stored = stored_stream(pb, "/api/matches/" + std::to_string(id));
+  ASSERT_FALSE(stored.empty());
+  EXPECT_EQ(stored.back(), *over);
 }
 
 // A stalls (SIGSTOP) past its 2 s lease; B sweeps its realtime match aborted and ends the stream.
@@ -283,45 +309,25 @@ TEST_F(TwoServers, ACoachOnBSteersAsMatchAndBAbortsItAfterAIsKilled) {
 // (aborted) match, and the
 // history stays as B left it: no rally and no envelope stored after B's match_over.
 TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
-  auto a = serve("a");
-  auto b = serve("b");
-  const unsigned short pa = a->port(), pb = b->port();
-  ASSERT_NE(pa, 0);
-  ASSERT_NE(pb, 0);
-  const auto created =
-      http_request(pa, bhttp::verb::post, "/api/matches",
-                   R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 4,)"
-                   R"( "pace": "realtime"})",
-                   coach());
-  ASSERT_EQ(created.result_int(), 201u) << created.body();
-  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  Servers servers;
+  ASSERT_NO_FATAL_FAILURE(serve_two_playing(servers, 4));
+  auto &a = servers.a, &b = servers.b;
+  const unsigned short pa = servers.pa, pb = servers.pb;
+  const std::int64_t id = servers.id;
   const std::string match_path = "/api/matches/" + std::to_string(id);
   Watcher on_a(pa), on_b(pb), all_on_a(pa);
   subscribe(on_a, id);
   subscribe(on_b, id);
   subscribe(all_on_a, "all");
-  for (auto m = on_b.read(); m && (*m)["type"] != "point"; m = on_b.read()) {
-  }  // a rally stored first
+  first_of(on_b, "point");  // a rally stored first
   a->signal(SIGSTOP);
-  std::optional<json> over;
-  while (auto m = on_b.read()) {
-    if ((*m)["type"] == "match_over") {
-      over = m;
-      break;
-    }
-  }
+  const std::optional<json> over = first_of(on_b, "match_over");
   ASSERT_TRUE(over.has_value()) << b->log();
   EXPECT_EQ((*over)["payload"]["status"], "aborted");
   const json swept = json::parse(http_request(pb, bhttp::verb::get, match_path).body());
   a->signal(SIGCONT);
   // A's watcher gets one match_over, the aborted match (B's, relayed by A's feed, or A's own).
-  std::optional<json> a_over;
-  while (auto m = on_a.read(std::chrono::seconds(60))) {
-    if ((*m)["type"] == "match_over") {
-      a_over = m;
-      break;
-    }
-  }
+  const std::optional<json> a_over = first_of(on_a, "match_over", std::chrono::seconds(60));
   ASSERT_TRUE(a_over.has_value()) << a->log();
   EXPECT_EQ((*a_over)["payload"]["status"], "aborted");
   // A's next rally is fenced: the match ends there (the line comes at that rally's point).
@@ -359,18 +365,11 @@ TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
 // reconnected and caught up) hold the same envelopes in seq order with no gap or repeat, and the
 // rallies are stored once each, numbered in turn.
 TEST_F(TwoServers, BothServersCarryOnThroughARestartOfTheDatabase) {
-  auto a = serve("a", "15");  // a lease longer than the restart: B must not sweep A meanwhile
-  auto b = serve("b", "15");
-  const unsigned short pa = a->port(), pb = b->port();
-  ASSERT_NE(pa, 0);
-  ASSERT_NE(pb, 0);
-  const auto created =
-      http_request(pa, bhttp::verb::post, "/api/matches",
-                   R"({"strategy": "random", "opponent": "beginner", "best_of": 7, "seed": 6,)"
-                   R"( "pace": "realtime"})",
-                   coach());
-  ASSERT_EQ(created.result_int(), 201u) << created.body();
-  const auto id = json::parse(created.body())["id"].get<std::int64_t>();
+  Servers servers;  // a lease longer than the restart: B must not sweep A meanwhile
+  ASSERT_NO_FATAL_FAILURE(serve_two_playing(servers, 6, "15"));
+  auto &a = servers.a, &b = servers.b;
+  const unsigned short pa = servers.pa, pb = servers.pb;
+  const std::int64_t id = servers.id;
   const std::string match_path = "/api/matches/" + std::to_string(id);
   Watcher on_a(pa), on_b(pb);
   subscribe(on_a, id);
@@ -411,16 +410,7 @@ TEST_F(TwoServers, BothServersCarryOnThroughARestartOfTheDatabase) {
   ASSERT_EQ(seen_a.back()["type"], "match_over");
   EXPECT_EQ(seen_a.back()["payload"]["status"], "stopped") << a->log();
   // The stored stream, whole, in seq order; each watcher's from where it started.
-  std::vector<json> stored;
-  std::string token;
-  do {
-    const auto page = json::parse(http_request(pb, bhttp::verb::get,
-                                               match_path + "/events?page_size=200" +
-                                                   (token.empty() ? "" : "&page_token=" + token))
-                                      .body());
-    for (const json& e : page["events"]) stored.push_back(e);
-    token = page["next_page_token"].is_string() ? page["next_page_token"].get<std::string>() : "";
-  } while (!token.empty());
+  const std::vector<json> stored = stored_stream(pb, match_path);
   for (std::size_t i = 0; i < stored.size(); ++i) {
     ASSERT_EQ(stored[i]["seq"], static_cast<std::int64_t>(i)) << "a gap or a repeat stored";
   }

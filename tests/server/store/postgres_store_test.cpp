@@ -131,10 +131,12 @@ class PostgresStore : public ::testing::Test {
     if (!dir_.empty()) std::filesystem::remove_all(dir_, ignored);
   }
   // The leases' tests: a store whose clock stands still at `t` (its heartbeats renew nothing).
-  static StoreOptions at(std::chrono::system_clock::time_point t, std::chrono::milliseconds lease) {
+  static StoreOptions at(std::chrono::system_clock::time_point t, std::chrono::milliseconds lease,
+                         bool sweep = true) {
     StoreOptions o;
     o.clock = [t] { return t; };
     o.lease = lease;
+    o.sweep = sweep;
     return o;
   }
   static MatchInfo a_match() {
@@ -144,6 +146,15 @@ class PostgresStore : public ::testing::Test {
     return info;
   }
   static constexpr std::chrono::system_clock::time_point kT0{std::chrono::seconds(1797000000)};
+  // The fencing tests' two servers: A, stalled at kT0 with a 1 s lease, and B, a minute later,
+  // which sweeps A's running matches and sessions at its open.
+  std::unique_ptr<Store> stalled() const {
+    return Store::open_target(url_, at(kT0, std::chrono::milliseconds(1000)));
+  }
+  std::unique_ptr<Store> sweeper() const {
+    return Store::open_target(url_,
+                              at(kT0 + std::chrono::minutes(1), std::chrono::milliseconds(60000)));
+  }
 
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
   std::string url_;
@@ -236,27 +247,18 @@ void expect_same_answers(Store& lite_store, Store& pg_store) {
 // sleeps.
 TEST_F(PostgresStore, ARunningMatchIsAbortedOnlyAfterItsServersLeaseExpires) {
   using std::chrono::milliseconds;
-  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
-  auto at = [](std::chrono::system_clock::time_point t) {
-    StoreOptions o;
-    o.clock = [t] { return t; };
-    o.lease = milliseconds(60000);
-    return o;
-  };
-  auto a = Store::open_target(url_, at(t0));
+  const milliseconds lease(60000);
+  auto a = Store::open_target(url_, at(kT0, lease));
   ASSERT_FALSE(a->server_id().empty());
-  MatchInfo info;
-  info.strategy = "random";
-  info.opponent = "beginner";
-  const auto id = a->create_match(info);
+  const auto id = a->create_match(a_match());
   // Another server, half a lease later: A is alive.
-  auto b = Store::open_target(url_, at(t0 + milliseconds(30000)));
+  auto b = Store::open_target(url_, at(kT0 + milliseconds(30000), lease));
   EXPECT_NE(b->server_id(), a->server_id());
   EXPECT_EQ(b->aborted_at_open(), 0);
   EXPECT_EQ(b->match_status(id), "running");
   EXPECT_EQ(b->sweep_expired_leases(), 0);
-  // Two leases later A's heartbeat (still t0: its clock stands still) has expired.
-  auto c = Store::open_target(url_, at(t0 + milliseconds(120000)));
+  // Two leases later A's heartbeat (still kT0: its clock stands still) has expired.
+  auto c = Store::open_target(url_, at(kT0 + milliseconds(120000), lease));
   EXPECT_EQ(c->aborted_at_open(), 1);
   EXPECT_EQ(c->match_status(id), "aborted");
   EXPECT_EQ(a->match_status(id), "aborted");  // every server reads the same history
@@ -268,31 +270,20 @@ TEST_F(PostgresStore, ARunningMatchIsAbortedOnlyAfterItsServersLeaseExpires) {
 // (the command line's) aborts nothing, even long after.
 TEST_F(PostgresStore, EachServerIsJudgedByItsOwnLeaseAndOnlySweepersSweep) {
   using std::chrono::milliseconds;
-  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
-  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease, bool sweep) {
-    StoreOptions o;
-    o.clock = [t] { return t; };
-    o.lease = lease;
-    o.sweep = sweep;
-    return o;
-  };
-  auto a = Store::open_target(url_, at(t0, milliseconds(60000), true));
-  MatchInfo info;
-  info.strategy = "random";
-  info.opponent = "beginner";
-  const auto id = a->create_match(info);
+  auto a = Store::open_target(url_, at(kT0, milliseconds(60000), true));
+  const auto id = a->create_match(a_match());
   // 30 s later a server with a 1 s lease: A's own 60 s lease still holds.
-  auto b = Store::open_target(url_, at(t0 + milliseconds(30000), milliseconds(1000), true));
+  auto b = Store::open_target(url_, at(kT0 + milliseconds(30000), milliseconds(1000), true));
   EXPECT_EQ(b->aborted_at_open(), 0);
   EXPECT_EQ(b->sweep_expired_leases(), 0);
   EXPECT_EQ(b->match_status(id), "running");
   // Long after A's lease, a store that does not sweep leaves the match alone.
-  auto cli = Store::open_target(url_, at(t0 + milliseconds(600000), milliseconds(1000), false));
+  auto cli = Store::open_target(url_, at(kT0 + milliseconds(600000), milliseconds(1000), false));
   EXPECT_EQ(cli->aborted_at_open(), 0);
   EXPECT_EQ(cli->sweep_expired_leases(), 0);
   EXPECT_EQ(cli->match_status(id), "running");
   // A sweeper then does, and reports the match to its callback (once).
-  auto c = Store::open_target(url_, at(t0 + milliseconds(61000), milliseconds(1000), true));
+  auto c = Store::open_target(url_, at(kT0 + milliseconds(61000), milliseconds(1000), true));
   EXPECT_EQ(c->aborted_at_open(), 1);
   std::vector<std::int64_t> reported;
   c->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
@@ -309,19 +300,8 @@ TEST_F(PostgresStore, EachServerIsJudgedByItsOwnLeaseAndOnlySweepersSweep) {
 // stream, a game, its end, a status): the row stays as B left it; a training session's results
 // likewise. A's new matches are written.
 TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNothingMore) {
-  using std::chrono::milliseconds;
-  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
-  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease) {
-    StoreOptions o;
-    o.clock = [t] { return t; };
-    o.lease = lease;
-    return o;
-  };
-  auto a = Store::open_target(url_, at(t0, milliseconds(1000)));
-  MatchInfo info;
-  info.strategy = "random";
-  info.opponent = "beginner";
-  const auto id = a->create_match(info);
+  auto a = stalled();
+  const auto id = a->create_match(a_match());
   auto w = a->match_writer(id);
   auto point = [](int r) {
     match::PointEvent p;
@@ -338,7 +318,7 @@ TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNot
   t.strategy = "corner";
   const auto session = a->create_training_session(t);
 
-  auto b = Store::open_target(url_, at(t0 + milliseconds(60000), milliseconds(60000)));
+  auto b = sweeper();
   ASSERT_EQ(b->aborted_at_open(), 2);  // the match and the session
   const json swept = get_match_json(*b, id);
   ASSERT_EQ(swept["status"], "aborted");
@@ -370,7 +350,7 @@ TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNot
   EXPECT_EQ(b->last_event_seq(id), -1) << "nothing of A's stored after the sweep";
 
   // A's own later match is A's: written as usual.
-  const auto next = a->create_match(info);
+  const auto next = a->create_match(a_match());
   auto w2 = a->match_writer(next);
   w2->on_rally_started(0, match::Player::kRobot);
   EXPECT_NO_THROW(w2->on_point(point(0)));
@@ -383,19 +363,8 @@ TEST_F(PostgresStore, AStalledServersMatchThatAnotherAbortedIsFencedAndWritesNot
 // that the match is still running and A's, and write nothing: the row and the stream stay as B
 // left them, and A's match_over part that follows is not stored either.
 TEST_F(PostgresStore, AGameAndAnEndWrittenAfterAnotherServerSweptTheMatchAreRefused) {
-  using std::chrono::milliseconds;
-  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
-  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease) {
-    StoreOptions o;
-    o.clock = [t] { return t; };
-    o.lease = lease;
-    return o;
-  };
-  auto a = Store::open_target(url_, at(t0, milliseconds(1000)));
-  MatchInfo info;
-  info.strategy = "random";
-  info.opponent = "beginner";
-  const auto id = a->create_match(info);
+  auto a = stalled();
+  const auto id = a->create_match(a_match());
   auto w = a->match_writer(id);
   w->on_rally_started(0, match::Player::kRobot);
   match::PointEvent p;
@@ -405,7 +374,7 @@ TEST_F(PostgresStore, AGameAndAnEndWrittenAfterAnotherServerSweptTheMatchAreRefu
   p.score = {11, 0};
   w->on_point(p);  // the deciding rally, committed before the stall
 
-  auto b = Store::open_target(url_, at(t0 + milliseconds(60000), milliseconds(60000)));
+  auto b = sweeper();
   ASSERT_EQ(b->aborted_at_open(), 1);
   const json swept = get_match_json(*b, id);
   ASSERT_EQ(swept["status"], "aborted");
@@ -428,25 +397,14 @@ TEST_F(PostgresStore, AGameAndAnEndWrittenAfterAnotherServerSweptTheMatchAreRefu
 
 // mark_match the same: a match another server swept is not marked stopped over the abort.
 TEST_F(PostgresStore, AStatusWrittenAfterAnotherServerSweptTheMatchIsRefused) {
-  using std::chrono::milliseconds;
-  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
-  auto at = [](std::chrono::system_clock::time_point t, milliseconds lease) {
-    StoreOptions o;
-    o.clock = [t] { return t; };
-    o.lease = lease;
-    return o;
-  };
-  auto a = Store::open_target(url_, at(t0, milliseconds(1000)));
-  MatchInfo info;
-  info.strategy = "random";
-  info.opponent = "beginner";
-  const auto id = a->create_match(info);
-  auto b = Store::open_target(url_, at(t0 + milliseconds(60000), milliseconds(60000)));
+  auto a = stalled();
+  const auto id = a->create_match(a_match());
+  auto b = sweeper();
   ASSERT_EQ(b->aborted_at_open(), 1);
   a->mark_match(id, "stopped");
   EXPECT_NO_THROW(a->flush());
   EXPECT_EQ(b->match_status(id), "aborted");
-  const auto mine = a->create_match(info);  // A's own are marked as usual
+  const auto mine = a->create_match(a_match());  // A's own are marked as usual
   a->mark_match(mine, "stopped");
   EXPECT_NO_THROW(a->flush());
   EXPECT_EQ(b->match_status(mine), "stopped");
@@ -458,10 +416,9 @@ TEST_F(PostgresStore, AStatusWrittenAfterAnotherServerSweptTheMatchIsRefused) {
 // PeerFeed's, a sweeper's) is written. A's own match takes its parts, the one after A's own end
 // included, and no sweeper's.
 TEST_F(PostgresStore, AStreamPartAppendedAfterAnotherServerSweptTheMatchIsRefused) {
-  using std::chrono::milliseconds;
-  auto a = Store::open_target(url_, at(kT0, milliseconds(1000)));
+  auto a = stalled();
   const auto id = a->create_match(a_match());
-  auto b = Store::open_target(url_, at(kT0 + milliseconds(60000), milliseconds(60000)));
+  auto b = sweeper();
   ASSERT_EQ(b->aborted_at_open(), 1);
   auto part = [](std::int64_t seq, const std::string& type) {
     return EventRecord{std::nullopt, seq, seq,
