@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -189,12 +190,22 @@ void PeerFeed::deliver(std::int64_t id, std::int64_t seq, std::string text, bool
   if (hub_) hub_->publish_last(id, message);
 }
 
-// {"match", "type", "payload"}.
+// {"id", "match", "type", "payload"} (an earlier server's without "id": applied as it comes).
 void PeerFeed::on_command(const std::string& body) {
   if (!matches_) return;
   const api::json command = api::json::parse(body);
   const std::int64_t id = command.at("match").get<std::int64_t>();
   if (!matches_->is_running(id)) return;  // another server's, or over
+  // Once per id: its notice is sent again when the sender's connection was lost during the
+  // commit that sent it (the writer replays it), and a repeat would change the match twice.
+  if (const auto it = command.find("id"); it != command.end() && it->is_string()) {
+    if (!commands_.insert(it->get<std::string>()).second) return;
+    commands_order_.push_back(it->get<std::string>());
+    if (commands_order_.size() > kCommandsKept) {
+      commands_.erase(commands_order_.front());
+      commands_order_.pop_front();
+    }
+  }
   const std::string type = command.at("type").get<std::string>();
   const int from = type == "set_objectives" ? matches_->set_objectives(id, command.at("payload"))
                                             : matches_->set_strategy(id, command.at("payload"));
@@ -250,8 +261,10 @@ std::string event_notice(std::int64_t match, std::int64_t seq, bool last,
 
 void forward_command(store::Store& store, std::int64_t id, const std::string& type,
                      const api::json& payload) {
-  const std::string body =
-      api::dump_json(api::json{{"match", id}, {"type", type}, {"payload", payload}});
+  static std::atomic<std::uint64_t> sent{0};  // with the server's id, each command's own
+  const std::string command = store.server_id() + "/" + std::to_string(++sent);
+  const std::string body = api::dump_json(
+      api::json{{"id", command}, {"match", id}, {"type", type}, {"payload", payload}});
   store.send_notice("command", body);  // std::invalid_argument when too large (the caller's 413)
 }
 

@@ -79,6 +79,9 @@ class PeerFeed {
   std::set<std::int64_t> ended_;               // matches whose match_over was handed out
   std::deque<std::int64_t> ended_order_;       // the same, oldest first (bounds ended_)
   static constexpr std::size_t kEndedKept = 4096;
+  std::set<std::string> commands_;          // the ids of the commands applied (forward_command's)
+  std::deque<std::string> commands_order_;  // the same, oldest first (bounds commands_)
+  static constexpr std::size_t kCommandsKept = 4096;
   // The matches a lease sweep aborted, queued by the store's callback for the thread, and those
   // follow() was asked for.
   std::mutex expired_mutex_;
@@ -94,8 +97,8 @@ std::string event_notice(std::int64_t match, std::int64_t seq, bool last,
                          const std::string& envelope);
 
 // A coach's command (set_objectives / set_strategy, already validated) for match `id`, which
-// runs on another server: sent to it. The objectives_changed / strategy_changed of its stream
-// tell from which rally it applies.
+// runs on another server: sent to it, with an id of its own (the receiver applies each id once).
+// The objectives_changed / strategy_changed of its stream tell from which rally it applies.
 void forward_command(store::Store& store, std::int64_t id, const std::string& type,
                      const api::json& payload);
 

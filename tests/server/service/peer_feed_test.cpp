@@ -16,7 +16,9 @@
 #include "server/api/json_util.hpp"
 #include "server/hub/hub.hpp"
 #include "server/service/match_recorder.hpp"
+#include "server/service/match_service.hpp"
 #include "server/service/peer_feed.hpp"
+#include "server/service/settings.hpp"
 #include "server/store/store.hpp"
 #include "tests/support/postgres_server.hpp"
 
@@ -310,6 +312,73 @@ TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) 
   const auto stored = b.store->list_events_after(id, 3, 10);
   ASSERT_EQ(stored.records.size(), 1u);
   EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], over);
+}
+
+// A command's notice sent again (the writer replays a NOTIFY whose connection was lost during
+// its commit) is applied once. B plays a realtime match; a coach's set_objectives forwarded from
+// A reaches it, then the very same notice again, and rallies pass: one objectives_changed for
+// it. A second command (another id) is applied as usual.
+TEST_F(PeerFeedTest, ACommandsNoticeSentAgainIsAppliedOnce) {
+  auto a = store::Store::open_target(url_);
+  auto c = store::Store::open_target(url_);
+  const auto spy = c->notice_feed();  // C hears what A sends
+  auto on_b = store::Store::open_target(url_);
+  Settings settings(on_b.get());
+  hub::Hub hub;
+  auto inbox = std::make_shared<Inbox>();
+  hub.subscribe_all(inbox);
+  MatchServiceOptions options;
+  options.workers = 1;
+  options.time_scale = 0.05;
+  MatchService matches(*on_b, settings, &hub, options);
+  PeerFeed feed(*on_b, &hub, &settings, &matches);
+  feed.start();
+  const auto id = matches
+                      .start(json{{"strategy", "corner"},
+                                  {"opponent", "beginner"},
+                                  {"best_of", 7},
+                                  {"pace", "realtime"}})
+                      .at("id")
+                      .get<std::int64_t>();
+  auto objectives = [](double weight) {
+    return json{
+        {"objectives",
+         json::array({{{"quantity", "landing_speed"}, {"goal", "max"}, {"weight", weight}}})}};
+  };
+  // How many of B's envelopes of the match are of `type` (with objectives of `weight`).
+  auto count = [&](const std::string& type, double weight = -1.0) {
+    int n = 0;
+    for (const json& m : inbox->wait_for(0)) {
+      if (m["match"] != id || m["type"] != type) continue;
+      if (weight < 0 || m["payload"]["objectives"][0]["weight"] == weight) ++n;
+    }
+    return n;
+  };
+  auto eventually = [](auto f) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!f() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return f();
+  };
+  ASSERT_TRUE(eventually([&] { return count("rally_started") > 0; }));
+  forward_command(*a, id, "set_objectives", objectives(0.25));
+  std::string sent;
+  ASSERT_TRUE(eventually([&] {
+    for (const store::Notice& n : spy->wait(std::chrono::milliseconds(0))) {
+      if (n.topic == "command") sent = n.body;
+    }
+    return !sent.empty();
+  })) << "A's command not heard";
+  ASSERT_TRUE(eventually([&] { return count("objectives_changed", 0.25) == 1; }));
+  a->send_notice("command", sent);  // the same notice again
+  const int rallies = count("rally_started");
+  ASSERT_TRUE(eventually([&] { return count("rally_started") >= rallies + 2; }));
+  forward_command(*a, id, "set_objectives", objectives(0.75));
+  ASSERT_TRUE(eventually([&] { return count("objectives_changed", 0.75) == 1; }));
+  EXPECT_EQ(count("objectives_changed", 0.25), 1) << "a command applied twice";
+  EXPECT_NE(json::parse(sent).value("id", std::string()), "") << sent;
+  matches.stop(id);
 }
 
 }  // namespace
