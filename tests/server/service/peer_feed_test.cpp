@@ -22,6 +22,11 @@
 #include "server/store/store.hpp"
 #include "tests/support/postgres_server.hpp"
 
+// One test here stops the database under two stores, whose connection may be lost while a
+// prepared statement runs: libpqxx 6.4 then leaks a libpq result (postgres_restart_test.cpp
+// says how), which LeakSanitizer would report; the library's, suppressed in this binary only.
+extern "C" const char* __lsan_default_suppressions() { return "leak:PQmakeEmptyPGresult\n"; }
+
 namespace pingpong::service {
 namespace {
 
