@@ -74,6 +74,9 @@ class Store::Impl {
   // `sweep` (aborted_by, schema/0009_swept.sql), one of new_sweep()'s.
   int sweep_expired(database::Connection& db, const std::string& sweep,
                     std::vector<std::int64_t>* matches = nullptr);
+  // The rows `sweep` marked (a replay in doubt: its lost COMMIT's), its matches in `matches`.
+  int marked_by(database::Connection& db, const std::string& sweep,
+                std::vector<std::int64_t>* matches);
   // "<server id>/<n>": a new sweep's mark, taken before its job (a replay keeps it).
   std::string new_sweep() { return server_id_ + "/" + std::to_string(++sweeps_); }
   // Hands `matches` to on_leases_expired's callback (or keeps them for it, at open).

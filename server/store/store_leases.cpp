@@ -33,6 +33,24 @@ void Store::Impl::insert_server(database::Connection& db) {
   st.exec();
 }
 
+// The rows `sweep` marked aborted (a sweep whose COMMIT was lost, replayed in doubt: what it
+// made, if it was made), and the matches among them appended to `matches` (when given).
+int Store::Impl::marked_by(database::Connection& db, const std::string& sweep,
+                           std::vector<std::int64_t>* matches) {
+  int marked = 0;
+  for (const char* table : {"matches", "training_sessions"}) {
+    database::Statement st(
+        db, std::string("SELECT id FROM ") + table + " WHERE aborted_by = ? ORDER BY id");
+    st.bind(1, sweep);
+    while (st.step()) {
+      ++marked;
+      if (matches != nullptr && table == std::string_view("matches"))
+        matches->push_back(st.column(0).as_int64());
+    }
+  }
+  return marked;
+}
+
 // The expired leases' rows, in one transaction: a running row is orphaned when no live server
 // (its expires_at not passed; a row from before 0008 without one: its heartbeat within this
 // server's lease) is its server; then the expired servers are forgotten.
@@ -67,14 +85,8 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
   if (writer_.replaying_in_doubt()) {
     // Its COMMIT was lost, and may have been made: then the rows marked then are not marked
     // again, and are found by the mark instead (their matches' streams still to be ended).
-    marked = 0;
     if (matches != nullptr) matches->clear();
-    for (const char* table : {"matches", "training_sessions"}) {
-      database::Statement st(
-          db, std::string("SELECT id FROM ") + table + " WHERE aborted_by = ? ORDER BY id");
-      st.bind(1, sweep);
-      take(st, table);
-    }
+    marked = marked_by(db, sweep, matches);
   }
   database::Statement gone(db, std::string("DELETE FROM servers WHERE id NOT IN (") + kAlive + ")");
   gone.bind(1, t);
@@ -114,7 +126,13 @@ void Store::Impl::start_heartbeat() {
               if (!options_.sweep) return;
               // Back from an outage of its own: the others lost the database too and may not
               // have renewed yet, so their leases are judged once a lease has passed.
-              if (writer_.reconnected_within(options_.lease)) return;
+              if (writer_.reconnected_within(options_.lease)) {
+                // This job's own sweep, replayed after its COMMIT was lost (always just after a
+                // reconnection, so here): the rows it marked, if that COMMIT was made, are
+                // aborted and no later sweep finds them; their matches are reported now or never.
+                if (writer_.replaying_in_doubt()) marked_by(db, sweep, &expired);
+                return;
+              }
               if (const int n = sweep_expired(db, sweep, &expired); n > 0) {
                 spdlog::warn(
                     "store: {} match(es) or session(s) of a server whose lease expired "

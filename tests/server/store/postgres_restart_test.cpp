@@ -13,6 +13,7 @@
 #include <chrono>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -104,6 +105,20 @@ class PostgresRestart : public ::testing::Test {
       return ended > 0;
     });
     return ended;
+  }
+
+  // Every commit that asks for it waits for a synchronous standby (that does not exist), once
+  // the reload is seen (pg_reload_conf only signals the postmaster, which signals the sessions:
+  // a sweep sent before that would commit without waiting). Reset with
+  // ALTER SYSTEM RESET synchronous_standby_names.
+  void ask_for_a_standby(database::Connection& admin) const {
+    admin.exec("ALTER SYSTEM SET synchronous_standby_names = 'nobody'");
+    admin.exec("SELECT pg_reload_conf()");
+    eventually([&] {
+      return count(
+                 "SELECT count(*) FROM pg_settings WHERE name = 'synchronous_standby_names' "
+                 "AND setting = 'nobody'") == 1;
+    });
   }
 
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
@@ -324,8 +339,7 @@ TEST_F(PostgresRestart, ASweepWhoseCommitIsInDoubtStillReportsTheMatchesItAborte
       "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
       "CREATE TRIGGER sweep_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
       "'aborted' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
-  admin->exec("ALTER SYSTEM SET synchronous_standby_names = 'nobody'");
-  admin->exec("SELECT pg_reload_conf()");
+  ask_for_a_standby(*admin);
   struct Reset {  // whatever happens, the server commits without a standby again
     database::Connection& db;
     ~Reset() {
@@ -339,6 +353,59 @@ TEST_F(PostgresRestart, ASweepWhoseCommitIsInDoubtStillReportsTheMatchesItAborte
   EXPECT_EQ(swept.get(), 1);
   EXPECT_EQ(reported, std::vector<std::int64_t>{id}) << "the aborted match not reported";
   b->on_leases_expired({});
+  EXPECT_EQ(b->match_status(id), "aborted");
+}
+
+// The same lost COMMIT in the sweep real servers run, the heartbeat's: B's heartbeat sweeps A's
+// expired match, and its session is ended while the COMMIT waits for the standby. The heartbeat
+// is replayed just after the reconnection, when a server back from an outage does not sweep;
+// the rows its lost COMMIT marked are aborted, so no later sweep finds them, and the match must
+// be reported then.
+TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatchesItAborted) {
+  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+  auto admin = database::open_postgres(url_);
+  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the others'
+  StoreOptions oa;
+  oa.clock = [t0] { return t0; };  // A's renewals stand still: expired after a second
+  oa.lease = milliseconds(1000);
+  oa.sweep = false;
+  auto a = Store::open_target(url_, oa);
+  const auto id = a->create_match(info());
+  std::atomic<int> later{0};  // seconds
+  StoreOptions ob;
+  ob.clock = [t0, &later] { return t0 + std::chrono::seconds(later.load()); };
+  ob.lease = milliseconds(1500);  // B's heartbeat renews and sweeps every half second
+  auto b = Store::open_target(url_, ob);
+  std::mutex mutex;
+  std::vector<std::int64_t> reported;
+  b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+    std::lock_guard lock(mutex);
+    reported.insert(reported.end(), ids.begin(), ids.end());
+  });
+  admin->exec(
+      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
+      "CREATE TRIGGER sweep_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
+      "'aborted' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
+  ask_for_a_standby(*admin);
+  struct Reset {  // whatever happens, the server commits without a standby again
+    database::Connection& db;
+    ~Reset() {
+      db.exec("ALTER SYSTEM RESET synchronous_standby_names");
+      db.exec("SELECT pg_reload_conf()");
+    }
+  } reset{*admin};
+  later = 60;  // A's lease has expired, B's has not
+  EXPECT_EQ(end_sessions_waiting_for("SyncRep"), 1);
+  EXPECT_TRUE(eventually(
+      [&] {
+        std::lock_guard lock(mutex);
+        return !reported.empty();
+      },
+      std::chrono::seconds(5)))
+      << "the match the heartbeat's sweep aborted was never reported";
+  b->on_leases_expired({});
+  EXPECT_EQ(reported, std::vector<std::int64_t>{id});
   EXPECT_EQ(b->match_status(id), "aborted");
 }
 
