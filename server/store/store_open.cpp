@@ -272,9 +272,19 @@ void Store::Impl::post_status(const char* table, std::int64_t id, std::string st
           st.bind(2, at);
         }
         st.bind(3, id);
-        // Refused: another server's abort, or this write's own commit before a lost connection
-        // (then nothing more is written for the match either).
-        if (!exec_fenced(st, 4, guard)) fence(id);
+        if (exec_fenced(st, 4, guard)) return;
+        // Refused. This write's own commit before a lost connection (a replay in doubt) left the
+        // status it writes, on a row still this server's that no sweep marked: the match is
+        // still ours, and the end of its stream, kept after this, is written. Anything else is
+        // another server's abort: nothing more is written for the match.
+        auto& row =
+            writer_.stmt(db, "SELECT status, aborted_by, server_id FROM matches WHERE id = ?");
+        row.bind(1, id);
+        const bool ours = row.step() && row.column(0).as_text() == status &&
+                          row.column(1).is_null() && !row.column(2).is_null() &&
+                          row.column(2).as_text() == server_id_;
+        row.reset();
+        if (!ours) fence(id);
       },
       Replay::kDeferred);
 }

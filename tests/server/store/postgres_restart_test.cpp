@@ -409,5 +409,43 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
   EXPECT_EQ(b->match_status(id), "aborted");
 }
 
+// A match's end whose COMMIT was made but whose answer was lost (the same standby trick, on the
+// status update): replayed in doubt, the fenced UPDATE finds the row ended already, by this
+// write's own commit, and the end of the stream kept after it (its match_over, with the notice
+// the other servers end their watchers' streams with) is still written, not dropped as if
+// another server had aborted the match.
+TEST_F(PostgresRestart, AMatchEndWhoseCommitIsInDoubtStillWritesTheKeptEndOfItsStream) {
+  auto admin = database::open_postgres(url_);
+  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the others'
+  StoreOptions o;
+  o.sweep = false;
+  auto s = Store::open_target(url_, o);
+  const auto id = s->create_match(info());
+  admin->exec(
+      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
+      "CREATE TRIGGER end_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
+      "'stopped' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
+  ask_for_a_standby(*admin);
+  struct Reset {  // whatever happens, the server commits without a standby again
+    database::Connection& db;
+    ~Reset() {
+      db.exec("ALTER SYSTEM RESET synchronous_standby_names");
+      db.exec("SELECT pg_reload_conf()");
+    }
+  } reset{*admin};
+  s->mark_match(id, "stopped");
+  EventRecord over;
+  over.first_seq = 0;
+  over.last_seq = 0;
+  over.envelopes = "[{\"type\":\"match_over\",\"seq\":0}]";
+  s->keep_events(id, over, "event", "match_over");
+  EXPECT_EQ(end_sessions_waiting_for("SyncRep"), 1);
+  EXPECT_NO_THROW(s->flush());
+  EXPECT_EQ(s->match_status(id), "stopped");
+  EXPECT_EQ(count("SELECT count(*) FROM match_events WHERE match_id = " + std::to_string(id)), 1)
+      << "the kept end of the stream was dropped";
+}
+
 }  // namespace
 }  // namespace pingpong::store
