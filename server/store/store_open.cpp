@@ -96,8 +96,15 @@ void Store::Impl::open() {
     try {
       register_server();
       if (options_.sweep) aborted_at_open_ = sweep_expired(*db_, new_sweep(), &expired_at_open_);
+    } catch (const database::ConnectionLost& e) {  // a StoreError, not a database::Error
+      server_id_.clear();  // the writer never started: ~Impl leaves the row to its lease
+      throw StoreUnavailable(file_.string() + ": " + e.what());
     } catch (const database::Error& e) {
+      server_id_.clear();
       throw StoreError(file_.string() + ": " + e.what());
+    } catch (...) {
+      server_id_.clear();
+      throw;
     }
     writer_.start(
         db_, [this] { return connect_postgres(file_.string()); }, options_.outage_wait);
@@ -239,6 +246,10 @@ void Store::Impl::open_postgres() {
       try {
         db_->exec(m.sql);
         db_->exec("UPDATE pingpong_schema_version SET version = " + std::to_string(m.version));
+      } catch (const database::ConnectionLost& e) {  // before its COMMIT: nothing of it is made
+        throw StoreUnavailable(where + ": migration postgresql/" + m.name + " failed: " + e.what() +
+                               " (rolled back; the database stays at schema version " +
+                               std::to_string(version) + ")");
       } catch (const database::Error& e) {
         throw StoreError(where + ": migration postgresql/" + m.name + " failed: " + e.what() +
                          " (rolled back; the database stays at schema version " +
@@ -246,6 +257,8 @@ void Store::Impl::open_postgres() {
       }
       tx.commit();
     }
+  } catch (const database::ConnectionLost& e) {
+    throw StoreUnavailable(where + ": " + e.what());
   } catch (const StoreError&) {
     throw;
   } catch (const std::exception& e) {

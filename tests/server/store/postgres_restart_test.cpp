@@ -447,5 +447,46 @@ TEST_F(PostgresRestart, AMatchEndWhoseCommitIsInDoubtStillWritesTheKeptEndOfItsS
       << "the kept end of the stream was dropped";
 }
 
+// A connection lost while a store opens (its session ended while the open's sweep, then a
+// migration, waits for a lock another session holds) is StoreUnavailable naming the database,
+// and a migration's says that it was rolled back and at which version the database stays.
+TEST_F(PostgresRestart, AConnectionLostWhileItOpensSaysWhereAndWhatWasRolledBack) {
+  Store::open_target(url_);  // migrated, and closed
+  auto admin = database::open_postgres(url_);
+  auto opening = [&] {
+    try {
+      Store::open_target(url_);
+      ADD_FAILURE() << "opened on a connection ended meanwhile";
+    } catch (const StoreUnavailable& e) {
+      return std::string(e.what());
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not StoreUnavailable: " << e.what();
+    }
+    return std::string();
+  };
+  admin->exec("BEGIN; LOCK TABLE matches IN ACCESS EXCLUSIVE MODE");
+  auto swept = std::async(std::launch::async, opening);
+  EXPECT_EQ(end_sessions_waiting_for("relation"), 1);
+  admin->exec("ROLLBACK");
+  const std::string sweep = swept.get();
+  EXPECT_EQ(sweep.rfind(url_ + ": ", 0), 0u) << sweep;
+  EXPECT_NE(sweep.find("lost"), std::string::npos) << sweep;
+
+  // Back at schema version 8: 0009 is applied again, and waits for the lock.
+  admin->exec(
+      "ALTER TABLE matches DROP COLUMN aborted_by; ALTER TABLE training_sessions DROP COLUMN "
+      "aborted_by; UPDATE pingpong_schema_version SET version = 8");
+  admin->exec("BEGIN; LOCK TABLE matches IN ACCESS EXCLUSIVE MODE");
+  auto migrated = std::async(std::launch::async, opening);
+  EXPECT_EQ(end_sessions_waiting_for("relation"), 1);
+  admin->exec("ROLLBACK");
+  const std::string migration = migrated.get();
+  EXPECT_EQ(migration.rfind(url_ + ": migration postgresql/0009", 0), 0u) << migration;
+  EXPECT_NE(migration.find("(rolled back; the database stays at schema version 8)"),
+            std::string::npos)
+      << migration;
+  EXPECT_EQ(count("SELECT version FROM pingpong_schema_version"), 8);
+}
+
 }  // namespace
 }  // namespace pingpong::store
