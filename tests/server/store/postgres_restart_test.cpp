@@ -290,7 +290,9 @@ TEST_F(PostgresRestart, AfterAnOutageAServerGivesTheOthersALeaseToRenewBeforeItS
 // Retry-After, a retry may succeed; not the 500 of a failed statement), and the broken
 // connection is not used again: the next read answers.
 TEST_F(PostgresRestart, AReadWhoseConnectionBreaksMidQueryIsUnavailableAndTheNextReadAnswers) {
-  auto s = Store::open_target(url_);
+  StoreOptions o;
+  o.sweep = false;  // a heartbeat's sweep would wait for the same lock, and be ended too
+  auto s = Store::open_target(url_, o);
   const auto id = s->create_match(info());
   ASSERT_EQ(s->match_status(id), "running");  // the pool holds an idle connection now
   auto lock = database::open_postgres(url_);
