@@ -101,5 +101,41 @@ TEST(PostgresSchema, AppliesInOrderAndMatchesSqlitesTablesColumnForColumn) {
   }
 }
 
+// The sweeps' marks (aborted_by, looked up by a sweep replayed in doubt) have a partial index in
+// both dialects (schema/0010_swept_index.sql), of the marked rows only.
+TEST(PostgresSchema, BothDialectsIndexTheSweepsMarksOfTheMarkedRowsOnly) {
+  const auto dir = std::filesystem::temp_directory_path() / "pingpong_pg_schema_index_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "store.db";
+  Store::open(file).reset();
+  {
+    SQLite::Database sqlite(file.string(), SQLite::OPEN_READONLY);
+    SQLite::Statement q(sqlite,
+                        "SELECT count(*) FROM sqlite_schema WHERE type = 'index' AND name IN "
+                        "('matches_by_sweep', 'training_sessions_by_sweep') AND sql LIKE "
+                        "'%(aborted_by)%WHERE aborted_by IS NOT NULL'");
+    ASSERT_TRUE(q.executeStep());
+    EXPECT_EQ(q.getColumn(0).getInt(), 2) << "SQLite";
+  }
+  std::filesystem::remove_all(dir);
+
+  pingpong::testing::PostgresServer server;
+  if (!server.available()) GTEST_SKIP() << server.why_not();
+  server.create_database("schema_index_test");
+  auto db = database::open_postgres(server.url("schema_index_test"));
+  for (const Migration& m : postgres_migrations()) {
+    database::Transaction tx(*db);
+    db->exec(m.sql);
+    tx.commit();
+  }
+  EXPECT_EQ(database::query_int(*db,
+                                "SELECT count(*) FROM pg_indexes WHERE indexname IN "
+                                "('matches_by_sweep', 'training_sessions_by_sweep') AND indexdef "
+                                "LIKE '%(aborted_by) WHERE (aborted_by IS NOT NULL)'"),
+            2)
+      << "PostgreSQL";
+}
+
 }  // namespace
 }  // namespace pingpong::store
