@@ -85,7 +85,7 @@ planner::StrikePlan plan_and_record(const RobotTurnConfig& config,
   step.origin = origin;
   step.frames = frames;
   step.racket = request.robot ? request.robot->racket : robot::RacketState{};
-  step.feasible = plan.feasible && plan.motion.has_value();
+  step.feasible = plan.feasible;  // with a racket state, a feasible plan carries its motion
   step.motion = plan.motion;
   step.evaluations = plan.evaluations;
   step.wall_time = config.clock ? config.clock() - begin : 0.0;
@@ -95,16 +95,6 @@ planner::StrikePlan plan_and_record(const RobotTurnConfig& config,
   return plan;
 }
 using physics::Vec3;
-
-// The plan a turn ends with when it strikes nothing: one the planner found feasible but whose
-// motion could not be planned is told as infeasible, with the reason.
-planner::StrikePlan without_motion_infeasible(planner::StrikePlan plan) {
-  if (plan.feasible && !plan.motion) {
-    plan.feasible = false;
-    plan.reason = "the robot cannot plan the strike's motion within its limits";
-  }
-  return plan;
-}
 
 // The strategy's intent with the coach's terms appended (at most kMaxObjectives in all).
 ShotIntent choose_intent(const RobotTurnConfig& config, const RallyContext& context,
@@ -202,16 +192,11 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
   robot::RacketState at_bounce;
   at_bounce.position = model.robot.ready;
   planner::StrikePlan first;
-  // A plan the robot can make: feasible and with its motion. A strike the planner finds
-  // feasible but whose motion cannot be planned (at the world's meeting point after
-  // compensation, or through the follow-through and back to the ready pose) is not one: as in
-  // the camera mode, it is neither adopted nor struck.
-  auto usable = [](const planner::StrikePlan& p) { return p.feasible && p.motion.has_value(); };
   if (has_prediction) {
     request.ball = predicted_bounce;
     request.robot = planner::RobotStart{at_bounce, predicted_time};
     first = plan_and_record(config, request, 0.0, predicted_time, 0, turn);
-    if (usable(first)) {
+    if (first.feasible) {  // plan_strike: a feasible plan with a racket state has its motion
       first.motion->state_at(bounce_time, &at_bounce.position, &at_bounce.velocity, nullptr);
       // The wrist's move is short (≤ 0.1 s for 30°) and starts at once, so by the bounce it is
       // almost always at rest at the first strike's angles, which the replan assumes.
@@ -227,8 +212,8 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
   }
   request.robot = planner::RobotStart{at_bounce, 0.0};
   planner::StrikePlan replan = plan_and_record(config, request, bounce_time, bounce_time, 0, turn);
-  const bool first_usable = usable(first);
-  const bool replan_feasible = usable(replan);
+  const bool first_usable = first.feasible;
+  const bool replan_feasible = replan.feasible;
   if (first_usable) turn->history.front().adopted = true;  // the racket moves on it
   if (replan_feasible) {
     turn->history.back().adopted = true;
@@ -242,7 +227,7 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     turn->feasible = true;
     turn->strike = strike_of(turn->plan, predicted_time - bounce_time);
   } else {
-    turn->plan = without_motion_infeasible(std::move(replan));
+    turn->plan = std::move(replan);
   }
   if (turn->feasible) {
     // The state it struck from: the observation at the bounce, or the prediction it planned on.
@@ -465,7 +450,7 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     turn->observed_bounce_time = current->checked.origin;
   }
   if (!current) {
-    if (tried) turn->plan = without_motion_infeasible(std::move(last_tried));
+    if (tried) turn->plan = std::move(last_tried);
     else turn->plan.reason = turn->chose ? "no plan" : "no estimate of a bounce on the robot's half";
     return;
   }

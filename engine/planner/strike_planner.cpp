@@ -469,8 +469,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     const double error = local.compensation && local.compensation->world.lands
                              ? local.compensation->world.error
                              : local.outcome.error;
-    const bool motion_ok = !request.robot || local.motion.has_value();
-    if (local.feasible && motion_ok &&
+    if (local.feasible &&
         (!local.target_valid || error <= request.options.restart_tolerance)) {
       return local;
     }
