@@ -1,6 +1,10 @@
 #include "server/service/match_recorder.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "server/api/event_api.hpp"
 #include "server/api/history_api.hpp"
@@ -55,6 +59,8 @@ void MatchRecorder::before_rally(int rally_index, match::RallyControl& control) 
 
 void MatchRecorder::on_rally_started(int rally_index, match::Player server) {
   writer_->on_rally_started(rally_index, server);
+  rally_strikes_.clear();
+  rally_landed_ = 0;
   emit("rally_started", api::encode_rally_started(rally_index, server, score_, games_));
 }
 
@@ -67,11 +73,17 @@ void MatchRecorder::on_strike_planned(const planner::StrikePlan& plan,
                                       const match::ShotIntent& intent,
                                       const match::StrikePlanInfo& info) {
   writer_->on_strike_planned(plan, intent, info);
+  if (!info.serve) rally_strikes_.push_back(info.strike_in_rally);
   emit("strike_planned", api::encode_strike_planned(plan, intent, info));
 }
 
 void MatchRecorder::on_strike_executed(const match::StrikeExecuted& strike) {
   writer_->on_strike_executed(strike);
+  // A landing the writer counts in the row's `landed`: a planned return's (MatchWriter's match).
+  if (strike.landed && std::find(rally_strikes_.begin(), rally_strikes_.end(),
+                                 strike.strike_in_rally) != rally_strikes_.end()) {
+    ++rally_landed_;
+  }
   emit("strike_executed", api::encode_strike_executed(strike));
 }
 
@@ -86,6 +98,8 @@ void MatchRecorder::on_point(const match::PointEvent& point) {
   games_ = point.games;
   const hub::Message text = envelope("point", api::encode_point(point));
   writer_->on_point(point);
+  landed_ += rally_landed_;  // committed with the rally
+  rally_landed_ = 0;
   last_rally_ = point.rally_index;
   rally_in_play_.reset();
   publish(text);
@@ -140,9 +154,11 @@ void MatchRecorder::finish() noexcept {
   }
 }
 
-// The Match as its end will be written (match_writer.cpp): the summary's outcome and totals
-// over the row as it was created; without a summary (the match failed, and was marked so, or
-// another server aborted it), aborted.
+// The Match as its end will be written (match_writer.cpp) and then read (api::match_json): the
+// summary's outcome, totals, losses, medians and event hash, the finished_at the writer posted
+// the end with, the score and landings of the rallies committed, over the row as it was
+// created; without a summary (the match failed, and was marked so, or another server aborted
+// it), aborted.
 api::json MatchRecorder::end_as_written() const {
   api::json m = started_match_.is_object() ? started_match_ : api::json::object();
   if (!summary_) {
@@ -150,14 +166,33 @@ api::json MatchRecorder::end_as_written() const {
     return m;
   }
   const match::MatchSummary& s = *summary_;
+  // A REAL as the store writes it (NULL unless finite) and reads it back.
+  const auto real = [](double v) { return std::isfinite(v) ? api::json(v) : api::json(); };
   m["status"] = s.stopped ? "stopped" : "finished";
+  m["finished_at"] = writer_->finished_at() ? api::json(*writer_->finished_at()) : api::json();
   m["winner"] = s.stopped ? api::json() : api::json(std::string(match::to_string(s.winner)));
   api::json games = api::json::array();
   for (const auto& [robot, opponent] : s.games) games.push_back({robot, opponent});
   m["games"] = std::move(games);
+  m["score"] = {score_.first, score_.second};
   m["rallies"] = s.rallies;
   m["robot_strikes"] = s.robot_strikes;
   m["robot_returns_on_table"] = s.robot_returns_on_table;
+  // The summary's mean is 0 when nothing landed; the row says null unless a committed rally's
+  // strike landed.
+  m["mean_landing_error"] = landed_ > 0 ? api::json(s.mean_landing_error) : api::json();
+  m["robot_losses"] = {{"infeasible", s.robot_losses.infeasible},
+                       {"missed", s.robot_losses.missed},
+                       {"out", s.robot_losses.out},
+                       {"net", s.robot_losses.net}};
+  const match::EstimateError& e = s.median_estimate_error;
+  m["median_estimate_error"] = api::json();  // null when its position is (columns.cpp)
+  if (std::isfinite(e.position)) {
+    m["median_estimate_error"] = {
+        {"position", e.position}, {"velocity", real(e.velocity)}, {"spin", real(e.spin)}};
+  }
+  m["median_plans"] = s.median_plans;
+  m["event_hash"] = fmt::format("{:016x}", s.event_hash);  // 16 hex digits, as written
   return m;
 }
 

@@ -97,6 +97,10 @@ class MatchRecorder final : public match::MatchObserver {
   std::optional<int> last_rally_;     // the last rally that ended (a game_over's)
   std::pair<int, int> score_{0, 0}, games_{0, 0};
   std::optional<match::MatchSummary> summary_;  // on_match_over's
+  // The row's `landed` (strikes that landed, of the committed rallies), as the writer counts it:
+  // the returns planned in the rally in play (StrikePlanInfo::strike_in_rally) and its landings.
+  std::vector<int> rally_strikes_;
+  int rally_landed_ = 0, landed_ = 0;
   std::exception_ptr store_error_;
 };
 

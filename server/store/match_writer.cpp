@@ -414,6 +414,7 @@ void MatchWriter::on_match_over(const match::MatchSummary& summary) {
   auto* store = store_;
   const auto id = match_id_;
   const std::string at = store->now();
+  finished_at_ = at;
   store->writer_.post(  // absolute: written again after a lost connection, kept through an outage
       [store, id, summary, at](database::Connection& db) {
         write_match_over(*store, db, id, summary, at);

@@ -67,6 +67,9 @@ class MatchWriter final : public match::MatchObserver {
   void on_point(const match::PointEvent& p) override;
   void on_game_over(const match::GameOver& g) override;
   void on_match_over(const match::MatchSummary& summary) override;
+  // The finished_at on_match_over's end is written with (nullopt before it): what the row says
+  // once the end is written, even when it is kept through an outage.
+  const std::optional<std::string>& finished_at() const { return finished_at_; }
 
  private:
   Store::Impl* store_;
@@ -77,6 +80,7 @@ class MatchWriter final : public match::MatchObserver {
   PendingRally rally_;
   match::BallIncoming incoming_;
   bool have_incoming_ = false;
+  std::optional<std::string> finished_at_;
 };
 
 }  // namespace pingpong::store

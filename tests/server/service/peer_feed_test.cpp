@@ -249,10 +249,67 @@ TEST_F(PeerFeedTest, TheMatchOfAServerWhoseLeaseExpiredIsEndedAndTheEndStored) {
   EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], got[0]);
 }
 
+// A best-of-one match the robot wins in one rally, with a return that landed, its game and its
+// summary (the losses, medians and event hash an end stores); `before_the_game` runs after the
+// deciding rally's commit (an outage starts there).
+template <class F>
+void play_one_rally(MatchRecorder& recorder, F before_the_game) {
+  recorder.on_match_started(match::MatchConfig{});
+  recorder.on_rally_started(0, match::Player::kRobot);
+  planner::StrikePlan plan;
+  plan.feasible = true;
+  plan.strike << 0.31, 1.5, 4.25, 0.5, 0.125, -0.0625;
+  match::ShotIntent intent;
+  intent.target = {0.75, 0.25};
+  match::StrikePlanInfo info;
+  info.plans = 2;
+  recorder.on_strike_planned(plan, intent, info);
+  match::StrikeExecuted strike;
+  strike.hit = true;
+  strike.landed = true;
+  strike.on_opponent_half = true;
+  strike.landing = {0.875, 0.25};
+  strike.target = intent.target;
+  recorder.on_strike_executed(strike);
+  match::PointEvent point;
+  point.winner = match::Player::kRobot;
+  point.reason_text = "net";
+  point.score = {1, 0};
+  point.games = {1, 0};
+  recorder.on_point(point);  // the deciding rally (best of one, to one), committed
+  before_the_game();
+  match::GameOver game;
+  game.score = {1, 0};
+  game.games = {1, 0};
+  recorder.on_game_over(game);
+  match::MatchSummary summary;
+  summary.winner = match::Player::kRobot;
+  summary.games = {{1, 0}};
+  summary.rallies = 1;
+  summary.robot_strikes = 1;
+  summary.robot_returns_on_table = 1;
+  summary.mean_landing_error = 0.125;
+  summary.robot_losses = {1, 0, 2, 0};
+  summary.median_estimate_error = {0.015625, 0.25, 3.5};
+  summary.median_plans = 2.0;
+  summary.robot_points = 1;
+  summary.event_hash = 0x00c0ffee12345678ULL;  // its text keeps the leading zeros
+  recorder.on_match_over(summary);
+  recorder.finish();
+}
+
+// A match's payload without what differs between two matches played alike.
+json alike(json payload) {
+  for (const char* key : {"id", "started_at", "finished_at"}) payload.erase(key);
+  return payload;
+}
+
 // A match that ends during an outage longer than outage_wait: its deciding rally is committed,
 // then the database stops, and its game, end and the rest of its stream wait for it. A's
-// watchers get the match_over as it will be stored (finished, the robot's), not a made-up abort;
-// once the database is back the end, the stream's last parts and the notice are written in that
+// watchers get the match_over as it will be stored (finished, the robot's), not a made-up abort:
+// field for field the row read once the database is back (finished_at, the medians, the event
+// hash and the losses included), and what the same match ended with the database up carries.
+// Once the database is back the end, the stream's last parts and the notice are written in that
 // order, so the row and the stored stream say the same, and B's watchers get that match_over.
 TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) {
   using std::chrono::milliseconds;
@@ -264,6 +321,19 @@ TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) 
   hub::Hub hub_a;
   auto mine = std::make_shared<Inbox>();
   hub_a.subscribe_all(mine);
+  // The same match, ended with the database up: what a normal end announces.
+  const auto normal_id = a->create_match(info());
+  {
+    MatchRecorder recorder(*a, normal_id, match_payload(*a, normal_id), &hub_a);
+    play_one_rally(recorder, [] {});
+  }
+  const auto normal = mine->wait_for(7);
+  ASSERT_EQ(normal.size(), 7u);
+  const json normal_over = normal.back();
+  ASSERT_EQ(normal_over["type"], "match_over");
+  EXPECT_EQ(normal_over["payload"], match_payload(*b.store, normal_id));
+  EXPECT_TRUE(normal_over["payload"]["finished_at"].is_string()) << normal_over;
+
   const auto id = a->create_match(info());
   struct Outage {  // whatever happens, the next test finds the database up
     pingpong::testing::PostgresServer& pg;
@@ -280,41 +350,40 @@ TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) 
   } down{*pg_};
   {
     MatchRecorder recorder(*a, id, match_payload(*a, id), &hub_a);
-    recorder.on_match_started(match::MatchConfig{});
-    recorder.on_rally_started(0, match::Player::kRobot);
-    match::PointEvent point;
-    point.winner = match::Player::kRobot;
-    point.reason_text = "net";
-    point.score = {1, 0};
-    point.games = {1, 0};
-    recorder.on_point(point);  // the deciding rally (best of one, to one), committed
-    ASSERT_EQ(seqs(b.inbox->wait_for(3)), (std::vector<std::int64_t>{0, 1, 2}));
-    down.stop();
-    match::GameOver game;
-    game.score = {1, 0};
-    game.games = {1, 0};
-    recorder.on_game_over(game);
-    match::MatchSummary summary;
-    summary.winner = match::Player::kRobot;
-    summary.games = {{1, 0}};
-    summary.rallies = 1;
-    recorder.on_match_over(summary);
-    recorder.finish();
+    play_one_rally(recorder, [&] {
+      const auto heard = b.inbox->wait_for(7 + 5);
+      ASSERT_EQ(heard.size(), 7u + 5u);
+      EXPECT_EQ(heard.back()["seq"], 4) << "the rally's point";
+      down.stop();
+    });
   }
-  const auto here = mine->wait_for(5);
-  ASSERT_EQ(seqs(here), (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+  std::vector<json> here;
+  for (const json& m : mine->wait_for(7 + 7)) {
+    if (m["match"] == id) here.push_back(m);
+  }
+  ASSERT_EQ(seqs(here), (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6}));
   const json over = here.back();
   EXPECT_EQ(over["type"], "match_over");
   EXPECT_EQ(over["payload"]["status"], "finished") << "announced, not what will be stored";
   EXPECT_EQ(over["payload"]["winner"], "robot");
+  EXPECT_EQ(alike(over["payload"]), alike(normal_over["payload"]))
+      << "the kept end is not what a normal end announces";
+  EXPECT_TRUE(over["payload"]["finished_at"].is_string()) << over;
   down.end();
-  const auto there = b.inbox->wait_for(5);
-  ASSERT_EQ(seqs(there), (std::vector<std::int64_t>{0, 1, 2, 3, 4})) << "B's watchers: no end";
+  std::vector<json> there;
+  for (const json& m : b.inbox->wait_for(7 + 7)) {
+    if (m["match"] == id) there.push_back(m);
+  }
+  ASSERT_EQ(seqs(there), (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6}))
+      << "B's watchers: no end";
   EXPECT_EQ(there.back(), over);
-  EXPECT_EQ(there[3], here[3]);  // the game_over, from the stored stream
+  EXPECT_EQ(there[5], here[5]);  // the game_over, from the stored stream
   EXPECT_NO_THROW(a->flush());
   EXPECT_EQ(b.store->match_status(id), "finished");
-  const auto stored = b.store->list_events_after(id, 3, 10);
+  // Field for field what is stored (REST's match without its games_detail), on either server.
+  EXPECT_EQ(over["payload"], match_payload(*b.store, id));
+  EXPECT_EQ(over["payload"], match_payload(*a, id));
+  const auto stored = b.store->list_events_after(id, 5, 10);
   ASSERT_EQ(stored.records.size(), 1u);
   EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], over);
 }
