@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <cstdio>
 #include <iostream>
+#include <string_view>
 
 #include "server/store/columns.hpp"
 #include "server/store/match_writer.hpp"
@@ -81,38 +82,113 @@ bool Store::writes_kept() const { return impl_->writer_.kept() > 0; }
 
 std::int64_t Store::create_match(const MatchInfo& info) {
   const std::string at = impl_->now();
-  return impl_->writer_.call([this, &info, &at](database::Connection& db) {
-    auto& st = impl_->writer_.stmt(
-        db,
-        "INSERT INTO matches (status, strategy, params, opponent, "
-        "opponent_profile, best_of, seed, pace, preset, started_at, "
-        "robot, robot_description, sensing, camera, server_id) "
-        "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
-    st.bind(1, info.strategy);
-    st.bind(2, blob_text(info.params));
-    st.bind(3, info.opponent);
-    if (info.opponent_profile.is_null()) {
-      st.bind_null(4);
-    } else {
-      st.bind(4, blob_text(info.opponent_profile));
+  return impl_->insert_running(
+      "matches",
+      "INSERT INTO matches (status, strategy, params, opponent, "
+      "opponent_profile, best_of, seed, pace, preset, started_at, "
+      "robot, robot_description, sensing, camera, server_id, id) "
+      "VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id",
+      15, [&info, &at](database::Statement& st) {
+        st.bind(1, info.strategy);
+        st.bind(2, blob_text(info.params));
+        st.bind(3, info.opponent);
+        if (info.opponent_profile.is_null()) {
+          st.bind_null(4);
+        } else {
+          st.bind(4, blob_text(info.opponent_profile));
+        }
+        st.bind(5, info.best_of);
+        st.bind(6, static_cast<std::int64_t>(info.seed));
+        st.bind(7, info.pace);
+        st.bind(8, info.preset);
+        st.bind(9, at);
+        bind_robot(st, 10, info.robot, info.robot_description);
+        bind_sensing(st, 12, info.sensing, info.camera);
+        return 14;  // the server's id
+      });
+}
+
+// PostgreSQL: the id comes from the table's sequence before the INSERT, so that a replay after
+// a connection lost during its commit (in doubt) finds whether the row was written: a sequence
+// never hands out a number twice, so a row with that id is this insert's own. Found running and
+// this server's, it is the new row (its caller carries on); found aborted, a sweep marked it
+// while this server was away past its lease, and the start fails; not found, nothing was
+// committed and it is inserted. A call that fails after such a loss (the database not back within
+// outage_wait) posts the row's abort, kept for the database: a row written then is not left
+// running under a live server with nobody playing it. SQLite: the id is the file's own.
+std::int64_t Store::Impl::insert_running(const char* table, const std::string& sql, int id_index,
+                                         const std::function<int(database::Statement&)>& bind) {
+  const bool match = std::string_view(table) == "matches";
+  const std::string what = match ? "match" : "training session";
+  std::int64_t id = 0;  // the sequence's number, once taken (kept by a replay)
+  bool doubt = false;   // a connection was lost during the insert's commit
+  try {
+    return writer_.call(
+        [&](database::Connection& db) -> std::int64_t {
+          if (id != 0 && writer_.replaying_in_doubt()) {
+            auto& row = writer_.stmt(
+                db, std::string("SELECT status, server_id FROM ") + table + " WHERE id = ?");
+            row.bind(1, id);
+            if (row.step()) {
+              const bool ours = row.column(0).as_text() == "running" && !row.column(1).is_null() &&
+                                row.column(1).as_text() == server_id_;
+              row.reset();
+              if (!ours) {
+                doubt = false;  // resolved: aborted already
+                throw StoreUnavailable(file_.string() + ": " + what + " " + std::to_string(id) +
+                                       " was written, but the connection was lost during its "
+                                       "commit and another server marked it aborted meanwhile; "
+                                       "it is not started");
+              }
+              spdlog::info(
+                  "store: {}: {} {}: the connection was lost during its insert's commit; it was "
+                  "written, and goes on",
+                  file_.string(), what, id);
+              return id;
+            }
+            row.reset();  // not written: inserted now
+          }
+          try {
+            if (postgres_ && id == 0) {
+              auto& next = writer_.stmt(
+                  db, std::string("SELECT nextval(pg_get_serial_sequence('") + table + "', 'id'))");
+              if (!next.step()) throw StoreError(std::string(table) + ": no id from its sequence");
+              id = next.column(0).as_int64();
+              next.reset();
+            }
+            auto& st = writer_.stmt(db, sql);
+            const int server = bind(st);
+            if (server_id_.empty()) {
+              st.bind_null(server);
+            } else {
+              st.bind(server, server_id_);
+            }
+            if (id == 0) {
+              st.bind_null(id_index);  // SQLite's rowid
+            } else {
+              st.bind(id_index, id);
+            }
+            if (!st.step()) throw StoreError("the insert returned no id");
+            const std::int64_t written = st.column(0).as_int64();
+            st.reset();
+            return written;
+          } catch (const database::ConnectionLost& e) {
+            if (e.in_doubt() && id != 0) doubt = true;
+            throw;
+          }
+        },
+        postgres_ ? Replay::kAlways : Replay::kIfNotCommitted);
+  } catch (const std::exception&) {
+    if (doubt) {
+      spdlog::warn(
+          "store: {}: {} {}: the connection was lost during its insert's commit and the "
+          "database did not answer again in time; it is not started, and marked aborted once "
+          "the database is back if it was written",
+          file_.string(), what, id);
+      post_status(table, id, "aborted");
     }
-    st.bind(5, info.best_of);
-    st.bind(6, static_cast<std::int64_t>(info.seed));
-    st.bind(7, info.pace);
-    st.bind(8, info.preset);
-    st.bind(9, at);
-    bind_robot(st, 10, info.robot, info.robot_description);
-    bind_sensing(st, 12, info.sensing, info.camera);
-    if (impl_->server_id_.empty()) {
-      st.bind_null(14);
-    } else {
-      st.bind(14, impl_->server_id_);
-    }
-    if (!st.step()) throw StoreError("the insert returned no id");
-    const std::int64_t id = st.column(0).as_int64();
-    st.reset();
-    return id;
-  });
+    throw;
+  }
 }
 
 std::unique_ptr<MatchWriter> Store::match_writer(std::int64_t match_id, EventBuffer* events) {

@@ -102,6 +102,12 @@ class Store::Impl {
     return st.exec() > 0 || !fence;
   }
 
+  // A new running row of `table` (matches or training_sessions) by `sql`, an INSERT … RETURNING
+  // id whose placeholders `bind` fills, answering the index of the server's id; the row's id is
+  // bound at `id_index`. Synchronous; a connection lost during its commit is resolved by the id
+  // (store.cpp). Answers the id.
+  std::int64_t insert_running(const char* table, const std::string& sql, int id_index,
+                              const std::function<int(database::Statement&)>& bind);
   // Sets the status of row `id` of `table` (matches or training_sessions), finished_at now, or
   // cleared for "running". The caller has checked the status.
   void post_status(const char* table, std::int64_t id, std::string status);

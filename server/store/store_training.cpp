@@ -9,32 +9,25 @@ namespace pingpong::store {
 
 std::int64_t Store::create_training_session(const TrainingInfo& info) {
   const std::string at = impl_->now();
-  return impl_->writer_.call([this, &info, &at](database::Connection& db) {
-    auto& st = impl_->writer_.stmt(
-        db,
-        "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
-        "params, seed, preset, started_at, robot, robot_description, "
-        "sensing, camera, server_id) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
-        "RETURNING id");
-    st.bind(1, blob_text(info.drill));
-    st.bind(2, info.drill_name);
-    st.bind(3, info.strategy);
-    st.bind(4, blob_text(info.params));
-    st.bind(5, static_cast<std::int64_t>(info.seed));
-    st.bind(6, info.preset);
-    st.bind(7, at);
-    bind_robot(st, 8, info.robot, info.robot_description);
-    bind_sensing(st, 10, info.sensing, info.camera);
-    if (impl_->server_id_.empty()) {
-      st.bind_null(12);
-    } else {
-      st.bind(12, impl_->server_id_);
-    }
-    if (!st.step()) throw StoreError("the insert returned no id");
-    const std::int64_t id = st.column(0).as_int64();
-    st.reset();
-    return id;
-  });
+  // Looked up by its id after a connection lost during its commit (Impl::insert_running).
+  return impl_->insert_running(
+      "training_sessions",
+      "INSERT INTO training_sessions (status, drill, drill_name, strategy, "
+      "params, seed, preset, started_at, robot, robot_description, "
+      "sensing, camera, server_id, id) VALUES ('running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?) RETURNING id",
+      13, [&info, &at](database::Statement& st) {
+        st.bind(1, blob_text(info.drill));
+        st.bind(2, info.drill_name);
+        st.bind(3, info.strategy);
+        st.bind(4, blob_text(info.params));
+        st.bind(5, static_cast<std::int64_t>(info.seed));
+        st.bind(6, info.preset);
+        st.bind(7, at);
+        bind_robot(st, 8, info.robot, info.robot_description);
+        bind_sensing(st, 10, info.sensing, info.camera);
+        return 12;  // the server's id
+      });
 }
 
 void Store::finish_training_session(std::int64_t id, const match::DrillResult& result) {

@@ -121,6 +121,42 @@ class PostgresRestart : public ::testing::Test {
     });
   }
 
+  // The sessions opened from now on commit locally, without asking for a standby (the stores'
+  // sweeps at open among them): before opening the stores of a test that uses the next helper.
+  void commit_locally() const {
+    database::open_postgres(url_)->exec("ALTER DATABASE " + name_ +
+                                        " SET synchronous_commit = local");
+  }
+  // Until the answer is destroyed, the COMMIT of a transaction that fires `trigger` (named
+  // `name`; e.g. "AFTER INSERT ON matches FOR EACH ROW") waits for a synchronous standby that
+  // does not exist: its transaction alone asks for one (the others commit locally, once
+  // commit_locally() was called), and the test ends its session while it waits
+  // (end_sessions_waiting_for("SyncRep")): committed, and the connection lost during COMMIT.
+  struct WaitingCommits {
+    std::string url;
+    ~WaitingCommits() {  // on a connection of its own: the test may have restarted the server
+      try {
+        auto db = database::open_postgres(url);
+        db->exec("ALTER SYSTEM RESET synchronous_standby_names");
+        db->exec("SELECT pg_reload_conf()");
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "the server still waits for a standby: " << e.what();
+      }
+    }
+  };
+  std::unique_ptr<WaitingCommits> commits_wait_for_a_standby(const std::string& name,
+                                                             const std::string& trigger) const {
+    auto admin = database::open_postgres(url_);
+    admin->exec(
+        "CREATE OR REPLACE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ "
+        "BEGIN PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
+        "CREATE TRIGGER " +
+        name + " " + trigger + " EXECUTE FUNCTION wait_for_standby()");
+    auto waits = std::make_unique<WaitingCommits>(WaitingCommits{url_});
+    ask_for_a_standby(*admin);
+    return waits;
+  }
+
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
   std::string name_;
   std::string url_;
@@ -207,8 +243,8 @@ TEST_F(PostgresRestart, AWriteMadeWhileItRestartsWaitsForItAndIsWrittenOnce) {
 // The connection lost during COMMIT, for real: a deferred trigger ends its own session when
 // the transaction commits, once (a sequence, which no rollback undoes, says when). The rally's
 // outcome is then unknown to the writer; replayed, it looks for its key (match, rally) and is
-// written exactly once, and on_point succeeds. A new match (no key to look for) lost the same
-// way is reported, naming why, and not replayed.
+// written exactly once, and on_point succeeds. A new match lost the same way (nothing was
+// committed) is looked up by its id, not found, and inserted: once.
 TEST_F(PostgresRestart, AWriteWhoseConnectionIsLostDuringItsCommitIsNeverWrittenTwice) {
   auto s = Store::open_target(url_);
   const auto id = s->create_match(info());
@@ -235,15 +271,79 @@ TEST_F(PostgresRestart, AWriteWhoseConnectionIsLostDuringItsCommitIsNeverWritten
       "CREATE CONSTRAINT TRIGGER lose_match AFTER INSERT ON matches DEFERRABLE INITIALLY "
       "DEFERRED FOR EACH ROW EXECUTE FUNCTION lose_at_commit()");
   const auto before = count("SELECT count(*) FROM matches");
+  std::int64_t created = 0;
+  EXPECT_NO_THROW(created = s->create_match(info()));
+  EXPECT_EQ(count("SELECT count(*) FROM matches"), before + 1) << "replayed into a duplicate";
+  EXPECT_EQ(count("SELECT count(*) FROM matches WHERE status = 'running' AND id = " +
+                  std::to_string(created)),
+            1);
+  EXPECT_EQ(count("SELECT last_value FROM lose_once"), 2) << "the trigger did not fire twice";
+  EXPECT_NO_THROW(s->create_match(info()));  // the writer carries on
+  EXPECT_NO_THROW(s->flush());
+}
+
+// A new match whose COMMIT was made but whose answer was lost (its commit waits for a standby,
+// and its session is ended meanwhile): the replay finds the row by the id the store took from
+// the sequence before the insert, running and this server's, and create_match answers it: the
+// match goes on (its rallies are written), once, not left running with nobody playing it.
+TEST_F(PostgresRestart, ANewMatchWhoseCommitIsInDoubtIsFoundByItsIdAndGoesOn) {
+  commit_locally();
+  StoreOptions o;
+  o.sweep = false;
+  auto s = Store::open_target(url_, o);
+  const auto before = count("SELECT count(*) FROM matches");
+  const auto waits =
+      commits_wait_for_a_standby("start_waits", "AFTER INSERT ON matches FOR EACH ROW");
+  auto created = std::async(std::launch::async, [&] { return s->create_match(info()); });
+  EXPECT_EQ(end_sessions_waiting_for("SyncRep"), 1);
+  std::int64_t id = 0;
+  ASSERT_NO_THROW(id = created.get()) << "the written match was not resolved";
+  EXPECT_EQ(count("SELECT count(*) FROM matches"), before + 1) << "written twice, or not at all";
+  EXPECT_EQ(count("SELECT count(*) FROM matches WHERE id = " + std::to_string(id) +
+                  " AND status = 'running' AND server_id = '" + s->server_id() + "'"),
+            1);
+  EventBuffer events;
+  auto w = s->match_writer(id, &events);
+  std::int64_t seq = 0;
+  EXPECT_NO_THROW(rally(*w, events, 0, seq)) << "the match did not go on";
+  EXPECT_EQ(count("SELECT count(*) FROM rallies WHERE match_id = " + std::to_string(id)), 1);
+  EXPECT_NO_THROW(s->flush());
+}
+
+// The same in-doubt start, but the database stops while the COMMIT waits (its session ended, the
+// commit made) and is not back within outage_wait: create_match fails as unavailable (the coach
+// may start again), and the row its lost COMMIT wrote is marked aborted once the database is
+// back, not left running under a live server until it restarts.
+TEST_F(PostgresRestart, ANewMatchInDoubtWhileTheDatabaseStaysDownIsAbortedOnceItIsBack) {
+  commit_locally();
+  StoreOptions o;
+  o.sweep = false;
+  o.outage_wait = milliseconds(300);
+  auto s = Store::open_target(url_, o);
+  const auto waits =
+      commits_wait_for_a_standby("start_waits", "AFTER INSERT ON matches FOR EACH ROW");
+  auto created = std::async(std::launch::async, [&] { return s->create_match(info()); });
+  EXPECT_TRUE(eventually([&] {
+    return count("SELECT count(*) FROM pg_stat_activity WHERE datname = '" + name_ +
+                 "' AND wait_event = 'SyncRep'") == 1;
+  })) << "the insert's commit did not wait";
+  server_->stop();
   try {
-    s->create_match(info());
-    ADD_FAILURE() << "a new match whose commit was lost reported as made";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("whether it was written is unknown"), std::string::npos)
+    created.get();
+    ADD_FAILURE() << "a match started while the database was down";
+  } catch (const StoreUnavailable& e) {
+    EXPECT_NE(std::string(e.what()).find("the database is unavailable"), std::string::npos)
         << e.what();
   }
-  EXPECT_LE(count("SELECT count(*) FROM matches"), before + 1) << "replayed";
-  EXPECT_NO_THROW(s->create_match(info()));  // the writer carries on
+  server_->start();
+  EXPECT_EQ(count("SELECT count(*) FROM matches"), 1) << "the lost COMMIT was not made";
+  EXPECT_TRUE(eventually([&] {
+    s->healthy();  // a job for the writer: it reconnects, and writes what it kept
+    return count(
+               "SELECT count(*) FROM matches WHERE status = 'aborted' AND finished_at IS NOT "
+               "NULL") == 1;
+  })) << "the match written in doubt stays running";
+  EXPECT_EQ(count("SELECT count(*) FROM matches WHERE status = 'running'"), 0);
   EXPECT_NO_THROW(s->flush());
 }
 
