@@ -14,6 +14,19 @@
 
 namespace pingpong::store {
 
+namespace {
+
+// What a heartbeat's sweep marked: the same line whether its COMMIT was answered or was lost and
+// the replay found the rows by their mark.
+void log_marked(int n) {
+  if (n > 0) {
+    spdlog::warn("store: {} match(es) or session(s) of a server whose lease expired marked aborted",
+                 n);
+  }
+}
+
+}  // namespace
+
 void Store::Impl::register_server() {
   std::random_device device;
   char id[17];
@@ -130,15 +143,10 @@ void Store::Impl::start_heartbeat() {
                 // This job's own sweep, replayed after its COMMIT was lost (always just after a
                 // reconnection, so here): the rows it marked, if that COMMIT was made, are
                 // aborted and no later sweep finds them; their matches are reported now or never.
-                if (writer_.replaying_in_doubt()) marked_by(db, sweep, &expired);
+                if (writer_.replaying_in_doubt()) log_marked(marked_by(db, sweep, &expired));
                 return;
               }
-              if (const int n = sweep_expired(db, sweep, &expired); n > 0) {
-                spdlog::warn(
-                    "store: {} match(es) or session(s) of a server whose lease expired "
-                    "marked aborted",
-                    n);
-              }
+              log_marked(sweep_expired(db, sweep, &expired));
             },
             Replay::kAlways);  // absolute updates, a sweep that marks each row once
         report_expired(std::move(expired));

@@ -72,5 +72,8 @@ if(_pingpong_have_postgres)
   # postgres_restart_test: the throw-away server stopped and started again under a store: the
   # writes of the outage fail saying why (or wait for it), the next ones succeed on a new
   # connection, nothing is written twice.
-  pingpong_test(postgres_restart_test SOURCES postgres_restart_test.cpp LIBS pingpong_store)
+  # spdlog: its log lines are read (tests/support/log_capture.hpp).
+  find_package(spdlog REQUIRED)
+  pingpong_test(postgres_restart_test SOURCES postgres_restart_test.cpp
+                LIBS pingpong_store spdlog::spdlog)
 endif()

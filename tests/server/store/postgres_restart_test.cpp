@@ -22,6 +22,7 @@
 #include "server/store/database/postgres.hpp"
 #include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
+#include "tests/support/log_capture.hpp"
 #include "tests/support/postgres_server.hpp"
 
 // libpqxx 6.4 (Debian 12's) leaks a libpq result when the connection is lost while a prepared
@@ -462,8 +463,9 @@ TEST_F(PostgresRestart, ASweepWhoseCommitIsInDoubtStillReportsTheMatchesItAborte
 // expired match, and its session is ended while the COMMIT waits for the standby. The heartbeat
 // is replayed just after the reconnection, when a server back from an outage does not sweep;
 // the rows its lost COMMIT marked are aborted, so no later sweep finds them, and the match must
-// be reported then.
+// be reported then, and logged as the sweep whose COMMIT is answered logs it.
 TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatchesItAborted) {
+  pingpong::testing::LogCapture log;  // before the stores, whose threads log: it outlives them
   const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
   auto admin = database::open_postgres(url_);
   admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the others'
@@ -509,6 +511,10 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
   b->on_leases_expired({});
   EXPECT_EQ(reported, std::vector<std::int64_t>{id});
   EXPECT_EQ(b->match_status(id), "aborted");
+  EXPECT_EQ(log.count("store: 1 match(es) or session(s) of a server whose lease expired marked "
+                      "aborted"),
+            1u)
+      << "the replayed sweep's abort was not logged";
 }
 
 // A match's end whose COMMIT was made but whose answer was lost (the same standby trick, on the
