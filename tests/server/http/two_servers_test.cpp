@@ -319,7 +319,9 @@ TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
   subscribe(on_a, id);
   subscribe(on_b, id);
   subscribe(all_on_a, "all");
-  first_of(on_b, "point");  // a rally stored first
+  const std::optional<json> point = first_of(on_b, "point");  // a rally stored first
+  ASSERT_TRUE(point.has_value()) << a->log() << b->log();
+  EXPECT_EQ((*point)["match"], id);
   a->signal(SIGSTOP);
   const std::optional<json> over = first_of(on_b, "match_over");
   ASSERT_TRUE(over.has_value()) << b->log();

@@ -32,6 +32,17 @@ namespace {
 
 using api::json;
 
+// Polls `done` until it is true or `within` has passed; whether it became true.
+template <class F>
+bool eventually(F done, std::chrono::milliseconds within = std::chrono::seconds(60)) {
+  const auto deadline = std::chrono::steady_clock::now() + within;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
 class Inbox : public hub::Subscriber {
  public:
   void deliver(std::int64_t, const hub::Message& m) override {
@@ -40,14 +51,12 @@ class Inbox : public hub::Subscriber {
   }
   // The messages once there are `n` (or after 30 s, whatever came).
   std::vector<json> wait_for(std::size_t n) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (std::chrono::steady_clock::now() < deadline) {
-      {
-        std::lock_guard lock(mutex_);
-        if (got_.size() >= n) break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+    eventually(
+        [&] {
+          std::lock_guard lock(mutex_);
+          return got_.size() >= n;
+        },
+        std::chrono::seconds(30));
     std::lock_guard lock(mutex_);
     return got_;
   }
@@ -427,13 +436,6 @@ TEST_F(PeerFeedTest, ACommandsNoticeSentAgainIsAppliedOnce) {
       if (weight < 0 || m["payload"]["objectives"][0]["weight"] == weight) ++n;
     }
     return n;
-  };
-  auto eventually = [](auto f) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!f() && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return f();
   };
   ASSERT_TRUE(eventually([&] { return count("rally_started") > 0; }));
   forward_command(*a, id, "set_objectives", objectives(0.25));
