@@ -53,6 +53,10 @@ class PostgresServer {
     return "postgresql://pingpong@/" + name + "?host=" + root_.string() +
            "&port=" + std::to_string(kPort);
   }
+  // The Unix socket it listens on (a TCP proxy's target: tests/support/blackhole_proxy.hpp).
+  std::string socket_path() const {
+    return (root_ / (".s.PGSQL." + std::to_string(kPort))).string();
+  }
   // Stops the server as an operator's restart does (`pg_ctl stop -m fast`: its sessions are
   // ended, their open transactions rolled back), and start() brings it back on the same data
   // and socket: a test of what the clients do meanwhile.

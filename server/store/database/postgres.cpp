@@ -1,15 +1,23 @@
 #include "server/store/database/postgres.hpp"
 
+#include <fcntl.h>
 #include <libpq-fe.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <condition_variable>
+#include <cstdint>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <pqxx/pqxx>
 #include <string_view>
 #include <system_error>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -44,6 +52,154 @@ std::string double_text(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
+}
+
+using Clock = std::chrono::steady_clock;
+
+// Whether the server still runs a statement of backend `pid`, asked on a connection of its own
+// (`conninfo`, so within its connect_timeout when the database cannot be reached): its session is
+// there and active. True when that cannot be told (the session's state hidden from this role).
+bool still_running(const std::string& conninfo, int pid) {
+  PGconn* c = PQconnectdb(conninfo.c_str());
+  bool running = false;
+  if (PQstatus(c) == CONNECTION_OK) {
+    const std::string text = std::to_string(pid);
+    const char* values[] = {text.c_str()};
+    PGresult* r = PQexecParams(c,
+                               "SELECT count(*) FROM pg_stat_activity WHERE pid = $1 AND (state "
+                               "IS NULL OR state IN ('active', 'fastpath function call'))",
+                               1, nullptr, values, nullptr, nullptr, 0);
+    running = PQresultStatus(r) == PGRES_TUPLES_OK && PQntuples(r) == 1 &&
+              std::string_view(PQgetvalue(r, 0, 0)) != "0";
+    PQclear(r);
+  }
+  PQfinish(c);
+  return running;
+}
+
+// A connection as the watchdog sees it: a duplicate of its socket (shut down when it is found
+// dead; valid for the connection's life, whatever libpq does with its own), its backend, how to
+// reach the database again, and how long a statement may go without an answer before that is
+// checked (tcp_user_timeout; 0: never).
+struct Watched {
+  int fd = -1;
+  int pid = 0;
+  std::string conninfo;
+  std::chrono::milliseconds wait{0};
+};
+
+// The answer deadline (issue 20). TCP's timeouts (keepalives, tcp_user_timeout) find a broken
+// path only when nothing acknowledges what is sent; a path that stays up and goes silent (a
+// proxy, a NAT or a balancer in the way, a stuck server) acknowledges everything and answers
+// nothing, and libpq would wait for ever. So a statement without an answer for `wait` is
+// checked on a second connection: when the database cannot be reached within connect_timeout, or
+// no longer runs the statement, the connection's socket is shut down and the statement fails as
+// a lost connection. A long statement the server is still running is waited for, checked again
+// every `wait`. One thread for the process, ticking every 100 ms; never destroyed (it may be in a
+// check at exit).
+class Watchdog {
+ public:
+  static Watchdog& instance() {
+    static Watchdog* dog = new Watchdog;  // NOLINT: left to the process's end, with its thread
+    return *dog;
+  }
+  std::uint64_t arm(const Watched& w) {
+    std::lock_guard lock(mutex_);
+    if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
+    const std::uint64_t ticket = ++tickets_;
+    entries_.emplace(ticket, Entry{&w, Clock::now() + w.wait});
+    return ticket;
+  }
+  // Ends the watch; true when it found the connection dead and shut it down.
+  bool disarm(std::uint64_t ticket) {
+    std::unique_lock lock(mutex_);
+    // A check under way may shut the socket down: it is waited for (the connection and its
+    // socket must outlive the watch).
+    checked_.wait(lock, [&] { return checking_ != ticket; });
+    const auto it = entries_.find(ticket);
+    const bool fired = it != entries_.end() && it->second.fired;
+    if (it != entries_.end()) entries_.erase(it);
+    return fired;
+  }
+
+ private:
+  struct Entry {
+    const Watched* watched;
+    Clock::time_point deadline;
+    bool fired = false;
+  };
+  void run() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      tick_.wait_for(lock, std::chrono::milliseconds(100));
+      const auto now = Clock::now();
+      for (auto& [ticket, e] : entries_) {
+        if (e.fired || now < e.deadline) continue;
+        const Watched w = *e.watched;  // copied: the check runs unlocked
+        checking_ = ticket;
+        lock.unlock();
+        const bool running = still_running(w.conninfo, w.pid);
+        lock.lock();
+        // Still watched (disarm waits for the check), still without an answer.
+        auto& entry = entries_.at(ticket);
+        if (running) {
+          entry.deadline = Clock::now() + w.wait;
+        } else {
+          ::shutdown(w.fd, SHUT_RDWR);  // libpq's wait ends: the connection is lost
+          entry.fired = true;
+        }
+        checking_ = 0;
+        checked_.notify_all();
+        break;  // entries_ may have changed meanwhile: from the start at the next tick
+      }
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable tick_, checked_;
+  std::map<std::uint64_t, Entry> entries_;
+  std::uint64_t tickets_ = 0;
+  std::uint64_t checking_ = 0;
+  std::thread thread_;
+};
+
+// Watches `w` for the scope's statement (when it has an answer deadline): fired() says whether the
+// watchdog ended the connection.
+class Watch {
+ public:
+  explicit Watch(const Watched& w) : on_(w.wait.count() > 0 && w.fd >= 0) {
+    if (on_) ticket_ = Watchdog::instance().arm(w);
+  }
+  ~Watch() { end(); }
+  Watch(const Watch&) = delete;
+  Watch& operator=(const Watch&) = delete;
+  bool end() {
+    if (on_) {
+      fired_ = Watchdog::instance().disarm(ticket_);
+      on_ = false;
+    }
+    return fired_;
+  }
+
+ private:
+  bool on_;
+  bool fired_ = false;
+  std::uint64_t ticket_ = 0;
+};
+
+// What the watchdog needs of `c`, opened with `conninfo` (with_connection_defaults()'s).
+Watched watched(pqxx::connection& c, const std::string& conninfo) {
+  Watched w;
+  w.conninfo = conninfo;
+  w.pid = c.backendpid();
+  if (c.sock() >= 0) w.fd = ::fcntl(c.sock(), F_DUPFD_CLOEXEC, 0);
+  w.wait = answer_wait(conninfo);
+  return w;
+}
+
+std::string no_answer(const Watched& w) {
+  return "no answer for " + std::to_string(w.wait.count()) +
+         " ms (tcp_user_timeout), and a second connection found the database unreachable or "
+         "no longer running the statement";
 }
 
 class PgConnection;
@@ -146,13 +302,15 @@ class PgConnection final : public Connection {
  public:
   explicit PgConnection(const std::string& url)
       : connection_(translated(
-            [&] { return std::make_unique<pqxx::connection>(with_connection_defaults(url)); })) {
+            [&] { return std::make_unique<pqxx::connection>(with_connection_defaults(url)); })),
+        watched_(watched(*connection_, with_connection_defaults(url))) {
     no_reactivation(*connection_);
     work_ = std::make_unique<pqxx::nontransaction>(*connection_);
   }
   ~PgConnection() override {
     work_.reset();
     connection_.reset();
+    if (watched_.fd >= 0) ::close(watched_.fd);
   }
   std::unique_ptr<StatementImpl> prepare(const std::string& sql) override {
     auto it = prepared_.find(sql);
@@ -219,21 +377,23 @@ class PgConnection final : public Connection {
   // translated(), and a lost connection as ConnectionLost: in doubt during COMMIT or outside a
   // transaction (an autocommit statement may have been applied), else not (the server rolls
   // back an open transaction whose connection is gone).
+  // Each statement is watched for an answer (Watchdog): one the watchdog ended says so.
   template <class F>
   auto guarded(F&& f) -> decltype(f()) {
+    Watch watch(watched_);
     try {
       return translated([&] {
         try {
           return f();
         } catch (const pqxx::broken_connection& e) {
-          throw lost(e.what());
+          throw lost(watch.end() ? no_answer(watched_) + ": " + e.what() : e.what());
         }
       });
     } catch (const ConnectionLost&) {
       throw;
     } catch (const Error& e) {
-      if (connection_->is_open()) throw;
-      throw lost(e.what());
+      if (connection_->is_open() && !watch.end()) throw;
+      throw lost(watch.end() ? no_answer(watched_) + ": " + e.what() : e.what());
     }
   }
   ConnectionLost lost(const std::string& what) {
@@ -242,6 +402,7 @@ class PgConnection final : public Connection {
                           committing_ || !in_transaction_);
   }
   std::unique_ptr<pqxx::connection> connection_;
+  Watched watched_;
   std::unique_ptr<pqxx::nontransaction> work_;  // autocommit; BEGIN … COMMIT sent as SQL
   std::unordered_map<std::string, Prepared> prepared_;
   bool in_transaction_ = false;
@@ -284,7 +445,8 @@ class PgListener final : public Listener {
  public:
   PgListener(const std::string& url, const std::string& channel)
       : connection_(translated(
-            [&] { return std::make_unique<pqxx::connection>(with_connection_defaults(url)); })) {
+            [&] { return std::make_unique<pqxx::connection>(with_connection_defaults(url)); })),
+        watched_(watched(*connection_, with_connection_defaults(url))) {
     no_reactivation(*connection_);  // a lost connection is a new Listener's (the feed's)
     receiver_ = std::make_unique<Receiver>(*connection_, channel, arrived_);
     // LISTEN is sent when the receiver registers on an idle connection (libpqxx swallows a
@@ -295,6 +457,7 @@ class PgListener final : public Listener {
   ~PgListener() override {
     receiver_.reset();
     connection_.reset();
+    if (watched_.fd >= 0) ::close(watched_.fd);
   }
   std::vector<std::string> wait(std::chrono::milliseconds timeout) override {
     translated([&] {
@@ -309,6 +472,7 @@ class PgListener final : public Listener {
       if (!arrived_.empty()) {
         heard_ = now;
       } else if (now - heard_ > kProbeAfter) {
+        Watch watch(watched_);  // a silent path acknowledges the probe and never answers it
         pqxx::nontransaction probe(*connection_);
         probe.exec("SELECT 1");
         heard_ = now;
@@ -335,6 +499,7 @@ class PgListener final : public Listener {
   std::vector<std::string> arrived_;
   std::chrono::steady_clock::time_point heard_ = std::chrono::steady_clock::now();
   std::unique_ptr<pqxx::connection> connection_;
+  Watched watched_;
   std::unique_ptr<Receiver> receiver_;
 };
 
@@ -390,6 +555,21 @@ std::string with_connection_defaults(const std::string& url) {
     out += value;
   }
   return out;
+}
+
+std::chrono::milliseconds answer_wait(const std::string& conninfo) {
+  char* error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(conninfo.c_str(), &error);
+  if (error != nullptr) PQfreemem(error);
+  if (options == nullptr) return std::chrono::milliseconds(0);
+  long ms = 0;
+  for (const PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+    if (std::string_view(o->keyword) == "tcp_user_timeout" && o->val != nullptr) {
+      ms = std::strtol(o->val, nullptr, 10);
+    }
+  }
+  PQconninfoFree(options);
+  return std::chrono::milliseconds(ms > 0 ? ms : 0);
 }
 
 std::unique_ptr<Connection> open_postgres(const std::string& url) {

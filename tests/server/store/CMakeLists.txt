@@ -76,4 +76,8 @@ if(_pingpong_have_postgres)
   find_package(spdlog REQUIRED)
   pingpong_test(postgres_restart_test SOURCES postgres_restart_test.cpp
                 LIBS pingpong_store spdlog::spdlog)
+  # postgres_network_test: the store behind a TCP proxy (tests/support/blackhole_proxy.hpp) that
+  # goes silent: a read, a rally and a new connection fail as unavailable within the URL's
+  # timeouts, never hang, and the next ones succeed once it forwards again.
+  pingpong_test(postgres_network_test SOURCES postgres_network_test.cpp LIBS pingpong_store)
 endif()

@@ -102,6 +102,19 @@ TEST(PostgresUrl, GetsConnectAndKeepaliveTimeoutsUnlessItSetsThem) {
   EXPECT_EQ(with_connection_defaults("postgresql://[bad"), "postgresql://[bad");
 }
 
+// The answer deadline (the watchdog, postgres_network_test) is the URL's tcp_user_timeout.
+TEST(PostgresUrl, AStatementsAnswerIsWaitedForAsLongAsTheTcpUserTimeout) {
+  using std::chrono::milliseconds;
+  EXPECT_EQ(answer_wait(with_connection_defaults("postgresql://coach@db.example/pp")),
+            milliseconds(10000));
+  EXPECT_EQ(answer_wait("postgresql://coach@db.example/pp?tcp_user_timeout=3000"),
+            milliseconds(3000));
+  EXPECT_EQ(answer_wait("postgresql://coach@db.example/pp?tcp_user_timeout=0"), milliseconds(0))
+      << "0 turns the check off";
+  EXPECT_EQ(answer_wait("host=/tmp dbname=pp"), milliseconds(0)) << "none set: no check";
+  EXPECT_EQ(answer_wait("postgresql://[bad"), milliseconds(0));
+}
+
 class PostgresDatabase : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
