@@ -158,6 +158,38 @@ class PostgresRestart : public ::testing::Test {
     return waits;
   }
 
+  // The two servers of a sweep whose COMMIT is lost: A, whose clock stands still at t0 (its
+  // lease of a second has expired once B's clock moves on) and which sweeps when `a_sweeps`,
+  // with one running match; B, whose clock is t0 plus `later` seconds (0 until the test moves
+  // it), with `b_lease`. Every session commits locally, except a transaction that aborts a
+  // running match: it waits for a standby (commits_wait_for_a_standby) until this is destroyed.
+  struct Sweepers {
+    std::atomic<int> later{0};  // seconds; declared first, so it outlives the stores' clocks
+    std::unique_ptr<Store> a, b;
+    std::int64_t match = 0;
+    std::unique_ptr<WaitingCommits> waits;  // destroyed first: the server commits freely again
+  };
+  std::unique_ptr<Sweepers> sweepers(bool a_sweeps, milliseconds b_lease) const {
+    const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
+    commit_locally();
+    auto p = std::make_unique<Sweepers>();
+    StoreOptions oa;
+    oa.clock = [t0] { return t0; };
+    oa.lease = milliseconds(1000);
+    oa.sweep = a_sweeps;
+    p->a = Store::open_target(url_, oa);
+    p->match = p->a->create_match(info());
+    StoreOptions ob;
+    ob.clock = [t0, later = &p->later] { return t0 + std::chrono::seconds(later->load()); };
+    ob.lease = b_lease;
+    p->b = Store::open_target(url_, ob);
+    p->waits = commits_wait_for_a_standby(
+        "sweep_waits",
+        "AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = 'aborted' AND OLD.status = "
+        "'running')");
+    return p;
+  }
+
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
   std::string name_;
   std::string url_;
@@ -419,44 +451,19 @@ TEST_F(PostgresRestart, AReadWhoseConnectionBreaksMidQueryIsUnavailableAndTheNex
 // transaction alone asks for one, in a trigger on the abort), and its session is ended while it
 // waits: committed, and the connection lost during COMMIT.
 TEST_F(PostgresRestart, ASweepWhoseCommitIsInDoubtStillReportsTheMatchesItAborted) {
-  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
-  auto admin = database::open_postgres(url_);
-  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the others'
-  StoreOptions oa;
-  oa.clock = [t0] { return t0; };  // A's renewals stand still: expired after a second
-  oa.lease = milliseconds(1000);
-  auto a = Store::open_target(url_, oa);
-  const auto id = a->create_match(info());
-  std::atomic<int> later{0};  // seconds
-  StoreOptions ob;
-  ob.clock = [t0, &later] { return t0 + std::chrono::seconds(later.load()); };
-  ob.lease = milliseconds(60000);  // no heartbeat of B's during the test
-  auto b = Store::open_target(url_, ob);
-  ASSERT_EQ(b->aborted_at_open(), 0);
+  const auto p = sweepers(true, milliseconds(60000));  // no heartbeat of B's during the test
+  ASSERT_EQ(p->b->aborted_at_open(), 0);
   std::vector<std::int64_t> reported;
-  b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+  p->b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
     reported.insert(reported.end(), ids.begin(), ids.end());
   });
-  admin->exec(
-      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-      "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
-      "CREATE TRIGGER sweep_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
-      "'aborted' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
-  ask_for_a_standby(*admin);
-  struct Reset {  // whatever happens, the server commits without a standby again
-    database::Connection& db;
-    ~Reset() {
-      db.exec("ALTER SYSTEM RESET synchronous_standby_names");
-      db.exec("SELECT pg_reload_conf()");
-    }
-  } reset{*admin};
-  later = 60;
-  auto swept = std::async(std::launch::async, [&] { return b->sweep_expired_leases(); });
+  p->later = 60;
+  auto swept = std::async(std::launch::async, [&] { return p->b->sweep_expired_leases(); });
   EXPECT_EQ(end_sessions_waiting_for("SyncRep"), 1);
   EXPECT_EQ(swept.get(), 1);
-  EXPECT_EQ(reported, std::vector<std::int64_t>{id}) << "the aborted match not reported";
-  b->on_leases_expired({});
-  EXPECT_EQ(b->match_status(id), "aborted");
+  EXPECT_EQ(reported, std::vector<std::int64_t>{p->match}) << "the aborted match not reported";
+  p->b->on_leases_expired({});
+  EXPECT_EQ(p->b->match_status(p->match), "aborted");
 }
 
 // The same lost COMMIT in the sweep real servers run, the heartbeat's: B's heartbeat sweeps A's
@@ -466,40 +473,15 @@ TEST_F(PostgresRestart, ASweepWhoseCommitIsInDoubtStillReportsTheMatchesItAborte
 // be reported then, and logged as the sweep whose COMMIT is answered logs it.
 TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatchesItAborted) {
   pingpong::testing::LogCapture log;  // before the stores, whose threads log: it outlives them
-  const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
-  auto admin = database::open_postgres(url_);
-  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the others'
-  StoreOptions oa;
-  oa.clock = [t0] { return t0; };  // A's renewals stand still: expired after a second
-  oa.lease = milliseconds(1000);
-  oa.sweep = false;
-  auto a = Store::open_target(url_, oa);
-  const auto id = a->create_match(info());
-  std::atomic<int> later{0};  // seconds
-  StoreOptions ob;
-  ob.clock = [t0, &later] { return t0 + std::chrono::seconds(later.load()); };
-  ob.lease = milliseconds(1500);  // B's heartbeat renews and sweeps every half second
-  auto b = Store::open_target(url_, ob);
+  // A does not sweep; B's heartbeat renews and sweeps every half second.
+  const auto p = sweepers(false, milliseconds(1500));
   std::mutex mutex;
   std::vector<std::int64_t> reported;
-  b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+  p->b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
     std::lock_guard lock(mutex);
     reported.insert(reported.end(), ids.begin(), ids.end());
   });
-  admin->exec(
-      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-      "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
-      "CREATE TRIGGER sweep_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
-      "'aborted' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
-  ask_for_a_standby(*admin);
-  struct Reset {  // whatever happens, the server commits without a standby again
-    database::Connection& db;
-    ~Reset() {
-      db.exec("ALTER SYSTEM RESET synchronous_standby_names");
-      db.exec("SELECT pg_reload_conf()");
-    }
-  } reset{*admin};
-  later = 60;  // A's lease has expired, B's has not
+  p->later = 60;  // A's lease has expired, B's has not
   EXPECT_EQ(end_sessions_waiting_for("SyncRep"), 1);
   EXPECT_TRUE(eventually(
       [&] {
@@ -508,9 +490,9 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
       },
       std::chrono::seconds(5)))
       << "the match the heartbeat's sweep aborted was never reported";
-  b->on_leases_expired({});
-  EXPECT_EQ(reported, std::vector<std::int64_t>{id});
-  EXPECT_EQ(b->match_status(id), "aborted");
+  p->b->on_leases_expired({});
+  EXPECT_EQ(reported, std::vector<std::int64_t>{p->match});
+  EXPECT_EQ(p->b->match_status(p->match), "aborted");
   EXPECT_EQ(log.count("store: 1 match(es) or session(s) of a server whose lease expired marked "
                       "aborted"),
             1u)
@@ -523,25 +505,15 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
 // the other servers end their watchers' streams with) is still written, not dropped as if
 // another server had aborted the match.
 TEST_F(PostgresRestart, AMatchEndWhoseCommitIsInDoubtStillWritesTheKeptEndOfItsStream) {
-  auto admin = database::open_postgres(url_);
-  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the others'
+  commit_locally();
   StoreOptions o;
   o.sweep = false;
   auto s = Store::open_target(url_, o);
   const auto id = s->create_match(info());
-  admin->exec(
-      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-      "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
-      "CREATE TRIGGER end_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
-      "'stopped' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
-  ask_for_a_standby(*admin);
-  struct Reset {  // whatever happens, the server commits without a standby again
-    database::Connection& db;
-    ~Reset() {
-      db.exec("ALTER SYSTEM RESET synchronous_standby_names");
-      db.exec("SELECT pg_reload_conf()");
-    }
-  } reset{*admin};
+  const auto waits = commits_wait_for_a_standby(
+      "end_waits",
+      "AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = 'stopped' AND OLD.status = "
+      "'running')");
   s->mark_match(id, "stopped");
   EventRecord over;
   over.first_seq = 0;
