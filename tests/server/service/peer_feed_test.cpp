@@ -19,6 +19,8 @@
 #include "server/service/match_service.hpp"
 #include "server/service/peer_feed.hpp"
 #include "server/service/settings.hpp"
+#include "server/store/database/connection.hpp"
+#include "server/store/database/postgres.hpp"
 #include "server/store/store.hpp"
 #include "tests/support/postgres_server.hpp"
 
@@ -31,6 +33,7 @@ namespace pingpong::service {
 namespace {
 
 using api::json;
+namespace database = store::database;
 
 // Polls `done` until it is true or `within` has passed; whether it became true.
 template <class F>
@@ -105,9 +108,9 @@ class PeerFeedTest : public ::testing::Test {
     ASSERT_NE(pg_, nullptr);
     ASSERT_TRUE(pg_->available()) << pg_->why_not();
     static int n = 0;
-    const std::string name = "feed_" + std::to_string(++n);
-    pg_->create_database(name);
-    url_ = pg_->url(name);
+    name_ = "feed_" + std::to_string(++n);
+    pg_->create_database(name_);
+    url_ = pg_->url(name_);
   }
   static store::MatchInfo info() {
     store::MatchInfo i;
@@ -121,8 +124,35 @@ class PeerFeedTest : public ::testing::Test {
     return out;
   }
 
+  // The messages of match `id` among `got`.
+  static std::vector<json> of(std::int64_t id, const std::vector<json>& got) {
+    std::vector<json> out;
+    for (const json& m : got) {
+      if (m["match"] == id) out.push_back(m);
+    }
+    return out;
+  }
+  std::int64_t count(const std::string& sql) const {
+    return database::query_int(*database::open_postgres(url_), sql);
+  }
+  // Ends the sessions of this test's database waiting for a synchronous standby (a COMMIT
+  // asked for one), once one does (within 30 s); how many.
+  std::int64_t end_sessions_waiting_for_a_standby() const {
+    std::int64_t ended = 0;
+    eventually(
+        [&] {
+          ended = count(
+              "SELECT count(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE datname = '" +
+              name_ + "' AND wait_event = 'SyncRep' AND pid <> pg_backend_pid()");
+          return ended > 0;
+        },
+        std::chrono::seconds(30));
+    return ended;
+  }
+  void end_in_doubt(bool outage);
+
   static std::unique_ptr<pingpong::testing::PostgresServer> pg_;
-  std::string url_;
+  std::string name_, url_;
 };
 std::unique_ptr<pingpong::testing::PostgresServer> PeerFeedTest::pg_;
 
@@ -258,6 +288,21 @@ TEST_F(PeerFeedTest, TheMatchOfAServerWhoseLeaseExpiredIsEndedAndTheEndStored) {
   EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], got[0]);
 }
 
+// The database stopped and started again; whatever happens, the next test finds it up.
+struct Outage {
+  pingpong::testing::PostgresServer& pg;
+  bool down = false;
+  void stop() {
+    pg.stop();
+    down = true;
+  }
+  void end() {
+    if (down) pg.start();
+    down = false;
+  }
+  ~Outage() { end(); }
+};
+
 // A best-of-one match the robot wins in one rally, with a return that landed, its game and its
 // summary (the losses, medians and event hash an end stores); `before_the_game` runs after the
 // deciding rally's commit (an outage starts there).
@@ -344,19 +389,7 @@ TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) 
   EXPECT_TRUE(normal_over["payload"]["finished_at"].is_string()) << normal_over;
 
   const auto id = a->create_match(info());
-  struct Outage {  // whatever happens, the next test finds the database up
-    pingpong::testing::PostgresServer& pg;
-    bool down = false;
-    void stop() {
-      pg.stop();
-      down = true;
-    }
-    void end() {
-      if (down) pg.start();
-      down = false;
-    }
-    ~Outage() { end(); }
-  } down{*pg_};
+  Outage down{*pg_};
   {
     MatchRecorder recorder(*a, id, match_payload(*a, id), &hub_a);
     play_one_rally(recorder, [&] {
@@ -395,6 +428,92 @@ TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) 
   const auto stored = b.store->list_events_after(id, 5, 10);
   ASSERT_EQ(stored.records.size(), 1u);
   EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], over);
+}
+
+// A match end whose COMMIT is in doubt (postgres_restart_test's technique): a trigger on the
+// UPDATE that ends the match makes its COMMIT wait for a synchronous standby that does not exist
+// (the database's other sessions commit locally), and the test ends A's session while it waits:
+// committed, the answer lost. A replays the end in doubt, finds the row ended by its own commit,
+// and writes the rest of the stream; B, listening, gets exactly one match_over, after the rest
+// of the match in seq order, and it is the stored row. With `outage`, the database is stopped
+// after the deciding rally: the end is kept, and its match_over's notice goes in the final
+// part's transaction, written after the end's replay once the database is back.
+void PeerFeedTest::end_in_doubt(bool outage) {
+  using std::chrono::milliseconds;
+  auto admin = database::open_postgres(url_);
+  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the stores'
+  store::StoreOptions o;
+  o.lease = milliseconds(3000);  // kept writes go with A's first heartbeat once it is back
+  o.outage_wait = milliseconds(300);
+  auto a = store::Store::open_target(url_, o);
+  Watching b(url_, o);
+  hub::Hub hub_a;
+  auto mine = std::make_shared<Inbox>();
+  hub_a.subscribe_all(mine);
+  const auto id = a->create_match(info());
+  admin->exec(
+      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); RETURN NULL; END $$; "
+      "CREATE TRIGGER end_waits AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = "
+      "'finished' AND OLD.status = 'running') EXECUTE FUNCTION wait_for_standby()");
+  struct Reset {  // whatever happens, the server commits without a standby again
+    std::string url;
+    ~Reset() {
+      auto db = database::open_postgres(url);  // its own: the database may have restarted
+      db->exec("ALTER SYSTEM RESET synchronous_standby_names");
+      db->exec("SELECT pg_reload_conf()");
+    }
+  } reset{url_};
+  admin->exec("ALTER SYSTEM SET synchronous_standby_names = 'nobody'");
+  admin->exec("SELECT pg_reload_conf()");
+  ASSERT_TRUE(eventually([&] {
+    return count(
+               "SELECT count(*) FROM pg_settings WHERE name = 'synchronous_standby_names' AND "
+               "setting = 'nobody'") == 1;
+  }));
+  Outage down{*pg_};  // destroyed before `reset`: the database is up for it
+  std::int64_t ended = 0;
+  {
+    std::thread ender;
+    if (!outage) ender = std::thread([&] { ended = end_sessions_waiting_for_a_standby(); });
+    MatchRecorder recorder(*a, id, match_payload(*a, id), &hub_a);
+    play_one_rally(recorder, [&] {
+      EXPECT_EQ(seqs(of(id, b.inbox->wait_for(5))), (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+      if (outage) down.stop();
+    });
+    if (ender.joinable()) ender.join();
+  }
+  if (outage) {
+    down.end();
+    ended = end_sessions_waiting_for_a_standby();
+  }
+  EXPECT_EQ(ended, 1) << "the end's COMMIT never waited: not in doubt";
+  const std::vector<std::int64_t> all_seqs{0, 1, 2, 3, 4, 5, 6};
+  EXPECT_EQ(seqs(of(id, b.inbox->wait_for(7))), all_seqs);
+  std::this_thread::sleep_for(milliseconds(500));  // nothing more comes
+  const std::vector<json> there = of(id, b.inbox->wait_for(0));
+  ASSERT_EQ(seqs(there), all_seqs) << "B's watchers";
+  int ends = 0;
+  for (const json& m : there) ends += m["type"] == "match_over" ? 1 : 0;
+  EXPECT_EQ(ends, 1);
+  const json over = there.back();
+  EXPECT_EQ(over["type"], "match_over");
+  EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(b.store->match_status(id), "finished");
+  EXPECT_EQ(over["payload"], match_payload(*b.store, id)) << "not the stored row";
+  EXPECT_EQ(of(id, mine->wait_for(7)), there) << "A's watchers and B's";
+  EXPECT_EQ(b.store->last_event_seq(id), 6);
+  const auto stored = b.store->list_events_after(id, 5, 10);
+  ASSERT_EQ(stored.records.size(), 1u);
+  EXPECT_EQ(json::parse(stored.records[0].envelopes), json::array({over}));
+}
+
+TEST_F(PeerFeedTest, AMatchEndWhoseCommitIsInDoubtEndsOnceForTheOtherServersWatchers) {
+  end_in_doubt(false);
+}
+
+TEST_F(PeerFeedTest, AKeptMatchEndWhoseCommitIsInDoubtEndsOnceForTheOtherServersWatchers) {
+  end_in_doubt(true);
 }
 
 // A command's notice sent again (the writer replays a NOTIFY whose connection was lost during
