@@ -430,6 +430,73 @@ TEST_F(PeerFeedTest, AMatchThatEndsDuringAnOutageEndsAsItIsStoredOnBothServers) 
   EXPECT_EQ(json::parse(stored.records[0].envelopes)[0], over);
 }
 
+// A match stopped during an outage, after a rally whose return did not land: its kept
+// match_over says what the row will (stopped, no winner, the score of the last rally, no
+// game, and a null mean landing error, though the summary's mean is 0), field for field.
+TEST_F(PeerFeedTest, AMatchStoppedDuringAnOutageAnnouncesTheRowItWillStore) {
+  using std::chrono::milliseconds;
+  store::StoreOptions o;
+  o.lease = milliseconds(3000);
+  o.outage_wait = milliseconds(300);
+  auto a = store::Store::open_target(url_, o);
+  hub::Hub hub_a;
+  auto mine = std::make_shared<Inbox>();
+  hub_a.subscribe_all(mine);
+  const auto id = a->create_match(info());
+  Outage down{*pg_};
+  {
+    MatchRecorder recorder(*a, id, match_payload(*a, id), &hub_a);
+    recorder.on_match_started(match::MatchConfig{});
+    recorder.on_rally_started(0, match::Player::kRobot);
+    planner::StrikePlan plan;
+    plan.feasible = true;
+    plan.strike << 0.31, 1.5, 4.25, 0.5, 0.0, 0.0;
+    match::StrikePlanInfo info;
+    recorder.on_strike_planned(plan, match::ShotIntent{}, info);
+    match::StrikeExecuted strike;
+    strike.hit = true;  // into the net: it never landed
+    strike.hit_net = true;
+    recorder.on_strike_executed(strike);
+    match::PointEvent point;
+    point.winner = match::Player::kOpponent;
+    point.reason_text = "net";
+    point.score = {0, 1};
+    recorder.on_point(point);  // committed
+    down.stop();
+    match::MatchSummary summary;
+    summary.stopped = true;
+    summary.winner = match::Player::kOpponent;  // the leader
+    summary.rallies = 1;
+    summary.robot_strikes = 1;
+    summary.robot_losses.net = 1;
+    summary.median_plans = 1.0;
+    summary.opponent_points = 1;
+    summary.event_hash = 0xfedcba9876543210ULL;
+    recorder.on_match_over(summary);
+    recorder.finish();
+  }
+  const std::vector<json> here = of(id, mine->wait_for(6));
+  ASSERT_EQ(seqs(here), (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5}));
+  const json over = here.back();
+  ASSERT_EQ(over["type"], "match_over");
+  EXPECT_EQ(over["payload"]["status"], "stopped");
+  EXPECT_TRUE(over["payload"]["mean_landing_error"].is_null()) << over;
+  EXPECT_EQ(over["payload"]["score"], json::array({0, 1})) << over;
+  down.end();
+  // The kept end and the stream's last part go with A's first heartbeat once it is back.
+  ASSERT_TRUE(eventually(
+      [&] {
+        try {
+          return a->match_status(id) == "stopped" && a->last_event_seq(id) == 5;
+        } catch (const std::exception&) {
+          return false;  // not reconnected yet
+        }
+      },
+      std::chrono::seconds(30)));
+  EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(over["payload"], match_payload(*a, id));
+}
+
 // A match end whose COMMIT is in doubt (postgres_restart_test's technique): a trigger on the
 // UPDATE that ends the match makes its COMMIT wait for a synchronous standby that does not exist
 // (the database's other sessions commit locally), and the test ends A's session while it waits:
