@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -56,25 +57,51 @@ std::string double_text(double v) {
 
 using Clock = std::chrono::steady_clock;
 
-// Whether the server still runs a statement of backend `pid`, asked on a connection of its own
-// (`conninfo`, so within its connect_timeout when the database cannot be reached): its session is
-// there and active. True when that cannot be told (the session's state hidden from this role).
-bool still_running(const std::string& conninfo, int pid) {
+// Whether the server may still run a statement of backend `pid`, asked on a connection of its
+// own (`conninfo`): false when that connection ran out of its `connect_timeout` seconds (the
+// database cannot be reached: the path is silent), or found the session gone or no longer running
+// a statement; true otherwise, a connection refused included (too many clients, say: that tells
+// nothing of the watched connection) and a session whose state this role may not see.
+bool still_running(const std::string& conninfo, int pid, int connect_timeout) {
+  const auto start = Clock::now();
   PGconn* c = PQconnectdb(conninfo.c_str());
-  bool running = false;
-  if (PQstatus(c) == CONNECTION_OK) {
+  bool running = true;
+  if (PQstatus(c) != CONNECTION_OK) {
+    // libpq counts the timeout in whole seconds of the wall clock: it may end up to 1 s early.
+    running = connect_timeout <= 0 || Clock::now() - start < std::chrono::seconds(connect_timeout) -
+                                                                 std::chrono::seconds(1);
+  } else {
     const std::string text = std::to_string(pid);
     const char* values[] = {text.c_str()};
     PGresult* r = PQexecParams(c,
                                "SELECT count(*) FROM pg_stat_activity WHERE pid = $1 AND (state "
                                "IS NULL OR state IN ('active', 'fastpath function call'))",
                                1, nullptr, values, nullptr, nullptr, 0);
-    running = PQresultStatus(r) == PGRES_TUPLES_OK && PQntuples(r) == 1 &&
-              std::string_view(PQgetvalue(r, 0, 0)) != "0";
+    if (PQresultStatus(r) == PGRES_TUPLES_OK && PQntuples(r) == 1) {
+      running = std::string_view(PQgetvalue(r, 0, 0)) != "0";
+    }
     PQclear(r);
   }
   PQfinish(c);
   return running;
+}
+
+// A conninfo's connect_timeout in seconds, as libpq takes it (PGCONNECT_TIMEOUT when it sets
+// none; at least 2 when set; 0: none).
+int connect_timeout_of(const std::string& conninfo) {
+  const char* value = std::getenv("PGCONNECT_TIMEOUT");
+  std::string own;
+  char* error = nullptr;
+  if (PQconninfoOption* options = PQconninfoParse(conninfo.c_str(), &error)) {
+    for (const PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+      if (std::string_view(o->keyword) == "connect_timeout" && o->val != nullptr) own = o->val;
+    }
+    PQconninfoFree(options);
+  }
+  if (error != nullptr) PQfreemem(error);
+  if (!own.empty()) value = own.c_str();
+  const long seconds = value == nullptr ? 0 : std::strtol(value, nullptr, 10);
+  return seconds <= 0 ? 0 : static_cast<int>(std::max(seconds, 2L));
 }
 
 // A connection as the watchdog sees it: a duplicate of its socket (shut down when it is found
@@ -85,6 +112,7 @@ struct Watched {
   int fd = -1;
   int pid = 0;
   std::string conninfo;
+  int connect_timeout = 0;  // seconds (0: none)
   std::chrono::milliseconds wait{0};
 };
 
@@ -138,7 +166,7 @@ class Watchdog {
         const Watched w = *e.watched;  // copied: the check runs unlocked
         checking_ = ticket;
         lock.unlock();
-        const bool running = still_running(w.conninfo, w.pid);
+        const bool running = still_running(w.conninfo, w.pid, w.connect_timeout);
         lock.lock();
         // Still watched (disarm waits for the check), still without an answer.
         auto& entry = entries_.at(ticket);
@@ -192,6 +220,7 @@ Watched watched(pqxx::connection& c, const std::string& conninfo) {
   w.conninfo = conninfo;
   w.pid = c.backendpid();
   if (c.sock() >= 0) w.fd = ::fcntl(c.sock(), F_DUPFD_CLOEXEC, 0);
+  w.connect_timeout = connect_timeout_of(conninfo);
   w.wait = answer_wait(conninfo);
   return w;
 }

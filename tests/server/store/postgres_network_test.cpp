@@ -176,7 +176,8 @@ TEST_F(PostgresNetwork, ANewConnectionWhileTheNetworkIsSilentGivesUpAfterConnect
       [&] { Store::open_target(url_, options()); }, kConnectTimeout + kSlack, &took);
   EXPECT_EQ(what.rfind(url_ + ": ", 0), 0u) << what;
   EXPECT_GT(proxy_->accepted(), before) << "the connection never reached the proxy";
-  EXPECT_GE(took, kConnectTimeout - milliseconds(100)) << what;
+  // libpq counts connect_timeout in whole seconds of the wall clock: up to 1 s early.
+  EXPECT_GE(took, kConnectTimeout - seconds(1)) << what;
   EXPECT_NO_THROW(Store::open_target(url_, options()));
 }
 
