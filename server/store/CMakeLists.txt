@@ -48,6 +48,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 add_library(pingpong_store
   database/sqlite.cpp
+  database/answer_watchdog.cpp  # no libpq: unit-tested without PostgreSQL
   store.cpp
   store_open.cpp
   store_leases.cpp
@@ -75,7 +76,7 @@ if(PINGPONG_POSTGRES)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
   pkg_check_modules(PQ REQUIRED IMPORTED_TARGET libpq)  # PQconninfoParse: the URL's password
-  target_sources(pingpong_store PRIVATE database/postgres.cpp)
+  target_sources(pingpong_store PRIVATE database/postgres.cpp database/session_check.cpp)
   target_link_libraries(pingpong_store PRIVATE PkgConfig::PQXX PkgConfig::PQ)
   target_compile_definitions(pingpong_store PUBLIC PINGPONG_HAVE_POSTGRES=1)
   set_property(GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES ON)

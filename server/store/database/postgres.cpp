@@ -2,25 +2,23 @@
 
 #include <fcntl.h>
 #include <libpq-fe.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <condition_variable>
 #include <cstdint>
 #include <cstdlib>
-#include <map>
-#include <mutex>
 #include <optional>
 #include <pqxx/pqxx>
 #include <string_view>
 #include <system_error>
-#include <thread>
 #include <unordered_map>
 #include <vector>
+
+#include "server/store/database/answer_watchdog.hpp"
+#include "server/store/database/session_check.hpp"
 
 namespace pingpong::store::database {
 namespace {
@@ -55,180 +53,45 @@ std::string double_text(double v) {
   return std::string(buf, r.ptr);
 }
 
-using Clock = std::chrono::steady_clock;
-
-// Whether the server may still run a statement of backend `pid`, asked on a connection of its
-// own (`conninfo`): false when that connection ran out of its `connect_timeout` seconds (the
-// database cannot be reached: the path is silent), or found the session gone or no longer running
-// a statement; true otherwise, a connection refused included (too many clients, say: that tells
-// nothing of the watched connection) and a session whose state this role may not see.
-bool still_running(const std::string& conninfo, int pid, int connect_timeout) {
-  const auto start = Clock::now();
-  PGconn* c = PQconnectdb(conninfo.c_str());
-  bool running = true;
-  if (PQstatus(c) != CONNECTION_OK) {
-    // libpq counts the timeout in whole seconds of the wall clock: it may end up to 1 s early.
-    running = connect_timeout <= 0 || Clock::now() - start < std::chrono::seconds(connect_timeout) -
-                                                                 std::chrono::seconds(1);
-  } else {
-    const std::string text = std::to_string(pid);
-    const char* values[] = {text.c_str()};
-    PGresult* r = PQexecParams(c,
-                               "SELECT count(*) FROM pg_stat_activity WHERE pid = $1 AND (state "
-                               "IS NULL OR state IN ('active', 'fastpath function call'))",
-                               1, nullptr, values, nullptr, nullptr, 0);
-    if (PQresultStatus(r) == PGRES_TUPLES_OK && PQntuples(r) == 1) {
-      running = std::string_view(PQgetvalue(r, 0, 0)) != "0";
-    }
-    PQclear(r);
-  }
-  PQfinish(c);
-  return running;
-}
-
-// A conninfo's connect_timeout in seconds, as libpq takes it (PGCONNECT_TIMEOUT when it sets
-// none; at least 2 when set; 0: none).
-int connect_timeout_of(const std::string& conninfo) {
-  const char* value = std::getenv("PGCONNECT_TIMEOUT");
-  std::string own;
-  char* error = nullptr;
-  if (PQconninfoOption* options = PQconninfoParse(conninfo.c_str(), &error)) {
-    for (const PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
-      if (std::string_view(o->keyword) == "connect_timeout" && o->val != nullptr) own = o->val;
-    }
-    PQconninfoFree(options);
-  }
-  if (error != nullptr) PQfreemem(error);
-  if (!own.empty()) value = own.c_str();
-  const long seconds = value == nullptr ? 0 : std::strtol(value, nullptr, 10);
-  return seconds <= 0 ? 0 : static_cast<int>(std::max(seconds, 2L));
-}
-
-// A connection as the watchdog sees it: a duplicate of its socket (shut down when it is found
-// dead; valid for the connection's life, whatever libpq does with its own), its backend, how to
-// reach the database again, and how long a statement may go without an answer before that is
-// checked (tcp_user_timeout; 0: never).
-struct Watched {
-  int fd = -1;
-  int pid = 0;
-  std::string conninfo;
-  int connect_timeout = 0;  // seconds (0: none)
-  std::chrono::milliseconds wait{0};
-};
-
-// The answer deadline (issue 20). TCP's timeouts (keepalives, tcp_user_timeout) find a broken
-// path only when nothing acknowledges what is sent; a path that stays up and goes silent (a
-// proxy, a NAT or a balancer in the way, a stuck server) acknowledges everything and answers
-// nothing, and libpq would wait for ever. So a statement without an answer for `wait` is
-// checked on a second connection: when the database cannot be reached within connect_timeout, or
-// no longer runs the statement, the connection's socket is shut down and the statement fails as
-// a lost connection. A long statement the server is still running is waited for, checked again
-// every `wait`. One thread for the process, ticking every 100 ms; never destroyed (it may be in a
-// check at exit).
-class Watchdog {
- public:
-  static Watchdog& instance() {
-    static Watchdog* dog = new Watchdog;  // NOLINT: left to the process's end, with its thread
-    return *dog;
-  }
-  std::uint64_t arm(const Watched& w) {
-    std::lock_guard lock(mutex_);
-    if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
-    const std::uint64_t ticket = ++tickets_;
-    entries_.emplace(ticket, Entry{&w, Clock::now() + w.wait});
-    return ticket;
-  }
-  // Ends the watch; true when it found the connection dead and shut it down.
-  bool disarm(std::uint64_t ticket) {
-    std::unique_lock lock(mutex_);
-    // A check under way may shut the socket down: it is waited for (the connection and its
-    // socket must outlive the watch).
-    checked_.wait(lock, [&] { return checking_ != ticket; });
-    const auto it = entries_.find(ticket);
-    const bool fired = it != entries_.end() && it->second.fired;
-    if (it != entries_.end()) entries_.erase(it);
-    return fired;
-  }
-
- private:
-  struct Entry {
-    const Watched* watched;
-    Clock::time_point deadline;
-    bool fired = false;
-  };
-  void run() {
-    std::unique_lock lock(mutex_);
-    for (;;) {
-      tick_.wait_for(lock, std::chrono::milliseconds(100));
-      const auto now = Clock::now();
-      for (auto& [ticket, e] : entries_) {
-        if (e.fired || now < e.deadline) continue;
-        const Watched w = *e.watched;  // copied: the check runs unlocked
-        checking_ = ticket;
-        lock.unlock();
-        const bool running = still_running(w.conninfo, w.pid, w.connect_timeout);
-        lock.lock();
-        // Still watched (disarm waits for the check), still without an answer.
-        auto& entry = entries_.at(ticket);
-        if (running) {
-          entry.deadline = Clock::now() + w.wait;
-        } else {
-          ::shutdown(w.fd, SHUT_RDWR);  // libpq's wait ends: the connection is lost
-          entry.fired = true;
-        }
-        checking_ = 0;
-        checked_.notify_all();
-        break;  // entries_ may have changed meanwhile: from the start at the next tick
-      }
-    }
-  }
-  std::mutex mutex_;
-  std::condition_variable tick_, checked_;
-  std::map<std::uint64_t, Entry> entries_;
-  std::uint64_t tickets_ = 0;
-  std::uint64_t checking_ = 0;
-  std::thread thread_;
-};
-
-// Watches `w` for the scope's statement (when it has an answer deadline): fired() says whether the
-// watchdog ended the connection.
-class Watch {
- public:
-  explicit Watch(const Watched& w) : on_(w.wait.count() > 0 && w.fd >= 0) {
-    if (on_) ticket_ = Watchdog::instance().arm(w);
-  }
-  ~Watch() { end(); }
-  Watch(const Watch&) = delete;
-  Watch& operator=(const Watch&) = delete;
-  bool end() {
-    if (on_) {
-      fired_ = Watchdog::instance().disarm(ticket_);
-      on_ = false;
-    }
-    return fired_;
-  }
-
- private:
-  bool on_;
-  bool fired_ = false;
-  std::uint64_t ticket_ = 0;
-};
-
-// What the watchdog needs of `c`, opened with `conninfo` (with_connection_defaults()'s).
-Watched watched(pqxx::connection& c, const std::string& conninfo) {
-  Watched w;
-  w.conninfo = conninfo;
-  w.pid = c.backendpid();
-  if (c.sock() >= 0) w.fd = ::fcntl(c.sock(), F_DUPFD_CLOEXEC, 0);
-  w.connect_timeout = connect_timeout_of(conninfo);
-  w.wait = answer_wait(conninfo);
-  return w;
+// The process's answer watchdog (answer_watchdog.hpp), checking on PostgreSQL
+// (session_check.hpp). Never destroyed: it may be in a check at exit.
+AnswerWatchdog& watchdog() {
+  static AnswerWatchdog* dog = new AnswerWatchdog(sessions_may_run);  // NOLINT: to the end
+  return *dog;
 }
 
 std::string no_answer(const Watched& w) {
   return "no answer for " + std::to_string(w.wait.count()) +
          " ms (tcp_user_timeout), and a second connection found the database unreachable or "
          "no longer running the statement";
+}
+
+// What the watchdog needs of `c`, opened with `conninfo` (with_connection_defaults()'s): its
+// session asked on itself (kSessionQuery, watched by its pid alone meanwhile), and the check
+// pointed at the server it reached.
+Watched watched(pqxx::connection& c, const std::string& conninfo) {
+  Watched w;
+  w.conninfo = check_conninfo(conninfo, c.hostname(), c.port());
+  w.session.pid = c.backendpid();
+  if (c.sock() >= 0) w.fd = ::fcntl(c.sock(), F_DUPFD_CLOEXEC, 0);
+  w.connect_timeout = connect_timeout_of(conninfo);
+  w.wait = answer_wait(conninfo);
+  try {
+    Watch watch(watchdog(), w);
+    const pqxx::result r = translated([&] {
+      pqxx::nontransaction t(c);
+      return t.exec(kSessionQuery);
+    });
+    if (watch.end()) throw Error(no_answer(w));
+    if (r.size() == 1 && !r[0][1].is_null()) {
+      w.session.pid = r[0][0].as<int>();
+      w.session.backend_start = r[0][1].c_str();
+    }
+  } catch (...) {
+    if (w.fd >= 0) ::close(w.fd);
+    throw;
+  }
+  return w;
 }
 
 class PgConnection;
@@ -406,10 +269,19 @@ class PgConnection final : public Connection {
   // translated(), and a lost connection as ConnectionLost: in doubt during COMMIT or outside a
   // transaction (an autocommit statement may have been applied), else not (the server rolls
   // back an open transaction whose connection is gone).
-  // Each statement is watched for an answer (Watchdog): one the watchdog ended says so.
+  // Each statement is watched for an answer (answer_watchdog.hpp): one the watchdog ended says so.
   template <class F>
   auto guarded(F&& f) -> decltype(f()) {
-    Watch watch(watched_);
+    Watch watch(watchdog(), watched_);
+    // An answer that came as the watchdog shut the socket down: the result stands, the
+    // connection is not used again.
+    struct Settled {
+      Watch& watch;
+      bool& lost;
+      ~Settled() {
+        if (watch.end()) lost = true;
+      }
+    } settled{watch, lost_};
     try {
       return translated([&] {
         try {
@@ -501,9 +373,13 @@ class PgListener final : public Listener {
       if (!arrived_.empty()) {
         heard_ = now;
       } else if (now - heard_ > kProbeAfter) {
-        Watch watch(watched_);  // a silent path acknowledges the probe and never answers it
+        // A silent path acknowledges the probe and never answers it.
+        Watch watch(watchdog(), watched_);
         pqxx::nontransaction probe(*connection_);
         probe.exec("SELECT 1");
+        if (watch.end()) {
+          throw Error("the connection to the database was lost: " + no_answer(watched_));
+        }
         heard_ = now;
       }
     });

@@ -1,0 +1,114 @@
+// The answer deadline of the PostgreSQL backend (issue 20; postgres.cpp). TCP's timeouts
+// (keepalives, tcp_user_timeout) find a broken path only when nothing acknowledges what is sent;
+// a path that stays up and goes silent (a proxy, a NAT or a balancer in the way, a stuck server)
+// acknowledges everything and answers nothing, and libpq would wait for ever. So a statement
+// without an answer for its connection's `wait` is checked (Check: in postgres.cpp, a second
+// connection asking pg_stat_activity); when the check says the session cannot still be running
+// it (the database unreachable within the check's budget, the session gone or idle), the
+// connection's socket is shut down and the statement fails as a lost connection. A statement the
+// check says may still run is waited for, checked again every `wait`. No libpq here: the check
+// is injected, so this is tested with a socketpair (tests/server/store/answer_watchdog_test.cpp).
+// Internal to server/store.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace pingpong::store::database {
+
+// A backend session as it said it is at open: its pid, and its backend_start (as
+// session_check's text; empty: not known, the pid alone identifies it).
+struct Session {
+  int pid = 0;
+  std::string backend_start;
+};
+
+// A connection as the watchdog sees it: a duplicate of its socket (shut down when it is found
+// dead; valid for the connection's life, whatever libpq does with its own), its session, how to
+// reach that same server again, and how long a statement may go without an answer before that is
+// checked (tcp_user_timeout; 0: never).
+struct Watched {
+  int fd = -1;
+  Session session;
+  std::string conninfo;     // the watched connection's host and port (session_check.hpp)
+  int connect_timeout = 0;  // seconds (0: none)
+  std::chrono::milliseconds wait{0};
+};
+
+// A check of the sessions reached by `conninfo`, within `budget`: for each of `sessions`, in
+// order, whether it may still be running a statement (false: the database could not be reached
+// within the budget, or the session is gone or idle).
+using Check =
+    std::function<std::vector<bool>(const std::string& conninfo, std::chrono::milliseconds budget,
+                                    const std::vector<Session>& sessions)>;
+
+// How long a check of `w` may take: its connect_timeout (kCheckCap when it has none), at most its
+// `wait`.
+inline constexpr std::chrono::seconds kCheckCap{10};
+std::chrono::milliseconds check_budget(const Watched& w);
+
+// One thread ticking every `tick`; each tick, the expired watches without an answer are checked,
+// one check per conninfo for all of its watches. The process's (postgres.cpp) is never
+// destroyed (it may be in a check at exit); a test's is, once its watches are ended.
+class AnswerWatchdog {
+ public:
+  explicit AnswerWatchdog(Check check,
+                          std::chrono::milliseconds tick = std::chrono::milliseconds(100));
+  ~AnswerWatchdog();
+  AnswerWatchdog(const AnswerWatchdog&) = delete;
+  AnswerWatchdog& operator=(const AnswerWatchdog&) = delete;
+
+  // Watches `w` (which must outlive the watch) from now: a ticket for disarm().
+  std::uint64_t arm(const Watched& w);
+  // Ends the watch (the statement has its answer, or failed): true when the watchdog found the
+  // connection dead and shut its socket down. Marks the watch answered first, so a check under
+  // way that finds it idle leaves it alone, then waits for that check (the socket must outlive
+  // the watch): at most check_budget().
+  bool disarm(std::uint64_t ticket);
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Entry {
+    const Watched* watched;
+    Clock::time_point deadline;
+    bool answered = false;
+    bool checking = false;
+    bool fired = false;
+  };
+  void run();
+
+  Check check_;
+  std::chrono::milliseconds tick_period_;
+  std::mutex mutex_;
+  std::condition_variable tick_, checked_;
+  std::map<std::uint64_t, Entry> entries_;
+  std::uint64_t tickets_ = 0;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+// Watches `w` on `dog` for the scope's statement (when it has an answer deadline): end() says
+// whether the watchdog ended the connection.
+class Watch {
+ public:
+  Watch(AnswerWatchdog& dog, const Watched& w);
+  ~Watch() { end(); }
+  Watch(const Watch&) = delete;
+  Watch& operator=(const Watch&) = delete;
+  bool end();
+
+ private:
+  AnswerWatchdog& dog_;
+  bool on_;
+  bool fired_ = false;
+  std::uint64_t ticket_ = 0;
+};
+
+}  // namespace pingpong::store::database

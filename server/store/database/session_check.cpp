@@ -1,0 +1,161 @@
+#include "server/store/database/session_check.hpp"
+
+#include <libpq-fe.h>
+#include <poll.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <string_view>
+
+namespace pingpong::store::database {
+
+const char* const kSessionQuery =
+    "SELECT pg_backend_pid(), to_char(backend_start AT TIME ZONE 'UTC', "
+    "'YYYY-MM-DD HH24:MI:SS.US') FROM pg_stat_activity WHERE pid = pg_backend_pid()";
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The sessions of $1 (pids) and $2 (their backend_start, '' for any) that may still run a
+// statement: their ordinals, from 1. A session whose backend_start this role may not see
+// (NULL) is taken by its pid; its state is NULL too: it may run.
+constexpr const char* kCheck =
+    "SELECT w.ord FROM unnest($1::int[], $2::text[]) WITH ORDINALITY AS w(pid, start, ord) "
+    "WHERE EXISTS (SELECT 1 FROM pg_stat_activity a WHERE a.pid = w.pid "
+    "AND a.pid <> pg_backend_pid() AND (w.start = '' OR a.backend_start IS NULL OR "
+    "to_char(a.backend_start AT TIME ZONE 'UTC', 'YYYY-MM-DD HH24:MI:SS.US') = w.start) "
+    "AND (a.state IS NULL OR a.state NOT IN ('idle', 'idle in transaction', "
+    "'idle in transaction (aborted)') OR a.state_change IS NULL "
+    "OR a.state_change > clock_timestamp() - interval '1 second'))";
+
+// Waits until `fd` is ready for `events`, or `deadline`: false then.
+bool ready(int fd, short events, Clock::time_point deadline) {
+  for (;;) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    if (left <= 0) return false;
+    pollfd p{fd, events, 0};
+    const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, INT_MAX)));
+    if (r > 0 || (r < 0 && errno != EINTR)) return true;  // libpq says what an error was
+  }
+}
+
+struct Finished {
+  PGconn* c;
+  ~Finished() { PQfinish(c); }
+};
+
+std::string quoted(const std::string& value) {
+  std::string out = "'";
+  for (const char ch : value) {
+    if (ch == '\'' || ch == '\\') out += '\\';
+    out += ch;
+  }
+  return out + "'";
+}
+
+}  // namespace
+
+std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::milliseconds budget,
+                                   const std::vector<Session>& sessions) {
+  const auto deadline = Clock::now() + budget;
+  const std::vector<bool> may(sessions.size(), true), unreachable(sessions.size(), false);
+  if (sessions.empty()) return may;
+  PGconn* c = PQconnectStart(conninfo.c_str());
+  if (c == nullptr) return may;
+  const Finished finished{c};
+  if (PQstatus(c) == CONNECTION_BAD) return may;
+  // libpq's PQconnectPoll loop, each wait bounded by the deadline (libpq's connect_timeout is
+  // PQconnectdb's, not this loop's).
+  for (PostgresPollingStatusType s = PGRES_POLLING_WRITING; s != PGRES_POLLING_OK;) {
+    if (s == PGRES_POLLING_FAILED) return may;  // refused: nothing said of the watched one
+    if (!ready(PQsocket(c), s == PGRES_POLLING_READING ? POLLIN : POLLOUT, deadline)) {
+      return unreachable;
+    }
+    s = PQconnectPoll(c);
+  }
+  std::string pids = "{", starts = "{";
+  for (std::size_t k = 0; k < sessions.size(); ++k) {
+    const char* comma = k == 0 ? "" : ",";
+    pids += comma + std::to_string(sessions[k].pid);
+    starts += std::string(comma) + "\"" + sessions[k].backend_start + "\"";
+  }
+  pids += "}";
+  starts += "}";
+  const char* values[] = {pids.c_str(), starts.c_str()};
+  if (PQsetnonblocking(c, 1) != 0 ||
+      PQsendQueryParams(c, kCheck, 2, nullptr, values, nullptr, nullptr, 0) == 0) {
+    return may;
+  }
+  for (int f; (f = PQflush(c)) != 0;) {
+    if (f < 0) return may;
+    if (!ready(PQsocket(c), POLLIN | POLLOUT, deadline)) return unreachable;
+    if (PQconsumeInput(c) == 0) return may;
+  }
+  for (;;) {
+    if (PQconsumeInput(c) == 0) return may;
+    if (PQisBusy(c) == 0) break;
+    if (!ready(PQsocket(c), POLLIN, deadline)) return unreachable;
+  }
+  PGresult* r = PQgetResult(c);
+  std::vector<bool> running = may;
+  if (PQresultStatus(r) == PGRES_TUPLES_OK) {
+    running = unreachable;
+    for (int row = 0; row < PQntuples(r); ++row) {
+      const long ord = std::strtol(PQgetvalue(r, row, 0), nullptr, 10);
+      if (ord >= 1 && ord <= static_cast<long>(running.size())) {
+        running[static_cast<std::size_t>(ord - 1)] = true;
+      }
+    }
+  }
+  PQclear(r);
+  return running;
+}
+
+std::string check_conninfo(const std::string& conninfo, const char* host, const char* port) {
+  char* error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(conninfo.c_str(), &error);
+  if (error != nullptr) PQfreemem(error);
+  if (options == nullptr) return conninfo;
+  std::string out;
+  const auto add = [&](std::string_view key, const std::string& value) {
+    if (!out.empty()) out += ' ';
+    out += key;
+    out += '=';
+    out += quoted(value);
+  };
+  for (const PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+    const std::string_view key = o->keyword;
+    if (key == "host" || key == "port") continue;
+    if (o->val == nullptr) continue;
+    if (key == "hostaddr" && std::string_view(o->val).find(',') != std::string_view::npos) {
+      continue;
+    }
+    add(key, o->val);
+  }
+  PQconninfoFree(options);
+  if (host != nullptr && host[0] != '\0') add("host", host);
+  if (port != nullptr && port[0] != '\0') add("port", port);
+  return out;
+}
+
+int connect_timeout_of(const std::string& conninfo) {
+  const char* value = std::getenv("PGCONNECT_TIMEOUT");
+  std::string own;
+  char* error = nullptr;
+  if (PQconninfoOption* options = PQconninfoParse(conninfo.c_str(), &error)) {
+    for (const PQconninfoOption* o = options; o->keyword != nullptr; ++o) {
+      if (std::string_view(o->keyword) == "connect_timeout" && o->val != nullptr) own = o->val;
+    }
+    PQconninfoFree(options);
+  }
+  if (error != nullptr) PQfreemem(error);
+  if (!own.empty()) value = own.c_str();
+  const long seconds = value == nullptr ? 0 : std::strtol(value, nullptr, 10);
+  return seconds <= 0 ? 0 : static_cast<int>(std::max(seconds, 2L));
+}
+
+}  // namespace pingpong::store::database

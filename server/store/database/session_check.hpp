@@ -1,0 +1,40 @@
+// The answer watchdog's check on PostgreSQL (issue 20; answer_watchdog.hpp): whether the sessions
+// of watched connections may still be running a statement, asked on a second connection of its
+// own with a deadline, and what it needs to know of a watched connection. Internal to
+// server/store.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "server/store/database/answer_watchdog.hpp"
+
+namespace pingpong::store::database {
+
+// The SQL a connection runs on itself at open: its pid and its backend_start (as the check
+// compares it), so that a pid reused by a later session is not taken for it.
+extern const char* const kSessionQuery;
+
+// For each of `sessions` of the server `conninfo` reaches (check_conninfo()'s), in order: false
+// when the server could not be reached and asked within `budget` (a connection that is not made,
+// or a query not answered, in time: the path is silent), or when pg_stat_activity has no such
+// session (its pid and backend_start, not the check's own) or shows it idle ('idle', 'idle in
+// transaction', 'idle in transaction (aborted)') for more than 1 s (an answer just sent may still
+// be on its way); true otherwise: a connection refused (too many clients, say: that tells nothing
+// of the watched one), a failed query, a state this role may not see (NULL), 'disabled'
+// (track_activities off), 'active' and the others. Never longer than `budget` (name resolution
+// aside).
+std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::milliseconds budget,
+                                   const std::vector<Session>& sessions);
+
+// `conninfo` (a URL or key=value) as key=value pointed at the server a connection of it reached:
+// `host` and `port` (libpq's PQhost / PQport of that connection) instead of its lists; a list of
+// hostaddr dropped (one is kept). Unchanged when libpq cannot parse it.
+std::string check_conninfo(const std::string& conninfo, const char* host, const char* port);
+
+// A conninfo's connect_timeout in seconds, as libpq takes it (PGCONNECT_TIMEOUT when it sets
+// none; at least 2 when set; 0: none).
+int connect_timeout_of(const std::string& conninfo);
+
+}  // namespace pingpong::store::database

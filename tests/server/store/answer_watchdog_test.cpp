@@ -1,0 +1,232 @@
+// The answer watchdog (server/store/database/answer_watchdog.hpp, issue 20) without PostgreSQL:
+// the watched "connection" is one end of a socketpair and the check a fake the test answers.
+// A watch whose answer comes while its check runs is left alone, whatever the check says; one
+// without an answer that the check says is not running has its socket shut down (the peer reads
+// the end of the stream); one the check says may run is waited for and checked again; the
+// expired watches of one database are checked together, once; a check's budget is the
+// connect_timeout, at most the wait.
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <future>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/store/database/answer_watchdog.hpp"
+
+namespace pingpong::store::database {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+// A socketpair: `watched` is the connection's end (its dup is what the watchdog holds), `peer`
+// the server's.
+class Pair {
+ public:
+  Pair() {
+    int fds[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0)
+      throw std::runtime_error("socketpair");
+    watched = fds[0];
+    peer = fds[1];
+  }
+  ~Pair() {
+    ::close(watched);
+    ::close(peer);
+  }
+  // Whether the peer reads the end of the stream within `within` (the watched end shut down).
+  bool peer_sees_end(milliseconds within) const {
+    pollfd p{peer, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(within.count())) <= 0) return false;
+    char c;
+    return ::read(peer, &c, 1) == 0;
+  }
+  // Whether a byte still goes from the watched end to the peer.
+  bool open() const {
+    const char c = 'x';
+    if (::write(watched, &c, 1) != 1) return false;
+    pollfd p{peer, POLLIN, 0};
+    char got = 0;
+    return ::poll(&p, 1, 1000) == 1 && ::read(peer, &got, 1) == 1 && got == 'x';
+  }
+  int watched = -1;
+  int peer = -1;
+};
+
+// A check the test drives: it records each call, and answers `running` for every session once
+// released (at once unless `hold`).
+class FakeCheck {
+ public:
+  explicit FakeCheck(bool running, bool hold = false) : running_(running), held_(hold) {}
+  Check check() {
+    return [this](const std::string& conninfo, milliseconds budget,
+                  const std::vector<Session>& sessions) {
+      std::unique_lock lock(mutex_);
+      calls_.push_back({conninfo, budget, sessions});
+      changed_.notify_all();
+      changed_.wait(lock, [&] { return !held_; });
+      return std::vector<bool>(sessions.size(), running_);
+    };
+  }
+  struct Call {
+    std::string conninfo;
+    milliseconds budget;
+    std::vector<Session> sessions;
+  };
+  // Waits until it has been called `n` times (false after 5 s).
+  bool called(std::size_t n) {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, seconds(5), [&] { return calls_.size() >= n; });
+  }
+  void release() {
+    std::lock_guard lock(mutex_);
+    held_ = false;
+    changed_.notify_all();
+  }
+  std::vector<Call> calls() {
+    std::lock_guard lock(mutex_);
+    return calls_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<Call> calls_;
+  bool running_;
+  bool held_;
+};
+
+Watched watched(int fd, int pid, const std::string& conninfo = "host=db") {
+  Watched w;
+  w.fd = fd;
+  w.session.pid = pid;
+  w.session.backend_start = "2026-01-01 00:00:00.000000";
+  w.conninfo = conninfo;
+  w.connect_timeout = 2;
+  w.wait = milliseconds(100);
+  return w;
+}
+
+constexpr milliseconds kTick{10};
+
+// Finding 3 (issue 20's review): a long statement that ends while it is checked shows idle, its
+// answer on the way; the check says "not running", and the connection must stay.
+TEST(AnswerWatchdog, AWatchAnsweredWhileItIsCheckedIsNotShutDown) {
+  Pair pair;
+  FakeCheck fake(/*running=*/false, /*hold=*/true);
+  AnswerWatchdog dog(fake.check(), kTick);
+  const Watched w = watched(pair.watched, 42);
+  const auto ticket = dog.arm(w);
+  ASSERT_TRUE(fake.called(1)) << "never checked";
+  auto disarmed = std::async(std::launch::async, [&] { return dog.disarm(ticket); });
+  // disarm() marks the watch answered at once, then waits for the check.
+  EXPECT_EQ(disarmed.wait_for(milliseconds(300)), std::future_status::timeout)
+      << "disarm() did not wait for the check under way";
+  fake.release();
+  ASSERT_EQ(disarmed.wait_for(seconds(5)), std::future_status::ready);
+  EXPECT_FALSE(disarmed.get()) << "an answered watch reported as fired";
+  EXPECT_TRUE(pair.open()) << "the socket of an answered watch was shut down";
+}
+
+TEST(AnswerWatchdog, AWatchWithoutAnAnswerThatTheCheckFindsNotRunningIsShutDown) {
+  Pair pair;
+  FakeCheck fake(/*running=*/false);
+  AnswerWatchdog dog(fake.check(), kTick);
+  const Watched w = watched(pair.watched, 42);
+  const auto start = std::chrono::steady_clock::now();
+  const auto ticket = dog.arm(w);
+  EXPECT_TRUE(pair.peer_sees_end(milliseconds(5000))) << "not shut down";
+  EXPECT_GE(std::chrono::steady_clock::now() - start, w.wait) << "checked before its wait";
+  EXPECT_TRUE(dog.disarm(ticket));
+  ASSERT_EQ(fake.calls().size(), 1u);
+  EXPECT_EQ(fake.calls()[0].conninfo, "host=db");
+  ASSERT_EQ(fake.calls()[0].sessions.size(), 1u);
+  EXPECT_EQ(fake.calls()[0].sessions[0].pid, 42);
+  EXPECT_EQ(fake.calls()[0].sessions[0].backend_start, w.session.backend_start);
+}
+
+TEST(AnswerWatchdog, AWatchTheCheckSaysMayRunIsWaitedForAndCheckedAgain) {
+  Pair pair;
+  FakeCheck fake(/*running=*/true);
+  AnswerWatchdog dog(fake.check(), kTick);
+  const Watched w = watched(pair.watched, 42);
+  const auto ticket = dog.arm(w);
+  EXPECT_TRUE(fake.called(3)) << "not checked again every wait";
+  EXPECT_TRUE(pair.open()) << "a statement that may still run had its connection shut down";
+  EXPECT_FALSE(dog.disarm(ticket));
+  EXPECT_TRUE(pair.open());
+}
+
+// Finding 7: k watches stuck on one database are checked together (one connection), not one
+// after another.
+TEST(AnswerWatchdog, TheExpiredWatchesOfOneDatabaseAreCheckedTogether) {
+  Pair a, b, c;
+  FakeCheck fake(/*running=*/false, /*hold=*/true);
+  AnswerWatchdog dog(fake.check(), milliseconds(200));  // all expire before the first tick
+  const Watched wa = watched(a.watched, 1), wb = watched(b.watched, 2);
+  const Watched wc = watched(c.watched, 3, "host=other");
+  const auto ta = dog.arm(wa), tb = dog.arm(wb), tc = dog.arm(wc);
+  ASSERT_TRUE(fake.called(1));
+  fake.release();
+  EXPECT_TRUE(a.peer_sees_end(seconds(5)));
+  EXPECT_TRUE(b.peer_sees_end(seconds(5)));
+  EXPECT_TRUE(c.peer_sees_end(seconds(5)));
+  EXPECT_TRUE(dog.disarm(ta));
+  EXPECT_TRUE(dog.disarm(tb));
+  EXPECT_TRUE(dog.disarm(tc));
+  const auto calls = fake.calls();
+  ASSERT_EQ(calls.size(), 2u) << "one check per database";
+  for (const auto& call : calls) {
+    if (call.conninfo == "host=db") {
+      ASSERT_EQ(call.sessions.size(), 2u);
+      EXPECT_EQ(call.sessions[0].pid, 1);
+      EXPECT_EQ(call.sessions[1].pid, 2);
+    } else {
+      EXPECT_EQ(call.conninfo, "host=other");
+      ASSERT_EQ(call.sessions.size(), 1u);
+      EXPECT_EQ(call.sessions[0].pid, 3);
+    }
+  }
+}
+
+TEST(AnswerWatchdog, ACheckMayTakeTheConnectTimeoutAtMostTheWait) {
+  Watched w;
+  w.connect_timeout = 2;
+  w.wait = milliseconds(10000);
+  EXPECT_EQ(check_budget(w), milliseconds(2000));
+  w.wait = milliseconds(1500);
+  EXPECT_EQ(check_budget(w), milliseconds(1500));
+  w.connect_timeout = 0;  // none: a fixed cap
+  w.wait = milliseconds(60000);
+  EXPECT_EQ(check_budget(w), kCheckCap);
+  w.wait = milliseconds(3000);
+  EXPECT_EQ(check_budget(w), milliseconds(3000));
+}
+
+// A watch without a deadline (tcp_user_timeout=0) or a socket is never armed, never checked.
+TEST(AnswerWatchdog, AWatchWithoutAWaitIsNeverChecked) {
+  Pair pair;
+  FakeCheck fake(/*running=*/false);
+  AnswerWatchdog dog(fake.check(), kTick);
+  Watched w = watched(pair.watched, 42);
+  w.wait = milliseconds(0);
+  {
+    Watch watch(dog, w);
+    std::this_thread::sleep_for(milliseconds(200));
+    EXPECT_FALSE(watch.end());
+  }
+  EXPECT_TRUE(fake.calls().empty());
+  EXPECT_TRUE(pair.open());
+}
+
+}  // namespace
+}  // namespace pingpong::store::database
