@@ -35,10 +35,13 @@ struct WorldFlightParams {
   double g = kGravity;    // gravity [m/s²]
   Integrator integrator = Integrator::kAdaptive;
   // kAdaptive: the error allowed per step, absolute [m, m/s] and relative alike, and the
-  // longest step [s]. Measured (flight_test's AdaptiveFlightMatchesATightReference): states and
-  // landings within 1e-6 m of a 1e-12 reference.
-  double tolerance = 1e-9;
-  double max_step = 0.02;
+  // longest step [s]. Measured (world_flight_test's tight-reference tests, eight flights over
+  // 1.5 s against the same integrator at 1e-12): states within 2e-8 m and 1.3e-7 m/s, events
+  // within 2e-8 m and 4e-8 s, in 57 % of the steps 1e-9 and 20 ms took (docs/speed.md). The
+  // longest step keeps a gap's rate changing sign at most once a step, which the graze
+  // detection of first_fall assumes; at 1e-8 the error control rarely reaches it.
+  double tolerance = 1e-8;
+  double max_step = 0.05;
   double step = 1e-3;     // kRk4: the fixed step [s]
   double event_tolerance = 1e-7;  // events located to within this time [s]
 };

@@ -95,7 +95,7 @@ TEST(AdaptiveWorldFlight, LandingsAndBouncesMatchATightReference) {
 }
 
 // A ball whose apex rises 10 µm above a plane is above it for about 3 ms: inside one step of
-// the adaptive integrator (whose steps here are 5–20 ms), so no sign change between steps shows
+// the adaptive integrator (whose steps here are 5–50 ms), so no sign change between steps shows
 // it; the gap's extremum does.
 TEST(AdaptiveWorldFlight, GrazingCrossingsInsideOneStepAreFound) {
   const WorldFlightParams def;
@@ -196,7 +196,7 @@ TEST(AdaptiveWorldFlight, FarFewerStepsThanTheFixedGrid) {
   (void)fixed.state_at(1.0);
   EXPECT_NEAR(static_cast<double>(fixed.steps()), 1000.0, 1.0);
   EXPECT_LT(adaptive.steps(), 150u);
-  EXPECT_GE(adaptive.steps(), 50u);  // max_step = 20 ms caps it from below
+  EXPECT_GE(adaptive.steps(), 20u);  // max_step = 50 ms caps it from below
   // The two integrators agree to RK4's own error.
   EXPECT_TRUE(CompareMatrices(adaptive.state_at(1.0).position, fixed.state_at(1.0).position, 1e-7));
 }

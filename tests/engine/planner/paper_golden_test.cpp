@@ -35,7 +35,11 @@
 // accuracy of bench/planner_bench and bench/world_bench not lower (docs/benchmarks.md); the
 // snapshot was made again. Then a plan whose motion cannot be planned became infeasible: one
 // line (request 155, compensated, with a racket state) went from feasible with no motion to
-// infeasible, the same strike; the other 159 are unchanged.
+// infeasible, the same strike; the other 159 are unchanged. Then the world's integrator took
+// 1e-8 a step and steps of up to 50 ms (1e-9 and 20 ms before): 23 lines changed, every one a
+// compensated plan's (the compensation flies the world); the same feasibility for all 160, 21
+// the same strike to 1e-5 and the same cost to 1e-7 m, 2 lower (by 1.0 and 23.4 mm), none
+// higher.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test
