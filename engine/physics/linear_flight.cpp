@@ -185,51 +185,133 @@ bool LinearFlight::series_covers(double t) const {
          s <= 0.5 * (kSeriesDegree + 1);
 }
 
-bool LinearFlight::tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin,
-                              Vec3* dx, Vec3* dv) const {
-  constexpr int n = kSeriesDegree;
-  const Vec3 km_spin = params_.km * initial_.spin;
-  const Vec3 km_dspin = params_.km * dspin;
-  const double kv = params_.kv;
-  const Vec3 dd2 = -kv * dv0 + km_spin.cross(dv0) + km_dspin.cross(initial_.velocity);
-  // The terms past degree N: ‖δd_k‖ ≤ m^(k−2)|δd_2| + (k−2)·m^(k−3)·‖δM‖·A with m = ‖M‖. For
-  // N ≥ 3 and s = m|t| ≤ (N+2)/3, successive bounds of the position's terms shrink by at most
-  // s/(k+1)·(k−1)/(k−2) ≤ 1/3·3/2 = 1/2 and the velocity's (one more factor (k+1)/k ≤ 5/4) by
-  // 5/8, so either tail is below 8/3 of its first term (3 here). The sum stops at the first such
-  // N where that tail is within kTangentTolerance of the change's scale (typically N ≈ 10 at a
-  // landing), at most n.
-  const double at = std::abs(t), s = norm_m_ * at;
-  const double dd2_norm = dd2.norm(), forcing = km_dspin.norm() * accel0_;
-  const double allowed_x =
-      kTangentTolerance * (dx0.norm() + at * dv0.norm() + 0.5 * at * at * dd2_norm);
-  const double allowed_v = kTangentTolerance * (dv0.norm() + at * dd2_norm) * at;
-  double p1 = norm_m_ * at * at * at / 6.0;  // m^(N−1)·|t|^(N+1)/(N+1)! at N = 2
+namespace {
+
+// The tangent series (LinearFlight::tangent_at) for C directions at once, in rows of C so that
+// the loop over the directions vectorizes. Direction j's sum stops at the first degree where its
+// own tail bound holds: later terms are still computed for it but added times 0, which leaves
+// its sum bit for bit what it alone would have summed.
+template <int C>
+bool tangent_series(double t, int count, const double norm_m, const double accel0,
+                    const double kv, const Vec3& km_spin, const Vec3& v0,
+                    const double (&series)[3][LinearFlight::kSeriesDegree + 1],
+                    const double (&dx0)[3][C], const double (&dv0)[3][C],
+                    const double (&km_dspin)[3][C], double (&dx)[3][C], double (&dv)[3][C],
+                    bool want_dv) {
+  constexpr int n = LinearFlight::kSeriesDegree;
+  constexpr double tol = LinearFlight::kTangentTolerance;
+  const double at = std::abs(t), s = norm_m * at;
+  double e[3][C], sum[3][C], vsum[3][C];
+  double dd2_norm[C], forcing[C], allowed_x[C], allowed_v[C], live[C];
+  for (int j = 0; j < C; ++j) {
+    const Vec3 w(dv0[0][j], dv0[1][j], dv0[2][j]);
+    const Vec3 d(km_dspin[0][j], km_dspin[1][j], km_dspin[2][j]);
+    const Vec3 dd2 = -kv * w + km_spin.cross(w) + d.cross(v0);
+    const Vec3 x0(dx0[0][j], dx0[1][j], dx0[2][j]);
+    dd2_norm[j] = dd2.norm();
+    forcing[j] = d.norm() * accel0;
+    allowed_x[j] = tol * (x0.norm() + at * w.norm() + 0.5 * at * at * dd2_norm[j]);
+    allowed_v[j] = tol * (w.norm() + at * dd2_norm[j]) * at;
+    const Vec3 e0 = (0.5 * t * t) * dd2;
+    const Vec3 sum0 = x0 + t * w + e0;
+    for (int i = 0; i < 3; ++i) {
+      e[i][j] = e0[i];
+      sum[i][j] = sum0[i];
+      vsum[i][j] = 2.0 * e0[i];
+    }
+    live[j] = j < count ? 1.0 : 0.0;
+  }
+  double p1 = norm_m * at * at * at / 6.0;  // m^(N−1)·|t|^(N+1)/(N+1)! at N = 2
   double p2 = at * at * at / 6.0;            // m^(N−2)·|t|^(N+1)/(N+1)!
-  // e_k = δd_k·t^k/k! and a_k = d_k·t^k/k! (the series' k-th term at t):
-  //   e_{k+1} = t/(k+1)·(M e_k + δM a_k),  δx = δx0 + δv0·t + Σ e_k,  δv = δv0 + Σ e_k·k/t.
-  Vec3 e = (0.5 * t * t) * dd2;
-  Vec3 sum = dx0 + t * dv0 + e;
-  Vec3 vsum = 2.0 * e;  // Σ e_k·k, divided by t at the end
   double tk = t * t;
   for (int N = 2;; ++N) {
-    const double tail = 3.0 * (p1 * dd2_norm + (N - 1) * p2 * forcing);
-    if (N >= 3 && 3.0 * s <= N + 2 && tail <= allowed_x &&
-        (dv == nullptr || tail * (N + 1) <= allowed_v)) {
-      break;
+    if (N >= 3 && 3.0 * s <= N + 2) {
+      bool any = false;
+      for (int j = 0; j < C; ++j) {
+        const double tail = 3.0 * (p1 * dd2_norm[j] + (N - 1) * p2 * forcing[j]);
+        if (tail <= allowed_x[j] && (!want_dv || tail * (N + 1) <= allowed_v[j])) live[j] = 0.0;
+        any = any || live[j] != 0.0;
+      }
+      if (!any) break;
     }
     if (N == n) return false;
-    const Vec3 a(series_position_[0][N] * tk, series_position_[1][N] * tk,
-                 series_position_[2][N] * tk);
+    const double ax = series[0][N] * tk, ay = series[1][N] * tk, az = series[2][N] * tk;
     // t/(N+1) as a product: a division here would sit on the loop's dependency chain.
-    e = (t * kInverseInteger[N + 1]) * (-kv * e + km_spin.cross(e) + km_dspin.cross(a));
-    sum += e;
-    vsum += double(N + 1) * e;
+    const double c = t * kInverseInteger[N + 1];
+    const double weight = double(N + 1);
+    for (int j = 0; j < C; ++j) {
+      // e ← c·(−Kv·e + km·ω × e + km·δω × a), as tangent_at's Eigen expression evaluates it.
+      const double ex = e[0][j], ey = e[1][j], ez = e[2][j];
+      const double nx = c * ((-kv * ex + (km_spin.y() * ez - km_spin.z() * ey)) +
+                             (km_dspin[1][j] * az - km_dspin[2][j] * ay));
+      const double ny = c * ((-kv * ey + (km_spin.z() * ex - km_spin.x() * ez)) +
+                             (km_dspin[2][j] * ax - km_dspin[0][j] * az));
+      const double nz = c * ((-kv * ez + (km_spin.x() * ey - km_spin.y() * ex)) +
+                             (km_dspin[0][j] * ay - km_dspin[1][j] * ax));
+      e[0][j] = nx;
+      e[1][j] = ny;
+      e[2][j] = nz;
+      sum[0][j] += live[j] * nx;
+      sum[1][j] += live[j] * ny;
+      sum[2][j] += live[j] * nz;
+      vsum[0][j] += live[j] * (weight * nx);
+      vsum[1][j] += live[j] * (weight * ny);
+      vsum[2][j] += live[j] * (weight * nz);
+    }
     tk *= t;
     p1 *= s * kInverseInteger[N + 2];
     p2 *= s * kInverseInteger[N + 2];
   }
-  *dx = sum;
-  if (dv != nullptr) *dv = t != 0.0 ? Vec3(dv0 + vsum / t) : dv0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < C; ++j) {
+      dx[i][j] = sum[i][j];
+      dv[i][j] = t != 0.0 ? dv0[i][j] + vsum[i][j] / t : dv0[i][j];
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool LinearFlight::tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin,
+                              Vec3* dx, Vec3* dv) const {
+  double x0[3][1], w0[3][1], d[3][1], x[3][1], v[3][1];
+  for (int i = 0; i < 3; ++i) {
+    x0[i][0] = dx0[i];
+    w0[i][0] = dv0[i];
+    d[i][0] = params_.km * dspin[i];
+  }
+  if (!tangent_series<1>(t, 1, norm_m_, accel0_, params_.kv, params_.km * initial_.spin,
+                         initial_.velocity, series_position_, x0, w0, d, x, v, dv != nullptr)) {
+    return false;
+  }
+  *dx = Vec3(x[0][0], x[1][0], x[2][0]);
+  if (dv != nullptr) *dv = Vec3(v[0][0], v[1][0], v[2][0]);
+  return true;
+}
+
+bool LinearFlight::tangents_at(double t, int count, const Tangents& dx0, const Tangents& dv0,
+                               const Tangents& dspin, Tangents* dx, Tangents* dv) const {
+  constexpr int C = kMaxTangents;
+  double x0[3][C], w0[3][C], d[3][C], x[3][C], v[3][C];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < C; ++j) {
+      x0[i][j] = dx0(i, j);
+      w0[i][j] = dv0(i, j);
+      d[i][j] = params_.km * dspin(i, j);
+    }
+  }
+  if (!tangent_series<C>(t, std::clamp(count, 0, C), norm_m_, accel0_, params_.kv,
+                         params_.km * initial_.spin, initial_.velocity, series_position_, x0, w0,
+                         d, x, v, dv != nullptr)) {
+    return false;
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < C; ++j) {
+      (*dx)(i, j) = x[i][j];
+      if (dv != nullptr) (*dv)(i, j) = v[i][j];
+    }
+  }
   return true;
 }
 

@@ -54,6 +54,16 @@ class LinearFlight {
   // beyond any flight's landing).
   bool tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin, Vec3* dx,
                   Vec3* dv = nullptr) const;
+  // The tangents of the first `count` (≤ kMaxTangents) columns at once: column j of dx0, dv0,
+  // dspin is one direction, column j of *dx its position's change (and of *dv, when not null,
+  // its velocity's; unused columns are zero).
+  // One loop over the degrees for all of them, the flight's terms shared; each column's sum
+  // stops at its own degree, so column j is tangent_at's answer for it, bit for bit. False when
+  // degree n is not enough for one of them.
+  static constexpr int kMaxTangents = 6;
+  using Tangents = Eigen::Matrix<double, 3, kMaxTangents>;
+  bool tangents_at(double t, int count, const Tangents& dx0, const Tangents& dv0,
+                   const Tangents& dspin, Tangents* dx, Tangents* dv = nullptr) const;
   static constexpr int kSeriesDegree = 16;
   static constexpr double kSeriesPositionTolerance = 1e-12;  // [m]
   static constexpr double kSeriesVelocityTolerance = 1e-11;  // [m/s]

@@ -251,54 +251,30 @@ struct LandingPath {
   Vec3 second_velocity;
 };
 
-// The landing's change along the struck ball's change (dx0, dv0, dspin per unit of a strike
-// parameter whose difference step is h), by the flights' tangents: δt = −δz/v_z at each landing,
-// and a serve's bounce differenced with the step h. False where a tangent is not available.
-bool landing_tangent(const LandingPath& path, const BallState& delta, double h, Vec2* d_landing) {
-  const bool serve = path.second != nullptr;
-  Vec3 dx, dv;
-  if (!path.out->tangent_at(path.t_land, delta.position, delta.velocity, delta.spin, &dx,
-                            serve ? &dv : nullptr)) {
-    return false;
-  }
-  const Vec3& lv = path.landing_velocity;
-  const double dt = -dx.z() / lv.z();
-  if (!serve) {
-    *d_landing = dx.head<2>() + lv.head<2>() * dt;
-    return true;
-  }
-  BallState moved = path.at_bounce;
-  moved.position.head<2>() += h * (dx.head<2>() + lv.head<2>() * dt);
-  moved.velocity += h * (dv + path.out->acceleration(lv) * dt);
-  moved.spin += h * delta.spin;
-  const auto up = physics::table_contact(moved, *path.table_contact);
-  if (!up) return false;
-  const double inv = 1.0 / h;
-  Vec3 dx2;
-  if (!path.second->tangent_at(path.t_second, (up->position - path.up.position) * inv,
-                               (up->velocity - path.up.velocity) * inv,
-                               (up->spin - path.up.spin) * inv, &dx2)) {
-    return false;
-  }
-  const Vec3& lv2 = path.second_velocity;
-  *d_landing = dx2.head<2>() + lv2.head<2>() * (-dx2.z() / lv2.z());
-  return true;
-}
-
 // The landing's Jacobian in the strike's searched parameters by the tangents: per parameter,
-// the contact's change by a forward difference (it has kinks: the rolling cap) and the landing's
-// by landing_tangent. One contact and one or two series sums a parameter instead of a flight and
-// a landing solve. A parameter whose contact fails on both sides gets a zero column. False when a
-// tangent is not available.
+// the contact's change by a forward difference (it has kinks: the rolling cap), then the
+// landing's change along it by the struck flight's tangent (δt = −δz/v_z at the landing), all
+// parameters in one series sum (LinearFlight::tangents_at). A serve's bounce on the robot's half
+// is differenced with each parameter's step and the second flight's tangents summed the same
+// way. One contact a parameter and one or two series sums in all, instead of a flight and a
+// landing solve a parameter. A parameter whose contact fails on both sides gets a zero column.
+// False when a tangent is not available.
 bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p,
                       const BallState& before, const BallState& struck, const LandingPath& path,
                       LandingJacobian* jacobian) {
+  using Tangents = LinearFlight::Tangents;
+  static_assert(LinearFlight::kMaxTangents >= kWristDims);
+  const bool serve = path.second != nullptr;
   if (!(path.landing_velocity.z() < 0.0)) return false;
-  if (path.second != nullptr && !(path.second_velocity.z() < 0.0)) return false;
+  if (serve && !(path.second_velocity.z() < 0.0)) return false;
   const StrikeModel& model = problem.model();
+  const int dims = problem.dims();
   jacobian->setZero();
   const Vec3 normal = problem.normal(p);  // moves with the face's angles (k = 4, 5) alone
-  for (int k = 0; k < problem.dims(); ++k) {
+  Tangents dx0 = Tangents::Zero(), dv0 = dx0, dspin = dx0;
+  double steps[kWristDims] = {};
+  bool column[kWristDims] = {};
+  for (int k = 0; k < dims; ++k) {
     const double h = 1e-6 * (k == 0 ? 1.0 : 10.0);
     auto contact = [&](const StrikeVector& q) {
       BallState b = before;
@@ -314,13 +290,49 @@ bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p,
       if (!(moved = contact(q))) continue;
     }
     const double step = q[k] - p[k];
-    BallState delta;
-    delta.position = (moved->position - struck.position) / step;
-    delta.velocity = (moved->velocity - struck.velocity) / step;
-    delta.spin = (moved->spin - struck.spin) / step;
-    Vec2 d;
-    if (!landing_tangent(path, delta, step, &d)) return false;
-    jacobian->col(k) = d;
+    dx0.col(k) = (moved->position - struck.position) / step;
+    dv0.col(k) = (moved->velocity - struck.velocity) / step;
+    dspin.col(k) = (moved->spin - struck.spin) / step;
+    steps[k] = step;
+    column[k] = true;
+  }
+  Tangents dx, dv;
+  if (!path.out->tangents_at(path.t_land, dims, dx0, dv0, dspin, &dx, serve ? &dv : nullptr)) {
+    return false;
+  }
+  const Vec3& lv = path.landing_velocity;
+  if (!serve) {
+    for (int k = 0; k < dims; ++k) {
+      if (!column[k]) continue;
+      const double dt = -dx(2, k) / lv.z();
+      jacobian->col(k) = dx.col(k).head<2>() + lv.head<2>() * dt;
+    }
+    return true;
+  }
+  // The bounce, per parameter differenced with its own step h.
+  const Vec3 landing_acceleration = path.out->acceleration(lv);
+  Tangents ux0 = Tangents::Zero(), uv0 = ux0, uspin = ux0;
+  for (int k = 0; k < dims; ++k) {
+    if (!column[k]) continue;
+    const double h = steps[k];
+    const double dt = -dx(2, k) / lv.z();
+    BallState moved = path.at_bounce;
+    moved.position.head<2>() += h * (dx.col(k).head<2>() + lv.head<2>() * dt);
+    moved.velocity += h * (dv.col(k) + landing_acceleration * dt);
+    moved.spin += h * dspin.col(k);
+    const auto up = physics::table_contact(moved, *path.table_contact);
+    if (!up) return false;
+    const double inv = 1.0 / h;
+    ux0.col(k) = (up->position - path.up.position) * inv;
+    uv0.col(k) = (up->velocity - path.up.velocity) * inv;
+    uspin.col(k) = (up->spin - path.up.spin) * inv;
+  }
+  Tangents dx2;
+  if (!path.second->tangents_at(path.t_second, dims, ux0, uv0, uspin, &dx2)) return false;
+  const Vec3& lv2 = path.second_velocity;
+  for (int k = 0; k < dims; ++k) {
+    if (!column[k]) continue;
+    jacobian->col(k) = dx2.col(k).head<2>() + lv2.head<2>() * (-dx2(2, k) / lv2.z());
   }
   return true;
 }

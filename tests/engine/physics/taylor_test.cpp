@@ -232,5 +232,55 @@ TEST(LinearFlightTangent, ItsOwnBoundDecidesWhereTheFlightsSeriesIsExact) {
   EXPECT_NEAR((dv - Vec3(0.0, 1.0, 0.0)).norm(), 0.0, 1e-15);
 }
 
+// The batched tangent (LinearFlight::tangents_at, the landing Jacobian's columns in one sum): each
+// column is tangent_at's answer for it alone, bit for bit, whatever the other columns hold (zero
+// columns, fewer than kMaxTangents, with and without the velocity), and it is refused exactly
+// when tangent_at refuses one of its columns.
+TEST(LinearFlightTangent, TheBatchedTangentIsEachColumnsOwnBitForBit) {
+  SplitMix r{31};
+  const LinearFlightParams params;
+  constexpr int C = LinearFlight::kMaxTangents;
+  int compared = 0, refused = 0;
+  for (int i = 0; i < 200; ++i) {
+    const BallState b = random_ball(r, i < 100 ? 150.0 : 400.0);
+    const LinearFlight flight(params, b);
+    const int count = 1 + i % C;
+    LinearFlight::Tangents dx0 = LinearFlight::Tangents::Zero(), dv0 = dx0, dw = dx0;
+    for (int j = 0; j < count; ++j) {
+      if ((i + j) % 5 == 4) continue;  // a zero column, as a failed contact leaves
+      dx0.col(j) = Vec3(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1));
+      dv0.col(j) = Vec3(r.uniform(-3, 3), r.uniform(-3, 3), r.uniform(-3, 3));
+      dw.col(j) = Vec3(r.uniform(-50, 50), r.uniform(-50, 50), r.uniform(-50, 50));
+    }
+    const double t = r.uniform(0.05, 1.2);
+    const bool with_v = i % 2 == 0;
+    LinearFlight::Tangents dx, dv;
+    const bool batched = flight.tangents_at(t, count, dx0, dv0, dw, &dx, with_v ? &dv : nullptr);
+    bool alone_all = true;
+    for (int j = 0; j < count; ++j) {
+      Vec3 x, v;
+      const bool alone = flight.tangent_at(t, dx0.col(j), dv0.col(j), dw.col(j), &x,
+                                           with_v ? &v : nullptr);
+      alone_all = alone_all && alone;
+      if (!alone || !batched) continue;
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(dx(k, j), x[k]) << "ball " << i << " column " << j;
+        if (with_v) {
+          EXPECT_EQ(dv(k, j), v[k]) << "ball " << i << " column " << j;
+        }
+      }
+      ++compared;
+    }
+    EXPECT_EQ(batched, alone_all) << "ball " << i;
+    if (!batched) ++refused;
+    // The unused columns answer zero.
+    if (batched) {
+      for (int j = count; j < C; ++j) EXPECT_EQ(dx.col(j), Vec3::Zero());
+    }
+  }
+  EXPECT_GT(compared, 400);
+  EXPECT_LT(refused, 100);
+}
+
 }  // namespace
 }  // namespace pingpong::physics
