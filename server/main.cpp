@@ -266,7 +266,7 @@ int run_match(const MatchArgs& args) {
     s = match::play_match(config, *strategy, observers.empty() ? nullptr : &observers);
   } catch (...) {
     if (db) {
-      db->mark_match(match_id, "aborted");
+      recorder->mark("aborted");  // through its writer: its match_over says what the row will
       recorder->finish();
     }
     throw;

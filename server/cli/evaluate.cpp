@@ -151,7 +151,7 @@ EvaluateRun run_evaluate(const EvaluateSpec& spec, store::Store* db,
       out.summary = match::play_match(config, *strategy, &observers);
     } catch (...) {
       if (db != nullptr) {
-        db->mark_match(out.match_id, "aborted");
+        recorder->mark("aborted");  // through its writer, as the server's
         recorder->finish();
       }
       throw;

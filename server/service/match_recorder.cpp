@@ -1,10 +1,6 @@
 #include "server/service/match_recorder.hpp"
 
-#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
-
-#include <algorithm>
-#include <cmath>
 
 #include "server/api/event_api.hpp"
 #include "server/api/history_api.hpp"
@@ -25,8 +21,17 @@ MatchRecorder::MatchRecorder(store::Store& store, std::int64_t match_id, api::js
     : store_(store),
       id_(match_id),
       started_match_(std::move(started_match)),
+      created_(store.get_match(match_id)),
       hub_(hub),
-      writer_(store.match_writer(match_id, &events_)) {}
+      writer_(store.match_writer(created_, &events_)) {}
+
+MatchRecorder::MatchRecorder(store::Store& store, store::MatchRecord created, hub::Hub* hub)
+    : store_(store),
+      id_(created.id),
+      started_match_(api::encode_match(created)),
+      created_(std::move(created)),
+      hub_(hub),
+      writer_(store.match_writer(created_, &events_)) {}
 
 MatchRecorder::~MatchRecorder() = default;
 
@@ -59,8 +64,6 @@ void MatchRecorder::before_rally(int rally_index, match::RallyControl& control) 
 
 void MatchRecorder::on_rally_started(int rally_index, match::Player server) {
   writer_->on_rally_started(rally_index, server);
-  rally_strikes_.clear();
-  rally_landed_ = 0;
   emit("rally_started", api::encode_rally_started(rally_index, server, score_, games_));
 }
 
@@ -73,17 +76,11 @@ void MatchRecorder::on_strike_planned(const planner::StrikePlan& plan,
                                       const match::ShotIntent& intent,
                                       const match::StrikePlanInfo& info) {
   writer_->on_strike_planned(plan, intent, info);
-  if (!info.serve) rally_strikes_.push_back(info.strike_in_rally);
   emit("strike_planned", api::encode_strike_planned(plan, intent, info));
 }
 
 void MatchRecorder::on_strike_executed(const match::StrikeExecuted& strike) {
   writer_->on_strike_executed(strike);
-  // A landing the writer counts in the row's `landed`: a planned return's (MatchWriter's match).
-  if (strike.landed && std::find(rally_strikes_.begin(), rally_strikes_.end(),
-                                 strike.strike_in_rally) != rally_strikes_.end()) {
-    ++rally_landed_;
-  }
   emit("strike_executed", api::encode_strike_executed(strike));
 }
 
@@ -94,12 +91,10 @@ void MatchRecorder::on_ball_landed(const match::BallLanded& landing) {
 
 void MatchRecorder::on_point(const match::PointEvent& point) {
   // The rally's envelopes, the point's included, are committed with it (the writer takes them).
-  score_ = point.score;
-  games_ = point.games;
   const hub::Message text = envelope("point", api::encode_point(point));
   writer_->on_point(point);
-  landed_ += rally_landed_;  // committed with the rally
-  rally_landed_ = 0;
+  score_ = point.score;  // committed (a rally that failed to is not the score)
+  games_ = point.games;
   last_rally_ = point.rally_index;
   rally_in_play_.reset();
   publish(text);
@@ -116,8 +111,9 @@ void MatchRecorder::on_game_over(const match::GameOver& game) {
 
 void MatchRecorder::on_match_over(const match::MatchSummary& summary) {
   writer_->on_match_over(summary);
-  summary_ = summary;
 }
+
+void MatchRecorder::mark(std::string_view status) { writer_->mark(status); }
 
 void MatchRecorder::finish() noexcept {
   try {
@@ -133,7 +129,7 @@ void MatchRecorder::finish() noexcept {
     const bool kept = store_.writes_kept();
     store_part(rally_in_play_, kept);  // a rally cut short (a stop mid-rally, a failure), as sent
     if (kept) {
-      final_match = end_as_written();
+      final_match = api::encode_match(writer_->row_as_written(created_));
     } else {
       try {
         final_match = match_payload(store_, id_);
@@ -152,48 +148,6 @@ void MatchRecorder::finish() noexcept {
   } catch (const std::exception& e) {
     spdlog::error("match {}: cannot send its end: {}", id_, e.what());
   }
-}
-
-// The Match as its end will be written (match_writer.cpp) and then read (api::match_json): the
-// summary's outcome, totals, losses, medians and event hash, the finished_at the writer posted
-// the end with, the score and landings of the rallies committed, over the row as it was
-// created; without a summary (the match failed, and was marked so, or another server aborted
-// it), aborted.
-api::json MatchRecorder::end_as_written() const {
-  api::json m = started_match_.is_object() ? started_match_ : api::json::object();
-  if (!summary_) {
-    m["status"] = "aborted";
-    return m;
-  }
-  const match::MatchSummary& s = *summary_;
-  // A REAL as the store writes it (NULL unless finite) and reads it back.
-  const auto real = [](double v) { return std::isfinite(v) ? api::json(v) : api::json(); };
-  m["status"] = s.stopped ? "stopped" : "finished";
-  m["finished_at"] = writer_->finished_at() ? api::json(*writer_->finished_at()) : api::json();
-  m["winner"] = s.stopped ? api::json() : api::json(std::string(match::to_string(s.winner)));
-  api::json games = api::json::array();
-  for (const auto& [robot, opponent] : s.games) games.push_back({robot, opponent});
-  m["games"] = std::move(games);
-  m["score"] = {score_.first, score_.second};
-  m["rallies"] = s.rallies;
-  m["robot_strikes"] = s.robot_strikes;
-  m["robot_returns_on_table"] = s.robot_returns_on_table;
-  // The summary's mean is 0 when nothing landed; the row says null unless a committed rally's
-  // strike landed.
-  m["mean_landing_error"] = landed_ > 0 ? api::json(s.mean_landing_error) : api::json();
-  m["robot_losses"] = {{"infeasible", s.robot_losses.infeasible},
-                       {"missed", s.robot_losses.missed},
-                       {"out", s.robot_losses.out},
-                       {"net", s.robot_losses.net}};
-  const match::EstimateError& e = s.median_estimate_error;
-  m["median_estimate_error"] = api::json();  // null when its position is (columns.cpp)
-  if (std::isfinite(e.position)) {
-    m["median_estimate_error"] = {
-        {"position", e.position}, {"velocity", real(e.velocity)}, {"spin", real(e.spin)}};
-  }
-  m["median_plans"] = s.median_plans;
-  m["event_hash"] = fmt::format("{:016x}", s.event_hash);  // 16 hex digits, as written
-  return m;
 }
 
 // The event's envelope, encoded once, with the next seq; appended to the part of the stream in

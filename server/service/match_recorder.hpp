@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,7 @@
 #include "server/api/json_util.hpp"
 #include "server/hub/hub.hpp"
 #include "server/store/event_rows.hpp"
+#include "server/store/rows.hpp"
 
 namespace pingpong::store {
 class Store;
@@ -34,9 +36,12 @@ namespace pingpong::service {
 class MatchRecorder final : public match::MatchObserver {
  public:
   // `started_match`: the Match as created (the match_started payload; also match_over's when the
-  // final row cannot be read). `hub` may be nullptr (nothing published).
+  // final row cannot be read). `hub` may be nullptr (nothing published). Reads the match's row.
   MatchRecorder(store::Store& store, std::int64_t match_id, api::json started_match,
                 hub::Hub* hub = nullptr);
+  // `created`: the match's row as create_match wrote it (its Match is the match_started
+  // payload); reads nothing, so it can be made while the database is away.
+  MatchRecorder(store::Store& store, store::MatchRecord created, hub::Hub* hub = nullptr);
   ~MatchRecorder() override;
   MatchRecorder(const MatchRecorder&) = delete;
   MatchRecorder& operator=(const MatchRecorder&) = delete;
@@ -60,15 +65,18 @@ class MatchRecorder final : public match::MatchObserver {
   void on_point(const match::PointEvent& point) override;
   void on_game_over(const match::GameOver& game) override;
   void on_match_over(const match::MatchSummary& summary) override;
+  // Sets the match's status through its writer (store::MatchWriter::mark): "aborted" when
+  // play_match threw, "stopped" for a match stopped before it began. Call it before finish().
+  void mark(std::string_view status);
 
   // The end, whatever it was (over, stopped, failed, never played): stores what is left of the
   // stream, waits for the store, reads the final row and sends match_over (the hub's last
   // message of the match). While the match's end is kept for a database that is not back, the
-  // match_over carries the end as it will be written (end_as_written) and the rest of the
-  // stream is kept after it, its notice to the other servers with its last part. Call it once,
-  // after play_match returned or threw (and after the row was marked when it threw). Never throws:
-  // what fails is logged, and a failure of the store's queued writes (the games, the match's end)
-  // is kept for store_error().
+  // match_over carries the row as it will be written (store::MatchWriter::row_as_written) and
+  // the rest of the stream is kept after it, its notice to the other servers with its last part.
+  // Call it once, after play_match returned or threw (and after mark() when it threw). Never
+  // throws: what fails is logged, and a failure of the store's queued writes (the games, the
+  // match's end) is kept for store_error().
   void finish() noexcept;
   // The store's failure seen by finish() (nullptr: none): the command line rethrows it, so that
   // a match whose rows could not be written is an error, as it was before the recorder.
@@ -83,11 +91,11 @@ class MatchRecorder final : public match::MatchObserver {
   // `kept`: after the match's end, kept for a database that is not back (keep_events), with
   // `notice` (an event notice's body; "": none).
   void store_part(std::optional<int> rally, bool kept = false, const std::string& notice = {});
-  api::json end_as_written() const;
 
   store::Store& store_;
   std::int64_t id_;
   api::json started_match_;
+  store::MatchRecord created_;  // the row as created (row_as_written's base)
   hub::Hub* hub_;
   store::EventBuffer events_;  // the envelopes not yet stored (declared before the writer: it
                                // holds a pointer to them)
@@ -95,12 +103,7 @@ class MatchRecorder final : public match::MatchObserver {
   std::uint64_t seq_ = 0;
   std::optional<int> rally_in_play_;  // the rally the envelopes in events_ belong to
   std::optional<int> last_rally_;     // the last rally that ended (a game_over's)
-  std::pair<int, int> score_{0, 0}, games_{0, 0};
-  std::optional<match::MatchSummary> summary_;  // on_match_over's
-  // The row's `landed` (strikes that landed, of the committed rallies), as the writer counts it:
-  // the returns planned in the rally in play (StrikePlanInfo::strike_in_rally) and its landings.
-  std::vector<int> rally_strikes_;
-  int rally_landed_ = 0, landed_ = 0;
+  std::pair<int, int> score_{0, 0}, games_{0, 0};  // after the last committed rally / game
   std::exception_ptr store_error_;
 };
 

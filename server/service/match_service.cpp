@@ -40,7 +40,8 @@ class MatchService::Run : public match::MatchObserver {
   match::MatchConfig config;
   std::unique_ptr<strategies::Strategy> strategy;
   bool realtime = false;
-  api::json started_match;  // the Match as created
+  store::MatchRecord created;  // the row as created
+  api::json started_match;     // its Match
 
   // ---- controls (any thread) ----
   void request_stop() {
@@ -85,25 +86,25 @@ class MatchService::Run : public match::MatchObserver {
   // ---- the match thread ----
   void play() {
     try {
-      recorder_ = std::make_unique<MatchRecorder>(store_, id, started_match, hub_);
+      recorder_ = std::make_unique<MatchRecorder>(store_, created, hub_);
       match::play_match(config, *strategy, this);
     } catch (const store::MatchFenced& e) {
       // Another server aborted it (this one stalled past its lease): its row stays as it left it.
       spdlog::error("match {} ended: {}", id, e.what());
     } catch (const std::exception& e) {
       spdlog::error("match {} failed: {}", id, e.what());
-      store_.mark_match(id, "aborted");
+      mark("aborted");
     }
     finish();
   }
   // A match stopped before it began: its row is marked stopped and match_over sent.
   void finish_unplayed() {
-    store_.mark_match(id, "stopped");
     try {
-      recorder_ = std::make_unique<MatchRecorder>(store_, id, started_match, hub_);
+      recorder_ = std::make_unique<MatchRecorder>(store_, created, hub_);
     } catch (const std::exception& e) {
       spdlog::error("match {}: {}", id, e.what());
     }
+    mark("stopped");
     finish();
   }
 
@@ -173,6 +174,19 @@ class MatchService::Run : public match::MatchObserver {
     std::unique_lock lock(mutex_);
     cv_.wait_for(lock, std::chrono::duration<double>(seconds * options_.time_scale),
                  [this] { return stop_requested_; });
+  }
+
+  // Through the recorder's writer when there is one: its match_over then says what the row will.
+  void mark(std::string_view status) {
+    try {
+      if (recorder_) {
+        recorder_->mark(status);
+      } else {
+        store_.mark_match(id, status);
+      }
+    } catch (const std::exception& e) {
+      spdlog::error("match {}: cannot mark it {}: {}", id, status, e.what());
+    }
   }
 
   void finish() {
@@ -257,7 +271,8 @@ api::json MatchService::start(const api::json& body) {
                       " running or queued; try again later");
   }
   run->id = store_.create_match(info);
-  run->started_match = match_payload(store_, run->id);
+  run->created = api::store_call([&] { return store_.get_match(run->id); });
+  run->started_match = api::encode_match(run->created);
   runs_[run->id] = run;
   queue_.push_back(run);
   work_cv_.notify_one();

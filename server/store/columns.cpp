@@ -160,6 +160,13 @@ const char* const kSessionColumns =
     "robot_description, sensing, camera, median_position_error, median_velocity_error, "
     "median_spin_error";
 
+std::optional<double> mean_landing_error_of(std::optional<double> stored, int landed,
+                                            double landing_error_sum) {
+  if (stored) return stored;
+  if (landed > 0) return landing_error_sum / landed;
+  return std::nullopt;
+}
+
 MatchRecord match_of(database::Statement& m, database::Statement& games) {
   MatchRecord r;
   r.id = m.column(0).as_int64();
@@ -178,11 +185,8 @@ MatchRecord match_of(database::Statement& m, database::Statement& games) {
   r.rallies = m.column(14).as_int();
   r.robot_strikes = m.column(15).as_int();
   r.robot_returns_on_table = m.column(16).as_int();
-  const int landed = m.column(17).as_int();
-  r.mean_landing_error = opt_real(m.column(19));  // the summary's, else the running mean
-  if (!r.mean_landing_error && landed > 0) {
-    r.mean_landing_error = m.column(18).as_double() / landed;
-  }
+  r.mean_landing_error = mean_landing_error_of(opt_real(m.column(19)), m.column(17).as_int(),
+                                               m.column(18).as_double());
   r.event_hash = opt_text(m.column(20));
   r.robot = m.column(21).as_text();
   r.robot_description = opt_text(m.column(22));

@@ -58,6 +58,11 @@ extern const char* const kMatchColumns;    // SELECT list of match_of
 extern const char* const kStrikeColumns;   // SELECT list of strike_of
 extern const char* const kSessionColumns;  // SELECT list of session_of
 
+// A match row's mean landing error as read: the stored one (the end's), else the running mean
+// of the committed rallies' landings (landing_error_sum / landed), else none.
+std::optional<double> mean_landing_error_of(std::optional<double> stored, int landed,
+                                            double landing_error_sum);
+
 // The current row of a SELECT kMatchColumns, with its games (`games`: SELECT score_robot,
 // score_opponent FROM games WHERE match_id = ? ORDER BY idx).
 MatchRecord match_of(database::Statement& m, database::Statement& games);

@@ -1,6 +1,7 @@
 #include "server/store/match_writer.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "server/store/columns.hpp"
 #include "server/store/store_impl.hpp"
@@ -198,8 +199,9 @@ std::string hash_text(std::uint64_t hash) {
   return out;
 }
 
+// The end's UPDATE binds `end` (ended_row's) and the summary's points (not in the record).
 void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t match_id,
-                      const match::MatchSummary& s, const std::string& finished_at) {
+                      const MatchRecord& end, const match::MatchSummary& s) {
   if (store.fenced(match_id)) return;
   // Fenced in the UPDATE itself: only a match still running and this server's ends here, not one
   // another server aborted while this one stalled after its last rally.
@@ -211,33 +213,26 @@ void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t
                       "median_position_error = ?, median_velocity_error = ?, "
                       "median_spin_error = ?, median_plans = ? WHERE id = ?") +
               store.fence_where());
-  const char* status = s.stopped ? "stopped" : "finished";
-  up.bind(1, status);
-  up.bind(2, finished_at);
-  if (s.stopped) {
-    up.bind_null(3);
-  } else {
-    up.bind(3, std::string(match::to_string(s.winner)));
-  }
-  up.bind(4, s.rallies);
-  up.bind(5, s.robot_strikes);
-  up.bind(6, s.robot_returns_on_table);
-  // The summary's mean is 0 when nothing landed: null says so.
-  auto& landed = store.writer_.stmt(db, "SELECT landed FROM matches WHERE id = ?");
-  landed.bind(1, match_id);
-  const bool any_landed = landed.step() && landed.column(0).as_int() > 0;
-  landed.reset();
-  if (any_landed) {
-    up.bind(7, s.mean_landing_error);
-  } else {
-    up.bind_null(7);
-  }
+  up.bind(1, end.status);
+  bind_text(up, 2, end.finished_at);
+  bind_text(up, 3, end.winner);
+  up.bind(4, end.rallies);
+  up.bind(5, end.robot_strikes);
+  up.bind(6, end.robot_returns_on_table);
+  bind_opt(up, 7, end.mean_landing_error);
   up.bind(8, s.robot_points);
   up.bind(9, s.opponent_points);
-  up.bind(10, hash_text(s.event_hash));
-  bind_robot_losses(up, 11, s.robot_losses);
-  bind_estimate_error(up, 15, s.median_estimate_error);
-  up.bind(18, s.median_plans);
+  bind_text(up, 10, end.event_hash);
+  const RobotLossesRecord losses = end.robot_losses.value_or(RobotLossesRecord{});
+  up.bind(11, losses.infeasible);
+  up.bind(12, losses.missed);
+  up.bind(13, losses.out);
+  up.bind(14, losses.net);
+  const EstimateErrorRecord e = end.median_estimate_error.value_or(EstimateErrorRecord{});
+  bind_opt(up, 15, e.position);
+  bind_opt(up, 16, e.velocity);
+  bind_opt(up, 17, e.spin);
+  bind_opt(up, 18, end.median_plans);
   up.bind(19, match_id);
   if (store.exec_fenced(up, 20)) return;
   // Not running any more: this write's own earlier commit (a replay after a connection lost
@@ -245,7 +240,7 @@ void write_match_over(Store::Impl& store, database::Connection& db, std::int64_t
   auto& now = store.writer_.stmt(db, "SELECT status FROM matches WHERE id = ?");
   now.bind(1, match_id);
   const bool ours =
-      store.writer_.replaying_in_doubt() && now.step() && now.column(0).as_text() == status;
+      store.writer_.replaying_in_doubt() && now.step() && now.column(0).as_text() == end.status;
   now.reset();
   if (!ours) store.fence(match_id);  // nothing more of it (its stream's end) is written
 }
@@ -259,6 +254,30 @@ std::vector<ObjectiveRecord> objective_records(const std::vector<planner::Object
                    o.goal == planner::Goal::kMax ? "max" : "min", o.weight});
   }
   return out;
+}
+
+MatchRecord ended_row(MatchRecord row, const match::MatchSummary& s, const std::string& finished_at,
+                      int landed) {
+  row.status = s.stopped ? "stopped" : "finished";
+  row.finished_at = finished_at;
+  row.winner.reset();
+  if (!s.stopped) row.winner = std::string(match::to_string(s.winner));
+  row.rallies = s.rallies;
+  row.robot_strikes = s.robot_strikes;
+  row.robot_returns_on_table = s.robot_returns_on_table;
+  row.mean_landing_error.reset();
+  if (landed > 0) row.mean_landing_error = finite(s.mean_landing_error);
+  row.robot_losses = RobotLossesRecord{s.robot_losses.infeasible, s.robot_losses.missed,
+                                       s.robot_losses.out, s.robot_losses.net};
+  // Read back as none when its position is null (columns.cpp, opt_estimate_error).
+  const match::EstimateError& e = s.median_estimate_error;
+  row.median_estimate_error.reset();
+  if (std::isfinite(e.position)) {
+    row.median_estimate_error = EstimateErrorRecord{e.position, finite(e.velocity), finite(e.spin)};
+  }
+  row.median_plans = finite(s.median_plans);
+  row.event_hash = hash_text(s.event_hash);
+  return row;
 }
 
 MatchWriter::MatchWriter(Store::Impl* store, std::int64_t match_id, Attribution initial,
@@ -400,10 +419,21 @@ void MatchWriter::on_point(const match::PointEvent& p) {
     throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
                      std::to_string(rally.rally.index) + ": a write failed: " + e.what());
   }
+  // Committed: what write_rally's UPDATE did to the row.
+  ++rallies_;
+  robot_strikes_ += rally.executed;
+  returns_ += rally.returns_on_table;
+  landed_ += rally.landed;
+  landing_error_sum_ += rally.landing_error_sum;
+  score_ = rally.rally.score;
 }
 
 void MatchWriter::on_game_over(const match::GameOver& g) {
   ++game_;
+  if (!refused_) {  // write_game's INSERT and UPDATE
+    games_.push_back(g.score);
+    score_ = {0, 0};
+  }
   auto* store = store_;
   const auto id = match_id_;
   store->writer_.post([store, id, g](database::Connection& db) { write_game(*store, db, id, g); },
@@ -414,12 +444,70 @@ void MatchWriter::on_match_over(const match::MatchSummary& summary) {
   auto* store = store_;
   const auto id = match_id_;
   const std::string at = store->now();
-  finished_at_ = at;
+  MatchRecord end = ended_row(MatchRecord{}, summary, at, landed_);
+  if (applies(end.status)) {
+    ended_ = end;
+    status_ = end.status;
+    finished_at_ = at;
+    status_written_ = true;
+  } else {
+    refused_ = true;
+  }
   store->writer_.post(  // absolute: written again after a lost connection, kept through an outage
-      [store, id, summary, at](database::Connection& db) {
-        write_match_over(*store, db, id, summary, at);
+      [store, id, end = std::move(end), summary](database::Connection& db) {
+        write_match_over(*store, db, id, end, summary);
       },
       Replay::kDeferred);
+}
+
+void MatchWriter::mark(std::string_view status) {
+  if (!valid_match_status(status)) {
+    throw std::invalid_argument("mark: not a match status: " + std::string(status));
+  }
+  const std::string at = store_->post_status("matches", match_id_, std::string(status));
+  if (!applies(status)) {
+    refused_ = true;
+    return;
+  }
+  status_ = std::string(status);
+  finished_at_.reset();
+  if (status != "running") finished_at_ = at;
+  status_written_ = true;
+}
+
+// PostgreSQL fences a match's end in its UPDATE (status still running, this server's): an end
+// over an ended row is refused, and nothing more of the match is written. SQLite writes it.
+bool MatchWriter::applies(std::string_view status) const {
+  if (refused_) return false;
+  return !(store_->fencing() && status != "running" && status_ != "running");
+}
+
+MatchRecord MatchWriter::row_as_written(const MatchRecord& created) const {
+  MatchRecord row = created;
+  row.games = games_;
+  row.score = score_;
+  row.rallies = rallies_;
+  row.robot_strikes = robot_strikes_;
+  row.robot_returns_on_table = returns_;
+  if (ended_) {  // what write_match_over's UPDATE sets
+    row.winner = ended_->winner;
+    row.rallies = ended_->rallies;
+    row.robot_strikes = ended_->robot_strikes;
+    row.robot_returns_on_table = ended_->robot_returns_on_table;
+    row.mean_landing_error = ended_->mean_landing_error;
+    row.robot_losses = ended_->robot_losses;
+    row.median_estimate_error = ended_->median_estimate_error;
+    row.median_plans = ended_->median_plans;
+    row.event_hash = ended_->event_hash;
+  }
+  // As match_of reads it back: the end's mean, else the committed rallies' running mean.
+  row.mean_landing_error =
+      mean_landing_error_of(row.mean_landing_error, landed_, landing_error_sum_);
+  if (status_written_) {
+    row.status = status_;
+    row.finished_at = finished_at_;
+  }
+  return row;
 }
 
 }  // namespace pingpong::store

@@ -4,8 +4,14 @@
 // ONE transaction, and on_point returns once it is committed (StoreError, naming the match and
 // the rally, when it failed: the match should end there); at on_game_over the game; at
 // on_match_over the status "finished" (or "stopped" when summary.stopped), finished_at, winner
-// (finished only) and the summary's totals and event hash. The game and the match's end are
-// asynchronous (Store::flush() waits). The Store must outlive it.
+// (finished only) and the summary's totals and event hash (ended_row); at mark() a status (the
+// match failed, or was stopped before it began). The game and the match's end are asynchronous
+// (Store::flush() waits). The Store must outlive it.
+//
+// The row as written (issue 20): the writer keeps what its committed writes left in the row
+// (the score, the running totals, the games) and its ends, so row_as_written() answers the row
+// get_match() will read once the queue is written, even while the end waits for a database that
+// is not back (writes_kept()). The one place of these rules: the SQL below binds the same values.
 //
 // Attribution (schema/NNNN_attribution.sql): each rally records the strategy, its parameters and
 // the coach's objectives it was played with. They start as the match row's strategy and params
@@ -17,6 +23,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "engine/match/match.hpp"
@@ -43,6 +51,13 @@ struct PendingRally {
   std::optional<EventRecord> events;  // the rally's envelopes (store_events.cpp), if given
 };
 
+// The row's end by on_match_over: `row` with the summary's status ("stopped" or "finished"),
+// `finished_at`, winner (finished only), totals, losses, medians and event hash as they are
+// stored and read back (a non-finite value is null). The summary's mean landing error is 0 when
+// nothing landed: it is null unless `landed` (the committed rallies' landings) > 0.
+MatchRecord ended_row(MatchRecord row, const match::MatchSummary& summary,
+                      const std::string& finished_at, int landed);
+
 class MatchWriter final : public match::MatchObserver {
  public:
   // `initial`: what plays until told otherwise (the match row's strategy and params).
@@ -67,11 +82,21 @@ class MatchWriter final : public match::MatchObserver {
   void on_point(const match::PointEvent& p) override;
   void on_game_over(const match::GameOver& g) override;
   void on_match_over(const match::MatchSummary& summary) override;
-  // The finished_at on_match_over's end is written with (nullopt before it): what the row says
-  // once the end is written, even when it is kept through an outage.
-  const std::optional<std::string>& finished_at() const { return finished_at_; }
+  // Sets the match's status ("running", "finished", "stopped", "aborted"; std::invalid_argument
+  // for another), finished_at now (none for running): Store::mark_match's write, asynchronous,
+  // kept through an outage, and part of row_as_written(). A match that failed is marked
+  // "aborted", one stopped before it began "stopped".
+  void mark(std::string_view status);
+  // The row as the writes made so far leave it once they are written: `created` (the row as
+  // create_match wrote it: get_match then) with the committed rallies' score and totals, the
+  // games, and the end (on_match_over's, mark()'s) as the SQL writes it; on PostgreSQL an end
+  // over a row already ended is refused, as the fence refuses it. Not what another server's
+  // sweep wrote (the fence: MatchFenced).
+  MatchRecord row_as_written(const MatchRecord& created) const;
 
  private:
+  // What a status write does to the projection (refused, as the fence refuses it, or applied).
+  bool applies(std::string_view status) const;
   Store::Impl* store_;
   std::int64_t match_id_;
   EventBuffer* events_;  // the rally's envelopes, stored with it (may be nullptr)
@@ -80,7 +105,17 @@ class MatchWriter final : public match::MatchObserver {
   PendingRally rally_;
   match::BallIncoming incoming_;
   bool have_incoming_ = false;
+  // What the committed writes left in the row (row_as_written): on_point's once it returned,
+  // on_game_over's (its game; the score back to 0-0).
+  std::pair<int, int> score_{0, 0};
+  int rallies_ = 0, robot_strikes_ = 0, returns_ = 0, landed_ = 0;
+  double landing_error_sum_ = 0.0;  // summed as the UPDATE sums it, in the same order
+  std::vector<std::pair<int, int>> games_;
+  std::optional<MatchRecord> ended_;  // on_match_over's end (ended_row)
+  std::string status_ = "running";    // the last status written (on_match_over's, mark()'s)
   std::optional<std::string> finished_at_;
+  bool status_written_ = false;
+  bool refused_ = false;  // an end refused (PostgreSQL): nothing more is written
 };
 
 }  // namespace pingpong::store

@@ -34,6 +34,7 @@ struct EstimateErrorRecord {
   std::optional<double> position;  // [m]
   std::optional<double> velocity;  // [m/s]
   std::optional<double> spin;      // [rad/s]
+  bool operator==(const EstimateErrorRecord&) const = default;
 };
 
 struct ObjectiveRecord {
@@ -83,10 +84,12 @@ struct CameraRecord {
   double hz = 0.0;
   double sigma = 0.0;
   double latency = 0.0;
+  bool operator==(const CameraRecord&) const = default;
 };
 
 struct RobotLossesRecord {
   int infeasible = 0, missed = 0, out = 0, net = 0;
+  bool operator==(const RobotLossesRecord&) const = default;
 };
 
 // One match (a row of `matches` with its finished games).
@@ -117,6 +120,7 @@ struct MatchRecord {
   std::optional<EstimateErrorRecord> median_estimate_error;
   std::optional<double> median_plans;
   std::optional<std::string> event_hash;
+  bool operator==(const MatchRecord&) const = default;  // field for field (tests)
 };
 
 struct MatchPage {

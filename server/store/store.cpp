@@ -205,6 +205,13 @@ std::unique_ptr<MatchWriter> Store::match_writer(std::int64_t match_id, EventBuf
   return std::make_unique<MatchWriter>(impl_.get(), match_id, std::move(initial), events);
 }
 
+std::unique_ptr<MatchWriter> Store::match_writer(const MatchRecord& created, EventBuffer* events) {
+  Attribution initial;
+  initial.strategy = created.strategy;
+  initial.params = created.params;
+  return std::make_unique<MatchWriter>(impl_.get(), created.id, std::move(initial), events);
+}
+
 void Store::mark_match(std::int64_t id, std::string_view status) {
   if (!valid_match_status(status)) {
     throw std::invalid_argument("mark_match: not a match status: " + std::string(status));

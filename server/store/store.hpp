@@ -206,9 +206,14 @@ class Store {
   // match thread; event_rows.hpp), at on_point the writer takes the rally's envelopes out of it
   // and stores them in the rally's transaction. The Store must outlive it.
   std::unique_ptr<MatchWriter> match_writer(std::int64_t match_id, EventBuffer* events = nullptr);
+  // The same for `created` (the match's row as create_match wrote it), without reading it: a
+  // writer made while the database is away (its end, MatchWriter::mark, is kept for it).
+  std::unique_ptr<MatchWriter> match_writer(const MatchRecord& created,
+                                            EventBuffer* events = nullptr);
   // Sets a match's status ("running", "finished", "stopped", "aborted"), e.g. aborted when the
   // match thread failed; finished_at is set for every status but running. Asynchronous.
-  // std::invalid_argument for another status.
+  // std::invalid_argument for another status. A match with a writer is marked through it
+  // (MatchWriter::mark), which then knows the row it leaves (row_as_written).
   void mark_match(std::int64_t id, std::string_view status);
   // The match's status; NotFound when there is none.
   std::string match_status(std::int64_t id) const;

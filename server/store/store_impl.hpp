@@ -109,8 +109,9 @@ class Store::Impl {
   std::int64_t insert_running(const char* table, const std::string& sql, int id_index,
                               const std::function<int(database::Statement&)>& bind);
   // Sets the status of row `id` of `table` (matches or training_sessions), finished_at now, or
-  // cleared for "running". The caller has checked the status.
-  void post_status(const char* table, std::int64_t id, std::string status);
+  // cleared for "running"; answers that `now` (the finished_at written, unless running). The
+  // caller has checked the status.
+  std::string post_status(const char* table, std::int64_t id, std::string status);
 
   // A part of a match's event stream (store_events.cpp), in the caller's transaction if any.
   void insert_events(database::Connection& db, std::int64_t match_id, const EventRecord& part);

@@ -266,15 +266,16 @@ void Store::Impl::open_postgres() {
   }
 }
 
-void Store::Impl::post_status(const char* table, std::int64_t id, std::string status) {
+std::string Store::Impl::post_status(const char* table, std::int64_t id, std::string status) {
   // A match's end on PostgreSQL is fenced in the UPDATE (store_leases.cpp): only while it is still
   // running and this server's, not over another server's abort.
   const bool guard = std::string_view(table) == "matches" && status != "running";
   std::string sql = std::string("UPDATE ") + table +
                     " SET status = ?, finished_at = ? WHERE id = ?" + fence_where(guard);
+  std::string at = now();
   // Absolute: written again after a lost connection, and kept through an outage.
   writer_.post(
-      [this, sql = std::move(sql), table, id, status = std::move(status), at = now(),
+      [this, sql = std::move(sql), table, id, status = std::move(status), at,
        guard](database::Connection& db) {
         if (std::string_view(table) == "matches" && fenced(id)) return;  // not ours any more
         auto& st = writer_.stmt(db, sql);
@@ -300,6 +301,7 @@ void Store::Impl::post_status(const char* table, std::int64_t id, std::string st
         if (!ours) fence(id);
       },
       Replay::kDeferred);
+  return at;
 }
 
 }  // namespace pingpong::store

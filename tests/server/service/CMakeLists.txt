@@ -17,4 +17,7 @@ pingpong_test(ws_conversation_test SOURCES ws_conversation_test.cpp LIBS pingpon
 get_property(_pingpong_have_postgres GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES)
 if(_pingpong_have_postgres)
   pingpong_test(peer_feed_test SOURCES peer_feed_test.cpp LIBS pingpong_service)
+  # peer_feed_outage_test: the database stopped under a match (its kept match_over is the row
+  # stored), and a match end whose COMMIT is in doubt ending once for the other server.
+  pingpong_test(peer_feed_outage_test SOURCES peer_feed_outage_test.cpp LIBS pingpong_service)
 endif()
