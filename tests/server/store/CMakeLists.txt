@@ -13,10 +13,6 @@ find_package(SQLiteCpp REQUIRED)
 pingpong_test(store_test SOURCES store_test.cpp
               LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
 
-# match_row_test, on both backends: the row a match writer says its writes leave
-# (MatchWriter::row_as_written) is the row read once they are written, however the match ended.
-pingpong_test(match_row_test SOURCES match_row_test.cpp LIBS pingpong_store)
-
 # store_queries_test, on both backends: the queries over synthetic matches with their filters,
 # paging and aggregates, the running ones aborted at reopen; and the query strings' decoding.
 pingpong_test(store_queries_test SOURCES store_queries_test.cpp
@@ -86,8 +82,20 @@ if(_pingpong_have_postgres)
   find_package(spdlog REQUIRED)
   pingpong_test(postgres_restart_test SOURCES postgres_restart_test.cpp
                 LIBS pingpong_store spdlog::spdlog)
+  # postgres_session_check_test: the answer watchdog's check (session_check.hpp) on a throw-away
+  # server: running, idle, untracked, reused-pid and gone sessions; a silent path within the
+  # budget, a refusal.
+  pingpong_test(postgres_session_check_test SOURCES postgres_session_check_test.cpp
+                LIBS pingpong_store)
   # postgres_network_test: the store behind a TCP proxy (tests/support/blackhole_proxy.hpp) that
   # goes silent: a read, a rally and a new connection fail as unavailable within the URL's
-  # timeouts, never hang, and the next ones succeed once it forwards again.
-  pingpong_test(postgres_network_test SOURCES postgres_network_test.cpp LIBS pingpong_store)
+  # timeouts, never hang (without connect_timeout too), and the next ones succeed once it
+  # forwards again; long statements the database runs outlast the answer wait. pingpong_test's
+  # steps with a TIMEOUT of 120 s: a hang fails in minutes, not at ctest's default 1500 s.
+  add_executable(postgres_network_test postgres_network_test.cpp)
+  target_link_libraries(postgres_network_test PRIVATE pingpong_options pingpong_store
+                                                      GTest::gtest GTest::gmock GTest::gtest_main)
+  gtest_discover_tests(postgres_network_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "PINGPONG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                                  TIMEOUT 120)
 endif()

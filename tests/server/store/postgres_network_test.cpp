@@ -4,11 +4,15 @@
 // open, no byte goes through either way, and new ones are accepted but never answered. The URL
 // sets short timeouts (connect_timeout=2, tcp_user_timeout=3000, libpq's names), so a read on a
 // pooled connection, a rally and a new connection made meanwhile fail as the database being
-// unavailable within a bound those timeouts give, never hang; once the proxy forwards again, the
-// next read and the next rally succeed.
+// unavailable within a bound those timeouts give, never hang (without connect_timeout too: the
+// watchdog's check has a deadline of its own); once the proxy forwards again, the next read and
+// the next rally succeed. Long statements the database runs (tracked or not) outlast the answer
+// wait: the watchdog does not take them for a silent path.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <future>
 #include <memory>
 #include <string>
@@ -48,9 +52,13 @@ class PostgresNetwork : public ::testing::Test {
     name_ = "network_" + std::to_string(++n);
     server_->create_database(name_);
     proxy_ = std::make_unique<pingpong::testing::BlackholeProxy>(server_->socket_path());
-    url_ = "postgresql://pingpong@127.0.0.1:" + std::to_string(proxy_->port()) + "/" + name_ +
-           "?connect_timeout=" + std::to_string(kConnectTimeout.count()) +
-           "&tcp_user_timeout=" + std::to_string(kUserTimeout.count());
+    url_ = url(kConnectTimeout, kUserTimeout);
+  }
+  // The test's database through the proxy, with these timeouts.
+  std::string url(seconds connect_timeout, milliseconds user_timeout) const {
+    return "postgresql://pingpong@127.0.0.1:" + std::to_string(proxy_->port()) + "/" + name_ +
+           "?connect_timeout=" + std::to_string(connect_timeout.count()) +
+           "&tcp_user_timeout=" + std::to_string(user_timeout.count());
   }
   void TearDown() override {
     if (proxy_) proxy_->blackhole(false);
@@ -110,6 +118,12 @@ class PostgresNetwork : public ::testing::Test {
                     << std::chrono::duration_cast<milliseconds>(bound).count()
                     << " ms: it hangs on a silent network";
       proxy_->blackhole(false);
+      // Forwarding again, it ends at once; if not, it never will: the test fails now rather
+      // than at ctest's timeout (the thread still refers to the test's objects).
+      if (done.wait_for(seconds(30)) != std::future_status::ready) {
+        std::fprintf(stderr, "FAILED: still waiting 30 s after the network is back\n");
+        std::_Exit(EXIT_FAILURE);
+      }
     }
     const std::string what = done.get();
     *took = Clock::now() - start;
@@ -179,6 +193,49 @@ TEST_F(PostgresNetwork, ANewConnectionWhileTheNetworkIsSilentGivesUpAfterConnect
   // libpq counts connect_timeout in whole seconds of the wall clock: up to 1 s early.
   EXPECT_GE(took, kConnectTimeout - seconds(1)) << what;
   EXPECT_NO_THROW(Store::open_target(url_, options()));
+}
+
+// A long statement the database is running is no silent path: with an answer wait of 2 s,
+// `SELECT pg_sleep(5)` is checked (twice) and found running, and it succeeds. A watchdog that
+// took every long statement for a lost connection fails here.
+TEST_F(PostgresNetwork, ALongStatementTheDatabaseRunsOutlastsItsAnswerWait) {
+  auto c = database::open_postgres(url(kConnectTimeout, milliseconds(2000)));
+  const auto start = Clock::now();
+  EXPECT_NO_THROW(c->exec("SELECT pg_sleep(5)"));
+  EXPECT_GE(Clock::now() - start, seconds(5));
+  EXPECT_FALSE(c->broken());
+  EXPECT_EQ(database::query_int(*c, "SELECT 7"), 7) << "the connection after the long statement";
+}
+
+// With track_activities off, pg_stat_activity says 'disabled' of the session's state: that says
+// nothing of whether it runs a statement, so its long statement is waited for (review finding 2:
+// 'disabled' was counted as not running, and the statement killed).
+TEST_F(PostgresNetwork, ALongStatementOfASessionThatIsNotTrackedOutlastsItsAnswerWait) {
+  auto c = database::open_postgres(url(kConnectTimeout, milliseconds(1000)));
+  c->exec("SET track_activities = off");  // the test's role is a superuser
+  EXPECT_NO_THROW(c->exec("SELECT pg_sleep(3)"));
+  EXPECT_FALSE(c->broken());
+}
+
+// Without connect_timeout (0: libpq waits for ever), a check's connection on a silent path would
+// never be made: the check gives up at its own cap (at most the answer wait), so the statement
+// is still freed within its bound (review finding 1: PQconnectdb blocked the watchdog for ever).
+TEST_F(PostgresNetwork, WithoutConnectTimeoutAStatementOnASilentPathIsStillFreed) {
+  const milliseconds wait{2000};
+  auto c = database::open_postgres(url(seconds(0), wait));
+  ASSERT_EQ(database::query_int(*c, "SELECT 1"), 1);
+  Clock::duration took{};
+  const std::string what = fails_within<database::ConnectionLost>(
+      [&] { database::query_int(*c, "SELECT 2"); }, wait + wait + kSlack, &took);
+  EXPECT_NE(what.find("no answer for 2000 ms"), std::string::npos) << what;
+  EXPECT_GE(took, wait) << what;
+  EXPECT_TRUE(c->broken());
+  // And the watchdog is free for the next one.
+  auto d = database::open_postgres(url(seconds(0), wait));
+  ASSERT_EQ(database::query_int(*d, "SELECT 1"), 1);
+  const std::string again = fails_within<database::ConnectionLost>(
+      [&] { database::query_int(*d, "SELECT 2"); }, wait + wait + kSlack, &took);
+  EXPECT_NE(again.find("no answer for 2000 ms"), std::string::npos) << again;
 }
 
 }  // namespace

@@ -1,0 +1,148 @@
+// The answer watchdog's check on PostgreSQL (server/store/database/session_check.hpp, issue 20)
+// against the throw-away server (tests/support/postgres_server.hpp): which sessions may still be
+// running a statement. Running (tracked or not) or idle for less than 1 s: may run; idle for
+// longer, gone, or the same pid with another backend_start (a reused pid): not running. A server
+// behind a silent path is unreachable within the budget; one that refuses says nothing (may
+// run).
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <future>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/store/database/connection.hpp"
+#include "server/store/database/postgres.hpp"
+#include "server/store/database/session_check.hpp"
+#include "tests/support/blackhole_proxy.hpp"
+#include "tests/support/postgres_server.hpp"
+
+namespace pingpong::store::database {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+using Clock = std::chrono::steady_clock;
+
+constexpr milliseconds kBudget{2000};
+
+class PostgresSessionCheck : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
+  static void TearDownTestSuite() { server_.reset(); }
+  void SetUp() override {
+    ASSERT_NE(server_, nullptr) << "the throw-away PostgreSQL could not be set up";
+    ASSERT_TRUE(server_->available()) << server_->why_not();
+  }
+  // A connection's session as it says it is (kSessionQuery).
+  static Session session_of(Connection& c) {
+    Statement q(c, kSessionQuery);
+    Session s;
+    if (q.step()) {
+      s.pid = static_cast<int>(q.column(0).as_int64());
+      s.backend_start = q.column(1).as_text();
+    }
+    return s;
+  }
+  static std::vector<bool> check(const std::vector<Session>& sessions) {
+    return sessions_may_run(server_->url(), kBudget, sessions);
+  }
+  static std::unique_ptr<pingpong::testing::PostgresServer> server_;
+};
+std::unique_ptr<pingpong::testing::PostgresServer> PostgresSessionCheck::server_;
+
+TEST_F(PostgresSessionCheck, ASessionRunningAStatementMayRunAndAnIdleOneDoesNot) {
+  auto busy = open_postgres(server_->url());
+  auto idle = open_postgres(server_->url());
+  const Session b = session_of(*busy), i = session_of(*idle);
+  ASSERT_NE(b.pid, 0);
+  ASSERT_FALSE(b.backend_start.empty());
+  auto sleeping = std::async(std::launch::async, [&] { busy->exec("SELECT pg_sleep(3)"); });
+  std::this_thread::sleep_for(milliseconds(1500));  // the idle one idle for more than 1 s
+  EXPECT_EQ(check({b, i}), (std::vector<bool>{true, false}));
+  sleeping.get();
+}
+
+// Review finding 3: a statement that has just ended shows idle while its answer may still be on
+// the way: not counted as not running within 1 s of its end.
+TEST_F(PostgresSessionCheck, ASessionIdleForLessThanASecondMayRun) {
+  auto c = open_postgres(server_->url());
+  const Session s = session_of(*c);
+  c->exec("SELECT 1");
+  EXPECT_EQ(check({s}), std::vector<bool>{true});
+  std::this_thread::sleep_for(milliseconds(1300));
+  EXPECT_EQ(check({s}), std::vector<bool>{false});
+}
+
+// Review finding 2: with track_activities off the state is 'disabled': that says nothing.
+TEST_F(PostgresSessionCheck, ASessionThatIsNotTrackedMayRun) {
+  auto c = open_postgres(server_->url());
+  const Session s = session_of(*c);
+  c->exec("SET track_activities = off");  // the test's role is a superuser
+  std::this_thread::sleep_for(milliseconds(1300));
+  EXPECT_EQ(check({s}), std::vector<bool>{true});
+}
+
+// Review finding 4: the pid alone may be another session's (reused): the backend_start tells.
+TEST_F(PostgresSessionCheck, ASessionIsItsPidAndItsBackendStart) {
+  auto c = open_postgres(server_->url());
+  const Session s = session_of(*c);
+  auto sleeping = std::async(std::launch::async, [&] { c->exec("SELECT pg_sleep(2)"); });
+  std::this_thread::sleep_for(milliseconds(300));
+  Session reused = s;
+  reused.backend_start = "2000-01-01 00:00:00.000000";
+  Session pid_only = s;
+  pid_only.backend_start.clear();
+  Session gone;
+  gone.pid = 999999;
+  EXPECT_EQ(check({s, reused, pid_only, gone}), (std::vector<bool>{true, false, true, false}));
+  sleeping.get();
+}
+
+// Review finding 1: a check on a silent path gives up within its budget (the connection is
+// accepted and never answered), and says unreachable.
+TEST_F(PostgresSessionCheck, ACheckOnASilentPathGivesUpWithinItsBudget) {
+  auto c = open_postgres(server_->url());
+  const Session s = session_of(*c);
+  pingpong::testing::BlackholeProxy proxy(server_->socket_path());
+  proxy.blackhole(true);
+  const std::string through = "host=127.0.0.1 port=" + std::to_string(proxy.port()) +
+                              " user=pingpong dbname=postgres connect_timeout=0";
+  const auto start = Clock::now();
+  auto done = std::async(std::launch::async,
+                         [&] { return sessions_may_run(through, milliseconds(1000), {s}); });
+  const bool ended = done.wait_for(seconds(5)) == std::future_status::ready;
+  proxy.blackhole(false);  // so that a check that hangs ends
+  EXPECT_TRUE(ended) << "the check outlasted its budget by seconds";
+  EXPECT_EQ(done.get(), std::vector<bool>{false});
+  EXPECT_GE(Clock::now() - start, milliseconds(1000));
+  EXPECT_GT(proxy.accepted(), 0) << "the check never reached the proxy";
+}
+
+// A refused check (a port bound, not listening: the connection is reset) says nothing of the
+// watched connection: may run.
+TEST_F(PostgresSessionCheck, ARefusedCheckSaysMayRun) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t n = sizeof a;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n), 0);
+  const std::string refused =
+      "host=127.0.0.1 port=" + std::to_string(ntohs(a.sin_port)) + " user=pingpong";
+  const auto start = Clock::now();
+  EXPECT_EQ(sessions_may_run(refused, kBudget, {Session{4242, ""}}), std::vector<bool>{true});
+  EXPECT_LT(Clock::now() - start, kBudget) << "a refusal taken as a silent path";
+  ::close(fd);
+}
+
+}  // namespace
+}  // namespace pingpong::store::database
