@@ -13,6 +13,10 @@ find_package(SQLiteCpp REQUIRED)
 pingpong_test(store_test SOURCES store_test.cpp
               LIBS pingpong_store pingpong_export pingpong_strategies SQLiteCpp)
 
+# match_row_test, on both backends: the row a match writer says its writes leave
+# (MatchWriter::row_as_written) is the row read once they are written, however the match ended.
+pingpong_test(match_row_test SOURCES match_row_test.cpp LIBS pingpong_store)
+
 # store_queries_test, on both backends: the queries over synthetic matches with their filters,
 # paging and aggregates, the running ones aborted at reopen; and the query strings' decoding.
 pingpong_test(store_queries_test SOURCES store_queries_test.cpp
