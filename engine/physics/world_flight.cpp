@@ -121,12 +121,20 @@ struct Rhs {
 WorldFlight::Dense& WorldFlight::dense() const {
   if (!dense_) {
     auto d = std::make_unique<Dense>();
+    // Room for a typical flight's nodes at once (a rally's flights take 10–40 steps): the
+    // vectors' growth by doubling was a tenth of a flight's cost in allocations and copies.
+    constexpr std::size_t kTypicalNodes = 48;
+    d->t.reserve(kTypicalNodes);
+    d->s.reserve(kTypicalNodes);
     d->t.push_back(0.0);
     d->s.push_back(initial_);
     if (params_.integrator == WorldFlightParams::Integrator::kAdaptive) {
       const State x0 = to_state(initial_);
       State f0{};
       Rhs{this}(x0, f0, 0.0);
+      d->x.reserve(kTypicalNodes);
+      d->dxdt.reserve(kTypicalNodes);
+      d->interp.reserve(kTypicalNodes);
       d->x.push_back(x0);
       d->dxdt.push_back(f0);
       d->controlled = Controlled(
