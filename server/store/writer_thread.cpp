@@ -183,21 +183,29 @@ bool WriterThread::ready_and_caught_up() {
         if (deferred_.empty()) break;
         d = std::move(deferred_.front());
         deferred_.pop_front();
+        writing_kept_ = true;  // still kept() until it has run
       }
+      const auto written = [this] {
+        std::lock_guard lock(mutex_);
+        writing_kept_ = false;
+      };
       std::exception_ptr error;
       const Outcome o = attempt(d, error);
       if (o == Outcome::kLost) {
         if (++d.losses >= kLossesPerJob) {
           // Kept at the front, it would hold up every write after it.
           report(d, too_many_losses(d, error));
+          written();
         } else {
           std::lock_guard lock(mutex_);
           deferred_.push_front(std::move(d));
+          writing_kept_ = false;
         }
         lost = true;
         break;  // on a new connection
       }
       if (o == Outcome::kFailed) report(d, std::move(error));
+      written();
     }
     if (!lost) return true;
   }

@@ -115,10 +115,11 @@ class WriterThread {
   // When not connected: queues a reconnection (a job that writes nothing), without waiting.
   void probe();
   static constexpr std::size_t kDeferredKept = 4096;
-  // How many kDeferred jobs are kept for a database that is not back yet.
+  // How many kDeferred jobs are kept for a database that is not back yet, the one being written
+  // now included (taken out of the queue while it runs): 0 once every kept job has run.
   std::size_t kept() {
     std::lock_guard lock(mutex_);
-    return deferred_.size();
+    return deferred_.size() + (writing_kept_ ? 1 : 0);
   }
 
  private:
@@ -155,6 +156,7 @@ class WriterThread {
   std::condition_variable wake_, idle_;
   std::deque<Queued> jobs_;
   std::deque<Queued> deferred_;  // under mutex_
+  bool writing_kept_ = false;    // under mutex_: deferred_'s front is out of it, running
   int running_ = 0;
   bool stopping_ = false;
   std::string error_;

@@ -266,6 +266,40 @@ TEST_F(StoreWriterTest, PastOutageWaitWritesFailAtOnceAndDeferredOnesAreKeptUnti
   EXPECT_EQ(server_.rows, (std::vector<std::string>{"d1", "d2"}));
 }
 
+// A kept job being written (out of the queue of kept jobs while it runs) is still kept(): a
+// caller that finds its flush() refused and then asks (MatchRecorder::finish) does not take the
+// end for written while it is being written.
+TEST_F(StoreWriterTest, AKeptJobIsKeptUntilItHasRun) {
+  start(milliseconds(100));
+  server_.down = true;
+  server_.restart();
+  std::promise<void> running, release;
+  std::shared_future<void> released = release.get_future().share();
+  writer_.post(
+      [&running, released](database::Connection& db) {
+        running.set_value();
+        released.wait();
+        insert("end")(db);
+      },
+      Replay::kDeferred);
+  EXPECT_THROW(writer_.flush(), StoreError);
+  EXPECT_EQ(writer_.kept(), 1u);
+  server_.down = false;
+  // Back: a probe (once its backoff step has passed) writes the kept job first.
+  std::future<void> run = running.get_future();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (run.wait_for(milliseconds(20)) != std::future_status::ready &&
+         std::chrono::steady_clock::now() < deadline) {
+    writer_.probe();
+  }
+  ASSERT_EQ(run.wait_for(milliseconds(0)), std::future_status::ready) << "never written";
+  EXPECT_EQ(writer_.kept(), 1u) << "a kept job being written is not kept any more";
+  release.set_value();
+  EXPECT_TRUE(eventually([&] { writer_.flush(); }));
+  EXPECT_EQ(writer_.kept(), 0u);
+  EXPECT_EQ(server_.count("end"), 1);
+}
+
 // A kept (deferred) job that loses the connection whenever it runs is dropped, reported, after
 // kLossesPerJob losses as any other job, rather than kept at the front of the kept jobs for
 // ever: the ones after it are written, and so are new ones.
