@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <regex>
 #include <string>
@@ -321,7 +322,11 @@ TEST_F(TwoServers, AStalledServersMatchAbortedByTheOtherIsFencedWhenItWakes) {
   subscribe(all_on_a, "all");
   const std::optional<json> point = first_of(on_b, "point");  // a rally stored first
   ASSERT_TRUE(point.has_value()) << a->log() << b->log();
-  EXPECT_EQ((*point)["match"], id);
+  {
+    // Announced after its rally's commit: the point is in the stored stream, as B got it.
+    const std::vector<json> stored = stored_stream(pb, match_path);
+    EXPECT_NE(std::find(stored.begin(), stored.end(), *point), stored.end()) << *point;
+  }
   a->signal(SIGSTOP);
   const std::optional<json> over = first_of(on_b, "match_over");
   ASSERT_TRUE(over.has_value()) << b->log();
