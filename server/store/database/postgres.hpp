@@ -48,11 +48,12 @@ inline constexpr std::pair<const char*, const char*> kConnectionDefaults[] = {
 std::string with_connection_defaults(const std::string& url);
 
 // How long a statement may go without an answer before a second connection checks that the
-// database is reachable and still runs it (postgres.cpp, the watchdog): the tcp_user_timeout of
-// `conninfo` (with_connection_defaults()'s), in ms; 0 (never) when it is 0 or absent. A path that
-// stays up and goes silent (a proxy or a NAT in the way) acknowledges what is sent, so TCP's own
-// timeouts never fire there: this one does, and the statement fails as a lost connection once
-// the check (within connect_timeout) cannot reach the database or finds the statement gone.
+// database is reachable and may still run it (answer_watchdog.hpp, session_check.hpp): the
+// tcp_user_timeout of `conninfo` (with_connection_defaults()'s), in ms; 0 (never) when it is 0 or
+// absent. A path that stays up and goes silent (a proxy or a NAT in the way) acknowledges what is
+// sent, so TCP's own timeouts never fire there: this one does, and the statement fails as a lost
+// connection once the check cannot reach the database within its deadline (connect_timeout, at
+// most this wait) or finds the session gone or idle.
 std::chrono::milliseconds answer_wait(const std::string& conninfo);
 
 // `sql` with each `?` outside a '…' literal or a "…" identifier replaced by $1, $2, …; `count`
