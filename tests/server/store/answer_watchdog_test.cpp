@@ -50,10 +50,11 @@ class Pair {
     char c;
     return ::read(peer, &c, 1) == 0;
   }
-  // Whether a byte still goes from the watched end to the peer.
+  // Whether a byte still goes from the watched end to the peer. send() with MSG_NOSIGNAL: on an
+  // end the watchdog shut down, write() would raise SIGPIPE and kill the test binary.
   bool open() const {
     const char c = 'x';
-    if (::write(watched, &c, 1) != 1) return false;
+    if (::send(watched, &c, 1, MSG_NOSIGNAL) != 1) return false;
     pollfd p{peer, POLLIN, 0};
     char got = 0;
     return ::poll(&p, 1, 1000) == 1 && ::read(peer, &got, 1) == 1 && got == 'x';
