@@ -38,16 +38,32 @@ bool AnswerWatchdog::disarm(std::uint64_t ticket) {
   const auto it = entries_.find(ticket);
   if (it == entries_.end()) return false;
   it->second.answered = true;  // a check under way leaves the socket alone now
+  ++disarms_waiting_;
   checked_.wait(lock, [&] { return !it->second.checking; });
+  --disarms_waiting_;
   const bool fired = it->second.fired;
   entries_.erase(it);
   return fired;
 }
 
+std::size_t AnswerWatchdog::disarms_waiting() {
+  std::lock_guard lock(mutex_);
+  return disarms_waiting_;
+}
+
+void AnswerWatchdog::tick_now() {
+  {
+    std::lock_guard lock(mutex_);
+    tick_now_ = true;
+  }
+  tick_.notify_all();
+}
+
 void AnswerWatchdog::run() {
   std::unique_lock lock(mutex_);
   while (!stopping_) {
-    tick_.wait_for(lock, tick_period_);
+    tick_.wait_for(lock, tick_period_, [&] { return stopping_ || tick_now_; });
+    tick_now_ = false;
     if (stopping_) break;
     // The expired watches without an answer, by how their database is reached: one check each.
     struct Group {

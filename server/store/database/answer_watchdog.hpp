@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -73,6 +74,11 @@ class AnswerWatchdog {
   // the watch): at most check_budget().
   bool disarm(std::uint64_t ticket);
 
+  // Test seams (tests/server/store/answer_watchdog_test.cpp): how many disarm() calls are
+  // waiting for a check under way; and the next tick now, whatever the tick period.
+  std::size_t disarms_waiting();
+  void tick_now();
+
  private:
   using Clock = std::chrono::steady_clock;
   struct Entry {
@@ -90,6 +96,8 @@ class AnswerWatchdog {
   std::condition_variable tick_, checked_;
   std::map<std::uint64_t, Entry> entries_;
   std::uint64_t tickets_ = 0;
+  std::size_t disarms_waiting_ = 0;
+  bool tick_now_ = false;
   bool stopping_ = false;
   std::thread thread_;
 };

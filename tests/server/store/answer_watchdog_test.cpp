@@ -72,7 +72,7 @@ class FakeCheck {
     return [this](const std::string& conninfo, milliseconds budget,
                   const std::vector<Session>& sessions) {
       std::unique_lock lock(mutex_);
-      calls_.push_back({conninfo, budget, sessions});
+      calls_.push_back({conninfo, budget, sessions, std::chrono::steady_clock::now()});
       changed_.notify_all();
       changed_.wait(lock, [&] { return !held_; });
       return std::vector<bool>(sessions.size(), running_);
@@ -82,6 +82,7 @@ class FakeCheck {
     std::string conninfo;
     milliseconds budget;
     std::vector<Session> sessions;
+    std::chrono::steady_clock::time_point at;  // when it was called
   };
   // Waits until it has been called `n` times (false after 5 s).
   bool called(std::size_t n) {
@@ -129,9 +130,17 @@ TEST(AnswerWatchdog, AWatchAnsweredWhileItIsCheckedIsNotShutDown) {
   const auto ticket = dog.arm(w);
   ASSERT_TRUE(fake.called(1)) << "never checked";
   auto disarmed = std::async(std::launch::async, [&] { return dog.disarm(ticket); });
-  // disarm() marks the watch answered at once, then waits for the check.
-  EXPECT_EQ(disarmed.wait_for(milliseconds(300)), std::future_status::timeout)
-      << "disarm() did not wait for the check under way";
+  // disarm() marks the watch answered at once, then waits for the check: released only once it
+  // waits (the seam's count), so the answer has come during the check whatever the machine's
+  // load.
+  const auto give_up = std::chrono::steady_clock::now() + seconds(5);
+  while (dog.disarms_waiting() == 0 && disarmed.wait_for(milliseconds(0)) ==
+                                           std::future_status::timeout &&
+         std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(milliseconds(1));
+  }
+  ASSERT_EQ(dog.disarms_waiting(), 1u) << "disarm() did not wait for the check under way";
+  EXPECT_EQ(disarmed.wait_for(milliseconds(0)), std::future_status::timeout);
   fake.release();
   ASSERT_EQ(disarmed.wait_for(seconds(5)), std::future_status::ready);
   EXPECT_FALSE(disarmed.get()) << "an answered watch reported as fired";
@@ -165,6 +174,12 @@ TEST(AnswerWatchdog, AWatchTheCheckSaysMayRunIsWaitedForAndCheckedAgain) {
   EXPECT_TRUE(pair.open()) << "a statement that may still run had its connection shut down";
   EXPECT_FALSE(dog.disarm(ticket));
   EXPECT_TRUE(pair.open());
+  // Each check renews the deadline: the next one comes a whole wait later, not at the next tick.
+  const auto calls = fake.calls();
+  ASSERT_GE(calls.size(), 3u);
+  for (std::size_t k = 1; k < calls.size(); ++k) {
+    EXPECT_GE(calls[k].at - calls[k - 1].at, w.wait) << "check " << k << " came early";
+  }
 }
 
 // Finding 7: k watches stuck on one database are checked together (one connection), not one
@@ -172,10 +187,15 @@ TEST(AnswerWatchdog, AWatchTheCheckSaysMayRunIsWaitedForAndCheckedAgain) {
 TEST(AnswerWatchdog, TheExpiredWatchesOfOneDatabaseAreCheckedTogether) {
   Pair a, b, c;
   FakeCheck fake(/*running=*/false, /*hold=*/true);
-  AnswerWatchdog dog(fake.check(), milliseconds(200));  // all expire before the first tick
+  // No tick of its own within the test: all three are armed and expired before the one tick the
+  // test asks for (tick_now()), however slowly the machine arms them.
+  AnswerWatchdog dog(fake.check(), std::chrono::hours(1));
   const Watched wa = watched(a.watched, 1), wb = watched(b.watched, 2);
   const Watched wc = watched(c.watched, 3, "host=other");
   const auto ta = dog.arm(wa), tb = dog.arm(wb), tc = dog.arm(wc);
+  std::this_thread::sleep_for(wa.wait + milliseconds(50));  // every deadline past (steady clock)
+  EXPECT_TRUE(fake.calls().empty()) << "checked before the tick";
+  dog.tick_now();
   ASSERT_TRUE(fake.called(1));
   fake.release();
   EXPECT_TRUE(a.peer_sees_end(seconds(5)));
