@@ -88,9 +88,14 @@ if(_pingpong_have_postgres)
                 LIBS pingpong_store spdlog::spdlog)
   # postgres_session_check_test: the answer watchdog's check (session_check.hpp) on a throw-away
   # server: running, idle, untracked, reused-pid and gone sessions; a silent path within the
-  # budget, a refusal.
-  pingpong_test(postgres_session_check_test SOURCES postgres_session_check_test.cpp
-                LIBS pingpong_store)
+  # budget, a refusal. With a TIMEOUT of 120 s, as postgres_network_test below.
+  add_executable(postgres_session_check_test postgres_session_check_test.cpp)
+  target_link_libraries(postgres_session_check_test PRIVATE pingpong_options pingpong_store
+                                                            GTest::gtest GTest::gmock
+                                                            GTest::gtest_main)
+  gtest_discover_tests(postgres_session_check_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "PINGPONG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                                  TIMEOUT 120)
   # postgres_network_test: the store behind a TCP proxy (tests/support/blackhole_proxy.hpp) that
   # goes silent: a read, a rally and a new connection fail as unavailable within the URL's
   # timeouts, never hang (without connect_timeout too), and the next ones succeed once it

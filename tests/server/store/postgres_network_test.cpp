@@ -209,11 +209,13 @@ TEST_F(PostgresNetwork, ALongStatementTheDatabaseRunsOutlastsItsAnswerWait) {
 
 // With track_activities off, pg_stat_activity says 'disabled' of the session's state: that says
 // nothing of whether it runs a statement, so its long statement is waited for (review finding 2:
-// 'disabled' was counted as not running, and the statement killed).
+// 'disabled' was counted as not running, and the statement killed). An answer wait of 2 s, as
+// above: a check's budget is at most the wait, and 1 s through the proxy on a loaded machine may
+// be too short for it, the healthy connection then ended as unreachable.
 TEST_F(PostgresNetwork, ALongStatementOfASessionThatIsNotTrackedOutlastsItsAnswerWait) {
-  auto c = database::open_postgres(url(kConnectTimeout, milliseconds(1000)));
+  auto c = database::open_postgres(url(kConnectTimeout, milliseconds(2000)));
   c->exec("SET track_activities = off");  // the test's role is a superuser
-  EXPECT_NO_THROW(c->exec("SELECT pg_sleep(3)"));
+  EXPECT_NO_THROW(c->exec("SELECT pg_sleep(5)"));
   EXPECT_FALSE(c->broken());
 }
 

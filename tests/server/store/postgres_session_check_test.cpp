@@ -70,12 +70,22 @@ TEST_F(PostgresSessionCheck, ASessionRunningAStatementMayRunAndAnIdleOneDoesNot)
 }
 
 // Review finding 3: a statement that has just ended shows idle while its answer may still be on
-// the way: not counted as not running within 1 s of its end.
+// the way: not counted as not running within 1 s of its end. The check's query must run within
+// 1 s of `SELECT 1`'s end: a try whose check took longer than 500 ms (a loaded machine) proves
+// nothing and is made again.
 TEST_F(PostgresSessionCheck, ASessionIdleForLessThanASecondMayRun) {
   auto c = open_postgres(server_->url());
   const Session s = session_of(*c);
-  c->exec("SELECT 1");
-  EXPECT_EQ(check({s}), std::vector<bool>{true});
+  bool timely = false;
+  for (int attempt = 0; attempt < 20 && !timely; ++attempt) {
+    c->exec("SELECT 1");
+    const auto ended = Clock::now();
+    const std::vector<bool> may = check({s});
+    if (Clock::now() - ended > milliseconds(500)) continue;
+    timely = true;
+    EXPECT_EQ(may, std::vector<bool>{true});
+  }
+  ASSERT_TRUE(timely) << "no check within 500 ms of the statement's end in 20 tries";
   std::this_thread::sleep_for(milliseconds(1300));
   EXPECT_EQ(check({s}), std::vector<bool>{false});
 }
