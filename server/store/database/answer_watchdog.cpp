@@ -1,8 +1,11 @@
 #include "server/store/database/answer_watchdog.hpp"
 
+#include <spdlog/spdlog.h>
 #include <sys/socket.h>
 
 #include <algorithm>
+#include <exception>
+#include <string>
 #include <utility>
 
 namespace pingpong::store::database {
@@ -82,32 +85,82 @@ void AnswerWatchdog::run() {
       g.sessions.push_back(e.watched->session);
     }
     if (groups.empty()) continue;
-    std::vector<std::pair<const Group*, std::vector<bool>>> results;
+    struct Result {
+      const Group* group;
+      std::vector<bool> running;
+      bool refused = false;
+    };
+    std::vector<Result> results;
+    std::vector<std::string> warnings;
     lock.unlock();
     for (const auto& [conninfo, g] : groups) {
-      std::vector<bool> running;
+      Result r{&g, {}};
+      std::string why;
       try {
-        running = check_(conninfo, g.budget, g.sessions);
+        r.running = check_(conninfo, g.budget, g.sessions);
+      } catch (const std::exception& e) {
+        r.refused = true;
+        why = e.what();
       } catch (...) {
-        running.clear();  // a check that fails says nothing: waited for, checked again
+        r.refused = true;
+        why = "the check failed";
       }
-      running.resize(g.sessions.size(), true);
-      results.emplace_back(&g, std::move(running));
+      if (r.refused) {
+        // Rate-limited: a database that keeps refusing says so once every kRefusalLogEvery.
+        Refusals& f = refusals_[conninfo];
+        ++f.since;
+        const auto at = Clock::now();
+        if (!f.ever || at - f.logged >= kRefusalLogEvery) {
+          warnings.push_back("store: the answer watchdog's check was refused (" +
+                             std::to_string(f.since) + " time(s) since the last warning): " + why +
+                             "; a statement without an answer whose check is refused " +
+                             std::to_string(kRefusalsUnreachable) +
+                             " times in a row is taken as unreachable");
+          f.logged = at;
+          f.ever = true;
+          f.since = 0;
+        }
+      }
+      r.running.resize(g.sessions.size(), true);
+      results.push_back(std::move(r));
     }
+    for (const auto& w : warnings) spdlog::warn("{}", w);
+    warnings.clear();
     lock.lock();
     const auto after = Clock::now();
-    for (const auto& [g, running] : results) {
+    int taken = 0;
+    for (const auto& r : results) {
+      const Group* g = r.group;
       for (std::size_t k = 0; k < g->tickets.size(); ++k) {
         Entry& e = entries_.at(g->tickets[k]);  // still there: disarm() waits for the check
         e.checking = false;
         if (e.answered) continue;  // its answer came during the check: the connection is fine
-        if (running[k]) {
+        bool running = r.running[k];
+        if (r.refused) {
+          running = ++e.refused < kRefusalsUnreachable;  // says nothing, up to a point
+          if (!running) ++taken;
+        } else {
+          e.refused = 0;
+        }
+        if (running) {
           e.deadline = after + e.watched->wait;
         } else {
           ::shutdown(e.watched->fd, SHUT_RDWR);  // libpq's wait ends: the connection is lost
           e.fired = true;
         }
       }
+    }
+    if (taken > 0) {
+      warnings.push_back("store: " + std::to_string(taken) +
+                         " statement(s) without an answer taken as unreachable: their checks "
+                         "were refused " +
+                         std::to_string(kRefusalsUnreachable) + " times in a row");
+    }
+    checked_.notify_all();
+    if (!warnings.empty()) {
+      lock.unlock();
+      for (const auto& w : warnings) spdlog::warn("{}", w);
+      lock.lock();
     }
     checked_.notify_all();
   }

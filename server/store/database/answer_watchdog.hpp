@@ -6,8 +6,13 @@
 // connection asking pg_stat_activity); when the check says the session cannot still be running
 // it (the database unreachable within the check's budget, the session gone or idle), the
 // connection's socket is shut down and the statement fails as a lost connection. A statement the
-// check says may still run is waited for, checked again every `wait`. No libpq here: the check
-// is injected, so this is tested with a socketpair (tests/server/store/answer_watchdog_test.cpp).
+// check says may still run is waited for, checked again every `wait`. A check that could not ask
+// (CheckRefused: authentication, too many clients, a server or proxy that closes the connection,
+// a failed query) says nothing: logged as a warning (at most one per database every
+// kRefusalLogEvery), the statement waited for and checked again; but a watch whose check is
+// refused kRefusalsUnreachable times in a row is taken as unreachable (else a statement on a
+// silent path whose checks are refused would wait for ever). No libpq here: the check is
+// injected, so this is tested with a socketpair (tests/server/store/answer_watchdog_test.cpp).
 // Internal to server/store.
 #pragma once
 
@@ -18,6 +23,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,10 +51,19 @@ struct Watched {
 
 // A check of the sessions reached by `conninfo`, within `budget`: for each of `sessions`, in
 // order, whether it may still be running a statement (false: the database could not be reached
-// within the budget, or the session is gone or idle).
+// within the budget, or the session is gone or idle). Throws CheckRefused when it could not ask.
 using Check =
     std::function<std::vector<bool>(const std::string& conninfo, std::chrono::milliseconds budget,
                                     const std::vector<Session>& sessions)>;
+
+// A check that reached no verdict: what() names the database (never its password) and says why.
+// Any other exception out of a check counts as a refusal too.
+class CheckRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+inline constexpr int kRefusalsUnreachable = 3;
+inline constexpr std::chrono::seconds kRefusalLogEvery{60};
 
 // How long a check of `w` may take: its connect_timeout (kCheckCap when it has none), at most its
 // `wait`.
@@ -87,6 +102,13 @@ class AnswerWatchdog {
     bool answered = false;
     bool checking = false;
     bool fired = false;
+    int refused = 0;  // checks refused in a row
+  };
+  // The refusals of one database's checks since its last warning (the run thread's alone).
+  struct Refusals {
+    Clock::time_point logged;
+    bool ever = false;
+    int since = 0;
   };
   void run();
 
@@ -95,6 +117,7 @@ class AnswerWatchdog {
   std::mutex mutex_;
   std::condition_variable tick_, checked_;
   std::map<std::uint64_t, Entry> entries_;
+  std::map<std::string, Refusals> refusals_;
   std::uint64_t tickets_ = 0;
   std::size_t disarms_waiting_ = 0;
   bool tick_now_ = false;

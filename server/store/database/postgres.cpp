@@ -62,8 +62,8 @@ AnswerWatchdog& watchdog() {
 
 std::string no_answer(const Watched& w) {
   return "no answer for " + std::to_string(w.wait.count()) +
-         " ms (tcp_user_timeout), and a second connection found the database unreachable or "
-         "no longer running the statement";
+         " ms (tcp_user_timeout), and a second connection found the database unreachable "
+         "(or refusing the check 3 times in a row) or no longer running the statement";
 }
 
 // What the watchdog needs of `c`, opened with `conninfo` (with_connection_defaults()'s): its

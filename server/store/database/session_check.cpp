@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <climits>
 #include <cstdlib>
+#include <string>
 #include <string_view>
 
 namespace pingpong::store::database {
@@ -48,6 +49,24 @@ struct Finished {
   ~Finished() { PQfinish(c); }
 };
 
+// The database `c` is for, as a log may name it: host, port and database name (never the
+// password).
+std::string named(PGconn* c) {
+  const auto text = [](const char* v) { return v == nullptr ? std::string() : std::string(v); };
+  return text(PQhost(c)) + ":" + text(PQport(c)) + "/" + text(PQdb(c));
+}
+
+// The check on `c` reached no verdict: CheckRefused naming its database, with libpq's reason.
+[[noreturn]] void refused(PGconn* c, const std::string& what, const char* why) {
+  std::string reason = why == nullptr ? std::string() : std::string(why);
+  while (!reason.empty() && (reason.back() == '\n' || reason.back() == ' ')) reason.pop_back();
+  for (char& ch : reason) {
+    if (ch == '\n') ch = ' ';
+  }
+  throw CheckRefused("the database " + named(c) + ": " + what + (reason.empty() ? "" : ": ") +
+                     reason);
+}
+
 std::string quoted(const std::string& value) {
   std::string out = "'";
   for (const char ch : value) {
@@ -62,16 +81,16 @@ std::string quoted(const std::string& value) {
 std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::milliseconds budget,
                                    const std::vector<Session>& sessions) {
   const auto deadline = Clock::now() + budget;
-  const std::vector<bool> may(sessions.size(), true), unreachable(sessions.size(), false);
-  if (sessions.empty()) return may;
+  const std::vector<bool> unreachable(sessions.size(), false);
+  if (sessions.empty()) return {};
   PGconn* c = PQconnectStart(conninfo.c_str());
-  if (c == nullptr) return may;
+  if (c == nullptr) throw CheckRefused("the check's connection could not be started (no memory)");
   const Finished finished{c};
-  if (PQstatus(c) == CONNECTION_BAD) return may;
+  if (PQstatus(c) == CONNECTION_BAD) refused(c, "no connection", PQerrorMessage(c));
   // libpq's PQconnectPoll loop, each wait bounded by the deadline (libpq's connect_timeout is
   // PQconnectdb's, not this loop's).
   for (PostgresPollingStatusType s = PGRES_POLLING_WRITING; s != PGRES_POLLING_OK;) {
-    if (s == PGRES_POLLING_FAILED) return may;  // refused: nothing said of the watched one
+    if (s == PGRES_POLLING_FAILED) refused(c, "connection refused", PQerrorMessage(c));
     if (!ready(PQsocket(c), s == PGRES_POLLING_READING ? POLLIN : POLLOUT, deadline)) {
       return unreachable;
     }
@@ -88,27 +107,29 @@ std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::mil
   const char* values[] = {pids.c_str(), starts.c_str()};
   if (PQsetnonblocking(c, 1) != 0 ||
       PQsendQueryParams(c, kCheck, 2, nullptr, values, nullptr, nullptr, 0) == 0) {
-    return may;
+    refused(c, "the query could not be sent", PQerrorMessage(c));
   }
   for (int f; (f = PQflush(c)) != 0;) {
-    if (f < 0) return may;
+    if (f < 0) refused(c, "the query could not be sent", PQerrorMessage(c));
     if (!ready(PQsocket(c), POLLIN | POLLOUT, deadline)) return unreachable;
-    if (PQconsumeInput(c) == 0) return may;
+    if (PQconsumeInput(c) == 0) refused(c, "the connection failed", PQerrorMessage(c));
   }
   for (;;) {
-    if (PQconsumeInput(c) == 0) return may;
+    if (PQconsumeInput(c) == 0) refused(c, "the connection failed", PQerrorMessage(c));
     if (PQisBusy(c) == 0) break;
     if (!ready(PQsocket(c), POLLIN, deadline)) return unreachable;
   }
   PGresult* r = PQgetResult(c);
-  std::vector<bool> running = may;
-  if (PQresultStatus(r) == PGRES_TUPLES_OK) {
-    running = unreachable;
-    for (int row = 0; row < PQntuples(r); ++row) {
-      const long ord = std::strtol(PQgetvalue(r, row, 0), nullptr, 10);
-      if (ord >= 1 && ord <= static_cast<long>(running.size())) {
-        running[static_cast<std::size_t>(ord - 1)] = true;
-      }
+  if (PQresultStatus(r) != PGRES_TUPLES_OK) {
+    const std::string why = r == nullptr ? PQerrorMessage(c) : PQresultErrorMessage(r);
+    PQclear(r);
+    refused(c, "the query failed", why.c_str());
+  }
+  std::vector<bool> running = unreachable;
+  for (int row = 0; row < PQntuples(r); ++row) {
+    const long ord = std::strtol(PQgetvalue(r, row, 0), nullptr, 10);
+    if (ord >= 1 && ord <= static_cast<long>(running.size())) {
+      running[static_cast<std::size_t>(ord - 1)] = true;
     }
   }
   PQclear(r);

@@ -21,10 +21,11 @@ extern const char* const kSessionQuery;
 // or a query not answered, in time: the path is silent), or when pg_stat_activity has no such
 // session (its pid and backend_start, not the check's own) or shows it idle ('idle', 'idle in
 // transaction', 'idle in transaction (aborted)') for more than 1 s (an answer just sent may still
-// be on its way); true otherwise: a connection refused (too many clients, say: that tells nothing
-// of the watched one), a failed query, a state this role may not see (NULL), 'disabled'
-// (track_activities off), 'active' and the others. Never longer than `budget` (name resolution
-// aside).
+// be on its way); true otherwise: a state this role may not see (NULL), 'disabled'
+// (track_activities off), 'active' and the others. Throws CheckRefused (answer_watchdog.hpp),
+// naming the database by host, port and name, when it reached no verdict: a connection refused
+// (authentication, too many clients, a server or proxy that closes it: that tells nothing of the
+// watched one by itself) or a failed query. Never longer than `budget` (name resolution aside).
 std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::milliseconds budget,
                                    const std::vector<Session>& sessions);
 

@@ -62,8 +62,11 @@ pingpong_test(store_writer_test SOURCES store_writer_test.cpp LIBS pingpong_stor
 # answer_watchdog_test: the PostgreSQL backend's answer watchdog
 # (server/store/database/answer_watchdog.hpp) on a socketpair with a fake check: an answer during
 # the check keeps the connection, no answer and "not running" shuts it down, "may run" waits, one
-# check per database. No database server.
-pingpong_test(answer_watchdog_test SOURCES answer_watchdog_test.cpp LIBS pingpong_store)
+# check per database, a check refused three times in a row taken as unreachable (its warnings
+# read: tests/support/log_capture.hpp, spdlog). No database server.
+find_package(spdlog REQUIRED)
+pingpong_test(answer_watchdog_test SOURCES answer_watchdog_test.cpp
+              LIBS pingpong_store spdlog::spdlog)
 
 # postgres_database_test: the PostgreSQL backend of the store's database seam (issue 20) against
 # a throw-away server it starts itself (tests/support/postgres_server.hpp; skipped, saying why,

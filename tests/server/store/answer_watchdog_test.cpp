@@ -4,7 +4,8 @@
 // without an answer that the check says is not running has its socket shut down (the peer reads
 // the end of the stream); one the check says may run is waited for and checked again; the
 // expired watches of one database are checked together, once; a check's budget is the
-// connect_timeout, at most the wait.
+// connect_timeout, at most the wait; a watch whose check is refused three times in a row is taken
+// as unreachable, the refusals logged.
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -13,6 +14,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <future>
 #include <mutex>
 #include <stdexcept>
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include "server/store/database/answer_watchdog.hpp"
+#include "tests/support/log_capture.hpp"
 
 namespace pingpong::store::database {
 namespace {
@@ -75,6 +78,11 @@ class FakeCheck {
       calls_.push_back({conninfo, budget, sessions, std::chrono::steady_clock::now()});
       changed_.notify_all();
       changed_.wait(lock, [&] { return !held_; });
+      if (!script_.empty()) {
+        const bool refuse = script_.front();
+        script_.pop_front();
+        if (refuse) throw CheckRefused("the database db:5432/games: connection refused");
+      }
       return std::vector<bool>(sessions.size(), running_);
     };
   }
@@ -88,6 +96,11 @@ class FakeCheck {
   bool called(std::size_t n) {
     std::unique_lock lock(mutex_);
     return changed_.wait_for(lock, seconds(5), [&] { return calls_.size() >= n; });
+  }
+  // The next calls, in order: true refuses (throws CheckRefused), false answers `running`.
+  void script(std::deque<bool> refusals) {
+    std::lock_guard lock(mutex_);
+    script_ = std::move(refusals);
   }
   void release() {
     std::lock_guard lock(mutex_);
@@ -103,6 +116,7 @@ class FakeCheck {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<Call> calls_;
+  std::deque<bool> script_;
   bool running_;
   bool held_;
 };
@@ -217,6 +231,44 @@ TEST(AnswerWatchdog, TheExpiredWatchesOfOneDatabaseAreCheckedTogether) {
       EXPECT_EQ(call.sessions[0].pid, 3);
     }
   }
+}
+
+// Review of issue 20: a check that is refused (authentication, too many clients, a proxy that
+// accepts and closes, a failed query) says nothing, but not for ever: after kRefusalsUnreachable
+// refusals in a row the watch is taken as unreachable (a statement on a silent path whose checks
+// are refused would else wait for ever). The refusals are logged, rate-limited, naming the
+// database.
+TEST(AnswerWatchdog, AWatchWhoseCheckIsRefusedThreeTimesInARowIsTakenAsUnreachable) {
+  pingpong::testing::LogCapture log;  // before the watchdog, whose thread logs
+  Pair pair;
+  FakeCheck fake(/*running=*/true);
+  fake.script(std::deque<bool>(10, true));
+  AnswerWatchdog dog(fake.check(), kTick);
+  const Watched w = watched(pair.watched, 42);
+  const auto ticket = dog.arm(w);
+  EXPECT_TRUE(pair.peer_sees_end(seconds(5))) << "refused checks waited for for ever";
+  EXPECT_TRUE(dog.disarm(ticket));
+  EXPECT_EQ(fake.calls().size(), static_cast<std::size_t>(kRefusalsUnreachable));
+  EXPECT_EQ(log.count("warning store: the answer watchdog's check was refused"), 1u)
+      << "not rate-limited, or not logged";
+  EXPECT_EQ(log.count("the database db:5432/games: connection refused"), 1u);
+  EXPECT_EQ(log.count("taken as unreachable: their checks were refused 3 times in a row"), 1u);
+}
+
+// A verdict between refusals starts their count again: refused twice, answered, refused twice,
+// answered: never three in a row, the statement waited for.
+TEST(AnswerWatchdog, ARefusalCountsOnlyInARow) {
+  pingpong::testing::LogCapture log;
+  Pair pair;
+  FakeCheck fake(/*running=*/true);
+  fake.script({true, true, false, true, true});
+  AnswerWatchdog dog(fake.check(), kTick);
+  const Watched w = watched(pair.watched, 42);
+  const auto ticket = dog.arm(w);
+  EXPECT_TRUE(fake.called(7));
+  EXPECT_TRUE(pair.open()) << "taken as unreachable without three refusals in a row";
+  EXPECT_FALSE(dog.disarm(ticket));
+  EXPECT_EQ(log.count("without an answer taken as unreachable"), 0u);
 }
 
 TEST(AnswerWatchdog, ACheckMayTakeTheConnectTimeoutAtMostTheWait) {

@@ -2,8 +2,8 @@
 // against the throw-away server (tests/support/postgres_server.hpp): which sessions may still be
 // running a statement. Running (tracked or not) or idle for less than 1 s: may run; idle for
 // longer, gone, or the same pid with another backend_start (a reused pid): not running. A server
-// behind a silent path is unreachable within the budget; one that refuses says nothing (may
-// run).
+// behind a silent path is unreachable within the budget; one that refuses reaches no verdict
+// (CheckRefused, naming the database).
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -135,9 +135,9 @@ TEST_F(PostgresSessionCheck, ACheckOnASilentPathGivesUpWithinItsBudget) {
   EXPECT_GT(proxy.accepted(), 0) << "the check never reached the proxy";
 }
 
-// A refused check (a port bound, not listening: the connection is reset) says nothing of the
-// watched connection: may run.
-TEST_F(PostgresSessionCheck, ARefusedCheckSaysMayRun) {
+// A refused check (a port bound, not listening: the connection is reset) reaches no verdict:
+// CheckRefused, at once (not taken for a silent path), naming the database, never the password.
+TEST_F(PostgresSessionCheck, ARefusedCheckThrowsNamingTheDatabase) {
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   ASSERT_GE(fd, 0);
   sockaddr_in a{};
@@ -146,12 +146,28 @@ TEST_F(PostgresSessionCheck, ARefusedCheckSaysMayRun) {
   socklen_t n = sizeof a;
   ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
   ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n), 0);
+  const std::string port = std::to_string(ntohs(a.sin_port));
   const std::string refused =
-      "host=127.0.0.1 port=" + std::to_string(ntohs(a.sin_port)) + " user=pingpong";
+      "host=127.0.0.1 port=" + port + " user=pingpong dbname=games password=s3cr3tpw";
   const auto start = Clock::now();
-  EXPECT_EQ(sessions_may_run(refused, kBudget, {Session{4242, ""}}), std::vector<bool>{true});
+  std::string what;
+  try {
+    sessions_may_run(refused, kBudget, {Session{4242, ""}});
+    ADD_FAILURE() << "a refused check gave a verdict";
+  } catch (const CheckRefused& e) {
+    what = e.what();
+  }
   EXPECT_LT(Clock::now() - start, kBudget) << "a refusal taken as a silent path";
+  EXPECT_NE(what.find("127.0.0.1:" + port + "/games"), std::string::npos) << what;
+  EXPECT_EQ(what.find("s3cr3tpw"), std::string::npos) << what;
   ::close(fd);
+}
+
+// A server that refuses the session once the connection is made (here a database that does not
+// exist, as a failed authentication or too many clients would) reaches no verdict either.
+TEST_F(PostgresSessionCheck, ACheckTheServerRefusesThrows) {
+  const std::string missing = server_->url("no_such_database");
+  EXPECT_THROW(sessions_may_run(missing, kBudget, {Session{4242, ""}}), CheckRefused) << missing;
 }
 
 }  // namespace
