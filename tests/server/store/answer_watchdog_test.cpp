@@ -252,7 +252,13 @@ TEST(AnswerWatchdog, AWatchWhoseCheckIsRefusedThreeTimesInARowIsTakenAsUnreachab
   EXPECT_EQ(log.count("warning store: the answer watchdog's check was refused"), 1u)
       << "not rate-limited, or not logged";
   EXPECT_EQ(log.count("the database db:5432/games: connection refused"), 1u);
-  EXPECT_EQ(log.count("taken as unreachable: their checks were refused 3 times in a row"), 1u);
+  // Logged by the watchdog's thread once it has shut the socket down: waited for.
+  const std::string taken = "taken as unreachable: their checks were refused 3 times in a row";
+  const auto give_up = std::chrono::steady_clock::now() + seconds(5);
+  while (log.count(taken) == 0 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(milliseconds(1));
+  }
+  EXPECT_EQ(log.count(taken), 1u);
 }
 
 // A verdict between refusals starts their count again: refused twice, answered, refused twice,
