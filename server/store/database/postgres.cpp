@@ -348,12 +348,35 @@ class PgListener final : public Listener {
       : connection_(translated(
             [&] { return std::make_unique<pqxx::connection>(with_connection_defaults(url)); })),
         watched_(watched(*connection_, with_connection_defaults(url))) {
-    no_reactivation(*connection_);  // a lost connection is a new Listener's (the feed's)
-    receiver_ = std::make_unique<Receiver>(*connection_, channel, arrived_);
-    // LISTEN is sent when the receiver registers on an idle connection (libpqxx swallows a
-    // broken connection there: checked); a first read makes sure.
-    translated([&] { connection_->get_notifs(); });
-    if (!connection_->is_open()) throw Error("the connection was lost while starting to listen");
+    try {
+      no_reactivation(*connection_);  // a lost connection is a new Listener's (the feed's)
+      // LISTEN is sent when the receiver registers on an idle connection (libpqxx swallows a
+      // broken connection there: checked); a first read makes sure. Both watched for an answer,
+      // as any statement: a silent path would hold them for ever.
+      Watch watch(watchdog(), watched_);
+      try {
+        translated([&] {
+          receiver_ = std::make_unique<Receiver>(*connection_, channel, arrived_);
+          connection_->get_notifs();
+        });
+      } catch (const Error& e) {
+        if (watch.end()) {
+          throw Error("the connection was lost while starting to listen: " + no_answer(watched_) +
+                      ": " + e.what());
+        }
+        throw;
+      }
+      if (watch.end()) {
+        throw Error("the connection was lost while starting to listen: " + no_answer(watched_));
+      }
+      if (!connection_->is_open()) throw Error("the connection was lost while starting to listen");
+    } catch (...) {
+      // No destructor for a constructor that throws: what it would do.
+      receiver_.reset();
+      if (watched_.fd >= 0) ::close(watched_.fd);
+      watched_.fd = -1;
+      throw;
+    }
   }
   ~PgListener() override {
     receiver_.reset();
