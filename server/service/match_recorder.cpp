@@ -92,7 +92,17 @@ void MatchRecorder::on_ball_landed(const match::BallLanded& landing) {
 void MatchRecorder::on_point(const match::PointEvent& point) {
   // The rally's envelopes, the point's included, are committed with it (the writer takes them).
   const hub::Message text = envelope("point", api::encode_point(point));
-  writer_->on_point(point);
+  try {
+    writer_->on_point(point);
+  } catch (...) {
+    // Not committed, so never announced: the point's envelope is taken back and its seq is the
+    // next envelope's (finish's match_over), so the stream sent and the one stored have no gap.
+    // The rally's other envelopes, which the watchers got, stay buffered: finish() stores them
+    // as the rally's part (a rally that is not in the rallies table, cut short as sent).
+    events_.withdraw_last(static_cast<std::int64_t>(seq_ - 1));
+    --seq_;
+    throw;
+  }
   score_ = point.score;  // committed (a rally that failed to is not the score)
   games_ = point.games;
   last_rally_ = point.rally_index;

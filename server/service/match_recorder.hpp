@@ -61,7 +61,8 @@ class MatchRecorder final : public match::MatchObserver {
   void on_ball_landed(const match::BallLanded& landing) override;
   // The point is announced only once its rally is committed (returns then): a rally a watcher
   // saw end is in the database even if the process is killed the next instant. A failed write
-  // throws: the match should end there, aborted.
+  // throws: the match should end there, aborted; the point is then not sent, its seq is the
+  // match_over's, and the rally's envelopes sent before it are stored by finish().
   void on_point(const match::PointEvent& point) override;
   void on_game_over(const match::GameOver& game) override;
   void on_match_over(const match::MatchSummary& summary) override;

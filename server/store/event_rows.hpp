@@ -42,12 +42,22 @@ class EventBuffer {
   // The envelopes appended since the last take, as the part of `rally`; the buffer is emptied.
   // std::logic_error when it is empty.
   EventRecord take(std::optional<int> rally);
+  // take()'s part without emptying the buffer (the match writer's: it empties it with clear()
+  // once the rally is committed, and a rally whose write failed leaves its envelopes here, to be
+  // stored with the next part). std::logic_error when it is empty.
+  EventRecord peek(std::optional<int> rally) const;
+  void clear();
+  // Takes back the last envelope appended, which has `seq`: one that was never sent (the point of
+  // a rally whose write failed), so that `seq` is the next one's and the stream has no gap. Once
+  // between two appends; std::logic_error when the last envelope is not `seq`'s.
+  void withdraw_last(std::int64_t seq);
 
  private:
   std::string array_;  // "[e0,e1,…" (the closing bracket is added by take)
   std::int64_t first_seq_ = 0;
   std::int64_t last_seq_ = -1;
   int count_ = 0;
+  std::size_t last_at_ = std::string::npos;  // where the last envelope starts in array_
 };
 
 }  // namespace pingpong::store

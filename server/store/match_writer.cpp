@@ -404,7 +404,10 @@ void MatchWriter::on_point(const match::PointEvent& p) {
   const auto id = match_id_;
   PendingRally rally = std::move(rally_);
   rally_ = PendingRally{};
-  if (events_ && !events_->empty()) rally.events = events_->take(rally.rally.index);
+  // The rally's envelopes stay in the buffer until it is committed: when its write fails they are
+  // the caller's to store with its next part (the stream has no gap where the rally was).
+  const bool with_events = events_ && !events_->empty();
+  if (with_events) rally.events = events_->peek(rally.rally.index);
   // Synchronous: when on_point returns, the rally is committed, so whatever the caller does next
   // (the server announces the point) happens after the commit.
   // Replayed after a lost connection: before COMMIT nothing was written, and during it the
@@ -419,7 +422,8 @@ void MatchWriter::on_point(const match::PointEvent& p) {
     throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
                      std::to_string(rally.rally.index) + ": a write failed: " + e.what());
   }
-  // Committed: what write_rally's UPDATE did to the row.
+  // Committed: its envelopes with it, and what write_rally's UPDATE did to the row.
+  if (with_events) events_->clear();
   ++rallies_;
   robot_strikes_ += rally.executed;
   returns_ += rally.returns_on_table;

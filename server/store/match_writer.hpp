@@ -62,7 +62,8 @@ class MatchWriter final : public match::MatchObserver {
  public:
   // `initial`: what plays until told otherwise (the match row's strategy and params).
   // `events` (may be nullptr): the caller's buffer of the match's envelopes (event_rows.hpp); at
-  // on_point the rally's are taken out of it and stored in the rally's transaction.
+  // on_point the rally's are stored in the rally's transaction and taken out of it once it is
+  // committed. When the write fails they stay in it, for the caller to store with its next part.
   MatchWriter(Store::Impl* store, std::int64_t match_id, Attribution initial,
               EventBuffer* events = nullptr);
 

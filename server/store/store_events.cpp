@@ -21,6 +21,7 @@ void EventBuffer::append(std::int64_t seq, std::string_view envelope) {
   } else {
     array_ += ',';
   }
+  last_at_ = array_.size();
   array_ += envelope;
   last_seq_ = seq;
   ++count_;
@@ -34,9 +35,34 @@ EventRecord EventBuffer::take(std::optional<int> rally) {
   out.last_seq = last_seq_;
   array_ += ']';
   out.envelopes = std::move(array_);
+  clear();
+  return out;
+}
+
+EventRecord EventBuffer::peek(std::optional<int> rally) const {
+  if (count_ == 0) throw std::logic_error("EventBuffer: nothing to take");
+  return {rally, first_seq_, last_seq_, array_ + ']'};
+}
+
+void EventBuffer::clear() {
   array_.clear();
   count_ = 0;
-  return out;
+  last_at_ = std::string::npos;
+}
+
+void EventBuffer::withdraw_last(std::int64_t seq) {
+  if (count_ == 0 || seq != last_seq_ || last_at_ == std::string::npos) {
+    throw std::logic_error("EventBuffer: seq " + std::to_string(seq) +
+                           " is not the last envelope appended");
+  }
+  if (count_ == 1) {
+    clear();
+    return;
+  }
+  array_.resize(last_at_ - 1);  // and the comma before it
+  --last_seq_;
+  --count_;
+  last_at_ = std::string::npos;
 }
 
 // ---- writes ----

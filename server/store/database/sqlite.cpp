@@ -39,9 +39,10 @@ class SqliteStatement final : public StatementImpl {
   int exec() override {
     return translated([&] { return st_.exec(); });
   }
-  void reset() override {
-    translated([&] { st_.reset(); });
-  }
+  // sqlite3_reset answers the error of the last step, which step() threw already: a statement
+  // whose step failed (a constraint, a trigger's RAISE) is ready again after it, not refused for
+  // good (the writer's cached statements are reused by the next job).
+  void reset() override { st_.tryReset(); }
   void clear_bindings() override {
     translated([&] { st_.clearBindings(); });
   }

@@ -3,6 +3,9 @@
 // is kept is the row stored once the database is back, however the match ended (over, stopped,
 // failed, stopped before it began), and an end whose COMMIT is in doubt ends once for the other
 // server's watchers.
+#include <algorithm>
+#include <numeric>
+
 #include "tests/server/service/peer_feed_support.hpp"
 
 // One test here stops the database under two stores, whose connection may be lost while a
@@ -236,6 +239,16 @@ TEST_F(PeerFeedTest, AMatchThatFailsDuringAnOutageAnnouncesTheRowItWillStore) {
       std::chrono::seconds(30)));
   EXPECT_NO_THROW(a->flush());
   EXPECT_EQ(over["payload"], match_payload(*a, id));
+  // Nothing of the stream is lost and it has no gap (another server's feed reads it in seq
+  // order): the failed rally's envelopes the watchers got are stored, and its point, never
+  // announced, has no seq (the match_over took it).
+  std::vector<std::int64_t> all(static_cast<std::size_t>(over["seq"].get<std::int64_t>() + 1));
+  std::iota(all.begin(), all.end(), 0);
+  EXPECT_EQ(seqs(here), all) << "A's watchers";
+  EXPECT_EQ(stored_seqs(*a, id), all) << "the stored stream";
+  const auto points =
+      std::count_if(here.begin(), here.end(), [](const json& m) { return m["type"] == "point"; });
+  EXPECT_EQ(points, 1) << "the failed rally's point was announced";
 }
 
 // A match stopped before it began (queued behind another on the one worker) while the

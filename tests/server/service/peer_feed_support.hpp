@@ -129,6 +129,23 @@ class PeerFeedTest : public ::testing::Test {
     return out;
   }
 
+  // The seqs of match `id`'s stored stream, in order, page after page.
+  static std::vector<std::int64_t> stored_seqs(const store::Store& s, std::int64_t id) {
+    std::vector<std::int64_t> out;
+    std::int64_t after = -1;
+    for (;;) {
+      const store::EventPage page = s.list_events_after(id, after, 100);
+      for (const auto& part : page.records) {
+        for (const json& e : json::parse(part.envelopes)) {
+          const auto seq = e.at("seq").get<std::int64_t>();
+          if (seq > after && seq <= page.last_seq) out.push_back(seq);
+        }
+      }
+      if (!page.next_page_token) return out;
+      after = page.last_seq;
+    }
+  }
+
   // The messages of match `id` among `got`.
   static std::vector<json> of(std::int64_t id, const std::vector<json>& got) {
     std::vector<json> out;

@@ -18,6 +18,7 @@
 #include "server/service/match_service.hpp"
 #include "server/service/settings.hpp"
 #include "server/service/training_service.hpp"
+#include "server/store/database/sqlite.hpp"
 #include "server/store/store.hpp"
 #include "server/hub/hub.hpp"
 #include "tests/server/ws/recorder.hpp"
@@ -133,6 +134,49 @@ TEST_F(ServiceTest, FastMatchPublishesEveryEventInOrderEndingWithMatchOver) {
   const json stored = api::match_json(*store_, id);
   EXPECT_EQ(stored.at("status"), "finished");
   EXPECT_EQ(stored.at("event_hash"), over.at("event_hash"));
+}
+
+// A match whose rally cannot be written (here a trigger refuses the third; in play, a database
+// away past --db-outage-wait) fails there, aborted (issue 20). Its watchers got the rally's
+// envelopes up to its point, which is not announced (not committed), and the match_over takes
+// the point's seq: the stream sent has no gap, and the stored one is the same, the failed
+// rally's envelopes included, so that nothing a watcher got is lost.
+TEST_F(ServiceTest, AMatchWhoseRallyFailsStoresTheStreamItsWatchersGotWithoutAGap) {
+  {
+    auto raw = store::database::open_sqlite((dir_ / "test.db").string(),
+                                            store::database::SqliteMode::kReadWrite,
+                                            std::chrono::milliseconds(2000));
+    raw->exec(
+        "CREATE TRIGGER no_rally_2 BEFORE INSERT ON rallies WHEN NEW.idx = 2 BEGIN "
+        "SELECT RAISE(ABORT, 'rally refused by the test'); END");
+  }
+  const json match = matches().start(
+      json{{"strategy", "corner"}, {"opponent", "beginner"}, {"best_of", 3}, {"seed", 3}});
+  const std::int64_t id = id_of(match);
+  matches().wait_idle();
+  const auto events = recorder_->events(id);
+  expect_event_stream(events, id);
+  EXPECT_EQ(events.back().at("payload").at("status"), "aborted");
+  int points = 0;
+  for (const auto& e : events) points += e.at("type") == "point" ? 1 : 0;
+  EXPECT_EQ(points, 2) << "the failed rally's point was announced";
+  ASSERT_TRUE(has_type(events, "rally_started"));
+  std::vector<std::int64_t> sent, stored;
+  for (const auto& e : events) sent.push_back(e.at("seq").get<std::int64_t>());
+  for (std::int64_t after = -1;;) {  // every page
+    const store::EventPage page = store_->list_events_after(id, after, 200);
+    for (const auto& part : page.records) {
+      for (const auto& e : json::parse(part.envelopes)) {
+        const auto seq = e.at("seq").get<std::int64_t>();
+        if (seq > after && seq <= page.last_seq) stored.push_back(seq);
+      }
+    }
+    if (!page.next_page_token) break;
+    after = page.last_seq;
+  }
+  EXPECT_EQ(stored, sent) << "the stored stream";
+  EXPECT_EQ(store_->last_event_seq(id), sent.back());
+  EXPECT_EQ(api::match_json(*store_, id).at("rallies"), 2);
 }
 
 // The match's robot (default: the wrist) is announced in match_started and stored; every

@@ -3,6 +3,7 @@
 // by append_events, and list_events pages them by seq. On both backends (store_backends.hpp).
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -60,6 +61,37 @@ TEST(EventBufferTest, TheBufferJoinsTheEnvelopesAsSentAndRefusesAGapInSeq) {
   EXPECT_EQ(b.take(std::nullopt).first_seq, 9);
 }
 
+// peek() is take() without emptying; withdraw_last takes back the last envelope appended (one
+// never sent), once, so that its seq is the next one's.
+TEST(EventBufferTest, PeekKeepsThePartAndWithdrawLastTakesBackTheLastEnvelopeOnly) {
+  EventBuffer b;
+  EXPECT_THROW(b.peek(std::nullopt), std::logic_error);
+  EXPECT_THROW(b.withdraw_last(0), std::logic_error);
+  b.append(4, envelope(4, "rally_started"));
+  b.append(5, envelope(5, "ball_incoming"));
+  b.append(6, envelope(6, "point"));
+  const store::EventRecord seen = b.peek(1);
+  EXPECT_FALSE(b.empty());
+  EXPECT_THROW(b.withdraw_last(5), std::logic_error) << "not the last";
+  b.withdraw_last(6);
+  EXPECT_THROW(b.withdraw_last(5), std::logic_error) << "once between appends";
+  b.append(6, envelope(6, "match_over"));  // the withdrawn seq is the next envelope's
+  const store::EventRecord part = b.take(1);
+  EXPECT_EQ(seen.envelopes, "[" + envelope(4, "rally_started") + "," +
+                                envelope(5, "ball_incoming") + "," + envelope(6, "point") + "]");
+  EXPECT_EQ(part.envelopes, "[" + envelope(4, "rally_started") + "," +
+                                envelope(5, "ball_incoming") + "," + envelope(6, "match_over") +
+                                "]");
+  EXPECT_EQ(part.first_seq, 4);
+  EXPECT_EQ(part.last_seq, 6);
+  b.append(7, envelope(7, "point"));
+  b.withdraw_last(7);  // the only one: the buffer is empty, and a new part may start anywhere
+  EXPECT_TRUE(b.empty());
+  b.append(7, envelope(7, "match_over"));
+  b.clear();
+  EXPECT_TRUE(b.empty());
+}
+
 // When on_point returns, the rally and its envelopes are both visible to another connection
 // (no flush); and when the events cannot be written the rally is not written either.
 TEST_P(EventsStoreTest, ARallysEventsAreCommittedInTheRallysTransaction) {
@@ -92,6 +124,60 @@ TEST_P(EventsStoreTest, ARallysEventsAreCommittedInTheRallysTransaction) {
   EXPECT_EQ(rows("SELECT COUNT(*) FROM rallies" + mine), 1);
   EXPECT_EQ(rows("SELECT rallies FROM matches WHERE id = " + std::to_string(id)), 1);
   EXPECT_EQ(rows("SELECT COUNT(*) FROM match_events" + mine + " AND rally = 1"), 0);
+  EXPECT_NO_THROW(s->flush());
+}
+
+// A rally whose write fails (here a trigger refuses it; in play, the database away past
+// outage_wait) leaves its envelopes in the buffer, as they were: they are the caller's to store
+// with the next part written (issue 20), so the stored stream has no gap where the rally was.
+// The next rally committed stores them with its own, in order, as its part.
+TEST_P(EventsStoreTest, ARallyWhoseWriteFailsLeavesItsEnvelopesBufferedAndTheStreamHasNoGap) {
+  auto s = open();
+  const auto id = new_match(*s);
+  if (postgres()) {
+    exec(
+        "CREATE FUNCTION refuse_rally() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN RAISE "
+        "EXCEPTION 'rally refused by the test'; END $$; CREATE TRIGGER no_rally_1 BEFORE INSERT "
+        "ON rallies FOR EACH ROW WHEN (NEW.idx = 1) EXECUTE FUNCTION refuse_rally()");
+  } else {
+    exec(
+        "CREATE TRIGGER no_rally_1 BEFORE INSERT ON rallies WHEN NEW.idx = 1 BEGIN "
+        "SELECT RAISE(ABORT, 'rally refused by the test'); END");
+  }
+  EventBuffer events;
+  auto w = s->match_writer(id, &events);
+  events.append(0, envelope(0, "match_started"));
+  s->append_events(id, events.take(std::nullopt));
+  std::int64_t seq = 1;
+  const auto play = [&](int r) {
+    w->on_rally_started(r, match::Player::kRobot);
+    events.append(seq, envelope(seq, "rally_started"));
+    ++seq;
+    events.append(seq, envelope(seq, "point"));
+    ++seq;
+    w->on_point(point(r));
+  };
+  play(0);
+  EXPECT_TRUE(events.empty());
+  EXPECT_THROW(play(1), store::StoreError);
+  ASSERT_FALSE(events.empty()) << "the failed rally's envelopes were dropped";
+  const store::EventRecord kept = events.peek(1);
+  EXPECT_EQ(kept.first_seq, 3);
+  EXPECT_EQ(kept.last_seq, 4);
+  EXPECT_EQ(kept.envelopes, "[" + envelope(3, "rally_started") + "," + envelope(4, "point") + "]");
+  play(2);
+  EXPECT_TRUE(events.empty()) << "stored with the next rally";
+  const std::string mine = " WHERE match_id = " + std::to_string(id);
+  EXPECT_EQ(rows("SELECT COUNT(*) FROM rallies" + mine), 2);
+  EXPECT_EQ(rows("SELECT COUNT(*) FROM match_events" + mine +
+                 " AND rally = 2 AND first_seq = 3 AND last_seq = 6"),
+            1);
+  const store::EventPage page = s->list_events_after(id, -1, 100);
+  std::vector<std::int64_t> stored;
+  for (const auto& part : page.records) {
+    for (const auto& e : api::json::parse(part.envelopes)) stored.push_back(e["seq"]);
+  }
+  EXPECT_EQ(stored, (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6}));
   EXPECT_NO_THROW(s->flush());
 }
 
