@@ -35,8 +35,8 @@ constexpr const char* kCheck =
 // Waits until `fd` is ready for `events`, or `deadline`: false then.
 bool ready(int fd, short events, Clock::time_point deadline) {
   for (;;) {
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    // Rounded up: a deadline less than 1 ms away is still waited for, not taken as past.
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - Clock::now()).count();
     if (left <= 0) return false;
     pollfd p{fd, events, 0};
     const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, INT_MAX)));
