@@ -179,8 +179,15 @@ export async function eyesRealMatch(t, page) {
   check(await problem.isHidden(), 'the earlier problem still shows');
   await page.locator('#live-status').filter({ hasText: 'running' }).waitFor();
   await t.waitForAttr(page, '#live-top', 'data-frames', (v) => Number(v) > 5, 'a camera ball\'s frames drawn', 60000);
-  await t.waitForAttr(page, '#live-top', 'data-track', (v) => Number(v) > 5, 'the estimated path drawn', 60000);
-  const widest = Number(await page.getAttribute('#live-top', 'data-band-widest'));
+  // The track's length and its band's width are read in one evaluation, of one drawing: read
+  // apart, the next ball's first drawing (no track yet, a width of 0) can come between them.
+  const drawn = await page.waitForFunction(() => {
+    const node = document.querySelector('#live-top');
+    const points = Number(node && node.getAttribute('data-track'));
+    return points > 5 ? { points, widest: Number(node.getAttribute('data-band-widest')) } : false;
+  }, null, { timeout: 60000 }).then((h) => h.jsonValue(), () => null);
+  check(drawn, `the estimated path drawn: timed out (data-track = ${await page.getAttribute('#live-top', 'data-track')})`);
+  const { widest } = drawn;
   check(widest > 0 && widest < 0.5, `the band's widest half-width is ${widest} m`);
   check(await page.getAttribute('#live-info', 'data-sensing') === 'camera', 'the live view does not say camera sensing');
   t.screenshots.push(await t.shot(page, 'live-camera-match-1280x800'));
