@@ -290,6 +290,11 @@ async function main() {
       const settings = page.locator('#view-settings');
       const save = settings.getByRole('button', { name: 'Save objectives' });
       await save.waitFor();
+      // The editor (its Add objective button) is shown before the stored objectives have come:
+      // clicked before they do, their arrival (setValue) would drop the added row. They have come
+      // when the "Last changed"/"Never changed" line is written (empty until then: this page's
+      // first visit to the settings).
+      await page.locator('#objectives-updated').filter({ hasText: /changed/ }).waitFor();
       await settings.getByRole('button', { name: 'Add objective' }).click();
       const n = await page.locator('#view-settings .objective-row').count();
       check(n >= 1, 'no objective row after Add objective');
