@@ -165,6 +165,25 @@ async function waitForAttr(page, selector, attr, predicate, what, timeout = 6000
   return handle.jsonValue();
 }
 
+// The history table in one reading: its page label, its rows' ids and opponents, whether Older
+// is disabled. With `until(table, arg)` (run in the page): that reading once it holds, or null
+// after `timeout`.
+async function historyTable(page, until = null, arg = null, timeout = 20000) {
+  const handle = await page.waitForFunction(([src, a]) => {
+    const rows = [...document.querySelectorAll('#history-body tr[data-id]')];
+    const older = [...document.querySelectorAll('#view-history button')].find((b) => b.textContent.trim() === 'Older →');
+    const table = {
+      label: (document.querySelector('#history-page')?.textContent || '').trim(),
+      ids: rows.map((r) => r.dataset.id),
+      opponents: rows.map((r) => (r.cells[3] ? r.cells[3].textContent : null)),
+      olderDisabled: older ? older.disabled : null,
+    };
+    // eslint-disable-next-line no-new-func
+    return !src || new Function('tb', 'a', `return (${src})(tb, a)`)(table, a) ? table : false;
+  }, [until ? until.toString() : null, arg], { timeout }).catch(() => null);
+  return handle ? handle.jsonValue() : null;
+}
+
 // ---- the scenarios ----
 
 const results = [];
@@ -509,20 +528,29 @@ async function main() {
         const r = await api(server.base, 'POST', '/api/matches',
           { strategy: 'random', opponent: 'advanced', best_of: 1, pace: 'fast', preset: 'paper', seed: 100 + i }, TOKEN);
         check(r.status === 201, `POST /api/matches answered ${r.status}: ${r.text.slice(0, 200)}`);
-        for (let t = 0; t < 300; t++) {
-          const m = await api(server.base, 'GET', `/api/matches/${r.json.id}`);
-          if (m.json.status !== 'running') break;
-          await new Promise((res) => setTimeout(res, 100));
+        // to its end (about 5 s under ASan): one still running after 30 s was let through
+        // before, silently, and played on alongside the next
+        let status = 'running';
+        for (let t = 0; t < 1200 && status === 'running'; t++) {
+          status = (await api(server.base, 'GET', `/api/matches/${r.json.id}`)).json.status;
+          if (status === 'running') await new Promise((res) => setTimeout(res, 100));
         }
+        check(status === 'finished', `the fast match ${r.json.id} is ${status} after 120 s`);
       }
       await page.goto(`${server.base}/#/history`);
       const history = page.locator('#view-history');
       await history.getByRole('button', { name: 'Clear' }).click();  // the result filter set before
       await history.getByLabel('Per page').selectOption('5');
       await history.getByRole('button', { name: 'Apply filters' }).click();
-      await page.locator('#history-page').filter({ hasText: 'page 1' }).waitFor();
-      await page.waitForFunction(() => document.querySelectorAll('#history-body tr[data-id]').length === 5);
-      const first = await page.locator('#history-body tr[data-id]').evaluateAll((rows) => rows.map((r) => r.dataset.id));
+      // Page 1 as the API pages it, its ids, label and Older read in one evaluation: counting five
+      // rows on "page 1" is not enough, for an earlier load's answer (show()'s, with the result
+      // filter still set: the five advanced matches if the robot lost them all, no older page)
+      // may be drawn first, and read before this Apply's answer replaces it.
+      const api1 = (await api(server.base, 'GET', '/api/matches?page_size=5')).json;
+      const page1 = { ids: api1.matches.map((m) => String(m.id)), olderDisabled: !api1.next_page_token };
+      const first = await historyTable(page, (tb, want) => tb.label === 'page 1' && tb.ids.join() === want.ids.join() &&
+        tb.olderDisabled === want.olderDisabled, page1);
+      check(first, `page 1 of the history is not the API's ${JSON.stringify(page1)}: ${JSON.stringify(await historyTable(page))}`);
       const older = history.getByRole('button', { name: 'Older →' });
       if (!(await older.isEnabled())) {
         const r = await api(server.base, 'GET', '/api/matches?page_size=5');
@@ -532,7 +560,7 @@ async function main() {
       await page.locator('#history-page').filter({ hasText: 'page 2' }).waitFor();
       const second = await page.locator('#history-body tr[data-id]').evaluateAll((rows) => rows.map((r) => r.dataset.id));
       check(second.length === 2, `page 2 has ${second.length} matches, not 2`);
-      check(!second.some((id) => first.includes(id)), 'pages 1 and 2 overlap');
+      check(!second.some((id) => first.ids.includes(id)), 'pages 1 and 2 overlap');
       check(await older.isDisabled(), 'an older page after the last');
       await history.getByRole('button', { name: '← Newer' }).click();
       await page.locator('#history-page').filter({ hasText: 'page 1' }).waitFor();
@@ -540,8 +568,14 @@ async function main() {
       await history.getByLabel('Opponent').selectOption('advanced');
       await history.getByLabel('Per page').selectOption('20');
       await history.getByRole('button', { name: 'Apply filters' }).click();
-      await page.waitForFunction(() => document.querySelectorAll('#history-body tr[data-id]').length === 5);
-      const opponents = await page.locator('#history-body tr[data-id] td:nth-child(4)').allTextContents();
+      // The filtered table, waited for and read in one evaluation: page 1 before it (five rows, the
+      // newest five, the advanced ones) passed the count of five unfiltered; its Older (enabled,
+      // two more matches) tells it from the filtered table (all five on a page of 20).
+      const advanced = (await api(server.base, 'GET', '/api/matches?page_size=20&opponent=advanced')).json.matches.map((m) => String(m.id));
+      check(advanced.length === 5, `the API has ${advanced.length} matches against advanced, not 5`);
+      const filtered = await historyTable(page, (tb, want) => tb.ids.join() === want.join() && tb.olderDisabled, advanced);
+      check(filtered, `the opponent filter shows ${JSON.stringify(await historyTable(page))}, not the API's ${advanced}`);
+      const opponents = filtered.opponents;
       check(opponents.every((o) => o === 'advanced'), `the opponent filter let through ${opponents}`);
       await history.getByLabel('Status').selectOption('stopped');
       await history.getByLabel('Opponent').selectOption('');
