@@ -178,6 +178,11 @@ export async function eyesRealMatch(t, page) {
   check(sent.camera.hz === 100 && sent.camera.sigma === 0.002 && sent.camera.latency === 0.01, `the form sent ${JSON.stringify(sent)}`);
   check(await problem.isHidden(), 'the earlier problem still shows');
   await page.locator('#live-status').filter({ hasText: 'running' }).waitFor();
+  // "running" is written as the view follows the new match, whose first drawing comes at the next
+  // animation frame: until then the canvas's data-frames, data-track and data-band-widest are
+  // still the last drawing of the match followed before (the real-time camera match, stopped
+  // with its frames and track drawn), which would pass the waits below for this one.
+  await page.evaluate(() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done))));
   await t.waitForAttr(page, '#live-top', 'data-frames', (v) => Number(v) > 5, 'a camera ball\'s frames drawn', 60000);
   // The track's length and its band's width are read in one evaluation, of one drawing: read
   // apart, the next ball's first drawing (no track yet, a width of 0) can come between them.
