@@ -63,8 +63,14 @@ export async function checkReplay(t, page, matchId) {
   await page.locator('#replay-speed').selectOption('0.5');
   await t.waitForAttr(page, '#replay', 'data-speed', (v) => v === '0.5', 'the speed 0.5×');
   await page.locator('#replay-play').click();
-  await t.waitForAttr(page, '#replay', 'data-state', (v) => v === 'playing', 'the replay plays');
-  t.check((await page.locator('#replay-play').textContent()) === 'Pause', 'the play button does not offer Pause');
+  // The state and the button's label, read together (one onChange writes both): read apart, the
+  // rally's end (the next one loading, "Play") could come between them.
+  const playing = await page.waitForFunction(() => {
+    const state = document.querySelector('#replay')?.dataset.state;
+    return state === 'playing' ? { state, label: document.querySelector('#replay-play').textContent } : false;
+  }, null, { timeout: 20000 }).then((h) => h.jsonValue(), () => null);
+  t.check(playing, `the replay plays: timed out (data-state = ${await attr(page, 'data-state')})`);
+  t.check(playing.label === 'Pause', `the play button offers ${playing.label}, not Pause`);
   await t.waitForAttr(page, '#replay-top', 'data-animated-frames', (v) => Number(v) > 5, 'the replayed ball animated', 20000);
   await t.waitForAttr(page, '#replay', 'data-shown', (v) => Number(v) > 2, 'the replay shows more events', 20000);
 
