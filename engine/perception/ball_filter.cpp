@@ -23,7 +23,10 @@ Mat3 cross_matrix(const Vec3& a) {
 
 // The world's acceleration v̇ = −kd|v|v + km ω × v − g ẑ, one expression for every step below
 // (so that the mean's step and the full one agree bit for bit).
-Vec3 acceleration(const physics::WorldFlightParams& f, const Vec3& v, const Vec3& w) {
+// Inlined: every RK4 step below calls it four times, and as a call it was a fifth of a camera
+// match's time.
+[[gnu::always_inline]] inline Vec3 acceleration(const physics::WorldFlightParams& f, const Vec3& v,
+                                                const Vec3& w) {
   return -f.kd * v.norm() * v + f.km * w.cross(v) + Vec3(0.0, 0.0, -f.g);
 }
 
@@ -274,11 +277,16 @@ std::optional<double> mean_bounce(const FilterParams& params, Vec9 x, double t, 
   return std::nullopt;
 }
 
+// `first_hit`, when given: mean_bounce(params, x, t_from, t_to) already found (the filter's
+// NextBounce), so the first search is not made again.
 void predict_unscented(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double t_to,
-                       std::optional<double>* bounce_time, bool stop_at_bounce) {
+                       std::optional<double>* bounce_time, bool stop_at_bounce,
+                       const std::optional<double>* first_hit = nullptr) {
   double t = t_from;
   while (t < t_to) {
-    const std::optional<double> hit = mean_bounce(params, x, t, t_to);
+    const std::optional<double> hit =
+        first_hit != nullptr ? *first_hit : mean_bounce(params, x, t, t_to);
+    first_hit = nullptr;
     const double until = hit ? *hit : t_to;
     unscented_flight(params, x, p, until - t);
     t = until;
@@ -432,9 +440,9 @@ Estimate BallFilter::estimate_at(double t) const {
 namespace {
 
 // The mean from t_from to t_to in RK4 steps of at most params.step, through the first table
-// bounce (stopping just after it with `stop_at_bounce`); the bounce's time into *bounce_time.
+// bounce; the bounce's time into *bounce_time.
 void fly_mean(const FilterParams& params, Vec9& x, double t_from, double t_to,
-              std::optional<double>* bounce_time, bool stop_at_bounce) {
+              std::optional<double>* bounce_time) {
   double t = t_from;
   Vec9 at_contact;
   if (const std::optional<double> hit = mean_bounce(params, x, t, t_to, &at_contact)) {
@@ -442,7 +450,6 @@ void fly_mean(const FilterParams& params, Vec9& x, double t_from, double t_to,
     x = bounce_of(at_contact, params.table_contact);
     if (bounce_time != nullptr) *bounce_time = *hit;
     t = *hit;
-    if (stop_at_bounce) return;
   }
   const double span = t_to - t;
   if (!(span > 0.0)) return;
@@ -455,19 +462,27 @@ void fly_mean(const FilterParams& params, Vec9& x, double t_from, double t_to,
 BallState BallFilter::mean_at(double t, std::optional<double>* bounce_time) const {
   Vec9 x = x_;
   std::optional<double> bounce = bounce_time_;
-  if (t > time_) fly_mean(params_, x, time_, t, &bounce, false);
+  if (t > time_) fly_mean(params_, x, time_, t, &bounce);
   if (bounce_time != nullptr) *bounce_time = bounce;
   return to_state(x);
+}
+
+const BallFilter::NextBounce& BallFilter::next_bounce(double horizon) const {
+  if (next_bounce_.frames != frames_ || next_bounce_.horizon != horizon) {
+    next_bounce_.frames = frames_;
+    next_bounce_.horizon = horizon;
+    next_bounce_.time = mean_bounce(params_, x_, time_, time_ + horizon, &next_bounce_.at_contact);
+  }
+  return next_bounce_;
 }
 
 std::optional<std::pair<double, BallState>> BallFilter::mean_after_next_bounce(
     double horizon) const {
   if (!ready()) return std::nullopt;
-  Vec9 x = x_;
-  std::optional<double> bounce;
-  fly_mean(params_, x, time_, time_ + horizon, &bounce, true);
-  if (!bounce) return std::nullopt;
-  return std::make_pair(*bounce, to_state(x));
+  // As fly_mean to the bounce would give it: the mean where the search met the table, bounced.
+  const NextBounce& next = next_bounce(horizon);
+  if (!next.time) return std::nullopt;
+  return std::make_pair(*next.time, to_state(bounce_of(next.at_contact, params_.table_contact)));
 }
 
 std::optional<Estimate> BallFilter::estimate_after_bounce(double horizon) const {
@@ -476,7 +491,12 @@ std::optional<Estimate> BallFilter::estimate_after_bounce(double horizon) const 
   Estimate e;
   Vec9 x = x_;
   Mat9 p = p_;
-  predict(params_, x, p, time_, time_ + horizon, &e.bounce_time, true);
+  if (params_.kind == FilterKind::kUnscented) {
+    const NextBounce& next = next_bounce(horizon);
+    predict_unscented(params_, x, p, time_, time_ + horizon, &e.bounce_time, true, &next.time);
+  } else {
+    predict(params_, x, p, time_, time_ + horizon, &e.bounce_time, true);
+  }
   if (!e.bounce_time) return std::nullopt;
   e.valid = true;
   e.time = *e.bounce_time;

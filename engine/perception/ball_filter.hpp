@@ -141,6 +141,19 @@ class BallFilter {
   Vec9 x_ = Vec9::Zero();
   Mat9 p_ = Mat9::Zero();
   std::optional<double> bounce_time_;
+
+  // The mean's first table bounce within `horizon` of time() and the mean meeting the table
+  // then, kept until the next frame: the robot asks for it twice a frame (mean_after_next_bounce,
+  // and estimate_after_bounce's unscented prediction starts with the same search). Not for
+  // concurrent use of one filter, which a robot turn never makes.
+  struct NextBounce {
+    int frames = -1;  // the frames_ and horizon it was found for (-1: none yet)
+    double horizon = 0.0;
+    std::optional<double> time;
+    Vec9 at_contact = Vec9::Zero();
+  };
+  const NextBounce& next_bounce(double horizon) const;
+  mutable NextBounce next_bounce_;
 };
 
 // The mean and covariance carried from `t_from` to `t_to` ≥ t_from in the nominal model, through

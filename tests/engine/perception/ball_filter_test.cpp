@@ -448,3 +448,51 @@ TEST(BallFilter, TheMeanAloneFollowsTheEstimate) {
 
 }  // namespace
 }  // namespace pingpong::perception
+
+namespace pingpong::perception {
+namespace {
+
+// The filter keeps the mean's next bounce until its next frame (both questions a robot asks
+// every frame start with that search). Asked after every frame, with both horizons, it answers
+// bit for bit what a filter given the same frames and asked once answers: never a bounce found
+// for an earlier frame or another horizon.
+TEST(BallFilter, TheNextBounceKeptForAFrameIsThatFramesOwn) {
+  Rng rng(72);
+  for (int i = 0; i < 3; ++i) {
+    const testing::Flight f = testing::draw_flight(rng, world::vary({}, rng, 0.03));
+    const auto frames = world::take_frames(f.trajectory, f.sim, f.bounce_time - 0.02, {}, rng);
+    BallFilter asked;
+    int compared = 0;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      asked.add_frame(frames[k]);
+      if (!asked.ready()) continue;
+      for (const double horizon : {1.0, 0.4}) {
+        BallFilter fresh, fresh_estimate;
+        for (std::size_t j = 0; j <= k; ++j) {
+          fresh.add_frame(frames[j]);
+          fresh_estimate.add_frame(frames[j]);
+        }
+        const auto mean = asked.mean_after_next_bounce(horizon);
+        const auto expected = fresh.mean_after_next_bounce(horizon);
+        ASSERT_EQ(mean.has_value(), expected.has_value()) << "flight " << i << " frame " << k;
+        const auto estimate = asked.estimate_after_bounce(horizon);
+        const auto expected_estimate = fresh_estimate.estimate_after_bounce(horizon);
+        ASSERT_EQ(estimate.has_value(), expected_estimate.has_value());
+        if (mean) {
+          EXPECT_EQ(mean->first, expected->first) << "flight " << i << " frame " << k;
+          EXPECT_EQ(to_vector(mean->second), to_vector(expected->second));
+          ++compared;
+        }
+        if (estimate) {
+          EXPECT_EQ(estimate->time, expected_estimate->time);
+          EXPECT_EQ(to_vector(estimate->state), to_vector(expected_estimate->state));
+          EXPECT_EQ(estimate->covariance, expected_estimate->covariance);
+        }
+      }
+    }
+    EXPECT_GT(compared, 20) << "flight " << i;
+  }
+}
+
+}  // namespace
+}  // namespace pingpong::perception
