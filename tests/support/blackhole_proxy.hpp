@@ -7,6 +7,10 @@
 // a stuck server), not a cable pulled: TCP's own timeouts (keepalives, tcp_user_timeout) cannot
 // see it, and only the client's own answer deadline can.
 //
+// silence_open_connections() makes only the connections open now silent, for good, and goes on
+// forwarding new ones: one path of several going silent (a stuck NAT entry), the way back to the
+// database fine for a new connection.
+//
 // It listens on 127.0.0.1, a free port (port()), and forwards only the connections of this
 // process's user (their socket's owner in /proc/net/tcp): the server behind it trusts whoever
 // reaches its socket, and other users of the machine must not reach it through the port.
@@ -22,6 +26,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -75,13 +80,23 @@ class BlackholeProxy {
     blackholed_ = on;
     wake();
   }
+  // Silences the connections open now (accepted ones included): no byte of theirs is forwarded
+  // either way from the return on, and they stay open until the proxy is destroyed; new ones are
+  // forwarded as usual (unless blackholed).
+  void silence_open_connections() {
+    std::unique_lock lock(silence_mutex_);
+    const int asked = ++silence_asked_;
+    wake();
+    silenced_.wait(lock, [&] { return silence_done_ >= asked; });
+  }
   // How many connections it accepted (refused ones included).
   int accepted() const { return accepted_; }
 
  private:
   struct Pair {
     int client = -1;
-    int server = -1;  // -1: accepted while blackholed, not connected behind yet
+    int server = -1;      // -1: accepted while blackholed, not connected behind yet
+    bool silent = false;  // silence_open_connections(): never forwarded again
   };
 
   static std::string error() { return std::strerror(errno); }
@@ -148,16 +163,26 @@ class BlackholeProxy {
   }
   void run() {
     while (!stopping_) {
+      {
+        std::lock_guard lock(silence_mutex_);
+        if (silence_done_ < silence_asked_) {
+          for (auto& p : pairs_) p.silent = true;
+          silence_done_ = silence_asked_;
+          silenced_.notify_all();
+        }
+      }
       const bool holding = blackholed_;
       if (!holding) {  // forwarding again: what was accepted meanwhile is connected now
         for (auto& p : pairs_) {
-          if (p.server < 0 && (p.server = connect_target()) < 0) close_pair(p);
+          if (!p.silent && p.server < 0 && (p.server = connect_target()) < 0) close_pair(p);
         }
       }
       std::erase_if(pairs_, [](const Pair& p) { return p.client < 0; });
       std::vector<pollfd> fds{{wake_[0], POLLIN, 0}, {listener_, POLLIN, 0}};
-      const std::size_t polled = holding ? 0 : pairs_.size();  // accepted ones come after
-      for (std::size_t k = 0; k < polled; ++k) {
+      std::vector<std::size_t> polled;  // the pairs forwarded; accepted ones come after
+      for (std::size_t k = 0; !holding && k < pairs_.size(); ++k) {
+        if (pairs_[k].silent) continue;
+        polled.push_back(k);
         fds.push_back({pairs_[k].client, POLLIN, 0});
         fds.push_back({pairs_[k].server, POLLIN, 0});
       }
@@ -187,10 +212,10 @@ class BlackholeProxy {
         }
       }
       if (holding || blackholed_) continue;  // switched meanwhile: nothing more is forwarded
-      for (std::size_t k = 0; k < polled; ++k) {
-        Pair& p = pairs_[k];
-        const pollfd& c = fds[2 + 2 * k];
-        const pollfd& s = fds[3 + 2 * k];
+      for (std::size_t i = 0; i < polled.size(); ++i) {
+        Pair& p = pairs_[polled[i]];
+        const pollfd& c = fds[2 + 2 * i];
+        const pollfd& s = fds[3 + 2 * i];
         bool open = true;
         if ((c.revents & (POLLIN | POLLHUP | POLLERR)) != 0) open = forward(p.client, p.server);
         if (open && (s.revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
@@ -209,6 +234,9 @@ class BlackholeProxy {
   std::atomic<bool> stopping_{false};
   std::atomic<int> accepted_{0};
   std::vector<Pair> pairs_;  // the proxy's thread's
+  std::mutex silence_mutex_;
+  std::condition_variable silenced_;
+  int silence_asked_ = 0, silence_done_ = 0;  // silence_open_connections()'s, under the mutex
   std::thread thread_;
 };
 
