@@ -66,9 +66,18 @@ std::string no_answer(const Watched& w) {
          "(or refusing the check 3 times in a row) or no longer running the statement";
 }
 
+// idle_in_transaction_session_timeout for the session of `c` (idle_transaction_timeout()), unless
+// something set it before: the server's configuration, ALTER DATABASE / ROLE … SET, the URL's
+// `options=-c …` or PGOPTIONS (its source is then not 'default'). A session-level setting: a
+// transaction-pooling proxy would carry it to other clients' sessions (docs/operations.md).
+constexpr const char* kBoundIdleTransactions =
+    "SELECT set_config('idle_in_transaction_session_timeout', $1, false) FROM pg_settings "
+    "WHERE name = 'idle_in_transaction_session_timeout' AND source = 'default'";
+
 // What the watchdog needs of `c`, opened with `conninfo` (with_connection_defaults()'s): its
 // session asked on itself (kSessionQuery, watched by its pid alone meanwhile), and the check
-// pointed at the server it reached.
+// pointed at the server it reached. The session's idle transactions bounded meanwhile
+// (kBoundIdleTransactions), watched the same way.
 Watched watched(pqxx::connection& c, const std::string& conninfo) {
   Watched w;
   w.conninfo = check_conninfo(conninfo, c.hostname(), c.port());
@@ -80,6 +89,8 @@ Watched watched(pqxx::connection& c, const std::string& conninfo) {
     Watch watch(watchdog(), w);
     const pqxx::result r = translated([&] {
       pqxx::nontransaction t(c);
+      const std::string idle = std::to_string(idle_transaction_timeout(conninfo).count());
+      t.exec_params(kBoundIdleTransactions, idle);
       return t.exec(kSessionQuery);
     });
     if (watch.end()) throw Error(no_answer(w));
@@ -498,6 +509,12 @@ std::chrono::milliseconds answer_wait(const std::string& conninfo) {
   }
   PQconninfoFree(options);
   return std::chrono::milliseconds(ms > 0 ? ms : 0);
+}
+
+std::chrono::milliseconds idle_transaction_timeout(const std::string& conninfo) {
+  const auto wait = answer_wait(conninfo);
+  if (wait.count() == 0) return std::chrono::seconds(30);
+  return std::max<std::chrono::milliseconds>(3 * wait, std::chrono::seconds(5));
 }
 
 std::unique_ptr<Connection> open_postgres(const std::string& url) {
