@@ -439,6 +439,13 @@ Estimate BallFilter::estimate_at(double t) const {
 
 namespace {
 
+// The forecasts' parameters: steps of forecast_step when it is set.
+FilterParams forecast_params(const FilterParams& params) {
+  FilterParams f = params;
+  if (params.forecast_step > 0.0) f.step = params.forecast_step;
+  return f;
+}
+
 // The mean from t_from to t_to in RK4 steps of at most params.step, through the first table
 // bounce; the bounce's time into *bounce_time.
 void fly_mean(const FilterParams& params, Vec9& x, double t_from, double t_to,
@@ -471,7 +478,8 @@ const BallFilter::NextBounce& BallFilter::next_bounce(double horizon) const {
   if (next_bounce_.frames != frames_ || next_bounce_.horizon != horizon) {
     next_bounce_.frames = frames_;
     next_bounce_.horizon = horizon;
-    next_bounce_.time = mean_bounce(params_, x_, time_, time_ + horizon, &next_bounce_.at_contact);
+    next_bounce_.time =
+        mean_bounce(forecast_params(params_), x_, time_, time_ + horizon, &next_bounce_.at_contact);
   }
   return next_bounce_;
 }
@@ -491,11 +499,12 @@ std::optional<Estimate> BallFilter::estimate_after_bounce(double horizon) const 
   Estimate e;
   Vec9 x = x_;
   Mat9 p = p_;
+  const FilterParams forecast = forecast_params(params_);
   if (params_.kind == FilterKind::kUnscented) {
     const NextBounce& next = next_bounce(horizon);
-    predict_unscented(params_, x, p, time_, time_ + horizon, &e.bounce_time, true, &next.time);
+    predict_unscented(forecast, x, p, time_, time_ + horizon, &e.bounce_time, true, &next.time);
   } else {
-    predict(params_, x, p, time_, time_ + horizon, &e.bounce_time, true);
+    predict(forecast, x, p, time_, time_ + horizon, &e.bounce_time, true);
   }
   if (!e.bounce_time) return std::nullopt;
   e.valid = true;

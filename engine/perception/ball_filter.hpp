@@ -80,6 +80,9 @@ struct FilterParams {
   double bounce_velocity_sd = 0.0005;  // per component [m/s]
   double bounce_spin_sd = 0.02;        // per component [rad/s]
   double step = 1e-3;                  // largest integration step [s]
+  // The largest step of the forecasts past the frames (estimate_after_bounce,
+  // mean_after_next_bounce: a few hundred milliseconds ahead, asked every frame); 0: `step`.
+  double forecast_step = 0.0;
 };
 
 struct Estimate {

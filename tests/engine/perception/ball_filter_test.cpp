@@ -496,3 +496,60 @@ TEST(BallFilter, TheNextBounceKeptForAFrameIsThatFramesOwn) {
 
 }  // namespace
 }  // namespace pingpong::perception
+
+namespace pingpong::perception {
+namespace {
+
+// The forecasts' coarser steps (the robot's filter: 5 ms in flight between frames, 20 ms for the
+// forecasts to the bounce) against the same forecasts at 5 ms, from 30 flights' frames 0.4 s and
+// 0.1 s before their bounce: the bounce's time, the mean and the estimate just after it, and the
+// estimate's spread (position and velocity), all far inside the camera's 2 mm.
+TEST(BallFilter, TheForecastsCoarserStepsStayFarWithinTheCamerasNoise) {
+  Rng rng(73);
+  FilterParams fine;
+  fine.step = 0.005;
+  FilterParams coarse = fine;
+  coarse.forecast_step = 0.02;
+  double dt = 0.0, dp = 0.0, dv = 0.0, dsd = 0.0;
+  int compared = 0;
+  for (int i = 0; i < 30; ++i) {
+    const testing::Flight f = testing::draw_flight(rng, world::vary({}, rng, 0.03));
+    for (const double before : {0.4, 0.1}) {
+      if (f.bounce_time - before < 0.05) continue;
+      const auto frames =
+          world::take_frames(f.trajectory, f.sim, f.bounce_time - before, {}, rng);
+      BallFilter a(fine), b(coarse);
+      for (const auto& frame : frames) {
+        a.add_frame(frame);
+        b.add_frame(frame);
+      }
+      if (!a.ready()) continue;
+      const auto ma = a.mean_after_next_bounce(), mb = b.mean_after_next_bounce();
+      const auto ea = a.estimate_after_bounce(), eb = b.estimate_after_bounce();
+      ASSERT_EQ(ma.has_value(), mb.has_value()) << "flight " << i;
+      ASSERT_EQ(ea.has_value(), eb.has_value()) << "flight " << i;
+      if (!ma || !ea) continue;
+      dt = std::max({dt, std::abs(ma->first - mb->first), std::abs(ea->time - eb->time)});
+      dp = std::max({dp, (ma->second.position - mb->second.position).norm(),
+                     (ea->state.position - eb->state.position).norm()});
+      dv = std::max({dv, (ma->second.velocity - mb->second.velocity).norm(),
+                     (ea->state.velocity - eb->state.velocity).norm()});
+      const Vec9 sa = ea->covariance.diagonal().cwiseSqrt();
+      const Vec9 sb = eb->covariance.diagonal().cwiseSqrt();
+      dsd = std::max(dsd, (sa - sb).head<6>().cwiseAbs().maxCoeff());
+      ++compared;
+    }
+  }
+  std::printf("forecasts at 20 ms vs 5 ms steps, %d: bounce time %.2g s, position %.2g m, "
+              "velocity %.2g m/s, standard deviation %.2g\n", compared, dt, dp, dv, dsd);
+  // Measured: 4.2e-9 s, 2.7e-8 m, 4.0e-8 m/s, 8.5e-9 (m, m/s) over 38 forecasts.
+  EXPECT_GT(compared, 30);
+  EXPECT_GT(dp, 0.0);  // the coarser step is in force
+  EXPECT_LT(dt, 1e-7);
+  EXPECT_LT(dp, 1e-6);
+  EXPECT_LT(dv, 1e-6);
+  EXPECT_LT(dsd, 1e-7);
+}
+
+}  // namespace
+}  // namespace pingpong::perception
