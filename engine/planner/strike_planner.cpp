@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <utility>
 
 #include "engine/planner/pso.hpp"
 #include "engine/robot/wrist_motion.hpp"
@@ -353,6 +355,26 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
   StrikeVector best = StrikeVector::Zero();
   double best_cost = std::numeric_limits<double>::infinity();
   bool have_best = false;
+  std::optional<std::pair<StrikeVector, double>> infeasible_warm;
+  if (request.warm_start) {
+    // The warm start, refined, is the feasible strike to beat: a search that does not beat it by
+    // kRestartGain counts as not gaining, and when it lands within restart_tolerance no restart
+    // follows (measured in docs/speed.md: 17 % fewer evaluations in wrist matches, the same
+    // points won). An infeasible one is kept only if nothing beats it.
+    StrikeVector p = request.warm_start->cwiseMax(problem.lower()).cwiseMin(problem.upper());
+    double c = problem.cost(p);
+    ++evaluations;
+    if (opt.refine_iterations > 0 && std::isfinite(c) && c < 1e8) {
+      refine_any(problem, opt.refine_iterations, has_terms, &p, &c, &evaluations);
+    }
+    if (std::isfinite(c) && c < 1e8) {
+      best = p;
+      best_cost = c;
+      have_best = true;
+    } else {
+      infeasible_warm.emplace(p, c);
+    }
+  }
   int stale = 0;
   for (int attempt = 0; swarm && attempt <= std::max(opt.max_restarts, 0); ++attempt) {
     // Seeds of later attempts: a fixed odd-constant stride from the request's seed.
@@ -378,19 +400,10 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
         o.feasible() && (!plan.target_valid || o.error <= opt.restart_tolerance);
     if (good) break;
   }
-  if (request.warm_start) {
-    StrikeVector p = request.warm_start->cwiseMax(problem.lower()).cwiseMin(problem.upper());
-    double c = problem.cost(p);
-    ++evaluations;
-    if (opt.refine_iterations > 0 && std::isfinite(c) && c < 1e8) {
-      refine_any(problem, opt.refine_iterations, has_terms, &p, &c,
-                 &evaluations);
-    }
-    if (!have_best || c < best_cost) {
-      best = p;
-      best_cost = c;
-      have_best = true;
-    }
+  if (infeasible_warm && (!have_best || infeasible_warm->second < best_cost)) {
+    best = infeasible_warm->first;
+    best_cost = infeasible_warm->second;
+    have_best = true;
   }
   plan.evaluations = evaluations;
   plan.strike = best;
