@@ -359,7 +359,7 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
   if (request.warm_start) {
     // The warm start, refined, is the feasible strike to beat: a search that does not beat it by
     // kRestartGain counts as not gaining, and when it lands within restart_tolerance no restart
-    // follows (measured in docs/speed.md: 17 % fewer evaluations in wrist matches, the same
+    // follows (measured in docs/speed.md: 13 % fewer evaluations in wrist matches, the same
     // points won). An infeasible one is kept only if nothing beats it.
     StrikeVector p = request.warm_start->cwiseMax(problem.lower()).cwiseMin(problem.upper());
     double c = problem.cost(p);
