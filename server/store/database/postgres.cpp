@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -514,6 +515,10 @@ std::chrono::milliseconds answer_wait(const std::string& conninfo) {
 std::chrono::milliseconds idle_transaction_timeout(const std::string& conninfo) {
   const auto wait = answer_wait(conninfo);
   if (wait.count() == 0) return std::chrono::seconds(30);
+  // The setting is an int of ms: 3 times a tcp_user_timeout above INT_MAX / 3 (715,827,882 ms,
+  // about 8 days) would be refused by set_config, and the connection with it.
+  constexpr std::chrono::milliseconds kMost{INT_MAX};
+  if (wait > kMost / 3) return kMost;
   return std::max<std::chrono::milliseconds>(3 * wait, std::chrono::seconds(5));
 }
 

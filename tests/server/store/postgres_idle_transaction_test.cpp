@@ -8,11 +8,12 @@
 // for as long as the silent path holds that session (in this test: for ever). Through
 // tests/support/blackhole_proxy.hpp, whose silence_open_connections() silences the connections
 // open at the time and forwards new ones. Also: the value in effect on a connection the store
-// opens, a value set elsewhere kept, and a live session ended by the timeout (FATAL 25P03) a lost
-// connection like any other, never taken for a committed write.
+// opens (at most INT_MAX ms), a value set elsewhere kept, and a live session ended by the timeout
+// (FATAL 25P03) a lost connection like any other, never taken for a committed write.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <future>
@@ -125,6 +126,13 @@ TEST(IdleTransactionTimeout, IsThreeAnswerWaitsAtLeastFiveSecondsAndThirtyWithou
   EXPECT_EQ(idle_transaction_timeout("postgresql://u@h/d?tcp_user_timeout=0"), seconds(30));
   EXPECT_EQ(idle_transaction_timeout(database::with_connection_defaults("postgresql://u@h/d")),
             seconds(30));
+  // The setting is an int of ms: 3 × 715,827,882 is INT_MAX - 1, one more ms would overflow it.
+  EXPECT_EQ(idle_transaction_timeout("postgresql://u@h/d?tcp_user_timeout=715827882"),
+            milliseconds(2147483646));
+  EXPECT_EQ(idle_transaction_timeout("postgresql://u@h/d?tcp_user_timeout=715827883"),
+            milliseconds(INT_MAX));
+  EXPECT_EQ(idle_transaction_timeout("postgresql://u@h/d?tcp_user_timeout=2147483647"),
+            milliseconds(INT_MAX));
 }
 
 // What a connection the store opens (open_postgres: its writer's, its readers', its listener's)
@@ -150,6 +158,11 @@ TEST_F(PostgresIdleTransaction, TheStoresConnectionsHaveTheTimeoutUnlessSetElsew
                         direct("&options=-c%20idle_in_transaction_session_timeout%3D90s")),
                     "idle_in_transaction_session_timeout"),
             "90s");
+  // 3 × tcp_user_timeout past INT_MAX ms (set_config would refuse it, and the connection with it):
+  // the setting's largest value.
+  std::unique_ptr<database::Connection> huge;
+  ASSERT_NO_THROW(huge = database::open_postgres(direct("&tcp_user_timeout=715827883")));
+  EXPECT_EQ(setting(*huge, "idle_in_transaction_session_timeout"), "2147483647ms");
   database::open_postgres(direct())->exec("ALTER DATABASE " + name_ +
                                           " SET idle_in_transaction_session_timeout = '2min'");
   EXPECT_EQ(setting(*database::open_postgres(direct()), "idle_in_transaction_session_timeout"),
