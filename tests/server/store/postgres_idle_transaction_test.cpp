@@ -111,6 +111,11 @@ class PostgresIdleTransaction : public ::testing::Test {
     }
     return count(sql) == want;
   }
+  // Waits up to 10 s for the session of `pid` to end (gone from pg_stat_activity).
+  bool ended(std::int64_t pid) const {
+    return eventually("SELECT count(*) FROM pg_stat_activity WHERE pid = " + std::to_string(pid), 0,
+                      seconds(10));
+  }
 
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
   std::unique_ptr<pingpong::testing::BlackholeProxy> proxy_;
@@ -226,10 +231,14 @@ TEST_F(PostgresIdleTransaction, ARallyReplayedPastAnOldSessionLeftIdleInItsTrans
   EXPECT_NO_THROW(rally(*w, events, 2, seq)) << "the next rally";
   EXPECT_NO_THROW(s->flush());
   const std::string mine = " WHERE match_id = " + match;
-  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine), 3) << "each rally once";
-  EXPECT_EQ(count("SELECT count(DISTINCT idx) FROM rallies" + mine), 3);
-  EXPECT_EQ(count("SELECT rallies FROM matches WHERE id = " + match), 3);
-  EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine), 3) << "each rally's envelopes once";
+  // A second copy of a row would be refused (UNIQUE (match_id, idx), match_events' primary key):
+  // these check that none is missing, and that the match's running total counted each once.
+  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine + " AND idx IN (0, 1, 2)"), 3)
+      << "rallies 0, 1 (the one replayed) and 2 all written";
+  EXPECT_EQ(count("SELECT rallies FROM matches WHERE id = " + match), 3)
+      << "the match's count of rallies, the replayed rally's update applied once";
+  EXPECT_EQ(count("SELECT count(*) FROM match_events" + mine), 3)
+      << "each rally's envelopes stored (one part a rally)";
 }
 
 // A live session the timeout ends (FATAL 25P03: the client stalled inside a transaction) is a
@@ -244,9 +253,10 @@ TEST_F(PostgresIdleTransaction, ALiveSessionTheTimeoutEndsIsALostConnection) {
     SCOPED_TRACE(committing ? "COMMIT" : "a statement");
     auto c = database::open_postgres(direct(short_timeout));
     c->exec("CREATE TABLE IF NOT EXISTS t (v INTEGER)");
+    const auto pid = database::query_int(*c, "SELECT pg_backend_pid()");
     c->begin();
     c->exec("INSERT INTO t (v) VALUES (1)");
-    std::this_thread::sleep_for(milliseconds(1500));
+    ASSERT_TRUE(ended(pid)) << "the session outlived its 500 ms timeout by 10 s";
     try {
       if (committing) {
         c->commit();
@@ -270,9 +280,15 @@ TEST_F(PostgresIdleTransaction, ALiveSessionTheTimeoutEndsIsALostConnection) {
 TEST_F(PostgresIdleTransaction, ASessionEndedWhileItsClientWaitedIsNotAlive) {
   auto c =
       database::open_postgres(direct("&options=-c%20idle_in_transaction_session_timeout%3D500"));
+  const auto pid = database::query_int(*c, "SELECT pg_backend_pid()");
   c->begin();
-  std::this_thread::sleep_for(milliseconds(1500));
-  EXPECT_FALSE(c->alive());
+  ASSERT_TRUE(ended(pid)) << "the session outlived its 500 ms timeout by 10 s";
+  // The session leaves pg_stat_activity a moment before its process exits and closes its socket
+  // (the client may read the FATAL before the end of the stream): alive() asked again until then.
+  for (const auto end = Clock::now() + seconds(10); c->alive() && Clock::now() < end;) {
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  EXPECT_FALSE(c->alive()) << "still alive() 10 s after its session ended";
 }
 
 // migrate-db's copy between two PostgreSQL databases idles on each side while the other works
