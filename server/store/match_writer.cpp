@@ -1,5 +1,7 @@
 #include "server/store/match_writer.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -157,6 +159,58 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
   }
   if (p.events) store.insert_events(db, match_id, *p.events);
   tx.commit();
+}
+
+// A rally whose connection was lost during its COMMIT, with the database not back within
+// outage_wait (or lost again under its replay): its write failed, its point was not announced, the
+// match fails, and its end and its stream say the rally was not played; the lost COMMIT may have
+// written it all the same. Once the database is back (posted kDeferred before the match's mark and
+// the rest of its stream), what that COMMIT wrote is taken out, found by the rally's natural key
+// (match, rally): the rally (its strikes with it), its part of the stream (from its first seq:
+// the part kept after it starts there, without the point) and its totals in the row, set back to
+// what the committed rallies left (`row`: the writer's, as row_as_written reads them). Fenced as a
+// rally is: a match another server aborted meanwhile keeps what it found (its sweep ended the
+// stream after the stored rally). Replayed, it finds nothing the second time.
+void take_out_rally(Store::Impl& store, database::Connection& db, std::int64_t match_id, int rally,
+                    std::optional<std::int64_t> first_seq, const RowTotals& row) {
+  if (store.fenced(match_id)) return;
+  database::Transaction tx(db);
+  auto& del = store.writer_.stmt(db, "DELETE FROM rallies WHERE match_id = ? AND idx = ?");
+  del.bind(1, match_id);
+  del.bind(2, rally);
+  if (del.exec() == 0) return;  // its COMMIT was not made: nothing to take out
+  auto& up = store.writer_.stmt(
+      db,
+      std::string("UPDATE matches SET rallies = ?, robot_strikes = ?, robot_returns_on_table "
+                  "= ?, landed = ?, landing_error_sum = ?, score_robot = ?, score_opponent = ?, "
+                  "robot_points = ?, opponent_points = ? WHERE id = ?") +
+          store.fence_where());
+  up.bind(1, row.rallies);
+  up.bind(2, row.robot_strikes);
+  up.bind(3, row.returns);
+  up.bind(4, row.landed);
+  up.bind(5, row.landing_error_sum);
+  up.bind(6, row.score.first);
+  up.bind(7, row.score.second);
+  up.bind(8, row.points.first);
+  up.bind(9, row.points.second);
+  up.bind(10, match_id);
+  if (!store.exec_fenced(up, 11)) {
+    store.fence(match_id);  // another server's abort: the row and stream stay as it left them
+    return;                 // tx rolls back: the rally stays too
+  }
+  if (first_seq) {
+    auto& part =
+        store.writer_.stmt(db, "DELETE FROM match_events WHERE match_id = ? AND first_seq = ?");
+    part.bind(1, match_id);
+    part.bind(2, *first_seq);
+    part.exec();
+  }
+  tx.commit();
+  spdlog::warn(
+      "store: {}: match {} rally {}: its lost COMMIT had written it; taken out, as the match's "
+      "end says it was not played",
+      store.file_.string(), match_id, rally);
 }
 
 void write_game(Store::Impl& store, database::Connection& db, std::int64_t match_id,
@@ -412,13 +466,37 @@ void MatchWriter::on_point(const match::PointEvent& p) {
   // (the server announces the point) happens after the commit.
   // Replayed after a lost connection: before COMMIT nothing was written, and during it the
   // natural key tells (write_rally).
+  bool doubt = false;  // a connection was lost during its COMMIT, not resolved by a replay
   try {
     store->writer_.call(
-        [store, id, &rally](database::Connection& db) { write_rally(*store, db, id, rally); },
+        [store, id, &rally, &doubt](database::Connection& db) {
+          try {
+            write_rally(*store, db, id, rally);
+          } catch (const database::ConnectionLost& e) {
+            if (e.in_doubt()) doubt = true;
+            throw;
+          }
+        },
         Replay::kAlways);
   } catch (const MatchFenced&) {
     throw;
   } catch (const std::exception& e) {
+    if (doubt) {  // not played, as the match's end will say: what it wrote is taken out
+      spdlog::warn(
+          "store: {}: match {} rally {}: the connection was lost during its commit and the "
+          "database did not answer again in time; it is not played, and taken out once the "
+          "database is back if it was written",
+          store->file_.string(), id, rally.rally.index);
+      std::optional<std::int64_t> first_seq;
+      if (rally.events) first_seq = rally.events->first_seq;
+      const RowTotals row{rallies_,           robot_strikes_, returns_, landed_,
+                          landing_error_sum_, score_,         points_};
+      store->writer_.post(
+          [store, id, index = rally.rally.index, first_seq, row](database::Connection& db) {
+            take_out_rally(*store, db, id, index, first_seq, row);
+          },
+          Replay::kDeferred);
+    }
     throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
                      std::to_string(rally.rally.index) + ": a write failed: " + e.what());
   }
@@ -430,6 +508,8 @@ void MatchWriter::on_point(const match::PointEvent& p) {
   landed_ += rally.landed;
   landing_error_sum_ += rally.landing_error_sum;
   score_ = rally.rally.score;
+  points_.first += rally.robot_points;
+  points_.second += rally.opponent_points;
 }
 
 void MatchWriter::on_game_over(const match::GameOver& g) {

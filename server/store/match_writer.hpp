@@ -8,6 +8,12 @@
 // match failed, or was stopped before it began). The game and the match's end are asynchronous
 // (Store::flush() waits). The Store must outlive it.
 //
+// A rally lost in doubt (issue 20): when on_point fails after its connection was lost during its
+// COMMIT and no replay resolved it (the database not back within outage_wait), the rally is not
+// played (no point, the match fails, its end leaves the rally out), and what that COMMIT may have
+// written is taken out once the database is back, found by its key (match, rally): the stored
+// row, rallies and stream then say what the match's end announced.
+//
 // The row as written (issue 20): the writer keeps what its committed writes left in the row
 // (the score, the running totals, the games) and its ends, so row_as_written() answers the row
 // get_match() will read once the queue is written, even while the end waits for a database that
@@ -49,6 +55,14 @@ struct PendingRally {
   double landing_error_sum = 0.0;
   int robot_points = 0, opponent_points = 0;
   std::optional<EventRecord> events;  // the rally's envelopes (store_events.cpp), if given
+};
+
+// What the committed rallies (and games) left in the match row's running columns: the values a
+// rally whose COMMIT was in doubt and unresolved sets back when its lost COMMIT had written it.
+struct RowTotals {
+  int rallies = 0, robot_strikes = 0, returns = 0, landed = 0;
+  double landing_error_sum = 0.0;
+  std::pair<int, int> score{0, 0}, points{0, 0};
 };
 
 // The row's end by on_match_over: `row` with the summary's status ("stopped" or "finished"),
@@ -110,7 +124,8 @@ class MatchWriter final : public match::MatchObserver {
   // on_game_over's (its game; the score back to 0-0).
   std::pair<int, int> score_{0, 0};
   int rallies_ = 0, robot_strikes_ = 0, returns_ = 0, landed_ = 0;
-  double landing_error_sum_ = 0.0;  // summed as the UPDATE sums it, in the same order
+  double landing_error_sum_ = 0.0;    // summed as the UPDATE sums it, in the same order
+  std::pair<int, int> points_{0, 0};  // robot_points, opponent_points
   std::vector<std::pair<int, int>> games_;
   std::optional<MatchRecord> ended_;  // on_match_over's end (ended_row)
   std::string status_ = "running";    // the last status written (on_match_over's, mark()'s)

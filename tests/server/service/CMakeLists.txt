@@ -18,6 +18,7 @@ get_property(_pingpong_have_postgres GLOBAL PROPERTY PINGPONG_HAVE_POSTGRES)
 if(_pingpong_have_postgres)
   pingpong_test(peer_feed_test SOURCES peer_feed_test.cpp LIBS pingpong_service)
   # peer_feed_outage_test: the database stopped under a match (its kept match_over is the row
-  # stored), and a match end whose COMMIT is in doubt ending once for the other server.
+  # stored), a match end whose COMMIT is in doubt ending once for the other server, and a rally
+  # whose COMMIT is in doubt past --db-outage-wait taken out once the database is back.
   pingpong_test(peer_feed_outage_test SOURCES peer_feed_outage_test.cpp LIBS pingpong_service)
 endif()

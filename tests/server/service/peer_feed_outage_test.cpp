@@ -1,8 +1,8 @@
 // The PeerFeed and the match recorder (issue 20) when the database goes away under a match
 // (tests/server/service/peer_feed_support.hpp's Outage): the match_over announced while its end
 // is kept is the row stored once the database is back, however the match ended (over, stopped,
-// failed, stopped before it began), and an end whose COMMIT is in doubt ends once for the other
-// server's watchers.
+// failed, stopped before it began), an end whose COMMIT is in doubt ends once for the other
+// server's watchers, and a rally whose COMMIT is in doubt past outage_wait is not stored.
 #include <algorithm>
 #include <numeric>
 
@@ -421,6 +421,124 @@ TEST_F(PeerFeedTest, AMatchEndWhoseCommitIsInDoubtEndsOnceForTheOtherServersWatc
 
 TEST_F(PeerFeedTest, AKeptMatchEndWhoseCommitIsInDoubtEndsOnceForTheOtherServersWatchers) {
   end_in_doubt(true);
+}
+
+// A rally whose COMMIT is in doubt when the outage outlasts outage_wait (postgres_restart_test's
+// technique: a trigger on its insert makes the COMMIT wait for a synchronous standby that does
+// not exist, and the database is stopped meanwhile: committed, the answer lost). Its point is
+// not announced and the match fails, so its match_over says the rally was not played; once the
+// database is back, what the lost COMMIT wrote (the rally, its strikes, its part of the stream,
+// its totals in the row) is taken out: the stored row is A's match_over field for field, the
+// rallies table has the committed rally alone, and the stored stream is the one A's watchers
+// got, each seq once, the in-doubt rally's point in neither.
+TEST_F(PeerFeedTest, AMatchWhoseRallyCommitIsInDoubtPastTheOutageWaitStoresWhatItAnnounced) {
+  using std::chrono::milliseconds;
+  auto admin = database::open_postgres(url_);
+  admin->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the stores'
+  store::StoreOptions o;
+  o.lease = milliseconds(3000);  // A's kept writes go with its first heartbeat once it is back
+  o.outage_wait = milliseconds(300);
+  auto a = store::Store::open_target(url_, o);
+  hub::Hub hub_a;
+  auto mine = std::make_shared<Inbox>();
+  hub_a.subscribe_all(mine);
+  const auto id = a->create_match(info());
+  admin->exec(
+      "CREATE TABLE rallies_written (match_id BIGINT, idx INT); "
+      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); "
+      "INSERT INTO rallies_written VALUES (NEW.match_id, NEW.idx); RETURN NULL; END $$; "
+      "CREATE TRIGGER rally_waits AFTER INSERT ON rallies FOR EACH ROW WHEN (NEW.idx = 1) "
+      "EXECUTE FUNCTION wait_for_standby()");
+  struct Reset {  // whatever happens, the server commits without a standby again
+    std::string url;
+    ~Reset() {
+      try {
+        auto db = database::open_postgres(url);  // its own: the database restarted
+        db->exec("ALTER SYSTEM RESET synchronous_standby_names");
+        db->exec("SELECT pg_reload_conf()");
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "synchronous_standby_names not reset: " << e.what();
+      }
+    }
+  } reset{url_};
+  admin->exec("ALTER SYSTEM SET synchronous_standby_names = 'nobody'");
+  admin->exec("SELECT pg_reload_conf()");
+  ASSERT_TRUE(eventually([&] {
+    return count(
+               "SELECT count(*) FROM pg_settings WHERE name = 'synchronous_standby_names' AND "
+               "setting = 'nobody'") == 1;
+  }));
+  admin.reset();      // the database stops below
+  Outage down{*pg_};  // destroyed before `reset`: the database is up for it
+  {
+    MatchRecorder recorder(*a, id, match_payload(*a, id), &hub_a);
+    EXPECT_THROW(play_one_rally(
+                     recorder,
+                     [&] {
+                       Joining stopper;  // stops the database while rally 1's COMMIT waits
+                       stopper.thread = std::thread([&] {
+                         EXPECT_TRUE(eventually([&] {
+                           return count("SELECT count(*) FROM pg_stat_activity WHERE datname = '" +
+                                        name_ + "' AND wait_event = 'SyncRep'") == 1;
+                         })) << "rally 1's COMMIT did not wait";
+                         down.stop();
+                       });
+                       recorder.on_rally_started(1, match::Player::kOpponent);
+                       match::PointEvent point;
+                       point.rally_index = 1;
+                       point.winner = match::Player::kRobot;
+                       point.reason_text = "net";
+                       point.score = {2, 0};
+                       EXPECT_THROW(recorder.on_point(point), store::StoreError) << "not in doubt";
+                       stopper.thread.join();
+                       recorder.mark("aborted");  // what the callers do when play_match throws
+                       recorder.finish();
+                       throw std::runtime_error("the match failed");  // play_match's end
+                     }),
+                 std::runtime_error);
+  }
+  const std::vector<json> here = of(id, mine->wait_for(7));
+  ASSERT_FALSE(here.empty());
+  const json over = here.back();
+  ASSERT_EQ(over["type"], "match_over") << over;
+  EXPECT_EQ(over["payload"]["status"], "aborted");
+  EXPECT_EQ(over["payload"]["rallies"], 1) << over;
+  EXPECT_EQ(over["payload"]["score"], json::array({1, 0})) << over;
+  down.end();
+  // Its trigger's row, in the rally's transaction (which nothing takes out): committed.
+  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1)
+      << "the lost COMMIT did not write rally 1: not in doubt";
+  ASSERT_TRUE(eventually(
+      [&] {
+        try {
+          return a->match_status(id) == "aborted" &&
+                 a->last_event_seq(id) == over["seq"].get<std::int64_t>();
+        } catch (const std::exception&) {
+          return false;  // not reconnected yet
+        }
+      },
+      std::chrono::seconds(30)));
+  EXPECT_NO_THROW(a->flush());
+  EXPECT_EQ(over["payload"], match_payload(*a, id)) << "not the stored row";
+  const std::string mine_only = " WHERE match_id = " + std::to_string(id);
+  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine_only), 1);
+  EXPECT_EQ(count("SELECT count(*) FROM rallies" + mine_only + " AND idx = 1"), 0)
+      << "the rally its match_over says was not played is stored";
+  EXPECT_EQ(count("SELECT count(*) FROM strikes WHERE rally_id IN (SELECT id FROM rallies" +
+                  mine_only + ")"),
+            1);
+  std::vector<std::int64_t> all(static_cast<std::size_t>(over["seq"].get<std::int64_t>() + 1));
+  std::iota(all.begin(), all.end(), 0);
+  EXPECT_EQ(seqs(here), all) << "A's watchers";
+  EXPECT_EQ(stored_seqs(*a, id), all) << "the stored stream";
+  int points = 0, stored_points = 0;
+  for (const json& m : here) points += m["type"] == "point";
+  for (const auto& r : a->list_events_after(id, -1, 200).records) {
+    for (const json& e : json::parse(r.envelopes)) stored_points += e["type"] == "point";
+  }
+  EXPECT_EQ(points, 1) << "the in-doubt rally's point was announced";
+  EXPECT_EQ(stored_points, 1) << "the in-doubt rally's point is stored";
 }
 
 }  // namespace
