@@ -60,12 +60,13 @@ std::chrono::milliseconds answer_wait(const std::string& conninfo);
 // (PostgreSQL's idle_in_transaction_session_timeout, set on each connection at open unless the
 // server, the database, the role or the URL's `options` set it already: theirs is kept, 0
 // included): 3 times answer_wait(conninfo), at least 5 s, at most INT_MAX ms (the setting's
-// largest); 30 s when the wait is 0. The store never idles in a transaction of its own (each is
-// opened and committed in one go, migrate-db's copy aside: it turns the timeout off for its two
-// transactions), so a session found idle in one is one whose client gave up on it: its next
-// statement was lost on a silent path and the watchdog freed it after the wait and a check (at most
-// about twice the wait), or the client is gone. Ending it releases the row locks it holds, which
-// the write replayed on a new connection waits for.
+// largest); 30 s when the wait is 0. The store never idles inside a transaction of its own (each
+// is opened and committed in one go) but in two that turn the timeout off for themselves:
+// migrate-db's copy, whose two sides wait on each other, and the stats' READ ONLY snapshot, which
+// reads every strike between its statements. So a session found idle in one is one whose client
+// gave up on it: its next statement was lost on a silent path and the watchdog freed it after the
+// wait and a check (at most about twice the wait), or the client is gone. Ending it releases the
+// row locks it holds, which the write replayed on a new connection waits for.
 std::chrono::milliseconds idle_transaction_timeout(const std::string& conninfo);
 
 // `sql` with each `?` outside a '…' literal or a "…" identifier replaced by $1, $2, …; `count`

@@ -8,8 +8,9 @@
 // for as long as the silent path holds that session (in this test: for ever). Through
 // tests/support/blackhole_proxy.hpp, whose silence_open_connections() silences the connections
 // open at the time and forwards new ones. Also: the value in effect on a connection the store
-// opens (at most INT_MAX ms), a value set elsewhere kept, and a live session ended by the timeout
-// (FATAL 25P03) a lost connection like any other, never taken for a committed write.
+// opens (at most INT_MAX ms), a value set elsewhere kept, a live session ended by the timeout
+// (FATAL 25P03) a lost connection like any other, never taken for a committed write, and the
+// stats' snapshot, idle between its statements for longer than a short timeout, answered.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -289,6 +290,68 @@ TEST_F(PostgresIdleTransaction, ASessionEndedWhileItsClientWaitedIsNotAlive) {
     std::this_thread::sleep_for(milliseconds(10));
   }
   EXPECT_FALSE(c->alive()) << "still alive() 10 s after its session ended";
+}
+
+// The stats' REPEATABLE READ snapshot reads every strike of its range between its statements
+// (once per grouping: by strategy, by opponent): on a large history its session is idle in the
+// transaction for longer than the timeout, which would end it (every /api/stats a lost connection)
+// did the snapshot not turn it off for itself (store_stats.cpp). Here kStrikes strikes and a
+// timeout of 50 ms (the store's URL's options; its other transactions idle for well under 1 ms
+// between statements), against about 250 ms to read them once on a quiet machine: the stats are
+// answered, whole, and again, and no session is left idle in a transaction.
+TEST_F(PostgresIdleTransaction, StatsOverALargeHistoryOutlastAShortTimeout) {
+  constexpr int kRallies = 1000;
+  constexpr int kPerRally = 300;
+  constexpr std::int64_t kStrikes = std::int64_t{kRallies} * kPerRally;
+  {
+    auto writer = Store::open_target(direct(), options());
+    writer->create_match(info());
+    writer->flush();
+  }
+  auto c = database::open_postgres(direct());
+  const std::string last_rally = std::to_string(kRallies - 1);
+  const std::string last_strike = std::to_string(kPerRally - 1);
+  // The match's (the database's only one) rallies, each kPerRally executed returns that landed on
+  // the opponent's half, the k-th's error k mm.
+  c->exec(
+      "INSERT INTO rallies (match_id, idx, game, server, winner, reason, score_robot, "
+      "score_opponent, strategy) SELECT (SELECT id FROM matches), i, 0, 'robot', 'robot', "
+      "'net', 0, 0, 'random' FROM generate_series(0, " +
+      last_rally + ") AS i");
+  c->exec(
+      "INSERT INTO strikes (rally_id, idx, serve, observed, truth, lead_time, target_x, "
+      "target_y, objectives, feasible, t, vx, vy, vz, world_x, world_y, error, evaluations, "
+      "plan_time, replanned, executed, on_opponent_half) SELECT r.id, k, 0, '{}', '{}', 0, 0, "
+      "0, '[]', 1, 0, 0, 0, 0, 0.5, 0.1, k * 0.001, 1, 0, 0, 1, 1 FROM rallies r, "
+      "generate_series(0, " +
+      last_strike + ") AS k");
+  ASSERT_EQ(count("SELECT count(*) FROM strikes"), kStrikes);
+  auto s = Store::open_target(direct("&options=-c%20idle_in_transaction_session_timeout%3D50"),
+                              options());
+  StatsRecords stats;
+  ASSERT_NO_THROW(stats = s->stats()) << "the stats' session, idle in its snapshot, was ended";
+  for (const auto* group : {&stats.by_strategy, &stats.by_opponent}) {
+    ASSERT_TRUE(group->has_value());
+    ASSERT_EQ((*group)->size(), 1U);
+    const StatsRecord& r = (**group)[0];
+    SCOPED_TRACE(r.key);
+    EXPECT_EQ(r.matches, 1);
+    std::int64_t heat = 0;
+    for (const auto& row : r.heat) {
+      for (const int n : row) heat += n;
+    }
+    EXPECT_EQ(heat, kStrikes) << "every strike read";
+    ASSERT_TRUE(r.median_landing_error.has_value());
+    EXPECT_NEAR(*r.median_landing_error, 0.001 * (kPerRally - 1) / 2.0, 1e-9);
+    ASSERT_EQ(r.rally_length_histogram.size(), 1U);
+    EXPECT_EQ(r.rally_length_histogram[0], std::make_pair(kPerRally, kRallies));
+  }
+  EXPECT_EQ((*stats.by_strategy)[0].robot_strikes, kStrikes);
+  EXPECT_EQ(count("SELECT count(*) FROM pg_stat_activity WHERE datname = current_database() AND "
+                  "state LIKE 'idle in transaction%'"),
+            0)
+      << "the snapshot ended with the stats";
+  EXPECT_NO_THROW(s->stats()) << "the stats again";
 }
 
 // migrate-db's copy between two PostgreSQL databases idles on each side while the other works
