@@ -293,9 +293,17 @@ constexpr double kRestartGain = 1e-4;  // [cost units ≈ m]
 
 namespace {
 
+// The warm start after its refinement (plan_once's first step): a local plan's, handed to the
+// full plan that follows it on the same request, which would compute the same again.
+struct RefinedWarm {
+  StrikeVector strike;
+  double cost = 0.0;
+};
+
 // One plan; `swarm` false skips the swarm's search (the warm start alone is refined and
-// compensated).
-StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool swarm) {
+// compensated). `refined`, when given, holds the refined warm start or receives it.
+StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool swarm,
+                     std::optional<RefinedWarm>* refined = nullptr) {
   StrikePlan plan;
   plan.target_valid = target_is_valid(model.table, request.target);
   const PlannerOptions& opt = request.options;
@@ -361,12 +369,19 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
     // kRestartGain counts as not gaining, and when it lands within restart_tolerance no restart
     // follows (measured in docs/speed.md: 13 % fewer evaluations in wrist matches, the same
     // points won). An infeasible one is kept only if nothing beats it.
-    StrikeVector p = request.warm_start->cwiseMax(problem.lower()).cwiseMin(problem.upper());
-    double c = problem.cost(p);
-    ++evaluations;
-    if (opt.refine_iterations > 0 && std::isfinite(c) && c < 1e8) {
-      refine_any(problem, opt.refine_iterations, has_terms, &p, &c, &evaluations);
+    std::optional<RefinedWarm> own;
+    std::optional<RefinedWarm>& warm = refined != nullptr ? *refined : own;
+    if (!warm) {
+      StrikeVector p = request.warm_start->cwiseMax(problem.lower()).cwiseMin(problem.upper());
+      double c = problem.cost(p);
+      ++evaluations;
+      if (opt.refine_iterations > 0 && std::isfinite(c) && c < 1e8) {
+        refine_any(problem, opt.refine_iterations, has_terms, &p, &c, &evaluations);
+      }
+      warm = RefinedWarm{p, c};
     }
+    const StrikeVector& p = warm->strike;
+    const double c = warm->cost;
     if (std::isfinite(c) && c < 1e8) {
       best = p;
       best_cost = c;
@@ -478,7 +493,8 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
 
 StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
   if (request.options.local_first && request.warm_start) {
-    StrikePlan local = plan_once(model, request, false);
+    std::optional<RefinedWarm> refined;
+    StrikePlan local = plan_once(model, request, false, &refined);
     const double error = local.compensation && local.compensation->world.lands
                              ? local.compensation->world.error
                              : local.outcome.error;
@@ -486,7 +502,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
         (!local.target_valid || error <= request.options.restart_tolerance)) {
       return local;
     }
-    StrikePlan full = plan_once(model, request, true);
+    StrikePlan full = plan_once(model, request, true, &refined);  // its warm start as refined
     full.evaluations += local.evaluations;
     return full;
   }

@@ -267,5 +267,46 @@ TEST(WristPlanner, DeterministicWarmStartCompensationServeSensitivity) {
   EXPECT_GT(with.evaluate(a.strike).sensitivity, without.evaluate(a.strike).sensitivity);
 }
 
+
+// local_first, a replan's shortcut: the warm start alone refined and compensated, kept when it
+// lands within restart_tolerance; else the full plan, which takes the warm start as the local
+// plan refined it (not refining it again): the same strike, bit for bit, as the full plan alone.
+TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefinedWarmStart) {
+  const StrikeModel model = wrist_model();
+  const auto suite = bench::make_suite(12, 909);
+  int kept = 0, escalated = 0;
+  for (std::size_t i = 0; i < suite.size(); ++i) {
+    PlanRequest r;
+    r.ball = suite[i].ball;
+    // Every other ball aims at a far corner, mostly out of the wrist's reach.
+    r.target = i % 2 == 0 ? suite[i].target : Vec2(0.7, 1.3);
+    r.options.compensate = true;
+    r.options.robustness = 1.0;
+    r.options.seed = 31;
+    const StrikePlan first = plan_strike(model, r);
+    if (!first.feasible) continue;
+    PlanRequest full = r;
+    full.warm_start = first.strike;
+    full.options.seed = 32;
+    PlanRequest local = full;
+    local.options.local_first = true;
+    const StrikePlan a = plan_strike(model, local), b = plan_strike(model, full);
+    ASSERT_TRUE(a.compensation.has_value());
+    const double error = a.compensation->world.lands ? a.compensation->world.error : a.outcome.error;
+    const long swarm = static_cast<long>(r.options.swarm) * (r.options.iterations + 1);
+    if (a.evaluations < swarm) {
+      ++kept;  // no swarm ran: the correction alone, feasible and within the tolerance
+      EXPECT_TRUE(a.feasible) << "ball " << i;
+      EXPECT_LE(error, local.options.restart_tolerance) << "ball " << i;
+    } else {
+      ++escalated;  // the full plan, from the warm start as the local plan refined it
+      EXPECT_EQ(a.strike, b.strike) << "ball " << i;
+      EXPECT_EQ(a.feasible, b.feasible) << "ball " << i;
+      EXPECT_GE(a.evaluations, b.evaluations) << "ball " << i;  // the local plan's counted too
+    }
+  }
+  EXPECT_GT(kept, 0);
+  EXPECT_GT(escalated, 0);
+}
 }  // namespace
 }  // namespace pingpong::planner
