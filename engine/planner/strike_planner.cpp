@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <utility>
 
 #include "engine/planner/pso.hpp"
 #include "engine/robot/wrist_motion.hpp"
@@ -363,7 +362,7 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
   StrikeVector best = StrikeVector::Zero();
   double best_cost = std::numeric_limits<double>::infinity();
   bool have_best = false;
-  std::optional<std::pair<StrikeVector, double>> infeasible_warm;
+  std::optional<RefinedWarm> infeasible_warm;
   if (request.warm_start) {
     // The warm start, refined, is the feasible strike to beat: a search that does not beat it by
     // kRestartGain counts as not gaining, and when it lands within restart_tolerance no restart
@@ -387,7 +386,7 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
       best_cost = c;
       have_best = true;
     } else {
-      infeasible_warm.emplace(p, c);
+      infeasible_warm = RefinedWarm{p, c};
     }
   }
   int stale = 0;
@@ -415,9 +414,9 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
         o.feasible() && (!plan.target_valid || o.error <= opt.restart_tolerance);
     if (good) break;
   }
-  if (infeasible_warm && (!have_best || infeasible_warm->second < best_cost)) {
-    best = infeasible_warm->first;
-    best_cost = infeasible_warm->second;
+  if (infeasible_warm && (!have_best || infeasible_warm->cost < best_cost)) {
+    best = infeasible_warm->strike;
+    best_cost = infeasible_warm->cost;
     have_best = true;
   }
   plan.evaluations = evaluations;
