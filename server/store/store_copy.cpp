@@ -21,9 +21,6 @@ constexpr const char* kTables[] = {
     "matches",          "games",      "rallies",           "strikes",       "match_events",
     "strategy_configs", "objectives", "training_sessions", "training_balls"};
 
-// A PostgreSQL transaction's own idle_in_transaction_session_timeout, off until its end.
-constexpr const char* kNoIdleTimeout = "SET LOCAL idle_in_transaction_session_timeout = 0";
-
 enum class Kind { kInteger, kReal, kText };
 
 struct ColumnInfo {
@@ -75,10 +72,9 @@ std::vector<std::pair<std::string, std::int64_t>> Store::copy_history_into(Store
   target.flush();
   auto source = impl_->reader();
   database::Transaction snapshot(*source, database::Transaction::kSnapshot);
-  // The one place the store idles inside a transaction: each side waits in its own while the
-  // other reads or writes a whole table. PostgreSQL's idle_in_transaction_session_timeout
-  // (postgres.hpp, idle_transaction_timeout) must not end either: off for these two.
-  if (impl_->postgres_) source->exec(kNoIdleTimeout);
+  // Each side idles in its transaction while the other reads or writes a whole table:
+  // PostgreSQL's idle_in_transaction_session_timeout must not end either (no_idle_timeout).
+  no_idle_timeout(*source, impl_->postgres_);
   std::vector<std::pair<std::string, std::int64_t>> copied;
   target.impl_->writer_.call([&](database::Connection& db) {
     const bool pg = target.impl_->postgres_;
@@ -93,7 +89,7 @@ std::vector<std::pair<std::string, std::int64_t>> Store::copy_history_into(Store
                        "database only");
     }
     database::Transaction tx(db);
-    if (pg) db.exec(kNoIdleTimeout);
+    no_idle_timeout(db, pg);
     for (const char* table : kTables) {
       const auto columns = columns_of(db, pg, table);
       const auto from = columns_of(*source, impl_->postgres_, table);

@@ -161,4 +161,12 @@ class Store::Impl {
   WriterThread writer_;
 };
 
+// PostgreSQL (`postgres` true): the open transaction's own idle_in_transaction_session_timeout,
+// off until its end (each connection's is database/postgres.hpp's idle_transaction_timeout). For
+// the two transactions of the store that idle between their statements: migrate-db's copy, whose
+// two sides wait on each other, and the stats' READ ONLY snapshot (store_stats.cpp).
+inline void no_idle_timeout(database::Connection& db, bool postgres) {
+  if (postgres) db.exec("SET LOCAL idle_in_transaction_session_timeout = 0");
+}
+
 }  // namespace pingpong::store

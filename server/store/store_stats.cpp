@@ -132,23 +132,21 @@ std::vector<StatsRecord> group(database::Connection& db, const StatsQuery& query
   return out;
 }
 
-// PostgreSQL: this snapshot's own idle_in_transaction_session_timeout, off until its end. Between
-// its statements the client reads every strike of the range (a string, a map lookup and three
-// numbers a row, for each grouping): the session is idle in its transaction meanwhile, for seconds
-// on a history of millions of strikes, beyond the timeout each connection sets (postgres.hpp,
-// idle_transaction_timeout: 5 s when tcp_user_timeout is 1-2 s), which would end the session and
-// fail every /api/stats as a lost connection. A READ ONLY snapshot holds no row locks, so the
-// writes the timeout frees (a rally replayed past an old session) never wait for one left idle;
-// one left behind a silent path keeps its tables' share locks and its snapshot (as migrate-db's
-// copy would) until the database or the path drops the session.
-constexpr const char* kNoIdleTimeout = "SET LOCAL idle_in_transaction_session_timeout = 0";
-
 }  // namespace
 
 StatsRecords Store::stats(const StatsQuery& query) const {
   auto db = impl_->reader();
   database::Transaction snapshot(*db, database::Transaction::kSnapshot);
-  if (impl_->postgres_) db->exec(kNoIdleTimeout);
+  // PostgreSQL: this snapshot's idle_in_transaction_session_timeout off (no_idle_timeout).
+  // Between its statements the client reads every strike of the range (a string, a map lookup
+  // and three numbers a row, for each grouping): the session is idle in its transaction, for
+  // seconds on a history of millions of strikes, beyond the timeout each connection sets
+  // (postgres.hpp, idle_transaction_timeout: 5 s when tcp_user_timeout is 1-2 s), which would end
+  // the session and fail every /api/stats as a lost connection. A READ ONLY snapshot holds no row
+  // locks, so the writes the timeout frees (a rally replayed past an old session) never wait for
+  // one left idle; one left behind a silent path keeps its tables' share locks and its snapshot
+  // (as migrate-db's copy would) until the database or the path drops the session.
+  no_idle_timeout(*db, impl_->postgres_);
   StatsRecords out;
   if (query.by != StatsBy::kOpponent) {
     out.by_strategy = group(*db, query, "m.strategy", "coalesce(r.strategy, m.strategy)", false);
