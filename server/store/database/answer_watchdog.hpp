@@ -8,12 +8,12 @@
 // connection's socket is shut down and the statement fails as a lost connection. A statement the
 // check says may still run is waited for, checked again every `wait`. A check that could not ask
 // (CheckRefused: authentication, too many clients, a server or proxy that closes the connection,
-// a failed query) says nothing: logged as a warning (at most one per database every
-// kRefusalLogEvery), the statement waited for and checked again; but a watch whose check is
-// refused kRefusalsUnreachable times in a row is taken as unreachable (else a statement on a
-// silent path whose checks are refused would wait for ever). No libpq here: the check is
-// injected, so this is tested with a socketpair (tests/server/store/answer_watchdog_test.cpp).
-// Internal to server/store.
+// a failed query, a server that answered the check's connection but too slowly) says nothing:
+// logged as a warning (at most one per database every kRefusalLogEvery), the statement waited for
+// and checked again; but a watch whose check is refused kRefusalsUnreachable times in a row is
+// taken as unreachable (else a statement on a silent path whose checks are refused would wait for
+// ever). No libpq here: the check is injected, so this is tested with a socketpair
+// (tests/server/store/answer_watchdog_test.cpp). Internal to server/store.
 #pragma once
 
 #include <chrono>
@@ -52,6 +52,7 @@ struct Watched {
 // A check of the sessions reached by `conninfo`, within `budget`: for each of `sessions`, in
 // order, whether it may still be running a statement (false: the database could not be reached
 // within the budget, or the session is gone or idle). Throws CheckRefused when it could not ask.
+// It may take longer than `budget` only when the server has answered it (session_check.hpp).
 using Check =
     std::function<std::vector<bool>(const std::string& conninfo, std::chrono::milliseconds budget,
                                     const std::vector<Session>& sessions)>;
@@ -66,7 +67,7 @@ inline constexpr int kRefusalsUnreachable = 3;
 inline constexpr std::chrono::seconds kRefusalLogEvery{60};
 
 // How long a check of `w` may take: its connect_timeout (kCheckCap when it has none), at most its
-// `wait`.
+// `wait` (a check on a server that answered it but is slow: longer, session_check.hpp).
 inline constexpr std::chrono::seconds kCheckCap{10};
 std::chrono::milliseconds check_budget(const Watched& w);
 

@@ -64,7 +64,8 @@ AnswerWatchdog& watchdog() {
 std::string no_answer(const Watched& w) {
   return "no answer for " + std::to_string(w.wait.count()) +
          " ms (tcp_user_timeout), and a second connection found the database unreachable "
-         "(or refusing the check 3 times in a row) or no longer running the statement";
+         "(or refusing the check, or too slow for it, 3 times in a row) or no longer running the "
+         "statement";
 }
 
 // idle_in_transaction_session_timeout for the session of `c` (idle_transaction_timeout()), unless

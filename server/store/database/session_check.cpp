@@ -2,6 +2,7 @@
 
 #include <libpq-fe.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -44,6 +45,12 @@ bool ready(int fd, short events, Clock::time_point deadline) {
   }
 }
 
+// Whether the other end of `fd` has sent bytes not read yet: the server has spoken.
+bool has_input(int fd) {
+  int n = 0;
+  return ::ioctl(fd, FIONREAD, &n) == 0 && n > 0;
+}
+
 struct Finished {
   PGconn* c;
   ~Finished() { PQfinish(c); }
@@ -80,21 +87,50 @@ std::string quoted(const std::string& value) {
 
 std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::milliseconds budget,
                                    const std::vector<Session>& sessions) {
-  const auto deadline = Clock::now() + budget;
+  const auto start = Clock::now();
+  auto deadline = start + budget;
   const std::vector<bool> unreachable(sessions.size(), false);
   if (sessions.empty()) return {};
   PGconn* c = PQconnectStart(conninfo.c_str());
   if (c == nullptr) throw CheckRefused("the check's connection could not be started (no memory)");
   const Finished finished{c};
   if (PQstatus(c) == CONNECTION_BAD) refused(c, "no connection", PQerrorMessage(c));
+  // Silent or slow (docs/operations.md). Until the server has sent a byte on this connection,
+  // nothing tells a silent path (a proxy, a NAT or a balancer that accepts the connection and
+  // forwards nothing) from a server too loaded to start a session: past the budget, unreachable.
+  // A byte from it (its answer to the SSL request, an authentication request, AuthenticationOk:
+  // each sent by the session the server starts for this connection) shows a live server on a
+  // working path; one that then does not finish the session's start or the query within the
+  // budget is slow (loaded, or the query waiting on a lock), which says nothing of the watched
+  // session: the server may well still be running its statement, and taken for gone, that would
+  // be replayed, its work done twice. So the check goes on, up to kSlowBudgetFactor times its
+  // budget, and then reaches no verdict (CheckRefused: answer_watchdog.hpp counts them, so that
+  // a watched path gone silent behind a server always slow still ends).
+  bool spoke = false;
+  const auto heard = [&] {
+    if (spoke || !has_input(PQsocket(c))) return;
+    spoke = true;
+    deadline = start + kSlowBudgetFactor * budget;
+  };
+  const auto timed_out = [&]() -> std::vector<bool> {
+    if (!spoke) return unreachable;
+    refused(c,
+            "slow: the server answered the check's connection but gave no verdict within " +
+                std::to_string((kSlowBudgetFactor * budget).count()) + " ms",
+            nullptr);
+  };
   // libpq's PQconnectPoll loop, each wait bounded by the deadline (libpq's connect_timeout is
   // PQconnectdb's, not this loop's).
   for (PostgresPollingStatusType s = PGRES_POLLING_WRITING; s != PGRES_POLLING_OK;) {
     if (s == PGRES_POLLING_FAILED) refused(c, "connection refused", PQerrorMessage(c));
-    if (!ready(PQsocket(c), s == PGRES_POLLING_READING ? POLLIN : POLLOUT, deadline)) {
-      return unreachable;
-    }
+    const bool reading = s == PGRES_POLLING_READING;
+    if (!ready(PQsocket(c), reading ? POLLIN : POLLOUT, deadline)) return timed_out();
+    if (reading) heard();
     s = PQconnectPoll(c);
+  }
+  if (!spoke) {  // the session is ready for a query: the server has spoken
+    spoke = true;
+    deadline = start + kSlowBudgetFactor * budget;
   }
   std::string pids = "{", starts = "{";
   for (std::size_t k = 0; k < sessions.size(); ++k) {
@@ -111,13 +147,13 @@ std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::mil
   }
   for (int f; (f = PQflush(c)) != 0;) {
     if (f < 0) refused(c, "the query could not be sent", PQerrorMessage(c));
-    if (!ready(PQsocket(c), POLLIN | POLLOUT, deadline)) return unreachable;
+    if (!ready(PQsocket(c), POLLIN | POLLOUT, deadline)) return timed_out();
     if (PQconsumeInput(c) == 0) refused(c, "the connection failed", PQerrorMessage(c));
   }
   for (;;) {
     if (PQconsumeInput(c) == 0) refused(c, "the connection failed", PQerrorMessage(c));
     if (PQisBusy(c) == 0) break;
-    if (!ready(PQsocket(c), POLLIN, deadline)) return unreachable;
+    if (!ready(PQsocket(c), POLLIN, deadline)) return timed_out();
   }
   PGresult* r = PQgetResult(c);
   if (PQresultStatus(r) != PGRES_TUPLES_OK) {

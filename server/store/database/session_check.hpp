@@ -17,15 +17,19 @@ namespace pingpong::store::database {
 extern const char* const kSessionQuery;
 
 // For each of `sessions` of the server `conninfo` reaches (check_conninfo()'s), in order: false
-// when the server could not be reached and asked within `budget` (a connection that is not made,
-// or a query not answered, in time: the path is silent), or when pg_stat_activity has no such
-// session (its pid and backend_start, not the check's own) or shows it idle ('idle', 'idle in
-// transaction', 'idle in transaction (aborted)') for more than 1 s (an answer just sent may still
-// be on its way); true otherwise: a state this role may not see (NULL), 'disabled'
-// (track_activities off), 'active' and the others. Throws CheckRefused (answer_watchdog.hpp),
-// naming the database by host, port and name, when it reached no verdict: a connection refused
-// (authentication, too many clients, a server or proxy that closes it: that tells nothing of the
-// watched one by itself) or a failed query. Never longer than `budget` (name resolution aside).
+// when the server could not be reached and asked within `budget` with not a byte from it (a
+// connection that is not made, or made and never answered, in time: the path is silent), or when
+// pg_stat_activity has no such session (its pid and backend_start, not the check's own) or shows
+// it idle ('idle', 'idle in transaction', 'idle in transaction (aborted)') for more than 1 s (an
+// answer just sent may still be on its way); true otherwise: a state this role may not see
+// (NULL), 'disabled' (track_activities off), 'active' and the others. Throws CheckRefused
+// (answer_watchdog.hpp), naming the database by host, port and name, when it reached no verdict:
+// a connection refused (authentication, too many clients, a server or proxy that closes it: that
+// tells nothing of the watched one by itself), a failed query, or a slow server: one that has
+// answered the check's connection but not given the verdict within the budget (loaded, or
+// waiting on a lock), given up to kSlowBudgetFactor times the budget first. Never longer than
+// that (name resolution aside).
+inline constexpr int kSlowBudgetFactor = 3;
 std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::milliseconds budget,
                                    const std::vector<Session>& sessions);
 

@@ -3,7 +3,8 @@
 // running a statement. Running (tracked or not) or idle for less than 1 s: may run; idle for
 // longer, gone, or the same pid with another backend_start (a reused pid): not running. A server
 // behind a silent path is unreachable within the budget; one that refuses reaches no verdict
-// (CheckRefused, naming the database).
+// (CheckRefused, naming the database); a slow one (answering, its verdict held up on a lock) is
+// given longer and then reaches no verdict either.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -53,9 +54,61 @@ class PostgresSessionCheck : public ::testing::Test {
   static std::vector<bool> check(const std::vector<Session>& sessions) {
     return sessions_may_run(server_->url(), kBudget, sessions);
   }
+  // Whether `count` (a query of one count) comes to more than 0 within 10 s, asked on `c` every
+  // 10 ms.
+  static bool eventually(Connection& c, const std::string& count) {
+    const auto give_up = Clock::now() + seconds(10);
+    for (;;) {
+      Statement q(c, count);
+      if (q.step() && q.column(0).as_int64() > 0) return true;
+      if (Clock::now() > give_up) return false;
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+  }
+  // pg_stat_activity's count of session `pid` in a state: `where`, on the server's clock.
+  static std::string activity(int pid, const std::string& where) {
+    return "SELECT count(*) FROM pg_stat_activity WHERE pid = " + std::to_string(pid) + " AND " +
+           where;
+  }
+  static constexpr const char* kActive = "state = 'active'";
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
 };
 std::unique_ptr<pingpong::testing::PostgresServer> PostgresSessionCheck::server_;
+
+// A statement running on `busy` (session `pid`) until the end of the scope, which cancels it on
+// `control`.
+class Busy {
+ public:
+  Busy(Connection& busy, Connection& control, int pid) : control_(control), pid_(pid) {
+    running_ = std::async(std::launch::async, [&busy] {
+      try {
+        busy.exec("SELECT pg_sleep(60)");
+      } catch (const std::exception&) {  // cancelled
+      }
+    });
+  }
+  ~Busy() {
+    control_.exec("SELECT pg_cancel_backend(" + std::to_string(pid_) + ")");
+    running_.get();
+  }
+  Busy(const Busy&) = delete;
+  Busy& operator=(const Busy&) = delete;
+
+ private:
+  Connection& control_;
+  int pid_;
+  std::future<void> running_;
+};
+
+// Holds up the check's query on `locker` until its ROLLBACK: an ACCESS EXCLUSIVE lock on the view
+// pg_stat_activity alone (an ALTER VIEW of that system view, for the test's superuser, rolled
+// back), which the query waits for. Not LOCK TABLE: on a view it locks the view's tables too,
+// pg_authid among them, and a new session's authentication would wait on that, never answering.
+void hold_up_the_check(Connection& locker) {
+  locker.exec("SET allow_system_table_mods = on");
+  locker.exec("BEGIN");
+  locker.exec("ALTER VIEW pg_catalog.pg_stat_activity SET (security_barrier = false)");
+}
 
 TEST_F(PostgresSessionCheck, ASessionRunningAStatementMayRunAndAnIdleOneDoesNot) {
   auto busy = open_postgres(server_->url());
@@ -168,6 +221,54 @@ TEST_F(PostgresSessionCheck, ARefusedCheckThrowsNamingTheDatabase) {
 TEST_F(PostgresSessionCheck, ACheckTheServerRefusesThrows) {
   const std::string missing = server_->url("no_such_database");
   EXPECT_THROW(sessions_may_run(missing, kBudget, {Session{4242, ""}}), CheckRefused) << missing;
+}
+
+// Issue 20's review: a server that answers the check's connection but does not give the verdict
+// within the budget (here the check waits on a lock on pg_stat_activity, as it might on a loaded
+// server) is slow, not behind a silent path: taken for one, it would free a statement the server
+// is running. It is given kSlowBudgetFactor times the budget, then reaches no verdict.
+TEST_F(PostgresSessionCheck, ASlowServerIsNotTakenForASilentPath) {
+  auto control = open_postgres(server_->url());
+  auto c = open_postgres(server_->url());
+  auto locker = open_postgres(server_->url());
+  const Session s = session_of(*c);
+  const Busy sleeping(*c, *control, s.pid);
+  ASSERT_TRUE(eventually(*control, activity(s.pid, kActive)));
+  hold_up_the_check(*locker);
+  std::string what;
+  try {
+    const std::vector<bool> verdict = sessions_may_run(server_->url(), milliseconds(300), {s});
+    ADD_FAILURE() << "a check held up on a lock gave a verdict: " << verdict[0];
+  } catch (const CheckRefused& e) {
+    what = e.what();
+  }
+  locker->exec("ROLLBACK");
+  EXPECT_NE(what.find("slow: the server answered the check's connection but gave no verdict"),
+            std::string::npos)
+      << what;
+}
+
+// ... and a slow server's verdict that comes after the budget, within the longer one, counts.
+TEST_F(PostgresSessionCheck, ASlowServersVerdictPastTheBudgetCounts) {
+  auto control = open_postgres(server_->url());
+  auto c = open_postgres(server_->url());
+  auto locker = open_postgres(server_->url());
+  const Session s = session_of(*c);
+  const Busy sleeping(*c, *control, s.pid);
+  ASSERT_TRUE(eventually(*control, activity(s.pid, kActive)));
+  hold_up_the_check(*locker);
+  constexpr milliseconds kShort{1000};
+  const auto start = Clock::now();
+  auto done =
+      std::async(std::launch::async, [&] { return sessions_may_run(server_->url(), kShort, {s}); });
+  // The budget out, and more: a check that gave up then would have returned by now.
+  const bool early =
+      done.wait_until(start + kShort + milliseconds(500)) == std::future_status::ready;
+  locker->exec("ROLLBACK");
+  EXPECT_FALSE(early) << "the check gave up at its budget on a server that answered it";
+  std::vector<bool> verdict;
+  EXPECT_NO_THROW(verdict = done.get());
+  EXPECT_EQ(verdict, std::vector<bool>{true});
 }
 
 }  // namespace
