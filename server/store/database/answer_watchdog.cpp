@@ -37,21 +37,15 @@ std::uint64_t AnswerWatchdog::arm(const Watched& w) {
 }
 
 bool AnswerWatchdog::disarm(std::uint64_t ticket) {
-  std::unique_lock lock(mutex_);
+  // Never waits for a check: the watchdog touches a watch (and shuts its socket down) only while
+  // it is armed, under the mutex; a check under way asks with copies of its sessions, and its
+  // verdict is dropped for a watch disarmed meanwhile (its answer came: the connection is fine).
+  std::lock_guard lock(mutex_);
   const auto it = entries_.find(ticket);
   if (it == entries_.end()) return false;
-  it->second.answered = true;  // a check under way leaves the socket alone now
-  ++disarms_waiting_;
-  checked_.wait(lock, [&] { return !it->second.checking; });
-  --disarms_waiting_;
   const bool fired = it->second.fired;
   entries_.erase(it);
   return fired;
-}
-
-std::size_t AnswerWatchdog::disarms_waiting() {
-  std::lock_guard lock(mutex_);
-  return disarms_waiting_;
 }
 
 void AnswerWatchdog::tick_now() {
@@ -68,101 +62,91 @@ void AnswerWatchdog::run() {
     tick_.wait_for(lock, tick_period_, [&] { return stopping_ || tick_now_; });
     tick_now_ = false;
     if (stopping_) break;
-    // The expired watches without an answer, by how their database is reached: one check each.
-    struct Group {
-      std::chrono::milliseconds budget{0};
-      std::vector<std::uint64_t> tickets;
-      std::vector<Session> sessions;
-    };
-    std::map<std::string, Group> groups;
+    // The expired watches without an answer, by how their database is reached: one check each,
+    // one after the other, each on the watches still armed when it starts.
+    std::map<std::string, std::vector<std::uint64_t>> groups;
     const auto now = Clock::now();
-    for (auto& [ticket, e] : entries_) {
-      if (e.fired || e.answered || now < e.deadline) continue;
-      e.checking = true;  // disarm() waits: the watch and its socket stay valid meanwhile
-      Group& g = groups[e.watched->conninfo];
-      g.budget = std::max(g.budget, check_budget(*e.watched));
-      g.tickets.push_back(ticket);
-      g.sessions.push_back(e.watched->session);
+    for (const auto& [ticket, e] : entries_) {
+      if (!e.fired && now >= e.deadline) groups[e.watched->conninfo].push_back(ticket);
     }
-    if (groups.empty()) continue;
-    struct Result {
-      const Group* group;
-      std::vector<bool> running;
-      bool refused = false;
-    };
-    std::vector<Result> results;
-    std::vector<std::string> warnings;
+    for (const auto& [conninfo, tickets] : groups) {
+      if (stopping_) break;
+      check(lock, conninfo, tickets);
+    }
+  }
+}
+
+void AnswerWatchdog::check(std::unique_lock<std::mutex>& lock, const std::string& conninfo,
+                           const std::vector<std::uint64_t>& expired) {
+  std::vector<std::uint64_t> tickets;
+  std::vector<Session> sessions;
+  std::chrono::milliseconds budget{0};
+  for (const std::uint64_t ticket : expired) {
+    const auto it = entries_.find(ticket);
+    if (it == entries_.end()) continue;  // disarmed during an earlier group's check
+    tickets.push_back(ticket);
+    sessions.push_back(it->second.watched->session);
+    budget = std::max(budget, check_budget(*it->second.watched));
+  }
+  if (tickets.empty()) return;
+  lock.unlock();
+  std::vector<bool> running;
+  bool refused = false;
+  std::string why;
+  try {
+    running = check_(conninfo, budget, sessions);
+  } catch (const std::exception& e) {
+    refused = true;
+    why = e.what();
+  } catch (...) {
+    refused = true;
+    why = "the check failed";
+  }
+  running.resize(sessions.size(), true);
+  if (refused) {
+    // Rate-limited: a database that keeps refusing says so once every kRefusalLogEvery.
+    Refusals& f = refusals_[conninfo];  // the run thread's alone
+    ++f.since;
+    const auto at = Clock::now();
+    if (!f.ever || at - f.logged >= kRefusalLogEvery) {
+      spdlog::warn(
+          "store: the answer watchdog's check was refused ({} time(s) since the last warning): "
+          "{}; a statement without an answer whose check is refused {} times in a row is taken "
+          "as unreachable",
+          f.since, why, kRefusalsUnreachable);
+      f.logged = at;
+      f.ever = true;
+      f.since = 0;
+    }
+  }
+  lock.lock();
+  const auto after = Clock::now();
+  int taken = 0;
+  for (std::size_t k = 0; k < tickets.size(); ++k) {
+    const auto it = entries_.find(tickets[k]);
+    if (it == entries_.end()) continue;  // its answer came during the check: the connection is fine
+    Entry& e = it->second;
+    bool may_run = running[k];
+    if (refused) {
+      may_run = ++e.refused < kRefusalsUnreachable;  // says nothing, up to a point
+      if (!may_run) ++taken;
+    } else {
+      e.refused = 0;
+    }
+    if (may_run) {
+      e.deadline = after + e.watched->wait;
+    } else {
+      ::shutdown(e.watched->fd, SHUT_RDWR);  // libpq's wait ends: the connection is lost
+      e.fired = true;
+    }
+  }
+  if (taken > 0) {
     lock.unlock();
-    for (const auto& [conninfo, g] : groups) {
-      Result r{&g, {}};
-      std::string why;
-      try {
-        r.running = check_(conninfo, g.budget, g.sessions);
-      } catch (const std::exception& e) {
-        r.refused = true;
-        why = e.what();
-      } catch (...) {
-        r.refused = true;
-        why = "the check failed";
-      }
-      if (r.refused) {
-        // Rate-limited: a database that keeps refusing says so once every kRefusalLogEvery.
-        Refusals& f = refusals_[conninfo];
-        ++f.since;
-        const auto at = Clock::now();
-        if (!f.ever || at - f.logged >= kRefusalLogEvery) {
-          warnings.push_back("store: the answer watchdog's check was refused (" +
-                             std::to_string(f.since) + " time(s) since the last warning): " + why +
-                             "; a statement without an answer whose check is refused " +
-                             std::to_string(kRefusalsUnreachable) +
-                             " times in a row is taken as unreachable");
-          f.logged = at;
-          f.ever = true;
-          f.since = 0;
-        }
-      }
-      r.running.resize(g.sessions.size(), true);
-      results.push_back(std::move(r));
-    }
-    for (const auto& w : warnings) spdlog::warn("{}", w);
-    warnings.clear();
+    spdlog::warn(
+        "store: {} statement(s) without an answer taken as unreachable: their checks were "
+        "refused {} times in a row",
+        taken, kRefusalsUnreachable);
     lock.lock();
-    const auto after = Clock::now();
-    int taken = 0;
-    for (const auto& r : results) {
-      const Group* g = r.group;
-      for (std::size_t k = 0; k < g->tickets.size(); ++k) {
-        Entry& e = entries_.at(g->tickets[k]);  // still there: disarm() waits for the check
-        e.checking = false;
-        if (e.answered) continue;  // its answer came during the check: the connection is fine
-        bool running = r.running[k];
-        if (r.refused) {
-          running = ++e.refused < kRefusalsUnreachable;  // says nothing, up to a point
-          if (!running) ++taken;
-        } else {
-          e.refused = 0;
-        }
-        if (running) {
-          e.deadline = after + e.watched->wait;
-        } else {
-          ::shutdown(e.watched->fd, SHUT_RDWR);  // libpq's wait ends: the connection is lost
-          e.fired = true;
-        }
-      }
-    }
-    if (taken > 0) {
-      warnings.push_back("store: " + std::to_string(taken) +
-                         " statement(s) without an answer taken as unreachable: their checks "
-                         "were refused " +
-                         std::to_string(kRefusalsUnreachable) + " times in a row");
-    }
-    checked_.notify_all();
-    if (!warnings.empty()) {
-      lock.unlock();
-      for (const auto& w : warnings) spdlog::warn("{}", w);
-      lock.lock();
-    }
-    checked_.notify_all();
   }
 }
 

@@ -85,23 +85,21 @@ class AnswerWatchdog {
   // Watches `w` (which must outlive the watch) from now: a ticket for disarm().
   std::uint64_t arm(const Watched& w);
   // Ends the watch (the statement has its answer, or failed): true when the watchdog found the
-  // connection dead and shut its socket down. Marks the watch answered first, so a check under
-  // way that finds it idle leaves it alone, then waits for that check (the socket must outlive
-  // the watch): at most check_budget().
+  // connection dead and shut its socket down. Never waits for a check, its own or another
+  // database's: a check under way that finds the watch idle leaves a watch ended meanwhile (and
+  // its socket) alone.
   bool disarm(std::uint64_t ticket);
 
-  // Test seams (tests/server/store/answer_watchdog_test.cpp): how many disarm() calls are
-  // waiting for a check under way; and the next tick now, whatever the tick period.
-  std::size_t disarms_waiting();
+  // Test seam (tests/server/store/answer_watchdog_test.cpp): the next tick now, whatever the tick
+  // period.
   void tick_now();
 
  private:
   using Clock = std::chrono::steady_clock;
+  // An armed watch: there from arm() to disarm(), which erases it.
   struct Entry {
     const Watched* watched;
     Clock::time_point deadline;
-    bool answered = false;
-    bool checking = false;
     bool fired = false;
     int refused = 0;  // checks refused in a row
   };
@@ -112,15 +110,18 @@ class AnswerWatchdog {
     int since = 0;
   };
   void run();
+  // Checks the watches `expired` (of `conninfo`) still armed, with `lock` (on mutex_) released
+  // meanwhile, and acts on the verdict for those still armed then.
+  void check(std::unique_lock<std::mutex>& lock, const std::string& conninfo,
+             const std::vector<std::uint64_t>& expired);
 
   Check check_;
   std::chrono::milliseconds tick_period_;
   std::mutex mutex_;
-  std::condition_variable tick_, checked_;
+  std::condition_variable tick_;
   std::map<std::uint64_t, Entry> entries_;
   std::map<std::string, Refusals> refusals_;
   std::uint64_t tickets_ = 0;
-  std::size_t disarms_waiting_ = 0;
   bool tick_now_ = false;
   bool stopping_ = false;
   std::thread thread_;

@@ -1,6 +1,7 @@
 // The answer watchdog (server/store/database/answer_watchdog.hpp, issue 20) without PostgreSQL:
 // the watched "connection" is one end of a socketpair and the check a fake the test answers.
-// A watch whose answer comes while its check runs is left alone, whatever the check says; one
+// A watch whose answer comes while its check runs is left alone, whatever the check says, and its
+// disarm() waits for no check (its own or another database's); one
 // without an answer that the check says is not running has its socket shut down (the peer reads
 // the end of the stream); one the check says may run is waited for and checked again; the
 // expired watches of one database are checked together, once; a check's budget is the
@@ -11,6 +12,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -67,17 +69,18 @@ class Pair {
 };
 
 // A check the test drives: it records each call, and answers `running` for every session once
-// released (at once unless `hold`).
+// released (at once unless `hold`; only the checks of `held` when it is given).
 class FakeCheck {
  public:
-  explicit FakeCheck(bool running, bool hold = false) : running_(running), held_(hold) {}
+  explicit FakeCheck(bool running, bool hold = false, std::string held = "")
+      : running_(running), held_(hold), only_(std::move(held)) {}
   Check check() {
     return [this](const std::string& conninfo, milliseconds budget,
                   const std::vector<Session>& sessions) {
       std::unique_lock lock(mutex_);
       calls_.push_back({conninfo, budget, sessions, std::chrono::steady_clock::now()});
       changed_.notify_all();
-      changed_.wait(lock, [&] { return !held_; });
+      changed_.wait(lock, [&] { return !held_ || (!only_.empty() && conninfo != only_); });
       if (!script_.empty()) {
         const bool refuse = script_.front();
         script_.pop_front();
@@ -119,6 +122,7 @@ class FakeCheck {
   std::deque<bool> script_;
   bool running_;
   bool held_;
+  std::string only_;
 };
 
 Watched watched(int fd, int pid, const std::string& conninfo = "host=db") {
@@ -134,31 +138,69 @@ Watched watched(int fd, int pid, const std::string& conninfo = "host=db") {
 
 constexpr milliseconds kTick{10};
 
-// Finding 3 (issue 20's review): a long statement that ends while it is checked shows idle, its
-// answer on the way; the check says "not running", and the connection must stay.
-TEST(AnswerWatchdog, AWatchAnsweredWhileItIsCheckedIsNotShutDown) {
-  Pair pair;
-  FakeCheck fake(/*running=*/false, /*hold=*/true);
-  AnswerWatchdog dog(fake.check(), kTick);
-  const Watched w = watched(pair.watched, 42);
-  const auto ticket = dog.arm(w);
-  ASSERT_TRUE(fake.called(1)) << "never checked";
-  auto disarmed = std::async(std::launch::async, [&] { return dog.disarm(ticket); });
-  // disarm() marks the watch answered at once, then waits for the check: released only once it
-  // waits (the seam's count), so the answer has come during the check whatever the machine's
-  // load.
-  const auto give_up = std::chrono::steady_clock::now() + seconds(5);
-  while (dog.disarms_waiting() == 0 && disarmed.wait_for(milliseconds(0)) ==
-                                           std::future_status::timeout &&
-         std::chrono::steady_clock::now() < give_up) {
-    std::this_thread::sleep_for(milliseconds(1));
+// Arms `w` on `dog` for each of `watches`; returns once each deadline has passed (an instant the
+// steady clock reaches, not a synchronisation: the deadlines are the arm()s' time plus the wait).
+std::vector<std::uint64_t> arm_expired(AnswerWatchdog& dog, const std::vector<const Watched*>& ws) {
+  std::vector<std::uint64_t> tickets;
+  milliseconds longest{0};
+  for (const Watched* w : ws) {
+    tickets.push_back(dog.arm(*w));
+    longest = std::max(longest, w->wait);
   }
-  ASSERT_EQ(dog.disarms_waiting(), 1u) << "disarm() did not wait for the check under way";
-  EXPECT_EQ(disarmed.wait_for(milliseconds(0)), std::future_status::timeout);
+  std::this_thread::sleep_until(std::chrono::steady_clock::now() + longest);
+  return tickets;
+}
+
+// Finding 3 (issue 20's review): a long statement that ends while it is checked shows idle, its
+// answer on the way; the check says "not running", and the connection must stay. The answer's
+// disarm() comes while the check is held (it does not wait for it); a watch of the same database
+// without an answer, shut down by the same verdict, tells when the watchdog has acted on it.
+TEST(AnswerWatchdog, AWatchAnsweredWhileItIsCheckedIsNotShutDown) {
+  Pair answered, silent;
+  FakeCheck fake(/*running=*/false, /*hold=*/true);
+  AnswerWatchdog dog(fake.check(), std::chrono::hours(1));  // ticks when the test says
+  const Watched wa = watched(answered.watched, 42), ws = watched(silent.watched, 43);
+  const auto tickets = arm_expired(dog, {&wa, &ws});
+  dog.tick_now();
+  ASSERT_TRUE(fake.called(1)) << "never checked";
+  auto disarmed = std::async(std::launch::async, [&] { return dog.disarm(tickets[0]); });
+  const bool prompt = disarmed.wait_for(seconds(5)) == std::future_status::ready;
   fake.release();
-  ASSERT_EQ(disarmed.wait_for(seconds(5)), std::future_status::ready);
+  EXPECT_TRUE(prompt) << "disarm() waited for the check under way";
   EXPECT_FALSE(disarmed.get()) << "an answered watch reported as fired";
-  EXPECT_TRUE(pair.open()) << "the socket of an answered watch was shut down";
+  EXPECT_TRUE(silent.peer_sees_end(seconds(5))) << "the verdict was not acted on";
+  EXPECT_TRUE(answered.open()) << "the socket of an answered watch was shut down";
+  EXPECT_TRUE(dog.disarm(tickets[1]));
+  ASSERT_EQ(fake.calls().size(), 1u);
+  EXPECT_EQ(fake.calls()[0].sessions.size(), 2u);
+}
+
+// Issue 20's review: an answer is not held up by the check of another database's watches (each
+// is checked in turn on the watchdog's one thread, and a check may take seconds): neither by one
+// that came before its own check (host=a's, done) nor by one before it (host=c's, not started).
+TEST(AnswerWatchdog, ADisarmDoesNotWaitForAnotherDatabasesCheck) {
+  Pair a, b, c;
+  FakeCheck fake(/*running=*/true, /*hold=*/true, /*held=*/"host=b");
+  AnswerWatchdog dog(fake.check(), std::chrono::hours(1));
+  const Watched wa = watched(a.watched, 1, "host=a"), wb = watched(b.watched, 2, "host=b");
+  const Watched wc = watched(c.watched, 3, "host=c");
+  const auto tickets = arm_expired(dog, {&wa, &wb, &wc});
+  dog.tick_now();
+  ASSERT_TRUE(fake.called(2)) << "host=b's check never started";  // in order: a, b
+  ASSERT_EQ(fake.calls()[1].conninfo, "host=b");
+  auto disarmed = std::async(std::launch::async, [&] {
+    const bool fired_a = dog.disarm(tickets[0]);
+    const bool fired_c = dog.disarm(tickets[2]);
+    return fired_a || fired_c;
+  });
+  const bool prompt = disarmed.wait_for(seconds(5)) == std::future_status::ready;
+  fake.release();
+  EXPECT_TRUE(prompt) << "disarm() waited for another database's check";
+  EXPECT_FALSE(disarmed.get());
+  EXPECT_FALSE(dog.disarm(tickets[1]));
+  EXPECT_TRUE(a.open());
+  EXPECT_TRUE(b.open());
+  EXPECT_TRUE(c.open());
 }
 
 TEST(AnswerWatchdog, AWatchWithoutAnAnswerThatTheCheckFindsNotRunningIsShutDown) {
