@@ -78,11 +78,11 @@ constexpr const char* kBoundIdleTransactions =
 
 // What the watchdog needs of `c`, opened with `conninfo` (with_connection_defaults()'s): its
 // session asked on itself (kSessionQuery, watched by its pid alone meanwhile), and the check
-// pointed at the server it reached. The session's idle transactions bounded meanwhile
-// (kBoundIdleTransactions), watched the same way.
+// pointed at the server it reached (at its address: the check looks no name up). The session's idle
+// transactions bounded meanwhile (kBoundIdleTransactions), watched the same way.
 Watched watched(pqxx::connection& c, const std::string& conninfo) {
   Watched w;
-  w.conninfo = check_conninfo(conninfo, c.hostname(), c.port());
+  w.conninfo = check_conninfo(conninfo, c.hostname(), c.port(), peer_address(c.sock()));
   w.session.pid = c.backendpid();
   if (c.sock() >= 0) w.fd = ::fcntl(c.sock(), F_DUPFD_CLOEXEC, 0);
   w.connect_timeout = connect_timeout_of(conninfo);

@@ -1,8 +1,11 @@
 #include "server/store/database/session_check.hpp"
 
 #include <libpq-fe.h>
+#include <netdb.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <sys/ioctl.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -172,7 +175,21 @@ std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::mil
   return running;
 }
 
-std::string check_conninfo(const std::string& conninfo, const char* host, const char* port) {
+std::string peer_address(int fd) {
+  sockaddr_storage a{};
+  socklen_t n = sizeof a;
+  if (fd < 0 || ::getpeername(fd, reinterpret_cast<sockaddr*>(&a), &n) != 0) return {};
+  if (a.ss_family != AF_INET && a.ss_family != AF_INET6) return {};
+  char host[NI_MAXHOST];
+  if (::getnameinfo(reinterpret_cast<sockaddr*>(&a), n, host, sizeof host, nullptr, 0,
+                    NI_NUMERICHOST) != 0) {
+    return {};
+  }
+  return host;
+}
+
+std::string check_conninfo(const std::string& conninfo, const char* host, const char* port,
+                           const std::string& hostaddr) {
   char* error = nullptr;
   PQconninfoOption* options = PQconninfoParse(conninfo.c_str(), &error);
   if (error != nullptr) PQfreemem(error);
@@ -188,7 +205,8 @@ std::string check_conninfo(const std::string& conninfo, const char* host, const 
     const std::string_view key = o->keyword;
     if (key == "host" || key == "port") continue;
     if (o->val == nullptr) continue;
-    if (key == "hostaddr" && std::string_view(o->val).find(',') != std::string_view::npos) {
+    if (key == "hostaddr" &&
+        (!hostaddr.empty() || std::string_view(o->val).find(',') != std::string_view::npos)) {
       continue;
     }
     add(key, o->val);
@@ -196,6 +214,7 @@ std::string check_conninfo(const std::string& conninfo, const char* host, const 
   PQconninfoFree(options);
   if (host != nullptr && host[0] != '\0') add("host", host);
   if (port != nullptr && port[0] != '\0') add("port", port);
+  if (!hostaddr.empty()) add("hostaddr", hostaddr);
   return out;
 }
 

@@ -28,15 +28,23 @@ extern const char* const kSessionQuery;
 // tells nothing of the watched one by itself), a failed query, or a slow server: one that has
 // answered the check's connection but not given the verdict within the budget (loaded, or
 // waiting on a lock), given up to kSlowBudgetFactor times the budget first. Never longer than
-// that (name resolution aside).
+// that (no name resolution with check_conninfo()'s hostaddr).
 inline constexpr int kSlowBudgetFactor = 3;
 std::vector<bool> sessions_may_run(const std::string& conninfo, std::chrono::milliseconds budget,
                                    const std::vector<Session>& sessions);
 
 // `conninfo` (a URL or key=value) as key=value pointed at the server a connection of it reached:
-// `host` and `port` (libpq's PQhost / PQport of that connection) instead of its lists; a list of
-// hostaddr dropped (one is kept). Unchanged when libpq cannot parse it.
-std::string check_conninfo(const std::string& conninfo, const char* host, const char* port);
+// `host` and `port` (libpq's PQhost / PQport of that connection) instead of its lists, and that
+// connection's `hostaddr` (peer_address(); empty: none, a Unix socket) instead of its own, so that
+// the check looks no name up (libpq resolves no `host` given a `hostaddr`, and keeps `host` for
+// TLS's verification and the password file); a list of hostaddr dropped (one is kept) when
+// `hostaddr` is empty. Unchanged when libpq cannot parse it.
+std::string check_conninfo(const std::string& conninfo, const char* host, const char* port,
+                           const std::string& hostaddr);
+
+// The numeric address (as libpq's hostaddr takes it) of the peer of TCP socket `fd`: the server
+// a connection reached. Empty for another socket (a Unix one) or when it cannot be known.
+std::string peer_address(int fd);
 
 // A conninfo's connect_timeout in seconds, as libpq takes it (PGCONNECT_TIMEOUT when it sets
 // none; at least 2 when set; 0: none).

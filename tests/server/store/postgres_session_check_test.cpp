@@ -4,9 +4,10 @@
 // longer, gone, or the same pid with another backend_start (a reused pid): not running. A server
 // behind a silent path is unreachable within the budget; one that refuses reaches no verdict
 // (CheckRefused, naming the database); a slow one (answering, its verdict held up on a lock) is
-// given longer and then reaches no verdict either.
+// given longer and then reaches no verdict either. The check looks no name up.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netdb.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -108,6 +109,25 @@ void hold_up_the_check(Connection& locker) {
   locker.exec("SET allow_system_table_mods = on");
   locker.exec("BEGIN");
   locker.exec("ALTER VIEW pg_catalog.pg_stat_activity SET (security_barrier = false)");
+}
+
+// A TCP connection to `port` on `host` by its name (getaddrinfo, each address in turn); -1 when
+// none is made.
+int connect_by_name(const std::string& host, const std::string& port) {
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  if (::getaddrinfo(host.c_str(), port.c_str(), &hints, &found) != 0) return -1;
+  int fd = -1;
+  for (const addrinfo* a = found; a != nullptr && fd < 0; a = a->ai_next) {
+    fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd >= 0 && ::connect(fd, a->ai_addr, a->ai_addrlen) != 0) {
+      ::close(fd);
+      fd = -1;
+    }
+  }
+  ::freeaddrinfo(found);
+  return fd;
 }
 
 TEST_F(PostgresSessionCheck, ASessionRunningAStatementMayRunAndAnIdleOneDoesNot) {
@@ -269,6 +289,48 @@ TEST_F(PostgresSessionCheck, ASlowServersVerdictPastTheBudgetCounts) {
   std::vector<bool> verdict;
   EXPECT_NO_THROW(verdict = done.get());
   EXPECT_EQ(verdict, std::vector<bool>{true});
+}
+
+// Issue 20's review: the check looks no name up (a lookup the budget would not bound). The
+// watched connection reached its server by name; the check's conninfo has the address it reached
+// as hostaddr, and a check by it reaches that server even when the name resolves to nothing.
+TEST_F(PostgresSessionCheck, TheCheckGoesToTheAddressTheWatchedConnectionReached) {
+  pingpong::testing::BlackholeProxy proxy(server_->socket_path());  // forwarding
+  const std::string port = std::to_string(proxy.port());
+  const int fd = connect_by_name("localhost", port);
+  ASSERT_GE(fd, 0) << "localhost:" << port;
+  const std::string address = peer_address(fd);
+  ::close(fd);
+  EXPECT_EQ(address, "127.0.0.1");
+  const std::string by_name = "postgresql://pingpong@localhost:" + port + "/postgres";
+  const std::string checked = check_conninfo(by_name, "localhost", port.c_str(), address);
+  EXPECT_NE(checked.find("host='localhost'"), std::string::npos) << checked;
+  EXPECT_NE(checked.find("hostaddr='127.0.0.1'"), std::string::npos) << checked;
+  auto control = open_postgres(server_->url());
+  auto c = open_postgres(server_->url());
+  const Session s = session_of(*c);
+  const Busy sleeping(*c, *control, s.pid);
+  ASSERT_TRUE(eventually(*control, activity(s.pid, kActive)));
+  const std::string nowhere =
+      "host=no-such-host.invalid port=" + port + " user=pingpong dbname=postgres";
+  const std::string unresolved =
+      check_conninfo(nowhere, "no-such-host.invalid", port.c_str(), address);
+  EXPECT_EQ(sessions_may_run(unresolved, kBudget, {s}), std::vector<bool>{true}) << unresolved;
+}
+
+// The address reached replaces the conninfo's own hostaddr (a list of them included); a
+// connection over a Unix socket has none to carry, and the conninfo keeps its host alone.
+TEST(SessionCheckConninfo, TheAddressReachedIsTheHostaddr) {
+  EXPECT_EQ(check_conninfo("host=db,db2 hostaddr=10.0.0.1,10.0.0.2 dbname=games", "db", "5432",
+                           "192.0.2.7"),
+            "dbname='games' host='db' port='5432' hostaddr='192.0.2.7'");
+  int fds[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds), 0);
+  EXPECT_EQ(peer_address(fds[0]), "");
+  ::close(fds[0]);
+  ::close(fds[1]);
+  EXPECT_EQ(check_conninfo("host=/tmp port=5432 dbname=games", "/tmp", "5432", ""),
+            "dbname='games' host='/tmp' port='5432'");
 }
 
 }  // namespace
