@@ -171,10 +171,37 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
 // what the committed rallies left (`row`: the writer's, as row_as_written reads them). Fenced as a
 // rally is: a match another server aborted meanwhile keeps what it found (its sweep ended the
 // stream after the stored rally). Replayed, it finds nothing the second time.
+//
+// On PostgreSQL the lost COMMIT may still be running on the server (waiting for a synchronous
+// standby, a stalled disk) when this runs: its rows are not committed yet, so a DELETE would find
+// nothing and the COMMIT land after it. That transaction updated the match row (write_rally), so
+// the row's lock, taken first, waits for it to end: committed, the statements after the lock see
+// what it wrote (READ COMMITTED: a new snapshot each); rolled back, there is nothing to take out.
+// The wait has no bound of the store's own: a COMMIT the server runs needs no client, and ends
+// once the server has made it durable (its disk, the synchronous standbys it waits for), or when
+// the session is ended (pg_terminate_backend, a restart); a transaction whose COMMIT never reached
+// the server is idle in it, and idle_in_transaction_session_timeout ends it (3 times the answer
+// wait, at least 5 s: database/postgres.hpp). Giving up sooner would not help: the match's later
+// writes (its mark, the rest of its stream) update that row or insert by that key, and wait for
+// the same transaction. Meanwhile this server's writes (its heartbeat too) wait: past the lease
+// another server aborts its matches, and this one, fenced, keeps what that sweep found. SQLite has
+// one writer: nothing of an earlier transaction can be running.
 void take_out_rally(Store::Impl& store, database::Connection& db, std::int64_t match_id, int rally,
                     std::optional<std::int64_t> first_seq, const RowTotals& row) {
   if (store.fenced(match_id)) return;
   database::Transaction tx(db);
+  if (store.fencing()) {
+    auto& lock = store.writer_.stmt(db, std::string("SELECT id FROM matches WHERE id = ?") +
+                                            store.fence_where() + " FOR UPDATE");
+    lock.bind(1, match_id);
+    lock.bind(2, store.server_id_);
+    const bool ours = lock.step();
+    lock.reset();
+    if (!ours) {
+      store.fence(match_id);  // another server's abort: the row and stream stay as it left them
+      return;
+    }
+  }
   auto& del = store.writer_.stmt(db, "DELETE FROM rallies WHERE match_id = ? AND idx = ?");
   del.bind(1, match_id);
   del.bind(2, rally);
@@ -482,11 +509,15 @@ void MatchWriter::on_point(const match::PointEvent& p) {
     throw;
   } catch (const std::exception& e) {
     if (doubt) {  // not played, as the match's end will say: what it wrote is taken out
+      // Its replay found the database away past outage_wait or lost it again (unavailable), or
+      // ran and failed (a statement's error): the log says which, with the error's text.
+      const bool unavailable = dynamic_cast<const StoreUnavailable*>(&e) != nullptr;
       spdlog::warn(
-          "store: {}: match {} rally {}: the connection was lost during its commit and the "
-          "database did not answer again in time; it is not played, and taken out once the "
-          "database is back if it was written",
-          store->file_.string(), id, rally.rally.index);
+          "store: {}: match {} rally {}: the connection was lost during its commit, and its "
+          "replay {}: {}; it is not played, and taken out once the database is back if it was "
+          "written",
+          store->file_.string(), id, rally.rally.index,
+          unavailable ? "did not reach the database" : "failed", e.what());
       std::optional<std::int64_t> first_seq;
       if (rally.events) first_seq = rally.events->first_seq;
       const RowTotals row{rallies_,           robot_strikes_, returns_, landed_,
@@ -495,7 +526,18 @@ void MatchWriter::on_point(const match::PointEvent& p) {
           [store, id, index = rally.rally.index, first_seq, row](database::Connection& db) {
             take_out_rally(*store, db, id, index, first_seq, row);
           },
-          Replay::kDeferred);
+          Replay::kDeferred,
+          // Not made: what the lost COMMIT wrote stays, but for its stream, which the match's
+          // later parts replace from their first seq on (write_part): the stored stream is
+          // still the one sent.
+          [where = store->file_.string(), id, index = rally.rally.index](const std::string& why) {
+            spdlog::error(
+                "store: {}: match {} rally {}: not taken out ({}): if its lost COMMIT wrote it, "
+                "the rally, its strikes and its totals in the match row stay stored though the "
+                "match's end says it was not played (docs/operations.md); its stream is stored "
+                "as it was sent",
+                where, id, index, why);
+          });
     }
     throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +
                      std::to_string(rally.rally.index) + ": a write failed: " + e.what());

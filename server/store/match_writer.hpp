@@ -12,7 +12,11 @@
 // COMMIT and no replay resolved it (the database not back within outage_wait), the rally is not
 // played (no point, the match fails, its end leaves the rally out), and what that COMMIT may have
 // written is taken out once the database is back, found by its key (match, rally): the stored
-// row, rallies and stream then say what the match's end announced.
+// row, rallies and stream then say what the match's end announced. On PostgreSQL the take-out
+// first locks the match row, so a lost COMMIT still running on the server is waited for, then
+// taken out. A take-out not made is logged (an error naming the match and rally): the rally may
+// stay in the rallies table and the row, but the stream is still stored as sent, since the
+// match's later parts replace what is stored from their first seq on (Store::Impl::write_part).
 //
 // The row as written (issue 20): the writer keeps what its committed writes left in the row
 // (the score, the running totals, the games) and its ends, so row_as_written() answers the row

@@ -118,6 +118,19 @@ void Store::Impl::write_part(database::Connection& db, std::int64_t match_id,
       return;                       // tx rolls back
     }
   }
+  if (player) {
+    // The player's parts are written in seq order by this server alone (fenced above), so what is
+    // stored from this part's first seq on can only be what a lost COMMIT of this match wrote: a
+    // rally not played, whose envelopes this part carries as they were sent (the point left out,
+    // its seq the next envelope's). Its take-out (match_writer.cpp) deletes that part; when the
+    // take-out was not made (dropped, failed), replacing it here still stores each seq once, as
+    // the watchers got it, and no key is written twice. Nothing to delete otherwise.
+    auto& stale =
+        writer_.stmt(db, "DELETE FROM match_events WHERE match_id = ? AND first_seq >= ?");
+    stale.bind(1, match_id);
+    stale.bind(2, part.first_seq);
+    stale.exec();
+  }
   insert_events(db, match_id, part);
   if (!notice.empty()) notify(db, {notice});
   tx.commit();

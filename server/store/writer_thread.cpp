@@ -59,6 +59,9 @@ void WriterThread::run() {
           "store: {}: {} write(s) not made: the database was unavailable until the stop "
           "({})",
           where_, deferred_.size(), down_why_);
+      for (const Queued& d : deferred_) {
+        if (d.dropped) d.dropped("the database was unavailable until the stop (" + down_why_ + ")");
+      }
     }
   }
   if (down_ && failed_in_outage_ > 0) {
@@ -76,7 +79,11 @@ void WriterThread::report(Queued& q, std::exception_ptr error) {
     return;
   }
   const std::string why = what_of(error);
-  if (!down_) spdlog::error("store: {}: a write failed: {}", where_, why);
+  if (q.dropped) {
+    q.dropped(why);
+  } else if (!down_) {
+    spdlog::error("store: {}: a write failed: {}", where_, why);
+  }
   std::lock_guard lock(mutex_);
   if (error_.empty()) error_ = why;
 }
@@ -250,10 +257,11 @@ void WriterThread::enqueue(Queued q) {
   wake_.notify_one();
 }
 
-void WriterThread::post(Job job, Replay replay) {
+void WriterThread::post(Job job, Replay replay, Dropped dropped) {
   Queued q;
   q.job = std::move(job);
   q.replay = replay;
+  q.dropped = std::move(dropped);
   enqueue(std::move(q));
 }
 

@@ -62,8 +62,13 @@ class WriterThread {
   // connection is replaced by one of connect()'s, stored in `db`.
   void start(std::unique_ptr<database::Connection>& db, Connect connect = {},
              std::chrono::milliseconds outage_wait = std::chrono::seconds(10));
-  // Queues a job. A job that throws is printed on standard error and reported by flush().
-  void post(Job job, Replay replay = Replay::kIfNotCommitted);
+  // Why a posted job was not made, for good: it threw (a statement's error), its connection was
+  // lost under it kLossesPerJob times, no room was left to keep it through an outage, or the
+  // database was still unavailable at the stop.
+  using Dropped = std::function<void(const std::string& why)>;
+  // Queues a job. A job that throws is printed on standard error and reported by flush(); with
+  // `dropped`, that is told instead of the line on standard error (flush() still reports it).
+  void post(Job job, Replay replay = Replay::kIfNotCommitted, Dropped dropped = {});
   // A job that takes many items at once (PostgreSQL's notices: one statement for several).
   using BatchJob = std::function<void(database::Connection&, const std::vector<std::string>&)>;
   // Queues `item` for `run`: added to the last queued job when that is a batch of the same
@@ -134,6 +139,7 @@ class WriterThread {
     const void* batch_kind = nullptr;
     // call()'s: handed the failure (not printed); a posted job's goes to the log and flush().
     std::function<void(std::exception_ptr)> failed;
+    Dropped dropped;  // post()'s: told a posted job's failure, which it logs
   };
   enum class Outcome { kDone, kFailed, kLost };
 
