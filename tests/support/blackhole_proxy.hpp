@@ -11,6 +11,12 @@
 // forwarding new ones: one path of several going silent (a stuck NAT entry), the way back to the
 // database fine for a new connection.
 //
+// refuse() closes each new connection as soon as it is accepted (the database's port answers and
+// hangs up: a connection attempt fails at once), and abandon_open_connections() ends the client
+// side of the connections open now while their server side stays open, never read nor written,
+// until the proxy is destroyed: the client sees its connection end, the database's session behind
+// it sees nothing and goes on (a COMMIT it runs finishes and holds its locks until then).
+//
 // It listens on 127.0.0.1, a free port (port()), and forwards only the connections of this
 // process's user (their socket's owner in /proc/net/tcp): the server behind it trusts whoever
 // reaches its socket, and other users of the machine must not reach it through the port.
@@ -67,6 +73,7 @@ class BlackholeProxy {
     wake();
     thread_.join();
     for (auto& p : pairs_) close_pair(p);
+    for (const int s : abandoned_) ::close(s);
     ::close(listener_);
     ::close(wake_[0]);
     ::close(wake_[1]);
@@ -88,6 +95,19 @@ class BlackholeProxy {
     const int asked = ++silence_asked_;
     wake();
     silenced_.wait(lock, [&] { return silence_done_ >= asked; });
+  }
+  // Closes new connections as soon as they are accepted (true), or forwards them again (false).
+  void refuse(bool on) {
+    refusing_ = on;
+    wake();
+  }
+  // Ends the client side of the connections open now, from the return on; their server side
+  // stays open and silent until the proxy is destroyed. New ones are handled as usual.
+  void abandon_open_connections() {
+    std::unique_lock lock(silence_mutex_);
+    const int asked = ++abandon_asked_;
+    wake();
+    silenced_.wait(lock, [&] { return abandon_done_ >= asked; });
   }
   // How many connections it accepted (refused ones included).
   int accepted() const { return accepted_; }
@@ -170,6 +190,15 @@ class BlackholeProxy {
           silence_done_ = silence_asked_;
           silenced_.notify_all();
         }
+        if (abandon_done_ < abandon_asked_) {
+          for (auto& p : pairs_) {
+            if (p.server >= 0) abandoned_.push_back(p.server);
+            p.server = -1;
+            close_pair(p);
+          }
+          abandon_done_ = abandon_asked_;
+          silenced_.notify_all();
+        }
       }
       const bool holding = blackholed_;
       if (!holding) {  // forwarding again: what was accepted meanwhile is connected now
@@ -198,7 +227,7 @@ class BlackholeProxy {
         const int c = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
         if (c >= 0) {
           ++accepted_;
-          if (!own_user(c)) {
+          if (!own_user(c) || refusing_) {
             ::close(c);
           } else {
             Pair p;
@@ -232,11 +261,14 @@ class BlackholeProxy {
   int wake_[2] = {-1, -1};
   std::atomic<bool> blackholed_{false};
   std::atomic<bool> stopping_{false};
+  std::atomic<bool> refusing_{false};
+  std::vector<int> abandoned_;  // the server side of abandoned connections (the thread's)
   std::atomic<int> accepted_{0};
   std::vector<Pair> pairs_;  // the proxy's thread's
   std::mutex silence_mutex_;
   std::condition_variable silenced_;
   int silence_asked_ = 0, silence_done_ = 0;  // silence_open_connections()'s, under the mutex
+  int abandon_asked_ = 0, abandon_done_ = 0;  // abandon_open_connections()'s, under the mutex
   std::thread thread_;
 };
 

@@ -21,4 +21,7 @@ if(_pingpong_have_postgres)
   # stored), a match end whose COMMIT is in doubt ending once for the other server, and a rally
   # whose COMMIT is in doubt past --db-outage-wait taken out once the database is back.
   pingpong_test(peer_feed_outage_test SOURCES peer_feed_outage_test.cpp LIBS pingpong_service)
+  # peer_feed_takeout_test: that rally's take-out when its lost COMMIT is still pending as it runs
+  # (it waits for it), and when it fails (the later stream parts still store the stream as sent).
+  pingpong_test(peer_feed_takeout_test SOURCES peer_feed_takeout_test.cpp LIBS pingpong_service)
 endif()
