@@ -146,8 +146,12 @@ StrikeProblem::StrikeProblem(const StrikeModel& model, const BallState& incoming
                              const Vec2& target, std::span<const Objective> objectives,
                              bool require_legal_landing, InfeasiblePolicy policy,
                              std::optional<RobotStart> robot_start, bool serve)
-    : model_(model), incoming_(model.flight, incoming), target_(target),
-      require_legal_landing_(require_legal_landing), serve_(serve), policy_(policy),
+    : model_(model),
+      incoming_(model.flight, incoming),
+      target_(target),
+      require_legal_landing_(require_legal_landing),
+      serve_(serve),
+      policy_(policy),
       robot_start_(robot_start) {
   if (objectives.size() > kMaxObjectives) {
     throw std::invalid_argument("objectives: at most 16 terms");
@@ -223,8 +227,7 @@ namespace {
 // time by about as much, so Newton on z from the unperturbed landing converges in a step or two
 // (to 1e-12 s; a bracketed search costs about seven evaluations and stops at 1e-10 s). It must
 // stay close and descending, else the bracketed search decides.
-std::optional<double> landing_time_near(const LinearFlight& flight, double guess,
-                                        double max_time) {
+std::optional<double> landing_time_near(const LinearFlight& flight, double guess, double max_time) {
   double t = guess;
   Vec3 pos, vel;
   for (int i = 0; i < 4 && guess > 0.0; ++i) {
@@ -259,7 +262,7 @@ struct LandingPath {
 // way. One contact a parameter and one or two series sums in all, instead of a flight and a
 // landing solve a parameter. A parameter whose contact fails on both sides gets a zero column.
 // False when a tangent is not available.
-bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p,
+bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p, const Vec3& normal,
                       const BallState& before, const BallState& struck, const LandingPath& path,
                       LandingJacobian* jacobian) {
   using Tangents = LinearFlight::Tangents;
@@ -270,7 +273,21 @@ bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p,
   const StrikeModel& model = problem.model();
   const int dims = problem.dims();
   jacobian->setZero();
-  const Vec3 normal = problem.normal(p);  // moves with the face's angles (k = 4, 5) alone
+  // `normal` (fly's n(ψ, θ) of p) moves with the face's angles (k = 4, 5) alone: a perturbed
+  // angle's normal needs that angle's sine and cosine only, the other's are p's (the same
+  // products in the same order as robot::racket_normal, so the same bits).
+  double sin_yaw = 0.0, cos_yaw = 1.0, sin_pitch = 0.0, cos_pitch = 1.0;
+  if (dims == kWristDims) {
+    sin_yaw = std::sin(p[4]);
+    cos_yaw = std::cos(p[4]);
+    sin_pitch = std::sin(p[5]);
+    cos_pitch = std::cos(p[5]);
+  }
+  auto face = [&](int k, double angle) {
+    if (k == 4) return Vec3(std::sin(angle) * cos_pitch, std::cos(angle) * cos_pitch, sin_pitch);
+    const double c = std::cos(angle);
+    return Vec3(sin_yaw * c, cos_yaw * c, std::sin(angle));
+  };
   Tangents dx0 = Tangents::Zero(), dv0 = dx0, dspin = dx0;
   double steps[kWristDims] = {};
   bool column[kWristDims] = {};
@@ -279,7 +296,7 @@ bool tangent_jacobian(const StrikeProblem& problem, const StrikeVector& p,
     auto contact = [&](const StrikeVector& q) {
       BallState b = before;
       if (k == 0) problem.incoming().kinematics_at(q[0], &b.position, &b.velocity);
-      return physics::apply_contact(b, k >= 4 ? problem.normal(q) : normal, strike_velocity(q),
+      return physics::apply_contact(b, k >= 4 ? face(k, q[k]) : normal, strike_velocity(q),
                                     model.racket);
     };
     StrikeVector q = p;
@@ -354,8 +371,7 @@ bool StrikeProblem::landing_only(const StrikeVector& p, double t_first, double t
   BallState before;
   before.spin = incoming_.initial().spin;
   incoming_.kinematics_at(p[0], &before.position, &before.velocity);
-  const auto struck =
-      physics::apply_contact(before, normal(p), strike_velocity(p), model_.racket);
+  const auto struck = physics::apply_contact(before, normal(p), strike_velocity(p), model_.racket);
   if (!struck) return false;
   const LinearFlight out(model_.flight, *struck);
   const auto land = landing_time_near(out, t_first, model_.max_flight_time);
@@ -408,8 +424,8 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   }
   o->normal = normal(p);
   // Rule 3: the ball approaches the racket: (v(T) − v_r)·n < 0 (for n = ŷ, v_y(T) − v_yr).
-  const double approach = wrist ? (o->before.velocity - racket).dot(o->normal)
-                                : o->before.velocity.y() - racket.y();
+  const double approach =
+      wrist ? (o->before.velocity - racket).dot(o->normal) : o->before.velocity.y() - racket.y();
   if (!(approach < 0.0)) return fail(Infeasibility::kNotApproaching, approach + 1e-3);
   // Rule 5: the robot can get there from where it is, in time, and stop inside its travel.
   if (robot_start_) {
@@ -521,7 +537,8 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
       return;
     }
   }
-  if (need_sensitivity && tangent_jacobian(*this, p, o->before, o->after, path, &o->jacobian)) {
+  if (need_sensitivity &&
+      tangent_jacobian(*this, p, o->normal, o->before, o->after, path, &o->jacobian)) {
     // By the flights' tangents (the landing's Jacobian comes with them).
     o->has_jacobian = true;
     o->sensitivity = jacobian_sensitivity(*this, o->jacobian);
@@ -557,7 +574,8 @@ void StrikeProblem::fly(const StrikeVector& p, bool need_max_height, bool need_s
   o->terms = terms;
   o->cost = o->error + terms;
   if (need_jacobian && !need_sensitivity && o->cost < cutoff) {
-    o->has_jacobian = tangent_jacobian(*this, p, o->before, o->after, path, &o->jacobian);
+    o->has_jacobian =
+        tangent_jacobian(*this, p, o->normal, o->before, o->after, path, &o->jacobian);
   }
 }
 
