@@ -393,12 +393,14 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
       planner::Vec2 rates = planner::Vec2::Zero();
       current->plan.motion->state_at(t, &racket.position, &racket.velocity, nullptr);
       current->plan.motion->angles_at(t, &racket.angles, &rates);
+      // The wrist replans only at rest (its moves are rest to rest, ≤ 0.1 s): while it turns,
+      // the swing is not checked either (a check that finds it off could not act).
+      if (rates.norm() > 0.0) continue;
       const Believed b = believe(model, from, strike_of(current->plan, current->origin - origin),
                                  turn->intent.target);
       const bool fits = b.lands && b.offset <= current->believed.offset + sensing.replan_distance &&
                         (b.landing - current->believed.landing).norm() <= sensing.replan_landing;
-      // The wrist replans only at rest (its moves are rest to rest, ≤ 0.1 s).
-      if (fits || rates.norm() > 0.0) continue;
+      if (fits) continue;
       still = b;
     }
     planner::PlanRequest request;
