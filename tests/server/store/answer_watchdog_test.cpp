@@ -248,8 +248,8 @@ TEST(AnswerWatchdog, TheExpiredWatchesOfOneDatabaseAreCheckedTogether) {
   AnswerWatchdog dog(fake.check(), std::chrono::hours(1));
   const Watched wa = watched(a.watched, 1), wb = watched(b.watched, 2);
   const Watched wc = watched(c.watched, 3, "host=other");
-  const auto ta = dog.arm(wa), tb = dog.arm(wb), tc = dog.arm(wc);
-  std::this_thread::sleep_for(wa.wait + milliseconds(50));  // every deadline past (steady clock)
+  const auto tickets = arm_expired(dog, {&wa, &wb, &wc});
+  const auto ta = tickets[0], tb = tickets[1], tc = tickets[2];
   EXPECT_TRUE(fake.calls().empty()) << "checked before the tick";
   dog.tick_now();
   ASSERT_TRUE(fake.called(1));
@@ -333,19 +333,27 @@ TEST(AnswerWatchdog, ACheckMayTakeTheConnectTimeoutAtMostTheWait) {
   EXPECT_EQ(check_budget(w), milliseconds(3000));
 }
 
-// A watch without a deadline (tcp_user_timeout=0) or a socket is never armed, never checked.
+// A watch without a deadline (tcp_user_timeout=0) or a socket is never armed, never checked: a
+// watch armed after it, checked and shut down, tells that the watchdog went past it.
 TEST(AnswerWatchdog, AWatchWithoutAWaitIsNeverChecked) {
-  Pair pair;
+  Pair pair, later;
   FakeCheck fake(/*running=*/false);
   AnswerWatchdog dog(fake.check(), kTick);
   Watched w = watched(pair.watched, 42);
   w.wait = milliseconds(0);
+  Watched no_socket = watched(-1, 43);
   {
-    Watch watch(dog, w);
-    std::this_thread::sleep_for(milliseconds(200));
+    Watch watch(dog, w), without(dog, no_socket);
+    const Watched sentinel = watched(later.watched, 44);
+    Watch after(dog, sentinel);
+    EXPECT_TRUE(later.peer_sees_end(seconds(5))) << "the watch armed after it was not checked";
     EXPECT_FALSE(watch.end());
+    EXPECT_FALSE(without.end());
+    EXPECT_TRUE(after.end());
   }
-  EXPECT_TRUE(fake.calls().empty());
+  ASSERT_EQ(fake.calls().size(), 1u);
+  ASSERT_EQ(fake.calls()[0].sessions.size(), 1u);
+  EXPECT_EQ(fake.calls()[0].sessions[0].pid, 44);
   EXPECT_TRUE(pair.open());
 }
 

@@ -4,7 +4,8 @@
 // longer, gone, or the same pid with another backend_start (a reused pid): not running. A server
 // behind a silent path is unreachable within the budget; one that refuses reaches no verdict
 // (CheckRefused, naming the database); a slow one (answering, its verdict held up on a lock) is
-// given longer and then reaches no verdict either. The check looks no name up.
+// given longer and then reaches no verdict either. The check looks no name up. Each test waits for
+// the states it needs by asking pg_stat_activity, never by sleeping.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netdb.h>
@@ -72,6 +73,8 @@ class PostgresSessionCheck : public ::testing::Test {
            where;
   }
   static constexpr const char* kActive = "state = 'active'";
+  static constexpr const char* kIdleOverASecond =
+      "state = 'idle' AND state_change < clock_timestamp() - interval '1 second'";
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
 };
 std::unique_ptr<pingpong::testing::PostgresServer> PostgresSessionCheck::server_;
@@ -131,15 +134,16 @@ int connect_by_name(const std::string& host, const std::string& port) {
 }
 
 TEST_F(PostgresSessionCheck, ASessionRunningAStatementMayRunAndAnIdleOneDoesNot) {
+  auto control = open_postgres(server_->url());
   auto busy = open_postgres(server_->url());
   auto idle = open_postgres(server_->url());
   const Session b = session_of(*busy), i = session_of(*idle);
   ASSERT_NE(b.pid, 0);
   ASSERT_FALSE(b.backend_start.empty());
-  auto sleeping = std::async(std::launch::async, [&] { busy->exec("SELECT pg_sleep(3)"); });
-  std::this_thread::sleep_for(milliseconds(1500));  // the idle one idle for more than 1 s
+  const Busy sleeping(*busy, *control, b.pid);
+  ASSERT_TRUE(eventually(*control, activity(b.pid, kActive)));
+  ASSERT_TRUE(eventually(*control, activity(i.pid, kIdleOverASecond)));
   EXPECT_EQ(check({b, i}), (std::vector<bool>{true, false}));
-  sleeping.get();
 }
 
 // Review finding 3: a statement that has just ended shows idle while its answer may still be on
@@ -159,7 +163,8 @@ TEST_F(PostgresSessionCheck, ASessionIdleForLessThanASecondMayRun) {
     EXPECT_EQ(may, std::vector<bool>{true});
   }
   ASSERT_TRUE(timely) << "no check within 500 ms of the statement's end in 20 tries";
-  std::this_thread::sleep_for(milliseconds(1300));
+  auto control = open_postgres(server_->url());
+  ASSERT_TRUE(eventually(*control, activity(s.pid, kIdleOverASecond)));
   EXPECT_EQ(check({s}), std::vector<bool>{false});
 }
 
@@ -168,16 +173,19 @@ TEST_F(PostgresSessionCheck, ASessionThatIsNotTrackedMayRun) {
   auto c = open_postgres(server_->url());
   const Session s = session_of(*c);
   c->exec("SET track_activities = off");  // the test's role is a superuser
-  std::this_thread::sleep_for(milliseconds(1300));
+  // Its state 'disabled' once the SET has ended: no more to wait for (it has no idle time).
+  auto control = open_postgres(server_->url());
+  ASSERT_TRUE(eventually(*control, activity(s.pid, "state = 'disabled'")));
   EXPECT_EQ(check({s}), std::vector<bool>{true});
 }
 
 // Review finding 4: the pid alone may be another session's (reused): the backend_start tells.
 TEST_F(PostgresSessionCheck, ASessionIsItsPidAndItsBackendStart) {
+  auto control = open_postgres(server_->url());
   auto c = open_postgres(server_->url());
   const Session s = session_of(*c);
-  auto sleeping = std::async(std::launch::async, [&] { c->exec("SELECT pg_sleep(2)"); });
-  std::this_thread::sleep_for(milliseconds(300));
+  const Busy sleeping(*c, *control, s.pid);
+  ASSERT_TRUE(eventually(*control, activity(s.pid, kActive)));
   Session reused = s;
   reused.backend_start = "2000-01-01 00:00:00.000000";
   Session pid_only = s;
@@ -185,7 +193,6 @@ TEST_F(PostgresSessionCheck, ASessionIsItsPidAndItsBackendStart) {
   Session gone;
   gone.pid = 999999;
   EXPECT_EQ(check({s, reused, pid_only, gone}), (std::vector<bool>{true, false, true, false}));
-  sleeping.get();
 }
 
 // Review finding 1: a check on a silent path gives up within its budget (the connection is
