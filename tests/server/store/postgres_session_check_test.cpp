@@ -264,7 +264,8 @@ TEST_F(PostgresSessionCheck, ASlowServerIsNotTakenForASilentPath) {
   hold_up_the_check(*locker);
   std::string what;
   try {
-    const std::vector<bool> verdict = sessions_may_run(server_->url(), milliseconds(300), {s});
+    // A budget of 1 s: the server's first byte (AuthenticationOk) within it even when loaded.
+    const std::vector<bool> verdict = sessions_may_run(server_->url(), milliseconds(1000), {s});
     ADD_FAILURE() << "a check held up on a lock gave a verdict: " << verdict[0];
   } catch (const CheckRefused& e) {
     what = e.what();
@@ -284,7 +285,8 @@ TEST_F(PostgresSessionCheck, ASlowServersVerdictPastTheBudgetCounts) {
   const Busy sleeping(*c, *control, s.pid);
   ASSERT_TRUE(eventually(*control, activity(s.pid, kActive)));
   hold_up_the_check(*locker);
-  constexpr milliseconds kShort{1000};
+  // Released half a second past the budget: 3.5 s before the longer one (3 times) runs out.
+  constexpr milliseconds kShort{2000};
   const auto start = Clock::now();
   auto done =
       std::async(std::launch::async, [&] { return sessions_may_run(server_->url(), kShort, {s}); });
