@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <libpq-fe.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,11 +12,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <mutex>
 #include <optional>
 #include <pqxx/pqxx>
 #include <string_view>
 #include <system_error>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "server/store/database/answer_watchdog.hpp"
@@ -72,9 +75,33 @@ std::string no_answer(const Watched& w) {
 // something set it before: the server's configuration, ALTER DATABASE / ROLE … SET, the URL's
 // `options=-c …` or PGOPTIONS (its source is then not 'default'). A session-level setting: a
 // transaction-pooling proxy would carry it to other clients' sessions (docs/operations.md).
+// Answers the value in effect and its source.
 constexpr const char* kBoundIdleTransactions =
-    "SELECT set_config('idle_in_transaction_session_timeout', $1, false) FROM pg_settings "
-    "WHERE name = 'idle_in_transaction_session_timeout' AND source = 'default'";
+    "SELECT CASE WHEN source = 'default' "
+    "THEN set_config('idle_in_transaction_session_timeout', $1, false) ELSE setting END, source "
+    "FROM pg_settings WHERE name = 'idle_in_transaction_session_timeout'";
+
+// A timeout turned off where the store does not override it (source not 'default': the server's
+// configuration file, ALTER SYSTEM / DATABASE / ROLE, PGOPTIONS, the URL's options) leaves a
+// session orphaned behind a silent path holding a replayed write's rows for as long as the path
+// holds it. Possibly on purpose (a transaction-pooling proxy, docs/operations.md), so said, not
+// refused: once per conninfo in the process (its connections are opened again after each loss).
+void warn_if_idle_transactions_unbounded(const std::string& conninfo, const pqxx::result& r) {
+  if (r.size() != 1 || r[0][0].is_null() || std::string_view(r[0][0].c_str()) != "0") return;
+  static std::mutex mutex;
+  static std::unordered_set<std::string> warned;
+  {
+    const std::lock_guard lock(mutex);
+    if (!warned.insert(conninfo).second) return;
+  }
+  spdlog::warn(
+      "store: PostgreSQL's idle_in_transaction_session_timeout is 0 (off), set by its {} (the "
+      "store sets it only where nothing else did): a session left behind a network path gone "
+      "silent keeps the rows of a write the store replays locked for as long as that path holds "
+      "it; unless a transaction-pooling proxy is in between, set it (ALTER ROLE … SET "
+      "idle_in_transaction_session_timeout = '30s'; docs/operations.md)",
+      r[0][1].is_null() ? "configuration" : r[0][1].c_str());
+}
 
 // What the watchdog needs of `c`, opened with `conninfo` (with_connection_defaults()'s): its
 // session asked on itself (kSessionQuery, watched by its pid alone meanwhile), and the check
@@ -89,13 +116,15 @@ Watched watched(pqxx::connection& c, const std::string& conninfo) {
   w.wait = answer_wait(conninfo);
   try {
     Watch watch(watchdog(), w);
+    pqxx::result bound;
     const pqxx::result r = translated([&] {
       pqxx::nontransaction t(c);
       const std::string idle = std::to_string(idle_transaction_timeout(conninfo).count());
-      t.exec_params(kBoundIdleTransactions, idle);
+      bound = t.exec_params(kBoundIdleTransactions, idle);
       return t.exec(kSessionQuery);
     });
     if (watch.end()) throw Error(no_answer(w));
+    warn_if_idle_transactions_unbounded(conninfo, bound);
     if (r.size() == 1 && !r[0][1].is_null()) {
       w.session.pid = r[0][0].as<int>();
       w.session.backend_start = r[0][1].c_str();

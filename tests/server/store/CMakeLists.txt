@@ -112,12 +112,12 @@ if(_pingpong_have_postgres)
                                   TIMEOUT 120)
   # postgres_idle_transaction_test: idle_in_transaction_session_timeout on the store's connections
   # (postgres.hpp): a rally replayed after a silent path past the old session's locks, which the
-  # timeout releases; the value in effect, one set elsewhere kept; a live session it ends is a
-  # lost connection. A TIMEOUT of 120 s, as postgres_network_test.
+  # timeout releases; the value in effect, one set elsewhere kept (0 warned of, once a URL); a
+  # live session it ends is a lost connection. A TIMEOUT of 120 s, as postgres_network_test.
   add_executable(postgres_idle_transaction_test postgres_idle_transaction_test.cpp)
   target_link_libraries(postgres_idle_transaction_test PRIVATE pingpong_options pingpong_store
-                                                               GTest::gtest GTest::gmock
-                                                               GTest::gtest_main)
+                                                               spdlog::spdlog GTest::gtest
+                                                               GTest::gmock GTest::gtest_main)
   gtest_discover_tests(postgres_idle_transaction_test DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "PINGPONG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                                   TIMEOUT 120)

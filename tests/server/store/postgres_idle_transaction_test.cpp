@@ -8,9 +8,9 @@
 // for as long as the silent path holds that session (in this test: for ever). Through
 // tests/support/blackhole_proxy.hpp, whose silence_open_connections() silences the connections
 // open at the time and forwards new ones. Also: the value in effect on a connection the store
-// opens (at most INT_MAX ms), a value set elsewhere kept, a live session ended by the timeout
-// (FATAL 25P03) a lost connection like any other, never taken for a committed write, and the
-// stats' snapshot, idle between its statements for longer than a short timeout, answered.
+// opens (at most INT_MAX ms), a value set elsewhere kept (one of 0 warned of), a live session ended
+// by the timeout (FATAL 25P03) a lost connection like any other, never taken for a committed write,
+// and the stats' snapshot, idle between its statements for longer than a short timeout, answered.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -29,6 +29,7 @@
 #include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
 #include "tests/support/blackhole_proxy.hpp"
+#include "tests/support/log_capture.hpp"
 #include "tests/support/postgres_server.hpp"
 
 // As postgres_network_test: libpqxx 6.4 leaks a libpq result when a connection is lost while a
@@ -174,6 +175,37 @@ TEST_F(PostgresIdleTransaction, TheStoresConnectionsHaveTheTimeoutUnlessSetElsew
   EXPECT_EQ(setting(*database::open_postgres(direct()), "idle_in_transaction_session_timeout"),
             "2min")
       << "ALTER DATABASE … SET";
+}
+
+// A timeout turned off where the store leaves it alone (the database's settings here; the server's
+// configuration file or a role alike) is said once per URL, naming where it was set: the store's
+// connections to that database are opened again after every loss. One the URL turns off is said
+// too; a value set elsewhere that is not 0, and the store's own, are not.
+TEST_F(PostgresIdleTransaction, ATimeoutTurnedOffElsewhereIsWarnedOfOncePerURL) {
+  const std::string phrase = "idle_in_transaction_session_timeout is 0 (off)";
+  {
+    pingpong::testing::LogCapture log;
+    database::open_postgres(direct());
+    database::open_postgres(direct("&options=-c%20idle_in_transaction_session_timeout%3D90s"));
+    EXPECT_EQ(log.count(phrase), 0u) << "the store's own value, and 90 s set by the URL";
+  }
+  database::open_postgres(direct())->exec("ALTER DATABASE " + name_ +
+                                          " SET idle_in_transaction_session_timeout = 0");
+  {
+    pingpong::testing::LogCapture log;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(setting(*database::open_postgres(direct("&application_name=off_by_database")),
+                        "idle_in_transaction_session_timeout"),
+                "0")
+          << "kept";
+    }
+    EXPECT_EQ(log.count(phrase), 1u) << "once for the URL, however often it connects";
+    EXPECT_EQ(log.count("set by its database"), 1u) << "naming where it was set";
+    database::open_postgres(direct(
+        "&application_name=off_by_url&options=-c%20idle_in_transaction_session_timeout%3D0"));
+    EXPECT_EQ(log.count(phrase), 2u) << "another URL";
+    EXPECT_EQ(log.count("set by its client"), 1u) << "the URL's options";
+  }
 }
 
 // The gap: a rally's UPDATE of its match waits, on the server, for a row lock a session of the
