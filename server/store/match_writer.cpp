@@ -10,6 +10,18 @@
 
 namespace pingpong::store {
 
+bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
+                    const char* where, bool with_server) {
+  if (!store.fencing()) return true;
+  auto& lock = store.writer_.stmt(
+      db, std::string("SELECT id FROM matches WHERE id = ?") + where + " FOR UPDATE");
+  lock.bind(1, match_id);
+  if (with_server) lock.bind(2, store.server_id_);
+  const bool there = lock.step();
+  lock.reset();
+  return there;
+}
+
 namespace {
 
 BallRecord ball_record(const physics::BallState& b) {
@@ -49,7 +61,15 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
   database::Transaction tx(db);
   if (store.writer_.replaying_in_doubt()) {
     // Its connection was lost during its commit: the natural key (match, rally) tells whether
-    // it was written; never twice.
+    // it was written; never twice. On PostgreSQL that COMMIT may still be running on the server
+    // (waiting for a synchronous standby, its session stalled): its rows are not visible yet, and
+    // an INSERT would wait on UNIQUE (match_id, idx), then fail with a duplicate key once it
+    // lands, the rally committed all the same. It updated the match row, so the row's lock,
+    // taken first, waits for it to end (lock_match_row): the count then sees what it committed.
+    // Unfenced: a rally that COMMIT wrote before another server's sweep aborted the match is
+    // the one that sweep found (its stream ends after it), and is played; one it did not write
+    // is fenced by the UPDATE below.
+    lock_match_row(store, db, match_id);
     auto& had =
         store.writer_.stmt(db, "SELECT count(*) FROM rallies WHERE match_id = ? AND idx = ?");
     had.bind(1, match_id);
@@ -175,8 +195,8 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
 // On PostgreSQL the lost COMMIT may still be running on the server (waiting for a synchronous
 // standby, a stalled disk) when this runs: its rows are not committed yet, so a DELETE would find
 // nothing and the COMMIT land after it. That transaction updated the match row (write_rally), so
-// the row's lock, taken first, waits for it to end: committed, the statements after the lock see
-// what it wrote (READ COMMITTED: a new snapshot each); rolled back, there is nothing to take out.
+// the row's lock, taken first (lock_match_row), waits for it to end: committed, the statements
+// after the lock see what it wrote; rolled back, there is nothing to take out.
 // The wait has no bound of the store's own: a COMMIT the server runs needs no client, and ends
 // once the server has made it durable (its disk, the synchronous standbys it waits for), or when
 // the session is ended (pg_terminate_backend, a restart); a transaction whose COMMIT never reached
@@ -190,17 +210,9 @@ void take_out_rally(Store::Impl& store, database::Connection& db, std::int64_t m
                     std::optional<std::int64_t> first_seq, const RowTotals& row) {
   if (store.fenced(match_id)) return;
   database::Transaction tx(db);
-  if (store.fencing()) {
-    auto& lock = store.writer_.stmt(db, std::string("SELECT id FROM matches WHERE id = ?") +
-                                            store.fence_where() + " FOR UPDATE");
-    lock.bind(1, match_id);
-    lock.bind(2, store.server_id_);
-    const bool ours = lock.step();
-    lock.reset();
-    if (!ours) {
-      store.fence(match_id);  // another server's abort: the row and stream stay as it left them
-      return;
-    }
+  if (!lock_match_row(store, db, match_id, store.fence_where(), true)) {
+    store.fence(match_id);  // another server's abort: the row and stream stay as it left them
+    return;
   }
   auto& del = store.writer_.stmt(db, "DELETE FROM rallies WHERE match_id = ? AND idx = ?");
   del.bind(1, match_id);
@@ -245,6 +257,11 @@ void write_game(Store::Impl& store, database::Connection& db, std::int64_t match
   if (store.fenced(match_id)) return;
   database::Transaction tx(db);
   if (store.writer_.replaying_in_doubt()) {  // written already? Its key is (match, game)
+    // As a rally's replay (write_rally): the lost COMMIT updated the match row, so its lock,
+    // taken first, waits for that COMMIT when it is still running on the server (without it,
+    // the INSERT would wait on UNIQUE (match_id, idx) and fail with a duplicate key). Fenced by
+    // the UPDATE below when not written.
+    lock_match_row(store, db, match_id);
     auto& had = store.writer_.stmt(db, "SELECT count(*) FROM games WHERE match_id = ? AND idx = ?");
     had.bind(1, match_id);
     had.bind(2, g.game_index);

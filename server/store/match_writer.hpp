@@ -17,6 +17,9 @@
 // taken out. A take-out not made is logged (an error naming the match and rally): the rally may
 // stay in the rallies table and the row, but the stream is still stored as sent, since the
 // match's later parts replace what is stored from their first seq on (Store::Impl::write_part).
+// A replay in doubt (the rally's, a game's, a stream part's) locks the match row the same way
+// before it looks its key up (lock_match_row), so a lost COMMIT still running is found written
+// once it lands, not written again (a duplicate key).
 //
 // The row as written (issue 20): the writer keeps what its committed writes left in the row
 // (the score, the running totals, the games) and its ends, so row_as_written() answers the row
@@ -43,6 +46,29 @@
 #include "server/store/store.hpp"
 
 namespace pingpong::store {
+
+namespace database {
+class Connection;
+}
+
+// On PostgreSQL (Store::Impl::fencing()), the first statement of a write that must wait for an
+// earlier transaction of the same match still running on the server (a COMMIT whose connection
+// was lost while the server went on with it: waiting for a synchronous standby, a stalled disk):
+// a replay in doubt (write_rally, write_game, Store::Impl::write_part) before it looks its key
+// up, and a rally's take-out. It selects the match row FOR UPDATE, when it also satisfies `where`
+// (a tail of the WHERE after "id = ?"; with `with_server`, its one placeholder is bound to this
+// server's id: the fence's condition, the take-out's), and answers whether the row was there
+// (with the fence's condition, false means another server's sweep aborted the match). FOR
+// UPDATE conflicts with every row lock, so it waits for any earlier transaction that wrote a row
+// of this match: each holds a lock on the match row until it ends (its UPDATE of the row, which
+// a rally's and a game's make; write_part's FOR SHARE, which a FOR SHARE would not wait for; and
+// at least the FOR KEY SHARE of the foreign key check of its INSERT into rallies, games or
+// match_events, which all reference matches (id)). Once it ended, the statements after the lock
+// see what it committed (READ COMMITTED: a new snapshot each), and `where` is checked against
+// the row as it left it. Always true on SQLite, with no statement: one writer, nothing earlier
+// still runs.
+bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
+                    const char* where = "", bool with_server = false);
 
 // The rows the match writer collects during a rally.
 struct PendingStrike {

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "server/store/columns.hpp"
+#include "server/store/match_writer.hpp"
 #include "server/store/page_tokens.hpp"
 #include "server/store/store_impl.hpp"
 
@@ -88,7 +89,9 @@ void Store::Impl::insert_events(database::Connection& db, std::int64_t match_id,
 // Replayed after a lost connection (the part's key is (match, first_seq): written once). On
 // PostgreSQL fenced in its transaction (store_leases.cpp): a player's part only while no sweep
 // ended the match (FOR SHARE: a sweep waits for this commit, then sees the part), so nothing of a
-// stalled server's lands after another server's abort, even before any of its fenced writes.
+// stalled server's lands after another server's abort, even before any of its fenced writes. A
+// replay in doubt locks the match row first, then looks the key up: it waits for its lost COMMIT
+// when that is still running on the server.
 void Store::Impl::write_part(database::Connection& db, std::int64_t match_id,
                              const EventRecord& part, Store::Appender by,
                              const std::string& notice) {
@@ -96,6 +99,13 @@ void Store::Impl::write_part(database::Connection& db, std::int64_t match_id,
   if (player && fenced(match_id)) return;
   database::Transaction tx(db);
   if (writer_.replaying_in_doubt()) {
+    // The lost COMMIT may still be running on the server (waiting for a synchronous standby, its
+    // session stalled): its part is not visible yet, and the INSERT would wait on the key
+    // (match_id, first_seq), then fail with a duplicate key once it lands. It holds a lock on the
+    // match row until it ends (a player's FOR SHARE below, a sweeper's the FOR KEY SHARE of its
+    // INSERT's foreign key check), which the FOR SHARE below would not wait for: FOR UPDATE does
+    // (lock_match_row), and the lookup after it sees what that COMMIT wrote.
+    lock_match_row(*this, db, match_id);
     auto& had =
         writer_.stmt(db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
     had.bind(1, match_id);
