@@ -10,6 +10,9 @@
 //  - the take-out fails (a trigger refuses its DELETE): the match's later stream parts replace
 //    what the lost COMMIT stored from their first seq on, so the stored stream is still the one
 //    A's watchers got, each seq once, and the failure is logged.
+// And the replay in doubt (PeerFeedReplayInDoubtTest): A is back within --db-outage-wait while
+// the lost COMMIT (a rally's, a game's, a stream part's) is still pending, so the write is
+// replayed then: it waits for that COMMIT and finds it written, no duplicate key.
 #include <numeric>
 
 #include "tests/server/service/peer_feed_support.hpp"
@@ -39,7 +42,7 @@ class PeerFeedTakeOutTest : public PeerFeedTest {
     proxy_ = std::make_unique<pingpong::testing::BlackholeProxy>(pg_->socket_path());
     store::StoreOptions o;
     o.lease = std::chrono::seconds(60);  // no heartbeat: the tests reconnect A (healthy())
-    o.outage_wait = std::chrono::milliseconds(300);
+    o.outage_wait = outage_wait_;
     a_ = store::Store::open_target(
         "postgresql://pingpong@127.0.0.1:" + std::to_string(proxy_->port()) + "/" + name_, o);
     hub_.subscribe_all(mine_);
@@ -128,6 +131,9 @@ class PeerFeedTakeOutTest : public PeerFeedTest {
     return out;
   }
 
+  // A's: past it a write in doubt is not replayed (the take-out's tests), or long enough for the
+  // replay to run while the lost COMMIT is still pending (PeerFeedReplayInDoubtTest).
+  std::chrono::milliseconds outage_wait_{300};
   pingpong::testing::LogCapture log_;  // before the store, whose threads log: it outlives them
   std::unique_ptr<pingpong::testing::BlackholeProxy> proxy_;  // outlives the store
   std::unique_ptr<store::Store> a_;
@@ -208,6 +214,149 @@ TEST_F(PeerFeedTakeOutTest, ATakeOutThatFailsLeavesTheStreamAsAnnounced) {
             1);
   EXPECT_EQ(log_.count("match " + std::to_string(id_) + " rally 1: not taken out"), 1u)
       << "the failed take-out is not logged";
+}
+
+// The replay in doubt (issue 20): A's connection ends while a COMMIT of its match waits for the
+// standby, and A reaches the database again at once, within --db-outage-wait, so the write is
+// replayed while that COMMIT is still pending on the server: its rows are not visible yet, and
+// the replay's lookup by key finds nothing. The replay must wait for it (the match row's lock,
+// taken first) and find it written once it lands, instead of writing it again, which waits on
+// the key's unique index and fails with a duplicate key once the COMMIT lands.
+class PeerFeedReplayInDoubtTest : public PeerFeedTakeOutTest {
+ protected:
+  PeerFeedReplayInDoubtTest() { outage_wait_ = std::chrono::seconds(30); }
+
+  // On its own thread: once a COMMIT waits for the standby, ends A's side of its connections
+  // (its session goes on, the COMMIT pending); once a session of A waits on a lock (the replay)
+  // while the COMMIT still waits, lets the COMMIT land.
+  void cut_and_release(Joining& cutter) {
+    cutter.thread = std::thread([this] {
+      if (!eventually([&] { return waiting("wait_event", "SyncRep") == 1; })) {
+        ADD_FAILURE() << "the COMMIT did not wait for the standby";
+        return;
+      }
+      proxy_->abandon_open_connections();  // new connections go through: A is back at once
+      EXPECT_TRUE(eventually([&] { return waiting("wait_event_type", "Lock") == 1; }))
+          << "A's replay does not wait for the lost COMMIT's locks";
+      EXPECT_EQ(waiting("wait_event", "SyncRep"), 1) << "the lost COMMIT is not pending any more";
+      EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 0) << "it landed already";
+      standby_wait(false);  // the lost COMMIT lands
+    });
+  }
+  // The match as A's watchers got it (`n` messages): each seq once, in order, the stored stream
+  // the same.
+  std::vector<json> stream_as_announced(std::size_t n) {
+    const std::vector<json> here = of(id_, mine_->wait_for(n));
+    EXPECT_FALSE(here.empty());
+    if (here.empty()) return here;
+    EXPECT_EQ(here.back()["type"], "match_over") << here.back();
+    std::vector<std::int64_t> all(static_cast<std::size_t>(here.back()["seq"].get<int>() + 1));
+    std::iota(all.begin(), all.end(), 0);
+    EXPECT_EQ(seqs(here), all) << "A's watchers";
+    EXPECT_EQ(stored_seqs(*a_, id_), seqs(here)) << "the stored stream";
+    EXPECT_EQ(stored_envelopes(), here) << "the stored stream is not what A's watchers got";
+    return here;
+  }
+  static std::string what(const std::exception_ptr& error) {
+    if (!error) return "none";
+    try {
+      std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+  }
+  std::int64_t rows(const std::string& table, const std::string& where = "") {
+    return count("SELECT count(*) FROM " + table + " WHERE match_id = " + std::to_string(id_) +
+                 where);
+  }
+};
+
+// Rally 1's COMMIT is pending when its replay runs: the replay waits for it, finds rally 1
+// written once it lands, and on_point returns: the point is announced, the match goes on and
+// finishes, rally 1 is stored once (by the lost COMMIT), nothing is taken out, no duplicate key.
+TEST_F(PeerFeedReplayInDoubtTest, ARallyWhoseLostCommitIsPendingWhenItsReplayRunsIsPlayed) {
+  {
+    MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
+    play_one_rally(recorder, [&] {
+      Joining cutter;
+      cut_and_release(cutter);
+      recorder.on_rally_started(1, match::Player::kOpponent);
+      match::PointEvent point;
+      point.rally_index = 1;
+      point.winner = match::Player::kRobot;
+      point.reason_text = "net";
+      point.score = {2, 0};
+      EXPECT_NO_THROW(recorder.on_point(point)) << "the rally its lost COMMIT wrote failed";
+      cutter.thread.join();
+    });
+    EXPECT_EQ(recorder.store_error(), nullptr) << what(recorder.store_error());
+  }
+  const std::vector<json> here = stream_as_announced(9);  // rally 1's start and point included
+  ASSERT_FALSE(here.empty());
+  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
+  int points = 0;
+  for (const json& m : here) points += m["type"] == "point" ? 1 : 0;
+  EXPECT_EQ(points, 2) << "rally 1's point was not announced";
+  EXPECT_EQ(a_->match_status(id_), "finished");
+  EXPECT_EQ(rows("rallies"), 2);
+  EXPECT_EQ(rows("rallies", " AND idx = 1"), 1);
+  EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote rally 1 again";
+  EXPECT_EQ(log_.count("taken out"), 0u);
+  EXPECT_EQ(log_.count("the connection was lost during its commit"), 0u);
+}
+
+// The same for a game: its write (asynchronous, replayed in doubt) finds the game its lost
+// COMMIT wrote once that lands, instead of failing with a duplicate key: the match finishes with
+// no store error, the game stored once.
+TEST_F(PeerFeedReplayInDoubtTest, AGameWhoseLostCommitIsPendingWhenItsReplayRunsIsWrittenOnce) {
+  admin_->exec(  // this session's COMMIT waits for no standby (it began before the database's SET)
+      "SET synchronous_commit = local; CREATE TRIGGER game_waits AFTER INSERT ON games FOR EACH "
+      "ROW WHEN (NEW.idx = 0) "
+      "EXECUTE FUNCTION wait_for_standby()");  // it notes the game in rallies_written
+  {
+    MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
+    Joining cutter;
+    play_one_rally(recorder, [&] { cut_and_release(cutter); });  // before the game's write
+    cutter.thread.join();
+    EXPECT_EQ(recorder.store_error(), nullptr)
+        << "a write of the match failed: " << what(recorder.store_error());
+  }
+  const std::vector<json> here = stream_as_announced(7);
+  ASSERT_FALSE(here.empty());
+  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
+  EXPECT_EQ(a_->match_status(id_), "finished");
+  EXPECT_EQ(rows("games"), 1);
+  EXPECT_EQ(here.back()["payload"], match_payload(*a_, id_)) << "not the stored row";
+  EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the game again";
+}
+
+// The same for a part of the stream the player stores on its own (the game_over's, by
+// append_events): its replay finds the part its lost COMMIT wrote once that lands, instead of
+// failing with a duplicate key (logged, the part's replay lost): the stored stream is the one
+// A's watchers got.
+TEST_F(PeerFeedReplayInDoubtTest,
+       AStreamPartWhoseLostCommitIsPendingWhenItsReplayRunsIsWrittenOnce) {
+  admin_->exec(  // as the game's: this session's COMMIT waits for no standby
+      "SET synchronous_commit = local; "
+      "CREATE FUNCTION part_waits_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); "
+      "INSERT INTO rallies_written VALUES (NEW.match_id, NEW.first_seq); RETURN NULL; END $$; "
+      "CREATE TRIGGER part_waits AFTER INSERT ON match_events FOR EACH ROW WHEN "
+      "(position('\"game_over\"' in NEW.envelopes) > 0) EXECUTE FUNCTION part_waits_for_standby()");
+  {
+    MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
+    Joining cutter;
+    play_one_rally(recorder, [&] { cut_and_release(cutter); });  // before the game_over's part
+    cutter.thread.join();
+    EXPECT_EQ(recorder.store_error(), nullptr)
+        << "a write of the match failed: " << what(recorder.store_error());
+  }
+  const std::vector<json> here = stream_as_announced(7);
+  ASSERT_FALSE(here.empty());
+  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
+  EXPECT_EQ(a_->match_status(id_), "finished");
+  EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the part again";
+  EXPECT_EQ(log_.count("cannot store its events"), 0u);
 }
 
 }  // namespace
