@@ -113,7 +113,9 @@ std::int64_t Store::create_match(const MatchInfo& info) {
 // never hands out a number twice, so a row with that id is this insert's own. Found running and
 // this server's, it is the new row (its caller carries on); found aborted, a sweep marked it
 // while this server was away past its lease, and the start fails; not found, nothing was
-// committed and it is inserted. A call that fails after such a loss (the database not back within
+// committed and it is inserted. Its replay inserts ON CONFLICT (id) DO NOTHING, then looks the
+// row up when nothing was inserted: a lost COMMIT still running on the server is waited for (the
+// primary key), then found. A call that fails after such a loss (the database not back within
 // outage_wait) posts the row's abort, kept for the database: a row written then is not left
 // running under a live server with nobody playing it. SQLite: the id is the file's own.
 std::int64_t Store::Impl::insert_running(const char* table, const std::string& sql, int id_index,
@@ -125,29 +127,6 @@ std::int64_t Store::Impl::insert_running(const char* table, const std::string& s
   try {
     return writer_.call(
         [&](database::Connection& db) -> std::int64_t {
-          if (id != 0 && writer_.replaying_in_doubt()) {
-            auto& row = writer_.stmt(
-                db, std::string("SELECT status, server_id FROM ") + table + " WHERE id = ?");
-            row.bind(1, id);
-            if (row.step()) {
-              const bool ours = row.column(0).as_text() == "running" && !row.column(1).is_null() &&
-                                row.column(1).as_text() == server_id_;
-              row.reset();
-              if (!ours) {
-                doubt = false;  // resolved: aborted already
-                throw StoreUnavailable(file_.string() + ": " + what + " " + std::to_string(id) +
-                                       " was written, but the connection was lost during its "
-                                       "commit and another server marked it aborted meanwhile; "
-                                       "it is not started");
-              }
-              spdlog::info(
-                  "store: {}: {} {}: the connection was lost during its insert's commit; it was "
-                  "written, and goes on",
-                  file_.string(), what, id);
-              return id;
-            }
-            row.reset();  // not written: inserted now
-          }
           try {
             if (postgres_ && id == 0) {
               auto& next = writer_.stmt(
@@ -156,7 +135,21 @@ std::int64_t Store::Impl::insert_running(const char* table, const std::string& s
               id = next.column(0).as_int64();
               next.reset();
             }
-            auto& st = writer_.stmt(db, sql);
+            // In doubt, the lost COMMIT may still be running on the server (waiting for a
+            // synchronous standby, its session stalled): its row is not visible yet, so a lookup
+            // by id would find nothing, and a plain INSERT would wait on the primary key, then
+            // fail with a duplicate key once it lands. ON CONFLICT (id) DO NOTHING waits for it
+            // the same way, then inserts (rolled back) or inserts nothing (committed); the row
+            // is then looked up, as it left it. PostgreSQL only: SQLite's id is taken by the
+            // INSERT (id == 0), and nothing earlier still runs.
+            const bool replay = id != 0 && writer_.replaying_in_doubt();
+            std::string text = sql;
+            if (replay) {
+              const auto returning = text.rfind(" RETURNING id");
+              if (returning == std::string::npos) throw StoreError("no RETURNING id: " + sql);
+              text.insert(returning, " ON CONFLICT (id) DO NOTHING");
+            }
+            auto& st = writer_.stmt(db, text);
             const int server = bind(st);
             if (server_id_.empty()) {
               st.bind_null(server);
@@ -168,10 +161,33 @@ std::int64_t Store::Impl::insert_running(const char* table, const std::string& s
             } else {
               st.bind(id_index, id);
             }
-            if (!st.step()) throw StoreError("the insert returned no id");
-            const std::int64_t written = st.column(0).as_int64();
+            if (st.step()) {
+              const std::int64_t written = st.column(0).as_int64();
+              st.reset();
+              return written;
+            }
             st.reset();
-            return written;
+            if (!replay) throw StoreError("the insert returned no id");
+            // Its lost COMMIT wrote the row (a sequence's number is never handed out twice).
+            auto& row = writer_.stmt(
+                db, std::string("SELECT status, server_id FROM ") + table + " WHERE id = ?");
+            row.bind(1, id);
+            if (!row.step()) throw StoreError(what + " " + std::to_string(id) + ": not found");
+            const bool ours = row.column(0).as_text() == "running" && !row.column(1).is_null() &&
+                              row.column(1).as_text() == server_id_;
+            row.reset();
+            if (!ours) {
+              doubt = false;  // resolved: aborted already
+              throw StoreUnavailable(file_.string() + ": " + what + " " + std::to_string(id) +
+                                     " was written, but the connection was lost during its "
+                                     "commit and another server marked it aborted meanwhile; "
+                                     "it is not started");
+            }
+            spdlog::info(
+                "store: {}: {} {}: the connection was lost during its insert's commit; it was "
+                "written, and goes on",
+                file_.string(), what, id);
+            return id;
           } catch (const database::ConnectionLost& e) {
             if (e.in_doubt() && id != 0) doubt = true;
             throw;

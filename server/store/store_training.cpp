@@ -39,6 +39,19 @@ void Store::finish_training_session(std::int64_t id, const match::DrillResult& r
       [impl, id, result, at](database::Connection& db) {
         database::Transaction tx(db);
         if (impl->writer_.replaying_in_doubt()) {
+          // On PostgreSQL the lost COMMIT may still be running on the server (waiting for a
+          // synchronous standby, its session stalled): its balls and status are not visible
+          // yet, and the INSERT below would wait on the balls' key (session_id, idx), then fail
+          // with a duplicate key once it lands. It updated the session's row (the UPDATE below),
+          // so that row's lock, taken first, waits for it to end; the lookup after it sees what
+          // it committed (READ COMMITTED: a new snapshot each). Unfenced: the UPDATE below is.
+          if (impl->postgres_) {
+            auto& lock = impl->writer_.stmt(
+                db, "SELECT id FROM training_sessions WHERE id = ? FOR NO KEY UPDATE");
+            lock.bind(1, id);
+            lock.step();
+            lock.reset();
+          }
           auto& had = impl->writer_.stmt(
               db, "SELECT count(*) FROM training_sessions WHERE id = ? AND status = 'finished'");
           had.bind(1, id);

@@ -11,8 +11,9 @@
 //    what the lost COMMIT stored from their first seq on, so the stored stream is still the one
 //    A's watchers got, each seq once, and the failure is logged.
 // And the replay in doubt (PeerFeedReplayInDoubtTest): A is back within --db-outage-wait while
-// the lost COMMIT (a rally's, a game's, a stream part's) is still pending, so the write is
-// replayed then: it waits for that COMMIT and finds it written, no duplicate key.
+// the lost COMMIT (a rally's, a game's, a stream part's, a match's start, a training session's
+// finish) is still pending, so the write is replayed then: it waits for that COMMIT and finds it
+// written, no duplicate key.
 #include <numeric>
 
 #include "tests/server/service/peer_feed_support.hpp"
@@ -357,6 +358,83 @@ TEST_F(PeerFeedReplayInDoubtTest,
   EXPECT_EQ(a_->match_status(id_), "finished");
   EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the part again";
   EXPECT_EQ(log_.count("cannot store its events"), 0u);
+}
+
+// A match's start (create_match, a call replayed in doubt) whose lost COMMIT is pending when its
+// replay runs: the row is not visible yet, so a lookup by id finds nothing and the INSERT waits on
+// the primary key, then fails with a duplicate key once the COMMIT lands. Its replay must wait for
+// it and find the row written: the match starts, running and A's.
+TEST_F(PeerFeedReplayInDoubtTest, AMatchWhoseLostInsertIsPendingWhenItsReplayRunsStarts) {
+  admin_->exec(  // as the game's: this session's COMMIT waits for no standby
+      "SET synchronous_commit = local; "
+      "CREATE FUNCTION row_waits_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); "
+      "INSERT INTO rallies_written VALUES (NEW.id, 0); RETURN NULL; END $$; "
+      "CREATE TRIGGER match_waits AFTER INSERT ON matches FOR EACH ROW "
+      "EXECUTE FUNCTION row_waits_for_standby()");
+  std::int64_t started = 0;
+  {
+    Joining cutter;
+    cut_and_release(cutter);
+    try {
+      started = a_->create_match(info());
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "the match whose lost COMMIT wrote it did not start: " << e.what();
+    }
+    cutter.thread.join();
+  }
+  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
+  ASSERT_NE(started, 0);
+  EXPECT_EQ(
+      count("SELECT count(*) FROM rallies_written WHERE match_id = " + std::to_string(started)), 1)
+      << "not the row the lost COMMIT wrote";
+  EXPECT_EQ(a_->match_status(started), "running");
+  EXPECT_EQ(count("SELECT count(*) FROM matches WHERE id > " + std::to_string(id_)), 1);
+  EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the match again";
+  EXPECT_EQ(log_.count("match " + std::to_string(started) +
+                       ": the connection was lost during its insert's commit; it was written"),
+            1u);
+}
+
+// A training session's finish (posted, replayed in doubt) whose lost COMMIT is pending when its
+// replay runs: the session is not seen finished yet, and the balls' INSERT would wait on their key
+// (session_id, idx), then fail with a duplicate key once it lands. Its replay must wait for it
+// (the session row's lock) and find it finished: no error, each ball once.
+TEST_F(PeerFeedReplayInDoubtTest, ATrainingSessionWhoseLostFinishIsPendingWhenItsReplayRunsIsDone) {
+  store::TrainingInfo t;
+  t.drill_name = "two";
+  t.strategy = "corner";
+  const std::int64_t session = a_->create_training_session(t);
+  admin_->exec(  // as the game's: this session's COMMIT waits for no standby
+      "SET synchronous_commit = local; "
+      "CREATE FUNCTION ball_waits_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+      "PERFORM set_config('synchronous_commit', 'on', true); "
+      "INSERT INTO rallies_written VALUES (NEW.session_id, NEW.idx); RETURN NULL; END $$; "
+      "CREATE TRIGGER ball_waits AFTER INSERT ON training_balls FOR EACH ROW WHEN (NEW.idx = 0) "
+      "EXECUTE FUNCTION ball_waits_for_standby()");
+  match::DrillResult result;
+  result.fed = 2;
+  result.records.resize(2);
+  result.records[1].index = 1;
+  {
+    Joining cutter;
+    cut_and_release(cutter);
+    a_->finish_training_session(session, result);
+    try {
+      a_->flush();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "the finish its lost COMMIT wrote failed: " << e.what();
+    }
+    cutter.thread.join();
+  }
+  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
+  const std::string mine = std::to_string(session);
+  EXPECT_EQ(count("SELECT count(*) FROM training_balls WHERE session_id = " + mine), 2);
+  EXPECT_EQ(count("SELECT count(*) FROM training_sessions WHERE id = " + mine +
+                  " AND status = 'finished' AND fed = 2"),
+            1);
+  EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the balls again";
+  EXPECT_EQ(log_.count("no longer this server's"), 0u);
 }
 
 }  // namespace
