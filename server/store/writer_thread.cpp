@@ -59,9 +59,16 @@ void WriterThread::run() {
           "store: {}: {} write(s) not made: the database was unavailable until the stop "
           "({})",
           where_, deferred_.size(), down_why_);
+      // Told with the lock released: a callback may call back into the writer (post(),
+      // kept()), which takes it. The jobs stay in deferred_ (flush() reports them).
+      std::vector<Dropped> told;
       for (const Queued& d : deferred_) {
-        if (d.dropped) d.dropped("the database was unavailable until the stop (" + down_why_ + ")");
+        if (d.dropped) told.push_back(d.dropped);
       }
+      const std::string why = "the database was unavailable until the stop (" + down_why_ + ")";
+      lock.unlock();
+      for (const Dropped& d : told) d(why);
+      lock.lock();
     }
   }
   if (down_ && failed_in_outage_ > 0) {

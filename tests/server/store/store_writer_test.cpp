@@ -300,6 +300,26 @@ TEST_F(StoreWriterTest, AKeptJobIsKeptUntilItHasRun) {
   EXPECT_EQ(server_.count("end"), 1);
 }
 
+// A kept job still not written at the stop (the database down) is told it was dropped with the
+// writer's lock released: its callback may ask the writer (here kept(), which takes the lock)
+// without deadlocking the stop.
+TEST_F(StoreWriterTest, AKeptJobDroppedAtTheStopIsToldWithoutTheWritersLock) {
+  start(milliseconds(100));
+  server_.down = true;
+  server_.restart();
+  std::atomic<long> kept_when_told{-1};
+  std::string why;
+  writer_.post(insert("k"), Replay::kDeferred, [&](const std::string& w) {
+    why = w;
+    kept_when_told = static_cast<long>(writer_.kept());
+  });
+  EXPECT_THROW(writer_.flush(), StoreError);
+  writer_.stop();
+  EXPECT_EQ(kept_when_told, 1) << "not told";
+  EXPECT_NE(why.find("the database was unavailable until the stop"), std::string::npos) << why;
+  EXPECT_EQ(server_.count("k"), 0);
+}
+
 // A kept (deferred) job that loses the connection whenever it runs is dropped, reported, after
 // kLossesPerJob losses as any other job, rather than kept at the front of the kept jobs for
 // ever: the ones after it are written, and so are new ones.
