@@ -11,10 +11,10 @@
 namespace pingpong::store {
 
 bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
-                    const char* where, bool with_server) {
+                    const char* where, bool with_server, bool past_key_share) {
   if (!store.fencing()) return true;
-  auto& lock = store.writer_.stmt(
-      db, std::string("SELECT id FROM matches WHERE id = ?") + where + " FOR UPDATE");
+  auto& lock = store.writer_.stmt(db, std::string("SELECT id FROM matches WHERE id = ?") + where +
+                                          (past_key_share ? " FOR UPDATE" : " FOR NO KEY UPDATE"));
   lock.bind(1, match_id);
   if (with_server) lock.bind(2, store.server_id_);
   const bool there = lock.step();

@@ -55,20 +55,21 @@ class Connection;
 // earlier transaction of the same match still running on the server (a COMMIT whose connection
 // was lost while the server went on with it: waiting for a synchronous standby, a stalled disk):
 // a replay in doubt (write_rally, write_game, Store::Impl::write_part) before it looks its key
-// up, and a rally's take-out. It selects the match row FOR UPDATE, when it also satisfies `where`
-// (a tail of the WHERE after "id = ?"; with `with_server`, its one placeholder is bound to this
-// server's id: the fence's condition, the take-out's), and answers whether the row was there
-// (with the fence's condition, false means another server's sweep aborted the match). FOR
-// UPDATE conflicts with every row lock, so it waits for any earlier transaction that wrote a row
-// of this match: each holds a lock on the match row until it ends (its UPDATE of the row, which
-// a rally's and a game's make; write_part's FOR SHARE, which a FOR SHARE would not wait for; and
-// at least the FOR KEY SHARE of the foreign key check of its INSERT into rallies, games or
-// match_events, which all reference matches (id)). Once it ended, the statements after the lock
-// see what it committed (READ COMMITTED: a new snapshot each), and `where` is checked against
-// the row as it left it. Always true on SQLite, with no statement: one writer, nothing earlier
-// still runs.
+// up, and a rally's take-out. It locks the match row, when it also satisfies `where` (a tail of
+// the WHERE after "id = ?"; with `with_server`, its one placeholder is bound to this server's id:
+// the fence's condition, the take-out's), and answers whether the row was there (with the fence's
+// condition, false means another server's sweep aborted the match). Each earlier transaction that
+// wrote a row of this match holds a lock on the match row until it ends: this server's, the
+// UPDATE of the row a rally and a game make (FOR NO KEY UPDATE) or write_part's FOR SHARE of a
+// player's part, both of which FOR NO KEY UPDATE waits for; a sweeper's part (write_part, by
+// Appender::kSweeper) only the FOR KEY SHARE of its INSERT's foreign key check, which FOR NO KEY
+// UPDATE does not conflict with: its replay asks `past_key_share`, FOR UPDATE. The others take
+// FOR NO KEY UPDATE, which lets other servers' inserts that reference the match (a sweeper's
+// part) go on. Once it ended, the statements after the lock see what it committed (READ
+// COMMITTED: a new snapshot each), and `where` is checked against the row as it left it. Always
+// true on SQLite, with no statement: one writer, nothing earlier still runs.
 bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
-                    const char* where = "", bool with_server = false);
+                    const char* where = "", bool with_server = false, bool past_key_share = false);
 
 // The rows the match writer collects during a rally.
 struct PendingStrike {

@@ -102,10 +102,11 @@ void Store::Impl::write_part(database::Connection& db, std::int64_t match_id,
     // The lost COMMIT may still be running on the server (waiting for a synchronous standby, its
     // session stalled): its part is not visible yet, and the INSERT would wait on the key
     // (match_id, first_seq), then fail with a duplicate key once it lands. It holds a lock on the
-    // match row until it ends (a player's FOR SHARE below, a sweeper's the FOR KEY SHARE of its
-    // INSERT's foreign key check), which the FOR SHARE below would not wait for: FOR UPDATE does
-    // (lock_match_row), and the lookup after it sees what that COMMIT wrote.
-    lock_match_row(*this, db, match_id);
+    // match row until it ends (a player's FOR SHARE below, a sweeper's only the FOR KEY SHARE of
+    // its INSERT's foreign key check), which the FOR SHARE below would not wait for: FOR NO KEY
+    // UPDATE waits for a player's, FOR UPDATE for a sweeper's (lock_match_row), and the lookup
+    // after it sees what that COMMIT wrote.
+    lock_match_row(*this, db, match_id, "", false, /*past_key_share=*/!player);
     auto& had =
         writer_.stmt(db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
     had.bind(1, match_id);
