@@ -24,6 +24,13 @@ class StoreUnavailable : public StoreError {
   using StoreError::StoreError;
 };
 
+// A write whose connection was lost under it 3 times (writer_thread.cpp): it reached the
+// database each time, and was given up.
+class ConnectionLostTooOften : public StoreUnavailable {
+ public:
+  using StoreUnavailable::StoreUnavailable;
+};
+
 // PostgreSQL: a write for a match this server no longer owns: its lease expired (it stalled) and
 // another server marked the match aborted. The match ends here; nothing more is written for it.
 class MatchFenced : public StoreError {

@@ -526,15 +526,20 @@ void MatchWriter::on_point(const match::PointEvent& p) {
     throw;
   } catch (const std::exception& e) {
     if (doubt) {  // not played, as the match's end will say: what it wrote is taken out
-      // Its replay found the database away past outage_wait or lost it again (unavailable), or
-      // ran and failed (a statement's error): the log says which, with the error's text.
-      const bool unavailable = dynamic_cast<const StoreUnavailable*>(&e) != nullptr;
+      // Its replay found the database away past outage_wait (unavailable), lost its connection
+      // under it again until the writer gave up (it reached the database each time), or ran and
+      // failed (a statement's error): the log says which, with the error's text.
+      const char* replay = "failed";
+      if (dynamic_cast<const ConnectionLostTooOften*>(&e) != nullptr) {
+        replay = "lost its connection too often";
+      } else if (dynamic_cast<const StoreUnavailable*>(&e) != nullptr) {
+        replay = "did not reach the database";
+      }
       spdlog::warn(
           "store: {}: match {} rally {}: the connection was lost during its commit, and its "
           "replay {}: {}; it is not played, and taken out once the database is back if it was "
           "written",
-          store->file_.string(), id, rally.rally.index,
-          unavailable ? "did not reach the database" : "failed", e.what());
+          store->file_.string(), id, rally.rally.index, replay, e.what());
       std::optional<std::int64_t> first_seq;
       if (rally.events) first_seq = rally.events->first_seq;
       const RowTotals row{rallies_,           robot_strikes_, returns_, landed_,
@@ -544,16 +549,26 @@ void MatchWriter::on_point(const match::PointEvent& p) {
             take_out_rally(*store, db, id, index, first_seq, row);
           },
           Replay::kDeferred,
-          // Not made: what the lost COMMIT wrote stays, but for its stream, which the match's
-          // later parts replace from their first seq on (write_part): the stored stream is
-          // still the one sent.
-          [where = store->file_.string(), id, index = rally.rally.index](const std::string& why) {
+          // Not made: what the lost COMMIT wrote stays. Dropped alone (its statement failed, its
+          // connection was lost too often), the match's later parts replace its stream from
+          // their first seq on (write_part): the stored stream is still the one sent. Dropped
+          // with the kept writes after it (no room for it, the stop), those parts, the match's
+          // end and its mark may be dropped too: the stored stream may end with that rally's
+          // part, its point never announced, and no match_over, the row still running until a
+          // sweep aborts it once this server's lease has expired.
+          [where = store->file_.string(), id, index = rally.rally.index](WriterThread::Drop cause,
+                                                                         const std::string& why) {
+            const bool alone =
+                cause == WriterThread::Drop::kFailed || cause == WriterThread::Drop::kLost;
             spdlog::error(
                 "store: {}: match {} rally {}: not taken out ({}): if its lost COMMIT wrote it, "
                 "the rally, its strikes and its totals in the match row stay stored though the "
-                "match's end says it was not played (docs/operations.md); its stream is stored "
-                "as it was sent",
-                where, id, index, why);
+                "match's end says it was not played (docs/operations.md); {}",
+                where, id, index, why,
+                alone ? "its stream is stored as it was sent"
+                      : "the match's later writes kept with it may be dropped too, its stream "
+                        "then stored with that rally's point, never announced, and without the "
+                        "match's end, the row left running until a sweep marks it aborted");
           });
     }
     throw StoreError(store->file_.string() + ": match " + std::to_string(id) + " rally " +

@@ -15,8 +15,11 @@
 // row, rallies and stream then say what the match's end announced. On PostgreSQL the take-out
 // first locks the match row, so a lost COMMIT still running on the server is waited for, then
 // taken out. A take-out not made is logged (an error naming the match and rally): the rally may
-// stay in the rallies table and the row, but the stream is still stored as sent, since the
-// match's later parts replace what is stored from their first seq on (Store::Impl::write_part).
+// stay in the rallies table and the row. Its statement failed or its connection was lost too
+// often: the stream is still stored as sent, since the match's later parts replace what is stored
+// from their first seq on (Store::Impl::write_part). No room was left to keep it or the server
+// stopped first: the match's later writes may be dropped with it (its end, its mark, the rest of
+// its stream), leaving the rally's part, its point never announced, as the stream's last.
 // A replay in doubt (the rally's, a game's, a stream part's) locks the match row the same way
 // before it looks its key up (lock_match_row), so a lost COMMIT still running is found written
 // once it lands, not written again (a duplicate key).

@@ -59,15 +59,15 @@ void WriterThread::run() {
           "store: {}: {} write(s) not made: the database was unavailable until the stop "
           "({})",
           where_, deferred_.size(), down_why_);
-      // Told with the lock released: a callback may call back into the writer (post(),
-      // kept()), which takes it. The jobs stay in deferred_ (flush() reports them).
+      // Told with the lock released: a callback may ask the writer (kept(), flush()), which
+      // takes it (a job it posts now is not run). The jobs stay in deferred_ (flush() says so).
       std::vector<Dropped> told;
       for (const Queued& d : deferred_) {
         if (d.dropped) told.push_back(d.dropped);
       }
       const std::string why = "the database was unavailable until the stop (" + down_why_ + ")";
       lock.unlock();
-      for (const Dropped& d : told) d(why);
+      for (const Dropped& d : told) d(Drop::kStop, why);
       lock.lock();
     }
   }
@@ -87,7 +87,10 @@ void WriterThread::report(Queued& q, std::exception_ptr error) {
   }
   const std::string why = what_of(error);
   if (q.dropped) {
-    q.dropped(why);
+    q.dropped(q.no_room                   ? Drop::kNoRoom
+              : q.losses >= kLossesPerJob ? Drop::kLost
+                                          : Drop::kFailed,
+              why);
   } else if (!down_) {
     spdlog::error("store: {}: a write failed: {}", where_, why);
   }
@@ -104,6 +107,7 @@ std::exception_ptr WriterThread::execute(Queued& q) {
           deferred_.push_back(std::move(q));
           return nullptr;
         }
+        q.no_room = true;
       }
       return std::make_exception_ptr(
           StoreUnavailable(where_ + ": the database is unavailable (" + down_why_ + ")"));
@@ -179,9 +183,9 @@ bool WriterThread::ready() {
 }
 
 std::exception_ptr WriterThread::too_many_losses(const Queued& q, const std::exception_ptr& error) {
-  return std::make_exception_ptr(StoreUnavailable(where_ + ": the connection was lost " +
-                                                  std::to_string(q.losses) +
-                                                  " times under one write: " + what_of(error)));
+  return std::make_exception_ptr(
+      ConnectionLostTooOften(where_ + ": the connection was lost " + std::to_string(q.losses) +
+                             " times under one write: " + what_of(error)));
 }
 
 // Ends: each round that does not return lost the connection under the first kept job, which is

@@ -65,7 +65,10 @@ class WriterThread {
   // Why a posted job was not made, for good: it threw (a statement's error), its connection was
   // lost under it kLossesPerJob times, no room was left to keep it through an outage, or the
   // database was still unavailable at the stop.
-  using Dropped = std::function<void(const std::string& why)>;
+  // `cause` says which: kNoRoom and kStop drop the kept writes posted after it as well (the
+  // stop: all of them; no room: those that find none either), kFailed and kLost only this one.
+  enum class Drop { kFailed, kLost, kNoRoom, kStop };
+  using Dropped = std::function<void(Drop cause, const std::string& why)>;
   // Queues a job. A job that throws is printed on standard error and reported by flush(); with
   // `dropped`, that is told instead of the line on standard error (flush() still reports it).
   void post(Job job, Replay replay = Replay::kIfNotCommitted, Dropped dropped = {});
@@ -139,7 +142,8 @@ class WriterThread {
     const void* batch_kind = nullptr;
     // call()'s: handed the failure (not printed); a posted job's goes to the log and flush().
     std::function<void(std::exception_ptr)> failed;
-    Dropped dropped;  // post()'s: told a posted job's failure, which it logs
+    Dropped dropped;       // post()'s: told a posted job's failure, which it logs
+    bool no_room = false;  // a kDeferred job refused: the kept jobs were kDeferredKept
   };
   enum class Outcome { kDone, kFailed, kLost };
 

@@ -309,13 +309,16 @@ TEST_F(StoreWriterTest, AKeptJobDroppedAtTheStopIsToldWithoutTheWritersLock) {
   server_.restart();
   std::atomic<long> kept_when_told{-1};
   std::string why;
-  writer_.post(insert("k"), Replay::kDeferred, [&](const std::string& w) {
+  std::atomic<bool> stop_said{false};
+  writer_.post(insert("k"), Replay::kDeferred, [&](WriterThread::Drop cause, const std::string& w) {
+    stop_said = cause == WriterThread::Drop::kStop;
     why = w;
     kept_when_told = static_cast<long>(writer_.kept());
   });
   EXPECT_THROW(writer_.flush(), StoreError);
   writer_.stop();
   EXPECT_EQ(kept_when_told, 1) << "not told";
+  EXPECT_TRUE(stop_said) << "not told it was the stop";
   EXPECT_NE(why.find("the database was unavailable until the stop"), std::string::npos) << why;
   EXPECT_EQ(server_.count("k"), 0);
 }
