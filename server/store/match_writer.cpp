@@ -11,12 +11,13 @@
 namespace pingpong::store {
 
 bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
-                    const char* where, bool with_server, bool past_key_share) {
+                    bool fenced, bool past_key_share) {
   if (!store.fencing()) return true;
-  auto& lock = store.writer_.stmt(db, std::string("SELECT id FROM matches WHERE id = ?") + where +
+  auto& lock = store.writer_.stmt(db, std::string("SELECT id FROM matches WHERE id = ?") +
+                                          store.fence_where(fenced) +
                                           (past_key_share ? " FOR UPDATE" : " FOR NO KEY UPDATE"));
   lock.bind(1, match_id);
-  if (with_server) lock.bind(2, store.server_id_);
+  if (fenced) lock.bind(2, store.server_id_);
   const bool there = lock.step();
   lock.reset();
   return there;
@@ -210,7 +211,7 @@ void take_out_rally(Store::Impl& store, database::Connection& db, std::int64_t m
                     std::optional<std::int64_t> first_seq, const RowTotals& row) {
   if (store.fenced(match_id)) return;
   database::Transaction tx(db);
-  if (!lock_match_row(store, db, match_id, store.fence_where(), true)) {
+  if (!lock_match_row(store, db, match_id, /*fenced=*/true)) {
     store.fence(match_id);  // another server's abort: the row and stream stay as it left them
     return;
   }

@@ -58,9 +58,9 @@ class Connection;
 // earlier transaction of the same match still running on the server (a COMMIT whose connection
 // was lost while the server went on with it: waiting for a synchronous standby, a stalled disk):
 // a replay in doubt (write_rally, write_game, Store::Impl::write_part) before it looks its key
-// up, and a rally's take-out. It locks the match row, when it also satisfies `where` (a tail of
-// the WHERE after "id = ?"; with `with_server`, its one placeholder is bound to this server's id:
-// the fence's condition, the take-out's), and answers whether the row was there (with the fence's
+// up, and a rally's take-out. It locks the match row, with `fenced` only while it is still
+// running and this server's (Store::Impl::fence_where(), the take-out's condition), and answers
+// whether the row was there (with the fence's
 // condition, false means another server's sweep aborted the match). Each earlier transaction that
 // wrote a row of this match holds a lock on the match row until it ends: this server's, the
 // UPDATE of the row a rally and a game make (FOR NO KEY UPDATE) or write_part's FOR SHARE of a
@@ -69,10 +69,10 @@ class Connection;
 // UPDATE does not conflict with: its replay asks `past_key_share`, FOR UPDATE. The others take
 // FOR NO KEY UPDATE, which lets other servers' inserts that reference the match (a sweeper's
 // part) go on. Once it ended, the statements after the lock see what it committed (READ
-// COMMITTED: a new snapshot each), and `where` is checked against the row as it left it. Always
+// COMMITTED: a new snapshot each), and the fence is checked against the row as it left it. Always
 // true on SQLite, with no statement: one writer, nothing earlier still runs.
 bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
-                    const char* where = "", bool with_server = false, bool past_key_share = false);
+                    bool fenced = false, bool past_key_share = false);
 
 // The rows the match writer collects during a rally.
 struct PendingStrike {

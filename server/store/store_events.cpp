@@ -106,7 +106,7 @@ void Store::Impl::write_part(database::Connection& db, std::int64_t match_id,
     // its INSERT's foreign key check), which the FOR SHARE below would not wait for: FOR NO KEY
     // UPDATE waits for a player's, FOR UPDATE for a sweeper's (lock_match_row), and the lookup
     // after it sees what that COMMIT wrote.
-    lock_match_row(*this, db, match_id, "", false, /*past_key_share=*/!player);
+    lock_match_row(*this, db, match_id, /*fenced=*/false, /*past_key_share=*/!player);
     auto& had =
         writer_.stmt(db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
     had.bind(1, match_id);
