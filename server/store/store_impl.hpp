@@ -147,6 +147,11 @@ class Store::Impl {
   std::set<std::int64_t> fenced_;          // the writer thread's
   std::deque<std::int64_t> fenced_order_;  // the same, oldest first (bounds fenced_)
   static constexpr std::size_t kFencedKept = 4096;
+  // The sweep's (store_leases.cpp: at open, then on the writer thread only): the rows of expired
+  // servers that its last run left because another transaction held them ("matches 12"), each
+  // logged when first found so, and whether its last run failed (logged once until one works).
+  std::set<std::string> sweep_held_;
+  bool sweep_failing_ = false;
   int lock_fd_ = -1;  // the flock on <file>.lock
   mutable std::mutex readers_mutex_;
   mutable std::vector<std::unique_ptr<database::Connection>> idle_readers_;
