@@ -10,14 +10,14 @@
 
 namespace pingpong::store {
 
-bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
-                    bool fenced, bool past_key_share) {
-  if (!store.fencing()) return true;
-  auto& lock = store.writer_.stmt(db, std::string("SELECT id FROM matches WHERE id = ?") +
-                                          store.fence_where(fenced) +
-                                          (past_key_share ? " FOR UPDATE" : " FOR NO KEY UPDATE"));
+bool Store::Impl::lock_match_row(database::Connection& db, std::int64_t match_id, bool fenced,
+                                 RowLock mode) {
+  if (!fencing()) return true;
+  auto& lock =
+      writer_.stmt(db, std::string("SELECT id FROM matches WHERE id = ?") + fence_where(fenced) +
+                           (mode == RowLock::kUpdate ? " FOR UPDATE" : " FOR NO KEY UPDATE"));
   lock.bind(1, match_id);
-  if (fenced) lock.bind(2, store.server_id_);
+  if (fenced) lock.bind(2, server_id_);
   const bool there = lock.step();
   lock.reset();
   return there;
@@ -70,7 +70,7 @@ void write_rally(Store::Impl& store, database::Connection& db, std::int64_t matc
     // Unfenced: a rally that COMMIT wrote before another server's sweep aborted the match is
     // the one that sweep found (its stream ends after it), and is played; one it did not write
     // is fenced by the UPDATE below.
-    lock_match_row(store, db, match_id);
+    store.lock_match_row(db, match_id);
     auto& had =
         store.writer_.stmt(db, "SELECT count(*) FROM rallies WHERE match_id = ? AND idx = ?");
     had.bind(1, match_id);
@@ -211,7 +211,7 @@ void take_out_rally(Store::Impl& store, database::Connection& db, std::int64_t m
                     std::optional<std::int64_t> first_seq, const RowTotals& row) {
   if (store.fenced(match_id)) return;
   database::Transaction tx(db);
-  if (!lock_match_row(store, db, match_id, /*fenced=*/true)) {
+  if (!store.lock_match_row(db, match_id, /*fenced=*/true)) {
     store.fence(match_id);  // another server's abort: the row and stream stay as it left them
     return;
   }
@@ -262,7 +262,7 @@ void write_game(Store::Impl& store, database::Connection& db, std::int64_t match
     // taken first, waits for that COMMIT when it is still running on the server (without it,
     // the INSERT would wait on UNIQUE (match_id, idx) and fail with a duplicate key). Fenced by
     // the UPDATE below when not written.
-    lock_match_row(store, db, match_id);
+    store.lock_match_row(db, match_id);
     auto& had = store.writer_.stmt(db, "SELECT count(*) FROM games WHERE match_id = ? AND idx = ?");
     had.bind(1, match_id);
     had.bind(2, g.game_index);

@@ -21,8 +21,8 @@
 // stopped first: the match's later writes may be dropped with it (its end, its mark, the rest of
 // its stream), leaving the rally's part, its point never announced, as the stream's last.
 // A replay in doubt (the rally's, a game's, a stream part's) locks the match row the same way
-// before it looks its key up (lock_match_row), so a lost COMMIT still running is found written
-// once it lands, not written again (a duplicate key).
+// before it looks its key up (Store::Impl::lock_match_row), so a lost COMMIT still running is
+// found written once it lands, not written again (a duplicate key).
 //
 // The row as written (issue 20): the writer keeps what its committed writes left in the row
 // (the score, the running totals, the games) and its ends, so row_as_written() answers the row
@@ -53,26 +53,6 @@ namespace pingpong::store {
 namespace database {
 class Connection;
 }
-
-// On PostgreSQL (Store::Impl::fencing()), the first statement of a write that must wait for an
-// earlier transaction of the same match still running on the server (a COMMIT whose connection
-// was lost while the server went on with it: waiting for a synchronous standby, a stalled disk):
-// a replay in doubt (write_rally, write_game, Store::Impl::write_part) before it looks its key
-// up, and a rally's take-out. It locks the match row, with `fenced` only while it is still
-// running and this server's (Store::Impl::fence_where(), the take-out's condition), and answers
-// whether the row was there (with the fence's
-// condition, false means another server's sweep aborted the match). Each earlier transaction that
-// wrote a row of this match holds a lock on the match row until it ends: this server's, the
-// UPDATE of the row a rally and a game make (FOR NO KEY UPDATE) or write_part's FOR SHARE of a
-// player's part, both of which FOR NO KEY UPDATE waits for; a sweeper's part (write_part, by
-// Appender::kSweeper) only the FOR KEY SHARE of its INSERT's foreign key check, which FOR NO KEY
-// UPDATE does not conflict with: its replay asks `past_key_share`, FOR UPDATE. The others take
-// FOR NO KEY UPDATE, which lets other servers' inserts that reference the match (a sweeper's
-// part) go on. Once it ended, the statements after the lock see what it committed (READ
-// COMMITTED: a new snapshot each), and the fence is checked against the row as it left it. Always
-// true on SQLite, with no statement: one writer, nothing earlier still runs.
-bool lock_match_row(Store::Impl& store, database::Connection& db, std::int64_t match_id,
-                    bool fenced = false, bool past_key_share = false);
 
 // The rows the match writer collects during a rally.
 struct PendingStrike {

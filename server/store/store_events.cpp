@@ -3,7 +3,6 @@
 #include <stdexcept>
 
 #include "server/store/columns.hpp"
-#include "server/store/match_writer.hpp"
 #include "server/store/page_tokens.hpp"
 #include "server/store/store_impl.hpp"
 
@@ -106,7 +105,8 @@ void Store::Impl::write_part(database::Connection& db, std::int64_t match_id,
     // its INSERT's foreign key check), which the FOR SHARE below would not wait for: FOR NO KEY
     // UPDATE waits for a player's, FOR UPDATE for a sweeper's (lock_match_row), and the lookup
     // after it sees what that COMMIT wrote.
-    lock_match_row(*this, db, match_id, /*fenced=*/false, /*past_key_share=*/!player);
+    lock_match_row(db, match_id, /*fenced=*/false,
+                   player ? RowLock::kNoKeyUpdate : RowLock::kUpdate);
     auto& had =
         writer_.stmt(db, "SELECT count(*) FROM match_events WHERE match_id = ? AND first_seq = ?");
     had.bind(1, match_id);

@@ -102,6 +102,27 @@ class Store::Impl {
     return st.exec() > 0 || !fence;
   }
 
+  // The lock a write takes on its match row before anything else when it must wait for an
+  // earlier transaction of that match still running on the server: a COMMIT whose connection was
+  // lost while the server went on with it (waiting for a synchronous standby, a stalled disk).
+  // Each such transaction holds a lock on the match row until it ends: the UPDATE of the row a
+  // rally and a game make, or write_part's FOR SHARE of a player's part, both of which
+  // kNoKeyUpdate waits for; a sweeper's part (write_part, by Appender::kSweeper) only the FOR KEY
+  // SHARE of its INSERT's foreign key check, which only kUpdate waits for. kNoKeyUpdate lets other
+  // servers' inserts that reference the match (a sweeper's part) go on; kUpdate is for the replay
+  // of a sweeper's part alone.
+  enum class RowLock { kNoKeyUpdate, kUpdate };
+  // The first statement of a replay in doubt (write_rally, write_game, write_part) before it
+  // looks its key up, and of a rally's take-out (match_writer.cpp): it locks the match row in
+  // `mode`, with `fenced` only while the row is still running and this server's (fence_where(),
+  // the take-out's condition), and answers whether the row was there (fenced, false means another
+  // server's sweep aborted the match). Once the earlier transaction ended, the statements after
+  // the lock see what it committed (READ COMMITTED: a new snapshot each), and the fence is checked
+  // against the row as it left it. Always true on SQLite, with no statement: one writer, nothing
+  // earlier still runs.
+  bool lock_match_row(database::Connection& db, std::int64_t match_id, bool fenced = false,
+                      RowLock mode = RowLock::kNoKeyUpdate);
+
   // A new running row of `table` (matches or training_sessions) by `sql`, an INSERT … RETURNING
   // id whose placeholders `bind` fills, answering the index of the server's id; the row's id is
   // bound at `id_index`. Synchronous; a connection lost during its commit is resolved by the id
