@@ -438,10 +438,18 @@ class PgListener final : public Listener {
       if (!arrived_.empty()) {
         heard_ = now;
       } else if (now - heard_ > kProbeAfter) {
-        // A silent path acknowledges the probe and never answers it.
+        // A silent path acknowledges the probe and never answers it: the watchdog shuts the
+        // socket down, and libpqxx's error then says only that it is not connected.
         Watch watch(watchdog(), watched_);
-        pqxx::nontransaction probe(*connection_);
-        probe.exec("SELECT 1");
+        try {
+          pqxx::nontransaction probe(*connection_);
+          probe.exec("SELECT 1");
+        } catch (const pqxx::failure&) {
+          if (watch.end()) {
+            throw Error("the connection to the database was lost: " + no_answer(watched_));
+          }
+          throw;
+        }
         if (watch.end()) {
           throw Error("the connection to the database was lost: " + no_answer(watched_));
         }

@@ -7,7 +7,8 @@
 // unavailable within a bound those timeouts give, never hang (without connect_timeout too: the
 // watchdog's check has a deadline of its own); once the proxy forwards again, the next read and
 // the next rally succeed. Long statements the database runs (tracked or not) outlast the answer
-// wait: the watchdog does not take them for a silent path.
+// wait: the watchdog does not take them for a silent path. A listener idle on the silent path
+// finds it dead by its probe.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -238,6 +239,41 @@ TEST_F(PostgresNetwork, WithoutConnectTimeoutAStatementOnASilentPathIsStillFreed
   const std::string again = fails_within<database::ConnectionLost>(
       [&] { database::query_int(*d, "SELECT 2"); }, wait + wait + kSlack, &took);
   EXPECT_NE(again.find("no answer for 2000 ms"), std::string::npos) << again;
+}
+
+// A listener (another server's notices, store_notices.cpp) idles between notifications, so no
+// statement of its own meets a path gone silent, and the proxy's side of the TCP connection
+// answers the keepalives: only its probe (a `SELECT 1` after 10 s without a notification, watched
+// like any statement) finds the path dead. Its wait then fails within the probe's delay, the
+// answer wait and the check's connect timeout, and a new listener hears what is sent after it.
+TEST_F(PostgresNetwork, AListenerWhosePathGoesSilentFailsWithinItsProbeThenANewOneHears) {
+  constexpr seconds kProbeAfter{10};  // database/postgres.cpp's PgListener::kProbeAfter
+  auto notify = [&](const std::string& payload) {  // through the socket, not the proxy
+    database::open_postgres(server_->url(name_))->exec("NOTIFY peers, '" + payload + "'");
+  };
+  auto heard = [](database::Listener& l, const std::string& payload) {
+    const auto until = Clock::now() + seconds(10);
+    while (Clock::now() < until) {
+      for (const std::string& p : l.wait(milliseconds(200))) {
+        if (p == payload) return true;
+      }
+    }
+    return false;
+  };
+  auto listener = database::listen_postgres(url_, "peers");
+  notify("before");
+  ASSERT_TRUE(heard(*listener, "before"));
+  Clock::duration took{};
+  const std::string what = fails_within<database::Error>(
+      [&] {
+        for (;;) listener->wait(milliseconds(200));
+      },
+      kProbeAfter + kUserTimeout + kConnectTimeout + kSlack + kSlack, &took);
+  EXPECT_NE(what.find("the connection to the database was lost"), std::string::npos) << what;
+  EXPECT_GE(took, kProbeAfter - seconds(1)) << what;  // found by the probe, not sooner
+  auto again = database::listen_postgres(url_, "peers");
+  notify("after");
+  EXPECT_TRUE(heard(*again, "after"));
 }
 
 }  // namespace
