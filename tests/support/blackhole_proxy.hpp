@@ -82,33 +82,23 @@ class BlackholeProxy {
   BlackholeProxy& operator=(const BlackholeProxy&) = delete;
 
   int port() const { return port_; }
-  // Stops forwarding (true) or forwards again (false), what was held included.
-  void blackhole(bool on) {
-    blackholed_ = on;
-    wake();
+  // A PostgreSQL URL of database `name` on the server behind it, through the proxy (user
+  // pingpong, as tests/support/postgres_server.hpp's), with `query` after a "?" when given.
+  std::string url(const std::string& name, const std::string& query = "") const {
+    return "postgresql://pingpong@127.0.0.1:" + std::to_string(port_) + "/" + name +
+           (query.empty() ? "" : "?" + query);
   }
+  // Stops forwarding (true) or forwards again (false), what was held included.
+  void blackhole(bool on) { set(blackholed_, on); }
   // Silences the connections open now (accepted ones included): no byte of theirs is forwarded
   // either way from the return on, and they stay open until the proxy is destroyed; new ones are
   // forwarded as usual (unless blackholed).
-  void silence_open_connections() {
-    std::unique_lock lock(silence_mutex_);
-    const int asked = ++silence_asked_;
-    wake();
-    silenced_.wait(lock, [&] { return silence_done_ >= asked; });
-  }
+  void silence_open_connections() { ask(silence_asked_, silence_done_); }
   // Closes new connections as soon as they are accepted (true), or forwards them again (false).
-  void refuse(bool on) {
-    refusing_ = on;
-    wake();
-  }
+  void refuse(bool on) { set(refusing_, on); }
   // Ends the client side of the connections open now, from the return on; their server side
   // stays open and silent until the proxy is destroyed. New ones are handled as usual.
-  void abandon_open_connections() {
-    std::unique_lock lock(silence_mutex_);
-    const int asked = ++abandon_asked_;
-    wake();
-    silenced_.wait(lock, [&] { return abandon_done_ >= asked; });
-  }
+  void abandon_open_connections() { ask(abandon_asked_, abandon_done_); }
   // How many connections it accepted (refused ones included).
   int accepted() const { return accepted_; }
 
@@ -120,6 +110,19 @@ class BlackholeProxy {
   };
 
   static std::string error() { return std::strerror(errno); }
+  // A switch of the proxy's thread's, seen from its next round on.
+  void set(std::atomic<bool>& flag, bool on) {
+    flag = on;
+    wake();
+  }
+  // Asks the proxy's thread for what `asked` counts (under the mutex) and waits until it has
+  // done it (`done`, which it raises to `asked` then).
+  void ask(int& asked, const int& done) {
+    std::unique_lock lock(silence_mutex_);
+    const int n = ++asked;
+    wake();
+    silenced_.wait(lock, [&] { return done >= n; });
+  }
   void wake() const {
     const char c = 0;
     [[maybe_unused]] const auto r = ::write(wake_[1], &c, 1);

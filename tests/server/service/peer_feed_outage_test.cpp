@@ -200,13 +200,7 @@ TEST_F(PeerFeedTest, AMatchThatFailsDuringAnOutageAnnouncesTheRowItWillStore) {
         play_one_rally(recorder,
                        [&] {
                          down.stop();
-                         recorder.on_rally_started(1, match::Player::kOpponent);
-                         match::PointEvent point;
-                         point.rally_index = 1;
-                         point.winner = match::Player::kRobot;
-                         point.reason_text = "net";
-                         point.score = {2, 0};
-                         EXPECT_THROW(recorder.on_point(point), store::StoreError)
+                         EXPECT_THROW(recorder.on_point(start_rally_1(recorder)), store::StoreError)
                              << "written during the outage";
                          recorder.mark("aborted");  // what the callers do when play_match throws
                          recorder.finish();
@@ -242,8 +236,7 @@ TEST_F(PeerFeedTest, AMatchThatFailsDuringAnOutageAnnouncesTheRowItWillStore) {
   // Nothing of the stream is lost and it has no gap (another server's feed reads it in seq
   // order): the failed rally's envelopes the watchers got are stored, and its point, never
   // announced, has no seq (the match_over took it).
-  std::vector<std::int64_t> all(static_cast<std::size_t>(over["seq"].get<std::int64_t>() + 1));
-  std::iota(all.begin(), all.end(), 0);
+  const std::vector<std::int64_t> all = seqs_up_to(over["seq"].get<std::int64_t>());
   EXPECT_EQ(seqs(here), all) << "A's watchers";
   EXPECT_EQ(stored_seqs(*a, id), all) << "the stored stream";
   const auto points =
@@ -333,13 +326,7 @@ void PeerFeedTest::end_in_doubt(bool outage) {
       }
     }
   } reset{url_};
-  admin->exec("ALTER SYSTEM SET synchronous_standby_names = 'nobody'");
-  admin->exec("SELECT pg_reload_conf()");
-  ASSERT_TRUE(eventually([&] {
-    return count(
-               "SELECT count(*) FROM pg_settings WHERE name = 'synchronous_standby_names' AND "
-               "setting = 'nobody'") == 1;
-  }));
+  ASSERT_NO_FATAL_FAILURE(standby_wait(true));
   // The raw notices A sends, as any other server hears them (the feed drops repeats by seq: a
   // second end would not reach B's watchers, but it would be here).
   auto spy = b.store->notice_feed();
@@ -443,13 +430,7 @@ TEST_F(PeerFeedTest, AMatchWhoseRallyCommitIsInDoubtPastTheOutageWaitStoresWhatI
   auto mine = std::make_shared<Inbox>();
   hub_a.subscribe_all(mine);
   const auto id = a->create_match(info());
-  admin->exec(
-      "CREATE TABLE rallies_written (match_id BIGINT, idx INT); "
-      "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-      "PERFORM set_config('synchronous_commit', 'on', true); "
-      "INSERT INTO rallies_written VALUES (NEW.match_id, NEW.idx); RETURN NULL; END $$; "
-      "CREATE TRIGGER rally_waits AFTER INSERT ON rallies FOR EACH ROW WHEN (NEW.idx = 1) "
-      "EXECUTE FUNCTION wait_for_standby()");
+  rally_1_waits_for_a_standby(*admin);
   struct Reset {  // whatever happens, the server commits without a standby again
     std::string url;
     ~Reset() {
@@ -462,41 +443,12 @@ TEST_F(PeerFeedTest, AMatchWhoseRallyCommitIsInDoubtPastTheOutageWaitStoresWhatI
       }
     }
   } reset{url_};
-  admin->exec("ALTER SYSTEM SET synchronous_standby_names = 'nobody'");
-  admin->exec("SELECT pg_reload_conf()");
-  ASSERT_TRUE(eventually([&] {
-    return count(
-               "SELECT count(*) FROM pg_settings WHERE name = 'synchronous_standby_names' AND "
-               "setting = 'nobody'") == 1;
-  }));
+  ASSERT_NO_FATAL_FAILURE(standby_wait(true));
   admin.reset();      // the database stops below
   Outage down{*pg_};  // destroyed before `reset`: the database is up for it
   {
     MatchRecorder recorder(*a, id, match_payload(*a, id), &hub_a);
-    EXPECT_THROW(play_one_rally(
-                     recorder,
-                     [&] {
-                       Joining stopper;  // stops the database while rally 1's COMMIT waits
-                       stopper.thread = std::thread([&] {
-                         EXPECT_TRUE(eventually([&] {
-                           return count("SELECT count(*) FROM pg_stat_activity WHERE datname = '" +
-                                        name_ + "' AND wait_event = 'SyncRep'") == 1;
-                         })) << "rally 1's COMMIT did not wait";
-                         down.stop();
-                       });
-                       recorder.on_rally_started(1, match::Player::kOpponent);
-                       match::PointEvent point;
-                       point.rally_index = 1;
-                       point.winner = match::Player::kRobot;
-                       point.reason_text = "net";
-                       point.score = {2, 0};
-                       EXPECT_THROW(recorder.on_point(point), store::StoreError) << "not in doubt";
-                       stopper.thread.join();
-                       recorder.mark("aborted");  // what the callers do when play_match throws
-                       recorder.finish();
-                       throw std::runtime_error("the match failed");  // play_match's end
-                     }),
-                 std::runtime_error);
+    fail_rally_1_in_doubt(recorder, [&] { down.stop(); });  // stops the database meanwhile
   }
   const std::vector<json> here = of(id, mine->wait_for(7));
   ASSERT_FALSE(here.empty());
@@ -528,8 +480,7 @@ TEST_F(PeerFeedTest, AMatchWhoseRallyCommitIsInDoubtPastTheOutageWaitStoresWhatI
   EXPECT_EQ(count("SELECT count(*) FROM strikes WHERE rally_id IN (SELECT id FROM rallies" +
                   mine_only + ")"),
             1);
-  std::vector<std::int64_t> all(static_cast<std::size_t>(over["seq"].get<std::int64_t>() + 1));
-  std::iota(all.begin(), all.end(), 0);
+  const std::vector<std::int64_t> all = seqs_up_to(over["seq"].get<std::int64_t>());
   EXPECT_EQ(seqs(here), all) << "A's watchers";
   EXPECT_EQ(stored_seqs(*a, id), all) << "the stored stream";
   int points = 0, stored_points = 0;

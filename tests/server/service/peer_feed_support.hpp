@@ -1,6 +1,8 @@
-// What the PeerFeed tests share (peer_feed_test.cpp, peer_feed_outage_test.cpp): a throw-away
-// PostgreSQL per test binary and a database per test, server B watching (Watching), an inbox of
-// a hub's messages, crafted envelopes and parts, an outage of the database, and a one-rally match.
+// What the PeerFeed tests share (peer_feed_test.cpp, peer_feed_outage_test.cpp,
+// peer_feed_takeout_test.cpp): a throw-away PostgreSQL per test binary and a database per test,
+// server B watching (Watching), an inbox of a hub's messages, crafted envelopes and parts, an
+// outage of the database, a one-rally match, and a rally whose COMMIT waits for a synchronous
+// standby that does not exist (lost while it waits: in doubt).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 #include <chrono>
 #include <memory>
 #include <mutex>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -105,6 +108,22 @@ struct Watching {
   PeerFeed feed;
 };
 
+// Rally 1 started (the opponent serving after play_one_rally's deciding rally) and the point
+// that ends it (the robot's, 2-0), for the recorder's on_point.
+inline match::PointEvent start_rally_1(MatchRecorder& recorder) {
+  recorder.on_rally_started(1, match::Player::kOpponent);
+  match::PointEvent point;
+  point.rally_index = 1;
+  point.winner = match::Player::kRobot;
+  point.reason_text = "net";
+  point.score = {2, 0};
+  return point;
+}
+
+// play_one_rally, below.
+template <class F>
+void play_one_rally(MatchRecorder& recorder, F before_the_game);
+
 class PeerFeedTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { pg_ = std::make_unique<pingpong::testing::PostgresServer>(); }
@@ -181,6 +200,69 @@ class PeerFeedTest : public ::testing::Test {
     return ended;
   }
   void end_in_doubt(bool outage);
+  // Sessions of the test's database waiting for `event` (pg_stat_activity's `column`: wait_event,
+  // wait_event_type).
+  std::int64_t waiting(const std::string& column, const std::string& event) const {
+    return count("SELECT count(*) FROM pg_stat_activity WHERE datname = '" + name_ + "' AND " +
+                 column + " = '" + event + "'");
+  }
+  // A COMMIT that asks for a synchronous standby waits for one (on), or they all go on (off).
+  void standby_wait(bool on) const {
+    count("SELECT 0");
+    admin_->exec(on ? "ALTER SYSTEM SET synchronous_standby_names = 'nobody'"
+                    : "ALTER SYSTEM RESET synchronous_standby_names");
+    admin_->exec("SELECT pg_reload_conf()");
+    ASSERT_TRUE(eventually([&] {
+      return count(std::string("SELECT count(*) FROM pg_settings WHERE name = "
+                               "'synchronous_standby_names' AND setting ") +
+                   (on ? "= 'nobody'" : "= ''")) == 1;
+    }));
+  }
+  // On `db`: rally 1's transaction (a match's rally of index 1) asks for a synchronous standby at
+  // its COMMIT (standby_wait), and says it ran in rallies_written (match_id, idx), which its
+  // transaction writes too: committed, the row is there.
+  static void rally_1_waits_for_a_standby(database::Connection& db) {
+    db.exec(
+        "CREATE TABLE rallies_written (match_id BIGINT, idx INT); "
+        "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+        "PERFORM set_config('synchronous_commit', 'on', true); "
+        "INSERT INTO rallies_written VALUES (NEW.match_id, NEW.idx); RETURN NULL; END $$; "
+        "CREATE TRIGGER rally_waits AFTER INSERT ON rallies FOR EACH ROW WHEN (NEW.idx = 1) "
+        "EXECUTE FUNCTION wait_for_standby()");
+  }
+  // The deciding rally of play_one_rally committed, rally 1 (2-0 for the robot: not a point of
+  // the best of one) fails, its COMMIT in doubt: `cut` runs on its own thread once that COMMIT
+  // waits for a synchronous standby (rally_1_waits_for_a_standby, standby_wait) and makes it lost
+  // (the database stopped, the connection ended). The match fails as play_match does (throws),
+  // marked aborted as its callers do.
+  template <class Cut>
+  void fail_rally_1_in_doubt(MatchRecorder& recorder, Cut cut) const {
+    EXPECT_THROW(
+        play_one_rally(recorder,
+                       [&] {
+                         Joining cutter;  // while rally 1's COMMIT waits
+                         cutter.thread = std::thread([&] {
+                           EXPECT_TRUE(eventually([&] {
+                             return waiting("wait_event", "SyncRep") == 1;
+                           })) << "rally 1's COMMIT did not wait";
+                           cut();
+                         });
+                         EXPECT_THROW(recorder.on_point(start_rally_1(recorder)), store::StoreError)
+                             << "not in doubt";
+                         cutter.thread.join();
+                         // What the callers do when play_match throws, and its end.
+                         recorder.mark("aborted");
+                         recorder.finish();
+                         throw std::runtime_error("the match failed");
+                       }),
+        std::runtime_error);
+  }
+  // The seqs 0 to `last`: a stream without gap.
+  static std::vector<std::int64_t> seqs_up_to(std::int64_t last) {
+    std::vector<std::int64_t> all(static_cast<std::size_t>(last + 1));
+    std::iota(all.begin(), all.end(), 0);
+    return all;
+  }
   // Server B's options where it only watches: a long lease (A does not find it expired after an
   // outage) and no sweep (B does not abort A's match when A's 3 s lease passed meanwhile).
   static store::StoreOptions watcher_options(store::StoreOptions o) {

@@ -14,8 +14,6 @@
 // the lost COMMIT (a rally's, a game's, a stream part's, a match's start, a training session's
 // finish) is still pending, so the write is replayed then: it waits for that COMMIT and finds it
 // written, no duplicate key.
-#include <numeric>
-
 #include "tests/server/service/peer_feed_support.hpp"
 #include "tests/support/blackhole_proxy.hpp"
 #include "tests/support/log_capture.hpp"
@@ -34,23 +32,14 @@ class PeerFeedTakeOutTest : public PeerFeedTest {
     if (HasFatalFailure()) return;
     count("SELECT 0");  // opens the test's own connection (count()'s), on the socket
     admin_->exec("ALTER DATABASE " + name_ + " SET synchronous_commit = local");  // the stores'
-    // Rally 1's transaction asks for a synchronous standby at its COMMIT, and says it ran.
-    admin_->exec(
-        "CREATE TABLE rallies_written (match_id BIGINT, idx INT); "
-        "CREATE FUNCTION wait_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-        "PERFORM set_config('synchronous_commit', 'on', true); "
-        "INSERT INTO rallies_written VALUES (NEW.match_id, NEW.idx); RETURN NULL; END $$");
     proxy_ = std::make_unique<pingpong::testing::BlackholeProxy>(pg_->socket_path());
     store::StoreOptions o;
     o.lease = std::chrono::seconds(60);  // no heartbeat: the tests reconnect A (healthy())
     o.outage_wait = outage_wait_;
-    a_ = store::Store::open_target(
-        "postgresql://pingpong@127.0.0.1:" + std::to_string(proxy_->port()) + "/" + name_, o);
+    a_ = store::Store::open_target(proxy_->url(name_), o);
     hub_.subscribe_all(mine_);
     id_ = a_->create_match(info());
-    admin_->exec(
-        "CREATE TRIGGER rally_waits AFTER INSERT ON rallies FOR EACH ROW WHEN (NEW.idx = 1) "
-        "EXECUTE FUNCTION wait_for_standby()");
+    rally_1_waits_for_a_standby(*admin_);
     standby_wait(true);
   }
   void TearDown() override {
@@ -62,53 +51,16 @@ class PeerFeedTakeOutTest : public PeerFeedTest {
     if (proxy_) proxy_->refuse(false);  // A's last writes (its servers row) go through
   }
 
-  // A COMMIT that asks for a synchronous standby waits for one (on), or they all go on (off).
-  void standby_wait(bool on) {
-    count("SELECT 0");
-    admin_->exec(on ? "ALTER SYSTEM SET synchronous_standby_names = 'nobody'"
-                    : "ALTER SYSTEM RESET synchronous_standby_names");
-    admin_->exec("SELECT pg_reload_conf()");
-    ASSERT_TRUE(eventually([&] {
-      return count(std::string("SELECT count(*) FROM pg_settings WHERE name = "
-                               "'synchronous_standby_names' AND setting ") +
-                   (on ? "= 'nobody'" : "= ''")) == 1;
-    }));
-  }
-  // Sessions of the test's database waiting for `event` (pg_stat_activity's wait_event).
-  std::int64_t waiting(const std::string& column, const std::string& event) {
-    return count("SELECT count(*) FROM pg_stat_activity WHERE datname = '" + name_ + "' AND " +
-                 column + " = '" + event + "'");
-  }
-
   // Rally 0 committed, rally 1's COMMIT lost while it waits for the standby, the database out of
   // reach past the outage wait: rally 1 is not played and the match fails (aborted, as its
   // callers mark it). What A's watchers got of the match, its match_over last.
   std::vector<json> rally_in_doubt() {
     {
       MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
-      EXPECT_THROW(play_one_rally(recorder,
-                                  [&] {
-                                    Joining cutter;  // cuts A off while rally 1's COMMIT waits
-                                    cutter.thread = std::thread([&] {
-                                      EXPECT_TRUE(eventually([&] {
-                                        return waiting("wait_event", "SyncRep") == 1;
-                                      })) << "rally 1's COMMIT did not wait";
-                                      proxy_->refuse(true);
-                                      proxy_->abandon_open_connections();
-                                    });
-                                    recorder.on_rally_started(1, match::Player::kOpponent);
-                                    match::PointEvent point;
-                                    point.rally_index = 1;
-                                    point.winner = match::Player::kRobot;
-                                    point.reason_text = "net";
-                                    point.score = {2, 0};
-                                    EXPECT_THROW(recorder.on_point(point), store::StoreError);
-                                    cutter.thread.join();
-                                    recorder.mark("aborted");
-                                    recorder.finish();
-                                    throw std::runtime_error("the match failed");
-                                  }),
-                   std::runtime_error);
+      fail_rally_1_in_doubt(recorder, [&] {  // cuts A off
+        proxy_->refuse(true);
+        proxy_->abandon_open_connections();
+      });
     }
     const std::vector<json> here = of(id_, mine_->wait_for(7));
     EXPECT_FALSE(here.empty());
@@ -117,9 +69,7 @@ class PeerFeedTakeOutTest : public PeerFeedTest {
     EXPECT_EQ(over["type"], "match_over") << over;
     EXPECT_EQ(over["payload"]["status"], "aborted") << over;
     EXPECT_EQ(over["payload"]["rallies"], 1) << over;
-    std::vector<std::int64_t> all(static_cast<std::size_t>(over["seq"].get<std::int64_t>() + 1));
-    std::iota(all.begin(), all.end(), 0);
-    EXPECT_EQ(seqs(here), all) << "A's watchers";
+    EXPECT_EQ(seqs(here), seqs_up_to(over["seq"].get<std::int64_t>())) << "A's watchers";
     return here;
   }
 
@@ -251,9 +201,7 @@ class PeerFeedReplayInDoubtTest : public PeerFeedTakeOutTest {
     EXPECT_FALSE(here.empty());
     if (here.empty()) return here;
     EXPECT_EQ(here.back()["type"], "match_over") << here.back();
-    std::vector<std::int64_t> all(static_cast<std::size_t>(here.back()["seq"].get<int>() + 1));
-    std::iota(all.begin(), all.end(), 0);
-    EXPECT_EQ(seqs(here), all) << "A's watchers";
+    EXPECT_EQ(seqs(here), seqs_up_to(here.back()["seq"].get<int>())) << "A's watchers";
     EXPECT_EQ(stored_seqs(*a_, id_), seqs(here)) << "the stored stream";
     EXPECT_EQ(stored_envelopes(), here) << "the stored stream is not what A's watchers got";
     return here;
@@ -270,6 +218,39 @@ class PeerFeedReplayInDoubtTest : public PeerFeedTakeOutTest {
     return count("SELECT count(*) FROM " + table + " WHERE match_id = " + std::to_string(id_) +
                  where);
   }
+  // The transaction that inserts a row into `table` that satisfies `when` (a condition on NEW, or
+  // none) asks for a synchronous standby at its COMMIT, and notes `noted` (two of the row's
+  // columns) in rallies_written. On the test's own session, which began before the database's
+  // SET: its own COMMITs wait for no standby from the SET here on.
+  void insert_waits_for_a_standby(const std::string& table, const std::string& when,
+                                  const std::string& noted) {
+    const std::string function = table + "_waits_for_standby()";
+    admin_->exec("SET synchronous_commit = local; CREATE FUNCTION " + function +
+                 " RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
+                 "PERFORM set_config('synchronous_commit', 'on', true); "
+                 "INSERT INTO rallies_written VALUES (" +
+                 noted + "); RETURN NULL; END $$; CREATE TRIGGER " + table +
+                 "_waits AFTER INSERT ON " + table + " FOR EACH ROW" +
+                 (when.empty() ? "" : " WHEN (" + when + ")") + " EXECUTE FUNCTION " + function);
+  }
+  // A's match, whose write after the deciding rally that insert_waits_for_a_standby names (its
+  // game, the game_over's part) has its COMMIT lost and pending when it is replayed: the match
+  // finishes with no store error, the lost COMMIT landed. The stream as A's watchers got it.
+  std::vector<json> play_with_the_games_commit_lost() {
+    {
+      MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
+      Joining cutter;
+      play_one_rally(recorder, [&] { cut_and_release(cutter); });  // before the game's writes
+      cutter.thread.join();
+      EXPECT_EQ(recorder.store_error(), nullptr)
+          << "a write of the match failed: " << what(recorder.store_error());
+    }
+    const std::vector<json> here = stream_as_announced(7);
+    if (here.empty()) return here;
+    EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
+    EXPECT_EQ(a_->match_status(id_), "finished");
+    return here;
+  }
 };
 
 // Rally 1's COMMIT is pending when its replay runs: the replay waits for it, finds rally 1
@@ -281,13 +262,8 @@ TEST_F(PeerFeedReplayInDoubtTest, ARallyWhoseLostCommitIsPendingWhenItsReplayRun
     play_one_rally(recorder, [&] {
       Joining cutter;
       cut_and_release(cutter);
-      recorder.on_rally_started(1, match::Player::kOpponent);
-      match::PointEvent point;
-      point.rally_index = 1;
-      point.winner = match::Player::kRobot;
-      point.reason_text = "net";
-      point.score = {2, 0};
-      EXPECT_NO_THROW(recorder.on_point(point)) << "the rally its lost COMMIT wrote failed";
+      EXPECT_NO_THROW(recorder.on_point(start_rally_1(recorder)))
+          << "the rally its lost COMMIT wrote failed";
       cutter.thread.join();
     });
     EXPECT_EQ(recorder.store_error(), nullptr) << what(recorder.store_error());
@@ -310,22 +286,9 @@ TEST_F(PeerFeedReplayInDoubtTest, ARallyWhoseLostCommitIsPendingWhenItsReplayRun
 // COMMIT wrote once that lands, instead of failing with a duplicate key: the match finishes with
 // no store error, the game stored once.
 TEST_F(PeerFeedReplayInDoubtTest, AGameWhoseLostCommitIsPendingWhenItsReplayRunsIsWrittenOnce) {
-  admin_->exec(  // this session's COMMIT waits for no standby (it began before the database's SET)
-      "SET synchronous_commit = local; CREATE TRIGGER game_waits AFTER INSERT ON games FOR EACH "
-      "ROW WHEN (NEW.idx = 0) "
-      "EXECUTE FUNCTION wait_for_standby()");  // it notes the game in rallies_written
-  {
-    MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
-    Joining cutter;
-    play_one_rally(recorder, [&] { cut_and_release(cutter); });  // before the game's write
-    cutter.thread.join();
-    EXPECT_EQ(recorder.store_error(), nullptr)
-        << "a write of the match failed: " << what(recorder.store_error());
-  }
-  const std::vector<json> here = stream_as_announced(7);
+  insert_waits_for_a_standby("games", "NEW.idx = 0", "NEW.match_id, NEW.idx");
+  const std::vector<json> here = play_with_the_games_commit_lost();
   ASSERT_FALSE(here.empty());
-  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
-  EXPECT_EQ(a_->match_status(id_), "finished");
   EXPECT_EQ(rows("games"), 1);
   EXPECT_EQ(here.back()["payload"], match_payload(*a_, id_)) << "not the stored row";
   EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the game again";
@@ -337,25 +300,9 @@ TEST_F(PeerFeedReplayInDoubtTest, AGameWhoseLostCommitIsPendingWhenItsReplayRuns
 // A's watchers got.
 TEST_F(PeerFeedReplayInDoubtTest,
        AStreamPartWhoseLostCommitIsPendingWhenItsReplayRunsIsWrittenOnce) {
-  admin_->exec(  // as the game's: this session's COMMIT waits for no standby
-      "SET synchronous_commit = local; "
-      "CREATE FUNCTION part_waits_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-      "PERFORM set_config('synchronous_commit', 'on', true); "
-      "INSERT INTO rallies_written VALUES (NEW.match_id, NEW.first_seq); RETURN NULL; END $$; "
-      "CREATE TRIGGER part_waits AFTER INSERT ON match_events FOR EACH ROW WHEN "
-      "(position('\"game_over\"' in NEW.envelopes) > 0) EXECUTE FUNCTION part_waits_for_standby()");
-  {
-    MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
-    Joining cutter;
-    play_one_rally(recorder, [&] { cut_and_release(cutter); });  // before the game_over's part
-    cutter.thread.join();
-    EXPECT_EQ(recorder.store_error(), nullptr)
-        << "a write of the match failed: " << what(recorder.store_error());
-  }
-  const std::vector<json> here = stream_as_announced(7);
-  ASSERT_FALSE(here.empty());
-  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
-  EXPECT_EQ(a_->match_status(id_), "finished");
+  insert_waits_for_a_standby("match_events", "position('\"game_over\"' in NEW.envelopes) > 0",
+                             "NEW.match_id, NEW.first_seq");
+  ASSERT_FALSE(play_with_the_games_commit_lost().empty());
   EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the part again";
   EXPECT_EQ(log_.count("cannot store its events"), 0u);
 }
@@ -365,13 +312,7 @@ TEST_F(PeerFeedReplayInDoubtTest,
 // the primary key, then fails with a duplicate key once the COMMIT lands. Its replay must wait for
 // it and find the row written: the match starts, running and A's.
 TEST_F(PeerFeedReplayInDoubtTest, AMatchWhoseLostInsertIsPendingWhenItsReplayRunsStarts) {
-  admin_->exec(  // as the game's: this session's COMMIT waits for no standby
-      "SET synchronous_commit = local; "
-      "CREATE FUNCTION row_waits_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-      "PERFORM set_config('synchronous_commit', 'on', true); "
-      "INSERT INTO rallies_written VALUES (NEW.id, 0); RETURN NULL; END $$; "
-      "CREATE TRIGGER match_waits AFTER INSERT ON matches FOR EACH ROW "
-      "EXECUTE FUNCTION row_waits_for_standby()");
+  insert_waits_for_a_standby("matches", "", "NEW.id, 0");
   std::int64_t started = 0;
   {
     Joining cutter;
@@ -405,13 +346,7 @@ TEST_F(PeerFeedReplayInDoubtTest, ATrainingSessionWhoseLostFinishIsPendingWhenIt
   t.drill_name = "two";
   t.strategy = "corner";
   const std::int64_t session = a_->create_training_session(t);
-  admin_->exec(  // as the game's: this session's COMMIT waits for no standby
-      "SET synchronous_commit = local; "
-      "CREATE FUNCTION ball_waits_for_standby() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN "
-      "PERFORM set_config('synchronous_commit', 'on', true); "
-      "INSERT INTO rallies_written VALUES (NEW.session_id, NEW.idx); RETURN NULL; END $$; "
-      "CREATE TRIGGER ball_waits AFTER INSERT ON training_balls FOR EACH ROW WHEN (NEW.idx = 0) "
-      "EXECUTE FUNCTION ball_waits_for_standby()");
+  insert_waits_for_a_standby("training_balls", "NEW.idx = 0", "NEW.session_id, NEW.idx");
   match::DrillResult result;
   result.fed = 2;
   result.records.resize(2);
