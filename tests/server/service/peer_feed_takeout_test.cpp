@@ -14,6 +14,8 @@
 // the lost COMMIT (a rally's, a game's, a stream part's, a match's start, a training session's
 // finish) is still pending, so the write is replayed then: it waits for that COMMIT and finds it
 // written, no duplicate key.
+// A sweeper's part too (another server's, through the proxy as A is), whose lost COMMIT holds
+// only its foreign key check's FOR KEY SHARE on the match row.
 #include "tests/server/service/peer_feed_support.hpp"
 #include "tests/support/blackhole_proxy.hpp"
 #include "tests/support/log_capture.hpp"
@@ -370,6 +372,55 @@ TEST_F(PeerFeedReplayInDoubtTest, ATrainingSessionWhoseLostFinishIsPendingWhenIt
             1);
   EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the balls again";
   EXPECT_EQ(log_.count("no longer this server's"), 0u);
+}
+
+// A sweeper's part (PeerFeed::end_expired: the match_over a server writes, by
+// Appender::kSweeper, into another server's match its sweep aborted) whose lost COMMIT is pending
+// when its replay runs. That transaction holds only the FOR KEY SHARE of its INSERT's foreign key
+// check on the match row, which a FOR NO KEY UPDATE does not wait for: the replay would find
+// nothing, and its INSERT wait on the key (match_id, first_seq) and fail with a duplicate key once
+// the COMMIT lands. It must wait for that COMMIT (FOR UPDATE) and find the part written: the
+// call returns, the part stored once.
+TEST_F(PeerFeedReplayInDoubtTest,
+       ASweepersPartWhoseLostCommitIsPendingWhenItsReplayRunsIsWrittenOnce) {
+  // Server C, stalled an hour ago: its heartbeats stand still then, its lease long expired.
+  store::StoreOptions stalled;
+  const auto then = std::chrono::system_clock::now() - std::chrono::hours(1);
+  stalled.clock = [then] { return then; };
+  stalled.lease = std::chrono::milliseconds(1000);
+  auto c = store::Store::open_target(url_, stalled);
+  const std::int64_t theirs = c->create_match(info());
+  c->append_events(theirs, part({envelope("match_started", theirs, 0)}, 0));
+  // The sweeper, through the proxy as A is: its sweep at open aborts C's match (not A's, whose
+  // lease runs), and it ends the match's stream as its feed does.
+  store::StoreOptions o;
+  o.lease = std::chrono::seconds(60);
+  o.outage_wait = outage_wait_;
+  auto sweeper = store::Store::open_target(proxy_->url(name_), o);
+  ASSERT_EQ(sweeper->aborted_at_open(), 1);
+  ASSERT_EQ(sweeper->match_status(theirs), "aborted");
+  insert_waits_for_a_standby("match_events", "position('\"match_over\"' in NEW.envelopes) > 0",
+                             "NEW.match_id, NEW.first_seq");
+  const std::string over =
+      api::dump_json(api::event_message("match_over", theirs, 1, match_payload(*sweeper, theirs)));
+  {
+    Joining cutter;
+    cut_and_release(cutter);
+    try {
+      sweeper->append_events(theirs, part({over}, 1), store::Store::Appender::kSweeper);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "the sweeper's part its lost COMMIT wrote failed: " << e.what();
+    }
+    cutter.thread.join();
+  }
+  EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
+  EXPECT_EQ(count("SELECT count(*) FROM match_events WHERE match_id = " + std::to_string(theirs) +
+                  " AND first_seq = 1"),
+            1);
+  EXPECT_EQ(stored_seqs(*sweeper, theirs), (std::vector<std::int64_t>{0, 1}));
+  EXPECT_EQ(json::parse(sweeper->list_events_after(theirs, 0, 10).records.at(0).envelopes),
+            json::array({json::parse(over)}));
+  EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the part again";
 }
 
 }  // namespace
