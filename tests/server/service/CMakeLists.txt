@@ -22,6 +22,8 @@ if(_pingpong_have_postgres)
   # whose COMMIT is in doubt past --db-outage-wait taken out once the database is back.
   pingpong_test(peer_feed_outage_test SOURCES peer_feed_outage_test.cpp LIBS pingpong_service)
   # peer_feed_takeout_test: that rally's take-out when its lost COMMIT is still pending as it runs
-  # (it waits for it), and when it fails (the later stream parts still store the stream as sent).
+  # (it waits for it), and when it fails (the later stream parts still store the stream as sent),
+  # what a take-out not made logs per cause, and the replays in doubt of a rally, a game, a
+  # player's and a sweeper's stream part, a match's start and a training session's finish.
   pingpong_test(peer_feed_takeout_test SOURCES peer_feed_takeout_test.cpp LIBS pingpong_service)
 endif()

@@ -16,6 +16,9 @@
 // written, no duplicate key.
 // A sweeper's part too (another server's, through the proxy as A is), whose lost COMMIT holds
 // only its foreign key check's FOR KEY SHARE on the match row.
+// And what a take-out not made says stays, per cause: dropped at the stop (with the kept writes
+// after it) or dropped alone, its connection lost too often (and the failed rally's line then
+// says that its replay lost its connection too often).
 #include "tests/server/service/peer_feed_support.hpp"
 #include "tests/support/blackhole_proxy.hpp"
 #include "tests/support/log_capture.hpp"
@@ -169,6 +172,28 @@ TEST_F(PeerFeedTakeOutTest, ATakeOutThatFailsLeavesTheStreamAsAnnounced) {
       << "the failed take-out is not logged";
 }
 
+// What a take-out not made says stays depends on why (docs/operations.md): dropped with the kept
+// writes after it (here the stop: A stops while the database is still out of reach, so none of
+// its kept writes is made), the match's later writes may be dropped too, leaving rally 1's point
+// in the stored stream, never announced, no match_over and the row running until a sweep; only a
+// take-out dropped alone (its statement failed, its connection lost too often) can say that the
+// later parts store the stream as it was sent.
+TEST_F(PeerFeedTakeOutTest, ATakeOutDroppedAtTheStopSaysTheMatchsLaterWritesMayBeDroppedToo) {
+  ASSERT_FALSE(rally_in_doubt().empty());
+  a_.reset();  // the stop, the database out of reach: the take-out and what was kept after it
+  const std::string not_taken_out = "match " + std::to_string(id_) + " rally 1: not taken out (";
+  EXPECT_EQ(log_.count(not_taken_out + "the database was unavailable until the stop ("), 1u)
+      << "the take-out dropped at the stop is not logged as such";
+  EXPECT_EQ(log_.count(not_taken_out), 1u);
+  EXPECT_EQ(log_.count("; the match's later writes kept with it may be dropped too, its stream "
+                       "then stored with that rally's point, never announced, and without the "
+                       "match's end, the row left running until a sweep marks it aborted"),
+            1u)
+      << "the line does not say what a take-out dropped with the later writes leaves";
+  EXPECT_EQ(log_.count("its stream is stored as it was sent"), 0u)
+      << "a take-out dropped with the later writes says the stream is stored as sent";
+}
+
 // The replay in doubt (issue 20): A's connection ends while a COMMIT of its match waits for the
 // standby, and A reaches the database again at once, within --db-outage-wait, so the write is
 // replayed while that COMMIT is still pending on the server: its rows are not visible yet, and
@@ -252,6 +277,27 @@ class PeerFeedReplayInDoubtTest : public PeerFeedTakeOutTest {
     EXPECT_EQ(count("SELECT count(*) FROM rallies_written"), 1) << "the lost COMMIT did not land";
     EXPECT_EQ(a_->match_status(id_), "finished");
     return here;
+  }
+  // Ends a session of the test's database that waits on a lock (a write of A's, waiting for the
+  // lost COMMIT's locks) and is not one of `ended`, to which it is added: A sees its connection
+  // lost under the write, which reached the database. Whether one came within 30 s.
+  bool end_a_session_waiting_on_a_lock(std::vector<std::int64_t>& ended) const {
+    std::int64_t pid = 0;
+    if (!eventually(
+            [&] {
+              std::string sql =
+                  "SELECT coalesce(min(pid), 0) FROM pg_stat_activity WHERE "
+                  "datname = '" +
+                  name_ + "' AND wait_event_type = 'Lock'";
+              for (const std::int64_t p : ended) sql += " AND pid <> " + std::to_string(p);
+              pid = count(sql);
+              return pid != 0;
+            },
+            std::chrono::seconds(30))) {
+      return false;
+    }
+    ended.push_back(pid);  // the call waits (5 s at most) until its session has ended
+    return count("SELECT pg_terminate_backend(" + std::to_string(pid) + ", 5000)::int") == 1;
   }
 };
 
@@ -421,6 +467,71 @@ TEST_F(PeerFeedReplayInDoubtTest,
   EXPECT_EQ(json::parse(sweeper->list_events_after(theirs, 0, 10).records.at(0).envelopes),
             json::array({json::parse(over)}));
   EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the part again";
+}
+
+// Rally 1's replay in doubt reaches the database and loses its connection there until the writer
+// gives up (3 losses, its lost COMMIT's included: the replay's session is ended each time it
+// waits for that COMMIT's lock), and so does its take-out. The rally's line says its replay lost
+// its connection too often, not that it did not reach the database; the take-out, dropped alone,
+// says that the match's later parts store its stream as it was sent (and they do), not that they
+// may be dropped with it.
+TEST_F(PeerFeedReplayInDoubtTest, ARallyAndATakeOutThatLoseTheirConnectionTooOftenSaySo) {
+  {
+    MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
+    Joining cutter;  // until the match's end is written (finish() waits for the take-out)
+    EXPECT_THROW(
+        play_one_rally(recorder,
+                       [&] {
+                         cutter.thread = std::thread([&] {
+                           if (!eventually([&] { return waiting("wait_event", "SyncRep") == 1; })) {
+                             ADD_FAILURE() << "rally 1's COMMIT did not wait for the standby";
+                             return;
+                           }
+                           proxy_->abandon_open_connections();  // the rally's first loss
+                           // The rally's replay twice, then its take-out 3 times.
+                           std::vector<std::int64_t> ended;
+                           for (int k = 0; k < 5; ++k) {
+                             if (!end_a_session_waiting_on_a_lock(ended)) {
+                               ADD_FAILURE() << "no write of A waits for the lost COMMIT: " << k;
+                               break;
+                             }
+                           }
+                           EXPECT_EQ(waiting("wait_event", "SyncRep"), 1)
+                               << "the lost COMMIT is not pending any more";
+                           standby_wait(false);  // it lands: the match's later writes go on
+                         });
+                         EXPECT_THROW(recorder.on_point(start_rally_1(recorder)), store::StoreError)
+                             << "played";
+                         recorder.mark("aborted");  // what the callers do when play_match throws
+                         recorder.finish();
+                         throw std::runtime_error("the match failed");
+                       }),
+        std::runtime_error);
+  }
+  const std::string rally_1 = "match " + std::to_string(id_) + " rally 1: ";
+  EXPECT_EQ(log_.count(rally_1 + "the connection was lost during its commit, and its replay lost "
+                                 "its connection too often: "),
+            1u)
+      << "the failed rally's line does not say its replay lost its connection too often";
+  EXPECT_EQ(log_.count("its replay did not reach the database"), 0u);
+  EXPECT_EQ(log_.count(rally_1 + "not taken out ("), 1u) << "the take-out was made";
+  std::size_t lost = 0;  // the take-out's line, with why it was not made
+  for (const std::string& line : log_.lines()) {
+    lost += line.find(rally_1 + "not taken out (") != std::string::npos &&
+            line.find("the connection was lost 3 times under one write") != std::string::npos;
+  }
+  EXPECT_EQ(lost, 1u) << "the take-out was not dropped for its lost connections";
+  EXPECT_EQ(log_.count("(docs/operations.md); its stream is stored as it was sent"), 1u)
+      << "the take-out dropped alone does not say the stream is stored as sent";
+  EXPECT_EQ(log_.count("may be dropped too"), 0u)
+      << "a take-out dropped alone says the later writes may be dropped with it";
+  const std::vector<json> here = of(id_, mine_->wait_for(7));
+  ASSERT_FALSE(here.empty());
+  EXPECT_EQ(here.back()["payload"]["status"], "aborted") << here.back();
+  EXPECT_EQ(a_->match_status(id_), "aborted");
+  EXPECT_EQ(rows("rallies", " AND idx = 1"), 1) << "taken out";
+  EXPECT_EQ(stored_seqs(*a_, id_), seqs(here)) << "the stored stream";
+  EXPECT_EQ(stored_envelopes(), here) << "the stored stream is not what A's watchers got";
 }
 
 }  // namespace
