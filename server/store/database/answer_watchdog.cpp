@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <exception>
 #include <string>
+#include <system_error>
 #include <utility>
 
 namespace pingpong::store::database {
@@ -16,8 +17,10 @@ std::chrono::milliseconds check_budget(const Watched& w) {
   return std::min(connect, w.wait);
 }
 
-AnswerWatchdog::AnswerWatchdog(Check check, std::chrono::milliseconds tick)
-    : check_(std::move(check)), tick_period_(tick) {}
+AnswerWatchdog::AnswerWatchdog(Check check, std::chrono::milliseconds tick, std::size_t max_checks)
+    : check_(std::move(check)),
+      tick_period_(tick),
+      max_checks_(std::max<std::size_t>(max_checks, 1)) {}
 
 AnswerWatchdog::~AnswerWatchdog() {
   {
@@ -25,7 +28,11 @@ AnswerWatchdog::~AnswerWatchdog() {
     stopping_ = true;
   }
   tick_.notify_all();
+  work_.notify_all();
+  // The ticking thread first: it alone starts checking threads, so workers_ is settled once it has
+  // ended. A checking thread ends once its check under way (if any) has returned.
   if (thread_.joinable()) thread_.join();
+  for (std::thread& t : workers_) t.join();
 }
 
 std::uint64_t AnswerWatchdog::arm(const Watched& w) {
@@ -62,17 +69,46 @@ void AnswerWatchdog::run() {
     tick_.wait_for(lock, tick_period_, [&] { return stopping_ || tick_now_; });
     tick_now_ = false;
     if (stopping_) break;
-    // The expired watches without an answer, by how their database is reached: one check each,
-    // one after the other, each on the watches still armed when it starts.
+    // The expired watches without an answer, by how their database is reached, but for the
+    // databases with a check queued or under way: one job each, for the checking threads.
     std::map<std::string, std::vector<std::uint64_t>> groups;
     const auto now = Clock::now();
     for (const auto& [ticket, e] : entries_) {
-      if (!e.fired && now >= e.deadline) groups[e.watched->conninfo].push_back(ticket);
+      if (!e.fired && now >= e.deadline && checking_.count(e.watched->conninfo) == 0) {
+        groups[e.watched->conninfo].push_back(ticket);
+      }
     }
-    for (const auto& [conninfo, tickets] : groups) {
-      if (stopping_) break;
-      check(lock, conninfo, tickets);
+    for (auto& [conninfo, tickets] : groups) {
+      checking_.insert(conninfo);
+      jobs_.push_back(Job{conninfo, std::move(tickets)});
     }
+    // A thread for each job no idle one takes, up to max_checks_; the others wait their turn.
+    // A thread that cannot be started (the process out of threads) is tried again next tick; its
+    // job waits meanwhile (an exception here would end the process).
+    for (std::size_t n = jobs_.size(); idle_ < n && workers_.size() < max_checks_;) {
+      try {
+        workers_.emplace_back([this] { work(); });
+      } catch (const std::system_error& e) {
+        spdlog::warn("store: the answer watchdog could not start a checking thread: {}", e.what());
+        break;
+      }
+      ++idle_;  // waiting for a job from its start (under the mutex: it has not taken one yet)
+    }
+    if (!groups.empty()) work_.notify_all();
+  }
+}
+
+void AnswerWatchdog::work() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    work_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+    if (stopping_) return;  // the jobs queued are not started: no one waits for their verdict
+    const Job job = std::move(jobs_.front());
+    jobs_.pop_front();
+    --idle_;
+    check(lock, job.conninfo, job.tickets);
+    checking_.erase(job.conninfo);
+    ++idle_;
   }
 }
 
@@ -83,7 +119,7 @@ void AnswerWatchdog::check(std::unique_lock<std::mutex>& lock, const std::string
   std::chrono::milliseconds budget{0};
   for (const std::uint64_t ticket : expired) {
     const auto it = entries_.find(ticket);
-    if (it == entries_.end()) continue;  // disarmed during an earlier group's check
+    if (it == entries_.end()) continue;  // disarmed while its job was queued
     tickets.push_back(ticket);
     sessions.push_back(it->second.watched->session);
     budget = std::max(budget, check_budget(*it->second.watched));
@@ -103,23 +139,21 @@ void AnswerWatchdog::check(std::unique_lock<std::mutex>& lock, const std::string
     why = "the check failed";
   }
   running.resize(sessions.size(), true);
+  lock.lock();
+  // Rate-limited: a database that keeps refusing says so once every kRefusalLogEvery (logged with
+  // the mutex released, as below: a log sink may be slow, and disarm() waits for no check).
+  int warn_since = 0;  // refusals to warn of (0: no warning)
   if (refused) {
-    // Rate-limited: a database that keeps refusing says so once every kRefusalLogEvery.
-    Refusals& f = refusals_[conninfo];  // the run thread's alone
+    Refusals& f = refusals_[conninfo];
     ++f.since;
     const auto at = Clock::now();
     if (!f.ever || at - f.logged >= kRefusalLogEvery) {
-      spdlog::warn(
-          "store: the answer watchdog's check was refused ({} time(s) since the last warning): "
-          "{}; a statement without an answer whose check is refused {} times in a row is taken "
-          "as unreachable",
-          f.since, why, kRefusalsUnreachable);
+      warn_since = f.since;
       f.logged = at;
       f.ever = true;
       f.since = 0;
     }
   }
-  lock.lock();
   const auto after = Clock::now();
   int taken = 0;
   for (std::size_t k = 0; k < tickets.size(); ++k) {
@@ -140,14 +174,22 @@ void AnswerWatchdog::check(std::unique_lock<std::mutex>& lock, const std::string
       e.fired = true;
     }
   }
+  if (warn_since == 0 && taken == 0) return;
+  lock.unlock();
+  if (warn_since > 0) {
+    spdlog::warn(
+        "store: the answer watchdog's check was refused ({} time(s) since the last warning): "
+        "{}; a statement without an answer whose check is refused {} times in a row is taken "
+        "as unreachable",
+        warn_since, why, kRefusalsUnreachable);
+  }
   if (taken > 0) {
-    lock.unlock();
     spdlog::warn(
         "store: {} statement(s) without an answer taken as unreachable: their checks were "
         "refused {} times in a row",
         taken, kRefusalsUnreachable);
-    lock.lock();
   }
+  lock.lock();
 }
 
 Watch::Watch(AnswerWatchdog& dog, const Watched& w)

@@ -20,9 +20,11 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -71,13 +73,22 @@ inline constexpr std::chrono::seconds kRefusalLogEvery{60};
 inline constexpr std::chrono::seconds kCheckCap{10};
 std::chrono::milliseconds check_budget(const Watched& w);
 
-// One thread ticking every `tick`; each tick, the expired watches without an answer are checked,
-// one check per conninfo for all of its watches. The process's (postgres.cpp) is never
-// destroyed (it may be in a check at exit); a test's is, once its watches are ended.
+// One thread ticking every `tick`: each tick, the expired watches without an answer are checked,
+// one check per conninfo for all of its watches, and not while a check of that conninfo is under
+// way (its watches expired meanwhile wait for the next tick after it): k stuck statements on one
+// database cost it one connection, not k, nor more on a database already slow to answer. The
+// checks of different databases run at once, on up to `max_checks` threads of their own (started
+// as needed, kept), so that one database's check (a slow server's takes up to
+// kSlowBudgetFactor times its budget, session_check.hpp) holds up no other's verdict; past them,
+// checks wait in turn. The process's (postgres.cpp) is never destroyed (it may be in a check at
+// exit); a test's is, once its watches are ended: the destructor waits for the checks under way
+// and starts none queued.
+inline constexpr std::size_t kMaxChecks = 4;
 class AnswerWatchdog {
  public:
   explicit AnswerWatchdog(Check check,
-                          std::chrono::milliseconds tick = std::chrono::milliseconds(100));
+                          std::chrono::milliseconds tick = std::chrono::milliseconds(100),
+                          std::size_t max_checks = kMaxChecks);
   ~AnswerWatchdog();
   AnswerWatchdog(const AnswerWatchdog&) = delete;
   AnswerWatchdog& operator=(const AnswerWatchdog&) = delete;
@@ -103,13 +114,19 @@ class AnswerWatchdog {
     bool fired = false;
     int refused = 0;  // checks refused in a row
   };
-  // The refusals of one database's checks since its last warning (the run thread's alone).
+  // The refusals of one database's checks since its last warning.
   struct Refusals {
     Clock::time_point logged;
     bool ever = false;
     int since = 0;
   };
-  void run();
+  // A check to make: the watches of `conninfo` expired at a tick.
+  struct Job {
+    std::string conninfo;
+    std::vector<std::uint64_t> tickets;
+  };
+  void run();   // the ticking thread
+  void work();  // a checking thread
   // Checks the watches `expired` (of `conninfo`) still armed, with `lock` (on mutex_) released
   // meanwhile, and acts on the verdict for those still armed then.
   void check(std::unique_lock<std::mutex>& lock, const std::string& conninfo,
@@ -117,14 +134,21 @@ class AnswerWatchdog {
 
   Check check_;
   std::chrono::milliseconds tick_period_;
+  std::size_t max_checks_;
+  // All below under mutex_; the threads are started under it and joined by the destructor alone.
   std::mutex mutex_;
   std::condition_variable tick_;
+  std::condition_variable work_;  // a job queued, or the stop
   std::map<std::uint64_t, Entry> entries_;
   std::map<std::string, Refusals> refusals_;
+  std::deque<Job> jobs_;
+  std::set<std::string> checking_;  // the conninfos with a job queued or under way
+  std::size_t idle_ = 0;            // checking threads waiting for a job
   std::uint64_t tickets_ = 0;
   bool tick_now_ = false;
   bool stopping_ = false;
   std::thread thread_;
+  std::vector<std::thread> workers_;
 };
 
 // Watches `w` on `dog` for the scope's statement (when it has an answer deadline): end() says

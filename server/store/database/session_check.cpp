@@ -16,9 +16,16 @@
 
 namespace pingpong::store::database {
 
+// Every catalog object schema-qualified, here and in kCheck: pg_catalog comes first in name
+// lookup only when search_path does not name it, so a role's or a URL's search_path that puts a
+// schema before it (`ALTER ROLE … SET search_path = monitoring, pg_catalog`) would otherwise have
+// its own pg_stat_activity (a wrapper view, say) or functions read instead, and a running
+// statement taken for a gone one. The operators (=, <>, >, -, IN) are left bare: shadowing those
+// takes an operator of the very same argument types, created on purpose.
 const char* const kSessionQuery =
-    "SELECT pg_backend_pid(), to_char(backend_start AT TIME ZONE 'UTC', "
-    "'YYYY-MM-DD HH24:MI:SS.US') FROM pg_stat_activity WHERE pid = pg_backend_pid()";
+    "SELECT pg_catalog.pg_backend_pid(), pg_catalog.to_char(backend_start AT TIME ZONE 'UTC', "
+    "'YYYY-MM-DD HH24:MI:SS.US') FROM pg_catalog.pg_stat_activity "
+    "WHERE pid = pg_catalog.pg_backend_pid()";
 
 namespace {
 
@@ -26,15 +33,17 @@ using Clock = std::chrono::steady_clock;
 
 // The sessions of $1 (pids) and $2 (their backend_start, '' for any) that may still run a
 // statement: their ordinals, from 1. A session whose backend_start this role may not see
-// (NULL) is taken by its pid; its state is NULL too: it may run.
+// (NULL) is taken by its pid; its state is NULL too: it may run. ROWS FROM: a two-array unnest()
+// is that shorthand only unqualified.
 constexpr const char* kCheck =
-    "SELECT w.ord FROM unnest($1::int[], $2::text[]) WITH ORDINALITY AS w(pid, start, ord) "
-    "WHERE EXISTS (SELECT 1 FROM pg_stat_activity a WHERE a.pid = w.pid "
-    "AND a.pid <> pg_backend_pid() AND (w.start = '' OR a.backend_start IS NULL OR "
-    "to_char(a.backend_start AT TIME ZONE 'UTC', 'YYYY-MM-DD HH24:MI:SS.US') = w.start) "
+    "SELECT w.ord FROM ROWS FROM (pg_catalog.unnest($1::pg_catalog.int4[]), "
+    "pg_catalog.unnest($2::pg_catalog.text[])) WITH ORDINALITY AS w(pid, start, ord) "
+    "WHERE EXISTS (SELECT 1 FROM pg_catalog.pg_stat_activity a WHERE a.pid = w.pid "
+    "AND a.pid <> pg_catalog.pg_backend_pid() AND (w.start = '' OR a.backend_start IS NULL OR "
+    "pg_catalog.to_char(a.backend_start AT TIME ZONE 'UTC', 'YYYY-MM-DD HH24:MI:SS.US') = w.start) "
     "AND (a.state IS NULL OR a.state NOT IN ('idle', 'idle in transaction', "
     "'idle in transaction (aborted)') OR a.state_change IS NULL "
-    "OR a.state_change > clock_timestamp() - interval '1 second'))";
+    "OR a.state_change > pg_catalog.clock_timestamp() - interval '1 second'))";
 
 // Waits until `fd` is ready for `events`, or `deadline`: false then.
 bool ready(int fd, short events, Clock::time_point deadline) {

@@ -4,7 +4,9 @@
 // disarm() waits for no check (its own or another database's); one
 // without an answer that the check says is not running has its socket shut down (the peer reads
 // the end of the stream); one the check says may run is waited for and checked again; the
-// expired watches of one database are checked together, once; a check's budget is the
+// expired watches of one database are checked together, once; the checks of different databases
+// run at once (one held up delays no other's verdict), on no more threads than the bound, and the
+// stop waits for the one under way and starts none queued; a check's budget is the
 // connect_timeout, at most the wait; a watch whose check is refused three times in a row is taken
 // as unreachable, the refusals logged.
 #include <gtest/gtest.h>
@@ -18,7 +20,9 @@
 #include <condition_variable>
 #include <deque>
 #include <future>
+#include <memory>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -69,7 +73,8 @@ class Pair {
 };
 
 // A check the test drives: it records each call, and answers `running` for every session once
-// released (at once unless `hold`; only the checks of `held` when it is given).
+// released (at once unless `hold`; only the checks of `held` when it is given; those of a
+// conninfo released alone by release(conninfo)). It counts the checks under way at once.
 class FakeCheck {
  public:
   explicit FakeCheck(bool running, bool hold = false, std::string held = "")
@@ -79,8 +84,12 @@ class FakeCheck {
                   const std::vector<Session>& sessions) {
       std::unique_lock lock(mutex_);
       calls_.push_back({conninfo, budget, sessions, std::chrono::steady_clock::now()});
+      most_at_once_ = std::max(most_at_once_, ++at_once_);
       changed_.notify_all();
-      changed_.wait(lock, [&] { return !held_ || (!only_.empty() && conninfo != only_); });
+      changed_.wait(lock, [&] {
+        return !held_ || (!only_.empty() && conninfo != only_) || released_.count(conninfo) > 0;
+      });
+      --at_once_;
       if (!script_.empty()) {
         const bool refuse = script_.front();
         script_.pop_front();
@@ -95,10 +104,10 @@ class FakeCheck {
     std::vector<Session> sessions;
     std::chrono::steady_clock::time_point at;  // when it was called
   };
-  // Waits until it has been called `n` times (false after 5 s).
-  bool called(std::size_t n) {
+  // Waits until it has been called `n` times (false after `within`).
+  bool called(std::size_t n, milliseconds within = seconds(5)) {
     std::unique_lock lock(mutex_);
-    return changed_.wait_for(lock, seconds(5), [&] { return calls_.size() >= n; });
+    return changed_.wait_for(lock, within, [&] { return calls_.size() >= n; });
   }
   // The next calls, in order: true refuses (throws CheckRefused), false answers `running`.
   void script(std::deque<bool> refusals) {
@@ -110,9 +119,25 @@ class FakeCheck {
     held_ = false;
     changed_.notify_all();
   }
+  // Releases the checks of `conninfo` alone, the one held now and any later one.
+  void release(const std::string& conninfo) {
+    std::lock_guard lock(mutex_);
+    released_.insert(conninfo);
+    changed_.notify_all();
+  }
   std::vector<Call> calls() {
     std::lock_guard lock(mutex_);
     return calls_;
+  }
+  std::size_t calls_of(const std::string& conninfo) {
+    std::lock_guard lock(mutex_);
+    return static_cast<std::size_t>(std::count_if(
+        calls_.begin(), calls_.end(), [&](const Call& c) { return c.conninfo == conninfo; }));
+  }
+  // The most checks that were under way at once.
+  int most_at_once() {
+    std::lock_guard lock(mutex_);
+    return most_at_once_;
   }
 
  private:
@@ -120,9 +145,26 @@ class FakeCheck {
   std::condition_variable changed_;
   std::vector<Call> calls_;
   std::deque<bool> script_;
+  std::set<std::string> released_;
   bool running_;
   bool held_;
   std::string only_;
+  int at_once_ = 0;
+  int most_at_once_ = 0;
+};
+
+// Releases `fake`'s checks at the end of the scope: declared after the watchdog, before its
+// destructor (which waits for the check under way), so that a test that fails on an ASSERT while a
+// check is held ends instead of hanging.
+class ReleasedAtEnd {
+ public:
+  explicit ReleasedAtEnd(FakeCheck& fake) : fake_(fake) {}
+  ~ReleasedAtEnd() { fake_.release(); }
+  ReleasedAtEnd(const ReleasedAtEnd&) = delete;
+  ReleasedAtEnd& operator=(const ReleasedAtEnd&) = delete;
+
+ private:
+  FakeCheck& fake_;
 };
 
 Watched watched(int fd, int pid, const std::string& conninfo = "host=db") {
@@ -175,19 +217,20 @@ TEST(AnswerWatchdog, AWatchAnsweredWhileItIsCheckedIsNotShutDown) {
   EXPECT_EQ(fake.calls()[0].sessions.size(), 2u);
 }
 
-// Issue 20's review: an answer is not held up by the check of another database's watches (each
-// is checked in turn on the watchdog's one thread, and a check may take seconds): neither by one
-// that came before its own check (host=a's, done) nor by one before it (host=c's, not started).
+// Issue 20's review: an answer is not held up by the check of another database's watches (a check
+// may take seconds): host=a's and host=c's watches, checked, are disarmed while host=b's check is
+// held.
 TEST(AnswerWatchdog, ADisarmDoesNotWaitForAnotherDatabasesCheck) {
   Pair a, b, c;
   FakeCheck fake(/*running=*/true, /*hold=*/true, /*held=*/"host=b");
   AnswerWatchdog dog(fake.check(), std::chrono::hours(1));
+  const ReleasedAtEnd released(fake);
   const Watched wa = watched(a.watched, 1, "host=a"), wb = watched(b.watched, 2, "host=b");
   const Watched wc = watched(c.watched, 3, "host=c");
   const auto tickets = arm_expired(dog, {&wa, &wb, &wc});
   dog.tick_now();
-  ASSERT_TRUE(fake.called(2)) << "host=b's check never started";  // in order: a, b
-  ASSERT_EQ(fake.calls()[1].conninfo, "host=b");
+  ASSERT_TRUE(fake.called(3)) << "not every database checked";  // at once, in any order
+  ASSERT_EQ(fake.calls_of("host=b"), 1u);
   auto disarmed = std::async(std::launch::async, [&] {
     const bool fired_a = dog.disarm(tickets[0]);
     const bool fired_c = dog.disarm(tickets[2]);
@@ -201,6 +244,84 @@ TEST(AnswerWatchdog, ADisarmDoesNotWaitForAnotherDatabasesCheck) {
   EXPECT_TRUE(a.open());
   EXPECT_TRUE(b.open());
   EXPECT_TRUE(c.open());
+}
+
+// Issue 20: a check that takes long (a slow server's takes up to kSlowBudgetFactor times its
+// budget) holds up no other database's verdict: host=a's check is held (until released) while
+// host=b's watch, armed after it began, expires, is checked and shut down. Nor is host=a checked
+// again meanwhile: one check per database at a time.
+TEST(AnswerWatchdog, ACheckUnderWayDelaysNoOtherDatabasesVerdict) {
+  Pair a, b;
+  FakeCheck fake(/*running=*/false, /*hold=*/true, /*held=*/"host=a");
+  AnswerWatchdog dog(fake.check(), kTick);
+  const ReleasedAtEnd released(fake);
+  const Watched wa = watched(a.watched, 1, "host=a"), wb = watched(b.watched, 2, "host=b");
+  const auto ta = dog.arm(wa);
+  ASSERT_TRUE(fake.called(1)) << "host=a never checked";
+  const auto tb = dog.arm(wb);
+  EXPECT_TRUE(b.peer_sees_end(seconds(5))) << "host=b's verdict waited for host=a's check";
+  EXPECT_EQ(fake.calls_of("host=a"), 1u) << "host=a checked again while its check was under way";
+  EXPECT_TRUE(a.open()) << "host=a shut down before its check's verdict";
+  fake.release();
+  EXPECT_TRUE(a.peer_sees_end(seconds(5)));
+  EXPECT_TRUE(dog.disarm(ta));
+  EXPECT_TRUE(dog.disarm(tb));
+}
+
+// ... on a bounded number of threads: with 2, the third database's check waits for one of the two
+// under way to end, and then runs.
+TEST(AnswerWatchdog, NoMoreChecksRunAtOnceThanItsThreads) {
+  Pair a, b, c;
+  FakeCheck fake(/*running=*/true, /*hold=*/true);
+  AnswerWatchdog dog(fake.check(), std::chrono::hours(1), /*max_checks=*/2);
+  const ReleasedAtEnd released(fake);
+  const Watched wa = watched(a.watched, 1, "host=a"), wb = watched(b.watched, 2, "host=b");
+  const Watched wc = watched(c.watched, 3, "host=c");
+  const auto tickets = arm_expired(dog, {&wa, &wb, &wc});
+  dog.tick_now();
+  ASSERT_TRUE(fake.called(2)) << "fewer checks at once than the threads";
+  // A third one started past the bound would be called within this (a negative: a wait, bounded).
+  EXPECT_FALSE(fake.called(3, milliseconds(300))) << "a third check ran with two under way";
+  fake.release(fake.calls()[0].conninfo);
+  EXPECT_TRUE(fake.called(3)) << "the queued check never ran once a thread was free";
+  fake.release();
+  EXPECT_EQ(fake.most_at_once(), 2);
+  for (const auto ticket : tickets) EXPECT_FALSE(dog.disarm(ticket));
+  EXPECT_TRUE(a.open());
+  EXPECT_TRUE(b.open());
+  EXPECT_TRUE(c.open());
+}
+
+// The stop (a test's watchdog; the process's is never destroyed) while a check is held: disarm()
+// returns at once; the destructor waits for the check under way (its thread uses the watchdog)
+// and returns once it ends, without starting the check queued behind it (one thread here).
+TEST(AnswerWatchdog, TheStopWaitsForTheCheckUnderWayAndStartsNoOther) {
+  Pair a, b;
+  FakeCheck fake(/*running=*/false, /*hold=*/true);
+  auto dog = std::make_unique<AnswerWatchdog>(fake.check(), std::chrono::hours(1),
+                                              /*max_checks=*/1);
+  const ReleasedAtEnd released(fake);
+  const Watched wa = watched(a.watched, 1, "host=a"), wb = watched(b.watched, 2, "host=b");
+  const auto tickets = arm_expired(*dog, {&wa, &wb});
+  dog->tick_now();
+  ASSERT_TRUE(fake.called(1));
+  const bool a_first = fake.calls()[0].conninfo == "host=a";
+  Pair& checked = a_first ? a : b;
+  auto disarmed =
+      std::async(std::launch::async, [&] { return dog->disarm(tickets[a_first ? 0 : 1]); });
+  ASSERT_EQ(disarmed.wait_for(seconds(5)), std::future_status::ready)
+      << "disarm() waited for the check under way";
+  EXPECT_FALSE(disarmed.get());
+  auto stopped = std::async(std::launch::async, [&] { dog.reset(); });
+  // A negative, so a bounded wait: long enough for the stop to have begun before the release.
+  EXPECT_EQ(stopped.wait_for(milliseconds(300)), std::future_status::timeout)
+      << "the stop did not wait for the check under way";
+  fake.release();
+  EXPECT_EQ(stopped.wait_for(seconds(5)), std::future_status::ready)
+      << "the stop outlasted the check under way";
+  stopped.get();
+  EXPECT_EQ(fake.calls().size(), 1u) << "a queued check started at the stop";
+  EXPECT_TRUE(checked.open()) << "a watch disarmed during its check was shut down";
 }
 
 TEST(AnswerWatchdog, AWatchWithoutAnAnswerThatTheCheckFindsNotRunningIsShutDown) {

@@ -35,6 +35,41 @@ using Clock = std::chrono::steady_clock;
 
 constexpr milliseconds kBudget{2000};
 
+// A statement running on `busy` (session `pid`) until the end of the scope, which cancels it on
+// `control`.
+class Busy {
+ public:
+  Busy(Connection& busy, Connection& control, int pid) : control_(control), pid_(pid) {
+    running_ = std::async(std::launch::async, [&busy] {
+      try {
+        busy.exec("SELECT pg_sleep(60)");
+      } catch (const std::exception&) {  // cancelled
+      }
+    });
+  }
+  ~Busy() {
+    control_.exec("SELECT pg_cancel_backend(" + std::to_string(pid_) + ")");
+    running_.get();
+  }
+  Busy(const Busy&) = delete;
+  Busy& operator=(const Busy&) = delete;
+
+ private:
+  Connection& control_;
+  int pid_;
+  std::future<void> running_;
+};
+
+// Holds up the check's query on `locker` until its ROLLBACK: an ACCESS EXCLUSIVE lock on the view
+// pg_stat_activity alone (an ALTER VIEW of that system view, for the test's superuser, rolled
+// back), which the query waits for. Not LOCK TABLE: on a view it locks the view's tables too,
+// pg_authid among them, and a new session's authentication would wait on that, never answering.
+void hold_up_the_check(Connection& locker) {
+  locker.exec("SET allow_system_table_mods = on");
+  locker.exec("BEGIN");
+  locker.exec("ALTER VIEW pg_catalog.pg_stat_activity SET (security_barrier = false)");
+}
+
 class PostgresSessionCheck : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { server_ = std::make_unique<pingpong::testing::PostgresServer>(); }
@@ -75,44 +110,25 @@ class PostgresSessionCheck : public ::testing::Test {
   static constexpr const char* kActive = "state = 'active'";
   static constexpr const char* kIdleOverASecond =
       "state = 'idle' AND state_change < clock_timestamp() - interval '1 second'";
+  // The slow server of the two tests below: a session running a statement (slow_session_, on
+  // busy_), and the check's query held up on locker_ until its ROLLBACK.
+  void hold_up_a_busy_sessions_check() {
+    control_ = open_postgres(server_->url());
+    busy_ = open_postgres(server_->url());
+    locker_ = open_postgres(server_->url());
+    slow_session_ = session_of(*busy_);
+    sleeping_ = std::make_unique<Busy>(*busy_, *control_, slow_session_.pid);
+    ASSERT_TRUE(eventually(*control_, activity(slow_session_.pid, kActive)));
+    hold_up_the_check(*locker_);
+  }
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
+  // hold_up_a_busy_sessions_check()'s, in this order: the statement is cancelled (on control_)
+  // before its connections close.
+  std::unique_ptr<Connection> control_, busy_, locker_;
+  Session slow_session_;
+  std::unique_ptr<Busy> sleeping_;
 };
 std::unique_ptr<pingpong::testing::PostgresServer> PostgresSessionCheck::server_;
-
-// A statement running on `busy` (session `pid`) until the end of the scope, which cancels it on
-// `control`.
-class Busy {
- public:
-  Busy(Connection& busy, Connection& control, int pid) : control_(control), pid_(pid) {
-    running_ = std::async(std::launch::async, [&busy] {
-      try {
-        busy.exec("SELECT pg_sleep(60)");
-      } catch (const std::exception&) {  // cancelled
-      }
-    });
-  }
-  ~Busy() {
-    control_.exec("SELECT pg_cancel_backend(" + std::to_string(pid_) + ")");
-    running_.get();
-  }
-  Busy(const Busy&) = delete;
-  Busy& operator=(const Busy&) = delete;
-
- private:
-  Connection& control_;
-  int pid_;
-  std::future<void> running_;
-};
-
-// Holds up the check's query on `locker` until its ROLLBACK: an ACCESS EXCLUSIVE lock on the view
-// pg_stat_activity alone (an ALTER VIEW of that system view, for the test's superuser, rolled
-// back), which the query waits for. Not LOCK TABLE: on a view it locks the view's tables too,
-// pg_authid among them, and a new session's authentication would wait on that, never answering.
-void hold_up_the_check(Connection& locker) {
-  locker.exec("SET allow_system_table_mods = on");
-  locker.exec("BEGIN");
-  locker.exec("ALTER VIEW pg_catalog.pg_stat_activity SET (security_barrier = false)");
-}
 
 // A TCP connection to `port` on `host` by its name (getaddrinfo, each address in turn); -1 when
 // none is made.
@@ -195,6 +211,49 @@ TEST_F(PostgresSessionCheck, ASessionIsItsPidAndItsBackendStart) {
   EXPECT_EQ(check({s, reused, pid_only, gone}), (std::vector<bool>{true, false, true, false}));
 }
 
+// Issue 20: the check, and the session's query of itself, name the catalog's objects with their
+// schema: a search_path (here the role's) that puts before pg_catalog a schema with a
+// pg_stat_activity of its own (showing no session) and a pg_backend_pid() (saying 0) misleads
+// neither. Unqualified, the session would not find itself, and the check would take its running
+// statement for a gone one.
+TEST_F(PostgresSessionCheck, ASearchPathThatShadowsTheCatalogDoesNotMisleadTheCheck) {
+  auto control = open_postgres(server_->url());
+  control->exec("CREATE SCHEMA shadow");
+  control->exec(
+      "CREATE VIEW shadow.pg_stat_activity AS SELECT * FROM pg_catalog.pg_stat_activity "
+      "WHERE false");
+  control->exec(
+      "CREATE FUNCTION shadow.pg_backend_pid() RETURNS integer LANGUAGE sql AS 'SELECT 0'");
+  control->exec("CREATE ROLE shadowed LOGIN SUPERUSER");  // sees every session's state
+  control->exec("ALTER ROLE shadowed SET search_path = shadow, pg_catalog");
+  std::string url = server_->url();
+  url.replace(url.find("pingpong@"), 9, "shadowed@");
+  auto c = open_postgres(url);
+  {
+    Statement q(*c, "SHOW search_path");
+    ASSERT_TRUE(q.step());
+    ASSERT_EQ(q.column(0).as_text(), "shadow, pg_catalog")
+        << "the role's search_path not in effect";
+  }
+  // The session as the test's own role sees it (no search_path of its own).
+  Session seen;
+  {
+    Statement q(*control,
+                "SELECT pid, to_char(backend_start AT TIME ZONE 'UTC', "
+                "'YYYY-MM-DD HH24:MI:SS.US') FROM pg_stat_activity WHERE usename = 'shadowed'");
+    ASSERT_TRUE(q.step());
+    seen.pid = static_cast<int>(q.column(0).as_int64());
+    seen.backend_start = q.column(1).as_text();
+  }
+  const Session s = session_of(*c);
+  EXPECT_EQ(s.pid, seen.pid) << "the session's query of itself read the shadowing objects";
+  EXPECT_EQ(s.backend_start, seen.backend_start);
+  const Busy sleeping(*c, *control, seen.pid);
+  ASSERT_TRUE(eventually(*control, activity(seen.pid, kActive)));
+  EXPECT_EQ(sessions_may_run(url, kBudget, {seen}), std::vector<bool>{true})
+      << "the check read the shadowing pg_stat_activity";
+}
+
 // Review finding 1: a check on a silent path gives up within its budget (the connection is
 // accepted and never answered), and says unreachable.
 TEST_F(PostgresSessionCheck, ACheckOnASilentPathGivesUpWithinItsBudget) {
@@ -255,22 +314,17 @@ TEST_F(PostgresSessionCheck, ACheckTheServerRefusesThrows) {
 // server) is slow, not behind a silent path: taken for one, it would free a statement the server
 // is running. It is given kSlowBudgetFactor times the budget, then reaches no verdict.
 TEST_F(PostgresSessionCheck, ASlowServerIsNotTakenForASilentPath) {
-  auto control = open_postgres(server_->url());
-  auto c = open_postgres(server_->url());
-  auto locker = open_postgres(server_->url());
-  const Session s = session_of(*c);
-  const Busy sleeping(*c, *control, s.pid);
-  ASSERT_TRUE(eventually(*control, activity(s.pid, kActive)));
-  hold_up_the_check(*locker);
+  ASSERT_NO_FATAL_FAILURE(hold_up_a_busy_sessions_check());
   std::string what;
   try {
     // A budget of 1 s: the server's first byte (AuthenticationOk) within it even when loaded.
-    const std::vector<bool> verdict = sessions_may_run(server_->url(), milliseconds(1000), {s});
+    const std::vector<bool> verdict =
+        sessions_may_run(server_->url(), milliseconds(1000), {slow_session_});
     ADD_FAILURE() << "a check held up on a lock gave a verdict: " << verdict[0];
   } catch (const CheckRefused& e) {
     what = e.what();
   }
-  locker->exec("ROLLBACK");
+  locker_->exec("ROLLBACK");
   EXPECT_NE(what.find("slow: the server answered the check's connection but gave no verdict"),
             std::string::npos)
       << what;
@@ -278,22 +332,16 @@ TEST_F(PostgresSessionCheck, ASlowServerIsNotTakenForASilentPath) {
 
 // ... and a slow server's verdict that comes after the budget, within the longer one, counts.
 TEST_F(PostgresSessionCheck, ASlowServersVerdictPastTheBudgetCounts) {
-  auto control = open_postgres(server_->url());
-  auto c = open_postgres(server_->url());
-  auto locker = open_postgres(server_->url());
-  const Session s = session_of(*c);
-  const Busy sleeping(*c, *control, s.pid);
-  ASSERT_TRUE(eventually(*control, activity(s.pid, kActive)));
-  hold_up_the_check(*locker);
+  ASSERT_NO_FATAL_FAILURE(hold_up_a_busy_sessions_check());
   // Released half a second past the budget: 3.5 s before the longer one (3 times) runs out.
   constexpr milliseconds kShort{2000};
   const auto start = Clock::now();
-  auto done =
-      std::async(std::launch::async, [&] { return sessions_may_run(server_->url(), kShort, {s}); });
+  auto done = std::async(std::launch::async,
+                         [&] { return sessions_may_run(server_->url(), kShort, {slow_session_}); });
   // The budget out, and more: a check that gave up then would have returned by now.
   const bool early =
       done.wait_until(start + kShort + milliseconds(500)) == std::future_status::ready;
-  locker->exec("ROLLBACK");
+  locker_->exec("ROLLBACK");
   EXPECT_FALSE(early) << "the check gave up at its budget on a server that answered it";
   std::vector<bool> verdict;
   EXPECT_NO_THROW(verdict = done.get());
