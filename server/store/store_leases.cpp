@@ -4,9 +4,13 @@
 // killed, or lost the database) is marked aborted by whichever server sweeps next: at its open
 // and after each of its renewals.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <random>
+#include <set>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -24,6 +28,9 @@ void log_marked(int n) {
                  n);
   }
 }
+
+// The held rows a line names at most (the rest counted).
+constexpr std::size_t kHeldListed = 10;
 
 }  // namespace
 
@@ -66,46 +73,146 @@ int Store::Impl::marked_by(database::Connection& db, const std::string& sweep,
 
 // The expired leases' rows, in one transaction: a running row is orphaned when no live server
 // (its expires_at not passed; a row from before 0008 without one: its heartbeat within this
-// server's lease) is its server; then the expired servers are forgotten.
+// server's lease) is its server; then the expired servers are forgotten. PostgreSQL only (open()
+// for a URL, the heartbeat and sweep_expired_leases(): a SQLite file has one writer, which aborts
+// every running row at its open), so its SQL is PostgreSQL's.
+//
+// It waits for no other session: the sweep runs on this server's one writer connection, behind
+// which its heartbeat and all its writes queue, so a sweep that waited for a row another
+// transaction holds (a dying server's lost COMMIT still waiting for a synchronous standby, the
+// row lock_match_row takes before a rally, any long transaction) would stop this server too, for
+// as long, and let its own lease expire. So the rows are taken FOR NO KEY UPDATE SKIP LOCKED (the
+// lock the UPDATE itself takes: one that waits for what the UPDATE would wait for, and not for a
+// foreign key check's FOR KEY SHARE), and a row held now is left for a later sweep, which finds
+// it again (nothing remembers what a sweep did: the next one judges the same rows by the same
+// leases). A table that another session locks (an ALTER TABLE, a LOCK TABLE) has no row to skip:
+// lock_timeout bounds that wait, and the sweep fails, for the next one to try again. Each row is
+// still marked once however many servers sweep at once (RETURNING: what this one marked).
 int Store::Impl::sweep_expired(database::Connection& db, const std::string& sweep,
                                std::vector<std::int64_t>* matches) {
   const std::string cutoff = time_before(options_.lease);
   const std::string t = now();
+  // The alive servers (two placeholders: now, the cutoff). Their ids are the primary key, never
+  // NULL, so NOT IN over them is exact; a row without a server is taken by IS NULL, and one whose
+  // server's row is gone (forgotten below, even while its rows were held) is orphaned too: no
+  // foreign key ties matches to servers, so forgetting a server loses none of its rows.
   constexpr const char* kAlive =
       "SELECT id FROM servers WHERE (expires_at IS NOT NULL AND expires_at >= ?) OR "
       "(expires_at IS NULL AND heartbeat >= ?)";
-  database::Transaction tx(db);
-  int marked = 0;
-  auto take = [&](database::Statement& st, std::string_view table) {  // ids, one a row
-    while (st.step()) {
-      ++marked;
-      if (matches != nullptr && table == "matches") matches->push_back(st.column(0).as_int64());
-    }
+  auto orphaned = [&](std::string_view table) {  // the ids of its orphaned rows (now, the cutoff)
+    return "SELECT id FROM " + std::string(table) +
+           " WHERE status = 'running' AND (server_id IS NULL OR server_id NOT IN (" + kAlive + "))";
   };
-  for (const char* table : {"matches", "training_sessions"}) {
-    // RETURNING: the rows this server marked (two sweeping at once mark each row once).
-    database::Statement st(db, std::string("UPDATE ") + table +
-                                   " SET status = 'aborted', finished_at = ?, aborted_by = ? "
-                                   "WHERE status = 'running' AND (server_id IS NULL OR server_id "
-                                   "NOT IN (" +
-                                   kAlive + ")) RETURNING id");
-    st.bind(1, t);
-    st.bind(2, sweep);
-    st.bind(3, t);
-    st.bind(4, cutoff);
-    take(st, table);
-  }
-  if (writer_.replaying_in_doubt()) {
-    // Its COMMIT was lost, and may have been made: then the rows marked then are not marked
-    // again, and are found by the mark instead (their matches' streams still to be ended).
+  int marked = 0;
+  std::vector<std::string> held;  // the orphaned rows another transaction holds ("match 12")
+  // A replay in doubt waits (up to lock_timeout) rather than skip: the rows its lost COMMIT
+  // marked are held by it while it still runs, and found by their mark only once it has ended.
+  const char* skip = writer_.replaying_in_doubt() ? "" : " SKIP LOCKED";
+  auto run = [&] {
+    database::Transaction tx(db);
+    // Each lock wait of this transaction (a table's; a row's only in a replay in doubt) at most
+    // a tenth of the lease, at most 1 s: the writer, and the heartbeat and writes queued behind
+    // the sweep, are held up that long at worst, well within the lease.
+    const auto wait = std::clamp(options_.lease / 10, std::chrono::milliseconds(1),
+                                 std::chrono::milliseconds(1000));
+    database::Statement limit(db, "SELECT set_config('lock_timeout', ?, true)");
+    limit.bind(1, std::to_string(wait.count()));
+    limit.step();
+    for (const char* table : {"matches", "training_sessions"}) {
+      // RETURNING: the rows this server marked. Two sweeping at once mark each row once: a row
+      // the other holds is skipped, and one it has marked meanwhile is no longer running when
+      // the lock is taken (the row rechecked at its latest version). ARRAY(…): the locking read
+      // runs once, before the update, whatever the plan.
+      database::Statement st(db, std::string("UPDATE ") + table +
+                                     " SET status = 'aborted', finished_at = ?, aborted_by = ? "
+                                     "WHERE status = 'running' AND id = ANY (ARRAY(" +
+                                     orphaned(table) + " FOR NO KEY UPDATE" + skip +
+                                     ")) RETURNING id");
+      st.bind(1, t);
+      st.bind(2, sweep);
+      st.bind(3, t);
+      st.bind(4, cutoff);
+      while (st.step()) {
+        ++marked;
+        if (matches != nullptr && table == std::string_view("matches"))
+          matches->push_back(st.column(0).as_int64());
+      }
+      // What is still orphaned after this transaction's own marks was skipped: held by another
+      // transaction (another server's sweep marking it now, too: its marks not committed yet).
+      database::Statement left(db, orphaned(table) + " ORDER BY id");
+      left.bind(1, t);
+      left.bind(2, cutoff);
+      const char* what = table == std::string_view("matches") ? "match " : "training session ";
+      while (left.step()) held.push_back(what + std::to_string(left.column(0).as_int64()));
+    }
+    if (writer_.replaying_in_doubt()) {
+      // Its COMMIT was lost, and may have been made: then the rows marked then are not marked
+      // again, and are found by the mark instead (their matches' streams still to be ended).
+      // One that COMMIT still holds after lock_timeout fails the sweep (below): if that COMMIT
+      // is then made, its rows are aborted but not reported.
+      if (matches != nullptr) matches->clear();
+      marked = marked_by(db, sweep, matches);
+    }
+    database::Statement gone(db, std::string("DELETE FROM servers WHERE id = ANY (ARRAY(SELECT id "
+                                             "FROM servers WHERE id NOT IN (") +
+                                     kAlive + ") FOR UPDATE SKIP LOCKED))");
+    gone.bind(1, t);
+    gone.bind(2, cutoff);
+    gone.exec();
+    tx.commit();
+  };
+  try {
+    run();
+  } catch (const database::Error& e) {
+    // A statement's failure (its lock_timeout, above all), its transaction rolled back: nothing
+    // of it was made, and the next sweep (a third of a lease later) judges the same rows. Not
+    // the heartbeat's failure (renewed before it) nor the open's. A lost connection is not an
+    // Error and goes to the writer, which replays the job.
+    if (!sweep_failing_) {
+      spdlog::warn(
+          "store: the sweep of expired leases failed, and is tried again at each heartbeat "
+          "(logged once until it works): {}",
+          e.what());
+    }
+    sweep_failing_ = true;
     if (matches != nullptr) matches->clear();
-    marked = marked_by(db, sweep, matches);
+    // A replay in doubt: what its lost COMMIT marked, if made, is reported all the same.
+    return writer_.replaying_in_doubt() ? marked_by(db, sweep, matches) : 0;
   }
-  database::Statement gone(db, std::string("DELETE FROM servers WHERE id NOT IN (") + kAlive + ")");
-  gone.bind(1, t);
-  gone.bind(2, cutoff);
-  gone.exec();
-  tx.commit();
+  if (sweep_failing_) spdlog::info("store: the sweep of expired leases works again");
+  sweep_failing_ = false;
+  // A held row is logged once it has been held at two sweeps in a row (a third of a lease or
+  // more: a transaction that does not end, not another server's sweep of the same rows at the
+  // same moment, which ends in milliseconds), and not again while it stays held; it is marked,
+  // and logged as marked, by the first sweep after its holder ended. sweep_held_ has each row
+  // held at the last sweep: "<row>", or "<row> (logged)" once logged.
+  std::set<std::string> now_held;
+  std::vector<std::string> newly;
+  for (const auto& row : held) {
+    const std::string logged = row + " (logged)";
+    if (sweep_held_.count(logged) > 0) {
+      now_held.insert(logged);
+    } else if (sweep_held_.count(row) > 0) {
+      newly.push_back(row);
+      now_held.insert(logged);
+    } else {
+      spdlog::debug("store: {} of a server whose lease expired held by another transaction", row);
+      now_held.insert(row);
+    }
+  }
+  if (!newly.empty()) {
+    std::string rows;
+    for (std::size_t i = 0; i < newly.size() && i < kHeldListed; ++i)
+      rows += (i > 0 ? ", " : "") + newly[i];
+    if (newly.size() > kHeldListed)
+      rows += " and " + std::to_string(newly.size() - kHeldListed) + " more";
+    spdlog::warn(
+        "store: {} of a server whose lease expired still held by another transaction (a lost "
+        "COMMIT still waiting, for a synchronous standby or a stalled disk, or a long "
+        "transaction): left running; the first sweep after that transaction ends marks it aborted",
+        rows);
+  }
+  sweep_held_ = std::move(now_held);
   return marked;
 }
 

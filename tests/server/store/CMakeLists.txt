@@ -79,9 +79,11 @@ if(_pingpong_have_postgres)
   pingpong_test(postgres_schema_test SOURCES postgres_schema_test.cpp
                 LIBS pingpong_store SQLiteCpp)
   # postgres_store_test: the same history written into SQLite and into PostgreSQL answers every
-  # query alike.
+  # query alike; the leases, their sweeps (one never waits for what another session holds; its
+  # log lines read: tests/support/log_capture.hpp, spdlog) and the fence.
   pingpong_test(postgres_store_test SOURCES postgres_store_test.cpp
-                LIBS pingpong_store pingpong_export pingpong_replay pingpong_strategies)
+                LIBS pingpong_store pingpong_export pingpong_replay pingpong_strategies
+                     spdlog::spdlog)
   # postgres_restart_test: the throw-away server stopped and started again under a store: the
   # writes of the outage fail saying why (or wait for it), the next ones succeed on a new
   # connection, nothing is written twice.

@@ -7,19 +7,29 @@
 // session with its balls.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "engine/match/drill.hpp"
 #include "engine/match/match.hpp"
 #include "server/api/drill_api.hpp"
 #include "server/api/replay_api.hpp"
+#include "server/store/database/connection.hpp"
+#include "server/store/database/postgres.hpp"
 #include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
 #include "strategies/registry.hpp"
 #include "tests/server/store/store_json_view.hpp"
+#include "tests/support/log_capture.hpp"
 #include "tests/support/postgres_server.hpp"
 
 namespace pingpong::store {
@@ -154,6 +164,49 @@ class PostgresStore : public ::testing::Test {
   std::unique_ptr<Store> sweeper() const {
     return Store::open_target(url_,
                               at(kT0 + std::chrono::minutes(1), std::chrono::milliseconds(60000)));
+  }
+
+  // The held rows' tests (a sweep that must not wait for a row or a table another session
+  // holds): a store whose clock runs from kT0 + `from` (its heartbeats renew its lease).
+  static StoreOptions running_from(std::chrono::milliseconds from,
+                                   std::chrono::milliseconds lease) {
+    StoreOptions o = at(kT0, lease);
+    const auto start = std::chrono::steady_clock::now();
+    o.clock = [from, start] {
+      return kT0 + from +
+             std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                 std::chrono::steady_clock::now() - start);
+    };
+    return o;
+  }
+  // Polls `done` (every 20 ms, up to 20 s) rather than sleeping a fixed time.
+  static bool eventually(const std::function<bool()>& done) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return true;
+  }
+  // A session of the test's own, beside the stores (an administrator's psql).
+  std::unique_ptr<database::Connection> admin() const { return database::open_postgres(url_); }
+  // Server `id`'s expires_at ("" when it has no row), read on a connection of its own.
+  std::string expires_at(const std::string& id) const {
+    auto db = admin();
+    database::Statement q(*db, "SELECT expires_at FROM servers WHERE id = ?");
+    q.bind(1, id);
+    return q.step() ? q.column(0).as_text() : std::string();
+  }
+  // `f` on a thread of its own, answered within 10 s; when it is not, `held` (a session whose
+  // transaction holds what `f` would wait for) rolls back, so the test fails without hanging.
+  template <class F>
+  static auto promptly(F f, database::Connection& held) -> decltype(f()) {
+    auto result = std::async(std::launch::async, std::move(f));
+    if (result.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+      ADD_FAILURE() << "waited for a lock another session holds";
+      held.rollback();
+    }
+    return result.get();
   }
 
   static std::unique_ptr<pingpong::testing::PostgresServer> server_;
@@ -438,6 +491,181 @@ TEST_F(PostgresStore, AStreamPartAppendedAfterAnotherServerSweptTheMatchIsRefuse
   EXPECT_EQ(b->last_event_seq(mine), 1) << "A's own match's parts not stored";
   b->append_events(mine, part(2, "match_over"), Store::Appender::kSweeper);
   EXPECT_EQ(b->last_event_seq(mine), 1) << "a sweeper's part in a match no sweep ended";
+}
+
+// A sweep never waits for a row another session holds (issue 20): a match row of an expired
+// server locked by another transaction (here an administrator's FOR NO KEY UPDATE, as
+// lock_match_row takes it: a dying server's lost COMMIT waiting for a synchronous standby, a long
+// transaction) is left by the sweep, which marks the expired server's other rows; the sweeping
+// server's heartbeat goes on renewing its lease and its writes are made (the writer is not stuck
+// behind the sweep); the row is logged once, not at every heartbeat; once the lock is released a
+// later sweep marks it, and each match is reported once.
+TEST_F(PostgresStore, ASweepLeavesARowAnotherTransactionHoldsAndMarksItOnceReleased) {
+  using std::chrono::milliseconds;
+  pingpong::testing::LogCapture log;  // before the stores, whose threads log
+  std::mutex reported_mutex;
+  std::vector<std::int64_t> reported;
+  // A, which does not sweep, alive until kT0 + 2 s (its clock stands still at kT0).
+  auto a = Store::open_target(url_, at(kT0, milliseconds(2000), false));
+  const auto held = a->create_match(a_match());
+  const auto free = a->create_match(a_match());
+  TrainingInfo t;
+  t.drill_name = "one";
+  t.strategy = "corner";
+  const auto session = a->create_training_session(t);
+  // Declared after the stores: destroyed first, so a failed assertion releases the row before a
+  // store's destructor waits for its writer.
+  auto lock = admin();
+  lock->begin();
+  {
+    database::Statement q(*lock, "SELECT id FROM matches WHERE id = ? FOR NO KEY UPDATE");
+    q.bind(1, held);
+    ASSERT_TRUE(q.step());
+  }
+  // B, whose clock runs from kT0: A's lease expires for it 2 s from now, and B sweeps at each of
+  // its heartbeats (every 200 ms).
+  auto b = Store::open_target(url_, running_from(milliseconds(0), milliseconds(600)));
+  b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+    std::lock_guard guard(reported_mutex);
+    reported.insert(reported.end(), ids.begin(), ids.end());
+  });
+  const bool swept = eventually([&] { return b->match_status(free) == "aborted"; });
+  if (!swept) lock->rollback();  // the sweep waits for the row: let it end before B's destructor
+  ASSERT_TRUE(swept) << "B's sweep did not mark the free match while the other was held";
+  EXPECT_EQ(get_training_session_json(*b, session)["status"], "aborted");
+  EXPECT_EQ(b->match_status(held), "running") << "a held row marked";
+  // Three renewals more of B's lease, each followed by a sweep that finds the row still held.
+  for (int i = 0; i < 3; ++i) {
+    const std::string before = expires_at(b->server_id());
+    EXPECT_TRUE(eventually([&] { return expires_at(b->server_id()) > before; }))
+        << "B's heartbeat no longer renews its lease";
+  }
+  const auto mine = promptly([&] { return b->create_match(a_match()); }, *lock);
+  EXPECT_EQ(b->match_status(mine), "running");
+  EXPECT_EQ(b->match_status(held), "running");
+  EXPECT_EQ(log.count("still held by another transaction"), 1u) << "logged once, not at each sweep";
+
+  lock->rollback();
+  EXPECT_TRUE(eventually([&] { return b->match_status(held) == "aborted"; }))
+      << "the released row was not marked by a later sweep";
+  EXPECT_TRUE(eventually([&] {
+    std::lock_guard guard(reported_mutex);
+    return reported.size() >= 2;
+  }));
+  b->on_leases_expired({});
+  std::sort(reported.begin(), reported.end());
+  EXPECT_EQ(reported, (std::vector<std::int64_t>{held, free})) << "each match reported once";
+  EXPECT_EQ(b->sweep_expired_leases(), 0);
+}
+
+// The expired server's own row held (its heartbeat's UPDATE whose COMMIT never ends, here an
+// administrator's FOR NO KEY UPDATE): a server that starts then sweeps at its open without
+// waiting for it, marks the expired server's match (it needs no row in `servers` to be found:
+// a server_id that names no live server is expired), and a later sweep forgets that server once
+// its row is free.
+TEST_F(PostgresStore, ASweepLeavesAServersRowAnotherTransactionHoldsAndForgetsItLater) {
+  using std::chrono::milliseconds;
+  auto a = Store::open_target(url_, at(kT0, milliseconds(60000), false));
+  const auto id = a->create_match(a_match());
+  auto lock = admin();
+  lock->begin();
+  {
+    database::Statement q(*lock, "SELECT id FROM servers WHERE id = ? FOR NO KEY UPDATE");
+    q.bind(1, a->server_id());
+    ASSERT_TRUE(q.step());
+  }
+  auto c = promptly(
+      [&] {
+        return Store::open_target(url_, at(kT0 + std::chrono::minutes(2), milliseconds(60000)));
+      },
+      *lock);
+  EXPECT_EQ(c->aborted_at_open(), 1);
+  EXPECT_EQ(c->match_status(id), "aborted");
+  EXPECT_NE(expires_at(a->server_id()), "") << "a held row deleted";
+  lock->rollback();
+  EXPECT_EQ(c->sweep_expired_leases(), 0);
+  EXPECT_EQ(expires_at(a->server_id()), "") << "the expired server not forgotten once free";
+}
+
+// A table another session locks (an operator's LOCK TABLE, ALTER TABLE, VACUUM FULL: no row to
+// skip): the sweep's lock_timeout gives up on it, and the server opens and goes on, the failure
+// logged once; once the table is free the next sweep marks the match.
+TEST_F(PostgresStore, ASweepGivesUpOnATableAnotherTransactionLocksAndTheNextOneMarks) {
+  using std::chrono::milliseconds;
+  pingpong::testing::LogCapture log;
+  auto a = Store::open_target(url_, at(kT0, milliseconds(60000), false));
+  const auto id = a->create_match(a_match());
+  auto lock = admin();
+  lock->begin();
+  lock->exec("LOCK TABLE matches IN SHARE MODE");
+  // C's clock runs from two minutes later; its heartbeat every 100 ms, each with a sweep.
+  auto c = promptly(
+      [&] {
+        return Store::open_target(url_, running_from(std::chrono::minutes(2), milliseconds(300)));
+      },
+      *lock);
+  EXPECT_EQ(c->aborted_at_open(), 0);
+  EXPECT_EQ(c->match_status(id), "running");
+  for (int i = 0; i < 3; ++i) {  // three renewals, each followed by a sweep that gives up
+    const std::string before = expires_at(c->server_id());
+    EXPECT_TRUE(eventually([&] { return expires_at(c->server_id()) > before; }))
+        << "C's heartbeat no longer renews its lease";
+  }
+  EXPECT_EQ(c->match_status(id), "running");
+  EXPECT_EQ(log.count("the sweep of expired leases failed"), 1u) << "logged once, not each time";
+  EXPECT_EQ(log.count("the heartbeat failed"), 0u) << "the heartbeat itself was renewed";
+  lock->rollback();
+  EXPECT_TRUE(eventually([&] { return c->match_status(id) == "aborted"; }));
+  EXPECT_TRUE(
+      eventually([&] { return log.count("the sweep of expired leases works again") == 1; }));
+}
+
+// Two servers sweeping at once (their locking reads skip what the other holds): each expired row
+// is marked by exactly one of them, and each match reported once, whoever marked it.
+TEST_F(PostgresStore, TwoServersSweepingAtOnceMarkEachRowOnce) {
+  using std::chrono::milliseconds;
+  pingpong::testing::LogCapture log;
+  const auto later = at(kT0 + std::chrono::minutes(2), milliseconds(60000));
+  auto b = Store::open_target(url_, later);
+  auto c = Store::open_target(url_, later);
+  auto a = Store::open_target(url_, at(kT0, milliseconds(60000), false));  // expired for B and C
+  std::mutex reported_mutex;
+  std::vector<std::int64_t> reported;
+  auto report = [&](const std::vector<std::int64_t>& ids) {
+    std::lock_guard guard(reported_mutex);
+    reported.insert(reported.end(), ids.begin(), ids.end());
+  };
+  b->on_leases_expired(report);
+  c->on_leases_expired(report);
+  std::vector<std::int64_t> created;
+  int marked = 0;
+  TrainingInfo t;
+  t.drill_name = "one";
+  t.strategy = "corner";
+  for (int round = 0; round < 5; ++round) {
+    for (int i = 0; i < 20; ++i) created.push_back(a->create_match(a_match()));
+    for (int i = 0; i < 5; ++i) a->create_training_session(t);
+    std::promise<void> go;
+    std::shared_future<void> started = go.get_future().share();
+    auto sweep = [started](Store* s) {
+      started.wait();
+      return s->sweep_expired_leases();
+    };
+    auto by_b = std::async(std::launch::async, sweep, b.get());
+    auto by_c = std::async(std::launch::async, sweep, c.get());
+    go.set_value();
+    const int n = by_b.get() + by_c.get();
+    EXPECT_EQ(n, 25) << "round " << round;
+    marked += n;
+  }
+  b->on_leases_expired({});
+  c->on_leases_expired({});
+  EXPECT_EQ(marked, 125);
+  EXPECT_EQ(b->count_matches("running"), 0);
+  std::sort(reported.begin(), reported.end());
+  EXPECT_EQ(reported, created) << "a match reported twice, or not at all";
+  // A row the other sweep held for a moment is no row held for long: not logged as one.
+  EXPECT_EQ(log.count("still held by another transaction"), 0u);
 }
 
 }  // namespace
