@@ -76,10 +76,13 @@ std::string no_answer(const Watched& w) {
 // `options=-c …` or PGOPTIONS (its source is then not 'default'). A session-level setting: a
 // transaction-pooling proxy would carry it to other clients' sessions (docs/operations.md).
 // Answers the value in effect and its source.
+// The catalog's view and function by their schema, as the watchdog's check names its own
+// (session_check.cpp): a search_path that puts a schema of the same names first misleads neither.
 constexpr const char* kBoundIdleTransactions =
     "SELECT CASE WHEN source = 'default' "
-    "THEN set_config('idle_in_transaction_session_timeout', $1, false) ELSE setting END, source "
-    "FROM pg_settings WHERE name = 'idle_in_transaction_session_timeout'";
+    "THEN pg_catalog.set_config('idle_in_transaction_session_timeout', $1, false) "
+    "ELSE setting END, source "
+    "FROM pg_catalog.pg_settings WHERE name = 'idle_in_transaction_session_timeout'";
 
 // A timeout turned off where the store does not override it (source not 'default': the server's
 // configuration file, ALTER SYSTEM / DATABASE / ROLE, PGOPTIONS, the URL's options) leaves a

@@ -208,6 +208,29 @@ TEST_F(PostgresIdleTransaction, ATimeoutTurnedOffElsewhereIsWarnedOfOncePerURL) 
   }
 }
 
+// The query that sets the timeout names the catalog's pg_settings and set_config by their
+// schema: a search_path (here the URL's) that puts a schema with a pg_settings of its own first,
+// which says the timeout is 0 and set by the configuration file, neither keeps the store from
+// setting its own nor has it warn of a 0 that is not there.
+TEST_F(PostgresIdleTransaction, ASearchPathThatShadowsTheCatalogDoesNotMisleadTheTimeout) {
+  auto control = database::open_postgres(direct());
+  control->exec("CREATE SCHEMA shadow");
+  control->exec(
+      "CREATE VIEW shadow.pg_settings AS SELECT 'idle_in_transaction_session_timeout'::text AS "
+      "name, '0'::text AS setting, 'configuration file'::text AS source");
+  const std::string shadowed = direct("&options=-c%20search_path%3Dshadow%2Cpg_catalog");
+  pingpong::testing::LogCapture log;
+  auto c = database::open_postgres(shadowed);
+  {
+    database::Statement q(*c, "SELECT count(*) FROM pg_settings");
+    ASSERT_TRUE(q.step());
+    ASSERT_EQ(q.column(0).as_int64(), 1) << "the URL's search_path not in effect";
+  }
+  EXPECT_EQ(setting(*c, "idle_in_transaction_session_timeout"), "30s")
+      << "the store's own value, as without the shadowing view";
+  EXPECT_EQ(log.count("idle_in_transaction_session_timeout is 0 (off)"), 0u);
+}
+
 // The gap: a rally's UPDATE of its match waits, on the server, for a row lock a session of the
 // test's holds; meanwhile the path of the store's connections goes silent (new connections get
 // through). The lock released, the rally's transaction has its rally inserted and its match
