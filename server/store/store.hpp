@@ -160,7 +160,10 @@ class Store {
   const std::string& server_id() const;
   // PostgreSQL: marks aborted the running matches and sessions whose server's lease has expired
   // (or that name none), forgets expired servers; how many rows it marked. open() does it, and
-  // the heartbeat after each renewal. 0 for SQLite (one writer: open() marks every running row).
+  // the heartbeat after each renewal. A row another transaction holds is left for a later sweep;
+  // a sweep whose statement fails (a table lock outlasting its lock_timeout) marks nothing and
+  // answers 0, logged (store_leases.cpp). 0 for SQLite (one writer: open() marks every running
+  // row).
   int sweep_expired_leases();
   // ---- several servers on one database (issue 20; notices.hpp, store_notices.cpp) ----
   // True when other servers may share the database (PostgreSQL).

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -169,9 +170,10 @@ class Store::Impl {
   std::deque<std::int64_t> fenced_order_;  // the same, oldest first (bounds fenced_)
   static constexpr std::size_t kFencedKept = 4096;
   // The sweep's (store_leases.cpp: at open, then on the writer thread only): the rows of expired
-  // servers that its last run left because another transaction held them ("matches 12"), each
-  // logged when first found so, and whether its last run failed (logged once until one works).
-  std::set<std::string> sweep_held_;
+  // servers that its last run left because another transaction held them ("match 12"), each with
+  // whether it was logged (at the second run in a row that found it held), and whether its last
+  // run failed (logged once until one works).
+  std::map<std::string, bool> sweep_held_;
   bool sweep_failing_ = false;
   int lock_fd_ = -1;  // the flock on <file>.lock
   mutable std::mutex readers_mutex_;

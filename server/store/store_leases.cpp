@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <random>
-#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -185,20 +185,18 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
   // more: a transaction that does not end, not another server's sweep of the same rows at the
   // same moment, which ends in milliseconds), and not again while it stays held; it is marked,
   // and logged as marked, by the first sweep after its holder ended. sweep_held_ has each row
-  // held at the last sweep: "<row>", or "<row> (logged)" once logged.
-  std::set<std::string> now_held;
+  // held at the last sweep, and whether it was logged.
+  std::map<std::string, bool> now_held;
   std::vector<std::string> newly;
   for (const auto& row : held) {
-    const std::string logged = row + " (logged)";
-    if (sweep_held_.count(logged) > 0) {
-      now_held.insert(logged);
-    } else if (sweep_held_.count(row) > 0) {
-      newly.push_back(row);
-      now_held.insert(logged);
-    } else {
+    const auto before = sweep_held_.find(row);
+    if (before == sweep_held_.end()) {
       spdlog::debug("store: {} of a server whose lease expired held by another transaction", row);
-      now_held.insert(row);
+      now_held[row] = false;
+      continue;
     }
+    if (!before->second) newly.push_back(row);
+    now_held[row] = true;
   }
   if (!newly.empty()) {
     std::string rows;
