@@ -10,6 +10,7 @@
 #include "server/store/database/connection.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -78,6 +79,15 @@ class Store::Impl {
   // The rows `sweep` marked (a replay in doubt: its lost COMMIT's), its matches in `matches`.
   int marked_by(database::Connection& db, const std::string& sweep,
                 std::vector<std::int64_t>* matches);
+  // The sweeps whose COMMIT was lost after they had marked rows, looked up again by their marks
+  // (marked_by, which waits for nothing) at each later sweep, the matches found appended to
+  // `matches`; how many rows were found. `own` is the running job's mark and `own_rows` what its
+  // sweep marked (or, replayed in doubt, found by its mark), committed and in `matches` already:
+  // not looked up again, and forgotten when found. The last statements of a sweep's job: what
+  // it forgets is forgotten only once they all answered, so that a job replayed after a loss
+  // among them looks again (and a job that is not replayed leaves its own rows to a later one).
+  int look_up_in_doubt(database::Connection& db, const std::string& own, int own_rows,
+                       std::vector<std::int64_t>* matches);
   // "<server id>/<n>": a new sweep's mark, taken before its job (a replay keeps it).
   std::string new_sweep() { return server_id_ + "/" + std::to_string(++sweeps_); }
   // Hands `matches` to on_leases_expired's callback (or keeps them for it, at open).
@@ -175,6 +185,19 @@ class Store::Impl {
   // run failed (logged once until one works).
   std::map<std::string, bool> sweep_held_;
   bool sweep_failing_ = false;
+  // The sweeps whose COMMIT was lost after they had marked `rows` rows (at `since`), oldest
+  // first, and not yet seen made: kept for look_up_in_doubt() for up to kSweepInDoubtFor, at
+  // most kSweepsInDoubtKept of them (the oldest given up first). The writer thread's, as the two
+  // above (store_leases.cpp says why an hour).
+  struct SweepInDoubt {
+    std::string mark;
+    int rows = 0;
+    std::chrono::steady_clock::time_point since;
+  };
+  std::deque<SweepInDoubt> sweeps_in_doubt_;
+  static constexpr std::size_t kSweepsInDoubtKept = 16;
+  static constexpr std::chrono::hours kSweepInDoubtFor{1};
+  void remember_in_doubt(const std::string& sweep, int rows);
   int lock_fd_ = -1;  // the flock on <file>.lock
   mutable std::mutex readers_mutex_;
   mutable std::vector<std::unique_ptr<database::Connection>> idle_readers_;

@@ -84,10 +84,11 @@ int Store::Impl::marked_by(database::Connection& db, const std::string& sweep,
 // as long, and let its own lease expire. So the rows are taken FOR NO KEY UPDATE SKIP LOCKED (the
 // lock the UPDATE itself takes: one that waits for what the UPDATE would wait for, and not for a
 // foreign key check's FOR KEY SHARE), and a row held now is left for a later sweep, which finds
-// it again (nothing remembers what a sweep did: the next one judges the same rows by the same
-// leases). A table that another session locks (an ALTER TABLE, a LOCK TABLE) has no row to skip:
-// lock_timeout bounds that wait, and the sweep fails, for the next one to try again. Each row is
-// still marked once however many servers sweep at once (RETURNING: what this one marked).
+// it again (nothing remembers the rows a sweep left: the next one judges the same rows by the
+// same leases). A table that another session locks (an ALTER TABLE, a LOCK TABLE) has no row
+// to skip: lock_timeout bounds that wait, and the sweep fails, for the next one to try again.
+// Each row is still marked once however many servers sweep at once (RETURNING: what this one
+// marked).
 int Store::Impl::sweep_expired(database::Connection& db, const std::string& sweep,
                                std::vector<std::int64_t>* matches) {
   const std::string cutoff = time_before(options_.lease);
@@ -148,8 +149,9 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
     if (writer_.replaying_in_doubt()) {
       // Its COMMIT was lost, and may have been made: then the rows marked then are not marked
       // again, and are found by the mark instead (their matches' streams still to be ended).
-      // One that COMMIT still holds after lock_timeout fails the sweep (below): if that COMMIT
-      // is then made, its rows are aborted but not reported.
+      // One that COMMIT still holds after lock_timeout fails the sweep (below): that COMMIT still
+      // runs, and may be made later; its mark, remembered when it was lost (below), is looked up
+      // again by the later sweeps (look_up_in_doubt), which report its rows once it is made.
       if (matches != nullptr) matches->clear();
       marked = marked_by(db, sweep, matches);
     }
@@ -163,6 +165,14 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
   };
   try {
     run();
+  } catch (const database::ConnectionLost& e) {
+    // Lost during its COMMIT (in doubt) after it had marked rows: that COMMIT may be made, at
+    // once or later, for it may still run on the server (waiting for a synchronous standby, a
+    // stalled disk; a COMMIT needs no client), while its replay finds nothing by the mark yet or
+    // never runs (the database not back within outage_wait). Remembered, so that the sweeps
+    // after it look its mark up until its rows are found (look_up_in_doubt).
+    if (e.in_doubt() && marked > 0) remember_in_doubt(sweep, marked);
+    throw;
   } catch (const database::Error& e) {
     // A statement's failure (its lock_timeout, above all), its transaction rolled back: nothing
     // of it was made, and the next sweep (a third of a lease later) judges the same rows. Not
@@ -176,7 +186,8 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
     }
     sweep_failing_ = true;
     if (matches != nullptr) matches->clear();
-    // A replay in doubt: what its lost COMMIT marked, if made, is reported all the same.
+    // A replay in doubt: what its lost COMMIT marked, if made, is reported all the same; if not
+    // made yet (it held a row past lock_timeout), a later sweep finds it (look_up_in_doubt).
     return writer_.replaying_in_doubt() ? marked_by(db, sweep, matches) : 0;
   }
   if (sweep_failing_) spdlog::info("store: the sweep of expired leases works again");
@@ -214,6 +225,74 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
   return marked;
 }
 
+// The bound, kSweepInDoubtFor (an hour): PostgreSQL itself ends a COMMIT whose client is gone
+// only when it is made (idle_in_transaction_session_timeout does not end a COMMIT in progress, nor
+// does a broken client connection): a standby wait lasts until a standby answers or an operator
+// changes synchronous_standby_names or ends the session, which takes minutes to hours, so a bound
+// of a few leases would give up on most of them. A look-up is two probes of the partial indexes
+// on aborted_by (schema/0010_swept_index.sql), and a mark is kept only for a sweep whose
+// connection was lost during its COMMIT after it had marked rows; the bound only stops the
+// look-ups of a COMMIT that was never made (rolled back, its session ended before it was sent).
+void Store::Impl::remember_in_doubt(const std::string& sweep, int rows) {
+  for (const auto& kept : sweeps_in_doubt_) {
+    if (kept.mark == sweep) return;  // a replay lost again: kept since its first loss
+  }
+  if (sweeps_in_doubt_.size() >= kSweepsInDoubtKept) {
+    const auto& oldest = sweeps_in_doubt_.front();
+    spdlog::warn(
+        "store: sweep {}, whose COMMIT was lost after it had marked {} row(s), not seen made and "
+        "no longer looked for ({} newer ones kept): if it is made, its matches are aborted "
+        "without their streams' end (find them by aborted_by = '{}')",
+        oldest.mark, oldest.rows, kSweepsInDoubtKept, oldest.mark);
+    sweeps_in_doubt_.pop_front();
+  }
+  sweeps_in_doubt_.push_back({sweep, rows, std::chrono::steady_clock::now()});
+}
+
+int Store::Impl::look_up_in_doubt(database::Connection& db, const std::string& own, int own_rows,
+                                  std::vector<std::int64_t>* matches) {
+  if (sweeps_in_doubt_.empty()) return 0;
+  const auto now = std::chrono::steady_clock::now();
+  int found = 0;
+  std::vector<std::int64_t> ids;
+  std::vector<std::string> made;  // forgotten once every look-up has answered
+  try {
+    for (const auto& kept : sweeps_in_doubt_) {
+      if (kept.mark == own) {
+        if (own_rows > 0) made.push_back(kept.mark);  // found by this job's replay in doubt
+        continue;
+      }
+      // A COMMIT is made whole: one row found by the mark is all of them, reported once.
+      const int n = marked_by(db, kept.mark, &ids);
+      if (n == 0) continue;
+      spdlog::info(
+          "store: sweep {}'s lost COMMIT was made after its replay looked: {} row(s) found by "
+          "its mark now, their matches reported",
+          kept.mark, n);
+      found += n;
+      made.push_back(kept.mark);
+    }
+  } catch (const database::ConnectionLost&) {
+    // This job's own sweep was made, but its matches are reported only once the job ends: if it
+    // is not replayed (the database not back within outage_wait), a later sweep finds them.
+    if (own_rows > 0) remember_in_doubt(own, own_rows);
+    throw;
+  }
+  std::erase_if(sweeps_in_doubt_, [&](const SweepInDoubt& kept) {
+    if (std::find(made.begin(), made.end(), kept.mark) != made.end()) return true;
+    if (now - kept.since < kSweepInDoubtFor) return false;
+    spdlog::warn(
+        "store: sweep {}, whose COMMIT was lost after it had marked {} row(s), not seen made "
+        "within an hour and no longer looked for: most likely never made (rolled back); if it is "
+        "made, its matches are aborted without their streams' end (find them by aborted_by = "
+        "'{}')",
+        kept.mark, kept.rows, kept.mark);
+    return true;
+  });
+  if (matches != nullptr) matches->insert(matches->end(), ids.begin(), ids.end());
+  return found;
+}
+
 void Store::Impl::start_heartbeat() {
   heartbeat_ = std::thread([this] {
     const auto every = std::max(options_.lease / 3, std::chrono::milliseconds(1));
@@ -242,16 +321,22 @@ void Store::Impl::start_heartbeat() {
                 insert_server(db);
               }
               if (!options_.sweep) return;
+              int own = 0;  // what this job's own sweep marked, or found by its mark in doubt
               // Back from an outage of its own: the others lost the database too and may not
               // have renewed yet, so their leases are judged once a lease has passed.
               if (writer_.reconnected_within(options_.lease)) {
                 // This job's own sweep, replayed after its COMMIT was lost (always just after a
                 // reconnection, so here): the rows it marked, if that COMMIT was made, are
-                // aborted and no later sweep finds them; their matches are reported now or never.
-                if (writer_.replaying_in_doubt()) log_marked(marked_by(db, sweep, &expired));
-                return;
+                // aborted and no later sweep judges them again; their matches are reported now,
+                // or, if that COMMIT still runs (nothing found yet), by a later heartbeat's
+                // look-up of its mark (remembered when it was lost).
+                if (writer_.replaying_in_doubt()) own = marked_by(db, sweep, &expired);
+              } else {
+                own = sweep_expired(db, sweep, &expired);
               }
-              log_marked(sweep_expired(db, sweep, &expired));
+              log_marked(own);
+              // Not a judgement of leases: made within a lease of a reconnection too.
+              log_marked(look_up_in_doubt(db, sweep, own, &expired));
             },
             Replay::kAlways);  // absolute updates, a sweep that marks each row once
         report_expired(std::move(expired));
@@ -311,10 +396,14 @@ int Store::sweep_expired_leases() {
   if (!impl_->postgres_ || !impl_->options_.sweep) return 0;
   std::vector<std::int64_t> matches;
   const std::string sweep = impl_->new_sweep();
+  // The rows it marked (or, replayed in doubt, found by its mark), not those of an earlier sweep
+  // whose lost COMMIT was made since, which are reported with them all the same.
   const int n = impl_->writer_.call(
       [&](database::Connection& db) {
         matches.clear();  // a replay after a lost connection starts again
-        return impl_->sweep_expired(db, sweep, &matches);
+        const int marked = impl_->sweep_expired(db, sweep, &matches);
+        impl_->look_up_in_doubt(db, sweep, marked, &matches);
+        return marked;
       },
       Replay::kAlways);
   impl_->report_expired(std::move(matches));

@@ -5,7 +5,8 @@
 // updates are kept and written once it is back, the next rallies succeed on a new connection,
 // the read pool drops the connections the restart closed, /health's answer follows, and no
 // rally, part of the stream or total is written twice; a connection lost during COMMIT never
-// makes a write twice; and after an outage longer than the lease, a server gives the others a
+// makes a write twice; a sweep's lost COMMIT is reported once, by its replay or, made only after
+// that, by a later sweep; and after an outage longer than the lease, a server gives the others a
 // lease to renew before it sweeps.
 #include <gtest/gtest.h>
 
@@ -22,6 +23,7 @@
 #include "server/store/database/postgres.hpp"
 #include "server/store/match_writer.hpp"
 #include "server/store/store.hpp"
+#include "tests/support/blackhole_proxy.hpp"
 #include "tests/support/log_capture.hpp"
 #include "tests/support/postgres_server.hpp"
 
@@ -158,18 +160,26 @@ class PostgresRestart : public ::testing::Test {
     return waits;
   }
 
+  // How many sessions of this test's database wait for `event` (pg_stat_activity's wait_event).
+  std::int64_t waiting_for(const std::string& event) const {
+    return count("SELECT count(*) FROM pg_stat_activity WHERE datname = '" + name_ +
+                 "' AND wait_event = '" + event + "'");
+  }
+
   // The two servers of a sweep whose COMMIT is lost: A, whose clock stands still at t0 (its
   // lease of a second has expired once B's clock moves on) and which sweeps when `a_sweeps`,
   // with one running match; B, whose clock is t0 plus `later` seconds (0 until the test moves
-  // it), with `b_lease`. Every session commits locally, except a transaction that aborts a
-  // running match: it waits for a standby (commits_wait_for_a_standby) until this is destroyed.
+  // it), with `b_lease`, on `b_url` (a proxy's) when given. Every session commits locally,
+  // except a transaction that aborts a running match: it waits for a standby
+  // (commits_wait_for_a_standby) until this is destroyed.
   struct Sweepers {
     std::atomic<int> later{0};  // seconds; declared first, so it outlives the stores' clocks
     std::unique_ptr<Store> a, b;
     std::int64_t match = 0;
     std::unique_ptr<WaitingCommits> waits;  // destroyed first: the server commits freely again
   };
-  std::unique_ptr<Sweepers> sweepers(bool a_sweeps, milliseconds b_lease) const {
+  std::unique_ptr<Sweepers> sweepers(bool a_sweeps, milliseconds b_lease,
+                                     const std::string& b_url = "") const {
     const auto t0 = std::chrono::system_clock::time_point(std::chrono::seconds(1797000000));
     commit_locally();
     auto p = std::make_unique<Sweepers>();
@@ -182,7 +192,7 @@ class PostgresRestart : public ::testing::Test {
     StoreOptions ob;
     ob.clock = [t0, later = &p->later] { return t0 + std::chrono::seconds(later->load()); };
     ob.lease = b_lease;
-    p->b = Store::open_target(url_, ob);
+    p->b = Store::open_target(b_url.empty() ? url_ : b_url, ob);
     p->waits = commits_wait_for_a_standby(
         "sweep_waits",
         "AFTER UPDATE ON matches FOR EACH ROW WHEN (NEW.status = 'aborted' AND OLD.status = "
@@ -497,6 +507,92 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
                       "aborted"),
             1u)
       << "the replayed sweep's abort was not logged";
+}
+
+// A sweep's lost COMMIT still running when its replay runs, made only after that. B reaches the
+// database through a proxy (tests/support/blackhole_proxy.hpp) that ends B's side of its
+// connection while the COMMIT waits for the standby: the session goes on with that COMMIT, its
+// locks held, and B reconnects at once. The replay in doubt waits for the match's row up to its
+// lock_timeout (a second), fails and finds nothing by the mark; then the COMMIT is let through,
+// and a later sweep must find its rows by that mark and report the match, once.
+TEST_F(PostgresRestart, ASweepsLostCommitMadeAfterItsReplayIsReportedByALaterSweepOnce) {
+  pingpong::testing::LogCapture log;  // before the stores, whose threads log: it outlives them
+  pingpong::testing::BlackholeProxy proxy(server_->socket_path());  // outlives the stores
+  // No heartbeat of B's during the test; A does not sweep.
+  const auto p = sweepers(false, milliseconds(60000), proxy.url(name_));
+  std::mutex mutex;
+  std::vector<std::int64_t> reported;
+  p->b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+    std::lock_guard lock(mutex);
+    reported.insert(reported.end(), ids.begin(), ids.end());
+  });
+  auto seen = [&] {
+    std::lock_guard lock(mutex);
+    return reported;
+  };
+  p->later = 60;
+  auto swept = std::async(std::launch::async, [&] { return p->b->sweep_expired_leases(); });
+  ASSERT_TRUE(eventually([&] { return waiting_for("SyncRep") == 1; }))
+      << "the sweep's COMMIT did not wait for the standby";
+  proxy.abandon_open_connections();
+  EXPECT_EQ(swept.get(), 0) << "the replay found the lost COMMIT's rows: it was not pending";
+  EXPECT_EQ(log.count("store: the sweep of expired leases failed"), 1u)
+      << "the replay did not wait for the lost COMMIT's row";
+  EXPECT_EQ(waiting_for("SyncRep"), 1) << "the lost COMMIT is not pending any more";
+  EXPECT_TRUE(seen().empty());
+  p->waits.reset();  // no standby asked for any more: the lost COMMIT is made
+  const std::string aborted =
+      "SELECT count(*) FROM matches WHERE status = 'aborted' AND id = " + std::to_string(p->match);
+  ASSERT_TRUE(eventually([&] { return count(aborted) == 1; })) << "the lost COMMIT was not made";
+  EXPECT_EQ(p->b->sweep_expired_leases(), 0) << "it marks nothing itself";
+  EXPECT_EQ(seen(), std::vector<std::int64_t>{p->match})
+      << "the match the lost COMMIT aborted was not reported by the next sweep";
+  EXPECT_EQ(log.count("'s lost COMMIT was made after its replay looked: 1 row(s)"), 1u);
+  p->b->sweep_expired_leases();
+  p->b->on_leases_expired({});
+  EXPECT_EQ(seen(), std::vector<std::int64_t>{p->match}) << "reported twice, or never";
+}
+
+// The same in the heartbeat's sweep: its replay in doubt, just after the reconnection, looks its
+// mark up without waiting and finds nothing while the lost COMMIT still runs; the heartbeats
+// after it (past a lease from the reconnection: sweeps that leave the row the COMMIT holds, and
+// log it at the second) find nothing either, until the COMMIT is let through: then the next
+// heartbeat reports the match, logged as a sweep logs it, and no later sweep reports it again.
+TEST_F(PostgresRestart, AHeartbeatsLostCommitMadeAfterItsReplayIsReportedByALaterHeartbeatOnce) {
+  pingpong::testing::LogCapture log;  // before the stores, whose threads log: it outlives them
+  pingpong::testing::BlackholeProxy proxy(server_->socket_path());  // outlives the stores
+  // A does not sweep; B's heartbeat renews and sweeps every half second.
+  const auto p = sweepers(false, milliseconds(1500), proxy.url(name_));
+  std::mutex mutex;
+  std::vector<std::int64_t> reported;
+  p->b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
+    std::lock_guard lock(mutex);
+    reported.insert(reported.end(), ids.begin(), ids.end());
+  });
+  auto seen = [&] {
+    std::lock_guard lock(mutex);
+    return reported;
+  };
+  p->later = 60;  // A's lease has expired, B's has not
+  ASSERT_TRUE(eventually([&] { return waiting_for("SyncRep") == 1; }))
+      << "the heartbeat's sweep did not wait for the standby";
+  proxy.abandon_open_connections();
+  EXPECT_TRUE(eventually([&] {
+    return log.count("of a server whose lease expired still held by another transaction") == 1;
+  })) << "no heartbeat swept after the replay while the lost COMMIT held the row";
+  EXPECT_EQ(waiting_for("SyncRep"), 1) << "the lost COMMIT is not pending any more";
+  EXPECT_TRUE(seen().empty());
+  p->waits.reset();  // no standby asked for any more: the lost COMMIT is made
+  EXPECT_TRUE(eventually([&] { return !seen().empty(); }, std::chrono::seconds(5)))
+      << "the match the heartbeat's lost COMMIT aborted was never reported";
+  p->b->sweep_expired_leases();  // a later sweep, after the heartbeat that reported it
+  p->b->on_leases_expired({});
+  EXPECT_EQ(seen(), std::vector<std::int64_t>{p->match});
+  EXPECT_EQ(p->b->match_status(p->match), "aborted");
+  EXPECT_EQ(log.count("store: 1 match(es) or session(s) of a server whose lease expired marked "
+                      "aborted"),
+            1u)
+      << "the abort found late was not logged as a sweep's";
 }
 
 // A match's end whose COMMIT was made but whose answer was lost (the same standby trick, on the
