@@ -471,7 +471,8 @@ double first_positive_root(double c0, double c1, double c2) {
 }  // namespace
 
 std::optional<double> LinearFlight::first_root(int axis, double level, double sign, double t_begin,
-                                               double t_end) const {
+                                               double t_end, double f_begin,
+                                               double df_begin) const {
   // The first t in [t_begin, t_end] where f(t) = sign·(x_axis(t) − level) ≤ 0, given f > 0
   // just after t_begin (or f = 0 with f' > 0).
   //
@@ -486,8 +487,7 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
   constexpr int kMaxSteps = 100000;
   const double b_axis = axis == 2 ? -params_.g : 0.0;
   double a = t_begin;
-  double fa, dfa;
-  signed_distance(axis, level, sign, a, &fa, &dfa);
+  double fa = f_begin, dfa = df_begin;
   for (int step = 0; step < kMaxSteps && a <= t_end; ++step) {
     if (fa < 0.0 || (fa == 0.0 && dfa <= 0.0)) return a;
     const double ms = norm_m_ * speed_bound(a, a + kHorizon);
@@ -561,17 +561,18 @@ std::optional<double> LinearFlight::first_crossing(const Plane& plane, double t_
   if (f0 < 0.0 || (f0 == 0.0 && df0 < 0.0)) {
     if (plane.direction == Plane::kEither) return t_begin;
     // On the far side of a directed plane: first come back to it, then cross it.
-    const auto back = first_root(axis, plane.level, -sign, t_begin, t_end);
+    // −sign's f and f' are this sign's negated (exactly).
+    const auto back = first_root(axis, plane.level, -sign, t_begin, t_end, -f0, -df0);
     if (!back) return std::nullopt;
     start = *back;
-    double fb, dfb;
-    signed_distance(axis, plane.level, sign, start, &fb, &dfb);
-    if (fb <= 0.0 && dfb <= 0.0) {
+    signed_distance(axis, plane.level, sign, start, &f0, &df0);
+    if (f0 <= 0.0 && df0 <= 0.0) {
       // Grazed the plane without coming back: nudge past the touching point.
       start = std::nextafter(start, std::numeric_limits<double>::infinity());
+      signed_distance(axis, plane.level, sign, start, &f0, &df0);
     }
   }
-  return first_root(axis, plane.level, sign, start, t_end);
+  return first_root(axis, plane.level, sign, start, t_end, f0, df0);
 }
 
 std::optional<Crossing> LinearFlight::first_event(std::span<const Plane> planes,

@@ -87,8 +87,9 @@ class LinearFlight {
   bool series_covers(double t) const;
   // A bound on |v| over [t0, t1].
   double speed_bound(double t0, double t1) const;
+  // f_begin, df_begin: f and f' at t_begin, as signed_distance gives them (the caller has them).
   std::optional<double> first_root(int axis, double level, double sign, double t_begin,
-                                   double t_end) const;
+                                   double t_end, double f_begin, double df_begin) const;
 
   LinearFlightParams params_;
   BallState initial_;
