@@ -123,8 +123,9 @@ class Store::Impl {
   // servers' inserts that reference the match (a sweeper's part) go on; kUpdate is for the replay
   // of a sweeper's part alone.
   enum class RowLock { kNoKeyUpdate, kUpdate };
-  // The first statement of a replay in doubt (write_rally, write_game, write_part) before it
-  // looks its key up, and of a rally's take-out (match_writer.cpp): it locks the match row in
+  // Defined in match_writer.cpp. The first statement of a replay in doubt (write_rally,
+  // write_game, write_part) before it looks its key up, and of a rally's take-out
+  // (take_out_rally): it locks the match row in
   // `mode`, with `fenced` only while the row is still running and this server's (fence_where(),
   // the take-out's condition), and answers whether the row was there (fenced, false means another
   // server's sweep aborted the match). Once the earlier transaction ended, the statements after

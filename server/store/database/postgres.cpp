@@ -442,19 +442,19 @@ class PgListener final : public Listener {
         heard_ = now;
       } else if (now - heard_ > kProbeAfter) {
         // A silent path acknowledges the probe and never answers it: the watchdog shuts the
-        // socket down, and libpqxx's error then says only that it is not connected.
+        // socket down, and libpqxx's error then says only that it is not connected. Said as a
+        // statement's is (PgConnection::run): no answer for the wait, then libpqxx's words.
         Watch watch(watchdog(), watched_);
+        std::string failed;
         try {
           pqxx::nontransaction probe(*connection_);
           probe.exec("SELECT 1");
-        } catch (const pqxx::failure&) {
-          if (watch.end()) {
-            throw Error("the connection to the database was lost: " + no_answer(watched_));
-          }
-          throw;
+        } catch (const pqxx::failure& e) {
+          if (!watch.end()) throw;
+          failed = std::string(": ") + e.what();
         }
         if (watch.end()) {
-          throw Error("the connection to the database was lost: " + no_answer(watched_));
+          throw Error("the connection to the database was lost: " + no_answer(watched_) + failed);
         }
         heard_ = now;
       }

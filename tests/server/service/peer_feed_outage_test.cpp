@@ -200,7 +200,8 @@ TEST_F(PeerFeedTest, AMatchThatFailsDuringAnOutageAnnouncesTheRowItWillStore) {
         play_one_rally(recorder,
                        [&] {
                          down.stop();
-                         EXPECT_THROW(recorder.on_point(start_rally_1(recorder)), store::StoreError)
+                         const match::PointEvent point = start_rally_1(recorder);
+                         EXPECT_THROW(recorder.on_point(point), store::StoreError)
                              << "written during the outage";
                          recorder.mark("aborted");  // what the callers do when play_match throws
                          recorder.finish();

@@ -247,7 +247,8 @@ class PeerFeedTest : public ::testing::Test {
                            })) << "rally 1's COMMIT did not wait";
                            cut();
                          });
-                         EXPECT_THROW(recorder.on_point(start_rally_1(recorder)), store::StoreError)
+                         const match::PointEvent point = start_rally_1(recorder);
+                         EXPECT_THROW(recorder.on_point(point), store::StoreError)
                              << "not in doubt";
                          cutter.thread.join();
                          // What the callers do when play_match throws, and its end.

@@ -246,9 +246,9 @@ class PeerFeedReplayInDoubtTest : public PeerFeedTakeOutTest {
                  where);
   }
   // The transaction that inserts a row into `table` that satisfies `when` (a condition on NEW, or
-  // none) asks for a synchronous standby at its COMMIT, and notes `noted` (two of the row's
-  // columns) in rallies_written. On the test's own session, which began before the database's
-  // SET: its own COMMITs wait for no standby from the SET here on.
+  // none) asks for a synchronous standby at its COMMIT, and notes `noted` (two values from the
+  // row: columns or constants) in rallies_written. On the test's own session, which began before
+  // the database's SET: its own COMMITs wait for no standby from the SET here on.
   void insert_waits_for_a_standby(const std::string& table, const std::string& when,
                                   const std::string& noted) {
     const std::string function = table + "_waits_for_standby()";
@@ -263,7 +263,7 @@ class PeerFeedReplayInDoubtTest : public PeerFeedTakeOutTest {
   // A's match, whose write after the deciding rally that insert_waits_for_a_standby names (its
   // game, the game_over's part) has its COMMIT lost and pending when it is replayed: the match
   // finishes with no store error, the lost COMMIT landed. The stream as A's watchers got it.
-  std::vector<json> play_with_the_games_commit_lost() {
+  std::vector<json> play_with_a_later_commit_lost() {
     {
       MatchRecorder recorder(*a_, id_, match_payload(*a_, id_), &hub_);
       Joining cutter;
@@ -335,7 +335,7 @@ TEST_F(PeerFeedReplayInDoubtTest, ARallyWhoseLostCommitIsPendingWhenItsReplayRun
 // no store error, the game stored once.
 TEST_F(PeerFeedReplayInDoubtTest, AGameWhoseLostCommitIsPendingWhenItsReplayRunsIsWrittenOnce) {
   insert_waits_for_a_standby("games", "NEW.idx = 0", "NEW.match_id, NEW.idx");
-  const std::vector<json> here = play_with_the_games_commit_lost();
+  const std::vector<json> here = play_with_a_later_commit_lost();
   ASSERT_FALSE(here.empty());
   EXPECT_EQ(rows("games"), 1);
   EXPECT_EQ(here.back()["payload"], match_payload(*a_, id_)) << "not the stored row";
@@ -350,7 +350,7 @@ TEST_F(PeerFeedReplayInDoubtTest,
        AStreamPartWhoseLostCommitIsPendingWhenItsReplayRunsIsWrittenOnce) {
   insert_waits_for_a_standby("match_events", "position('\"game_over\"' in NEW.envelopes) > 0",
                              "NEW.match_id, NEW.first_seq");
-  ASSERT_FALSE(play_with_the_games_commit_lost().empty());
+  ASSERT_FALSE(play_with_a_later_commit_lost().empty());
   EXPECT_EQ(log_.count("duplicate key"), 0u) << "the replay wrote the part again";
   EXPECT_EQ(log_.count("cannot store its events"), 0u);
 }
@@ -500,8 +500,8 @@ TEST_F(PeerFeedReplayInDoubtTest, ARallyAndATakeOutThatLoseTheirConnectionTooOft
                                << "the lost COMMIT is not pending any more";
                            standby_wait(false);  // it lands: the match's later writes go on
                          });
-                         EXPECT_THROW(recorder.on_point(start_rally_1(recorder)), store::StoreError)
-                             << "played";
+                         const match::PointEvent point = start_rally_1(recorder);
+                         EXPECT_THROW(recorder.on_point(point), store::StoreError) << "played";
                          recorder.mark("aborted");  // what the callers do when play_match throws
                          recorder.finish();
                          throw std::runtime_error("the match failed");

@@ -269,7 +269,9 @@ TEST_F(PostgresNetwork, AListenerWhosePathGoesSilentFailsWithinItsProbeThenANewO
         for (;;) listener->wait(milliseconds(200));
       },
       kProbeAfter + kUserTimeout + kConnectTimeout + kSlack + kSlack, &took);
-  EXPECT_NE(what.find("the connection to the database was lost"), std::string::npos) << what;
+  EXPECT_NE(what.find("the connection to the database was lost: no answer for 3000 ms"),
+            std::string::npos)
+      << what;  // the probe, freed by the watchdog, not a connection found closed
   EXPECT_GE(took, kProbeAfter - seconds(1)) << what;  // found by the probe, not sooner
   auto again = database::listen_postgres(url_, "peers");
   notify("after");
