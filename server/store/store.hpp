@@ -162,8 +162,8 @@ class Store {
   // (or that name none), forgets expired servers; how many rows it marked. open() does it, and
   // the heartbeat after each renewal. A row another transaction holds is left for a later sweep;
   // a sweep whose statement fails (a table lock outlasting its lock_timeout) marks nothing and
-  // answers 0, logged (store_leases.cpp). 0 for SQLite (one writer: open() marks every running
-  // row).
+  // answers 0, logged; one replayed after its COMMIT was lost answers what its mark finds
+  // (store_leases.cpp). 0 for SQLite (one writer: open() marks every running row).
   int sweep_expired_leases();
   // ---- several servers on one database (issue 20; notices.hpp, store_notices.cpp) ----
   // True when other servers may share the database (PostgreSQL).

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -76,9 +77,13 @@ class Store::Impl {
   // `sweep` (aborted_by, schema/0009_swept.sql), one of new_sweep()'s.
   int sweep_expired(database::Connection& db, const std::string& sweep,
                     std::vector<std::int64_t>* matches = nullptr);
-  // The rows `sweep` marked (a replay in doubt: its lost COMMIT's), its matches in `matches`.
-  int marked_by(database::Connection& db, const std::string& sweep,
-                std::vector<std::int64_t>* matches);
+  // The rows `sweep` marked (a sweep whose COMMIT was lost: what it made, if made), its matches
+  // appended to `matches`; none when it cannot look now (a table lock past lock_timeout). In a
+  // transaction of its own, waiting for no row.
+  std::optional<int> marked_by(database::Connection& db, const std::string& sweep,
+                               std::vector<std::int64_t>* matches);
+  // The sweep's lock_timeout, for the open transaction (store_leases.cpp).
+  void bound_lock_waits(database::Connection& db);
   // The sweeps whose COMMIT was lost after they had marked rows, looked up again by their marks
   // (marked_by, which waits for nothing) at each later sweep, the matches found appended to
   // `matches`; how many rows were found. `own` is the running job's mark and `own_rows` what its

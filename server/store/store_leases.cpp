@@ -53,21 +53,44 @@ void Store::Impl::insert_server(database::Connection& db) {
   st.exec();
 }
 
-// The rows `sweep` marked aborted (a sweep whose COMMIT was lost, replayed in doubt: what it
-// made, if it was made), and the matches among them appended to `matches` (when given).
-int Store::Impl::marked_by(database::Connection& db, const std::string& sweep,
-                           std::vector<std::int64_t>* matches) {
+// Each lock wait of the sweep's transactions at most a tenth of the lease, at most 1 s: the
+// writer, and the heartbeat and writes queued behind it, are held up by a lock another session
+// holds only that long a statement, well within the lease. A table's lock above all (an ALTER
+// TABLE, a LOCK TABLE, a VACUUM FULL): a row another transaction holds is skipped.
+void Store::Impl::bound_lock_waits(database::Connection& db) {
+  const auto wait = std::clamp(options_.lease / 10, std::chrono::milliseconds(1),
+                               std::chrono::milliseconds(1000));
+  database::Statement limit(db, "SELECT pg_catalog.set_config('lock_timeout', ?, true)");
+  limit.bind(1, std::to_string(wait.count()));
+  limit.step();
+}
+
+// The rows `sweep` marked aborted (a sweep whose COMMIT was lost: what it made, if it was made),
+// and the matches among them appended to `matches` (when given); none when the look-up cannot be
+// made now (a table lock past lock_timeout: a later one looks again). It waits for no row: a
+// SELECT takes none, and a lost COMMIT still running shows nothing until it is made.
+std::optional<int> Store::Impl::marked_by(database::Connection& db, const std::string& sweep,
+                                          std::vector<std::int64_t>* matches) {
   int marked = 0;
-  for (const char* table : {"matches", "training_sessions"}) {
-    database::Statement st(
-        db, std::string("SELECT id FROM ") + table + " WHERE aborted_by = ? ORDER BY id");
-    st.bind(1, sweep);
-    while (st.step()) {
-      ++marked;
-      if (matches != nullptr && table == std::string_view("matches"))
-        matches->push_back(st.column(0).as_int64());
+  std::vector<std::int64_t> found;
+  try {
+    database::Transaction tx(db);
+    bound_lock_waits(db);
+    for (const char* table : {"matches", "training_sessions"}) {
+      database::Statement st(
+          db, std::string("SELECT id FROM ") + table + " WHERE aborted_by = ? ORDER BY id");
+      st.bind(1, sweep);
+      while (st.step()) {
+        ++marked;
+        if (table == std::string_view("matches")) found.push_back(st.column(0).as_int64());
+      }
     }
+    tx.commit();
+  } catch (const database::Error& e) {  // a lost connection is not an Error: the writer's
+    spdlog::debug("store: sweep {}'s rows not looked up now: {}", sweep, e.what());
+    return std::nullopt;
   }
+  if (matches != nullptr) matches->insert(matches->end(), found.begin(), found.end());
   return marked;
 }
 
@@ -104,21 +127,20 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
     return "SELECT id FROM " + std::string(table) +
            " WHERE status = 'running' AND (server_id IS NULL OR server_id NOT IN (" + kAlive + "))";
   };
+  if (writer_.replaying_in_doubt()) {
+    // Its COMMIT was lost, and may have been made, at once or later (it may still run on the
+    // server: waiting for a synchronous standby, a stalled disk; a COMMIT needs no client). Not
+    // swept again: the rows found by its mark are then exactly what that COMMIT made, reported
+    // now, or by a later sweep's look-up of the mark (look_up_in_doubt: remembered when it was
+    // lost) if it is not made yet; a row it did not mark is judged by the next sweep.
+    if (matches != nullptr) matches->clear();
+    return marked_by(db, sweep, matches).value_or(0);
+  }
   int marked = 0;
   std::vector<std::string> held;  // the orphaned rows another transaction holds ("match 12")
-  // A replay in doubt waits (up to lock_timeout) rather than skip: the rows its lost COMMIT
-  // marked are held by it while it still runs, and found by their mark only once it has ended.
-  const char* skip = writer_.replaying_in_doubt() ? "" : " SKIP LOCKED";
   auto run = [&] {
     database::Transaction tx(db);
-    // Each lock wait of this transaction (a table's; a row's only in a replay in doubt) at most
-    // a tenth of the lease, at most 1 s: the writer, and the heartbeat and writes queued behind
-    // the sweep, are held up that long at worst, well within the lease.
-    const auto wait = std::clamp(options_.lease / 10, std::chrono::milliseconds(1),
-                                 std::chrono::milliseconds(1000));
-    database::Statement limit(db, "SELECT set_config('lock_timeout', ?, true)");
-    limit.bind(1, std::to_string(wait.count()));
-    limit.step();
+    bound_lock_waits(db);
     for (const char* table : {"matches", "training_sessions"}) {
       // RETURNING: the rows this server marked. Two sweeping at once mark each row once: a row
       // the other holds is skipped, and one it has marked meanwhile is no longer running when
@@ -127,8 +149,8 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
       database::Statement st(db, std::string("UPDATE ") + table +
                                      " SET status = 'aborted', finished_at = ?, aborted_by = ? "
                                      "WHERE status = 'running' AND id = ANY (ARRAY(" +
-                                     orphaned(table) + " FOR NO KEY UPDATE" + skip +
-                                     ")) RETURNING id");
+                                     orphaned(table) +
+                                     " FOR NO KEY UPDATE SKIP LOCKED)) RETURNING id");
       st.bind(1, t);
       st.bind(2, sweep);
       st.bind(3, t);
@@ -146,18 +168,14 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
       const char* what = table == std::string_view("matches") ? "match " : "training session ";
       while (left.step()) held.push_back(what + std::to_string(left.column(0).as_int64()));
     }
-    if (writer_.replaying_in_doubt()) {
-      // Its COMMIT was lost, and may have been made: then the rows marked then are not marked
-      // again, and are found by the mark instead (their matches' streams still to be ended).
-      // One that COMMIT still holds after lock_timeout fails the sweep (below): that COMMIT still
-      // runs, and may be made later; its mark, remembered when it was lost (below), is looked up
-      // again by the later sweeps (look_up_in_doubt), which report its rows once it is made.
-      if (matches != nullptr) matches->clear();
-      marked = marked_by(db, sweep, matches);
-    }
-    database::Statement gone(db, std::string("DELETE FROM servers WHERE id = ANY (ARRAY(SELECT id "
-                                             "FROM servers WHERE id NOT IN (") +
-                                     kAlive + ") FOR UPDATE SKIP LOCKED))");
+    // The expired servers by their own columns, which FOR UPDATE checks again on the row's
+    // latest version: a renewal committed since this statement's snapshot keeps its row (an
+    // IN over the live ones would be judged on the snapshot alone, and forget it).
+    database::Statement gone(
+        db,
+        "DELETE FROM servers WHERE id = ANY (ARRAY(SELECT id FROM servers WHERE NOT ((expires_at "
+        "IS NOT NULL AND expires_at >= ?) OR (expires_at IS NULL AND heartbeat >= ?)) FOR UPDATE "
+        "SKIP LOCKED))");
     gone.bind(1, t);
     gone.bind(2, cutoff);
     gone.exec();
@@ -186,9 +204,7 @@ int Store::Impl::sweep_expired(database::Connection& db, const std::string& swee
     }
     sweep_failing_ = true;
     if (matches != nullptr) matches->clear();
-    // A replay in doubt: what its lost COMMIT marked, if made, is reported all the same; if not
-    // made yet (it held a row past lock_timeout), a later sweep finds it (look_up_in_doubt).
-    return writer_.replaying_in_doubt() ? marked_by(db, sweep, matches) : 0;
+    return 0;
   }
   if (sweep_failing_) spdlog::info("store: the sweep of expired leases works again");
   sweep_failing_ = false;
@@ -262,8 +278,9 @@ int Store::Impl::look_up_in_doubt(database::Connection& db, const std::string& o
         if (own_rows > 0) made.push_back(kept.mark);  // found by this job's replay in doubt
         continue;
       }
-      // A COMMIT is made whole: one row found by the mark is all of them, reported once.
-      const int n = marked_by(db, kept.mark, &ids);
+      // A COMMIT is made whole: one row found by the mark is all of them, reported once. None
+      // when the look-up could not be made now (a table lock): kept, for the next sweep.
+      const int n = marked_by(db, kept.mark, &ids).value_or(0);
       if (n == 0) continue;
       spdlog::info(
           "store: sweep {}'s lost COMMIT was made after its replay looked: {} row(s) found by "
@@ -330,7 +347,7 @@ void Store::Impl::start_heartbeat() {
                 // aborted and no later sweep judges them again; their matches are reported now,
                 // or, if that COMMIT still runs (nothing found yet), by a later heartbeat's
                 // look-up of its mark (remembered when it was lost).
-                if (writer_.replaying_in_doubt()) own = marked_by(db, sweep, &expired);
+                if (writer_.replaying_in_doubt()) own = marked_by(db, sweep, &expired).value_or(0);
               } else {
                 own = sweep_expired(db, sweep, &expired);
               }

@@ -1,6 +1,7 @@
 // Opening a store: the file's lock, the writer connection, the migrations, the sweep of rows
 // a crash left running.
 #include <fcntl.h>
+#include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -97,6 +98,15 @@ void Store::Impl::open() {
       register_server();
       if (options_.sweep) aborted_at_open_ = sweep_expired(*db_, new_sweep(), &expired_at_open_);
     } catch (const database::ConnectionLost& e) {  // a StoreError, not a database::Error
+      // The sweep's COMMIT lost after it had marked rows: no later sweep of this store looks its
+      // mark up (it is not opened), so it is said here, for an operator to find them by.
+      for (const auto& kept : sweeps_in_doubt_) {
+        spdlog::warn(
+            "store: the sweep at open, {}, lost its COMMIT after it had marked {} row(s): if it "
+            "was made, their matches are aborted without their streams' end (find them by "
+            "aborted_by = '{}')",
+            kept.mark, kept.rows, kept.mark);
+      }
       server_id_.clear();  // the writer never started: ~Impl leaves the row to its lease
       throw StoreUnavailable(file_.string() + ": " + e.what());
     } catch (const database::Error& e) {

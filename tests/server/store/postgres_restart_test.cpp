@@ -512,9 +512,10 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
 // A sweep's lost COMMIT still running when its replay runs, made only after that. B reaches the
 // database through a proxy (tests/support/blackhole_proxy.hpp) that ends B's side of its
 // connection while the COMMIT waits for the standby: the session goes on with that COMMIT, its
-// locks held, and B reconnects at once. The replay in doubt waits for the match's row up to its
-// lock_timeout (a second), fails and finds nothing by the mark; then the COMMIT is let through,
-// and a later sweep must find its rows by that mark and report the match, once.
+// locks held, and B reconnects at once. The replay in doubt does not sweep again (it would wait
+// for the match's row up to its lock_timeout and fail) and finds nothing by the mark; then the
+// COMMIT is let through, and a later sweep must find its rows by that mark and report the match,
+// once.
 TEST_F(PostgresRestart, ASweepsLostCommitMadeAfterItsReplayIsReportedByALaterSweepOnce) {
   pingpong::testing::LogCapture log;  // before the stores, whose threads log: it outlives them
   pingpong::testing::BlackholeProxy proxy(server_->socket_path());  // outlives the stores
@@ -536,8 +537,8 @@ TEST_F(PostgresRestart, ASweepsLostCommitMadeAfterItsReplayIsReportedByALaterSwe
       << "the sweep's COMMIT did not wait for the standby";
   proxy.abandon_open_connections();
   EXPECT_EQ(swept.get(), 0) << "the replay found the lost COMMIT's rows: it was not pending";
-  EXPECT_EQ(log.count("store: the sweep of expired leases failed"), 1u)
-      << "the replay did not wait for the lost COMMIT's row";
+  EXPECT_EQ(log.count("store: the sweep of expired leases failed"), 0u)
+      << "the replay swept again, and waited for the lost COMMIT's row";
   EXPECT_EQ(waiting_for("SyncRep"), 1) << "the lost COMMIT is not pending any more";
   EXPECT_TRUE(seen().empty());
   p->waits.reset();  // no standby asked for any more: the lost COMMIT is made
