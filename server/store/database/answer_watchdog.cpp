@@ -63,6 +63,11 @@ void AnswerWatchdog::tick_now() {
   tick_.notify_all();
 }
 
+bool AnswerWatchdog::stopping() {
+  std::lock_guard lock(mutex_);
+  return stopping_;
+}
+
 void AnswerWatchdog::run() {
   std::unique_lock lock(mutex_);
   while (!stopping_) {

@@ -104,6 +104,9 @@ class AnswerWatchdog {
   // Test seam (tests/server/store/answer_watchdog_test.cpp): the next tick now, whatever the tick
   // period.
   void tick_now();
+  // Whether its stop (the destructor, on another thread) has begun: for a test to know the stop
+  // is under way before it lets a check end.
+  bool stopping();
 
  private:
   using Clock = std::chrono::steady_clock;

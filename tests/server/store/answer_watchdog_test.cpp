@@ -312,10 +312,18 @@ TEST(AnswerWatchdog, TheStopWaitsForTheCheckUnderWayAndStartsNoOther) {
   ASSERT_EQ(disarmed.wait_for(seconds(5)), std::future_status::ready)
       << "disarm() waited for the check under way";
   EXPECT_FALSE(disarmed.get());
+  AnswerWatchdog* const stopping = dog.get();  // alive until its destructor has joined the check
   auto stopped = std::async(std::launch::async, [&] { dog.reset(); });
-  // A negative, so a bounded wait: long enough for the stop to have begun before the release.
-  EXPECT_EQ(stopped.wait_for(milliseconds(300)), std::future_status::timeout)
+  // The stop under way (polled, not a fixed wait: the check is released only once it has begun;
+  // a stop that ended already, the check not waited for, is not asked).
+  const auto until = std::chrono::steady_clock::now() + seconds(5);
+  while (stopped.wait_for(milliseconds(0)) == std::future_status::timeout &&
+         !stopping->stopping() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(milliseconds(1));
+  }
+  ASSERT_EQ(stopped.wait_for(milliseconds(100)), std::future_status::timeout)
       << "the stop did not wait for the check under way";
+  ASSERT_TRUE(stopping->stopping()) << "the stop did not begin";
   fake.release();
   EXPECT_EQ(stopped.wait_for(seconds(5)), std::future_status::ready)
       << "the stop outlasted the check under way";

@@ -218,6 +218,9 @@ TEST_F(PostgresSessionCheck, ASessionIsItsPidAndItsBackendStart) {
 // statement for a gone one.
 TEST_F(PostgresSessionCheck, ASearchPathThatShadowsTheCatalogDoesNotMisleadTheCheck) {
   auto control = open_postgres(server_->url());
+  // Dropped first: the throw-away server outlives one run under --gtest_repeat.
+  control->exec("DROP SCHEMA IF EXISTS shadow CASCADE");
+  control->exec("DROP ROLE IF EXISTS shadowed");
   control->exec("CREATE SCHEMA shadow");
   control->exec(
       "CREATE VIEW shadow.pg_stat_activity AS SELECT * FROM pg_catalog.pg_stat_activity "

@@ -523,8 +523,10 @@ TEST_F(PostgresStore, ASweepLeavesARowAnotherTransactionHoldsAndMarksItOnceRelea
     ASSERT_TRUE(q.step());
   }
   // B, whose clock runs from kT0: A's lease expires for it 2 s from now, and B sweeps at each of
-  // its heartbeats (every 200 ms).
-  auto b = Store::open_target(url_, running_from(milliseconds(0), milliseconds(600)));
+  // its heartbeats (every second). A lease of 3 s, not shorter: a heartbeat late by more than the
+  // lease less a third (a loaded machine, the sanitizers) would have B's last sweep judge B's own
+  // lease expired and mark its own match.
+  auto b = Store::open_target(url_, running_from(milliseconds(0), milliseconds(3000)));
   b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
     std::lock_guard guard(reported_mutex);
     reported.insert(reported.end(), ids.begin(), ids.end());
@@ -625,7 +627,8 @@ TEST_F(PostgresStore, ASweepGivesUpOnATableAnotherTransactionLocksAndTheNextOneM
 TEST_F(PostgresStore, TwoServersSweepingAtOnceMarkEachRowOnce) {
   using std::chrono::milliseconds;
   pingpong::testing::LogCapture log;
-  const auto later = at(kT0 + std::chrono::minutes(2), milliseconds(60000));
+  // Leases of 10 minutes: no heartbeat of B's or C's (each with a sweep) falls inside a round.
+  const auto later = at(kT0 + std::chrono::minutes(2), std::chrono::minutes(10));
   auto b = Store::open_target(url_, later);
   auto c = Store::open_target(url_, later);
   auto a = Store::open_target(url_, at(kT0, milliseconds(60000), false));  // expired for B and C
