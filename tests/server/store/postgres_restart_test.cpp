@@ -515,7 +515,7 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
 // locks held, and B reconnects at once. The replay in doubt does not sweep again (it would wait
 // for the match's row up to its lock_timeout and fail) and finds nothing by the mark; then the
 // COMMIT is let through, and a later sweep must find its rows by that mark and report the match,
-// once.
+// once (not one whose look-up a table lock holds up: it keeps the mark for the next).
 TEST_F(PostgresRestart, ASweepsLostCommitMadeAfterItsReplayIsReportedByALaterSweepOnce) {
   pingpong::testing::LogCapture log;  // before the stores, whose threads log: it outlives them
   pingpong::testing::BlackholeProxy proxy(server_->socket_path());  // outlives the stores
@@ -545,6 +545,17 @@ TEST_F(PostgresRestart, ASweepsLostCommitMadeAfterItsReplayIsReportedByALaterSwe
   const std::string aborted =
       "SELECT count(*) FROM matches WHERE status = 'aborted' AND id = " + std::to_string(p->match);
   ASSERT_TRUE(eventually([&] { return count(aborted) == 1; })) << "the lost COMMIT was not made";
+  {
+    // A sweep while an operator locks the table (an ALTER TABLE, a VACUUM FULL): its look-up of
+    // the mark gives up at lock_timeout and keeps the mark, rather than fail the sweep's job
+    // (whose own marks were committed: they would go unreported).
+    auto lock = database::open_postgres(url_);
+    lock->begin();
+    lock->exec("LOCK TABLE matches IN ACCESS EXCLUSIVE MODE");
+    EXPECT_NO_THROW(EXPECT_EQ(p->b->sweep_expired_leases(), 0));
+    EXPECT_TRUE(seen().empty()) << "reported although its look-up could not be made";
+    lock->rollback();
+  }
   EXPECT_EQ(p->b->sweep_expired_leases(), 0) << "it marks nothing itself";
   EXPECT_EQ(seen(), std::vector<std::int64_t>{p->match})
       << "the match the lost COMMIT aborted was not reported by the next sweep";
