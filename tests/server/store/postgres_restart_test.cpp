@@ -509,6 +509,30 @@ TEST_F(PostgresRestart, AHeartbeatWhoseSweepsCommitIsInDoubtStillReportsTheMatch
       << "the replayed sweep's abort was not logged";
 }
 
+// The matches a store's on_leases_expired reports, from its threads (the callback cleared at
+// the end: the store may outlive this).
+class Reported {
+ public:
+  explicit Reported(Store& s) : store_(s) {
+    s.on_leases_expired([this](const std::vector<std::int64_t>& ids) {
+      std::lock_guard lock(mutex_);
+      ids_.insert(ids_.end(), ids.begin(), ids.end());
+    });
+  }
+  ~Reported() { store_.on_leases_expired({}); }
+  Reported(const Reported&) = delete;
+  Reported& operator=(const Reported&) = delete;
+  std::vector<std::int64_t> seen() {
+    std::lock_guard lock(mutex_);
+    return ids_;
+  }
+
+ private:
+  Store& store_;
+  std::mutex mutex_;
+  std::vector<std::int64_t> ids_;
+};
+
 // A sweep's lost COMMIT still running when its replay runs, made only after that. B reaches the
 // database through a proxy (tests/support/blackhole_proxy.hpp) that ends B's side of its
 // connection while the COMMIT waits for the standby: the session goes on with that COMMIT, its
@@ -521,16 +545,8 @@ TEST_F(PostgresRestart, ASweepsLostCommitMadeAfterItsReplayIsReportedByALaterSwe
   pingpong::testing::BlackholeProxy proxy(server_->socket_path());  // outlives the stores
   // No heartbeat of B's during the test; A does not sweep.
   const auto p = sweepers(false, milliseconds(60000), proxy.url(name_));
-  std::mutex mutex;
-  std::vector<std::int64_t> reported;
-  p->b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
-    std::lock_guard lock(mutex);
-    reported.insert(reported.end(), ids.begin(), ids.end());
-  });
-  auto seen = [&] {
-    std::lock_guard lock(mutex);
-    return reported;
-  };
+  Reported reported(*p->b);
+  auto seen = [&] { return reported.seen(); };
   p->later = 60;
   auto swept = std::async(std::launch::async, [&] { return p->b->sweep_expired_leases(); });
   ASSERT_TRUE(eventually([&] { return waiting_for("SyncRep") == 1; }))
@@ -575,16 +591,8 @@ TEST_F(PostgresRestart, AHeartbeatsLostCommitMadeAfterItsReplayIsReportedByALate
   pingpong::testing::BlackholeProxy proxy(server_->socket_path());  // outlives the stores
   // A does not sweep; B's heartbeat renews and sweeps every half second.
   const auto p = sweepers(false, milliseconds(1500), proxy.url(name_));
-  std::mutex mutex;
-  std::vector<std::int64_t> reported;
-  p->b->on_leases_expired([&](const std::vector<std::int64_t>& ids) {
-    std::lock_guard lock(mutex);
-    reported.insert(reported.end(), ids.begin(), ids.end());
-  });
-  auto seen = [&] {
-    std::lock_guard lock(mutex);
-    return reported;
-  };
+  Reported reported(*p->b);
+  auto seen = [&] { return reported.seen(); };
   p->later = 60;  // A's lease has expired, B's has not
   ASSERT_TRUE(eventually([&] { return waiting_for("SyncRep") == 1; }))
       << "the heartbeat's sweep did not wait for the standby";
