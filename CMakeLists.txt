@@ -19,6 +19,11 @@ option(PINGPONG_BENCH_PEER "Build the pagmo2 peer comparison (needs libpagmo-dev
 option(PINGPONG_POSTGRES "Build the store's PostgreSQL backend (needs libpqxx-dev)" ON)
 option(PINGPONG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PINGPONG_FUZZ "Build the libFuzzer targets (clang; everything instrumented, with ASan and UBSan)" OFF)
+# The sanitizer and fuzz builds link the whole server into each of about a hundred test programs;
+# with full debug info build-asan/ took 16 GB and a CI machine ran out of disk. Line tables only,
+# compressed (-g1 -gz), still give the sanitizers' reports their function, file and line, and take
+# about a third of it. OFF keeps the build type's full debug info (for a debugger).
+option(PINGPONG_COMPACT_DEBUG_INFO "Line tables only, compressed, in the sanitizer and fuzz builds" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -50,6 +55,11 @@ if(PINGPONG_FUZZ)
                                                     -fno-sanitize-recover=undefined
                                                     -fno-omit-frame-pointer)
   target_link_options(pingpong_options INTERFACE -fsanitize=address,undefined)
+endif()
+if((PINGPONG_SANITIZE OR PINGPONG_FUZZ) AND PINGPONG_COMPACT_DEBUG_INFO)
+  # After the build type's -g on the command line, so -g1 wins.
+  target_compile_options(pingpong_options INTERFACE -g1 -gz)
+  target_link_options(pingpong_options INTERFACE -gz)
 endif()
 target_include_directories(pingpong_options INTERFACE "${PROJECT_SOURCE_DIR}")
 
