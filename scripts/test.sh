@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # All the tests (the README's test command, and CI's through .ci/run). Installs what is missing,
 # builds everything ONCE, with AddressSanitizer and UndefinedBehaviorSanitizer (the `asan`
-# preset: optimised, debug info, warnings are errors) in build-asan/, runs every ctest test there
+# preset: optimised, line tables, warnings are errors) in build-asan/, runs every ctest test there
 # (unit and integration tests, the server in process and as a child, the browser end-to-end
 # tests, the docker/ checks), then the libFuzzer targets for a bounded time each (scripts/fuzz.sh,
 # clang, in build-fuzz/). PINGPONG_FUZZ_SECONDS sets that time (default 20; 0 skips fuzzing).
