@@ -299,6 +299,50 @@ struct RefinedWarm {
   double cost = 0.0;
 };
 
+// A local plan's first try (compensated plans only): the warm start, a strike already
+// corrected for the world's model, corrected again in the world from where it is, without
+// refining it on the linear model first (that would undo its compensation, which the compensation
+// after it then redoes from the linear model's landing). Kept when the world's ball lands within
+// restart_tolerance of a valid target, the rules hold in the world and on the linear model, and
+// the robot can make the strike; `plan` then holds it. Otherwise `plan` keeps the evaluations
+// spent, and the local plan goes on as before.
+bool direct_correction(const StrikeProblem& problem, const PlanRequest& request, StrikePlan* plan) {
+  const PlannerOptions& opt = request.options;
+  // Without a refinement (the paper preset) the local plan compensates the warm start as it is
+  // anyway: the same correction.
+  if (!opt.compensate || opt.compensate_iterations <= 0 || opt.serve || !request.warm_start ||
+      opt.refine_iterations <= 0) {
+    return false;
+  }
+  const StrikeModel& model = problem.model();
+  const StrikeVector start =
+      request.warm_start->cwiseMax(problem.lower()).cwiseMin(problem.upper());
+  const Compensation c = compensate(problem, start, opt.compensate_iterations);
+  plan->evaluations += c.linear_evaluations;
+  const WorldPrediction& w = c.world;
+  if (!w.lands || (plan->target_valid && w.error > opt.restart_tolerance)) return false;
+  if (!model.robot.workspace.contains(w.before.position)) return false;
+  if (problem.requires_legal_landing() &&
+      !model.table.on_opponent_half(w.landing.x(), w.landing.y())) {
+    return false;
+  }
+  const StrikeOutcome outcome = problem.evaluate(c.strike);
+  ++plan->evaluations;
+  if (!outcome.feasible()) return false;
+  if (request.robot) {
+    const auto mp = robot::plan_motion(model.robot, request.robot->racket, request.robot->lead_time,
+                                       c.strike[0], w.before.position, strike_velocity(c.strike),
+                                       strike_angles(c.strike));
+    if (!mp.feasibility.feasible) return false;
+    plan->motion = mp.motion;
+  }
+  plan->feasible = true;
+  plan->strike = c.strike;
+  plan->outcome = outcome;
+  plan->compensation = c;
+  return true;
+}
+
 // One plan; `swarm` false skips the swarm's search (the warm start alone is refined and
 // compensated). `refined`, when given, holds the refined warm start or receives it.
 StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool swarm,
@@ -358,7 +402,8 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
     plan.outcome.infeasibility = Infeasibility::kOutOfReach;
     return plan;
   }
-  long evaluations = 0;
+  if (!swarm && direct_correction(problem, request, &plan)) return plan;
+  long evaluations = plan.evaluations;
   StrikeVector best = StrikeVector::Zero();
   double best_cost = std::numeric_limits<double>::infinity();
   bool have_best = false;

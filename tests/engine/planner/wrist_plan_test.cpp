@@ -1,7 +1,8 @@
 // The planner with the wrist robot (MODEL §8, issue 15): the tilted contact against hand-derived
 // values, the search box, wrist strikes re-flown by an independent simulation (RK4 of MODEL §2
 // and MODEL §4's contact written out again here), reach on held-out balls against the paper's
-// robot, rule 5 naming the wrist's axes, the motion, compensation, serve and sensitivity.
+// robot, rule 5 naming the wrist's axes, the motion, compensation, serve, sensitivity and a
+// replan's local plan.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -307,6 +308,52 @@ TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefi
   }
   EXPECT_GT(kept, 0);
   EXPECT_GT(escalated, 0);
+}
+
+// A replan's usual case: the estimate has moved a little since the last plan, whose strike is
+// compensated (corrected for the world's model). The local plan corrects that strike in the world
+// from where it is (it does not refine it on the linear model first, which undid the
+// compensation): what it started from is the warm start itself, its world landing is within the
+// tolerance, and it takes a few linear evaluations instead of a refinement's dozens.
+TEST(WristPlanner, ALocalPlanCorrectsACompensatedWarmStartInTheWorldDirectly) {
+  const StrikeModel model = wrist_model();
+  const auto suite = bench::make_suite(12, 4242);
+  int direct = 0, tried = 0;
+  for (std::size_t i = 0; i < suite.size(); ++i) {
+    PlanRequest r;
+    r.ball = suite[i].ball;
+    r.target = suite[i].target;
+    r.options.compensate = true;
+    r.options.robustness = 1.0;
+    r.options.seed = 31;
+    const StrikePlan first = plan_strike(model, r);
+    if (!first.feasible || !first.compensation || !first.compensation->world.lands ||
+        first.compensation->world.error > r.options.restart_tolerance) {
+      continue;
+    }
+    ++tried;
+    PlanRequest local = r;
+    local.ball.position += Vec3(0.002, -0.001, 0.001);  // the estimate moved by a few mm
+    local.ball.velocity += Vec3(0.01, 0.02, -0.01);
+    local.warm_start = first.strike;
+    local.options.local_first = true;
+    local.options.seed = 32;
+    const StrikePlan a = plan_strike(model, local);
+    ASSERT_TRUE(a.feasible) << "ball " << i;
+    ASSERT_TRUE(a.compensation.has_value()) << "ball " << i;
+    ASSERT_TRUE(a.compensation->world.lands) << "ball " << i;
+    EXPECT_LE(a.compensation->world.error, local.options.restart_tolerance) << "ball " << i;
+    const WorldPrediction from_warm = predict_world(model, local.ball, first.strike, r.target);
+    if (a.compensation->uncorrected.landing != from_warm.landing) continue;  // not direct
+    ++direct;
+    EXPECT_LE(a.evaluations, local.options.compensate_iterations + 1) << "ball " << i;
+    // The world's landing as the plan says, re-predicted for the strike it returns.
+    const WorldPrediction w = predict_world(model, local.ball, a.strike, r.target);
+    EXPECT_NEAR((w.landing - a.compensation->world.landing).norm(), 0.0, 1e-9) << "ball " << i;
+    EXPECT_EQ(a.outcome.infeasibility, Infeasibility::kNone) << "ball " << i;
+  }
+  ASSERT_GT(tried, 6);
+  EXPECT_GE(direct, tried - 1) << "of " << tried;
 }
 }  // namespace
 }  // namespace pingpong::planner
