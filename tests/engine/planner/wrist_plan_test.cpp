@@ -268,22 +268,29 @@ TEST(WristPlanner, DeterministicWarmStartCompensationServeSensitivity) {
   EXPECT_GT(with.evaluate(a.strike).sensitivity, without.evaluate(a.strike).sensitivity);
 }
 
+// A first plan as a match makes it: compensated, with the robot's robustness term.
+PlanRequest compensated_request(const physics::BallState& ball, const Vec2& target) {
+  PlanRequest r;
+  r.ball = ball;
+  r.target = target;
+  r.options.compensate = true;
+  r.options.robustness = 1.0;
+  r.options.seed = 31;
+  return r;
+}
 
-// local_first, a replan's shortcut: the warm start alone refined and compensated, kept when it
-// lands within restart_tolerance; else the full plan, which takes the warm start as the local
-// plan refined it (not refining it again): the same strike, bit for bit, as the full plan alone.
+// local_first, a replan's shortcut: the warm start alone corrected (in the world directly, else
+// refined and compensated), kept when it lands within restart_tolerance; else the full plan,
+// which takes the warm start as the local plan refined it (not refining it again): the same
+// strike, bit for bit, as the full plan alone.
 TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefinedWarmStart) {
   const StrikeModel model = wrist_model();
   const auto suite = bench::make_suite(12, 909);
   int kept = 0, escalated = 0;
   for (std::size_t i = 0; i < suite.size(); ++i) {
-    PlanRequest r;
-    r.ball = suite[i].ball;
     // Every other ball aims at a far corner, mostly out of the wrist's reach.
-    r.target = i % 2 == 0 ? suite[i].target : Vec2(0.7, 1.3);
-    r.options.compensate = true;
-    r.options.robustness = 1.0;
-    r.options.seed = 31;
+    const PlanRequest r =
+        compensated_request(suite[i].ball, i % 2 == 0 ? suite[i].target : Vec2(0.7, 1.3));
     const StrikePlan first = plan_strike(model, r);
     if (!first.feasible) continue;
     PlanRequest full = r;
@@ -320,12 +327,7 @@ TEST(WristPlanner, ALocalPlanCorrectsACompensatedWarmStartInTheWorldDirectly) {
   const auto suite = bench::make_suite(12, 4242);
   int direct = 0, tried = 0;
   for (std::size_t i = 0; i < suite.size(); ++i) {
-    PlanRequest r;
-    r.ball = suite[i].ball;
-    r.target = suite[i].target;
-    r.options.compensate = true;
-    r.options.robustness = 1.0;
-    r.options.seed = 31;
+    const PlanRequest r = compensated_request(suite[i].ball, suite[i].target);
     const StrikePlan first = plan_strike(model, r);
     if (!first.feasible || !first.compensation || !first.compensation->world.lands ||
         first.compensation->world.error > r.options.restart_tolerance) {
