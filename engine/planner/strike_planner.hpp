@@ -48,7 +48,8 @@ struct PlannerOptions {
   // bench/wrist_bench's matches: weight 1 cuts the wrist's median distance from the target by
   // about 2 cm for about twice the plan time.
   double robustness = 0.0;
-  // With a warm start: first refine and compensate the warm start alone, without the swarm, and
+  // With a warm start: first correct the warm start alone, without the swarm (with compensation
+  // and a refinement: compensated in the world as it is, else refined and compensated), and
   // keep that plan when it is feasible (its motion too) and lands within restart_tolerance of a
   // valid target; else plan in full (the evaluations of both counted). A replan's shortcut: when
   // the estimate has moved a little, the last strike is a few corrections from the new one.
