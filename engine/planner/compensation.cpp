@@ -56,6 +56,14 @@ WorldPrediction predict_world(const StrikeModel& model, const WorldFlight& incom
   return w;
 }
 
+bool world_rules_ok(const StrikeProblem& problem, const StrikeVector& p, const WorldPrediction& w) {
+  const StrikeModel& model = problem.model();
+  if (!model.robot.workspace.contains(w.before.position)) return false;
+  if ((strike_velocity(p).cwiseAbs().array() > model.max_racket_speed).any()) return false;
+  return !problem.requires_legal_landing() ||
+         model.table.on_opponent_half(w.landing.x(), w.landing.y());
+}
+
 namespace {
 
 // N: the searched components of the strike vector (4 or 6); the others stay as they are.
@@ -80,18 +88,6 @@ Compensation compensate_n(const StrikeProblem& problem, const StrikeVector& star
     return robot::check_strike(model.robot, rs->racket, rs->lead_time, p[0], w.before.position,
                                strike_velocity(p), strike_angles(p))
         .feasible;
-  };
-  // The rules, judged on the world's prediction (the linear model's verdict on a corrected
-  // strike is about a ball that does not exist): the meeting point in the workspace, the racket
-  // within its speed (the box), the landing legal when the problem asks for it.
-  auto world_rules_ok = [&](const StrikeVector& p, const WorldPrediction& w) {
-    if (!model.robot.workspace.contains(w.before.position)) return false;
-    if ((strike_velocity(p).cwiseAbs().array() > model.max_racket_speed).any()) return false;
-    if (problem.requires_legal_landing() &&
-        !model.table.on_opponent_half(w.landing.x(), w.landing.y())) {
-      return false;
-    }
-    return true;
   };
   for (int it = 0; it < iterations && c.world.error > 1e-5; ++it) {
     // The linear model's landing Jacobian at the current strike: by the flights' tangents (one
@@ -138,7 +134,8 @@ Compensation compensate_n(const StrikeProblem& problem, const StrikeVector& star
       const StrikeVector trial = (c.strike + scale * delta).cwiseMax(lo).cwiseMin(hi);
       const WorldPrediction w = predict_world(model, incoming, trial, target);
       ++c.world_evaluations;
-      if (w.lands && w.error < c.world.error && world_rules_ok(trial, w) && robot_ok(trial, w)) {
+      if (w.lands && w.error < c.world.error && world_rules_ok(problem, trial, w) &&
+          robot_ok(trial, w)) {
         c.strike = trial;
         c.world = w;
         improved = true;

@@ -28,6 +28,11 @@ WorldPrediction predict_world(const StrikeModel& model, const BallState& incomin
 WorldPrediction predict_world(const StrikeModel& model, const physics::WorldFlight& incoming,
                               const StrikeVector& strike, const Vec2& target);
 
+// The rules as the world predicts them for strike `p` (the linear model's verdict on a corrected
+// strike is about a ball that does not exist): the meeting point in the workspace, the racket
+// within its speed, the landing legal when the problem asks for one. `w` must land.
+bool world_rules_ok(const StrikeProblem& problem, const StrikeVector& p, const WorldPrediction& w);
+
 struct Compensation {
   StrikeVector strike = StrikeVector::Zero();
   WorldPrediction world;       // the world's prediction for `strike`

@@ -299,6 +299,14 @@ struct RefinedWarm {
   double cost = 0.0;
 };
 
+// The robot's motion from its state now through strike `p`, meeting the ball at `meeting_point`
+// (the world's, with compensation), and back to the ready pose.
+robot::MotionPlan motion_to(const StrikeModel& model, const RobotStart& start,
+                            const StrikeVector& p, const Vec3& meeting_point) {
+  return robot::plan_motion(model.robot, start.racket, start.lead_time, p[0], meeting_point,
+                            strike_velocity(p), strike_angles(p));
+}
+
 // A local plan's first try (compensated plans only): the warm start, a strike already
 // corrected for the world's model, corrected again in the world from where it is, without
 // refining it on the linear model first (that would undo its compensation, which the compensation
@@ -321,18 +329,12 @@ bool direct_correction(const StrikeProblem& problem, const PlanRequest& request,
   plan->evaluations += c.linear_evaluations;
   const WorldPrediction& w = c.world;
   if (!w.lands || (plan->target_valid && w.error > opt.restart_tolerance)) return false;
-  if (!model.robot.workspace.contains(w.before.position)) return false;
-  if (problem.requires_legal_landing() &&
-      !model.table.on_opponent_half(w.landing.x(), w.landing.y())) {
-    return false;
-  }
+  if (!world_rules_ok(problem, c.strike, w)) return false;
   const StrikeOutcome outcome = problem.evaluate(c.strike);
   ++plan->evaluations;
   if (!outcome.feasible()) return false;
   if (request.robot) {
-    const auto mp = robot::plan_motion(model.robot, request.robot->racket, request.robot->lead_time,
-                                       c.strike[0], w.before.position, strike_velocity(c.strike),
-                                       strike_angles(c.strike));
+    const auto mp = motion_to(model, *request.robot, c.strike, w.before.position);
     if (!mp.feasibility.feasible) return false;
     plan->motion = mp.motion;
   }
@@ -343,8 +345,9 @@ bool direct_correction(const StrikeProblem& problem, const PlanRequest& request,
   return true;
 }
 
-// One plan; `swarm` false skips the swarm's search (the warm start alone is refined and
-// compensated). `refined`, when given, holds the refined warm start or receives it.
+// One plan; `swarm` false skips the swarm's search: the warm start alone is corrected, in the
+// world directly (direct_correction) or else refined and compensated. `refined`, when given, holds
+// the refined warm start or receives it.
 StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool swarm,
                      std::optional<RefinedWarm>* refined = nullptr) {
   StrikePlan plan;
@@ -513,10 +516,7 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
       if (plan.compensation->world.lands) meeting_point = plan.compensation->world.before.position;
     }
     if (request.robot) {
-      const StrikeVector& p = plan.strike;
-      const auto mp = robot::plan_motion(model.robot, request.robot->racket,
-                                         request.robot->lead_time, p[0], meeting_point,
-                                         strike_velocity(p), strike_angles(p));
+      const auto mp = motion_to(model, *request.robot, plan.strike, meeting_point);
       if (mp.feasibility.feasible) {
         plan.motion = mp.motion;
       } else {
