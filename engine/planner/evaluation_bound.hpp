@@ -12,7 +12,8 @@ namespace pingpong::planner {
 //   one search = swarm × (iterations + 1)                              (the swarm)
 //              + starts × (2 + refine_iterations × (2·dims + 10))      (Gauss–Newton, if any)
 //     starts = refine_starts clamped to 1…8; each refinement iteration: 2·dims finite
-//     differences, at most 4 null-space steps and 6 Gauss–Newton step lengths;
+//     differences (central, without the tangents; with them dims − 2, along the null space),
+//     at most 4 null-space steps and 6 Gauss–Newton step lengths;
 //   (max_restarts + 1) searches, one evaluation between two of them;
 //   with compensation (and not a serve): one more search, and 2 × compensate_iterations × 2·dims
 //   linear evaluations + 1 (the world's own evaluations, at most 2 × (1 + 4 ×

@@ -88,8 +88,9 @@ std::string reason_for(Infeasibility why) {
 // 4 unknowns), plus descent of the objective terms in the null space of the landing Jacobian,
 // all in box-scaled coordinates u = (p − lower)/(upper − lower):
 //   Δu = −J⁺r − L·P·g/|P·g|,   J⁺ = Jᵀ(JJᵀ)⁻¹, P = I − J⁺J, g = ∇(terms),
-// with J by the flights' tangents and g by forward differences (both by central differences
-// where a tangent is not available). Without the null-space part the refinement would settle
+// with J by the flights' tangents and P·g by forward differences along an orthonormal basis of
+// that null space (N − 2 evaluations; J and the whole g by central differences where a tangent
+// is not available). Without the null-space part the refinement would settle
 // on the exact landing nearest its start and ignore the objectives. A component that the step
 // would push out of the box is fixed at its bound and the step solved again in the others (an
 // active set: the optimum often lies on a bound). Step lengths L and GN scalings are tried
@@ -118,21 +119,9 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
     const Vec2 r = at.landing - problem.target();
     if (r.norm() < 1e-9 && !has_terms) break;
     Eigen::Matrix<double, 2, N> J;  // d landing / d u
-    Vec g = Vec::Zero();            // d terms / d u
+    Vec g = Vec::Zero();            // d terms / d u (without the tangents: by central differences)
     if (at.has_jacobian) {
-      // The landing's Jacobian by the flights' tangents, and the terms' gradient by forward
-      // differences (backward at the upper bound): N evaluations instead of 2N.
-      for (int k = 0; k < N; ++k) {
-        J.col(k) = at.jacobian.col(k) * width[k];
-        if (!has_terms) continue;
-        Vec a = *best;
-        const double h = std::max(kStep, kStep * width[k]);
-        a[k] = a[k] + h <= hi[k] ? a[k] + h : std::max(a[k] - h, lo[k]);
-        const double du = (a[k] - (*best)[k]) / width[k];
-        const StrikeOutcome oa = problem.outcome(expand(a));
-        ++*evaluations;
-        if (oa.feasible() && du != 0.0) g[k] = (oa.terms - at.terms) / du;
-      }
+      for (int k = 0; k < N; ++k) J.col(k) = at.jacobian.col(k) * width[k];
     }
     for (int k = 0; k < N && !at.has_jacobian; ++k) {
       Vec a = *best, b = *best;
@@ -153,14 +142,17 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
     const Vec u = (*best - lo).cwiseQuotient(width);
     Vec d_gn = Vec::Zero(), d_null = Vec::Zero();
     Vec free = Vec::Ones();
+    // The active set of the last pass that solved (its free components and pseudo-inverse).
+    Vec solved_free = Vec::Zero();
+    Eigen::Matrix<double, N, 2> solved_pinv = Eigen::Matrix<double, N, 2>::Zero();
     for (int pass = 0; pass < 3; ++pass) {
       const Eigen::Matrix<double, 2, N> Jf = J * free.asDiagonal();
       const Eigen::Matrix2d JJt = Jf * Jf.transpose();
       if (std::abs(JJt.determinant()) < 1e-18) break;
       const Eigen::Matrix<double, N, 2> pinv = Jf.transpose() * JJt.inverse();
       d_gn = -pinv * r;
-      const Vec gf = free.asDiagonal() * g;
-      d_null = -(gf - pinv * (Jf * gf));
+      solved_free = free;
+      solved_pinv = pinv;
       bool clipped = false;
       for (int k = 0; k < N; ++k) {
         const double x = u[k] + d_gn[k];
@@ -170,6 +162,46 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
         }
       }
       if (!clipped) break;
+    }
+    if (has_terms && !at.has_jacobian) {
+      // The terms' gradient projected on the landing's null space in the free components:
+      // P·g = g − J⁺J·g (the Gauss–Newton part keeps the landing, this part trades the terms).
+      const Eigen::Matrix<double, 2, N> Jf = J * solved_free.asDiagonal();
+      const Vec gf = solved_free.asDiagonal() * g;
+      d_null = -(gf - solved_pinv * (Jf * gf));
+    } else if (has_terms && solved_free.sum() > 2.0) {
+      // With the tangents, only that projection is differenced: the terms' derivatives along an
+      // orthonormal basis B of the null space of J in the free components, P·g = Σ_i (B_i·g) B_i,
+      // one forward difference a direction (backward where the forward step leaves the box):
+      // m − 2 evaluations instead of the N a full gradient takes (m free components).
+      const int m = static_cast<int>(solved_free.sum());
+      std::array<int, N> index{};
+      Eigen::Matrix<double, Eigen::Dynamic, 2, 0, N, 2> jt(m, 2);
+      for (int k = 0, i = 0; k < N; ++k) {
+        if (solved_free[k] > 0.0) {
+          index[static_cast<std::size_t>(i)] = k;
+          jt.row(i++) = J.col(k).transpose();
+        }
+      }
+      // Householder QR of Jᵀ restricted to the free components: Q's columns after the first two
+      // span the null space (J has rank 2 there: JJᵀ solved above).
+      const Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 2, 0, N, 2>> qr(jt);
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N> q = qr.householderQ();
+      constexpr double kDirectionStep = 2e-6;  // in the box-scaled coordinates
+      for (int j = 2; j < m; ++j) {
+        Vec dir = Vec::Zero();
+        for (int i = 0; i < m; ++i) dir[index[static_cast<std::size_t>(i)]] = q(i, j);
+        double step = kDirectionStep;
+        Vec ua = u + step * dir;
+        if ((ua.array() < 0.0).any() || (ua.array() > 1.0).any()) {
+          step = -kDirectionStep;
+          ua = u + step * dir;
+          if ((ua.array() < 0.0).any() || (ua.array() > 1.0).any()) continue;
+        }
+        const StrikeOutcome oa = problem.outcome(expand(lo + ua.cwiseProduct(width)));
+        ++*evaluations;
+        if (oa.feasible()) d_null -= ((oa.terms - at.terms) / step) * dir;
+      }
     }
     const double null_norm = d_null.norm();
     auto try_step = [&](const Vec& du) {

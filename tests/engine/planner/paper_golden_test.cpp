@@ -39,7 +39,10 @@
 // 1e-8 a step and steps of up to 50 ms (1e-9 and 20 ms before): 23 lines changed, every one a
 // compensated plan's (the compensation flies the world); the same feasibility for all 160, 21
 // the same strike to 1e-5 and the same cost to 1e-7 m, 2 lower (by 1.0 and 23.4 mm), none
-// higher.
+// higher. Then the refinement with the tangents differenced the terms along the landing's null
+// space only (N − 2 directions, not N): the 20 default-preset lines with objectives changed, the
+// same feasibility, 17 the same strike to 1e-5, 19 the same cost to 0.1 mm, 1 higher (by
+// 0.26 mm), with 5 % fewer evaluations.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test

@@ -268,6 +268,36 @@ TEST(WristPlanner, DeterministicWarmStartCompensationServeSensitivity) {
   EXPECT_GT(with.evaluate(a.strike).sensitivity, without.evaluate(a.strike).sensitivity);
 }
 
+// The refinement with the flights' tangents differences the terms only along the landing's null
+// space (dims − 2 directions in the free components): the robustness term must still fall. On
+// these 12 balls the refined strike is less sensitive than the swarm's best in all 12; with the
+// null-space step's sign flipped (the Gauss–Newton part alone moves the strike), in none.
+TEST(WristPlanner, TheRefinementTradesTheSensitivityAlongTheLandingsNullSpace) {
+  const StrikeModel model = wrist_model();
+  const auto suite = bench::make_suite(12, 5150);
+  int compared = 0, lowered = 0;
+  for (const auto& c : suite) {
+    PlanRequest r;
+    r.ball = c.ball;
+    r.target = Vec2(0.3 * c.target.x(), 0.5 + 0.5 * (c.target.y() - 0.5));  // mostly reachable
+    r.options.robustness = 1.0;
+    r.options.max_restarts = 0;  // the same single swarm in both
+    r.options.refine_starts = 1;
+    r.options.seed = 41;
+    r.options.refine_iterations = 0;
+    const StrikePlan swarm_only = plan_strike(model, r);
+    r.options.refine_iterations = 4;
+    const StrikePlan refined = plan_strike(model, r);
+    if (!swarm_only.feasible) continue;
+    ++compared;
+    ASSERT_TRUE(refined.feasible) << refined.reason;
+    EXPECT_LE(refined.outcome.cost, swarm_only.outcome.cost);
+    if (refined.outcome.sensitivity < swarm_only.outcome.sensitivity) ++lowered;
+  }
+  EXPECT_GE(compared, 10);
+  EXPECT_GE(lowered, compared - 1) << lowered << " of " << compared;
+}
+
 // A first plan as a match makes it: compensated, with the robot's robustness term.
 PlanRequest compensated_request(const physics::BallState& ball, const Vec2& target) {
   PlanRequest r;
