@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <optional>
 
 namespace pingpong::physics {
 namespace {
@@ -273,8 +274,67 @@ bool tangent_series(double t, int count, const double norm_m, const double accel
 
 }  // namespace
 
+int LinearFlight::tangent_pieces(double t) const {
+  const double s = norm_m_ * std::abs(t);
+  int pieces = 1;
+  while (pieces < kMaxTangentPieces && s > kTangentPieceS * pieces) pieces *= 2;
+  return pieces;
+}
+
+namespace {
+
+// A tangent over `pieces` equal legs of `flight`: leg k flies from the flight's state at its
+// start (a flight of its own) and starts from the change the legs before it left. `series` is
+// one leg's tangent by its own series; M is Vec3 (one direction) or Tangents (several).
+template <class M, class Series>
+bool tangent_in_pieces(const LinearFlight& flight, const LinearFlightParams& params, int pieces,
+                       double t, const M& dx0, const M& dv0, const M& dspin, M* dx, M* dv,
+                       const Series& series) {
+  const double leg = t / pieces;
+  M x = dx0, v = dv0;
+  std::optional<LinearFlight> from;
+  for (int k = 0; k < pieces; ++k) {
+    const LinearFlight& here = k == 0 ? flight : *from;
+    const bool last = k == pieces - 1;
+    const double h = last ? t - leg * (pieces - 1) : leg;
+    M nx, nv;
+    if (!series(here, h, x, v, dspin, &nx, last ? dv : &nv)) return false;
+    if (last) {
+      *dx = nx;
+      return true;
+    }
+    x = nx;
+    v = nv;
+    from.emplace(params, flight.state_at(leg * (k + 1)));
+  }
+  return false;
+}
+
+}  // namespace
+
 bool LinearFlight::tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin,
                               Vec3* dx, Vec3* dv) const {
+  const int pieces = tangent_pieces(t);
+  if (pieces == 1) return series_tangent(t, dx0, dv0, dspin, dx, dv);
+  return tangent_in_pieces(
+      *this, params_, pieces, t, dx0, dv0, dspin, dx, dv,
+      [](const LinearFlight& leg, double h, const Vec3& x0, const Vec3& v0, const Vec3& w, Vec3* x,
+         Vec3* v) { return leg.series_tangent(h, x0, v0, w, x, v); });
+}
+
+bool LinearFlight::tangents_at(double t, int count, const Tangents& dx0, const Tangents& dv0,
+                               const Tangents& dspin, Tangents* dx, Tangents* dv) const {
+  const int pieces = tangent_pieces(t);
+  if (pieces == 1) return series_tangents(t, count, dx0, dv0, dspin, dx, dv);
+  return tangent_in_pieces(
+      *this, params_, pieces, t, dx0, dv0, dspin, dx, dv,
+      [count](const LinearFlight& leg, double h, const Tangents& x0, const Tangents& v0,
+              const Tangents& w, Tangents* x,
+              Tangents* v) { return leg.series_tangents(h, count, x0, v0, w, x, v); });
+}
+
+bool LinearFlight::series_tangent(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin,
+                                  Vec3* dx, Vec3* dv) const {
   double x0[3][1], w0[3][1], d[3][1], x[3][1], v[3][1];
   for (int i = 0; i < 3; ++i) {
     x0[i][0] = dx0[i];
@@ -290,8 +350,8 @@ bool LinearFlight::tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const 
   return true;
 }
 
-bool LinearFlight::tangents_at(double t, int count, const Tangents& dx0, const Tangents& dv0,
-                               const Tangents& dspin, Tangents* dx, Tangents* dv) const {
+bool LinearFlight::series_tangents(double t, int count, const Tangents& dx0, const Tangents& dv0,
+                                   const Tangents& dspin, Tangents* dx, Tangents* dv) const {
   constexpr int C = kMaxTangents;
   double x0[3][C], w0[3][C], d[3][C], x[3][C], v[3][C];
   for (int i = 0; i < 3; ++i) {

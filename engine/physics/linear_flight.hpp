@@ -50,8 +50,11 @@ class LinearFlight {
   // with the d_k of the flight's own series. Its dropped terms are bounded in closed form
   // (‖δd_k‖ ≤ ‖M‖^(k−2)|δd_2| + (k−2)·‖M‖^(k−3)·‖δM‖·A): the sum stops at the first degree whose
   // tail is within kTangentTolerance of the change's scale (|δx0| + |t|·|δv0| + t²/2·|δd_2|, and
-  // for the velocity |δv0| + |t|·|δd_2|), and answers false if degree n is not enough (far
-  // beyond any flight's landing).
+  // for the velocity |δv0| + |t|·|δd_2|). Where s = ‖M‖·|t| is over kTangentPieceS the flight is
+  // cut into 2 or 4 equal legs (as many as bring s under it, at most kMaxTangentPieces), each
+  // leg's tangent started from the last one's change of position and velocity, about this
+  // flight's state at the cut (the derivative of a composition: the same ODE flown on). False if
+  // degree n is not enough for a leg (a heavily spun ball flown for seconds).
   bool tangent_at(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin, Vec3* dx,
                   Vec3* dv = nullptr) const;
   // The tangents of the first `count` (≤ kMaxTangents) columns at once: column j of dx0, dv0,
@@ -64,6 +67,8 @@ class LinearFlight {
   using Tangents = Eigen::Matrix<double, 3, kMaxTangents>;
   bool tangents_at(double t, int count, const Tangents& dx0, const Tangents& dv0,
                    const Tangents& dspin, Tangents* dx, Tangents* dv = nullptr) const;
+  static constexpr double kTangentPieceS = 1.25;
+  static constexpr int kMaxTangentPieces = 4;
   static constexpr int kSeriesDegree = 16;
   static constexpr double kSeriesPositionTolerance = 1e-12;  // [m]
   static constexpr double kSeriesVelocityTolerance = 1e-11;  // [m/s]
@@ -84,6 +89,13 @@ class LinearFlight {
   void axis_kinematics(int axis, double t, double* position, double* velocity) const;
   void closed_form_axis(int axis, double t, double* position, double* velocity) const;
   void build_series();
+  // One leg's tangent by this flight's own series (false where degree n is not enough).
+  bool series_tangent(double t, const Vec3& dx0, const Vec3& dv0, const Vec3& dspin, Vec3* dx,
+                      Vec3* dv) const;
+  bool series_tangents(double t, int count, const Tangents& dx0, const Tangents& dv0,
+                       const Tangents& dspin, Tangents* dx, Tangents* dv) const;
+  // The legs tangent_at and tangents_at cut a flight of `t` seconds into (1, 2 or 4).
+  int tangent_pieces(double t) const;
   bool series_covers(double t) const;
   // A bound on |v| over [t0, t1].
   double speed_bound(double t0, double t1) const;

@@ -203,6 +203,57 @@ TEST(LinearFlightTangent, IsTheDerivativeOfTheClosedFormAlongTheChange) {
               "refused\n", checked, worst, refused);
 }
 
+// Beyond s = ‖M‖·t = kTangentPieceS the tangent is summed over 2 or 4 legs, each about the
+// flight's state at its start: still the derivative of the closed form, for flights of up to 3 s
+// (a lob's, with spin up to 400 rad/s a component), where one series of degree 16 refuses most.
+TEST(LinearFlightTangent, ALongFlightsTangentIsSummedOverLegs) {
+  SplitMix r{37};
+  const LinearFlightParams params;
+  int checked = 0, legs = 0, refused = 0;
+  double worst = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const BallState b = random_ball(r, i < 100 ? 150.0 : 400.0);
+    const LinearFlight flight(params, b);
+    const Vec3 dx0(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1));
+    const Vec3 dv0(r.uniform(-3, 3), r.uniform(-3, 3), r.uniform(-3, 3));
+    const Vec3 dw(r.uniform(-50, 50), r.uniform(-50, 50), r.uniform(-50, 50));
+    const double t = r.uniform(0.5, 3.0);
+    Vec3 dx, dv;
+    if (!flight.tangent_at(t, dx0, dv0, dw, &dx, &dv)) {
+      // Refused only past four legs' reach: heavy spin (over 150 rad/s a component) flown long.
+      EXPECT_GE(i, 100) << "ball " << i << " t " << t;
+      ++refused;
+      continue;
+    }
+    const double h = 1e-5;
+    auto moved = [&](double sign) {
+      BallState m = b;
+      m.position += sign * h * dx0;
+      m.velocity += sign * h * dv0;
+      m.spin += sign * h * dw;
+      Vec3 p, v;
+      LinearFlight(params, m).closed_form_kinematics_at(t, &p, &v);
+      return std::pair{p, v};
+    };
+    const auto [pa, va] = moved(1.0);
+    const auto [pb, vb] = moved(-1.0);
+    const Vec3 fd_x = (pa - pb) / (2 * h), fd_v = (va - vb) / (2 * h);
+    const double scale = 1.0 + fd_x.norm() + fd_v.norm();
+    const double error = std::max((dx - fd_x).norm(), (dv - fd_v).norm()) / scale;
+    worst = std::max(worst, error);
+    EXPECT_LT(error, 1e-8) << "ball " << i << " t " << t;
+    ++checked;
+    // A flight's own series alone would have refused this one.
+    const double s = std::sqrt(params.kv * params.kv + std::pow(params.km * b.spin.norm(), 2)) * t;
+    if (s > LinearFlight::kTangentPieceS) ++legs;
+  }
+  EXPECT_GE(checked, 150);
+  EXPECT_GE(legs, 100);
+  EXPECT_LT(refused, 50);
+  std::printf("long flights' tangents: %d checked (%d in legs), worst relative error %.2e; %d "
+              "refused\n", checked, legs, worst, refused);
+}
+
 // Without any acceleration (M v0 + b = 0: a ball falling at its terminal velocity) the flight's
 // series is exact but its tangent's is not: the tangent's own bound decides (correct at 0.5 s,
 // refused where s = ‖M‖·t passes (n+1)/2).
