@@ -4,6 +4,7 @@
 // the state is continuous where the two meet, and typical struck balls are inside the horizon
 // for their whole flight (or the speed-up would be a claim only).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -149,6 +150,49 @@ TEST(LinearFlightTaylor, TypicalFlightsAreCoveredForTheirLanding) {
   }
 }
 
+// A random change of a ball's initial position, velocity and spin (a tangent's direction).
+std::array<Vec3, 3> random_change(SplitMix& r) {
+  const Vec3 dx0(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1));
+  const Vec3 dv0(r.uniform(-3, 3), r.uniform(-3, 3), r.uniform(-3, 3));
+  const Vec3 dw(r.uniform(-50, 50), r.uniform(-50, 50), r.uniform(-50, 50));
+  return {dx0, dv0, dw};
+}
+
+// A tangent's (dx, dv at t along dx0, dv0, dw) distance from central differences of the closed
+// form (step 1e-5: their error is about 1e-10 of the derivative's scale), relative to that scale.
+double tangent_error(const LinearFlightParams& params, const BallState& b, double t,
+                     const Vec3& dx0, const Vec3& dv0, const Vec3& dw, const Vec3& dx,
+                     const Vec3& dv) {
+  const double h = 1e-5;
+  auto moved = [&](double sign) {
+    BallState m = b;
+    m.position += sign * h * dx0;
+    m.velocity += sign * h * dv0;
+    m.spin += sign * h * dw;
+    Vec3 p, v;
+    LinearFlight(params, m).closed_form_kinematics_at(t, &p, &v);
+    return std::pair{p, v};
+  };
+  const auto [pa, va] = moved(1.0);
+  const auto [pb, vb] = moved(-1.0);
+  const Vec3 fd_x = (pa - pb) / (2 * h), fd_v = (va - vb) / (2 * h);
+  const double scale = 1.0 + fd_x.norm() + fd_v.norm();
+  return std::max((dx - fd_x).norm(), (dv - fd_v).norm()) / scale;
+}
+
+// `flight`'s tangent at t along `change` checked against tangent_error (below 1e-8), the worst
+// error kept in *worst; false when tangent_at refuses.
+bool tangent_checked(const LinearFlightParams& params, const BallState& b, double t,
+                     const std::array<Vec3, 3>& change, double* worst) {
+  Vec3 dx, dv;
+  if (!LinearFlight(params, b).tangent_at(t, change[0], change[1], change[2], &dx, &dv)) {
+    return false;
+  }
+  const double error = tangent_error(params, b, t, change[0], change[1], change[2], dx, dv);
+  *worst = std::max(*worst, error);
+  EXPECT_LT(error, 1e-8) << "t " << t;
+  return true;
+}
 
 // The flight's tangent (LinearFlight::tangent_at, the sensitivity's derivative since issue 17):
 // the derivative of the closed-form solution along a change of the initial position, velocity
@@ -163,38 +207,18 @@ TEST(LinearFlightTangent, IsTheDerivativeOfTheClosedFormAlongTheChange) {
   for (int i = 0; i < 300; ++i) {
     const BallState b = random_ball(r, i < 150 ? 150.0 : 400.0);
     const LinearFlight flight(params, b);
-    const Vec3 dx0(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1));
-    const Vec3 dv0(r.uniform(-3, 3), r.uniform(-3, 3), r.uniform(-3, 3));
-    const Vec3 dw(r.uniform(-50, 50), r.uniform(-50, 50), r.uniform(-50, 50));
+    const std::array<Vec3, 3> change = random_change(r);
     const double horizon = flight.series_horizon();
     for (int j = 1; j <= 10; ++j) {
       const double t = std::min(horizon, 1.5) * j / 10.0;
-      Vec3 dx, dv;
-      if (!flight.tangent_at(t, dx0, dv0, dw, &dx, &dv)) {
-        // Refused only for heavy spin (its series would need more than degree 16), never for
-        // the planner's typical balls.
-        EXPECT_GT(b.spin.norm(), 150.0 * std::sqrt(3.0)) << "ball " << i << " t " << t;
-        ++refused;
+      if (tangent_checked(params, b, t, change, &worst)) {
+        ++checked;
         continue;
       }
-      const double h = 1e-5;
-      auto moved = [&](double sign) {
-        BallState m = b;
-        m.position += sign * h * dx0;
-        m.velocity += sign * h * dv0;
-        m.spin += sign * h * dw;
-        Vec3 p, v;
-        LinearFlight(params, m).closed_form_kinematics_at(t, &p, &v);
-        return std::pair{p, v};
-      };
-      const auto [pa, va] = moved(1.0);
-      const auto [pb, vb] = moved(-1.0);
-      const Vec3 fd_x = (pa - pb) / (2 * h), fd_v = (va - vb) / (2 * h);
-      const double scale = 1.0 + fd_x.norm() + fd_v.norm();
-      const double error = std::max((dx - fd_x).norm(), (dv - fd_v).norm()) / scale;
-      worst = std::max(worst, error);
-      EXPECT_LT(error, 1e-8) << "ball " << i << " t " << t;
-      ++checked;
+      // Refused only for heavy spin (its series would need more than degree 16), never for
+      // the planner's typical balls.
+      EXPECT_GT(b.spin.norm(), 150.0 * std::sqrt(3.0)) << "ball " << i << " t " << t;
+      ++refused;
     }
   }
   EXPECT_EQ(checked + refused, 3000);
@@ -213,37 +237,16 @@ TEST(LinearFlightTangent, ALongFlightsTangentIsSummedOverLegs) {
   double worst = 0.0;
   for (int i = 0; i < 200; ++i) {
     const BallState b = random_ball(r, i < 100 ? 150.0 : 400.0);
-    const LinearFlight flight(params, b);
-    const Vec3 dx0(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1));
-    const Vec3 dv0(r.uniform(-3, 3), r.uniform(-3, 3), r.uniform(-3, 3));
-    const Vec3 dw(r.uniform(-50, 50), r.uniform(-50, 50), r.uniform(-50, 50));
+    const std::array<Vec3, 3> change = random_change(r);
     const double t = r.uniform(0.5, 3.0);
-    Vec3 dx, dv;
-    if (!flight.tangent_at(t, dx0, dv0, dw, &dx, &dv)) {
+    if (!tangent_checked(params, b, t, change, &worst)) {
       // Refused only past four legs' reach: heavy spin (over 150 rad/s a component) flown long.
       EXPECT_GE(i, 100) << "ball " << i << " t " << t;
       ++refused;
       continue;
     }
-    const double h = 1e-5;
-    auto moved = [&](double sign) {
-      BallState m = b;
-      m.position += sign * h * dx0;
-      m.velocity += sign * h * dv0;
-      m.spin += sign * h * dw;
-      Vec3 p, v;
-      LinearFlight(params, m).closed_form_kinematics_at(t, &p, &v);
-      return std::pair{p, v};
-    };
-    const auto [pa, va] = moved(1.0);
-    const auto [pb, vb] = moved(-1.0);
-    const Vec3 fd_x = (pa - pb) / (2 * h), fd_v = (va - vb) / (2 * h);
-    const double scale = 1.0 + fd_x.norm() + fd_v.norm();
-    const double error = std::max((dx - fd_x).norm(), (dv - fd_v).norm()) / scale;
-    worst = std::max(worst, error);
-    EXPECT_LT(error, 1e-8) << "ball " << i << " t " << t;
     ++checked;
-    // A flight's own series alone would have refused this one.
+    // Summed over legs (one series of degree 16 refuses most of these).
     const double s = std::sqrt(params.kv * params.kv + std::pow(params.km * b.spin.norm(), 2)) * t;
     if (s > LinearFlight::kTangentPieceS) ++legs;
   }
