@@ -337,6 +337,7 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
   planner::StrikePlan last_tried;
   bool tried = false;
   int retry_at = 0;  // the frame count from which a failed first plan is tried again
+  bool skip_forecast = false;  // the next frame's gate fails without a forecast (below)
   for (const world::Frame& frame : frames) {
     const double now = frame.time_available;
     if (current && now > current->strike() - sensing.commit_time) break;  // committed: swing
@@ -372,9 +373,21 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
       continue;  // no bounce on the robot's half seen or predicted: wait for frames
     }
     if (!current && origin > now + sensing.first_plan_deadline) {
+      // The forecast (18 sigma points flown through the bounce) is the frame's dearest step
+      // before the first plan. While its deviation is over twice first_plan_sd the next frame
+      // does not forecast: the deviation falls by a few per cent a frame (in the seed-5 camera
+      // match, 0 of 2,449 frames went from over twice first_plan_sd to at most it in one frame),
+      // so that frame would fail the gate too.
+      if (skip_forecast) {
+        skip_forecast = false;
+        continue;
+      }
       const auto after = filter.estimate_after_bounce();
       const double sd = after ? std::sqrt(after->covariance.diagonal().head<3>().maxCoeff()) : 1.0;
-      if (!(sd <= sensing.first_plan_sd)) continue;  // not yet worth moving on
+      if (!(sd <= sensing.first_plan_sd)) {  // not yet worth moving on
+        skip_forecast = !(sd <= 2.0 * sensing.first_plan_sd);
+        continue;
+      }
     }
     if (!turn->chose) {
       turn->intent = choose_intent(config, context, from, strategy, streams.strategy);

@@ -68,7 +68,8 @@ struct SensingConfig {
   // The first plan sets the racket moving, so it waits for an estimate worth moving on: the
   // predicted position just after the bounce known to `first_plan_sd` (the largest axis' standard
   // deviation) — unless the bounce is less than `first_plan_deadline` ahead, when the robot
-  // plans on what it has.
+  // plans on what it has. A frame after one whose deviation was over twice `first_plan_sd`
+  // waits without forecasting (robot_turn.cpp).
   double first_plan_sd = 0.01;         // [m]
   double first_plan_deadline = 0.15;   // [s]
 };
