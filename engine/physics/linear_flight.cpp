@@ -293,21 +293,14 @@ bool tangent_in_pieces(const LinearFlight& flight, const LinearFlightParams& par
   const double leg = t / pieces;
   M x = dx0, v = dv0;
   std::optional<LinearFlight> from;
-  for (int k = 0; k < pieces; ++k) {
-    const LinearFlight& here = k == 0 ? flight : *from;
-    const bool last = k == pieces - 1;
-    const double h = last ? t - leg * (pieces - 1) : leg;
+  for (int k = 0; k + 1 < pieces; ++k) {
     M nx, nv;
-    if (!series(here, h, x, v, dspin, &nx, last ? dv : &nv)) return false;
-    if (last) {
-      *dx = nx;
-      return true;
-    }
+    if (!series(k == 0 ? flight : *from, leg, x, v, dspin, &nx, &nv)) return false;
     x = nx;
     v = nv;
     from.emplace(params, flight.state_at(leg * (k + 1)));
   }
-  return false;
+  return series(pieces == 1 ? flight : *from, t - leg * (pieces - 1), x, v, dspin, dx, dv);
 }
 
 }  // namespace

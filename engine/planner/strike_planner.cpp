@@ -84,6 +84,55 @@ std::string reason_for(Infeasibility why) {
   return "";
 }
 
+// The refinement's descent of the terms with the tangents: −P·g, where only that projection is
+// differenced: the terms' derivatives along an orthonormal basis B of the null space of J in the
+// `free` components, P·g = Σ_i (B_i·g) B_i, one forward difference a direction (backward where
+// the forward step leaves the box): m − 2 evaluations instead of the N a full gradient takes
+// (m free components; none when m ≤ 2). `u` is the strike in box-scaled coordinates, `terms`
+// its terms, `full` the strike vector whose first N components are searched.
+template <int N>
+Eigen::Matrix<double, N, 1> null_space_descent(
+    const StrikeProblem& problem, const Eigen::Matrix<double, 2, N>& J,
+    const Eigen::Matrix<double, N, 1>& free, const Eigen::Matrix<double, N, 1>& u,
+    const Eigen::Matrix<double, N, 1>& lo, const Eigen::Matrix<double, N, 1>& width, double terms,
+    const StrikeVector& full, long* evaluations) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  Vec descent = Vec::Zero();
+  const int m = static_cast<int>(free.sum());
+  if (m <= 2) return descent;
+  std::array<int, N> index{};
+  Eigen::Matrix<double, Eigen::Dynamic, 2, 0, N, 2> jt(m, 2);
+  for (int k = 0, i = 0; k < N; ++k) {
+    if (free[k] > 0.0) {
+      index[static_cast<std::size_t>(i)] = k;
+      jt.row(i++) = J.col(k).transpose();
+    }
+  }
+  // Householder QR of Jᵀ restricted to the free components: Q's columns after the first two
+  // span the null space (J has rank 2 there: the caller solved JJᵀ).
+  const Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 2, 0, N, 2>> qr(jt);
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N> q = qr.householderQ();
+  constexpr double kDirectionStep = 2e-6;  // in the box-scaled coordinates
+  auto outside = [](const Vec& x) { return (x.array() < 0.0).any() || (x.array() > 1.0).any(); };
+  for (int j = 2; j < m; ++j) {
+    Vec dir = Vec::Zero();
+    for (int i = 0; i < m; ++i) dir[index[static_cast<std::size_t>(i)]] = q(i, j);
+    double step = kDirectionStep;
+    Vec ua = u + step * dir;
+    if (outside(ua)) {
+      step = -kDirectionStep;
+      ua = u + step * dir;
+      if (outside(ua)) continue;
+    }
+    StrikeVector p = full;
+    p.template head<N>() = lo + ua.cwiseProduct(width);
+    const StrikeOutcome oa = problem.outcome(p);
+    ++*evaluations;
+    if (oa.feasible()) descent -= ((oa.terms - terms) / step) * dir;
+  }
+  return descent;
+}
+
 // Minimum-norm Gauss–Newton on the landing residual r(p) = landing(p) − target (2 equations,
 // 4 unknowns), plus descent of the objective terms in the null space of the landing Jacobian,
 // all in box-scaled coordinates u = (p − lower)/(upper − lower):
@@ -169,39 +218,9 @@ void refine(const StrikeProblem& problem, int iterations, bool has_terms, Strike
       const Eigen::Matrix<double, 2, N> Jf = J * solved_free.asDiagonal();
       const Vec gf = solved_free.asDiagonal() * g;
       d_null = -(gf - solved_pinv * (Jf * gf));
-    } else if (has_terms && solved_free.sum() > 2.0) {
-      // With the tangents, only that projection is differenced: the terms' derivatives along an
-      // orthonormal basis B of the null space of J in the free components, P·g = Σ_i (B_i·g) B_i,
-      // one forward difference a direction (backward where the forward step leaves the box):
-      // m − 2 evaluations instead of the N a full gradient takes (m free components).
-      const int m = static_cast<int>(solved_free.sum());
-      std::array<int, N> index{};
-      Eigen::Matrix<double, Eigen::Dynamic, 2, 0, N, 2> jt(m, 2);
-      for (int k = 0, i = 0; k < N; ++k) {
-        if (solved_free[k] > 0.0) {
-          index[static_cast<std::size_t>(i)] = k;
-          jt.row(i++) = J.col(k).transpose();
-        }
-      }
-      // Householder QR of Jᵀ restricted to the free components: Q's columns after the first two
-      // span the null space (J has rank 2 there: JJᵀ solved above).
-      const Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 2, 0, N, 2>> qr(jt);
-      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N> q = qr.householderQ();
-      constexpr double kDirectionStep = 2e-6;  // in the box-scaled coordinates
-      for (int j = 2; j < m; ++j) {
-        Vec dir = Vec::Zero();
-        for (int i = 0; i < m; ++i) dir[index[static_cast<std::size_t>(i)]] = q(i, j);
-        double step = kDirectionStep;
-        Vec ua = u + step * dir;
-        if ((ua.array() < 0.0).any() || (ua.array() > 1.0).any()) {
-          step = -kDirectionStep;
-          ua = u + step * dir;
-          if ((ua.array() < 0.0).any() || (ua.array() > 1.0).any()) continue;
-        }
-        const StrikeOutcome oa = problem.outcome(expand(lo + ua.cwiseProduct(width)));
-        ++*evaluations;
-        if (oa.feasible()) d_null -= ((oa.terms - at.terms) / step) * dir;
-      }
+    } else if (has_terms) {
+      d_null =
+          null_space_descent<N>(problem, J, solved_free, u, lo, width, at.terms, full, evaluations);
     }
     const double null_norm = d_null.norm();
     auto try_step = [&](const Vec& du) {
