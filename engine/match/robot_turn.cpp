@@ -209,6 +209,10 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     planner::StrikeVector warm = first.strike;
     warm[0] += predicted_time - bounce_time;
     request.warm_start = warm;
+    // A correction of the first strike; the full search only when it finds nothing feasible
+    // (measured in docs/speed-2.md: as many points won, 1.1× the rallies per second).
+    request.options.local_first = true;
+    request.options.local_tolerance = std::numeric_limits<double>::infinity();
   }
   request.robot = planner::RobotStart{at_bounce, 0.0};
   planner::StrikePlan replan = plan_and_record(config, request, bounce_time, bounce_time, 0, turn);
@@ -427,7 +431,9 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
       planner::StrikeVector warm = current->plan.strike;
       warm[0] = current->strike() - origin;
       request.warm_start = warm;
-      request.options.local_first = true;  // a correction of the last strike, else in full
+      // A correction of the last strike; the full search only when it finds nothing feasible.
+      request.options.local_first = true;
+      request.options.local_tolerance = std::numeric_limits<double>::infinity();
     }
     std::optional<planner::StrikeModel> widened;
     if (sensing.widen_sensitivity) widened = widen(model, filter.estimate());

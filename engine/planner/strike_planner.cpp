@@ -593,8 +593,7 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     const double error = local.compensation && local.compensation->world.lands
                              ? local.compensation->world.error
                              : local.outcome.error;
-    if (local.feasible &&
-        (!local.target_valid || error <= request.options.restart_tolerance)) {
+    if (local.feasible && (!local.target_valid || error <= request.options.local_tolerance)) {
       return local;
     }
     StrikePlan full = plan_once(model, request, true, &refined);  // its warm start as refined

@@ -54,6 +54,12 @@ struct PlannerOptions {
   // valid target; else plan in full (the evaluations of both counted). A replan's shortcut: when
   // the estimate has moved a little, the last strike is a few corrections from the new one.
   bool local_first = false;
+  // With local_first: a feasible local plan is kept when it lands within this of a valid target
+  // (+∞: whenever it is feasible; the full plan then runs only when the correction finds nothing
+  // feasible). Matches replan with +∞ (match::robot_turn): a warm start that is a searched strike
+  // for the same target, corrected, is what a new search ends on too when the target is out of
+  // reach (measured in docs/speed-2.md).
+  double local_tolerance = 0.005;  // [m]
 };
 
 enum class Preset { kPaper, kDefault };

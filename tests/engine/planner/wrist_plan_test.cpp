@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "bench/suite.hpp"
@@ -345,6 +346,51 @@ TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefi
   }
   EXPECT_GT(kept, 0);
   EXPECT_GT(escalated, 0);
+}
+
+// local_tolerance +∞ (how matches replan): a feasible correction is kept however far it lands
+// from the target, so a target out of reach costs no full search; the full plan runs only when
+// the correction finds nothing feasible, and is then the full plan alone, bit for bit.
+TEST(WristPlanner, AnInfiniteLocalToleranceKeepsEveryFeasibleCorrection) {
+  const StrikeModel model = wrist_model();
+  const auto suite = bench::make_suite(12, 909);
+  int kept_beyond = 0, compared = 0;
+  for (std::size_t i = 0; i < suite.size(); ++i) {
+    // Every other ball aims at a far corner, mostly out of the wrist's reach.
+    const PlanRequest r =
+        compensated_request(suite[i].ball, i % 2 == 0 ? suite[i].target : Vec2(0.7, 1.3));
+    const StrikePlan first = plan_strike(model, r);
+    if (!first.feasible) continue;
+    PlanRequest full = r;
+    full.warm_start = first.strike;
+    full.options.seed = 32;
+    PlanRequest bounded = full;
+    bounded.options.local_first = true;
+    PlanRequest unbounded = bounded;
+    unbounded.options.local_tolerance = std::numeric_limits<double>::infinity();
+    const StrikePlan a = plan_strike(model, unbounded), b = plan_strike(model, bounded);
+    const long swarm = static_cast<long>(r.options.swarm) * (r.options.iterations + 1);
+    ++compared;
+    if (a.evaluations < b.evaluations) {
+      // Kept here, searched in full by the bounded plan (the local plan's evaluations and at
+      // least a swarm's more): a feasible correction beyond the tolerance.
+      ++kept_beyond;
+      EXPECT_TRUE(a.feasible) << "ball " << i;
+      ASSERT_TRUE(a.compensation.has_value()) << "ball " << i;
+      const double error =
+          a.compensation->world.lands ? a.compensation->world.error : a.outcome.error;
+      EXPECT_GT(error, bounded.options.local_tolerance) << "ball " << i;
+      EXPECT_GE(b.evaluations - a.evaluations, swarm) << "ball " << i;
+    } else {
+      // Kept by both (within the tolerance) or escalated by both (nothing feasible locally):
+      // the same plan.
+      EXPECT_EQ(a.strike, b.strike) << "ball " << i;
+      EXPECT_EQ(a.feasible, b.feasible) << "ball " << i;
+      EXPECT_EQ(a.evaluations, b.evaluations) << "ball " << i;
+    }
+  }
+  EXPECT_GT(compared, 6);
+  EXPECT_GT(kept_beyond, 0);
 }
 
 // A replan's usual case: the estimate has moved a little since the last plan, whose strike is
