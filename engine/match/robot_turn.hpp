@@ -11,7 +11,8 @@
 //   from the racket's moving state (rule 5); then it swings the last plan.
 // - state (the comparison): the ball's full state (position, velocity, spin) read directly with
 //   normal noise, twice: just after the sender's strike (predict the bounce, choose, plan, start
-//   moving) and just after the real bounce (replan from the racket's state on the first motion).
+//   moving) and just after the real bounce (replan from the racket's state on the first motion:
+//   a correction of the first strike, the full search only when it finds nothing feasible).
 //
 // The robot's clock is the flight's: t = 0 when the ball leaves the sender's racket (frames are
 // stamped so). A plan's t = 0 is the ball state it planned from: just after the (estimated)
