@@ -2,6 +2,7 @@
 add_library(pingpong_engine
   physics/linear_flight.cpp
   physics/world_flight.cpp
+  physics/landing.cpp
   physics/contact.cpp
   physics/simulator.cpp
   planner/strike.cpp

@@ -6,11 +6,11 @@
 #include <cmath>
 
 #include "engine/physics/contact.hpp"
+#include "engine/physics/landing.hpp"
 #include "engine/physics/world_flight.hpp"
 
 namespace pingpong::planner {
 
-using physics::Plane;
 using physics::WorldFlight;
 
 WorldPrediction predict_world(const StrikeModel& model, const BallState& incoming,
@@ -27,32 +27,15 @@ WorldPrediction predict_world(const StrikeModel& model, const WorldFlight& incom
   const auto struck = physics::apply_contact(w.before, normal, strike_velocity(p), model.racket);
   if (!struck) return w;
   w.after = *struck;
-  // Fly to the table plane, passing (or hitting) the net on the way.
-  BallState s = w.after;
-  double t = 0.0;
-  const std::array<Plane, 2> planes{Plane::table(), Plane{1, 0.0, Plane::kRising}};
-  for (int leg = 0; leg < 3; ++leg) {
-    const WorldFlight out(model.world, s);
-    const auto hit = out.first_event(planes, model.max_flight_time - t);
-    if (!hit) return w;
-    t += hit->time;
-    s = hit->state;
-    if (hit->plane == 1) {
-      const auto& q = s.position;
-      if (std::abs(q.x()) <= model.table.net_half_span && q.z() <= model.table.net_height &&
-          q.z() >= 0.0) {
-        w.hits_net = true;
-        return w;
-      }
-      continue;
-    }
-    w.lands = true;
-    w.landing = s.position.head<2>();
-    w.landing_velocity = s.velocity;
-    w.flight_time = t;
-    w.error = (w.landing - target).norm();
-    return w;
-  }
+  const WorldFlight out(model.world, w.after);
+  const physics::NetLanding l = physics::land_over_net(out, model.table, model.max_flight_time);
+  w.hits_net = l.hits_net;
+  if (!l.landing) return w;
+  w.lands = true;
+  w.landing = l.landing->state.position.head<2>();
+  w.landing_velocity = l.landing->state.velocity;
+  w.flight_time = l.landing->time;
+  w.error = (w.landing - target).norm();
   return w;
 }
 

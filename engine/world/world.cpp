@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "engine/physics/contact.hpp"
+#include "engine/physics/landing.hpp"
 #include "engine/physics/plane.hpp"
 #include "engine/physics/world_flight.hpp"
 
@@ -141,31 +142,16 @@ ExecutedStrike execute_strike(const WorldCoefficients& coefficients, const BallS
   sim.duration = 3.0;
   if (with_flight) out.flight = physics::simulate(out.after, sim);
 
-  // The landing, as planner::predict_world defines it: the first fall through z = 0, passing (or
-  // hitting) the net on the way.
-  BallState b = out.after;
-  double t = 0.0;
-  const std::array<Plane, 2> planes{Plane::table(), Plane{1, 0.0, Plane::kRising}};
-  for (int leg = 0; leg < 3; ++leg) {
-    const WorldFlight leg_flight(coefficients.flight, b);
-    const auto event = leg_flight.first_event(planes, sim.duration - t);
-    if (!event) break;
-    t += event->time;
-    b = event->state;
-    if (event->plane == 1) {
-      const Vec3& q = b.position;
-      if (std::abs(q.x()) <= table.net_half_span && q.z() <= table.net_height && q.z() >= 0.0) {
-        out.hit_net = true;
-        break;
-      }
-      continue;
-    }
+  // The landing, as planner::predict_world predicts it (physics/landing.hpp).
+  const WorldFlight flight(coefficients.flight, out.after);
+  const physics::NetLanding l = physics::land_over_net(flight, table, sim.duration);
+  out.hit_net = l.hits_net;
+  if (l.landing) {
     out.landed = true;
-    out.landing = b.position.head<2>();
-    out.landing_velocity = b.velocity;
-    out.flight_time = t;
+    out.landing = l.landing->state.position.head<2>();
+    out.landing_velocity = l.landing->state.velocity;
+    out.flight_time = l.landing->time;
     out.on_opponent_half = table.on_opponent_half(out.landing.x(), out.landing.y());
-    break;
   }
   return out;
 }

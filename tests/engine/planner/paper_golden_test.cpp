@@ -42,7 +42,10 @@
 // higher. Then the refinement with the tangents differenced the terms along the landing's null
 // space only (N − 2 directions, not N): the 20 default-preset lines with objectives changed, the
 // same feasibility, 17 the same strike to 1e-5, 19 the same cost to 0.1 mm, 1 higher (by
-// 0.26 mm), with 5 % fewer evaluations.
+// 0.26 mm), with 5 % fewer evaluations. Then the world's landing flew on one integration past the
+// net plane (physics::land_over_net) instead of a second flight from it: 23 lines changed, every
+// one a compensated plan's; the same feasibility, 22 the same strike to 1e-5 and the same cost
+// to 0.1 mm, 1 higher (by 0.96 mm: a compensated strike's cost on the linear model).
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test

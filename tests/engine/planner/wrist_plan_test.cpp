@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "bench/suite.hpp"
@@ -310,6 +311,20 @@ PlanRequest compensated_request(const physics::BallState& ball, const Vec2& targ
   return r;
 }
 
+// A replan as a match makes it, warm-started from the first plan of ball i of `suite` (every
+// other ball aimed at a far corner, mostly out of the wrist's reach); none when that first plan
+// is infeasible.
+std::optional<PlanRequest> far_corner_replan(const StrikeModel& model,
+                                             const std::vector<bench::SuiteCase>& suite,
+                                             std::size_t i) {
+  PlanRequest r = compensated_request(suite[i].ball, i % 2 == 0 ? suite[i].target : Vec2(0.7, 1.3));
+  const StrikePlan first = plan_strike(model, r);
+  if (!first.feasible) return std::nullopt;
+  r.warm_start = first.strike;
+  r.options.seed = 32;
+  return r;
+}
+
 // local_first, a replan's shortcut: the warm start alone corrected (in the world directly, else
 // refined and compensated), kept when it lands within restart_tolerance; else the full plan,
 // which takes the warm start as the local plan refined it (not refining it again): the same
@@ -319,14 +334,10 @@ TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefi
   const auto suite = bench::make_suite(12, 909);
   int kept = 0, escalated = 0;
   for (std::size_t i = 0; i < suite.size(); ++i) {
-    // Every other ball aims at a far corner, mostly out of the wrist's reach.
-    const PlanRequest r =
-        compensated_request(suite[i].ball, i % 2 == 0 ? suite[i].target : Vec2(0.7, 1.3));
-    const StrikePlan first = plan_strike(model, r);
-    if (!first.feasible) continue;
-    PlanRequest full = r;
-    full.warm_start = first.strike;
-    full.options.seed = 32;
+    const auto replan = far_corner_replan(model, suite, i);
+    if (!replan) continue;
+    const PlanRequest& r = *replan;
+    const PlanRequest& full = *replan;
     PlanRequest local = full;
     local.options.local_first = true;
     const StrikePlan a = plan_strike(model, local), b = plan_strike(model, full);
@@ -356,14 +367,10 @@ TEST(WristPlanner, AnInfiniteLocalToleranceKeepsEveryFeasibleCorrection) {
   const auto suite = bench::make_suite(12, 909);
   int kept_beyond = 0, compared = 0;
   for (std::size_t i = 0; i < suite.size(); ++i) {
-    // Every other ball aims at a far corner, mostly out of the wrist's reach.
-    const PlanRequest r =
-        compensated_request(suite[i].ball, i % 2 == 0 ? suite[i].target : Vec2(0.7, 1.3));
-    const StrikePlan first = plan_strike(model, r);
-    if (!first.feasible) continue;
-    PlanRequest full = r;
-    full.warm_start = first.strike;
-    full.options.seed = 32;
+    const auto replan = far_corner_replan(model, suite, i);
+    if (!replan) continue;
+    const PlanRequest& r = *replan;
+    const PlanRequest& full = *replan;
     PlanRequest bounded = full;
     bounded.options.local_first = true;
     PlanRequest unbounded = bounded;

@@ -187,10 +187,11 @@ TEST(WorldExecute, CompensatedStrikeLandsWherePredictWorldSays) {
     EXPECT_LT((x.landing - c.target).norm(), 0.01);
     EXPECT_TRUE(x.on_opponent_half);
     EXPECT_NEAR(x.flight_time, p.compensation->world.flight_time, 1e-4);
-    // The recorded flight's first event is the same landing on the table.
+    // The recorded flight's first event is the same landing on the table (the simulator's own
+    // integration, so to the integrator's 1e-8 tolerance).
     ASSERT_FALSE(x.flight.events.empty());
     EXPECT_EQ(x.flight.events.front().type, physics::TrajectoryEvent::Type::kBounce);
-    EXPECT_NEAR((x.flight.events.front().state.position.head<2>() - x.landing).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((x.flight.events.front().state.position.head<2>() - x.landing).norm(), 0.0, 1e-8);
   }
 }
 
