@@ -118,6 +118,16 @@ Vec3 meeting_point(const planner::StrikePlan& plan) {
 }
 
 // A plan's strike with its time `time_shift` later (moved from the plan's t = 0 to another's).
+// A replan that corrects `warm` (a strike already planned, in the request's time frame): the
+// correction is kept whenever it is feasible, however far its target, and the full search runs
+// only when it finds nothing feasible (measured in docs/speed-2.md: as many points won, 1.1× the
+// rallies per second).
+void correct_from(const planner::StrikeVector& warm, planner::PlanRequest* request) {
+  request->warm_start = warm;
+  request->options.local_first = true;
+  request->options.local_tolerance = std::numeric_limits<double>::infinity();
+}
+
 robot::Strike strike_of(const planner::StrikePlan& plan, double time_shift) {
   robot::Strike s;
   s.time = plan.strike[0] + time_shift;
@@ -208,11 +218,7 @@ void state_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     // The first strike, its time moved into the real bounce's frame.
     planner::StrikeVector warm = first.strike;
     warm[0] += predicted_time - bounce_time;
-    request.warm_start = warm;
-    // A correction of the first strike; the full search only when it finds nothing feasible
-    // (measured in docs/speed-2.md: as many points won, 1.1× the rallies per second).
-    request.options.local_first = true;
-    request.options.local_tolerance = std::numeric_limits<double>::infinity();
+    correct_from(warm, &request);
   }
   request.robot = planner::RobotStart{at_bounce, 0.0};
   planner::StrikePlan replan = plan_and_record(config, request, bounce_time, bounce_time, 0, turn);
@@ -430,10 +436,7 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
     if (current) {
       planner::StrikeVector warm = current->plan.strike;
       warm[0] = current->strike() - origin;
-      request.warm_start = warm;
-      // A correction of the last strike; the full search only when it finds nothing feasible.
-      request.options.local_first = true;
-      request.options.local_tolerance = std::numeric_limits<double>::infinity();
+      correct_from(warm, &request);
     }
     std::optional<planner::StrikeModel> widened;
     if (sensing.widen_sensitivity) widened = widen(model, filter.estimate());

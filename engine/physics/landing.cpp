@@ -11,7 +11,7 @@ NetLanding land_over_net(const WorldFlight& flight, const TableParams& table, do
   auto hit = flight.first_event(planes, t_end);
   if (hit && hit->plane == 1) {
     const Vec3& q = hit->state.position;
-    if (std::abs(q.x()) <= table.net_half_span && q.z() <= table.net_height && q.z() >= 0.0) {
+    if (table.in_net(q.x(), q.z())) {
       out.hits_net = true;
       return out;
     }

@@ -44,7 +44,7 @@ Trajectory simulate_in(const BallState& initial, const SimulationParams& params,
     const double x = at.position.x(), y = at.position.y(), z = at.position.z();
     if (hit->plane == kNetPlane) {
       // The net stands on the table from the surface up to its top, over |x| ≤ its half-span.
-      const bool into_net = std::abs(x) <= table.net_half_span && z <= table.net_height && z >= 0.0;
+      const bool into_net = table.in_net(x, z);
       if (!into_net) {
         // Passed over or around the net: fly on from here.
         out.segments.back().end_time = when;

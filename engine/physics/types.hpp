@@ -2,6 +2,8 @@
 // Every default below is MODEL.md's; every field is in SI units.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross products
 
@@ -72,6 +74,11 @@ struct TableParams {
     return x >= -half_width() && x <= half_width() && y >= -half_length() && y <= half_length();
   }
   bool on_opponent_half(double x, double y) const { return on_table(x, y) && y > 0.0; }
+  // A ball crossing the net's plane (y = 0) at (x, z) meets the net: within its span, between
+  // the surface and its top (edges count).
+  bool in_net(double x, double z) const {
+    return std::abs(x) <= net_half_span && z <= net_height && z >= 0.0;
+  }
 };
 
 // Which half of the table a point lies over.
