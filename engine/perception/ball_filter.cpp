@@ -141,6 +141,21 @@ Vec9 through_contact(const FilterParams& params, const Vec9& x) {
 // was measured to make the filter overconfident after the bounce (mean NEES ≫ 9). 18 symmetric
 // sigma points at ±3σ (κ = 0), so every weight is positive. Then the table's coefficient doubt,
 // J_c diag(σ_e², σ_μ²) J_cᵀ (J_c by central differences), and the contact's floor.
+// The covariance of 18 equally weighted sigma points about their mean: (1/18) Σ dⱼ dⱼᵀ with
+// dⱼ = pointⱼ − mean, its lower triangle summed and mirrored (exactly symmetric, half the
+// multiplications of the 18 outer products).
+Mat9 sample_covariance(const std::array<Vec9, 18>& points, const Vec9& mean) {
+  Eigen::Matrix<double, 9, 18> d;
+  for (int j = 0; j < 18; ++j) d.col(j) = points[static_cast<std::size_t>(j)] - mean;
+  Mat9 cov;
+  for (int c = 0; c < 9; ++c) {
+    for (int r = c; r < 9; ++r) {
+      cov(r, c) = cov(c, r) = d.row(r).dot(d.row(c)) / 18.0;
+    }
+  }
+  return cov;
+}
+
 void bounce(const FilterParams& params, Vec9& x, Mat9& p) {
   const Mat9 root = root_of(p);
   const double spread = 3.0;  // √(n + κ), n = 9, κ = 0
@@ -151,8 +166,7 @@ void bounce(const FilterParams& params, Vec9& x, Mat9& p) {
     out[static_cast<std::size_t>(2 * j + 1)] = through_contact(params, x - spread * root.col(j));
   }
   for (const Vec9& o : out) mean += o / 18.0;
-  Mat9 cov = Mat9::Zero();
-  for (const Vec9& o : out) cov += (o - mean) * (o - mean).transpose() / 18.0;
+  Mat9 cov = sample_covariance(out, mean);
   Eigen::Matrix<double, 9, 2> jc;
   for (int k = 0; k < 2; ++k) {
     constexpr double h = 1e-5;
@@ -206,10 +220,8 @@ void unscented_flight(const FilterParams& params, Vec9& x, Mat9& p, double dt) {
   fly_sigma_points(params.flight, points, steps, h);  // as rk4() would fly each, as a batch
   Vec9 mean = Vec9::Zero();
   for (const Vec9& point : points) mean += point / 18.0;
-  Mat9 cov = Mat9::Zero();
-  for (const Vec9& point : points) cov += (point - mean) * (point - mean).transpose() / 18.0;
   x = mean;
-  p = cov + process_noise(params, dt);
+  p = sample_covariance(points, mean) + process_noise(params, dt);
   symmetrise(p);
 }
 
@@ -398,9 +410,12 @@ void BallFilter::add_frame(const Frame& frame) {
   const Eigen::Matrix<double, 9, 3> gain =
       p_.block<9, 3>(0, 0) * s.llt().solve(Eigen::Matrix3d::Identity());
   x_ += gain * innovation;
-  Mat9 ikh = Mat9::Identity();
-  ikh.block<9, 3>(0, 0) -= gain;
-  p_ = ikh * p_ * ikh.transpose() + sigma2 * gain * gain.transpose();
+  // (I − K H) P (I − K H)ᵀ + σ² K Kᵀ, the products taken on H's structure: (I − K H) P is
+  // P − K (H P), and Q (I − K H)ᵀ is Q − (Q Hᵀ) Kᵀ. Coefficient-based (lazy) products: at 9 × 3 × 9
+  // Eigen would take its blocked matrix product, whose packing costs more than the arithmetic.
+  const Mat9 q = p_ - gain.lazyProduct(p_.topRows<3>());
+  p_ = q - q.leftCols<3>().lazyProduct(gain.transpose()) +
+       (sigma2 * gain).lazyProduct(gain.transpose());
   symmetrise(p_);
   ++frames_;
 }
