@@ -505,6 +505,15 @@ double LinearFlight::speed_bound(double t0, double t1) const {
 }
 
 namespace {
+// Adds the evaluations counted in a scope to *out (when not null) as it is left, by any return.
+struct EvaluationCount {
+  int* out;
+  int n = 0;
+  ~EvaluationCount() {
+    if (out != nullptr) *out += n;
+  }
+};
+
 // The first h > 0 with c0 + c1·h + ½c2·h² = 0 given c0 ≥ 0, or +∞. Roots from the stable form
 // q = −(c1 + sign(c1)·√disc)/2: h = 2q/c2 and h = c0/q (a root at 0 when c0 = 0 is skipped).
 double first_positive_root(double c0, double c1, double c2) {
@@ -524,8 +533,8 @@ double first_positive_root(double c0, double c1, double c2) {
 }  // namespace
 
 std::optional<double> LinearFlight::first_root(int axis, double level, double sign, double t_begin,
-                                               double t_end, double f_begin,
-                                               double df_begin) const {
+                                               double t_end, double f_begin, double df_begin,
+                                               int* evaluations) const {
   // The first t in [t_begin, t_end] where f(t) = sign·(x_axis(t) − level) ≤ 0, given f > 0
   // just after t_begin (or f = 0 with f' > 0).
   //
@@ -539,6 +548,11 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
   constexpr double kTimeTol = 1e-10;  // [s]
   constexpr int kMaxSteps = 100000;
   const double b_axis = axis == 2 ? -params_.g : 0.0;
+  EvaluationCount count{evaluations};
+  auto distance = [&](double t, double* f, double* df) {
+    ++count.n;
+    signed_distance(axis, level, sign, t, f, df);
+  };
   double a = t_begin;
   double fa = f_begin, dfa = df_begin;
   for (int step = 0; step < kMaxSteps && a <= t_end; ++step) {
@@ -554,7 +568,7 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
       if (lo > t_end) return std::nullopt;
       if (hi > t_end) {
         double f_end, df_end;
-        signed_distance(axis, level, sign, t_end, &f_end, &df_end);
+        distance(t_end, &f_end, &df_end);
         if (f_end > 0.0) return std::nullopt;
         hi = t_end;
       }
@@ -565,7 +579,7 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
       double t = a_hi < 0.0 ? hi : lo;
       for (int it = 0; it < 100 && hi - lo > kTimeTol; ++it) {
         double ft, dft;
-        signed_distance(axis, level, sign, t, &ft, &dft);
+        distance(t, &ft, &dft);
         if (ft > 0.0) {
           lo = t;
         } else {
@@ -573,36 +587,50 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
           if (ft == 0.0) return t;
         }
         double next = dft < 0.0 ? t - ft / dft : 0.5 * (lo + hi);
-        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        // Converged when Newton's own step is within the tolerance. That is judged before the
+        // bracket's safeguard: a converged iterate at or just past the root is the bracket's new
+        // end, and its step of ~1e-17 s does not land strictly inside the bracket, which sent it
+        // to the bracket's midpoint and on through some 25 bisections (15 % of a match's landing
+        // solves, a quarter of their evaluations).
         if (std::abs(next - t) < kTimeTol) {
           if (ft <= 0.0) return t;
           break;
+        }
+        if (!(next > lo && next < hi)) {
+          next = 0.5 * (lo + hi);
+          if (std::abs(next - t) < kTimeTol) {
+            if (ft <= 0.0) return t;
+            break;
+          }
         }
         t = next;
       }
       // Converged from the left (or the bracket closed): step just past the root.
       const double past = std::min(hi, std::max(t, lo) + 2.0 * kTimeTol);
       double fp, dfp;
-      signed_distance(axis, level, sign, past, &fp, &dfp);
+      distance(past, &fp, &dfp);
       return fp <= 0.0 ? past : hi;
     }
     if (a >= t_end) break;
     const double h = std::max(std::min(h_lo, kHorizon), 1e-12);
     a = std::min(a + h, t_end);
-    signed_distance(axis, level, sign, a, &fa, &dfa);
+    distance(a, &fa, &dfa);
     if (a == t_end && fa > 0.0) return std::nullopt;
   }
   return std::nullopt;
 }
 
-std::optional<double> LinearFlight::first_crossing(const Plane& plane, double t_begin,
-                                                   double t_end) const {
+std::optional<double> LinearFlight::first_crossing(const Plane& plane, double t_begin, double t_end,
+                                                   int* evaluations) const {
+  if (evaluations != nullptr) *evaluations = 0;
   if (!(t_end >= t_begin)) return std::nullopt;
+  EvaluationCount count{evaluations};
   const int axis = plane.axis;
   double sign;
   if (plane.direction == Plane::kEither) {
     double p, v;
     axis_kinematics(axis, t_begin, &p, &v);
+    ++count.n;
     const double d = p - plane.level;
     sign = d > 0.0 ? 1.0 : d < 0.0 ? -1.0 : (v >= 0.0 ? 1.0 : -1.0);
   } else {
@@ -610,22 +638,25 @@ std::optional<double> LinearFlight::first_crossing(const Plane& plane, double t_
   }
   double f0, df0;
   signed_distance(axis, plane.level, sign, t_begin, &f0, &df0);
+  ++count.n;
   double start = t_begin;
   if (f0 < 0.0 || (f0 == 0.0 && df0 < 0.0)) {
     if (plane.direction == Plane::kEither) return t_begin;
     // On the far side of a directed plane: first come back to it, then cross it.
     // −sign's f and f' are this sign's negated (exactly).
-    const auto back = first_root(axis, plane.level, -sign, t_begin, t_end, -f0, -df0);
+    const auto back = first_root(axis, plane.level, -sign, t_begin, t_end, -f0, -df0, evaluations);
     if (!back) return std::nullopt;
     start = *back;
     signed_distance(axis, plane.level, sign, start, &f0, &df0);
+    ++count.n;
     if (f0 <= 0.0 && df0 <= 0.0) {
       // Grazed the plane without coming back: nudge past the touching point.
       start = std::nextafter(start, std::numeric_limits<double>::infinity());
       signed_distance(axis, plane.level, sign, start, &f0, &df0);
+      ++count.n;
     }
   }
-  return first_root(axis, plane.level, sign, start, t_end, f0, df0);
+  return first_root(axis, plane.level, sign, start, t_end, f0, df0, evaluations);
 }
 
 std::optional<Crossing> LinearFlight::first_event(std::span<const Plane> planes,

@@ -76,8 +76,11 @@ class LinearFlight {
 
   // The first time in (t_begin, t_end] at which the ball crosses `plane` in its direction,
   // to 1e-9 s or better. Conservative advancement on a rigorous bound of the coordinate's
-  // second derivative: it cannot step over a crossing, however brief.
-  std::optional<double> first_crossing(const Plane& plane, double t_begin, double t_end) const;
+  // second derivative: it cannot step over a crossing, however brief. `evaluations`, when not
+  // null, is set to the number of evaluations of the coordinate the solve made (for tests and
+  // benchmarks).
+  std::optional<double> first_crossing(const Plane& plane, double t_begin, double t_end,
+                                       int* evaluations = nullptr) const;
 
   // The earliest crossing of any of `planes` in (0, t_end].
   std::optional<Crossing> first_event(std::span<const Plane> planes, double t_end) const;
@@ -100,8 +103,10 @@ class LinearFlight {
   // A bound on |v| over [t0, t1].
   double speed_bound(double t0, double t1) const;
   // f_begin, df_begin: f and f' at t_begin, as signed_distance gives them (the caller has them).
+  // `evaluations`, when not null, has the evaluations made added to it.
   std::optional<double> first_root(int axis, double level, double sign, double t_begin,
-                                   double t_end, double f_begin, double df_begin) const;
+                                   double t_end, double f_begin, double df_begin,
+                                   int* evaluations) const;
 
   LinearFlightParams params_;
   BallState initial_;

@@ -45,7 +45,11 @@
 // 0.26 mm), with 5 % fewer evaluations. Then the world's landing flew on one integration past the
 // net plane (physics::land_over_net) instead of a second flight from it: 23 lines changed, every
 // one a compensated plan's; the same feasibility, 22 the same strike to 1e-5 and the same cost
-// to 0.1 mm, 1 higher (by 0.96 mm: a compensated strike's cost on the linear model).
+// to 0.1 mm, 1 higher (by 0.96 mm: a compensated strike's cost on the linear model). Then the
+// linear flight's root solve judged Newton's convergence before its bracket's safeguard (a
+// converged iterate no longer went on through bisections, and the time returned moved within
+// the solve's 1e-10 s): 28 lines changed; the same feasibility for all 160, 153 the same strike
+// to 1e-5, 156 the same cost to 0.1 mm, 4 lower (by 0.13–33.3 mm), none higher.
 //
 // Regenerate (only for a change meant to alter plans, with its figures in the commit message):
 //   PINGPONG_WRITE_GOLDEN=tests/engine/planner/paper_golden.inc build/bin/planner_paper_golden_test
