@@ -86,13 +86,21 @@ void rk4(const physics::WorldFlightParams& f, Vec9& x, Mat9* phi, double h) {
   const Vec9 x4 = x + h * k3;
   const Vec9 k4 = dynamics(f, x4);
   if (phi != nullptr) {
+    // Lazy (coefficient-based) products: at 9 × 9 × 9 Eigen's blocked product packs its operands
+    // first, which costs more than the multiplications.
     const Mat9 K1 = jacobian(f, x);
-    const Mat9 K2 = jacobian(f, x2) * (Mat9::Identity() + 0.5 * h * K1);
-    const Mat9 K3 = jacobian(f, x3) * (Mat9::Identity() + 0.5 * h * K2);
-    const Mat9 K4 = jacobian(f, x4) * (Mat9::Identity() + h * K3);
+    const Mat9 K2 = jacobian(f, x2).lazyProduct(Mat9::Identity() + 0.5 * h * K1);
+    const Mat9 K3 = jacobian(f, x3).lazyProduct(Mat9::Identity() + 0.5 * h * K2);
+    const Mat9 K4 = jacobian(f, x4).lazyProduct(Mat9::Identity() + h * K3);
     *phi = Mat9::Identity() + (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4);
   }
   x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// Φ P Φᵀ: a covariance carried through a linearised step, in lazy products (see rk4).
+Mat9 transported(const Mat9& phi, const Mat9& p) {
+  const Mat9 phi_p = phi.lazyProduct(p);
+  return phi_p.lazyProduct(phi.transpose());
 }
 
 // Process noise over |h| seconds: white acceleration (the discrete form of a continuous PSD on
@@ -145,12 +153,12 @@ Vec9 through_contact(const FilterParams& params, const Vec9& x) {
 // dⱼ = pointⱼ − mean, its lower triangle summed and mirrored (exactly symmetric, half the
 // multiplications of the 18 outer products).
 Mat9 sample_covariance(const std::array<Vec9, 18>& points, const Vec9& mean) {
-  Eigen::Matrix<double, 9, 18> d;
-  for (int j = 0; j < 18; ++j) d.col(j) = points[static_cast<std::size_t>(j)] - mean;
+  Eigen::Matrix<double, 18, 9> d;  // a point's deviation a row: a coordinate's 18 are contiguous
+  for (int j = 0; j < 18; ++j) d.row(j) = (points[static_cast<std::size_t>(j)] - mean).transpose();
   Mat9 cov;
   for (int c = 0; c < 9; ++c) {
     for (int r = c; r < 9; ++r) {
-      cov(r, c) = cov(c, r) = d.row(r).dot(d.row(c)) / 18.0;
+      cov(r, c) = cov(c, r) = d.col(r).dot(d.col(c)) / 18.0;
     }
   }
   return cov;
@@ -337,13 +345,13 @@ void predict(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double
       rk4(params.flight, before, &phi_before, hi);
       if (!params.table.on_table(before[0], before[1])) {
         // Past the table's edge: no bounce, and below z = 0 no later one is looked for.
-        p = phi * p * phi.transpose() + process_noise(params, h);
+        p = transported(phi, p) + process_noise(params, h);
         x = next;
         t += h;
         symmetrise(p);
         continue;
       }
-      p = phi_before * p * phi_before.transpose() + process_noise(params, hi);
+      p = transported(phi_before, p) + process_noise(params, hi);
       before[2] = 0.0;
       Vec9 after = before;
       bounce(params, after, p);
@@ -357,11 +365,11 @@ void predict(const FilterParams& params, Vec9& x, Mat9& p, double t_from, double
       if (rest > 0.0) {
         Mat9 phi_after;
         rk4(params.flight, after, &phi_after, rest);
-        p = phi_after * p * phi_after.transpose() + process_noise(params, rest);
+        p = transported(phi_after, p) + process_noise(params, rest);
       }
       next = after;
     } else {
-      p = phi * p * phi.transpose() + process_noise(params, h);
+      p = transported(phi, p) + process_noise(params, h);
     }
     x = next;
     t += h;
@@ -440,7 +448,7 @@ Estimate BallFilter::estimate_at(double t) const {
     for (int k = 0; k < std::max(steps, 1) && span > 0.0; ++k) {
       Mat9 phi;
       rk4(params_.flight, x, &phi, h);
-      p = phi * p * phi.transpose() + process_noise(params_, h);
+      p = transported(phi, p) + process_noise(params_, h);
       symmetrise(p);
     }
     e.time = to;
