@@ -117,7 +117,6 @@ Vec3 meeting_point(const planner::StrikePlan& plan) {
              : plan.outcome.before.position;
 }
 
-// A plan's strike with its time `time_shift` later (moved from the plan's t = 0 to another's).
 // A replan that corrects `warm` (a strike already planned, in the request's time frame): the
 // correction is kept whenever it is feasible, however far its target, and the full search runs
 // only when it finds nothing feasible (measured in docs/speed-2.md: as many points won, 1.1× the
@@ -128,6 +127,7 @@ void correct_from(const planner::StrikeVector& warm, planner::PlanRequest* reque
   request->options.local_tolerance = std::numeric_limits<double>::infinity();
 }
 
+// A plan's strike with its time `time_shift` later (moved from the plan's t = 0 to another's).
 robot::Strike strike_of(const planner::StrikePlan& plan, double time_shift) {
   robot::Strike s;
   s.time = plan.strike[0] + time_shift;

@@ -143,12 +143,6 @@ Vec9 through_contact(const FilterParams& params, const Vec9& x) {
   return out - tau * dynamics(params.flight, out);
 }
 
-// The mean and covariance through the bounce, by the unscented transform of through_contact:
-// the contact is far from linear in the spin the filter still doubts (r·ω of 100 rad/s is 2 m/s
-// of slip, as large as the slip itself, and the rolling cap is a kink), and linearising it there
-// was measured to make the filter overconfident after the bounce (mean NEES ≫ 9). 18 symmetric
-// sigma points at ±3σ (κ = 0), so every weight is positive. Then the table's coefficient doubt,
-// J_c diag(σ_e², σ_μ²) J_cᵀ (J_c by central differences), and the contact's floor.
 // The covariance of 18 equally weighted sigma points about their mean: (1/18) Σ dⱼ dⱼᵀ with
 // dⱼ = pointⱼ − mean, its lower triangle summed and mirrored (exactly symmetric, half the
 // multiplications of the 18 outer products).
@@ -164,6 +158,12 @@ Mat9 sample_covariance(const std::array<Vec9, 18>& points, const Vec9& mean) {
   return cov;
 }
 
+// The mean and covariance through the bounce, by the unscented transform of through_contact:
+// the contact is far from linear in the spin the filter still doubts (r·ω of 100 rad/s is 2 m/s
+// of slip, as large as the slip itself, and the rolling cap is a kink), and linearising it there
+// was measured to make the filter overconfident after the bounce (mean NEES ≫ 9). 18 symmetric
+// sigma points at ±3σ (κ = 0), so every weight is positive. Then the table's coefficient doubt,
+// J_c diag(σ_e², σ_μ²) J_cᵀ (J_c by central differences), and the contact's floor.
 void bounce(const FilterParams& params, Vec9& x, Mat9& p) {
   const Mat9 root = root_of(p);
   const double spread = 3.0;  // √(n + κ), n = 9, κ = 0
