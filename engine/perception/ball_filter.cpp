@@ -143,19 +143,38 @@ Vec9 through_contact(const FilterParams& params, const Vec9& x) {
   return out - tau * dynamics(params.flight, out);
 }
 
-// The covariance of 18 equally weighted sigma points about their mean: (1/18) Σ dⱼ dⱼᵀ with
+// The 18 sigma points of (x, p) at ±3σ (√(n + κ) with n = 9, κ = 0): x ± 3·column j of a root.
+std::array<Vec9, 18> sigma_points(const Vec9& x, const Mat9& p) {
+  const Mat9 root = root_of(p);
+  std::array<Vec9, 18> points;
+  for (int j = 0; j < 9; ++j) {
+    points[static_cast<std::size_t>(2 * j)] = x + 3.0 * root.col(j);
+    points[static_cast<std::size_t>(2 * j + 1)] = x - 3.0 * root.col(j);
+  }
+  return points;
+}
+
+// The mean and covariance of 18 equally weighted points: the covariance (1/18) Σ dⱼ dⱼᵀ with
 // dⱼ = pointⱼ − mean, its lower triangle summed and mirrored (exactly symmetric, half the
 // multiplications of the 18 outer products).
-Mat9 sample_covariance(const std::array<Vec9, 18>& points, const Vec9& mean) {
+struct Moments {
+  Vec9 mean;
+  Mat9 covariance;
+};
+Moments sample_moments(const std::array<Vec9, 18>& points) {
+  Moments m;
+  m.mean = Vec9::Zero();
+  for (const Vec9& point : points) m.mean += point / 18.0;
   Eigen::Matrix<double, 18, 9> d;  // a point's deviation a row: a coordinate's 18 are contiguous
-  for (int j = 0; j < 18; ++j) d.row(j) = (points[static_cast<std::size_t>(j)] - mean).transpose();
-  Mat9 cov;
+  for (int j = 0; j < 18; ++j) {
+    d.row(j) = (points[static_cast<std::size_t>(j)] - m.mean).transpose();
+  }
   for (int c = 0; c < 9; ++c) {
     for (int r = c; r < 9; ++r) {
-      cov(r, c) = cov(c, r) = d.col(r).dot(d.col(c)) / 18.0;
+      m.covariance(r, c) = m.covariance(c, r) = d.col(r).dot(d.col(c)) / 18.0;
     }
   }
-  return cov;
+  return m;
 }
 
 // The mean and covariance through the bounce, by the unscented transform of through_contact:
@@ -165,16 +184,10 @@ Mat9 sample_covariance(const std::array<Vec9, 18>& points, const Vec9& mean) {
 // sigma points at ±3σ (κ = 0), so every weight is positive. Then the table's coefficient doubt,
 // J_c diag(σ_e², σ_μ²) J_cᵀ (J_c by central differences), and the contact's floor.
 void bounce(const FilterParams& params, Vec9& x, Mat9& p) {
-  const Mat9 root = root_of(p);
-  const double spread = 3.0;  // √(n + κ), n = 9, κ = 0
-  std::array<Vec9, 18> out;
-  Vec9 mean = Vec9::Zero();
-  for (int j = 0; j < 9; ++j) {
-    out[static_cast<std::size_t>(2 * j)] = through_contact(params, x + spread * root.col(j));
-    out[static_cast<std::size_t>(2 * j + 1)] = through_contact(params, x - spread * root.col(j));
-  }
-  for (const Vec9& o : out) mean += o / 18.0;
-  Mat9 cov = sample_covariance(out, mean);
+  std::array<Vec9, 18> out = sigma_points(x, p);
+  for (Vec9& o : out) o = through_contact(params, o);
+  const Moments m = sample_moments(out);
+  Mat9 cov = m.covariance;
   Eigen::Matrix<double, 9, 2> jc;
   for (int k = 0; k < 2; ++k) {
     constexpr double h = 1e-5;
@@ -188,7 +201,7 @@ void bounce(const FilterParams& params, Vec9& x, Mat9& p) {
   cov += jc * var.asDiagonal() * jc.transpose();
   for (int i = 3; i < 6; ++i) cov(i, i) += params.bounce_velocity_sd * params.bounce_velocity_sd;
   for (int i = 6; i < 9; ++i) cov(i, i) += params.bounce_spin_sd * params.bounce_spin_sd;
-  x = mean;
+  x = m.mean;
   x[2] = 0.0;
   p = cov;
 }
@@ -219,17 +232,11 @@ void unscented_flight(const FilterParams& params, Vec9& x, Mat9& p, double dt) {
   if (!(dt > 0.0)) return;
   const auto steps = std::max(1, static_cast<int>(std::ceil(dt / params.step - 1e-9)));
   const double h = dt / static_cast<double>(steps);
-  const Mat9 root = root_of(p);
-  std::array<Vec9, 18> points;
-  for (int j = 0; j < 9; ++j) {
-    points[static_cast<std::size_t>(2 * j)] = x + 3.0 * root.col(j);
-    points[static_cast<std::size_t>(2 * j + 1)] = x - 3.0 * root.col(j);
-  }
+  std::array<Vec9, 18> points = sigma_points(x, p);
   fly_sigma_points(params.flight, points, steps, h);  // as rk4() would fly each, as a batch
-  Vec9 mean = Vec9::Zero();
-  for (const Vec9& point : points) mean += point / 18.0;
-  x = mean;
-  p = sample_covariance(points, mean) + process_noise(params, dt);
+  const Moments m = sample_moments(points);
+  x = m.mean;
+  p = m.covariance + process_noise(params, dt);
   symmetrise(p);
 }
 

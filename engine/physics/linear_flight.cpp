@@ -587,21 +587,14 @@ std::optional<double> LinearFlight::first_root(int axis, double level, double si
           if (ft == 0.0) return t;
         }
         double next = dft < 0.0 ? t - ft / dft : 0.5 * (lo + hi);
-        // Converged when Newton's own step is within the tolerance. That is judged before the
-        // bracket's safeguard: a converged iterate at or just past the root is the bracket's new
-        // end, and its step of ~1e-17 s does not land strictly inside the bracket, which sent it
-        // to the bracket's midpoint and on through some 25 bisections (15 % of a match's landing
-        // solves, a quarter of their evaluations).
+        // The bracket's safeguard only for a step that is not converged already: a converged
+        // iterate at or just past the root is the bracket's new end, and its step of ~1e-17 s
+        // does not land strictly inside the bracket, which sent it to the bracket's midpoint and
+        // on through some 25 bisections (15 % of a match's landing solves).
+        if (!(std::abs(next - t) < kTimeTol) && !(next > lo && next < hi)) next = 0.5 * (lo + hi);
         if (std::abs(next - t) < kTimeTol) {
           if (ft <= 0.0) return t;
           break;
-        }
-        if (!(next > lo && next < hi)) {
-          next = 0.5 * (lo + hi);
-          if (std::abs(next - t) < kTimeTol) {
-            if (ft <= 0.0) return t;
-            break;
-          }
         }
         t = next;
       }
