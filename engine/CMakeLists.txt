@@ -18,6 +18,7 @@ add_library(pingpong_engine
   match/robot_turn.cpp
   match/drill.cpp
   match/match.cpp
+  match/serve_book.cpp
   world/world.cpp
   world/camera.cpp
   perception/ball_filter.cpp

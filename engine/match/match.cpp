@@ -51,11 +51,13 @@
 // observer is attached, and are a function of the hashed states anyway).
 #include "engine/match/match.hpp"
 #include "engine/match/robot_turn.hpp"
+#include "engine/match/serve_book.hpp"
 
 #include "engine/physics/world_flight.hpp"
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -66,6 +68,18 @@ namespace pingpong::match {
 
 ShotChooser::~ShotChooser() = default;
 MatchObserver::~MatchObserver() = default;
+
+planner::StrikeModel planning_model(const MatchConfig& config) {
+  planner::StrikeModel model;
+  model.world = config.nominal.flight;
+  model.racket = config.nominal.racket;
+  model.table = physics::TableParams{};
+  model = planner::with_robot(model, config.robot);
+  model.sensitivity_sigma.head<4>() =
+      Eigen::Vector4d(config.actuator.timing, config.actuator.velocity.x(),
+                      config.actuator.velocity.y(), config.actuator.velocity.z());
+  return model;
+}
 
 planner::PlannerOptions match_planner_options(planner::Preset preset) {
   planner::PlannerOptions options = planner::preset_options(preset);
@@ -109,10 +123,6 @@ constexpr std::uint64_t kPlannerStream = 0x504c'414e'4e45'0006ULL;
 constexpr int kServeAttempts = 4;
 constexpr double kServeDepths[] = {0.9, 0.6, 0.45, 0.3};  // |y| of the first bounce [m]
 constexpr double kOpponentMeetDelay = 0.15;  // bounce on their half → their stroke [s]
-constexpr double kRobotTossHeight = 0.20;    // [m]
-constexpr double kRobotTossY = -1.45;        // released behind the robot's end line [m]
-constexpr double kRobotTossZ = 0.30;         // [m]
-constexpr double kRobotTossMaxX = 0.6;       // [m]
 constexpr double kTossDisplayTime = 0.4;     // the toss shown to a viewer [s]
 constexpr int kMaxLetsInARow = 8;            // then the serve counts as a fault
 
@@ -211,13 +221,9 @@ class MatchEngine {
     sim_.table_contact = truth_.table;
     sim_.table = table_;
     sim_.duration = 3.0;
-    model_.world = config.nominal.flight;
-    model_.racket = config.nominal.racket;
-    model_.table = table_;
-    model_ = planner::with_robot(model_, config.robot);
-    model_.sensitivity_sigma.head<4>() =
-        Eigen::Vector4d(config.actuator.timing, config.actuator.velocity.x(),
-                        config.actuator.velocity.y(), config.actuator.velocity.z());
+    model_ = planning_model(config);
+    serve_book_ =
+        config.serve_book ? config.serve_book : std::make_shared<ServeBook>(model_, config.planner);
     actuator_ = robot::with_wrist_errors(config.actuator, config.robot);
     turn_config_.truth = truth_;
     turn_config_.sensing = config.sensing;
@@ -479,21 +485,19 @@ class MatchEngine {
   // mode: its cost uses the second landing). The strategy chooses with the toss at x = 0 in its
   // context; the robot then tosses in line with the target (|x| ≤ 0.6 m), since the racket can
   // turn the ball sideways only by friction. Planned on the robot's observation of its own toss
-  // (sensor noise), executed with actuator error in the true world.
+  // (sensor noise) from the serve book's strike for the target's cell (serve_book.hpp), executed
+  // with actuator error in the true world.
   std::optional<RallyEnd> robot_serve(Flight* flight) {
     ++strikes_;
     RallyContext c = context();
     c.robot_serving = true;
-    BallState toss;
-    toss.position = Vec3(0.0, kRobotTossY, kRobotTossZ);
-    toss.velocity = Vec3(0.0, 0.0, std::sqrt(2.0 * model_.flight.g * kRobotTossHeight));
-    c.incoming = toss;
+    c.incoming = robot_toss(planner::Vec2::Zero(), model_.flight.g);
     ShotIntent intent = strategy_->choose(c, strategy_rng_);
     for (const auto& term : coach_objectives_) {
       if (intent.objectives.size() >= planner::kMaxObjectives) break;
       intent.objectives.push_back(term);
     }
-    toss.position.x() = std::clamp(intent.target.x(), -kRobotTossMaxX, kRobotTossMaxX);
+    const BallState toss = robot_toss(intent.target, model_.flight.g);
     const BallState observed = world::observe(toss, config_.sensing.state, sensor_rng_);
     if (observer_) {
       // The ball the robot is about to strike: its own toss (t = 0 at the release).
@@ -522,6 +526,12 @@ class MatchEngine {
     start.racket.position = model_.robot.ready;
     request.robot = start;
     const double plan_begin = config_.clock ? config_.clock() : 0.0;
+    // From the book's serve for the target's cell, refined on this toss and target, unless that
+    // misses the target by more than local_tolerance (then the full search).
+    if (auto warm = serve_book_->serve_for(intent.target, intent.objectives)) {
+      request.warm_start = *warm;
+      request.options.local_first = true;
+    }
     const planner::StrikePlan plan = planner::plan_strike(model_, request);
     StrikePlanInfo info;
     info.rally_index = rally_;
@@ -707,6 +717,7 @@ class MatchEngine {
   world::WorldCoefficients truth_;
   physics::SimulationParams sim_;
   planner::StrikeModel model_;
+  std::shared_ptr<ServeBook> serve_book_;  // config_.serve_book, or the match's own
   robot::ActuatorErrorModel actuator_;  // config_.actuator with the robot's wrist errors
   RobotTurnConfig turn_config_;         // the robot's turn (coach_objectives kept up to date)
   Rng world_rng_, sensor_rng_, actuator_rng_, opponent_rng_, strategy_rng_, planner_rng_;

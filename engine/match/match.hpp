@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -23,6 +24,8 @@
 #include "engine/world/world.hpp"
 
 namespace pingpong::match {
+
+class ServeBook;
 
 // The planner options a match uses by default: the default preset with compensation on (the
 // world is not the planner's linear model, and a match is played in the world) and the
@@ -52,7 +55,15 @@ struct MatchConfig {
   // When set, each strike's planning wall time is measured with it (StrikePlanInfo::plan_time);
   // it never changes what is played.
   std::function<double()> clock;
+  // The robot's serves worked out so far (serve_book.hpp), shared by matches of the same
+  // configuration (ServeBook::for_match of it); none: the match keeps a book of its own. Like the
+  // clock it never changes what is played, only how soon.
+  std::shared_ptr<ServeBook> serve_book;
 };
+
+// What the robot plans with in a match of `config`: the world at its nominal coefficients, the
+// table, its robot, and its actuator's errors as the robustness term's σ.
+planner::StrikeModel planning_model(const MatchConfig& config);
 
 // Why a point ended. The winner is in the PointEvent; the same reason may go either way (a net
 // by the robot is the opponent's point, and vice versa).
