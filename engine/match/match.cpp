@@ -527,10 +527,14 @@ class MatchEngine {
     request.robot = start;
     const double plan_begin = config_.clock ? config_.clock() : 0.0;
     // From the book's serve for the target's cell, refined on this toss and target, unless that
-    // misses the target by more than local_tolerance (then the full search).
-    if (auto warm = serve_book_->serve_for(intent.target, intent.objectives)) {
-      request.warm_start = *warm;
-      request.options.local_first = true;
+    // misses the target by more than local_tolerance (then the full search). A planner without a
+    // refinement (the paper preset) could only keep the book's strike as it is or search in full
+    // anyway, so it plans without the book (measured in docs/speed-2.md).
+    if (config_.planner.refine_iterations > 0) {
+      if (auto warm = serve_book_->serve_for(intent.target, intent.objectives)) {
+        request.warm_start = *warm;
+        request.options.local_first = true;
+      }
     }
     const planner::StrikePlan plan = planner::plan_strike(model_, request);
     StrikePlanInfo info;

@@ -8,7 +8,9 @@
 // both. The book keeps, for each cell, the serve the full planner finds for the cell's centre on
 // the nominal toss; a serve of the match starts from its cell's strike as a local plan
 // (PlannerOptions::local_first: refined on the real toss and the real target, kept when it lands
-// within local_tolerance of the target) and searches in full only when that fails.
+// within local_tolerance of the target) and searches in full only when that fails. Only a planner
+// with a refinement (the default preset) uses it: without one the local plan could not take the
+// book's strike to the target, so the paper preset's serves search in full as before.
 //
 // Deterministic. A cell's serve is a function of the planning model, the planner options (their
 // seed aside: each cell has its own fixed seed), the serve's objectives and the cell alone, not

@@ -1,7 +1,8 @@
 // The robot's serve book (engine/match/serve_book.hpp): its cells tile the opponent's half, a
 // cell's serve does not depend on what was asked before it nor on who asks, a serve from it
 // lands where the full search's would at a fraction of the evaluations, and matches that share
-// a book (also from two threads at once) play exactly as matches with books of their own.
+// a book (also from two threads at once) play exactly as matches with books of their own, and a
+// planner without a refinement serves without it.
 #include "engine/match/serve_book.hpp"
 
 #include <cmath>
@@ -173,6 +174,27 @@ TEST(ServeBook, MatchesSharingABookPlayAsWithBooksOfTheirOwn) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(with_shared, own);
   EXPECT_GE(shared->size(), after_warmup);
+}
+
+TEST(ServeBook, APlannerWithoutARefinementServesWithoutIt) {
+  // The paper preset has no refinement to take the book's strike to the target, so its matches
+  // neither read nor fill the book.
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  match::MatchConfig config = wrist_config(5);
+  config.planner = match::match_planner_options(planner::Preset::kPaper);
+  config.serve_book = ServeBook::for_match(config);
+  int serves = 0;
+  struct Serves : match::MatchObserver {
+    int* count;
+    explicit Serves(int* c) : count(c) {}
+    void on_strike_planned(const planner::StrikePlan&, const match::ShotIntent&,
+                           const match::StrikePlanInfo& info) override {
+      if (info.serve) ++*count;
+    }
+  } observer(&serves);
+  match::play_match(config, *strategy, &observer);
+  EXPECT_GT(serves, 0);
+  EXPECT_EQ(config.serve_book->size(), 0u);
 }
 
 }  // namespace
