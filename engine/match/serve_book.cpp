@@ -1,6 +1,7 @@
 #include "engine/match/serve_book.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -75,7 +76,8 @@ std::optional<planner::StrikeVector> ServeBook::serve_for(
   Terms terms;
   terms.reserve(objectives.size());
   for (const planner::Objective& o : objectives) {
-    terms.emplace_back(static_cast<int>(o.quantity), static_cast<int>(o.goal), o.weight);
+    terms.emplace_back(static_cast<int>(o.quantity), static_cast<int>(o.goal),
+                       std::bit_cast<std::uint64_t>(o.weight));
   }
   Key key{cell.first, cell.second, std::move(terms)};
   {

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -68,7 +69,8 @@ class ServeBook {
   std::size_t size() const;  // the cells planned so far, each set of objectives counted apart
 
  private:
-  using Terms = std::vector<std::tuple<int, int, double>>;  // quantity, goal, weight
+  // Quantity, goal and the weight's bits: a key that orders every weight, NaN too.
+  using Terms = std::vector<std::tuple<int, int, std::uint64_t>>;
   using Key = std::tuple<int, int, Terms>;
   std::optional<planner::StrikeVector> plan_cell(
       std::pair<int, int> cell, const std::vector<planner::Objective>& objectives) const;
