@@ -529,7 +529,8 @@ class MatchEngine {
     // From the book's serve for the target's cell, refined on this toss and target, unless that
     // misses the target by more than local_tolerance (then the full search). A planner without a
     // refinement (the paper preset) could only keep the book's strike as it is or search in full
-    // anyway, so it plans without the book (measured in docs/speed-2.md).
+    // anyway, so it plans without the book (measured in docs/speed-2.md). The plan's time
+    // includes the book's plan of the cell when it plans it now; its evaluations do not.
     if (config_.planner.refine_iterations > 0) {
       if (auto warm = serve_book_->serve_for(intent.target, intent.objectives)) {
         request.warm_start = *warm;

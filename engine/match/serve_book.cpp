@@ -52,9 +52,13 @@ std::pair<int, int> ServeBook::cell_of(const planner::Vec2& target) const {
   const physics::TableParams& t = model_.table;
   const int nx = static_cast<int>(std::ceil(t.width / cell_));
   const int ny = static_cast<int>(std::ceil(t.half_length() / cell_));
-  const int i = static_cast<int>(std::floor((target.x() + t.half_width()) / (t.width / nx)));
-  const int j = static_cast<int>(std::floor(target.y() / (t.half_length() / ny)));
-  return {std::clamp(i, 0, nx - 1), std::clamp(j, 0, ny - 1)};
+  // Clamped before the cast, which a NaN or a far target would make undefined (NaN: cell 0).
+  auto index = [](double u, int n) {
+    const double k = std::floor(u);
+    return k >= 0.0 ? static_cast<int>(std::min(k, static_cast<double>(n - 1))) : 0;
+  };
+  return {index((target.x() + t.half_width()) / (t.width / nx), nx),
+          index(target.y() / (t.half_length() / ny), ny)};
 }
 
 planner::Vec2 ServeBook::centre_of(std::pair<int, int> cell) const {

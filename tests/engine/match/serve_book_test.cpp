@@ -83,9 +83,15 @@ TEST(ServeBook, ACellsServeDependsOnlyOnTheCellAndTheObjectives) {
   ServeBook forward(match::planning_model(config), config.planner);
   ServeBook backward(match::planning_model(config), config.planner);
   const std::vector<Vec2> ts = targets();
+  // `forward` is asked first by the targets in order, `backward` first by the cells' centres in
+  // reverse: an entry that depended on the first asker's target or on the order would differ.
   std::vector<std::optional<planner::StrikeVector>> a, b(ts.size());
   for (const Vec2& t : ts) a.push_back(forward.serve_for(t, {}));
-  for (std::size_t k = ts.size(); k-- > 0;) b[k] = backward.serve_for(ts[k], {});
+  for (std::size_t k = ts.size(); k-- > 0;) {
+    const Vec2 centre = backward.centre_of(backward.cell_of(ts[k]));
+    ASSERT_GT((centre - ts[k]).norm(), 0.01) << k;  // another target of the same cell
+    b[k] = backward.serve_for(centre, {});
+  }
   int feasible = 0;
   for (std::size_t k = 0; k < ts.size(); ++k) {
     ASSERT_EQ(a[k].has_value(), b[k].has_value()) << k;
@@ -93,7 +99,7 @@ TEST(ServeBook, ACellsServeDependsOnlyOnTheCellAndTheObjectives) {
     ++feasible;
     EXPECT_EQ(*a[k], *b[k]) << k;  // bit for bit
     // Two targets of one cell get that cell's serve.
-    EXPECT_EQ(*forward.serve_for(forward.centre_of(forward.cell_of(ts[k])), {}), *a[k]) << k;
+    EXPECT_EQ(*backward.serve_for(ts[k], {}), *a[k]) << k;
   }
   EXPECT_GE(feasible, 12);
   EXPECT_EQ(forward.size(), backward.size());
@@ -105,6 +111,10 @@ TEST(ServeBook, ACellsServeDependsOnlyOnTheCellAndTheObjectives) {
   EXPECT_EQ(forward.size(), ts.size() + 1);
   ASSERT_TRUE(with_term && a[4]);
   EXPECT_NE(*with_term, *a[4]);
+  // A NaN or far-off target still names a cell (the grid's edge), and no serve.
+  EXPECT_EQ(forward.cell_of(Vec2(std::nan(""), 1e300)), std::make_pair(0, 6));
+  EXPECT_EQ(forward.cell_of(Vec2(-1e300, -1e300)), std::make_pair(0, 0));
+  EXPECT_FALSE(forward.serve_for(Vec2(std::nan(""), 0.5), {}));
   // Off the opponent's half: no serve, nothing planned.
   EXPECT_FALSE(forward.serve_for(Vec2(0.0, -0.5), {}));
   EXPECT_FALSE(forward.serve_for(Vec2(0.9, 0.5), {}));
