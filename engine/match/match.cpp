@@ -515,27 +515,17 @@ class MatchEngine {
       incoming.serve = true;
       observer_->on_ball_incoming(incoming);
     }
-    planner::PlanRequest request;
-    request.ball = observed;
-    request.target = intent.target;
-    request.objectives = intent.objectives;
-    request.options = config_.planner;
-    request.options.serve = true;
-    request.options.seed = planner_rng_.next_u64();
-    planner::RobotStart start;
-    start.racket.position = model_.robot.ready;
-    request.robot = start;
+    planner::PlanRequest request = serve_request(model_, observed, intent.target, intent.objectives,
+                                                 config_.planner, planner_rng_.next_u64());
     const double plan_begin = config_.clock ? config_.clock() : 0.0;
     // From the book's serve for the target's cell, refined on this toss and target, unless that
     // misses the target by more than local_tolerance (then the full search). A planner without a
-    // refinement (the paper preset) could only keep the book's strike as it is or search in full
-    // anyway, so it plans without the book (measured in docs/speed-2.md). The plan's time
-    // includes the book's plan of the cell when it plans it now; its evaluations do not.
-    if (config_.planner.refine_iterations > 0) {
-      if (auto warm = serve_book_->serve_for(intent.target, intent.objectives)) {
-        request.warm_start = *warm;
-        request.options.local_first = true;
-      }
+    // refinement (the paper preset) gets nothing from the book and searches in full (measured in
+    // docs/speed-2.md). The plan's time includes the book's plan of the cell when it plans it
+    // now; its evaluations do not.
+    if (auto warm = serve_book_->serve_for(intent.target, intent.objectives)) {
+      request.warm_start = *warm;
+      request.options.local_first = true;
     }
     const planner::StrikePlan plan = planner::plan_strike(model_, request);
     StrikePlanInfo info;

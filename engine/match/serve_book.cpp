@@ -31,12 +31,36 @@ physics::BallState robot_toss(const planner::Vec2& target, double gravity) {
   return toss;
 }
 
+planner::PlanRequest serve_request(const planner::StrikeModel& model,
+                                   const physics::BallState& ball, const planner::Vec2& target,
+                                   const std::vector<planner::Objective>& objectives,
+                                   const planner::PlannerOptions& options, std::uint64_t seed) {
+  planner::PlanRequest request;
+  request.ball = ball;
+  request.target = target;
+  request.objectives = objectives;
+  request.options = options;
+  request.options.serve = true;
+  request.options.seed = seed;
+  planner::RobotStart start;  // at rest at the ready pose
+  start.racket.position = model.robot.ready;
+  request.robot = start;
+  return request;
+}
+
+// The cells tile the half exactly: as many as `cell` needs across and along, each a little
+// smaller than `cell` if the table's size is not a multiple of it, so every centre is on it.
 ServeBook::ServeBook(planner::StrikeModel model, planner::PlannerOptions options, double cell)
-    : model_(std::move(model)), options_(options), cell_(cell) {
+    : model_(std::move(model)), options_(options) {
   if (!(cell >= 0.01 && cell <= 1.0)) {
     throw std::invalid_argument("serve book: cell must be a finite size in [0.01, 1] m (got " +
                                 std::to_string(cell) + ")");
   }
+  const physics::TableParams& t = model_.table;
+  nx_ = static_cast<int>(std::ceil(t.width / cell));
+  ny_ = static_cast<int>(std::ceil(t.half_length() / cell));
+  wx_ = t.width / nx_;
+  wy_ = t.half_length() / ny_;
   options_.serve = true;
   options_.local_first = false;  // a cell's serve is searched in full
   options_.seed = 0;             // each cell has its own (plan_cell)
@@ -46,26 +70,18 @@ std::shared_ptr<ServeBook> ServeBook::for_match(const MatchConfig& config) {
   return std::make_shared<ServeBook>(planning_model(config), config.planner);
 }
 
-// The cells tile the half exactly: as many as `cell_` needs across and along, each a little
-// smaller than `cell_` if the table's size is not a multiple of it, so every centre is on it.
 std::pair<int, int> ServeBook::cell_of(const planner::Vec2& target) const {
-  const physics::TableParams& t = model_.table;
-  const int nx = static_cast<int>(std::ceil(t.width / cell_));
-  const int ny = static_cast<int>(std::ceil(t.half_length() / cell_));
   // Clamped before the cast, which a NaN or a far target would make undefined (NaN: cell 0).
   auto index = [](double u, int n) {
     const double k = std::floor(u);
     return k >= 0.0 ? static_cast<int>(std::min(k, static_cast<double>(n - 1))) : 0;
   };
-  return {index((target.x() + t.half_width()) / (t.width / nx), nx),
-          index(target.y() / (t.half_length() / ny), ny)};
+  return {index((target.x() + model_.table.half_width()) / wx_, nx_), index(target.y() / wy_, ny_)};
 }
 
 planner::Vec2 ServeBook::centre_of(std::pair<int, int> cell) const {
-  const physics::TableParams& t = model_.table;
-  const double wx = t.width / std::ceil(t.width / cell_);
-  const double wy = t.half_length() / std::ceil(t.half_length() / cell_);
-  return planner::Vec2(-t.half_width() + (cell.first + 0.5) * wx, (cell.second + 0.5) * wy);
+  return planner::Vec2(-model_.table.half_width() + (cell.first + 0.5) * wx_,
+                       (cell.second + 0.5) * wy_);
 }
 
 std::size_t ServeBook::size() const {
@@ -75,6 +91,7 @@ std::size_t ServeBook::size() const {
 
 std::optional<planner::StrikeVector> ServeBook::serve_for(
     const planner::Vec2& target, const std::vector<planner::Objective>& objectives) {
+  if (options_.refine_iterations <= 0) return std::nullopt;
   if (!planner::target_is_valid(model_.table, target)) return std::nullopt;
   const std::pair<int, int> cell = cell_of(target);
   Terms terms;
@@ -98,17 +115,11 @@ std::optional<planner::StrikeVector> ServeBook::serve_for(
 std::optional<planner::StrikeVector> ServeBook::plan_cell(
     std::pair<int, int> cell, const std::vector<planner::Objective>& objectives) const {
   const planner::Vec2 centre = centre_of(cell);
-  planner::PlanRequest request;
-  request.ball = robot_toss(centre, model_.flight.g);
-  request.target = centre;
-  request.objectives = objectives;
-  request.options = options_;
-  request.options.seed = mix(kBookSeed ^ (static_cast<std::uint64_t>(cell.first) << 32) ^
-                             static_cast<std::uint64_t>(cell.second));
-  planner::RobotStart start;  // at rest at the ready pose, as every serve starts
-  start.racket.position = model_.robot.ready;
-  request.robot = start;
-  const planner::StrikePlan plan = planner::plan_strike(model_, request);
+  const std::uint64_t seed = mix(kBookSeed ^ (static_cast<std::uint64_t>(cell.first) << 32) ^
+                                 static_cast<std::uint64_t>(cell.second));
+  const planner::StrikePlan plan =
+      planner::plan_strike(model_, serve_request(model_, robot_toss(centre, model_.flight.g),
+                                                 centre, objectives, options_, seed));
   if (!plan.feasible) return std::nullopt;
   return plan.strike;
 }

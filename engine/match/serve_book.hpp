@@ -48,6 +48,14 @@ inline constexpr double kRobotTossZ = 0.30;       // [m]
 inline constexpr double kRobotTossMaxX = 0.6;     // [m]
 physics::BallState robot_toss(const planner::Vec2& target, double gravity);
 
+// A serve's plan request: `ball` (the robot's toss, or its reading of it) to `target`, the robot
+// at rest at the ready pose, as every serve starts. The match's serves and the book's cells are
+// planned from it, so the two cannot drift apart.
+planner::PlanRequest serve_request(const planner::StrikeModel& model,
+                                   const physics::BallState& ball, const planner::Vec2& target,
+                                   const std::vector<planner::Objective>& objectives,
+                                   const planner::PlannerOptions& options, std::uint64_t seed);
+
 class ServeBook {
  public:
   static constexpr double kDefaultCell = 0.2;  // [m]: 8 × 7 cells, a target ≤ 14 cm from a centre
@@ -59,7 +67,9 @@ class ServeBook {
   static std::shared_ptr<ServeBook> for_match(const MatchConfig& config);
 
   // The book's serve for the cell that holds `target`, planned now if it is not in the book yet;
-  // none when the target is off the opponent's half or the cell's serve is infeasible.
+  // none when the target is off the opponent's half, the cell's serve is infeasible, or the
+  // planner has no refinement (the paper preset: the local plan could only keep the book's strike
+  // as it is, so such a planner serves by its full search, and the book stays empty).
   std::optional<planner::StrikeVector> serve_for(const planner::Vec2& target,
                                                  const std::vector<planner::Objective>& objectives);
 
@@ -77,7 +87,11 @@ class ServeBook {
 
   planner::StrikeModel model_;
   planner::PlannerOptions options_;
-  double cell_;
+  // The grid, derived once from the cell size: nx_ × ny_ cells of wx_ × wy_ [m].
+  int nx_;
+  int ny_;
+  double wx_;
+  double wy_;
   mutable std::mutex mutex_;
   std::map<Key, std::optional<planner::StrikeVector>> entries_;
 };

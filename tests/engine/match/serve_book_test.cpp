@@ -205,6 +205,9 @@ TEST(ServeBook, APlannerWithoutARefinementServesWithoutIt) {
   match::play_match(config, *strategy, &observer);
   EXPECT_GT(serves, 0);
   EXPECT_EQ(config.serve_book->size(), 0u);
+  // Asked directly, such a book has no serve to give, even for a target it could plan.
+  EXPECT_FALSE(config.serve_book->serve_for(planner::Vec2(0.0, 0.6), {}).has_value());
+  EXPECT_EQ(config.serve_book->size(), 0u);
 }
 
 }  // namespace
