@@ -85,6 +85,16 @@ planner::PlannerOptions match_planner_options(planner::Preset preset) {
   planner::PlannerOptions options = planner::preset_options(preset);
   options.compensate = true;
   options.robustness = 1.0;
+  if (preset == planner::Preset::kDefault) {
+    // A wider, shorter swarm with one restart more than the preset's 20 × 20 and 3: a match's
+    // plans are mostly for targets out of reach, where the restarts, not a swarm's last
+    // iterations, find the better strikes. Measured in matches (docs/speed-2.md, "The match's
+    // swarm"): the same points won at 1.15–1.19× the rallies per CPU second with state sensing
+    // and 1.12–1.13× with the camera, on seed sets the shape was not chosen on.
+    options.swarm = 24;
+    options.iterations = 12;
+    options.max_restarts = 4;
+  }
   return options;
 }
 

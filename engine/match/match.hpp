@@ -29,7 +29,8 @@ class ServeBook;
 
 // The planner options a match uses by default: the default preset with compensation on (the
 // world is not the planner's linear model, and a match is played in the world) and the
-// robustness term at weight 1 (strikes robust to the robot's actuator error).
+// robustness term at weight 1 (strikes robust to the robot's actuator error); for the default
+// preset, a swarm of 24 × 12 with up to 4 restarts (match.cpp says why).
 planner::PlannerOptions match_planner_options(planner::Preset preset = planner::Preset::kDefault);
 
 struct MatchConfig {

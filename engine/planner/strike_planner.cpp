@@ -398,9 +398,11 @@ bool direct_correction(const StrikeProblem& problem, const PlanRequest& request,
 
 // One plan; `swarm` false skips the swarm's search: the warm start alone is corrected, in the
 // world directly (direct_correction) or else refined and compensated. `refined`, when given, holds
-// the refined warm start or receives it.
+// the refined warm start or receives it. `warm_is_bar` false: a feasible warm start is kept as a
+// candidate but is not the cost the searches must beat to count as gaining (the full plan after a
+// local plan that landed, feasibly, too far from the target: that strike is known to miss).
 StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool swarm,
-                     std::optional<RefinedWarm>* refined = nullptr) {
+                     std::optional<RefinedWarm>* refined = nullptr, bool warm_is_bar = true) {
   StrikePlan plan;
   plan.target_valid = target_is_valid(model.table, request.target);
   const PlannerOptions& opt = request.options;
@@ -489,6 +491,10 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
     }
   }
   int stale = 0;
+  // The cost a search must beat by kRestartGain to count as gaining: the best so far, the warm
+  // start's included unless it is no bar.
+  bool have_bar = have_best && warm_is_bar;
+  double bar_cost = best_cost;
   for (int attempt = 0; swarm && attempt <= std::max(opt.max_restarts, 0); ++attempt) {
     // Seeds of later attempts: a fixed odd-constant stride from the request's seed.
     const std::uint64_t seed =
@@ -498,8 +504,13 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
     search(problem, opt, has_terms, seed, &strike, &cost, &evaluations);
     // Two restarts in a row that gain less than 0.1 mm of cost say the miss is the problem's,
     // not the search's (an unreachable target, or objective terms that pull the landing off).
-    if (have_best && !(cost < best_cost - kRestartGain)) ++stale; else stale = 0;
+    if (have_bar && !(cost < bar_cost - kRestartGain))
+      ++stale;
+    else
+      stale = 0;
     const bool gained = stale < 2;
+    if (!have_bar || cost < bar_cost) bar_cost = cost;
+    have_bar = true;
     if (!have_best || cost < best_cost) {
       best = strike;
       best_cost = cost;
@@ -596,7 +607,8 @@ StrikePlan plan_strike(const StrikeModel& model, const PlanRequest& request) {
     if (local.feasible && (!local.target_valid || error <= request.options.local_tolerance)) {
       return local;
     }
-    StrikePlan full = plan_once(model, request, true, &refined);  // its warm start as refined
+    // Its warm start as refined; a local plan that was feasible but landed too far is no bar.
+    StrikePlan full = plan_once(model, request, true, &refined, !local.feasible);
     full.evaluations += local.evaluations;
     return full;
   }

@@ -147,7 +147,8 @@ TEST(ServeBook, AServeFromTheBookLandsOnItsTargetForAFractionOfTheSearch) {
     ASSERT_TRUE(full.feasible);
     ASSERT_TRUE(from_book.feasible) << from_book.reason;
     ++compared;
-    EXPECT_LE(from_book.outcome.error, 0.005) << target.transpose();
+    EXPECT_LE(from_book.outcome.error, 0.005)
+        << target.transpose() << ": the full search alone misses by " << full.outcome.error;
     if (from_book.evaluations * 5 < full.evaluations) ++local;
   }
   EXPECT_GE(compared, 12);

@@ -328,7 +328,9 @@ std::optional<PlanRequest> far_corner_replan(const StrikeModel& model,
 // local_first, a replan's shortcut: the warm start alone corrected (in the world directly, else
 // refined and compensated), kept when it lands within restart_tolerance; else the full plan,
 // which takes the warm start as the local plan refined it (not refining it again): the same
-// strike, bit for bit, as the full plan alone.
+// strike, bit for bit, as the full plan alone. (After a local plan that was feasible but landed
+// too far, its warm start is no bar for the restarts' gain, which may then run on; on these
+// balls that leaves the strike as the full plan alone finds it.)
 TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefinedWarmStart) {
   const StrikeModel model = wrist_model();
   const auto suite = bench::make_suite(12, 909);
