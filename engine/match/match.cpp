@@ -232,6 +232,12 @@ class MatchEngine {
     sim_.table = table_;
     sim_.duration = 3.0;
     model_ = planning_model(config);
+    if (config.serve_book && !config.serve_book->fits(model_, config.planner)) {
+      // A book for another robot, world or planner would change the serves.
+      throw std::invalid_argument(
+          "serve_book: made for another planning model or other planner options than this "
+          "match's (ServeBook::for_match of the match's configuration makes one that fits)");
+    }
     serve_book_ =
         config.serve_book ? config.serve_book : std::make_shared<ServeBook>(model_, config.planner);
     actuator_ = robot::with_wrist_errors(config.actuator, config.robot);

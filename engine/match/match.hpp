@@ -58,9 +58,9 @@ struct MatchConfig {
   std::function<double()> clock;
   // The robot's serves worked out so far (serve_book.hpp), shared by matches of the same
   // configuration (ServeBook::for_match of it); none: the match keeps a book of its own. Like the
-  // clock it never changes what is played, only how soon, provided it was made for this
-  // configuration's robot, actuator, nominal world and planner options (the engine cannot tell:
-  // a book made for others would change the serves, deterministically).
+  // clock it never changes what is played, only how soon: it must be made for this
+  // configuration's robot, actuator, nominal world and planner options, and play_match throws
+  // std::invalid_argument naming `serve_book` when it was not (ServeBook::fits).
   std::shared_ptr<ServeBook> serve_book;
 };
 

@@ -84,6 +84,15 @@ planner::Vec2 ServeBook::centre_of(std::pair<int, int> cell) const {
                        (cell.second + 0.5) * wy_);
 }
 
+bool ServeBook::fits(const planner::StrikeModel& model,
+                     const planner::PlannerOptions& options) const {
+  planner::PlannerOptions own = options;
+  own.serve = options_.serve;
+  own.local_first = options_.local_first;
+  own.seed = options_.seed;
+  return model == model_ && own == options_;
+}
+
 std::size_t ServeBook::size() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   return entries_.size();

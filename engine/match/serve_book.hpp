@@ -73,6 +73,11 @@ class ServeBook {
   std::optional<planner::StrikeVector> serve_for(const planner::Vec2& target,
                                                  const std::vector<planner::Objective>& objectives);
 
+  // Whether the book was made for this planning model and these planner options (their seed,
+  // serve and local_first flags aside: the book sets its own), i.e. whether it serves a match
+  // planned with them exactly as a book of its own would.
+  bool fits(const planner::StrikeModel& model, const planner::PlannerOptions& options) const;
+
   // The cell that holds `target` and its centre (for tests and docs).
   std::pair<int, int> cell_of(const planner::Vec2& target) const;
   planner::Vec2 centre_of(std::pair<int, int> cell) const;

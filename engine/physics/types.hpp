@@ -25,6 +25,7 @@ struct LinearFlightParams {
   double kv = 0.7;        // linear drag [1/s] ("velocity halves in each second")
   double km = 0.008;      // Magnus coefficient [dimensionless]
   double g = kGravity;    // gravity [m/s²]
+  bool operator==(const LinearFlightParams&) const = default;
 };
 
 // The world's flight model (MODEL §3): dv/dt = −kd·|v|·v + km·(ω × v) − g·ẑ, integrated by
@@ -46,6 +47,7 @@ struct WorldFlightParams {
   double max_step = 0.05;
   double step = 1e-3;     // kRk4: the fixed step [s]
   double event_tolerance = 1e-7;  // events located to within this time [s]
+  bool operator==(const WorldFlightParams&) const = default;
 };
 
 // Contact of the ball with a plane (MODEL §4), shared by racket and table.
@@ -54,6 +56,7 @@ struct ContactParams {
   double friction = 0.2;      // μ, Coulomb friction coefficient [-]
   double ball_radius = 0.02;  // r [m]
   bool rolling_cap = true;    // cap the tangential impulse at (2/5)|slip|: the ball leaves rolling
+  bool operator==(const ContactParams&) const = default;
 };
 
 inline constexpr ContactParams kRacketContact{0.8, 0.2, 0.02, true};
@@ -79,6 +82,8 @@ struct TableParams {
   bool in_net(double x, double z) const {
     return std::abs(x) <= net_half_span && z <= net_height && z >= 0.0;
   }
+
+  bool operator==(const TableParams&) const = default;
 };
 
 // Which half of the table a point lies over.

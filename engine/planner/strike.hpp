@@ -66,6 +66,9 @@ struct StrikeModel {
   // vector's searched components. The angles' σ are the robot's wrist errors (set from
   // robot.wrist by with_robot).
   StrikeVector sensitivity_sigma = make_strike(0.002, Vec3(0.05, 0.05, 0.05), 0.005, 0.005);
+
+  // Member by member (a serve book checks that it was made for the match's model).
+  bool operator==(const StrikeModel&) const = default;
 };
 
 // The model with `robot` as its robot, and the wrist's angle errors in the sensitivity's σ.

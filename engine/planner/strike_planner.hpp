@@ -60,6 +60,8 @@ struct PlannerOptions {
   // for the same target, corrected, is what a new search ends on too when the target is out of
   // reach (measured in docs/speed-2.md).
   double local_tolerance = 0.005;  // [m]
+
+  bool operator==(const PlannerOptions&) const = default;
 };
 
 enum class Preset { kPaper, kDefault };

@@ -33,6 +33,8 @@ struct Workspace {
     if (x > upper[axis]) return x - upper[axis];
     return std::isnan(x) ? x : 0.0;
   }
+
+  bool operator==(const Workspace&) const = default;
 };
 
 using Vec2 = Eigen::Matrix<double, 2, 1>;
@@ -46,6 +48,7 @@ struct RotaryAxis {
   double max_rate = 10.0;          // |ω| ≤ this [rad/s]
   double max_acceleration = 150.0; // |α| ≤ this [rad/s²]
   double error = 0.005;            // σ of the executed angle [rad]
+  bool operator==(const RotaryAxis&) const = default;
 };
 
 // The wrist: yaw ψ and pitch θ of the racket's face. The wrist is at rest at its strike angles
@@ -55,6 +58,7 @@ struct Wrist {
   RotaryAxis yaw;                 // ψ, about +z
   RotaryAxis pitch;               // θ, face up positive
   double settle_time = 0.020;     // at rest at the strike angles this long before T [s]
+  bool operator==(const Wrist&) const = default;
 };
 
 // The robot's constant parameters (MuJoCo's Model): limits per axis, x, y, z, and the wrist.
@@ -65,6 +69,7 @@ struct RobotModel {
   Vec3 ready{0.0, -1.45, 0.25};             // the ready pose behind the end line, at rest [m]
   bool has_wrist = false;                   // false: the paper's robot (face normal +ŷ)
   Wrist wrist;                              // used only when has_wrist
+  bool operator==(const RobotModel&) const = default;
 };
 
 // The two named robots: "paper" (the paper's 3-DOF robot) and "wrist" (MODEL §8 defaults).

@@ -187,6 +187,35 @@ TEST(ServeBook, MatchesSharingABookPlayAsWithBooksOfTheirOwn) {
   EXPECT_GE(shared->size(), after_warmup);
 }
 
+TEST(ServeBook, AMatchRefusesABookMadeForAnotherConfiguration) {
+  const auto strategy = strategies::Registry::global().create("random", nlohmann::json::object());
+  const match::MatchConfig config = wrist_config(7);
+  // Another seed, the same robot and planner: the book fits (the seed is the match's, not the
+  // book's, and a book sets its own serve and local_first flags).
+  match::MatchConfig reseeded = wrist_config(8);
+  reseeded.planner.local_first = true;
+  EXPECT_TRUE(ServeBook::for_match(reseeded)->fits(match::planning_model(config), config.planner));
+
+  match::MatchConfig paper_robot = config;
+  paper_robot.robot = robot::paper_robot();
+  match::MatchConfig paper_preset = config;
+  paper_preset.planner = match::match_planner_options(planner::Preset::kPaper);
+  match::MatchConfig other_world = config;
+  other_world.nominal.flight.kd *= 1.1;
+  for (const match::MatchConfig* other : {&paper_robot, &paper_preset, &other_world}) {
+    match::MatchConfig c = config;
+    c.serve_book = ServeBook::for_match(*other);
+    EXPECT_FALSE(c.serve_book->fits(match::planning_model(c), c.planner));
+    try {
+      match::play_match(c, *strategy);
+      ADD_FAILURE() << "a match played with a book made for another configuration";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("serve_book"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(c.serve_book->size(), 0u);
+  }
+}
+
 TEST(ServeBook, APlannerWithoutARefinementServesWithoutIt) {
   // The paper preset has no refinement to take the book's strike to the target, so its matches
   // neither read nor fill the book.
