@@ -226,7 +226,8 @@ class MatchObserver {
   virtual void on_match_over(const MatchSummary& /*summary*/) {}
 };
 
-// Plays a whole match. Throws std::invalid_argument for invalid rules (validate's message).
+// Plays a whole match. Throws std::invalid_argument for invalid rules (validate's message) and for
+// a config.serve_book that does not fit the match (ServeBook::fits; the message names serve_book).
 MatchSummary play_match(const MatchConfig& config, const ShotChooser& strategy,
                         MatchObserver* observer = nullptr);
 

@@ -51,7 +51,7 @@ planner::PlanRequest serve_request(const planner::StrikeModel& model,
 // The cells tile the half exactly: as many as `cell` needs across and along, each a little
 // smaller than `cell` if the table's size is not a multiple of it, so every centre is on it.
 ServeBook::ServeBook(planner::StrikeModel model, planner::PlannerOptions options, double cell)
-    : model_(std::move(model)), options_(options) {
+    : model_(std::move(model)), options_(options), cell_(cell) {
   if (!(cell >= 0.01 && cell <= 1.0)) {
     throw std::invalid_argument("serve book: cell must be a finite size in [0.01, 1] m (got " +
                                 std::to_string(cell) + ")");
@@ -90,7 +90,7 @@ bool ServeBook::fits(const planner::StrikeModel& model,
   own.serve = options_.serve;
   own.local_first = options_.local_first;
   own.seed = options_.seed;
-  return model == model_ && own == options_;
+  return cell_ == kDefaultCell && model == model_ && own == options_;
 }
 
 std::size_t ServeBook::size() const {

@@ -73,9 +73,10 @@ class ServeBook {
   std::optional<planner::StrikeVector> serve_for(const planner::Vec2& target,
                                                  const std::vector<planner::Objective>& objectives);
 
-  // Whether the book was made for this planning model and these planner options (their seed,
-  // serve and local_first flags aside: the book sets its own), i.e. whether it serves a match
-  // planned with them exactly as a book of its own would.
+  // Whether the book serves a match planned with this model and these options exactly as the
+  // match's own book would: made for them (their seed, serve and local_first flags aside, which
+  // the book sets itself; every other option counts, even one no serve reads, which is strict but
+  // never wrong) with the match's own book's cells (kDefaultCell).
   bool fits(const planner::StrikeModel& model, const planner::PlannerOptions& options) const;
 
   // The cell that holds `target` and its centre (for tests and docs).
@@ -92,6 +93,7 @@ class ServeBook {
 
   planner::StrikeModel model_;
   planner::PlannerOptions options_;
+  double cell_;  // the cell size asked for [m]
   // The grid, derived once from the cell size: nx_ × ny_ cells of wx_ × wy_ [m].
   int nx_;
   int ny_;

@@ -466,9 +466,10 @@ StrikePlan plan_once(const StrikeModel& model, const PlanRequest& request, bool 
   std::optional<RefinedWarm> infeasible_warm;
   if (request.warm_start) {
     // The warm start, refined, is the feasible strike to beat: a search that does not beat it by
-    // kRestartGain counts as not gaining, and when it lands within restart_tolerance no restart
-    // follows (measured in docs/speed.md: 13 % fewer evaluations in wrist matches, the same
-    // points won). An infeasible one is kept only if nothing beats it.
+    // kRestartGain counts as not gaining (unless warm_is_bar is false: then only the searches'
+    // own bests set that bar), and when it lands within restart_tolerance no restart follows
+    // (measured in docs/speed.md: 13 % fewer evaluations in wrist matches, the same points won).
+    // An infeasible one is kept only if nothing beats it.
     std::optional<RefinedWarm> own;
     std::optional<RefinedWarm>& warm = refined != nullptr ? *refined : own;
     if (!warm) {

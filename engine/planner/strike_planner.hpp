@@ -50,7 +50,7 @@ struct PlannerOptions {
   double robustness = 0.0;
   // With a warm start: first correct the warm start alone, without the swarm (with compensation
   // and a refinement: compensated in the world as it is, else refined and compensated), and
-  // keep that plan when it is feasible (its motion too) and lands within restart_tolerance of a
+  // keep that plan when it is feasible (its motion too) and lands within local_tolerance of a
   // valid target; else plan in full (the evaluations of both counted). A replan's shortcut: when
   // the estimate has moved a little, the last strike is a few corrections from the new one.
   bool local_first = false;

@@ -78,11 +78,6 @@ json encode_axis(const robot::RotaryAxis& a) {
           {"error", a.error}};
 }
 
-bool same_axis(const robot::RotaryAxis& a, const robot::RotaryAxis& b) {
-  return a.limit == b.limit && a.max_rate == b.max_rate &&
-         a.max_acceleration == b.max_acceleration && a.error == b.error;
-}
-
 // The workspace and the ready pose agree: lower < upper on every axis, on the robot's half of
 // the table (y ≤ 0), above its surface (z ≥ 0), the ready pose inside.
 void check_geometry(const robot::RobotModel& m, const std::string& field) {
@@ -130,12 +125,7 @@ RobotChoice named_robot(const std::string& name) {
   return out;
 }
 
-bool same_robot(const robot::RobotModel& a, const robot::RobotModel& b) {
-  return a.workspace.lower == b.workspace.lower && a.workspace.upper == b.workspace.upper &&
-         a.max_velocity == b.max_velocity && a.max_acceleration == b.max_acceleration &&
-         a.ready == b.ready && a.has_wrist == b.has_wrist && same_axis(a.wrist.yaw, b.wrist.yaw) &&
-         same_axis(a.wrist.pitch, b.wrist.pitch) && a.wrist.settle_time == b.wrist.settle_time;
-}
+bool same_robot(const robot::RobotModel& a, const robot::RobotModel& b) { return a == b; }
 
 RobotChoice decode_robot(const json& value, const std::string& field) {
   if (value.is_string()) {

@@ -1,8 +1,9 @@
 // The robot's serve book (engine/match/serve_book.hpp): its cells tile the opponent's half, a
 // cell's serve does not depend on what was asked before it nor on who asks, a serve from it
 // lands where the full search's would at a fraction of the evaluations, and matches that share
-// a book (also from two threads at once) play exactly as matches with books of their own, and a
-// planner without a refinement serves without it.
+// a book (also from two threads at once) play exactly as matches with books of their own, a
+// match refuses a book made for another configuration, and a planner without a refinement serves
+// without it.
 #include "engine/match/serve_book.hpp"
 
 #include <cmath>
@@ -195,6 +196,9 @@ TEST(ServeBook, AMatchRefusesABookMadeForAnotherConfiguration) {
   match::MatchConfig reseeded = wrist_config(8);
   reseeded.planner.local_first = true;
   EXPECT_TRUE(ServeBook::for_match(reseeded)->fits(match::planning_model(config), config.planner));
+  // Cells of another size serve otherwise.
+  EXPECT_FALSE(ServeBook(match::planning_model(config), config.planner, 0.5)
+                   .fits(match::planning_model(config), config.planner));
 
   match::MatchConfig paper_robot = config;
   paper_robot.robot = robot::paper_robot();

@@ -327,10 +327,10 @@ std::optional<PlanRequest> far_corner_replan(const StrikeModel& model,
 
 // local_first, a replan's shortcut: the warm start alone corrected (in the world directly, else
 // refined and compensated), kept when it lands within restart_tolerance; else the full plan,
-// which takes the warm start as the local plan refined it (not refining it again): the same
-// strike, bit for bit, as the full plan alone. (After a local plan that was feasible but landed
-// too far, its warm start is no bar for the restarts' gain, which may then run on; on these
-// balls that leaves the strike as the full plan alone finds it.)
+// which takes the warm start as the local plan refined it (not refining it again). After a
+// local plan that found nothing feasible, that is the same strike, bit for bit, as the full plan
+// alone. After one that was feasible but landed too far, its strike is still a candidate but no
+// bar for the restarts' gain (it is known to miss): the same swarms, stopped no sooner.
 TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefinedWarmStart) {
   const StrikeModel model = wrist_model();
   const auto suite = bench::make_suite(12, 909);
@@ -342,6 +342,9 @@ TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefi
     const PlanRequest& full = *replan;
     PlanRequest local = full;
     local.options.local_first = true;
+    // The same local plan kept whenever it is feasible: tells the two kinds of escalation apart.
+    PlanRequest probe = local;
+    probe.options.local_tolerance = std::numeric_limits<double>::infinity();
     const StrikePlan a = plan_strike(model, local), b = plan_strike(model, full);
     ASSERT_TRUE(a.compensation.has_value());
     const double error = a.compensation->world.lands ? a.compensation->world.error : a.outcome.error;
@@ -350,12 +353,15 @@ TEST(WristPlanner, LocalFirstKeepsACloseCorrectionElsePlansInFullFromTheSameRefi
       ++kept;  // no swarm ran: the correction alone, feasible and within the tolerance
       EXPECT_TRUE(a.feasible) << "ball " << i;
       EXPECT_LE(error, local.options.restart_tolerance) << "ball " << i;
-    } else {
-      ++escalated;  // the full plan, from the warm start as the local plan refined it
+      continue;
+    }
+    ++escalated;  // the full plan, from the warm start as the local plan refined it
+    const StrikePlan p = plan_strike(model, probe);
+    if (p.evaluations >= swarm) {  // the local plan found nothing feasible
       EXPECT_EQ(a.strike, b.strike) << "ball " << i;
       EXPECT_EQ(a.feasible, b.feasible) << "ball " << i;
-      EXPECT_GE(a.evaluations, b.evaluations) << "ball " << i;  // the local plan's counted too
     }
+    EXPECT_GE(a.evaluations, b.evaluations) << "ball " << i;  // the local plan's counted too
   }
   EXPECT_GT(kept, 0);
   EXPECT_GT(escalated, 0);
