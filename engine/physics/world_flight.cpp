@@ -66,7 +66,37 @@ struct WorldFlight::Dense {
 
 WorldFlight::WorldFlight(const WorldFlightParams& params, const BallState& initial)
     : params_(params), initial_(initial) {}
-WorldFlight::~WorldFlight() = default;
+namespace {
+
+// Finished flights' integration storage, kept per thread for the next flight to reuse: a match
+// makes and drops tens of thousands of short flights (the planner's and the robot's predictions),
+// and their vectors' allocations and first touches were a few per cent of a camera match's
+// instructions. Memory only: a reused Dense is emptied and set up as a new one is, so no result
+// depends on it. The flag outlives the pool (it is trivially destructible): a flight destroyed
+// during the thread's exit, after the pool, frees its storage itself.
+thread_local bool dense_pool_gone = false;
+constexpr std::size_t kDensePoolSize = 8;
+
+template <typename DenseT>
+struct DensePool {
+  std::vector<std::unique_ptr<DenseT>> free;
+  DensePool() { free.reserve(kDensePoolSize); }  // a destructor's push_back never allocates
+  ~DensePool() { dense_pool_gone = true; }
+};
+
+}  // namespace
+
+template <typename DenseT>
+static DensePool<DenseT>& dense_pool() {
+  thread_local DensePool<DenseT> pool;
+  return pool;
+}
+
+WorldFlight::~WorldFlight() {
+  if (!dense_ || dense_pool_gone) return;
+  auto& pool = dense_pool<Dense>();
+  if (pool.free.size() < kDensePoolSize) pool.free.push_back(std::move(dense_));
+}
 WorldFlight::WorldFlight(const WorldFlight& other)
     : params_(other.params_),
       initial_(other.initial_),
@@ -120,7 +150,19 @@ struct Rhs {
 
 WorldFlight::Dense& WorldFlight::dense() const {
   if (!dense_) {
-    auto d = std::make_unique<Dense>();
+    std::unique_ptr<Dense> d;
+    auto& pool = dense_pool<Dense>();
+    if (!dense_pool_gone && !pool.free.empty()) {
+      d = std::move(pool.free.back());
+      pool.free.pop_back();
+      d->t.clear();
+      d->s.clear();
+      d->x.clear();
+      d->dxdt.clear();
+      d->interp.clear();
+    } else {
+      d = std::make_unique<Dense>();
+    }
     // Room for a typical flight's nodes at once (a rally's flights take 10–40 steps): the
     // vectors' growth by doubling was a tenth of a flight's cost in allocations and copies.
     constexpr std::size_t kTypicalNodes = 48;

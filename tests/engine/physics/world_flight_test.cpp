@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <thread>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -184,6 +186,44 @@ TEST(AdaptiveWorldFlight, TheSameStatesWhateverTheOrderOfQuestions) {
   const WorldFlight with_events(WorldFlightParams{}, b);
   (void)with_events.first_event(std::array<Plane, 1>{Plane::table()}, 2.0);
   EXPECT_EQ(with_events.state_at(0.55).position, f[2].position);
+}
+
+// A flight's integration storage is reused from flights dropped before it (world_flight.cpp's
+// per-thread pool): the reuse must not show. The same flight asked the same questions in a new
+// thread (an empty pool) and after long flights of both integrators were made and dropped in
+// this one gives the same nodes and states, bit for bit.
+TEST(AdaptiveWorldFlight, ReusedStorageGivesTheSameFlight) {
+  const BallState b = cases()[1];
+  const std::array<double, 4> times{0.03, 0.4, 0.81, 1.2};
+  auto ask = [&](const WorldFlightParams& params) {
+    const WorldFlight flight(params, b);
+    std::vector<BallState> states;
+    for (const double t : times) states.push_back(flight.state_at(t));
+    const auto land = flight.first_event(std::array<Plane, 1>{Plane::table()}, 2.0);
+    return std::make_tuple(flight.node_times(), states, land ? land->time : -1.0);
+  };
+  WorldFlightParams rk4;
+  rk4.integrator = WorldFlightParams::Integrator::kRk4;
+  for (const WorldFlightParams& params : {WorldFlightParams{}, rk4}) {
+    decltype(ask(params)) fresh;
+    std::thread([&] { fresh = ask(params); }).join();
+    for (int k = 0; k < 20; ++k) {
+      // Longer flights than the one asked, of the other integrator too, dropped.
+      const WorldFlight a(WorldFlightParams{}, cases()[static_cast<std::size_t>(k) % 6]);
+      (void)a.state_at(3.0 + k);
+      const WorldFlight r(rk4, cases()[static_cast<std::size_t>(k + 1) % 6]);
+      (void)r.state_at(2.0);
+    }
+    const auto reused = ask(params);
+    EXPECT_EQ(std::get<0>(reused), std::get<0>(fresh));
+    ASSERT_EQ(std::get<1>(reused).size(), times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      EXPECT_EQ(std::get<1>(reused)[i].position, std::get<1>(fresh)[i].position) << times[i];
+      EXPECT_EQ(std::get<1>(reused)[i].velocity, std::get<1>(fresh)[i].velocity) << times[i];
+    }
+    EXPECT_EQ(std::get<2>(reused), std::get<2>(fresh));
+    EXPECT_GT(std::get<2>(fresh), 0.0);
+  }
 }
 
 TEST(AdaptiveWorldFlight, FarFewerStepsThanTheFixedGrid) {
