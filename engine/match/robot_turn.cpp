@@ -273,6 +273,25 @@ Believed believe(const planner::StrikeModel& model, const BallState& from,
   return b;
 }
 
+// What the robot believes a plan it has just made does, on the estimate it was made from: its
+// compensation's prediction, when it has one that lands. That is believe() on the same ball and
+// swing (the same nominal world, the ball meeting the racket's centre at the strike time, so at
+// no offset), without flying it again.
+Believed believe_plan(const planner::StrikeModel& model, const BallState& from,
+                      const planner::StrikePlan& plan, const planner::Vec2& target) {
+  if (!plan.compensation || !plan.compensation->world.lands) {
+    return believe(model, from, strike_of(plan, 0.0), target);
+  }
+  const planner::WorldPrediction& w = plan.compensation->world;
+  Believed b;
+  b.lands = model.table.on_opponent_half(w.landing.x(), w.landing.y());
+  if (b.lands) {
+    b.landing = w.landing;
+    b.error = (w.landing - target).norm();
+  }
+  return b;
+}
+
 // An estimate of the ball at a plan's t = 0 (just after the bounce, or a moment after it).
 struct Knowledge {
   BallState from;       // the mean
@@ -448,8 +467,7 @@ void camera_turn(const RobotTurnConfig& config, const IncomingFlight& incoming,
       retry_at = filter.frames() + sensing.retry_frames;
       continue;  // carry on with the current plan, if any
     }
-    const Believed b =
-        believe(model, from, strike_of(plan, 0.0), turn->intent.target);
+    const Believed b = believe_plan(model, from, plan, turn->intent.target);
     if (still && !(b.error < still->error)) {
       // The swing in force does better from here: keep it, and measure the next frames' drift
       // from what it does now.
