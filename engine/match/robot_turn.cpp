@@ -341,9 +341,10 @@ perception::FilterParams filter_params(const RobotTurnConfig& config) {
   // about a second (1 / (kd·|v|)), so RK4's error at 5 ms is ~1e-10 of the state, and the
   // robot's predictions to the bounce and beyond cost a fifth.
   p.step = 0.005;
-  // The forecasts to the bounce, asked at every frame, in 20 ms steps: within 3e-8 m and 5e-9 s
-  // of 5 ms ones (ball_filter_test), far inside the camera's noise, at a quarter of the steps.
-  p.forecast_step = 0.02;
+  // The forecasts to the bounce, asked at every frame, in 50 ms steps: within 1.1e-6 m and
+  // 1.7e-7 s of 5 ms ones (ball_filter_test), over a thousand times inside the camera's noise, at
+  // a tenth of the steps. 1.07–1.08× the camera match's speed of 20 ms ones (docs/speed-2.md).
+  p.forecast_step = 0.05;
   return p;
 }
 

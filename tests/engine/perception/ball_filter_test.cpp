@@ -500,7 +500,7 @@ TEST(BallFilter, TheNextBounceKeptForAFrameIsThatFramesOwn) {
 namespace pingpong::perception {
 namespace {
 
-// The forecasts' coarser steps (the robot's filter: 5 ms in flight between frames, 20 ms for the
+// The forecasts' coarser steps (the robot's filter: 5 ms in flight between frames, 50 ms for the
 // forecasts to the bounce) against the same forecasts at 5 ms, from 30 flights' frames 0.4 s and
 // 0.1 s before their bounce: the bounce's time, the mean and the estimate just after it, and the
 // estimate's spread (position and velocity), all far inside the camera's 2 mm.
@@ -509,7 +509,7 @@ TEST(BallFilter, TheForecastsCoarserStepsStayFarWithinTheCamerasNoise) {
   FilterParams fine;
   fine.step = 0.005;
   FilterParams coarse = fine;
-  coarse.forecast_step = 0.02;
+  coarse.forecast_step = 0.05;
   double dt = 0.0, dp = 0.0, dv = 0.0, dsd = 0.0;
   int compared = 0;
   for (int i = 0; i < 30; ++i) {
@@ -540,15 +540,19 @@ TEST(BallFilter, TheForecastsCoarserStepsStayFarWithinTheCamerasNoise) {
       ++compared;
     }
   }
-  std::printf("forecasts at 20 ms vs 5 ms steps, %d: bounce time %.2g s, position %.2g m, "
-              "velocity %.2g m/s, standard deviation %.2g\n", compared, dt, dp, dv, dsd);
-  // Measured: 4.2e-9 s, 2.7e-8 m, 4.0e-8 m/s, 8.5e-9 (m, m/s) over 38 forecasts.
+  std::printf(
+      "forecasts at 50 ms vs 5 ms steps, %d: bounce time %.2g s, position %.2g m, "
+      "velocity %.2g m/s, standard deviation %.2g\n",
+      compared, dt, dp, dv, dsd);
+  // Measured: 1.7e-7 s, 1.1e-6 m, 1.7e-6 m/s, 2.7e-7 (m, m/s) over 38 forecasts (at 20 ms steps:
+  // 4.2e-9 s, 2.7e-8 m, 4.0e-8 m/s, 8.5e-9). The bounds: a hundredth of the camera's 2 mm and
+  // of the filter's velocity error (~1 cm/s), a microsecond.
   EXPECT_GT(compared, 30);
   EXPECT_GT(dp, 0.0);  // the coarser step is in force
-  EXPECT_LT(dt, 1e-7);
-  EXPECT_LT(dp, 1e-6);
-  EXPECT_LT(dv, 1e-6);
-  EXPECT_LT(dsd, 1e-7);
+  EXPECT_LT(dt, 1e-6);
+  EXPECT_LT(dp, 2e-5);
+  EXPECT_LT(dv, 1e-4);
+  EXPECT_LT(dsd, 1e-5);
 }
 
 }  // namespace
