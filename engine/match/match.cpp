@@ -69,9 +69,20 @@ namespace pingpong::match {
 ShotChooser::~ShotChooser() = default;
 MatchObserver::~MatchObserver() = default;
 
+// The robot's own model of the flight (its prediction of the bounce, the compensation's world
+// walk, the camera's check of a swing) is integrated looser than the world itself: at 3e-7 a step
+// and steps of up to 0.2 s it stays within 8.2e-7 m (states) and 3.9e-7 m (landings) of a 1e-12
+// reference over world_flight_test's eight flights, in half the steps of the world's own 1e-8 and
+// 50 ms (1.6e-8 m); against the real ball its error is the coefficients' few per cent. Measured
+// in docs/speed-2.md: camera matches 1.05–1.10× the rallies per CPU second, state 1.01–1.04×.
+constexpr double kModelTolerance = 3e-7;
+constexpr double kModelMaxStep = 0.2;  // [s]
+
 planner::StrikeModel planning_model(const MatchConfig& config) {
   planner::StrikeModel model;
   model.world = config.nominal.flight;
+  model.world.tolerance = std::max(model.world.tolerance, kModelTolerance);
+  model.world.max_step = std::max(model.world.max_step, kModelMaxStep);
   model.racket = config.nominal.racket;
   model.table = physics::TableParams{};
   model = planner::with_robot(model, config.robot);

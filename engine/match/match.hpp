@@ -64,8 +64,9 @@ struct MatchConfig {
   std::shared_ptr<ServeBook> serve_book;
 };
 
-// What the robot plans with in a match of `config`: the world at its nominal coefficients, the
-// table, its robot, and its actuator's errors as the robustness term's σ.
+// What the robot plans with in a match of `config`: the world at its nominal coefficients
+// (integrated at a looser tolerance and longer steps than the world's own, match.cpp), the table,
+// its robot, and its actuator's errors as the robustness term's σ.
 planner::StrikeModel planning_model(const MatchConfig& config);
 
 // Why a point ended. The winner is in the PointEvent; the same reason may go either way (a net

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/match/match.hpp"
 #include "engine/physics/plane.hpp"
 #include "engine/physics/simulator.hpp"
 #include "engine/physics/types.hpp"
@@ -224,6 +225,44 @@ TEST(AdaptiveWorldFlight, ReusedStorageGivesTheSameFlight) {
     EXPECT_EQ(std::get<2>(reused), std::get<2>(fresh));
     EXPECT_GT(std::get<2>(fresh), 0.0);
   }
+}
+
+// The robot's own model of the flight (match::planning_model) is integrated looser than the
+// world: still within a micrometre of the tight reference, in states and landings, on the same
+// flights, in far fewer steps. Measured: 8.2e-7 m, 4.0e-6 m/s, landings 3.9e-7 m and 8.3e-8 s,
+// 365 steps against the world's 728.
+TEST(AdaptiveWorldFlight, TheRobotsLooserModelStaysWithinAMicrometre) {
+  const WorldFlightParams model = match::planning_model(match::MatchConfig{}).world;
+  const WorldFlightParams world;
+  EXPECT_GT(model.tolerance, world.tolerance);  // the looser setting is in force
+  std::size_t model_steps = 0, world_steps = 0;
+  int landings = 0;
+  for (const BallState& b : cases()) {
+    const WorldFlight flight(model, b);
+    const WorldFlight reference(tight(), b);
+    for (const double t : {0.0007, 0.0137, 0.3337, 0.7, 1.0, 1.5}) {
+      SCOPED_TRACE(t);
+      EXPECT_TRUE(
+          CompareMatrices(flight.state_at(t).position, reference.state_at(t).position, 1e-6));
+      EXPECT_TRUE(
+          CompareMatrices(flight.state_at(t).velocity, reference.state_at(t).velocity, 1e-5));
+    }
+    const auto got = flight.first_event(std::array<Plane, 1>{Plane::table()}, 2.0);
+    const auto want = reference.first_event(std::array<Plane, 1>{Plane::table()}, 2.0);
+    ASSERT_EQ(got.has_value(), want.has_value());
+    if (got) {
+      EXPECT_TRUE(CompareMatrices(got->state.position, want->state.position, 1e-6));
+      EXPECT_NEAR(got->time, want->time, 1e-6);
+      ++landings;
+    }
+    model_steps += flight.steps();
+    const WorldFlight own(world, b);
+    (void)own.state_at(1.5);
+    (void)own.first_event(std::array<Plane, 1>{Plane::table()}, 2.0);
+    world_steps += own.steps();
+  }
+  EXPECT_GE(landings, 6);
+  EXPECT_LT(static_cast<double>(model_steps), 0.6 * static_cast<double>(world_steps));
 }
 
 TEST(AdaptiveWorldFlight, FarFewerStepsThanTheFixedGrid) {
