@@ -19,6 +19,7 @@ add_library(pingpong_engine
   match/drill.cpp
   match/match.cpp
   match/serve_book.cpp
+  match/serve_shelf.cpp
   world/world.cpp
   world/camera.cpp
   perception/ball_filter.cpp

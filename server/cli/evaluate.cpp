@@ -7,7 +7,7 @@
 #include <set>
 #include <thread>
 
-#include "engine/match/serve_book.hpp"
+#include "engine/match/serve_shelf.hpp"
 #include "server/cli/inputs.hpp"
 #include "server/service/match_recorder.hpp"
 #include "server/service/match_setup.hpp"
@@ -113,15 +113,13 @@ EvaluateRun run_evaluate(const EvaluateSpec& spec, store::Store* db,
   // matches differ in strategy and opponent only, which the book's serves do not depend on (a
   // strategy's objectives are part of a serve's key), and it changes nothing that is played.
   std::vector<match::MatchConfig> configs;
-  std::vector<std::shared_ptr<match::ServeBook>> books(spec.robots.size());
+  match::ServeShelf shelf(spec.robots.size());
   for (const EvaluateCell& c : run.cells) {
     match::MatchConfig config = service::make_match_config(
         spec.opponents[static_cast<std::size_t>(c.opponent)], spec.best_of, spec.preset, spec.seed,
         spec.robots[static_cast<std::size_t>(c.robot)].model, spec.sensing);
     config.clock = service::steady_seconds;  // times each plan for the store; changes nothing
-    auto& book = books[static_cast<std::size_t>(c.robot)];
-    if (!book) book = match::ServeBook::for_match(config);
-    config.serve_book = book;
+    config.serve_book = shelf.book_for(config);
     configs.push_back(std::move(config));
   }
 

@@ -246,6 +246,7 @@ api::json MatchService::start(const api::json& body) {
                                   request.sensing);
   run->config.coach_objectives = settings_.objective_terms();
   run->config.clock = steady_seconds;
+  run->config.serve_book = serve_shelf_.book_for(run->config);
   run->realtime = request.pace == "realtime";
 
   store::MatchInfo info;

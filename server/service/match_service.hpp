@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "engine/match/serve_shelf.hpp"
 #include "server/api/json_util.hpp"
 
 namespace pingpong::store { class Store; }
@@ -71,6 +72,10 @@ class MatchService {
   // Matches running or queued.
   int running() const;
 
+  // The serve books its matches share (serve_shelf.hpp): a match of a configuration played
+  // before serves from that match's book, which changes nothing it plays.
+  const match::ServeShelf& serve_shelf() const { return serve_shelf_; }
+
   // Blocks until every match started so far is over (tests, benchmarks).
   void wait_idle();
 
@@ -88,6 +93,7 @@ class MatchService {
   Settings& settings_;
   hub::Hub* hub_;
   MatchServiceOptions options_;
+  match::ServeShelf serve_shelf_;
 
   mutable std::mutex mutex_;
   std::condition_variable work_cv_;   // a job queued, or shutting down

@@ -7,3 +7,4 @@ pingpong_test(wrist_match_test SOURCES wrist_match_test.cpp LIBS pingpong_strate
 pingpong_test(robot_turn_test SOURCES robot_turn_test.cpp LIBS pingpong_engine)
 pingpong_test(eyes_match_test SOURCES eyes_match_test.cpp LIBS pingpong_strategies)
 pingpong_test(serve_book_test SOURCES serve_book_test.cpp LIBS pingpong_strategies)
+pingpong_test(serve_shelf_test SOURCES serve_shelf_test.cpp LIBS pingpong_engine)

@@ -245,6 +245,13 @@ TEST_F(ServiceTest, SameSeedSameMatchAndEvents) {
   const auto ea = recorder_->events(a), eb = recorder_->events(b);
   ASSERT_EQ(ea.size(), eb.size());
   EXPECT_EQ(ea.back().at("payload").at("event_hash"), eb.back().at("payload").at("event_hash"));
+  // The two matches served from one book (the service's shelf): it changed nothing they played.
+  EXPECT_EQ(matches().serve_shelf().size(), 1u);
+  json other = request;
+  other["preset"] = "paper";
+  matches().start(other);
+  matches().wait_idle();
+  EXPECT_EQ(matches().serve_shelf().size(), 2u);
   std::set<std::pair<int, int>> strikes;
   for (const auto& e : ea) {
     if (e.at("type") != "strike_planned") continue;
