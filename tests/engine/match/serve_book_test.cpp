@@ -20,6 +20,7 @@
 #include "engine/match/match.hpp"
 #include "engine/robot/robot.hpp"
 #include "strategies/registry.hpp"
+#include "tests/engine/match/wrist_config.hpp"
 
 namespace {
 
@@ -27,15 +28,7 @@ using namespace pingpong;
 using match::ServeBook;
 using planner::Vec2;
 
-match::MatchConfig wrist_config(std::uint64_t seed) {
-  match::MatchConfig c;
-  c.robot = robot::wrist_robot();
-  c.rules.best_of = 1;
-  c.opponent = match::intermediate();
-  c.sensing.mode = match::Sensing::kState;
-  c.seed = seed;
-  return c;
-}
+using pingpong::testing::wrist_config;
 
 // Targets spread over the opponent's half, a few to a cell.
 std::vector<Vec2> targets() {

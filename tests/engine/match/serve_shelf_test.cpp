@@ -12,21 +12,14 @@
 
 #include "engine/match/match.hpp"
 #include "engine/robot/robot.hpp"
+#include "tests/engine/match/wrist_config.hpp"
 
 namespace {
 
 using namespace pingpong;
 using match::ServeShelf;
 
-match::MatchConfig wrist_config(std::uint64_t seed) {
-  match::MatchConfig c;
-  c.robot = robot::wrist_robot();
-  c.rules.best_of = 1;
-  c.opponent = match::intermediate();
-  c.sensing.mode = match::Sensing::kState;
-  c.seed = seed;
-  return c;
-}
+using pingpong::testing::wrist_config;
 
 TEST(ServeShelf, AConfigurationAskedForAgainGetsItsBook) {
   ServeShelf shelf;
