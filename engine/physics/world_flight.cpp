@@ -48,6 +48,10 @@ constexpr int kMaxTries = 200;
 // the state there).
 constexpr double kMaxHorizon = 60.0;
 constexpr std::size_t kMaxGaps = 8;
+// The longest interval first_fall examines at once [s], over which its graze detection assumes a
+// gap's rate changes sign at most once: the Magnus term turns the velocity at km·|ω| ≤ 16 rad/s
+// (|ω| ≤ 2,000 rad/s), so a component's sign changes at most every π/16 ≈ 0.2 s, four spans.
+constexpr double kGrazeSpan = 0.05;
 
 }  // namespace
 
@@ -72,30 +76,52 @@ namespace {
 // makes and drops tens of thousands of short flights (the planner's and the robot's predictions),
 // and their vectors' allocations and first touches were a few per cent of a camera match's
 // instructions. Memory only: a reused Dense is emptied and set up as a new one is, so no result
-// depends on it. The flag outlives the pool (it is trivially destructible): a flight destroyed
-// during the thread's exit, after the pool, frees its storage itself.
-thread_local bool dense_pool_gone = false;
+// depends on it. At most 8 are kept, each of at most 256 nodes (a rally's flights take 10–40),
+// so a long flight's storage is not held for the thread's life.
 constexpr std::size_t kDensePoolSize = 8;
+constexpr std::size_t kDensePoolNodes = 256;
+
+template <typename DenseT>
+struct DensePool;
+// The thread's pool while it lives (made at the thread's first integration), and whether it is
+// gone (the thread is exiting). Both trivially destructible, so a flight destroyed at any time,
+// or on a thread that never integrated one, reads them safely and then frees its storage itself.
+template <typename DenseT>
+thread_local DensePool<DenseT>* dense_pool_here = nullptr;
+thread_local bool dense_pool_gone = false;
 
 template <typename DenseT>
 struct DensePool {
   std::vector<std::unique_ptr<DenseT>> free;
-  DensePool() { free.reserve(kDensePoolSize); }  // a destructor's push_back never allocates
-  ~DensePool() { dense_pool_gone = true; }
+  DensePool() {
+    free.reserve(kDensePoolSize);  // a destructor's push_back never allocates
+    dense_pool_here<DenseT> = this;
+  }
+  ~DensePool() {
+    dense_pool_here<DenseT> = nullptr;
+    dense_pool_gone = true;
+  }
+  DensePool(const DensePool&) = delete;
+  DensePool& operator=(const DensePool&) = delete;
 };
+
+// The thread's pool, made on first use; null once it is gone.
+template <typename DenseT>
+DensePool<DenseT>* dense_pool() {
+  if (dense_pool_gone) return nullptr;
+  thread_local DensePool<DenseT> pool;
+  return &pool;
+}
 
 }  // namespace
 
-template <typename DenseT>
-static DensePool<DenseT>& dense_pool() {
-  thread_local DensePool<DenseT> pool;
-  return pool;
-}
-
 WorldFlight::~WorldFlight() {
-  if (!dense_ || dense_pool_gone) return;
-  auto& pool = dense_pool<Dense>();
-  if (pool.free.size() < kDensePoolSize) pool.free.push_back(std::move(dense_));
+  if (!dense_) return;
+  DensePool<Dense>* pool = dense_pool_here<Dense>;
+  if (pool != nullptr && pool->free.size() < kDensePoolSize &&
+      dense_->t.capacity() <= kDensePoolNodes) {
+    pool->free.push_back(std::move(dense_));
+  }
 }
 WorldFlight::WorldFlight(const WorldFlight& other)
     : params_(other.params_),
@@ -151,10 +177,10 @@ struct Rhs {
 WorldFlight::Dense& WorldFlight::dense() const {
   if (!dense_) {
     std::unique_ptr<Dense> d;
-    auto& pool = dense_pool<Dense>();
-    if (!dense_pool_gone && !pool.free.empty()) {
-      d = std::move(pool.free.back());
-      pool.free.pop_back();
+    DensePool<Dense>* pool = dense_pool<Dense>();
+    if (pool != nullptr && !pool->free.empty()) {
+      d = std::move(pool->free.back());
+      pool->free.pop_back();
       d->t.clear();
       d->s.clear();
       d->x.clear();
@@ -350,7 +376,11 @@ std::optional<Crossing> WorldFlight::first_fall(std::span<const Gap> gaps, doubl
     while (k + 1 >= d.t.size() && add_step_impl(*this, d)) {
     }
     if (k + 1 >= d.t.size()) return std::nullopt;  // the integration ended (non-finite states)
-    const double b = std::min(d.t[k + 1], t_end);
+    double b = std::min(d.t[k + 1], t_end);
+    // At most kGrazeSpan of a step at a time, however long the step (the robot's model takes
+    // steps of up to 0.2 s): the graze checks below assume a gap's rate changes sign at most
+    // once in the interval. A step of the world's own (≤ 50 ms) is never split.
+    if (b - a > kGrazeSpan * (1.0 + 1e-9)) b = a + kGrazeSpan;
     const BallState sb = inside(*this, d, k, b);
     std::optional<std::pair<double, std::size_t>> best;
     for (std::size_t i = 0; i < n; ++i) {

@@ -246,7 +246,6 @@ api::json MatchService::start(const api::json& body) {
                                   request.sensing);
   run->config.coach_objectives = settings_.objective_terms();
   run->config.clock = steady_seconds;
-  run->config.serve_book = serve_shelf_.book_for(run->config);
   run->realtime = request.pace == "realtime";
 
   store::MatchInfo info;
@@ -271,6 +270,8 @@ api::json MatchService::start(const api::json& body) {
     throw unavailable("too many matches: " + std::to_string(runs_.size()) +
                       " running or queued; try again later");
   }
+  // Only for a match that will be played: a refused one neither makes nor promotes a book.
+  run->config.serve_book = serve_shelf_.book_for(run->config);
   run->id = store_.create_match(info);
   run->created = api::store_call([&] { return store_.get_match(run->id); });
   run->started_match = api::encode_match(run->created);

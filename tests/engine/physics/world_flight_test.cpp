@@ -100,8 +100,9 @@ TEST(AdaptiveWorldFlight, LandingsAndBouncesMatchATightReference) {
 // A ball whose apex rises 10 µm above a plane is above it for about 3 ms: inside one step of
 // the adaptive integrator (whose steps here are 5–50 ms), so no sign change between steps shows
 // it; the gap's extremum does.
-TEST(AdaptiveWorldFlight, GrazingCrossingsInsideOneStepAreFound) {
-  const WorldFlightParams def;
+// The world's steps (at most 50 ms) and the robot's model's (up to 0.2 s, examined 50 ms at a
+// time) alike.
+void grazes_inside_one_step(const WorldFlightParams& def) {
   const BallState b = ball({0.0, 0.0, 0.0}, {0.0, 1.0, 3.0}, Vec3::Zero());
   const WorldFlight reference(tight(), b);
   // The apex, from the tight reference: where v_z falls through 0.
@@ -142,6 +143,17 @@ TEST(AdaptiveWorldFlight, GrazingCrossingsInsideOneStepAreFound) {
   // A plane 10 µm above the apex is never crossed.
   EXPECT_FALSE(flight.first_crossing(Plane{2, apex + 1e-5, Plane::kRising}, 0.0, 1.0));
   EXPECT_FALSE(flight.first_crossing(Plane{2, apex + 1e-5, Plane::kFalling}, 0.0, 1.0));
+}
+
+TEST(AdaptiveWorldFlight, GrazingCrossingsInsideOneStepAreFound) {
+  {
+    SCOPED_TRACE("the world");
+    grazes_inside_one_step(WorldFlightParams{});
+  }
+  SCOPED_TRACE("the robot's model");
+  const WorldFlightParams model = match::planning_model(match::MatchConfig{}).world;
+  ASSERT_GT(model.max_step, 0.1);
+  grazes_inside_one_step(model);
 }
 
 // A moving face (the racket's): the ball's y against a plane moving towards it.

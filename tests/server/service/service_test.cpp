@@ -245,7 +245,13 @@ TEST_F(ServiceTest, SameSeedSameMatchAndEvents) {
   const auto ea = recorder_->events(a), eb = recorder_->events(b);
   ASSERT_EQ(ea.size(), eb.size());
   EXPECT_EQ(ea.back().at("payload").at("event_hash"), eb.back().at("payload").at("event_hash"));
-  // The two matches served from one book (the service's shelf): it changed nothing they played.
+  // The two matches served from one book (the service's shelf). A third, after the book has
+  // their serves, plays them from it, as the first did while it filled the book.
+  EXPECT_EQ(matches().serve_shelf().size(), 1u);
+  const auto c = id_of(matches().start(request));
+  matches().wait_idle();
+  EXPECT_EQ(recorder_->events(c).back().at("payload").at("event_hash"),
+            ea.back().at("payload").at("event_hash"));
   EXPECT_EQ(matches().serve_shelf().size(), 1u);
   json other = request;
   other["preset"] = "paper";
