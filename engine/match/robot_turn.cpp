@@ -258,19 +258,26 @@ struct Believed {
   double error = std::numeric_limits<double>::infinity();  // from the target; +∞ unless lands
 };
 
+// A swing believed to meet the ball `offset` from the racket's centre and, when it `lands` (on
+// the opponent's half), to land at `landing`.
+Believed belief(bool lands, double offset, const planner::Vec2& landing,
+                const planner::Vec2& target) {
+  Believed b;
+  b.offset = offset;
+  b.lands = lands;
+  if (lands) {
+    b.landing = landing;
+    b.error = (landing - target).norm();
+  }
+  return b;
+}
+
 Believed believe(const planner::StrikeModel& model, const BallState& from,
                  const robot::Strike& swing, const planner::Vec2& target) {
   const world::WorldCoefficients nominal{model.world, model.table_contact, model.racket};
   const world::ExecutedStrike e =
       world::execute_strike(nominal, from, swing, model.table, world::kRacketRadius, false);
-  Believed b;
-  b.offset = e.offset;
-  b.lands = e.hit && e.landed && e.on_opponent_half;
-  if (b.lands) {
-    b.landing = e.landing;
-    b.error = (e.landing - target).norm();
-  }
-  return b;
+  return belief(e.hit && e.landed && e.on_opponent_half, e.offset, e.landing, target);
 }
 
 // What the robot believes a plan it has just made does, on the estimate it was made from: its
@@ -282,14 +289,8 @@ Believed believe_plan(const planner::StrikeModel& model, const BallState& from,
   if (!plan.compensation || !plan.compensation->world.lands) {
     return believe(model, from, strike_of(plan, 0.0), target);
   }
-  const planner::WorldPrediction& w = plan.compensation->world;
-  Believed b;
-  b.lands = model.table.on_opponent_half(w.landing.x(), w.landing.y());
-  if (b.lands) {
-    b.landing = w.landing;
-    b.error = (w.landing - target).norm();
-  }
-  return b;
+  const planner::Vec2& landing = plan.compensation->world.landing;
+  return belief(model.table.on_opponent_half(landing.x(), landing.y()), 0.0, landing, target);
 }
 
 // An estimate of the ball at a plan's t = 0 (just after the bounce, or a moment after it).

@@ -81,6 +81,8 @@ namespace {
 constexpr std::size_t kDensePoolSize = 8;
 constexpr std::size_t kDensePoolNodes = 256;
 
+// Templates on the Dense type only because WorldFlight::Dense is private: its members (the
+// destructor, dense()) instantiate them with it.
 template <typename DenseT>
 struct DensePool;
 // The thread's pool while it lives (made at the thread's first integration), and whether it is

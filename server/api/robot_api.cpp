@@ -125,8 +125,6 @@ RobotChoice named_robot(const std::string& name) {
   return out;
 }
 
-bool same_robot(const robot::RobotModel& a, const robot::RobotModel& b) { return a == b; }
-
 RobotChoice decode_robot(const json& value, const std::string& field) {
   if (value.is_string()) {
     const std::string name = value.get<std::string>();
@@ -179,7 +177,7 @@ RobotChoice decode_robot(const json& value, const std::string& field) {
   }
   r.finish();
   check_geometry(m, field);
-  if (is_named(out.name) && !same_robot(m, named_robot(out.name).model)) {
+  if (is_named(out.name) && m != named_robot(out.name).model) {
     throw FieldError(r.path_of("name"), "\"" + out.name +
                                             "\" is a named robot's; a robot with other limits "
                                             "needs another name");

@@ -55,7 +55,4 @@ json encode_robot(const RobotChoice& robot);
 // "match", "training"}}.
 json encode_robot_list();
 
-// Bitwise equality of two robot models (every field).
-bool same_robot(const robot::RobotModel& a, const robot::RobotModel& b);
-
 }  // namespace pingpong::api

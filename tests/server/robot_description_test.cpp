@@ -22,12 +22,12 @@ TEST(RobotDescription, NamedRobotsAreTheEnginesOwn) {
   const RobotChoice paper = decode(json("paper"));
   EXPECT_EQ(paper.name, "paper");
   EXPECT_FALSE(paper.model.has_wrist);
-  EXPECT_TRUE(same_robot(paper.model, robot::paper_robot()));
+  EXPECT_TRUE(paper.model == robot::paper_robot());
   const RobotChoice wrist = decode(json("wrist"));
   EXPECT_EQ(wrist.name, "wrist");
   EXPECT_TRUE(wrist.model.has_wrist);
-  EXPECT_TRUE(same_robot(wrist.model, robot::wrist_robot()));
-  EXPECT_FALSE(same_robot(paper.model, wrist.model));
+  EXPECT_TRUE(wrist.model == robot::wrist_robot());
+  EXPECT_FALSE(paper.model == wrist.model);
   // The request defaults: plan on the paper's robot, matches and drills on the wrist.
   EXPECT_EQ(named_robot(kPlanRobot).name, "paper");
   EXPECT_EQ(named_robot(kMatchRobot).name, "wrist");
@@ -38,7 +38,7 @@ TEST(RobotDescription, ABaseAloneIsThatRobotNamedCustom) {
   for (const char* base : {"paper", "wrist"}) {
     const RobotChoice r = decode(json{{"base", base}});
     EXPECT_EQ(r.name, "custom");
-    EXPECT_TRUE(same_robot(r.model, named_robot(base).model)) << base;
+    EXPECT_TRUE(r.model == named_robot(base).model) << base;
   }
 }
 
@@ -76,7 +76,7 @@ TEST(RobotDescription, APartialOverrideKeepsTheBasesOtherFields) {
   robot::RobotModel want = robot::wrist_robot();
   want.workspace.upper = robot::Vec3(1.2, 0.0, 0.8);
   want.wrist.pitch.limit = 0.2;
-  EXPECT_TRUE(same_robot(r.model, want));
+  EXPECT_TRUE(r.model == want);
   // The limits' edges are allowed: 80°, a settle time of 0 and of 0.2 s, an error of 0.
   EXPECT_EQ(decode(json{{"base", "wrist"}, {"wrist", {{"yaw", {{"limit", kMaxWristLimit}}}}}})
                 .model.wrist.yaw.limit,
@@ -103,7 +103,7 @@ TEST(RobotDescription, TheFullDescriptionReadsBackToTheSameRobot) {
     const json text = json::parse(dump_json(encode_robot(r)));
     const RobotChoice back = decode(text);
     EXPECT_EQ(back.name, r.name);
-    EXPECT_TRUE(same_robot(back.model, r.model)) << text.dump();
+    EXPECT_TRUE(back.model == r.model) << text.dump();
     EXPECT_EQ(text["base"], r.model.has_wrist ? "wrist" : "paper");
     EXPECT_EQ(text.contains("wrist"), r.model.has_wrist);
   }

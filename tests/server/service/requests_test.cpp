@@ -61,7 +61,7 @@ TEST(MatchRequestTest, DefaultsWhenOptionalMembersAreAbsent) {
   EXPECT_EQ(r.pace, "fast");
   EXPECT_EQ(r.preset, "default");
   EXPECT_EQ(r.robot.name, "wrist");
-  EXPECT_TRUE(api::same_robot(r.robot.model, robot::wrist_robot()));
+  EXPECT_TRUE(r.robot.model == robot::wrist_robot());
   // An explicit null is kept (the registry takes it as {}), not replaced by the stored config.
   const auto n = service::decode_match_request(
       json{{"strategy", "random"}, {"opponent", "beginner"}, {"params", nullptr}});

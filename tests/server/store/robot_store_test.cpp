@@ -71,7 +71,7 @@ TEST_P(RobotStoreTest, AMatchKeepsItsRobotAndEachStrikeItsAngles) {
   EXPECT_EQ(m["robot"], api::encode_robot(robot));
   const api::RobotChoice back = api::decode_robot(m["robot"]);
   EXPECT_EQ(back.name, "stiff wrist");
-  EXPECT_TRUE(api::same_robot(back.model, robot.model));
+  EXPECT_TRUE(back.model == robot.model);
   ASSERT_EQ(m["rallies_detail"].size(), 1u);
   ASSERT_EQ(m["rallies_detail"][0]["strikes"].size(), 1u);
   // Bit for bit: the angles are REAL columns.
